@@ -1,0 +1,19 @@
+"""pyperlin-cl: Perlin noise (1985 original, 2002 improved, and each change alone) in OpenCL.
+
+>>> import pyperlin_cl as pn
+>>> volume = pn.Noise("improved").grid((64, 64, 64), step=1 / 16)   # float32, [z, y, x]
+"""
+
+from . import reference
+from .device import default_device, describe, resolve_queue
+from .noise import Noise
+from .program import clear_program_cache
+from .tables import EDGE_GRADIENTS, PERLIN_PERMUTATION, Tables
+from .variants import ALL_VARIANTS, PRESETS, Variant
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Noise", "Variant", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "PERLIN_PERMUTATION",
+    "reference", "default_device", "describe", "resolve_queue", "clear_program_cache", "__version__",
+]

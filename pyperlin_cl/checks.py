@@ -1,0 +1,122 @@
+"""Argument checks for the public API: each failure names the parameter and what was expected."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Sequence
+
+import numpy as np
+
+DTYPES = {"float32": np.dtype(np.float32), "float64": np.dtype(np.float64)}
+MAX_OCTAVES = 64
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, (numbers.Integral, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _is_real(value) -> bool:
+    return isinstance(value, (numbers.Real, np.floating, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def positive_int(name: str, value, maximum: int | None = None) -> int:
+    """An int >= 1 (and <= maximum when given)."""
+    if not _is_int(value):
+        raise TypeError(f"{name} must be a positive integer, got {value!r} ({type(value).__name__})")
+    if value < 1 or (maximum is not None and value > maximum):
+        limit = f" and at most {maximum}" if maximum is not None else ""
+        raise ValueError(f"{name} must be a positive integer{limit}, got {value}")
+    return int(value)
+
+
+def finite_real(name: str, value, positive: bool = False) -> float:
+    """A finite real number (strictly positive when ``positive``)."""
+    if not _is_real(value):
+        raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value}")
+    if positive and value <= 0:
+        raise ValueError(f"{name} must be positive, got {value}")
+    return value
+
+
+def dtype(value) -> np.dtype:
+    """float32 or float64, from a name or a numpy dtype-like."""
+    try:
+        resolved = np.dtype(value)
+    except TypeError:
+        raise TypeError(f"dtype must be 'float32' or 'float64', got {value!r}") from None
+    if resolved not in DTYPES.values():
+        raise ValueError(f"dtype must be 'float32' or 'float64', got {resolved.name}")
+    return resolved
+
+
+def choice(name: str, value, options: Sequence[str]) -> str:
+    """One of ``options``."""
+    if not isinstance(value, str) or value not in options:
+        raise ValueError(f"{name} must be one of {tuple(options)}, got {value!r}")
+    return value
+
+
+def period(value) -> tuple[int, ...] | None:
+    """None, one positive int for every axis, or one per axis in x, y, z order (1 to 3 values)."""
+    if value is None:
+        return None
+    if _is_int(value):
+        p = positive_int("period", value)
+        return (p, p, p)
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise TypeError(f"period must be a positive integer or a sequence of 1 to 3 of them, got {value!r}")
+    values = list(value)
+    if not 1 <= len(values) <= 3:
+        raise ValueError(f"period must have 1 to 3 values (x, y, z), got {len(values)}")
+    return tuple(positive_int(f"period[{i}]", v) for i, v in enumerate(values))
+
+
+def shape(value) -> tuple[int, ...]:
+    """A grid shape ([nz,] [ny,] nx) of 1 to 3 non-negative ints."""
+    if _is_int(value):
+        value = (value,)
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise TypeError(f"shape must be an int or a tuple of 1 to 3 ints ([nz,] [ny,] nx), got {value!r}")
+    values = list(value)
+    if not 1 <= len(values) <= 3:
+        raise ValueError(f"shape must have 1 to 3 entries ([nz,] [ny,] nx), got {len(values)}")
+    for i, n in enumerate(values):
+        if not _is_int(n):
+            raise TypeError(f"shape[{i}] must be an int, got {n!r} ({type(n).__name__})")
+        if n < 0:
+            raise ValueError(f"shape[{i}] must be >= 0, got {n}")
+    return tuple(int(n) for n in values)
+
+
+def per_axis(name: str, value, dim: int) -> tuple[float, ...]:
+    """A scalar (same on every axis) or ``dim`` finite reals in x, y, z order."""
+    if _is_real(value):
+        return (finite_real(name, value),) * dim
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise TypeError(f"{name} must be a number or a sequence of {dim} numbers (x, y, z order), got {value!r}")
+    values = list(value)
+    if len(values) != dim:
+        raise ValueError(f"{name} must have {dim} values (x, y, z order) for a {dim}D grid, got {len(values)}")
+    return tuple(finite_real(f"{name}[{i}]", v) for i, v in enumerate(values))
+
+
+def points(value) -> np.ndarray:
+    """An (N, d) array of finite coordinates, d in 1..3, as float64."""
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError) as error:
+        raise TypeError(f"points must be an (N, d) array of numbers: {error}") from None
+    if array.dtype.kind not in "iuf":
+        raise TypeError(f"points must hold real numbers, got dtype {array.dtype}")
+    if array.ndim != 2 or not 1 <= array.shape[1] <= 3:
+        raise ValueError(f"points must have shape (N, d) with d in 1..3 (one row per point, "
+                         f"columns x[, y[, z]]), got shape {array.shape}")
+    array = array.astype(np.float64, copy=False)
+    if not np.all(np.isfinite(array)):
+        bad = int(np.argmax(~np.isfinite(array).all(axis=1)))
+        raise ValueError(f"points must be finite: row {bad} is {array[bad].tolist()}")
+    return array

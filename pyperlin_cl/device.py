@@ -1,0 +1,154 @@
+"""Choosing an OpenCL device and making its command queue.
+
+``resolve_queue(device)`` turns what a user passes as ``device=`` into a command queue:
+
+* ``None`` -- ``PYOPENCL_CTX`` if set (pyopencl's own selection syntax), else the default:
+  a GPU first, then PoCL's CPU device, then any other CPU; never a simulator (Oclgrind
+  registers itself as a platform and may come first in the list).
+* a string -- ``"gpu"``, ``"cpu"``, ``"pocl"``, ``"oclgrind"``, or any other text matched
+  against "platform name / device name" (case-insensitive substring).
+* a ``pyopencl.Device``, ``Context`` or ``CommandQueue`` -- used as given.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Union
+
+import pyopencl as cl
+
+DeviceLike = Union[None, str, cl.Device, cl.Context, cl.CommandQueue]
+
+SIMULATOR_PLATFORMS = ("oclgrind",)
+POCL_PLATFORM = "portable computing language"
+
+
+@dataclass(frozen=True)
+class DeviceInfo:
+    """What the package reports about a device (``pyperlin-cl devices``)."""
+
+    platform: str
+    name: str
+    kind: str
+    fp64: bool
+    max_alloc_bytes: int
+    global_mem_bytes: int
+    compute_units: int
+    simulator: bool
+
+
+def describe(device: cl.Device) -> DeviceInfo:
+    """A plain summary of ``device``."""
+    platform = device.platform.name.strip()
+    return DeviceInfo(
+        platform=platform,
+        name=device.name.strip(),
+        kind="gpu" if device.type & cl.device_type.GPU else "cpu" if device.type & cl.device_type.CPU else "other",
+        fp64=supports_fp64(device),
+        max_alloc_bytes=int(device.max_mem_alloc_size),
+        global_mem_bytes=int(device.global_mem_size),
+        compute_units=int(device.max_compute_units),
+        simulator=is_simulator(device),
+    )
+
+
+def supports_fp64(device: cl.Device) -> bool:
+    """True when the device does double precision (cl_khr_fp64 or a non-zero fp64 config)."""
+    try:
+        if device.double_fp_config:
+            return True
+    except cl.Error:
+        pass
+    return "cl_khr_fp64" in device.extensions
+
+
+def is_simulator(device: cl.Device) -> bool:
+    """True for devices of simulator platforms such as Oclgrind."""
+    return any(name in device.platform.name.lower() for name in SIMULATOR_PLATFORMS)
+
+
+def all_devices() -> list[cl.Device]:
+    """Every device of every platform, in platform order; an empty list without any ICD."""
+    try:
+        platforms = cl.get_platforms()
+    except cl.Error:
+        return []
+    devices = []
+    for platform in platforms:
+        try:
+            devices.extend(platform.get_devices())
+        except cl.Error:
+            continue
+    return devices
+
+
+def _default_rank(device: cl.Device) -> tuple[int, int] | None:
+    """Sort key for the default choice (lower is better); None rules the device out."""
+    if is_simulator(device):
+        return None
+    if device.type & cl.device_type.GPU:
+        return (0, 0)
+    if POCL_PLATFORM in device.platform.name.lower():
+        return (1, 0)
+    if device.type & cl.device_type.CPU:
+        return (2, 0)
+    return (3, 0)
+
+
+def default_device() -> tuple[cl.Device, str]:
+    """The device chosen when none is given, and why it was chosen."""
+    ranked = [(rank, index, d) for index, d in enumerate(all_devices())
+              if (rank := _default_rank(d)) is not None]
+    if not ranked:
+        raise RuntimeError("no usable OpenCL device found: install the 'pocl-binary-distribution' "
+                           "package (pip) for a CPU device, or a GPU vendor's OpenCL driver")
+    rank, _, device = min(ranked, key=lambda item: (item[0], item[1]))
+    reason = {0: "first GPU", 1: "PoCL CPU device (no GPU found)", 2: "first CPU device (no GPU or PoCL)",
+              3: "first non-simulator device"}[rank[0]]
+    return device, reason
+
+
+def find_device(text: str) -> cl.Device:
+    """The first device matching ``text``: a type (gpu/cpu), a platform alias, or a name substring."""
+    wanted = text.strip().lower()
+    devices = all_devices()
+    if wanted in ("gpu", "cpu", "accelerator"):
+        kind = {"gpu": cl.device_type.GPU, "cpu": cl.device_type.CPU,
+                "accelerator": cl.device_type.ACCELERATOR}[wanted]
+        matches = [d for d in devices if d.type & kind and not is_simulator(d)]
+    elif wanted == "pocl":
+        matches = [d for d in devices if POCL_PLATFORM in d.platform.name.lower()]
+    else:
+        matches = [d for d in devices if wanted in f"{d.platform.name} / {d.name}".lower()]
+    if not matches:
+        available = "; ".join(f"{d.platform.name.strip()} / {d.name.strip()}" for d in devices) or "none"
+        raise ValueError(f"device {text!r} matches no OpenCL device (available: {available})")
+    return matches[0]
+
+
+def make_queue(context: cl.Context, device: cl.Device | None = None) -> cl.CommandQueue:
+    """An in-order queue with profiling enabled (benchmarks read kernel times from events)."""
+    return cl.CommandQueue(context, device or context.devices[0],
+                           properties=cl.command_queue_properties.PROFILING_ENABLE)
+
+
+def resolve_queue(device: DeviceLike = None) -> cl.CommandQueue:
+    """The command queue for ``device=`` (see the module docstring for what it accepts)."""
+    if isinstance(device, cl.CommandQueue):
+        return device
+    if isinstance(device, cl.Context):
+        return make_queue(device)
+    if isinstance(device, cl.Device):
+        return make_queue(cl.Context([device]), device)
+    if device is None:
+        if os.environ.get("PYOPENCL_CTX"):
+            context = cl.create_some_context(interactive=False)
+            return make_queue(context)
+        chosen, _ = default_device()
+        return make_queue(cl.Context([chosen]), chosen)
+    if isinstance(device, str):
+        chosen = find_device(device)
+        return make_queue(cl.Context([chosen]), chosen)
+    raise TypeError("device must be None, a string such as 'gpu', 'cpu' or 'pocl', or a pyopencl "
+                    f"Device, Context or CommandQueue; got {type(device).__name__}")

@@ -1,0 +1,64 @@
+"""Host-side split of coordinates into lattice cells and fractions, in float64.
+
+The kernels receive, per axis and octave, a packed cell ``x0 | (x1 << 8)`` (the table
+indices of the cell's two corners, period and 256-wrap applied) and the fraction in the
+cell. Doing this on the host in float64 keeps float32 kernels exact to float32 rounding of
+the fraction, whatever the size of the coordinate: no large float32 value is ever formed.
+The arithmetic follows :mod:`pyperlin_cl.reference` operation for operation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .reference import octave_period
+from .tables import TABLE_SIZE
+
+
+def split(coordinates: np.ndarray, period: int | None, dtype) -> tuple[np.ndarray, np.ndarray]:
+    """Packed corner indices (int32) and fractions (``dtype``) of float64 ``coordinates``.
+
+    The modulo is taken on the float cell (exact for integer-valued floats), so coordinates
+    of any finite size are handled without integer overflow.
+    """
+    cell = np.floor(coordinates)
+    fraction = coordinates - cell
+    modulus = TABLE_SIZE if period is None else period
+    x0 = np.mod(cell, modulus)
+    x1 = np.mod(x0 + 1, modulus)
+    if period is not None:
+        x0 = np.mod(x0, TABLE_SIZE)
+        x1 = np.mod(x1, TABLE_SIZE)
+    packed = x0.astype(np.int32) | (x1.astype(np.int32) << 8)
+    return packed, fraction.astype(dtype)
+
+
+def axis_tables(origin: float, step: float, start: int, count: int, octaves: int, lacunarity: float,
+                period: int | None, dtype) -> tuple[np.ndarray, np.ndarray]:
+    """Cells and fractions of grid samples start..start+count-1 on one axis, octave-major.
+
+    Sample i sits at origin + i * step; octave o at lacunarity**o times that.
+    """
+    index = np.arange(start, start + count, dtype=np.float64)
+    base = origin + index * step
+    cells = np.empty((octaves, count), dtype=np.int32)
+    fractions = np.empty((octaves, count), dtype=dtype)
+    for octave in range(octaves):
+        coordinates = base if octave == 0 else (lacunarity**octave) * base
+        cells[octave], fractions[octave] = split(coordinates, octave_period(period, lacunarity, octave), dtype)
+    return cells.ravel(), fractions.ravel()
+
+
+def point_tables(points: np.ndarray, octaves: int, lacunarity: float, periods, dtype
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Cells and fractions of an (N, d) float64 point set, laid out [octave][axis][point]."""
+    n, dim = points.shape
+    cells = np.empty((octaves, dim, n), dtype=np.int32)
+    fractions = np.empty((octaves, dim, n), dtype=dtype)
+    for octave in range(octaves):
+        frequency = lacunarity**octave
+        for axis in range(dim):
+            coordinates = points[:, axis] if octave == 0 else frequency * points[:, axis]
+            period = octave_period(periods[axis], lacunarity, octave)
+            cells[octave, axis], fractions[octave, axis] = split(coordinates, period, dtype)
+    return cells.ravel(), fractions.ravel()

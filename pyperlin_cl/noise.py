@@ -1,0 +1,288 @@
+"""The public ``Noise`` object: a variant, its tables and fractal settings, bound to a device.
+
+Memory layout of :meth:`Noise.grid`: a C-ordered array of shape ``([nz,] [ny,] nx)``, x
+fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz)``, with
+``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Mapping, Sequence
+
+import numpy as np
+import pyopencl as cl
+import pyopencl.array as cl_array
+
+from . import checks, lattice
+from .device import DeviceLike, resolve_queue, supports_fp64
+from .program import BuildOptions, get_program
+from .tables import Tables
+from .tiling import tile_shape, tiles
+from .variants import Variant
+
+FRACTALS = ("fbm", "turbulence")
+DEFAULT_TILE_BYTES = 256 * 2**20
+
+
+def _host_memory_bytes() -> int | None:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+class Noise:
+    """Perlin noise of one variant, with its tables, fractal sum and period, on one device.
+
+    Parameters
+    ----------
+    variant : ``"improved"`` (default), ``"original"``, ``"fade+gradients"`` or a :class:`Variant`.
+    seed : draw the tables from this seed (:meth:`Tables.from_seed`); default: Perlin's tables.
+    perm, gradients : user tables, a permutation of 0..255 and ``{dim: table}`` for ``random``.
+    octaves, lacunarity, gain, fractal : the fractal sum (``"fbm"`` or ``"turbulence"``).
+    period : cells per axis after which the noise repeats exactly (int or per axis, x y z).
+    dtype : ``"float32"`` (default) or ``"float64"`` (needs a device with fp64).
+    device : None (default device, or ``PYOPENCL_CTX``), a string, or a pyopencl
+        Device / Context / CommandQueue.
+    max_tile_bytes : largest device buffer one tile of output may take.
+    """
+
+    def __init__(self, variant: "str | Variant" = "improved", *, seed: int | None = None,
+                 perm: Sequence[int] | None = None, gradients: Mapping[int, object] | None = None,
+                 octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
+                 period: "int | Sequence[int] | None" = None, dtype="float32",
+                 device: DeviceLike = None, max_tile_bytes: int | None = None) -> None:
+        self.variant = Variant.parse(variant)
+        self.tables = self._make_tables(self.variant, seed, perm, gradients)
+        self.seed = None if seed is None else int(seed)
+        self.octaves = checks.positive_int("octaves", octaves, checks.MAX_OCTAVES)
+        self.lacunarity = checks.finite_real("lacunarity", lacunarity, positive=True)
+        self.gain = checks.finite_real("gain", gain, positive=True)
+        self.fractal = checks.choice("fractal", fractal, FRACTALS)
+        self.period = checks.period(period)
+        self.dtype = checks.dtype(dtype)
+        if max_tile_bytes is not None:
+            max_tile_bytes = checks.positive_int("max_tile_bytes", max_tile_bytes)
+
+        self.queue = resolve_queue(device)
+        self.context = self.queue.context
+        self.device = self.queue.device
+        self._device_spec = device if isinstance(device, str) else None
+        if self.dtype == np.float64 and not supports_fp64(self.device):
+            raise ValueError(f"dtype='float64' needs a device with double precision; "
+                             f"{self.device.name.strip()} has none (use dtype='float32')")
+        limit = int(self.device.max_mem_alloc_size)
+        self.max_tile_bytes = min(max_tile_bytes or DEFAULT_TILE_BYTES, limit)
+
+        options = BuildOptions(self.variant, self.dtype == np.float64, self.octaves, self.fractal == "turbulence")
+        self.program = get_program(self.context, options)
+        weights = np.array([self.gain**o for o in range(self.octaves)], dtype=np.float64)
+        self._weights = self._upload((weights / weights.sum()).astype(self.dtype))
+        self._tables_on_device: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
+
+    # --- construction helpers -----------------------------------------------------------
+
+    @staticmethod
+    def _make_tables(variant: Variant, seed, perm, gradients) -> Tables:
+        if seed is not None and perm is not None:
+            raise ValueError("give either seed or perm, not both")
+        if gradients is not None:
+            if variant.gradients != "random":
+                raise ValueError("gradients tables are read only by the 'random' gradient set; "
+                                 f"variant {variant.name!r} uses the 16 edge gradients")
+            if not isinstance(gradients, Mapping):
+                raise TypeError("gradients must be a mapping {dim: table} with dim in 1, 2, 3")
+        if seed is not None:
+            tables = Tables.from_seed(seed)
+        elif variant.gradients == "random":
+            tables = Tables.noise_c()
+        else:
+            tables = Tables.improved()
+        if perm is not None or gradients is not None:
+            tables = Tables.from_arrays(tables.perm if perm is None else perm, gradients, fallback=tables)
+        return tables
+
+    def parameters(self) -> dict:
+        """Everything that determines the values (not the device): enough to rebuild this noise."""
+        params = {
+            "variant": self.variant.name, "fade": self.variant.fade, "gradients_set": self.variant.gradients,
+            "seed": self.seed, "octaves": self.octaves, "lacunarity": self.lacunarity, "gain": self.gain,
+            "fractal": self.fractal, "period": list(self.period) if self.period else None,
+            "dtype": self.dtype.name, "tables": self.tables.source,
+        }
+        if self.tables.source == "user":
+            params["perm"] = list(self.tables.perm)
+            params["gradient_tables"] = {1: list(self.tables.g1), 2: [list(g) for g in self.tables.g2],
+                                         3: [list(g) for g in self.tables.g3]}
+        return params
+
+    @classmethod
+    def from_parameters(cls, params: Mapping, device: DeviceLike = None, **overrides) -> "Noise":
+        """Rebuild a Noise from :meth:`parameters` (e.g. in another process)."""
+        kwargs = dict(
+            variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
+            octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
+            fractal=params["fractal"], period=params.get("period"), dtype=params["dtype"], device=device,
+        )
+        if "perm" in params:
+            kwargs["perm"] = params["perm"]
+            if params["gradients_set"] == "random":
+                kwargs["gradients"] = {int(k): v for k, v in params["gradient_tables"].items()}
+        kwargs.update(overrides)
+        return cls(**kwargs)
+
+    def __reduce__(self):
+        # Pickle the parameters, never the context: the receiving process picks its own device.
+        return (_rebuild, (self.parameters(), self._device_spec))
+
+    def __repr__(self) -> str:
+        extra = "" if self.octaves == 1 else (f", octaves={self.octaves}, lacunarity={self.lacunarity}, "
+                                              f"gain={self.gain}, fractal={self.fractal!r}")
+        period = f", period={self.period}" if self.period else ""
+        return (f"Noise({self.variant.name!r}, tables={self.tables.source!r}{extra}{period}, "
+                f"dtype={self.dtype.name!r}, device={self.device.name.strip()!r})")
+
+    # --- device buffers -------------------------------------------------------------------
+
+    def _upload(self, array: np.ndarray) -> cl.Buffer:
+        flags = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
+        return cl.Buffer(self.context, flags, hostbuf=np.ascontiguousarray(array))
+
+    def _tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer]:
+        if dim not in self._tables_on_device:
+            perm, grad = self.tables.device_arrays(dim, self.dtype)
+            self._tables_on_device[dim] = (self._upload(perm), self._upload(grad))
+        return self._tables_on_device[dim]
+
+    def _axis_periods(self, dim: int) -> list[int | None]:
+        if self.period is None:
+            return [None] * dim
+        return list(self.period[:dim]) + [None] * (dim - len(self.period))
+
+    # --- evaluation -----------------------------------------------------------------------
+
+    def at(self, points) -> np.ndarray:
+        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,)."""
+        pts = checks.points(points)
+        n, dim = pts.shape
+        self._check_range(np.abs(pts).max(initial=0.0), "points")
+        result = np.empty(n, dtype=self.dtype)
+        if n == 0:
+            return result
+        perm_buf, grad_buf = self._tables_for(dim)
+        periods = self._axis_periods(dim)
+        per_point = self.dtype.itemsize + self.octaves * dim * (4 + self.dtype.itemsize)
+        chunk = max(1, self.max_tile_bytes // per_point)
+        out_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY, min(n, chunk) * self.dtype.itemsize)
+        for start in range(0, n, chunk):
+            stop = min(n, start + chunk)
+            cells, fractions = lattice.point_tables(pts[start:stop], self.octaves, self.lacunarity,
+                                                    periods, self.dtype)
+            self.program.launch(self.queue, "points", (stop - start,), out_buf, stop - start, dim,
+                                self._upload(cells), self._upload(fractions), perm_buf, grad_buf,
+                                self._weights)
+            cl.enqueue_copy(self.queue, result[start:stop], out_buf)
+        return result
+
+    def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
+        """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
+
+        ``out`` may be a numpy array (a ``numpy.memmap`` included) or a ``pyopencl.array.Array``
+        of that shape and dtype; ``on_device=True`` returns a device-resident array instead of
+        a numpy one. Grids larger than ``max_tile_bytes`` are computed tile by tile; every
+        value depends only on its own coordinates, so the result does not depend on tiling.
+        """
+        shape = checks.shape(shape)
+        dim = len(shape)
+        origin = checks.per_axis("origin", origin, dim)
+        step = checks.per_axis("step", step, dim)
+        sizes_xyz = tuple(reversed(shape))
+        far = max((abs(o) + abs(s) * max(n - 1, 0) for o, s, n in zip(origin, step, sizes_xyz)), default=0.0)
+        self._check_range(far, "origin and step")
+
+        if on_device or isinstance(out, cl_array.Array):
+            return self._grid_on_device(shape, origin, step, out)
+        result = self._host_output(shape, out)
+        if result.size == 0:
+            return result
+
+        itemsize = self.dtype.itemsize
+        per_sample = itemsize + (self.octaves * (4 + itemsize) if dim == 1 else 0)
+        block = tile_shape(shape, self.max_tile_bytes // per_sample)
+        device_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY, int(np.prod(block)) * itemsize)
+        staging = None
+        for region in tiles(shape, block):
+            self._run_grid(device_buf, region, origin, step)
+            view = result[region]
+            if view.flags.c_contiguous:
+                cl.enqueue_copy(self.queue, view, device_buf)
+            else:
+                tile_dims = tuple(s.stop - s.start for s in region)
+                if staging is None:
+                    staging = np.empty(int(np.prod(block)), dtype=self.dtype)
+                host_tile = staging[: int(np.prod(tile_dims))].reshape(tile_dims)
+                cl.enqueue_copy(self.queue, host_tile, device_buf)
+                view[...] = host_tile
+        return result
+
+    def _run_grid(self, buffer: cl.Buffer, region: tuple[slice, ...], origin, step) -> cl.Event:
+        """Launch the grid kernel for one C-ordered block ``region`` into ``buffer``."""
+        dim = len(region)
+        perm_buf, grad_buf = self._tables_for(dim)
+        periods = self._axis_periods(dim)
+        region_xyz = tuple(reversed(region))
+        sizes = [s.stop - s.start for s in region_xyz]
+        axis_args = []
+        for axis in range(dim):
+            cells, fractions = lattice.axis_tables(origin[axis], step[axis], region_xyz[axis].start, sizes[axis],
+                                                   self.octaves, self.lacunarity, periods[axis], self.dtype)
+            axis_args += [self._upload(cells), self._upload(fractions)]
+        return self.program.launch(self.queue, f"grid{dim}", tuple(sizes), buffer, *sizes, *axis_args,
+                                   perm_buf, grad_buf, self._weights)
+
+    def _host_output(self, shape: tuple[int, ...], out) -> np.ndarray:
+        if out is None:
+            nbytes = int(np.prod(shape, dtype=object)) * self.dtype.itemsize
+            memory = _host_memory_bytes()
+            if memory is not None and nbytes > memory:
+                raise MemoryError(f"a grid of shape {shape} needs {nbytes / 2**30:.1f} GiB, more than this "
+                                  f"machine's {memory / 2**30:.1f} GiB of memory: pass out=numpy.memmap(...) "
+                                  "or write a chunked store")
+            return np.empty(shape, dtype=self.dtype)
+        if not isinstance(out, np.ndarray):
+            raise TypeError(f"out must be a numpy array or a pyopencl.array.Array, got {type(out).__name__}")
+        if out.shape != shape or out.dtype != self.dtype:
+            raise ValueError(f"out must have shape {shape} and dtype {self.dtype.name}, "
+                             f"got shape {out.shape} and dtype {out.dtype}")
+        if not out.flags.writeable:
+            raise ValueError("out must be writeable")
+        return out
+
+    def _grid_on_device(self, shape, origin, step, out) -> cl_array.Array:
+        nbytes = int(np.prod(shape)) * self.dtype.itemsize
+        if nbytes > self.device.max_mem_alloc_size:
+            raise ValueError(f"a device-resident grid of shape {shape} needs {nbytes} bytes, more than the "
+                             f"device's largest allocation ({self.device.max_mem_alloc_size}); "
+                             "generate it into host memory (tiled) instead")
+        if out is None:
+            out = cl_array.empty(self.queue, shape, self.dtype)
+        elif out.shape != shape or out.dtype != self.dtype or not out.flags.c_contiguous:
+            raise ValueError(f"out must be a C-contiguous device array of shape {shape} and dtype "
+                             f"{self.dtype.name}, got shape {out.shape} and dtype {out.dtype}")
+        elif out.context != self.context:
+            raise ValueError("out lives in another OpenCL context than this Noise")
+        if out.size:
+            region = tuple(slice(0, n) for n in shape)
+            self._run_grid(out.base_data, region, origin, step)
+        return out
+
+    def _check_range(self, largest: float, name: str) -> None:
+        """Coordinates times the top octave's frequency must stay finite in float64."""
+        if not np.isfinite(largest * self.lacunarity ** (self.octaves - 1)):
+            raise ValueError(f"{name} reach coordinates too large for {self.octaves} octaves at lacunarity "
+                             f"{self.lacunarity} (float64 overflow)")
+
+
+def _rebuild(params: Mapping, device_spec: str | None) -> Noise:
+    return Noise.from_parameters(params, device=device_spec)

@@ -1,0 +1,112 @@
+"""Building the noise kernels: one program per (context, build options), kernels fetched once.
+
+``get_program(context, options)`` returns a cached :class:`NoiseProgram`; the cache is keyed
+weakly by context (a dropped context drops its programs) and ``clear_program_cache()``
+empties it. Kernel scalar argument dtypes are set once, when the program is built.
+"""
+
+from __future__ import annotations
+
+import threading
+import weakref
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pyopencl as cl
+
+from .variants import Variant
+
+KERNEL_FILE = "perlin.cl"
+
+
+def kernel_source_dir() -> Path:
+    """Where the ``.cl`` files are: inside the installed package, or the source tree's ``kernels/``."""
+    packaged = Path(str(resources.files("pyperlin_cl"))) / "kernels"
+    if (packaged / KERNEL_FILE).is_file():
+        return packaged
+    source_tree = Path(__file__).resolve().parent.parent / "kernels"
+    if (source_tree / KERNEL_FILE).is_file():
+        return source_tree
+    raise FileNotFoundError(f"{KERNEL_FILE} not found in {packaged} or {source_tree}: broken installation")
+
+
+@dataclass(frozen=True)
+class BuildOptions:
+    """Everything that changes the compiled kernels; one program is built per distinct value."""
+
+    variant: Variant
+    double: bool
+    octaves: int
+    turbulence: bool
+
+    def defines(self) -> list[str]:
+        """The ``-D`` options for the OpenCL compiler."""
+        return [
+            f"-DREAL_DOUBLE={int(self.double)}",
+            f"-DFADE_QUINTIC={int(self.variant.fade == 'quintic')}",
+            f"-DGRADIENTS_EDGES={int(self.variant.gradients == 'edges')}",
+            f"-DOCTAVES={self.octaves}",
+            f"-DTURBULENCE={int(self.turbulence)}",
+        ]
+
+
+class NoiseProgram:
+    """A built program and its kernels, with scalar argument dtypes set.
+
+    pyopencl kernels hold their arguments between set and enqueue, so launches go through
+    :meth:`launch`, which serialises them per program (safe from many threads).
+    """
+
+    _SCALARS = {
+        "grid1": [None, np.int32] + [None] * 5,
+        "grid2": [None, np.int32, np.int32] + [None] * 7,
+        "grid3": [None, np.int32, np.int32, np.int32] + [None] * 9,
+        "points": [None, np.int64, np.int32] + [None] * 5,
+    }
+
+    def __init__(self, context: cl.Context, options: BuildOptions) -> None:
+        source = (kernel_source_dir() / KERNEL_FILE).read_text()
+        try:
+            self.program = cl.Program(context, source).build(options=options.defines())
+        except cl.RuntimeError as error:
+            raise RuntimeError(f"building {KERNEL_FILE} with {options.defines()} failed: {error}") from error
+        self.options = options
+        self.kernels: dict[str, cl.Kernel] = {}
+        for name, dtypes in self._SCALARS.items():
+            kernel = getattr(self.program, name)
+            kernel.set_scalar_arg_dtypes(dtypes)
+            self.kernels[name] = kernel
+        self._lock = threading.Lock()
+
+    def launch(self, queue: cl.CommandQueue, name: str, global_size, *args) -> cl.Event:
+        """Enqueue kernel ``name`` over ``global_size`` (local size left to the runtime)."""
+        with self._lock:
+            return self.kernels[name](queue, global_size, None, *args)
+
+
+_cache: "weakref.WeakKeyDictionary[cl.Context, dict[BuildOptions, NoiseProgram]]" = weakref.WeakKeyDictionary()
+_cache_lock = threading.Lock()
+
+
+def get_program(context: cl.Context, options: BuildOptions) -> NoiseProgram:
+    """The program for (context, options), built on first use and reused after."""
+    with _cache_lock:
+        per_context = _cache.setdefault(context, {})
+        program = per_context.get(options)
+        if program is None:
+            program = per_context[options] = NoiseProgram(context, options)
+        return program
+
+
+def clear_program_cache() -> None:
+    """Forget every built program (the next use rebuilds; pyopencl's binary cache may still help)."""
+    with _cache_lock:
+        _cache.clear()
+
+
+def cached_program_count() -> int:
+    """How many programs the cache holds now (for tests and diagnostics)."""
+    with _cache_lock:
+        return sum(len(v) for v in _cache.values())
