@@ -8,6 +8,8 @@
  *                             cube-edge gradients picked by hash & 15 (ImprovedNoise.java)
  *   -D OCTAVES=n              octaves of the fractal sum (known at build time: unrolled)
  *   -D TURBULENCE=0|1         sum noise (fBm) or |noise| (turbulence)
+ *   -D GRID_RUNS=0|1          grid kernels: one work-item per sample (grid1/2/3) or one per run
+ *                             of samples along x (grid1_runs/2_runs/3_runs, see below)
  *
  * Coordinates arrive already split on the host (in float64): per axis and octave, a packed
  * lattice cell  c = x0 | (x1 << 8)  with x0, x1 the table indices of the cell's two corners
@@ -124,6 +126,8 @@ INLINE real octave_value(real n)
 #endif
 }
 
+#if !GRID_RUNS
+
 /* ---- grids: one work-item per sample; per-axis cell/fraction tables, octave-major ---- */
 
 __kernel void grid1(__global real *out, const int nx,
@@ -167,6 +171,203 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
                                                 perm, grad));
     out[((long)k * ny + j) * nx + i] = acc;
 }
+
+#else /* GRID_RUNS */
+
+/* ---- grids: one work-item per run of samples along x (a "chunk" of a row) ----
+ *
+ * Samples of one row (fixed y, z) that fall in the same lattice cell share the cell's eight
+ * corner hashes and gradients, and the y/z parts of the dot products and of the blend. With
+ * d = g . (x, yo, zo) = gx x + k per corner, blending the four corners of each x side over
+ * y and z (weights fade(y), fade(z)) leaves two linear functions of the x fraction:
+ *     a(x) = A1 x + A0  (side x0)      b(x) = B1 (x - 1) + B0  (side x1)
+ * and the noise is a + u (b - a) with u = fade(x). Per cell we compute A1, A0 and
+ * D1 = B1 - A1, D0 = B0 - B1 - A0; per sample only n = (A1 x + A0) + u (D1 x + D0).
+ *
+ * The host cuts each row, per octave, into segments of samples sharing a cell, also cut at
+ * chunk boundaries: seg_start lists every segment's first sample (then nx, per octave), and
+ * chunk_first[o * (nchunks + 1) + c] is the first segment of chunk c in octave o. A sample's
+ * value depends only on its cell, its row and its fraction, never on where a chunk or a tile
+ * starts, so the result is bitwise the same for any tiling.
+ *
+ * Tables: perm here is int (word loads gather better than bytes), and grad is folded: the
+ * gradient of each partial hash with the last lookups done (pyperlin_cl/runs.py).
+ */
+
+/* The per-cell constants of one x side: blend of four corners (gx and k) over y then z. */
+INLINE void side_blend(real v, real w, real gx00, real gx10, real gx01, real gx11,
+                       real k00, real k10, real k01, real k11, real *slope, real *offset)
+{
+    *slope = lerp(w, lerp(v, gx00, gx10), lerp(v, gx01, gx11));
+    *offset = lerp(w, lerp(v, k00, k10), lerp(v, k01, k11));
+}
+
+/* What a row (fixed y, z) shares in one octave: corner indices, fractions, fades. */
+typedef struct {
+    int y0, y1, z0, z1;
+    real y, ym, z, zm, v, w;
+} row_t;
+
+INLINE row_t row_of(int cy, real y, int cz, real z)
+{
+    row_t r;
+    r.y0 = corner0(cy); r.y1 = corner1(cy); r.z0 = corner0(cz); r.z1 = corner1(cz);
+    r.y = y; r.ym = y - (real)1; r.z = z; r.zm = z - (real)1; r.v = fade(y); r.w = fade(z);
+    return r;
+}
+
+/* The per-cell constants (A1, A0, D1, D0) of the noise along a row, for x cell cx.
+ * grad here is the folded table: the gradient of partial hash P[P[X]+Y]+Z, 4 reals a row. */
+INLINE void cell3(int cx, row_t r, __global const int *perm, __global const real *grad,
+                  real *A1, real *A0, real *D1, real *D0)
+{
+    const int a0 = perm[corner0(cx)], a1 = perm[corner1(cx)];
+    const int b00 = perm[a0 + r.y0], b10 = perm[a1 + r.y0], b01 = perm[a0 + r.y1], b11 = perm[a1 + r.y1];
+#define CORNER(name, b, zc, yo, zo) \
+    __global const real *name = grad + 4 * ((b) + (zc)); \
+    const real name##_k = name[1] * (yo) + name[2] * (zo);
+    CORNER(g000, b00, r.z0, r.y, r.z)  CORNER(g010, b01, r.z0, r.ym, r.z)
+    CORNER(g001, b00, r.z1, r.y, r.zm) CORNER(g011, b01, r.z1, r.ym, r.zm)
+    CORNER(g100, b10, r.z0, r.y, r.z)  CORNER(g110, b11, r.z0, r.ym, r.z)
+    CORNER(g101, b10, r.z1, r.y, r.zm) CORNER(g111, b11, r.z1, r.ym, r.zm)
+#undef CORNER
+    real B1, B0;
+    side_blend(r.v, r.w, g000[0], g010[0], g001[0], g011[0], g000_k, g010_k, g001_k, g011_k, A1, A0);
+    side_blend(r.v, r.w, g100[0], g110[0], g101[0], g111[0], g100_k, g110_k, g101_k, g111_k, &B1, &B0);
+    *D1 = B1 - *A1;
+    *D0 = B0 - B1 - *A0;
+}
+
+/* 2D: grad is the folded table indexed by P[X]+Y, 2 reals a row. */
+INLINE void cell2(int cx, int y0, int y1, real y, real ym, real v, __global const int *perm,
+                  __global const real *grad, real *A1, real *A0, real *D1, real *D0)
+{
+    const int a0 = perm[corner0(cx)], a1 = perm[corner1(cx)];
+    __global const real *g00 = grad + 2 * (a0 + y0), *g01 = grad + 2 * (a0 + y1);
+    __global const real *g10 = grad + 2 * (a1 + y0), *g11 = grad + 2 * (a1 + y1);
+    *A1 = lerp(v, g00[0], g01[0]);
+    *A0 = lerp(v, g00[1] * y, g01[1] * ym);
+    const real B1 = lerp(v, g10[0], g11[0]), B0 = lerp(v, g10[1] * y, g11[1] * ym);
+    *D1 = B1 - *A1;
+    *D0 = B0 - B1 - *A0;
+}
+
+/* 1D: grad is the folded table indexed by X. */
+INLINE void cell1(int cx, __global const real *grad, real *A1, real *A0, real *D1, real *D0)
+{
+    const real g0 = grad[corner0(cx)], g1 = grad[corner1(cx)];
+    *A1 = g0;
+    *A0 = (real)0;
+    *D1 = g1 - g0;
+    *D0 = -g1;
+}
+
+INLINE real along_x(real x, real A1, real A0, real D1, real D0)
+{
+    return (A1 * x + A0) + fade(x) * (D1 * x + D0);
+}
+
+INLINE void accumulate(__global real *restrict out, int i, real weight, real n, int first)
+{
+    if (first)
+        out[i] = (real)0 + weight * octave_value(n);
+    else
+        out[i] += weight * octave_value(n);
+}
+
+/* The samples of chunk c in one octave. Coherent octaves (several samples a cell) walk the
+ * segments, computing the cell constants once per segment; the others compute them per
+ * sample in a loop the compiler vectorises. Both evaluate the very same expressions, so a
+ * sample's value does not depend on the path either. */
+#define RUN_OCTAVE(CELL_CONSTANTS)                                                              \
+    {                                                                                           \
+        const int s_begin = chunk_first[o * (nchunks + 1) + c];                                 \
+        const int s_end = chunk_first[o * (nchunks + 1) + c + 1];                               \
+        if ((coherent >> o) & 1) {                                                              \
+            for (int s = s_begin; s < s_end; ++s) {                                             \
+                const int start = seg_start[s], stop = seg_start[s + 1];                        \
+                const int cx = cells[start];                                                    \
+                real A1, A0, D1, D0;                                                            \
+                CELL_CONSTANTS;                                                                 \
+                if (o == 0)                                                                     \
+                    for (int i = start; i < stop; ++i)                                          \
+                        row[i] = (real)0 + weight * octave_value(along_x(fracs[i], A1, A0, D1, D0)); \
+                else                                                                            \
+                    for (int i = start; i < stop; ++i)                                          \
+                        row[i] += weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));     \
+            }                                                                                   \
+        } else {                                                                                \
+            const int i_end = seg_start[s_end];                                                 \
+            for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
+                const int cx = cells[i];                                                        \
+                real A1, A0, D1, D0;                                                            \
+                CELL_CONSTANTS;                                                                 \
+                accumulate(row, i, weight, along_x(fracs[i], A1, A0, D1, D0), o == 0);          \
+            }                                                                                   \
+        }                                                                                       \
+    }
+
+__kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks, const ulong coherent,
+                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
+                         __global const int *restrict cell_x, __global const real *restrict frac_x,
+                         __global const int *restrict perm, __global const real *restrict grad,
+                         __global const real *restrict weights)
+{
+    const int c = get_global_id(0);
+    __global real *row = out;
+#pragma unroll
+    for (int o = 0; o < OCTAVES; ++o) {
+        const real weight = weights[o];
+        __global const int *cells = cell_x + (long)o * nx;
+        __global const real *fracs = frac_x + (long)o * nx;
+        RUN_OCTAVE(cell1(cx, grad, &A1, &A0, &D1, &D0))
+    }
+}
+
+__kernel void grid2_runs(__global real *restrict out, const int nx, const int ny, const int nchunks,
+                         const ulong coherent,
+                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
+                         __global const int *restrict cell_x, __global const real *restrict frac_x,
+                         __global const int *restrict cell_y, __global const real *restrict frac_y,
+                         __global const int *restrict perm, __global const real *restrict grad,
+                         __global const real *restrict weights)
+{
+    const int c = get_global_id(0), j = get_global_id(1);
+    __global real *row = out + (long)j * nx;
+#pragma unroll
+    for (int o = 0; o < OCTAVES; ++o) {
+        const real weight = weights[o];
+        __global const int *cells = cell_x + (long)o * nx;
+        __global const real *fracs = frac_x + (long)o * nx;
+        const int cy = cell_y[o * ny + j];
+        const int y0 = corner0(cy), y1 = corner1(cy);
+        const real y = frac_y[o * ny + j], ym = y - (real)1, v = fade(y);
+        RUN_OCTAVE(cell2(cx, y0, y1, y, ym, v, perm, grad, &A1, &A0, &D1, &D0))
+    }
+}
+
+__kernel void grid3_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nchunks,
+                         const ulong coherent,
+                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
+                         __global const int *restrict cell_x, __global const real *restrict frac_x,
+                         __global const int *restrict cell_y, __global const real *restrict frac_y,
+                         __global const int *restrict cell_z, __global const real *restrict frac_z,
+                         __global const int *restrict perm, __global const real *restrict grad,
+                         __global const real *restrict weights)
+{
+    const int c = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+    __global real *row = out + ((long)k * ny + j) * nx;
+#pragma unroll
+    for (int o = 0; o < OCTAVES; ++o) {
+        const real weight = weights[o];
+        __global const int *cells = cell_x + (long)o * nx;
+        __global const real *fracs = frac_x + (long)o * nx;
+        const row_t r = row_of(cell_y[o * ny + j], frac_y[o * ny + j], cell_z[o * nz + k], frac_z[o * nz + k]);
+        RUN_OCTAVE(cell3(cx, r, perm, grad, &A1, &A0, &D1, &D0))
+    }
+}
+
+#endif /* GRID_RUNS */
 
 /* ---- point sets: cells and fractions laid out [octave][axis][point] ---- */
 

@@ -16,12 +16,14 @@ import pyopencl.array as cl_array
 
 from . import checks, lattice
 from .device import DeviceLike, resolve_queue, supports_fp64
-from .program import BuildOptions, get_program
+from .program import GRID_IMPLS, BuildOptions, get_program
+from .runs import chunk_count, coherent_octaves, folded_gradients, segments
 from .tables import Tables
 from .tiling import tile_shape, tiles
 from .variants import Variant
 
 FRACTALS = ("fbm", "turbulence")
+IMPLS = ("auto",) + GRID_IMPLS
 DEFAULT_TILE_BYTES = 256 * 2**20
 
 
@@ -46,13 +48,17 @@ class Noise:
     device : None (default device, or ``PYOPENCL_CTX``), a string, or a pyopencl
         Device / Context / CommandQueue.
     max_tile_bytes : largest device buffer one tile of output may take.
+    impl : grid kernel implementation: ``"direct"`` (one work-item per sample), ``"runs"``
+        (one work-item per run of samples along x, hashing each lattice cell once), or
+        ``"auto"`` (default): ``runs`` on CPU devices, ``direct`` on others. All agree with
+        :mod:`pyperlin_cl.reference` to the same tolerance; they may differ in the last bits.
     """
 
     def __init__(self, variant: "str | Variant" = "improved", *, seed: int | None = None,
                  perm: Sequence[int] | None = None, gradients: Mapping[int, object] | None = None,
                  octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
                  period: "int | Sequence[int] | None" = None, dtype="float32",
-                 device: DeviceLike = None, max_tile_bytes: int | None = None) -> None:
+                 device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto") -> None:
         self.variant = Variant.parse(variant)
         self.tables = self._make_tables(self.variant, seed, perm, gradients)
         self.seed = None if seed is None else int(seed)
@@ -62,6 +68,7 @@ class Noise:
         self.fractal = checks.choice("fractal", fractal, FRACTALS)
         self.period = checks.period(period)
         self.dtype = checks.dtype(dtype)
+        self.impl_requested = checks.choice("impl", impl, IMPLS)
         if max_tile_bytes is not None:
             max_tile_bytes = checks.positive_int("max_tile_bytes", max_tile_bytes)
 
@@ -75,13 +82,23 @@ class Noise:
         limit = int(self.device.max_mem_alloc_size)
         self.max_tile_bytes = min(max_tile_bytes or DEFAULT_TILE_BYTES, limit)
 
-        options = BuildOptions(self.variant, self.dtype == np.float64, self.octaves, self.fractal == "turbulence")
+        self.impl = self._resolve_impl(self.impl_requested, self.device)
+        options = BuildOptions(self.variant, self.dtype == np.float64, self.octaves, self.fractal == "turbulence",
+                               self.impl)
         self.program = get_program(self.context, options)
         weights = np.array([self.gain**o for o in range(self.octaves)], dtype=np.float64)
         self._weights = self._upload((weights / weights.sum()).astype(self.dtype))
-        self._tables_on_device: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
+        self._tables_on_device: dict[object, tuple[cl.Buffer, cl.Buffer]] = {}
 
     # --- construction helpers -----------------------------------------------------------
+
+    @staticmethod
+    def _resolve_impl(impl: str, device: cl.Device) -> str:
+        """``auto``: the run-walking kernels on CPUs (long loops per work-item suit them, and
+        they measure fastest there: ``pyperlin-cl bench``); one work-item per sample elsewhere."""
+        if impl != "auto":
+            return impl
+        return "runs" if device.type & cl.device_type.CPU else "direct"
 
     @staticmethod
     def _make_tables(variant: Variant, seed, perm, gradients) -> Tables:
@@ -109,7 +126,7 @@ class Noise:
             "variant": self.variant.name, "fade": self.variant.fade, "gradients_set": self.variant.gradients,
             "seed": self.seed, "octaves": self.octaves, "lacunarity": self.lacunarity, "gain": self.gain,
             "fractal": self.fractal, "period": list(self.period) if self.period else None,
-            "dtype": self.dtype.name, "tables": self.tables.source,
+            "dtype": self.dtype.name, "tables": self.tables.source, "impl": self.impl_requested,
         }
         if self.tables.source == "user":
             params["perm"] = list(self.tables.perm)
@@ -124,6 +141,7 @@ class Noise:
             variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
             octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
             fractal=params["fractal"], period=params.get("period"), dtype=params["dtype"], device=device,
+            impl=params.get("impl", "auto"),
         )
         if "perm" in params:
             kwargs["perm"] = params["perm"]
@@ -140,8 +158,9 @@ class Noise:
         extra = "" if self.octaves == 1 else (f", octaves={self.octaves}, lacunarity={self.lacunarity}, "
                                               f"gain={self.gain}, fractal={self.fractal!r}")
         period = f", period={self.period}" if self.period else ""
+        impl = "" if self.impl_requested == "auto" else f", impl={self.impl!r}"
         return (f"Noise({self.variant.name!r}, tables={self.tables.source!r}{extra}{period}, "
-                f"dtype={self.dtype.name!r}, device={self.device.name.strip()!r})")
+                f"dtype={self.dtype.name!r}{impl}, device={self.device.name.strip()!r})")
 
     # --- device buffers -------------------------------------------------------------------
 
@@ -150,10 +169,23 @@ class Noise:
         return cl.Buffer(self.context, flags, hostbuf=np.ascontiguousarray(array))
 
     def _tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer]:
+        """perm (uint8) and gradient tables as the points and ``direct`` grid kernels read them."""
         if dim not in self._tables_on_device:
             perm, grad = self.tables.device_arrays(dim, self.dtype)
             self._tables_on_device[dim] = (self._upload(perm), self._upload(grad))
         return self._tables_on_device[dim]
+
+    def _grid_tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer]:
+        """The tables of this Noise's grid kernels: for ``runs``, perm as int32 (word gathers) and
+        the gradients folded per partial hash (:func:`pyperlin_cl.runs.folded_gradients`)."""
+        if self.impl == "direct":
+            return self._tables_for(dim)
+        key = ("runs", dim)
+        if key not in self._tables_on_device:
+            perm, grad = self.tables.device_arrays(dim, self.dtype)
+            folded = folded_gradients(perm, self.variant.gradients, dim, grad, self.dtype)
+            self._tables_on_device[key] = (self._upload(perm.astype(np.int32)), self._upload(folded))
+        return self._tables_on_device[key]
 
     def _axis_periods(self, dim: int) -> list[int | None]:
         if self.period is None:
@@ -229,16 +261,27 @@ class Noise:
     def _run_grid(self, buffer: cl.Buffer, region: tuple[slice, ...], origin, step) -> cl.Event:
         """Launch the grid kernel for one C-ordered block ``region`` into ``buffer``."""
         dim = len(region)
-        perm_buf, grad_buf = self._tables_for(dim)
+        perm_buf, grad_buf = self._grid_tables_for(dim)
         periods = self._axis_periods(dim)
         region_xyz = tuple(reversed(region))
         sizes = [s.stop - s.start for s in region_xyz]
         axis_args = []
+        x_cells = None
         for axis in range(dim):
             cells, fractions = lattice.axis_tables(origin[axis], step[axis], region_xyz[axis].start, sizes[axis],
                                                    self.octaves, self.lacunarity, periods[axis], self.dtype)
             axis_args += [self._upload(cells), self._upload(fractions)]
-        return self.program.launch(self.queue, f"grid{dim}", tuple(sizes), buffer, *sizes, *axis_args,
+            if axis == 0:
+                x_cells = cells
+        name = self.program.grid_kernel_name(dim)
+        if self.impl == "direct":
+            return self.program.launch(self.queue, name, tuple(sizes), buffer, *sizes, *axis_args,
+                                       perm_buf, grad_buf, self._weights)
+        nchunks = chunk_count(sizes[0])
+        chunk_first, seg_start = segments(x_cells, sizes[0], self.octaves)
+        coherent = coherent_octaves(step[0], self.lacunarity, self.octaves)
+        return self.program.launch(self.queue, name, (nchunks, *sizes[1:]), buffer, *sizes, nchunks, coherent,
+                                   self._upload(chunk_first), self._upload(seg_start), *axis_args,
                                    perm_buf, grad_buf, self._weights)
 
     def _host_output(self, shape: tuple[int, ...], out) -> np.ndarray:

@@ -20,6 +20,10 @@ from .variants import Variant
 
 KERNEL_FILE = "perlin.cl"
 
+#: Grid kernel implementations: one work-item per sample, or one per run of samples along x
+#: that hashes each lattice cell once (see kernels/perlin.cl).
+GRID_IMPLS = ("direct", "runs")
+
 
 def kernel_source_dir() -> Path:
     """Where the ``.cl`` files are: inside the installed package, or the source tree's ``kernels/``."""
@@ -40,6 +44,11 @@ class BuildOptions:
     double: bool
     octaves: int
     turbulence: bool
+    impl: str = "direct"
+
+    def __post_init__(self) -> None:
+        if self.impl not in GRID_IMPLS:
+            raise ValueError(f"impl must be one of {GRID_IMPLS}, got {self.impl!r}")
 
     def defines(self) -> list[str]:
         """The ``-D`` options for the OpenCL compiler."""
@@ -49,6 +58,7 @@ class BuildOptions:
             f"-DGRADIENTS_EDGES={int(self.variant.gradients == 'edges')}",
             f"-DOCTAVES={self.octaves}",
             f"-DTURBULENCE={int(self.turbulence)}",
+            f"-DGRID_RUNS={int(self.impl == 'runs')}",
         ]
 
 
@@ -60,10 +70,17 @@ class NoiseProgram:
     """
 
     _SCALARS = {
-        "grid1": [None, np.int32] + [None] * 5,
-        "grid2": [None, np.int32, np.int32] + [None] * 7,
-        "grid3": [None, np.int32, np.int32, np.int32] + [None] * 9,
-        "points": [None, np.int64, np.int32] + [None] * 5,
+        "direct": {
+            "grid1": [None, np.int32] + [None] * 5,
+            "grid2": [None, np.int32, np.int32] + [None] * 7,
+            "grid3": [None, np.int32, np.int32, np.int32] + [None] * 9,
+        },
+        "runs": {
+            "grid1_runs": [None, np.int32, np.int32, np.uint64] + [None] * 7,
+            "grid2_runs": [None, np.int32, np.int32, np.int32, np.uint64] + [None] * 9,
+            "grid3_runs": [None, np.int32, np.int32, np.int32, np.int32, np.uint64] + [None] * 11,
+        },
+        "common": {"points": [None, np.int64, np.int32] + [None] * 5},
     }
 
     def __init__(self, context: cl.Context, options: BuildOptions) -> None:
@@ -74,16 +91,20 @@ class NoiseProgram:
             raise RuntimeError(f"building {KERNEL_FILE} with {options.defines()} failed: {error}") from error
         self.options = options
         self.kernels: dict[str, cl.Kernel] = {}
-        for name, dtypes in self._SCALARS.items():
+        for name, dtypes in {**self._SCALARS[options.impl], **self._SCALARS["common"]}.items():
             kernel = getattr(self.program, name)
             kernel.set_scalar_arg_dtypes(dtypes)
             self.kernels[name] = kernel
         self._lock = threading.Lock()
 
-    def launch(self, queue: cl.CommandQueue, name: str, global_size, *args) -> cl.Event:
+    def grid_kernel_name(self, dim: int) -> str:
+        """The name of this program's grid kernel for ``dim`` dimensions."""
+        return f"grid{dim}" if self.options.impl == "direct" else f"grid{dim}_runs"
+
+    def launch(self, queue: cl.CommandQueue, name: str, global_size, *args, wait_for=None) -> cl.Event:
         """Enqueue kernel ``name`` over ``global_size`` (local size left to the runtime)."""
         with self._lock:
-            return self.kernels[name](queue, global_size, None, *args)
+            return self.kernels[name](queue, global_size, None, *args, wait_for=wait_for)
 
 
 _cache: "weakref.WeakKeyDictionary[cl.Context, dict[BuildOptions, NoiseProgram]]" = weakref.WeakKeyDictionary()

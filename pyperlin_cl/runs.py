@@ -1,0 +1,94 @@
+"""Cutting the x axis of a grid tile into runs of samples that share a lattice cell.
+
+The ``runs`` grid kernels give one work-item a chunk of a row (``RUN_CHUNK`` samples along
+x) and walk it segment by segment: a segment is a maximal run of consecutive samples in the
+same lattice cell, also cut at chunk boundaries. Per segment the kernel hashes the cell's
+corners once; per sample it does only arithmetic.
+
+Layout (per octave, concatenated over octaves, int32):
+
+* ``seg_start``: the first sample of every segment, then ``nx`` (so segment ``s`` covers
+  ``seg_start[s] .. seg_start[s + 1] - 1``);
+* ``chunk_first[o * (nchunks + 1) + c]``: the index in ``seg_start`` of chunk ``c``'s first
+  segment in octave ``o`` (entry ``nchunks`` points at that octave's closing ``nx``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Samples along x that one work-item of a ``runs`` kernel walks.
+RUN_CHUNK = 256
+
+
+def chunk_count(nx: int, chunk: int = RUN_CHUNK) -> int:
+    """How many chunks (work-items along x) cover ``nx`` samples."""
+    return -(-nx // chunk)
+
+
+def segments(cells: np.ndarray, nx: int, octaves: int, chunk: int = RUN_CHUNK) -> tuple[np.ndarray, np.ndarray]:
+    """``(chunk_first, seg_start)`` for octave-major packed cells of ``nx`` samples per octave."""
+    cells = np.asarray(cells).reshape(octaves, nx)
+    nchunks = chunk_count(nx, chunk)
+    boundaries = np.arange(nchunks + 1, dtype=np.int64) * chunk
+    boundaries[-1] = nx
+    starts, firsts = [], []
+    offset = 0
+    for octave in range(octaves):
+        row = cells[octave]
+        cut = np.empty(nx, dtype=bool)
+        cut[0] = True
+        np.not_equal(row[1:], row[:-1], out=cut[1:])
+        cut[::chunk] = True
+        first_samples = np.flatnonzero(cut)
+        firsts.append(np.searchsorted(first_samples, boundaries) + offset)
+        starts.append(first_samples)
+        starts.append(np.array([nx]))
+        offset += first_samples.size + 1
+    return np.concatenate(firsts).astype(np.int32), np.concatenate(starts).astype(np.int32)
+
+
+def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarray, dtype) -> np.ndarray:
+    """Gradient per partial hash, with the last permutation lookups folded in (512 entries).
+
+    The ``runs`` kernels read one entry per lattice corner, indexed by what the reference
+    hashes last: 3D ``P[P[X]+Y]+Z``, 2D ``P[X]+Y``, 1D ``X`` (all in 0..511, the doubled
+    range). Entries are the very table values the reference uses, so nothing is rounded
+    differently. 3D rows are padded to 4 components (one aligned load per corner).
+
+    ``perm`` is the doubled permutation (512 entries), ``table`` the doubled random-gradient
+    table (512 x dim) and ``EDGE`` vectors are those of :data:`pyperlin_cl.tables.EDGE_GRADIENTS`.
+    """
+    from .tables import EDGE_GRADIENTS
+
+    index = np.arange(2 * 256)
+    p = np.asarray(perm, dtype=np.int64)
+    if gradients == "edges":
+        hashed = {3: p[index], 2: p[p[index]], 1: p[p[p[index]]]}[dim]
+        vectors = np.asarray(EDGE_GRADIENTS, dtype=np.float64)[hashed & 15, :dim]
+    else:
+        rows = np.asarray(table, dtype=np.float64).reshape(2 * 256, dim)
+        vectors = {3: rows[index], 2: rows[p[index]], 1: rows[p[index]]}[dim]
+    width = 4 if dim == 3 else dim
+    folded = np.zeros((2 * 256, width), dtype=dtype)
+    folded[:, :dim] = vectors
+    return folded.ravel()
+
+
+#: An octave is walked segment by segment when its cells hold at least this many samples
+#: along x; sparser octaves compute the cell constants per sample (vectorised).
+COHERENT_SAMPLES_PER_CELL = 2.0
+
+
+def coherent_octaves(step_x: float, lacunarity: float, octaves: int) -> int:
+    """Bit o set when octave o has at least ``COHERENT_SAMPLES_PER_CELL`` samples a cell along x.
+
+    Depends only on the grid's step and the fractal settings, never on the tile, so every
+    tile of a grid takes the same path (and both paths give the same values anyway).
+    """
+    mask = 0
+    for octave in range(octaves):
+        cells_per_sample = abs(step_x) * lacunarity**octave
+        if cells_per_sample * COHERENT_SAMPLES_PER_CELL <= 1.0:
+            mask |= 1 << octave
+    return mask
