@@ -1,0 +1,182 @@
+"""Grid kernel implementations (``impl=``) against the pure-Python reference, and the
+bitwise independence of every sample from tiling, run start and work-group decomposition.
+
+Tolerances are those of the kernel tests: float32 1e-6 times the value bound (coordinates
+are split on the host in float64), float64 1e-12 times the bound.
+"""
+
+import pickle
+
+import numpy as np
+import pytest
+
+import pyperlin_cl as pn
+from pyperlin_cl import reference as R
+from pyperlin_cl import runs
+from pyperlin_cl.device import describe, resolve_queue
+from pyperlin_cl.program import GRID_IMPLS
+from pyperlin_cl.variants import ALL_VARIANTS
+
+DTYPES = ["float32", "float64"]
+OCTAVES = {
+    "single": dict(octaves=1),
+    "fbm3": dict(octaves=3, lacunarity=2.0, gain=0.5, fractal="fbm"),
+    "turbulence3": dict(octaves=3, lacunarity=1.9, gain=0.6, fractal="turbulence"),
+}
+# x steps give about 4 samples a cell at octave 0 (walked as runs) and under 2 from octave
+# 2 on (constants per sample), so both paths of the runs kernels are checked.
+GRIDS = {
+    1: dict(shape=(150,), origin=(-3.3,), step=(0.23,)),
+    2: dict(shape=(4, 30), origin=(1.6, -0.45), step=(0.27, 0.61)),
+    3: dict(shape=(2, 3, 21), origin=(0.3, -1.7, 2.2), step=(0.21, 0.53, 0.77)),
+}
+
+
+@pytest.fixture(scope="module")
+def queue():
+    return resolve_queue(None)
+
+
+def tolerance(dtype: str, bound: float) -> float:
+    return (1e-6 if dtype == "float32" else 1e-12) * max(1.0, bound)
+
+
+def make(queue, variant, dtype, impl, octaves="single", **kwargs) -> pn.Noise:
+    if dtype == "float64" and not describe(queue.device).fp64:
+        pytest.fail("this device has no fp64; select one with PYOPENCL_CTX")
+    return pn.Noise(variant, dtype=dtype, impl=impl, device=queue, **OCTAVES[octaves], **kwargs)
+
+
+def reference_grid(noise: pn.Noise, shape, origin, step, period=None) -> np.ndarray:
+    values = R.grid(shape, origin, step, noise.variant, noise.tables, octaves=noise.octaves,
+                    lacunarity=noise.lacunarity, gain=noise.gain, mode=noise.fractal, period=period)
+    return np.array(values).reshape(shape)
+
+
+@pytest.mark.parametrize("octaves", sorted(OCTAVES))
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_grid_matches_reference(queue, impl, variant, dim, dtype, octaves):
+    noise = make(queue, variant, dtype, impl, octaves)
+    grid = GRIDS[dim]
+    got = noise.grid(grid["shape"], origin=grid["origin"], step=grid["step"])
+    expected = reference_grid(noise, grid["shape"], grid["origin"], grid["step"])
+    assert got.dtype == np.dtype(dtype) and got.shape == grid["shape"]
+    error = np.max(np.abs(got - expected))
+    assert error <= tolerance(dtype, R.bound(noise.variant, noise.tables, dim)), error
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_periodic_seeded_grid_matches_reference(queue, impl, variant, dim):
+    period = (5, 3, 4)
+    noise = make(queue, variant, "float32", impl, "fbm3", period=period, seed=7)
+    grid = GRIDS[dim]
+    got = noise.grid(grid["shape"], origin=grid["origin"], step=grid["step"])
+    expected = reference_grid(noise, grid["shape"], grid["origin"], grid["step"], period=period[:dim])
+    assert np.max(np.abs(got - expected)) <= tolerance("float32", R.bound(noise.variant, noise.tables, dim))
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_points_unaffected_by_impl(queue, impl, dim):
+    """``at`` reads its own tables whatever grid implementation the Noise uses."""
+    noise = make(queue, "original", "float32", impl, "fbm3")
+    points = np.random.default_rng(3).uniform(-20, 20, size=(40, dim))
+    expected = [R.fractal(p, noise.variant, noise.tables, octaves=3) for p in points.tolist()]
+    assert np.max(np.abs(noise.at(points) - expected)) <= tolerance("float32", 1.0)
+
+
+TILE_GRID = dict(shape=(3, 5, 37), origin=(-0.4, 1.3, 7.9), step=(0.11, 0.37, 0.29))
+# max_tile_bytes per float32 sample count: 1-sample tiles, odd runs inside a row, part rows,
+# odd numbers of whole rows.
+TILE_SAMPLES = [1, 7, 23, 37 * 3, 37 * 5 * 2 + 11]
+
+
+@pytest.mark.parametrize("variant", ["improved", "original"])
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_tiles_bitwise_equal(queue, impl, variant):
+    whole = make(queue, variant, "float32", impl, "fbm3").grid(**TILE_GRID)
+    on_device = make(queue, variant, "float32", impl, "fbm3").grid(**TILE_GRID, on_device=True).get()
+    assert np.array_equal(whole, on_device)
+    for samples in TILE_SAMPLES:
+        tiled = make(queue, variant, "float32", impl, "fbm3", max_tile_bytes=4 * samples).grid(**TILE_GRID)
+        assert np.array_equal(tiled.view(np.uint32), whole.view(np.uint32)), samples
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_tiles_bitwise_equal_float64_runs(queue, dim):
+    grid = GRIDS[dim]
+    whole = make(queue, "improved", "float64", "runs", "fbm3").grid(**grid)
+    for samples in (1, 13):
+        tiled = make(queue, "improved", "float64", "runs", "fbm3", max_tile_bytes=8 * samples).grid(**grid)
+        assert np.array_equal(tiled.view(np.uint64), whole.view(np.uint64)), samples
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("variant", ["improved", "original"])
+def test_runs_paths_bitwise_equal(queue, monkeypatch, variant, dim):
+    """Walking segments and computing cell constants per sample give the very same bits."""
+    noise = make(queue, variant, "float32", "runs", "fbm3")
+    grid = GRIDS[dim]
+    monkeypatch.setattr(runs, "COHERENT_SAMPLES_PER_CELL", 0.0)  # every octave walks segments
+    walked = noise.grid(**grid)
+    monkeypatch.setattr(runs, "COHERENT_SAMPLES_PER_CELL", 1e30)  # every octave per sample
+    per_sample = noise.grid(**grid)
+    assert np.array_equal(walked.view(np.uint32), per_sample.view(np.uint32))
+
+
+def test_long_rows_cross_chunks(queue):
+    """Rows longer than a run chunk: chunk edges cut segments without changing a value."""
+    shape, origin, step = (2, 2 * runs.RUN_CHUNK + 37), (0.1, 0.6), (0.013, 0.4)
+    direct = make(queue, "improved", "float64", "direct").grid(shape, origin=origin, step=step)
+    walked = make(queue, "improved", "float64", "runs").grid(shape, origin=origin, step=step)
+    assert np.max(np.abs(direct - walked)) <= 1e-12
+    sub = make(queue, "improved", "float64", "runs", max_tile_bytes=8 * 301).grid(shape, origin=origin, step=step)
+    assert np.array_equal(sub, walked)
+
+
+def test_segments_layout():
+    cells = np.array([[0, 0, 0, 1, 1, 2, 2, 2, 2, 3, 3],
+                      [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]], dtype=np.int32)
+    chunk_first, seg_start = runs.segments(cells, 11, 2, chunk=4)
+    nchunks = runs.chunk_count(11, 4)
+    assert nchunks == 3
+    for octave in range(2):
+        firsts = chunk_first[octave * (nchunks + 1):(octave + 1) * (nchunks + 1)]
+        covered = []
+        for c in range(nchunks):
+            for s in range(firsts[c], firsts[c + 1]):
+                samples = list(range(seg_start[s], seg_start[s + 1]))
+                assert samples and len(set(cells[octave, samples])) == 1
+                assert all(c * 4 <= i < (c + 1) * 4 for i in samples)
+                covered += samples
+        assert covered == list(range(11))
+    # octave 0: cuts at cell changes (3, 5, 9) and chunk edges (4, 8)
+    assert seg_start[:7].tolist() == [0, 3, 4, 5, 8, 9, 11]
+    assert chunk_first[:4].tolist() == [0, 2, 4, 6]
+
+
+def test_coherent_octaves():
+    assert runs.coherent_octaves(0.1, 2.0, 4) == 0b0111  # 10, 5, 2.5 samples a cell; then 1.25
+    assert runs.coherent_octaves(-0.5, 2.0, 2) == 0b01
+    assert runs.coherent_octaves(1.0, 2.0, 3) == 0
+
+
+def test_impl_choice_and_errors(queue):
+    assert pn.Noise(device=queue).impl == ("runs" if describe(queue.device).kind == "cpu" else "direct")
+    assert pn.Noise(device=queue, impl="direct").impl == "direct"
+    with pytest.raises(ValueError, match="impl must be one of"):
+        pn.Noise(device=queue, impl="fast")
+
+
+@pytest.mark.parametrize("impl", ["auto", *GRID_IMPLS])
+def test_impl_survives_parameters_and_pickle(queue, impl):
+    noise = pn.Noise("original", impl=impl, device=queue)
+    assert noise.parameters()["impl"] == impl
+    again = pickle.loads(pickle.dumps(noise))
+    assert again.impl_requested == impl and again.impl == noise.impl
+    assert pn.Noise.from_parameters(noise.parameters(), device=queue).impl == noise.impl
