@@ -11,6 +11,7 @@ import numpy as np
 
 from . import __version__
 from .atomic import atomic_path, check_writable
+from .bench import add_parser as add_bench_parser
 from .noise import FRACTALS, Noise
 from .variants import FADES, GRADIENTS, PRESETS, Variant
 
@@ -126,6 +127,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     devices = commands.add_parser("devices", help="list OpenCL devices and the default choice")
     devices.set_defaults(run=command_devices)
+    add_bench_parser(commands)
     return parser
 
 

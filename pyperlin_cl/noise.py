@@ -236,17 +236,41 @@ class Noise:
         if on_device or isinstance(out, cl_array.Array):
             return self._grid_on_device(shape, origin, step, out)
         result = self._host_output(shape, out)
-        if result.size == 0:
-            return result
+        if result.size:
+            self._grid_into_host(result, origin, step)
+        return result
 
+    def _grid_into_host(self, result: np.ndarray, origin, step, events: list | None = None) -> None:
+        """Fill host array ``result`` tile by tile; kernel events are appended to ``events``.
+
+        On CPU devices a C-contiguous tile is written in place: a ``USE_HOST_PTR`` buffer over
+        the tile, mapped once the kernel is done, is the very same memory on PoCL (no copy).
+        Other tiles (and other devices) go through one device buffer and a copy.
+        """
+        shape = result.shape
         itemsize = self.dtype.itemsize
-        per_sample = itemsize + (self.octaves * (4 + itemsize) if dim == 1 else 0)
+        per_sample = itemsize + (self.octaves * (4 + itemsize) if len(shape) == 1 else 0)
         block = tile_shape(shape, self.max_tile_bytes // per_sample)
-        device_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY, int(np.prod(block)) * itemsize)
+        in_place = bool(self.device.type & cl.device_type.CPU)
+        device_buf = None
         staging = None
         for region in tiles(shape, block):
-            self._run_grid(device_buf, region, origin, step)
             view = result[region]
+            if in_place and view.flags.c_contiguous:
+                host_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY | cl.mem_flags.USE_HOST_PTR, hostbuf=view)
+                event = self._run_grid(host_buf, region, origin, step)
+                mapped, _ = cl.enqueue_map_buffer(self.queue, host_buf, cl.map_flags.READ, 0, view.shape,
+                                                  self.dtype, wait_for=[event], is_blocking=True)
+                mapped.base.release(self.queue)
+                host_buf.release()
+                if events is not None:
+                    events.append(event)
+                continue
+            if device_buf is None:
+                device_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY, int(np.prod(block)) * itemsize)
+            event = self._run_grid(device_buf, region, origin, step)
+            if events is not None:
+                events.append(event)
             if view.flags.c_contiguous:
                 cl.enqueue_copy(self.queue, view, device_buf)
             else:
@@ -256,7 +280,6 @@ class Noise:
                 host_tile = staging[: int(np.prod(tile_dims))].reshape(tile_dims)
                 cl.enqueue_copy(self.queue, host_tile, device_buf)
                 view[...] = host_tile
-        return result
 
     def _run_grid(self, buffer: cl.Buffer, region: tuple[slice, ...], origin, step) -> cl.Event:
         """Launch the grid kernel for one C-ordered block ``region`` into ``buffer``."""
