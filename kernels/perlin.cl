@@ -186,13 +186,34 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
  *
  * The host cuts each row, per octave, into segments of samples sharing a cell, also cut at
  * chunk boundaries: seg_start lists every segment's first sample (then nx, per octave), and
- * chunk_first[o * (nchunks + 1) + c] is the first segment of chunk c in octave o. A sample's
- * value depends only on its cell, its row and its fraction, never on where a chunk or a tile
- * starts, so the result is bitwise the same for any tiling.
+ * chunk_first[o * (nchunks + 1) + c] is the first segment of chunk c in octave o. Octaves
+ * whose bit is set in `coherent` (several samples a cell) walk the segments; the others
+ * compute the cell constants per sample, in a loop the compiler vectorises. Both paths
+ * evaluate the very same expressions, and a sample's value depends only on its cell, its row
+ * and its fraction, never on where a chunk or a tile starts: bitwise the same for any tiling.
  *
- * Tables: perm here is int (word loads gather better than bytes), and grad is folded: the
- * gradient of each partial hash with the last lookups done (pyperlin_cl/runs.py).
+ * Global sizes are rounded up to whole work-groups: work-items past the grid return at once.
+ *
+ * Tables (pyperlin_cl/runs.py): entries are pairs, so that the corners at Y and Y+1 (or Z
+ * and Z+1) cost one load. perm[i] = P[i] | P[i+1] << 16. grad is folded per partial hash,
+ * the last lookups done: for the edge set an int code per corner,
+ * (gx+1) | (gy+1) << 2 | (gz+1) << 4, paired as code[i] | code[i+1] << 8; for the random set
+ * the gradient values (3D rows padded to 4). A row is "paired" when y1 = y0 + 1 and
+ * z1 = z0 + 1 (mod 256): always without a period, all but the wrap rows with one; unpaired
+ * rows read the low halves only, and get the same values.
  */
+
+#define LOW16(p) ((p) & 0xFFFF)
+#define HIGH16(p) ((p) >> 16)
+
+#if GRADIENTS_EDGES
+#define GRAD_TABLE __global const int *restrict grad
+INLINE real code_x(int code) { return (real)((code & 3) - 1); }
+INLINE real code_y(int code) { return (real)(((code >> 2) & 3) - 1); }
+INLINE real code_z(int code) { return (real)(((code >> 4) & 3) - 1); }
+#else
+#define GRAD_TABLE __global const real *restrict grad
+#endif
 
 /* The per-cell constants of one x side: blend of four corners (gx and k) over y then z. */
 INLINE void side_blend(real v, real w, real gx00, real gx10, real gx01, real gx11,
@@ -216,46 +237,77 @@ INLINE row_t row_of(int cy, real y, int cz, real z)
     return r;
 }
 
-/* The per-cell constants (A1, A0, D1, D0) of the noise along a row, for x cell cx.
- * grad here is the folded table: the gradient of partial hash P[P[X]+Y]+Z, 4 reals a row. */
-INLINE void cell3(int cx, row_t r, __global const int *perm, __global const real *grad,
+INLINE int next_corner(int c0, int c1) { return c1 == ((c0 + 1) & 255); }
+
+/* gx and k = gy*yo + gz*zo of the 3D corners at partial hashes i (z0) and i' (z1);
+ * PAIRED: i' = i + 1, both from one load. */
+#if GRADIENTS_EDGES
+#define CORNER_PAIR3(name, b, r, yo, PAIRED)                                                      \
+    const int name##_e = grad[(b) + (r).z0];                                                      \
+    const int name##_c0 = name##_e & 255;                                                         \
+    const int name##_c1 = (PAIRED) ? (name##_e >> 8) : (grad[(b) + (r).z1] & 255);                \
+    const real name##0_x = code_x(name##_c0), name##0_k = code_y(name##_c0) * (yo) + code_z(name##_c0) * (r).z; \
+    const real name##1_x = code_x(name##_c1), name##1_k = code_y(name##_c1) * (yo) + code_z(name##_c1) * (r).zm;
+#else
+#define CORNER_PAIR3(name, b, r, yo, PAIRED)                                                      \
+    __global const real *name##_g0 = grad + 4 * ((b) + (r).z0);                                   \
+    __global const real *name##_g1 = grad + 4 * ((b) + (r).z1);                                   \
+    const real name##0_x = name##_g0[0], name##0_k = name##_g0[1] * (yo) + name##_g0[2] * (r).z;  \
+    const real name##1_x = name##_g1[0], name##1_k = name##_g1[1] * (yo) + name##_g1[2] * (r).zm;
+#endif
+
+/* The per-cell constants (A1, A0, D1, D0) of the noise along a row, for x cell cx. */
+INLINE void cell3(int cx, row_t r, const int paired, __global const int *restrict perm, GRAD_TABLE,
                   real *A1, real *A0, real *D1, real *D0)
 {
-    const int a0 = perm[corner0(cx)], a1 = perm[corner1(cx)];
-    const int b00 = perm[a0 + r.y0], b10 = perm[a1 + r.y0], b01 = perm[a0 + r.y1], b11 = perm[a1 + r.y1];
-#define CORNER(name, b, zc, yo, zo) \
-    __global const real *name = grad + 4 * ((b) + (zc)); \
-    const real name##_k = name[1] * (yo) + name[2] * (zo);
-    CORNER(g000, b00, r.z0, r.y, r.z)  CORNER(g010, b01, r.z0, r.ym, r.z)
-    CORNER(g001, b00, r.z1, r.y, r.zm) CORNER(g011, b01, r.z1, r.ym, r.zm)
-    CORNER(g100, b10, r.z0, r.y, r.z)  CORNER(g110, b11, r.z0, r.ym, r.z)
-    CORNER(g101, b10, r.z1, r.y, r.zm) CORNER(g111, b11, r.z1, r.ym, r.zm)
-#undef CORNER
+    const int a0 = LOW16(perm[corner0(cx)]), a1 = LOW16(perm[corner1(cx)]);
+    const int p0 = perm[a0 + r.y0], p1 = perm[a1 + r.y0];
+    const int b00 = LOW16(p0), b10 = LOW16(p1);
+    const int b01 = paired ? HIGH16(p0) : LOW16(perm[a0 + r.y1]);
+    const int b11 = paired ? HIGH16(p1) : LOW16(perm[a1 + r.y1]);
+    CORNER_PAIR3(g00, b00, r, r.y, paired)   /* g<x side><y side><z side> */
+    CORNER_PAIR3(g01, b01, r, r.ym, paired)
+    CORNER_PAIR3(g10, b10, r, r.y, paired)
+    CORNER_PAIR3(g11, b11, r, r.ym, paired)
     real B1, B0;
-    side_blend(r.v, r.w, g000[0], g010[0], g001[0], g011[0], g000_k, g010_k, g001_k, g011_k, A1, A0);
-    side_blend(r.v, r.w, g100[0], g110[0], g101[0], g111[0], g100_k, g110_k, g101_k, g111_k, &B1, &B0);
+    side_blend(r.v, r.w, g000_x, g010_x, g001_x, g011_x, g000_k, g010_k, g001_k, g011_k, A1, A0);
+    side_blend(r.v, r.w, g100_x, g110_x, g101_x, g111_x, g100_k, g110_k, g101_k, g111_k, &B1, &B0);
     *D1 = B1 - *A1;
     *D0 = B0 - B1 - *A0;
 }
 
-/* 2D: grad is the folded table indexed by P[X]+Y, 2 reals a row. */
-INLINE void cell2(int cx, int y0, int y1, real y, real ym, real v, __global const int *perm,
-                  __global const real *grad, real *A1, real *A0, real *D1, real *D0)
+/* 2D: grad folded per P[X] + Y. */
+INLINE void cell2(int cx, int y0, int y1, real y, real ym, real v, const int paired,
+                  __global const int *restrict perm, GRAD_TABLE, real *A1, real *A0, real *D1, real *D0)
 {
-    const int a0 = perm[corner0(cx)], a1 = perm[corner1(cx)];
+    const int a0 = LOW16(perm[corner0(cx)]), a1 = LOW16(perm[corner1(cx)]);
+#if GRADIENTS_EDGES
+    const int e0 = grad[a0 + y0], e1 = grad[a1 + y0];
+    const int c00 = e0 & 255, c10 = e1 & 255;
+    const int c01 = paired ? (e0 >> 8) : (grad[a0 + y1] & 255);
+    const int c11 = paired ? (e1 >> 8) : (grad[a1 + y1] & 255);
+    *A1 = lerp(v, code_x(c00), code_x(c01));
+    *A0 = lerp(v, code_y(c00) * y, code_y(c01) * ym);
+    const real B1 = lerp(v, code_x(c10), code_x(c11)), B0 = lerp(v, code_y(c10) * y, code_y(c11) * ym);
+#else
     __global const real *g00 = grad + 2 * (a0 + y0), *g01 = grad + 2 * (a0 + y1);
     __global const real *g10 = grad + 2 * (a1 + y0), *g11 = grad + 2 * (a1 + y1);
     *A1 = lerp(v, g00[0], g01[0]);
     *A0 = lerp(v, g00[1] * y, g01[1] * ym);
     const real B1 = lerp(v, g10[0], g11[0]), B0 = lerp(v, g10[1] * y, g11[1] * ym);
+#endif
     *D1 = B1 - *A1;
     *D0 = B0 - B1 - *A0;
 }
 
-/* 1D: grad is the folded table indexed by X. */
-INLINE void cell1(int cx, __global const real *grad, real *A1, real *A0, real *D1, real *D0)
+/* 1D: grad folded per X. */
+INLINE void cell1(int cx, GRAD_TABLE, real *A1, real *A0, real *D1, real *D0)
 {
+#if GRADIENTS_EDGES
+    const real g0 = code_x(grad[corner0(cx)] & 255), g1 = code_x(grad[corner1(cx)] & 255);
+#else
     const real g0 = grad[corner0(cx)], g1 = grad[corner1(cx)];
+#endif
     *A1 = g0;
     *A0 = (real)0;
     *D1 = g1 - g0;
@@ -267,103 +319,137 @@ INLINE real along_x(real x, real A1, real A0, real D1, real D0)
     return (A1 * x + A0) + fade(x) * (D1 * x + D0);
 }
 
-INLINE void accumulate(__global real *restrict out, int i, real weight, real n, int first)
-{
-    if (first)
-        out[i] = (real)0 + weight * octave_value(n);
-    else
-        out[i] += weight * octave_value(n);
-}
-
-/* The samples of chunk c in one octave. Coherent octaves (several samples a cell) walk the
- * segments, computing the cell constants once per segment; the others compute them per
- * sample in a loop the compiler vectorises. Both evaluate the very same expressions, so a
- * sample's value does not depend on the path either. */
-#define RUN_OCTAVE(CELL_CONSTANTS)                                                              \
+/* Per sample: the cell constants recomputed for every sample (vectorised over samples). */
+#define PER_SAMPLE(CELL_CONSTANTS)                                                              \
     {                                                                                           \
-        const int s_begin = chunk_first[o * (nchunks + 1) + c];                                 \
-        const int s_end = chunk_first[o * (nchunks + 1) + c + 1];                               \
-        if ((coherent >> o) & 1) {                                                              \
-            for (int s = s_begin; s < s_end; ++s) {                                             \
-                const int start = seg_start[s], stop = seg_start[s + 1];                        \
-                const int cx = cells[start];                                                    \
-                real A1, A0, D1, D0;                                                            \
-                CELL_CONSTANTS;                                                                 \
-                if (o == 0)                                                                     \
-                    for (int i = start; i < stop; ++i)                                          \
-                        row[i] = (real)0 + weight * octave_value(along_x(fracs[i], A1, A0, D1, D0)); \
-                else                                                                            \
-                    for (int i = start; i < stop; ++i)                                          \
-                        row[i] += weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));     \
-            }                                                                                   \
-        } else {                                                                                \
-            const int i_end = seg_start[s_end];                                                 \
+        const int i_end = seg_start[s_end];                                                     \
+        if (o == 0)                                                                             \
             for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
                 const int cx = cells[i];                                                        \
                 real A1, A0, D1, D0;                                                            \
                 CELL_CONSTANTS;                                                                 \
-                accumulate(row, i, weight, along_x(fracs[i], A1, A0, D1, D0), o == 0);          \
+                row[i] = (real)0 + weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));    \
             }                                                                                   \
-        }                                                                                       \
+        else                                                                                    \
+            for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
+                const int cx = cells[i];                                                        \
+                real A1, A0, D1, D0;                                                            \
+                CELL_CONSTANTS;                                                                 \
+                row[i] += weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));             \
+            }                                                                                   \
     }
+
+/* Per segment, in two passes over the chunk: the cell constants of every segment (one
+ * vectorised loop over segments), then every sample from its segment's constants (one
+ * vectorised loop over samples; seg_of[i] is sample i's segment within its chunk). */
+#define PER_SEGMENT(CELL_CONSTANTS)                                                             \
+    {                                                                                           \
+        for (int s = s_begin; s < s_end; ++s) {                                                 \
+            const int cx = cells[seg_start[s]];                                                 \
+            real A1, A0, D1, D0;                                                                \
+            CELL_CONSTANTS;                                                                     \
+            cA1[s - s_begin] = A1; cA0[s - s_begin] = A0;                                       \
+            cD1[s - s_begin] = D1; cD0[s - s_begin] = D0;                                       \
+        }                                                                                       \
+        const int i_end = seg_start[s_end];                                                     \
+        if (o == 0)                                                                             \
+            for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
+                const int q = segs[i];                                                          \
+                row[i] = (real)0 + weight * octave_value(along_x(fracs[i], cA1[q], cA0[q], cD1[q], cD0[q])); \
+            }                                                                                   \
+        else                                                                                    \
+            for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
+                const int q = segs[i];                                                          \
+                row[i] += weight * octave_value(along_x(fracs[i], cA1[q], cA0[q], cD1[q], cD0[q])); \
+            }                                                                                   \
+    }
+
+#define CHUNK_CONSTANTS real cA1[RUN_CHUNK], cA0[RUN_CHUNK], cD1[RUN_CHUNK], cD0[RUN_CHUNK];
+
+#define OCTAVE_SETUP                                                                            \
+    const real weight = weights[o];                                                             \
+    __global const int *cells = cell_x + (long)o * nx;                                          \
+    __global const real *fracs = frac_x + (long)o * nx;                                         \
+    __global const int *segs = seg_of + (long)o * nx;                                           \
+    const int s_begin = chunk_first[o * (nchunks + 1) + c];                                     \
+    const int s_end = chunk_first[o * (nchunks + 1) + c + 1];
 
 __kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks, const ulong coherent,
                          __global const int *restrict chunk_first, __global const int *restrict seg_start,
+                         __global const int *restrict seg_of,
                          __global const int *restrict cell_x, __global const real *restrict frac_x,
-                         __global const int *restrict perm, __global const real *restrict grad,
+                         __global const int *restrict perm, GRAD_TABLE,
                          __global const real *restrict weights)
 {
     const int c = get_global_id(0);
+    if (c >= nchunks)
+        return;
     __global real *row = out;
+    CHUNK_CONSTANTS
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
-        const real weight = weights[o];
-        __global const int *cells = cell_x + (long)o * nx;
-        __global const real *fracs = frac_x + (long)o * nx;
-        RUN_OCTAVE(cell1(cx, grad, &A1, &A0, &D1, &D0))
+        OCTAVE_SETUP
+        if ((coherent >> o) & 1)
+            PER_SEGMENT(cell1(cx, grad, &A1, &A0, &D1, &D0))
+        else
+            PER_SAMPLE(cell1(cx, grad, &A1, &A0, &D1, &D0))
     }
 }
 
 __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny, const int nchunks,
                          const ulong coherent,
                          __global const int *restrict chunk_first, __global const int *restrict seg_start,
+                         __global const int *restrict seg_of,
                          __global const int *restrict cell_x, __global const real *restrict frac_x,
                          __global const int *restrict cell_y, __global const real *restrict frac_y,
-                         __global const int *restrict perm, __global const real *restrict grad,
+                         __global const int *restrict perm, GRAD_TABLE,
                          __global const real *restrict weights)
 {
     const int c = get_global_id(0), j = get_global_id(1);
+    if (c >= nchunks || j >= ny)
+        return;
     __global real *row = out + (long)j * nx;
+    CHUNK_CONSTANTS
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
-        const real weight = weights[o];
-        __global const int *cells = cell_x + (long)o * nx;
-        __global const real *fracs = frac_x + (long)o * nx;
+        OCTAVE_SETUP
         const int cy = cell_y[o * ny + j];
         const int y0 = corner0(cy), y1 = corner1(cy);
         const real y = frac_y[o * ny + j], ym = y - (real)1, v = fade(y);
-        RUN_OCTAVE(cell2(cx, y0, y1, y, ym, v, perm, grad, &A1, &A0, &D1, &D0))
+        if (!next_corner(y0, y1))
+            PER_SAMPLE(cell2(cx, y0, y1, y, ym, v, 0, perm, grad, &A1, &A0, &D1, &D0))
+        else if ((coherent >> o) & 1)
+            PER_SEGMENT(cell2(cx, y0, y1, y, ym, v, 1, perm, grad, &A1, &A0, &D1, &D0))
+        else
+            PER_SAMPLE(cell2(cx, y0, y1, y, ym, v, 1, perm, grad, &A1, &A0, &D1, &D0))
     }
 }
 
 __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nchunks,
                          const ulong coherent,
                          __global const int *restrict chunk_first, __global const int *restrict seg_start,
+                         __global const int *restrict seg_of,
                          __global const int *restrict cell_x, __global const real *restrict frac_x,
                          __global const int *restrict cell_y, __global const real *restrict frac_y,
                          __global const int *restrict cell_z, __global const real *restrict frac_z,
-                         __global const int *restrict perm, __global const real *restrict grad,
+                         __global const int *restrict perm, GRAD_TABLE,
                          __global const real *restrict weights)
 {
     const int c = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+    if (c >= nchunks || j >= ny || k >= nz)
+        return;
     __global real *row = out + ((long)k * ny + j) * nx;
+    CHUNK_CONSTANTS
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
-        const real weight = weights[o];
-        __global const int *cells = cell_x + (long)o * nx;
-        __global const real *fracs = frac_x + (long)o * nx;
+        OCTAVE_SETUP
         const row_t r = row_of(cell_y[o * ny + j], frac_y[o * ny + j], cell_z[o * nz + k], frac_z[o * nz + k]);
-        RUN_OCTAVE(cell3(cx, r, perm, grad, &A1, &A0, &D1, &D0))
+        if (!(next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1)))
+            PER_SAMPLE(cell3(cx, r, 0, perm, grad, &A1, &A0, &D1, &D0))
+        else if ((coherent >> o) & 1)
+            PER_SEGMENT(cell3(cx, r, 1, perm, grad, &A1, &A0, &D1, &D0))
+        else
+            PER_SAMPLE(cell3(cx, r, 1, perm, grad, &A1, &A0, &D1, &D0))
     }
 }
 

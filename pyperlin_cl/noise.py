@@ -17,7 +17,7 @@ import pyopencl.array as cl_array
 from . import checks, lattice
 from .device import DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
-from .runs import chunk_count, coherent_octaves, folded_gradients, segments
+from .runs import chunk_count, coherent_octaves, folded_gradients, launch_sizes, paired_perm, segments
 from .tables import Tables
 from .tiling import tile_shape, tiles
 from .variants import Variant
@@ -176,15 +176,15 @@ class Noise:
         return self._tables_on_device[dim]
 
     def _grid_tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer]:
-        """The tables of this Noise's grid kernels: for ``runs``, perm as int32 (word gathers) and
-        the gradients folded per partial hash (:func:`pyperlin_cl.runs.folded_gradients`)."""
+        """The tables of this Noise's grid kernels: for ``runs``, perm in int32 pairs and the
+        gradients folded per partial hash (:mod:`pyperlin_cl.runs`)."""
         if self.impl == "direct":
             return self._tables_for(dim)
         key = ("runs", dim)
         if key not in self._tables_on_device:
             perm, grad = self.tables.device_arrays(dim, self.dtype)
             folded = folded_gradients(perm, self.variant.gradients, dim, grad, self.dtype)
-            self._tables_on_device[key] = (self._upload(perm.astype(np.int32)), self._upload(folded))
+            self._tables_on_device[key] = (self._upload(paired_perm(perm)), self._upload(folded))
         return self._tables_on_device[key]
 
     def _axis_periods(self, dim: int) -> list[int | None]:
@@ -301,11 +301,12 @@ class Noise:
             return self.program.launch(self.queue, name, tuple(sizes), buffer, *sizes, *axis_args,
                                        perm_buf, grad_buf, self._weights)
         nchunks = chunk_count(sizes[0])
-        chunk_first, seg_start = segments(x_cells, sizes[0], self.octaves)
+        chunk_first, seg_start, seg_of = segments(x_cells, sizes[0], self.octaves)
         coherent = coherent_octaves(step[0], self.lacunarity, self.octaves)
-        return self.program.launch(self.queue, name, (nchunks, *sizes[1:]), buffer, *sizes, nchunks, coherent,
-                                   self._upload(chunk_first), self._upload(seg_start), *axis_args,
-                                   perm_buf, grad_buf, self._weights)
+        global_size, local_size = launch_sizes((nchunks, *sizes[1:]))
+        return self.program.launch(self.queue, name, global_size, buffer, *sizes, nchunks, coherent,
+                                   self._upload(chunk_first), self._upload(seg_start), self._upload(seg_of),
+                                   *axis_args, perm_buf, grad_buf, self._weights, local_size=local_size)
 
     def _host_output(self, shape: tuple[int, ...], out) -> np.ndarray:
         if out is None:

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pyopencl as cl
 
+from .runs import RUN_CHUNK
 from .variants import Variant
 
 KERNEL_FILE = "perlin.cl"
@@ -59,6 +60,7 @@ class BuildOptions:
             f"-DOCTAVES={self.octaves}",
             f"-DTURBULENCE={int(self.turbulence)}",
             f"-DGRID_RUNS={int(self.impl == 'runs')}",
+            f"-DRUN_CHUNK={RUN_CHUNK}",
         ]
 
 
@@ -76,9 +78,9 @@ class NoiseProgram:
             "grid3": [None, np.int32, np.int32, np.int32] + [None] * 9,
         },
         "runs": {
-            "grid1_runs": [None, np.int32, np.int32, np.uint64] + [None] * 7,
-            "grid2_runs": [None, np.int32, np.int32, np.int32, np.uint64] + [None] * 9,
-            "grid3_runs": [None, np.int32, np.int32, np.int32, np.int32, np.uint64] + [None] * 11,
+            "grid1_runs": [None, np.int32, np.int32, np.uint64] + [None] * 8,
+            "grid2_runs": [None, np.int32, np.int32, np.int32, np.uint64] + [None] * 10,
+            "grid3_runs": [None, np.int32, np.int32, np.int32, np.int32, np.uint64] + [None] * 12,
         },
         "common": {"points": [None, np.int64, np.int32] + [None] * 5},
     }
@@ -101,10 +103,11 @@ class NoiseProgram:
         """The name of this program's grid kernel for ``dim`` dimensions."""
         return f"grid{dim}" if self.options.impl == "direct" else f"grid{dim}_runs"
 
-    def launch(self, queue: cl.CommandQueue, name: str, global_size, *args, wait_for=None) -> cl.Event:
-        """Enqueue kernel ``name`` over ``global_size`` (local size left to the runtime)."""
+    def launch(self, queue: cl.CommandQueue, name: str, global_size, *args, local_size=None,
+               wait_for=None) -> cl.Event:
+        """Enqueue kernel ``name`` over ``global_size`` (local size left to the runtime if None)."""
         with self._lock:
-            return self.kernels[name](queue, global_size, None, *args, wait_for=wait_for)
+            return self.kernels[name](queue, global_size, local_size, *args, wait_for=wait_for)
 
 
 _cache: "weakref.WeakKeyDictionary[cl.Context, dict[BuildOptions, NoiseProgram]]" = weakref.WeakKeyDictionary()

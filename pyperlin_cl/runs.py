@@ -18,7 +18,27 @@ from __future__ import annotations
 import numpy as np
 
 #: Samples along x that one work-item of a ``runs`` kernel walks.
-RUN_CHUNK = 256
+RUN_CHUNK = 64
+
+
+#: Work-items per work-group of the runs kernels. Each holds RUN_CHUNK cell constants in
+#: private memory, which PoCL keeps per work-item of a group on a worker thread's stack:
+#: small groups keep that far below the stack size.
+RUN_GROUP = 64
+
+
+def launch_sizes(work: tuple[int, ...]) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """(global, local) sizes for ``work`` = (chunks, [ny, [nz]]): groups of RUN_GROUP work-items
+    (x chunks first, then rows), global sizes rounded up (the kernels skip the excess)."""
+    local, budget = [], RUN_GROUP
+    for n in work:
+        size = 1
+        while size * 2 <= min(n, budget):
+            size *= 2
+        local.append(size)
+        budget //= size
+    global_size = tuple(-(-n // size) * size for n, size in zip(work, local))
+    return global_size, tuple(local)
 
 
 def chunk_count(nx: int, chunk: int = RUN_CHUNK) -> int:
@@ -26,13 +46,18 @@ def chunk_count(nx: int, chunk: int = RUN_CHUNK) -> int:
     return -(-nx // chunk)
 
 
-def segments(cells: np.ndarray, nx: int, octaves: int, chunk: int = RUN_CHUNK) -> tuple[np.ndarray, np.ndarray]:
-    """``(chunk_first, seg_start)`` for octave-major packed cells of ``nx`` samples per octave."""
+def segments(cells: np.ndarray, nx: int, octaves: int, chunk: int = RUN_CHUNK
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(chunk_first, seg_start, seg_of)`` for octave-major packed cells of ``nx`` samples per octave.
+
+    ``seg_of[o * nx + i]`` is the index of sample i's segment among its chunk's segments.
+    """
     cells = np.asarray(cells).reshape(octaves, nx)
     nchunks = chunk_count(nx, chunk)
     boundaries = np.arange(nchunks + 1, dtype=np.int64) * chunk
     boundaries[-1] = nx
     starts, firsts = [], []
+    seg_of = np.empty((octaves, nx), dtype=np.int32)
     offset = 0
     for octave in range(octaves):
         row = cells[octave]
@@ -41,11 +66,20 @@ def segments(cells: np.ndarray, nx: int, octaves: int, chunk: int = RUN_CHUNK) -
         np.not_equal(row[1:], row[:-1], out=cut[1:])
         cut[::chunk] = True
         first_samples = np.flatnonzero(cut)
-        firsts.append(np.searchsorted(first_samples, boundaries) + offset)
+        chunk_firsts = np.searchsorted(first_samples, boundaries)
+        segment = np.cumsum(cut) - 1
+        seg_of[octave] = segment - np.repeat(chunk_firsts[:-1], np.diff(boundaries))
+        firsts.append(chunk_firsts + offset)
         starts.append(first_samples)
         starts.append(np.array([nx]))
         offset += first_samples.size + 1
-    return np.concatenate(firsts).astype(np.int32), np.concatenate(starts).astype(np.int32)
+    return (np.concatenate(firsts).astype(np.int32), np.concatenate(starts).astype(np.int32), seg_of.ravel())
+
+
+def paired_perm(perm: np.ndarray) -> np.ndarray:
+    """``P[i] | P[i + 1] << 16`` for the doubled permutation (index taken mod 512, int32)."""
+    p = np.asarray(perm, dtype=np.int64)
+    return (p | (np.roll(p, -1) << 16)).astype(np.int32)
 
 
 def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarray, dtype) -> np.ndarray:
@@ -53,11 +87,16 @@ def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarr
 
     The ``runs`` kernels read one entry per lattice corner, indexed by what the reference
     hashes last: 3D ``P[P[X]+Y]+Z``, 2D ``P[X]+Y``, 1D ``X`` (all in 0..511, the doubled
-    range). Entries are the very table values the reference uses, so nothing is rounded
-    differently. 3D rows are padded to 4 components (one aligned load per corner).
+    range, where the tables repeat every 256).
+
+    * ``random``: the table's own values (``dtype``), 3D rows padded to 4 components; nothing
+      is rounded differently from the reference.
+    * ``edges``: the edge vector (components -1, 0, 1, exact in any float type) as a code
+      ``(gx + 1) | (gy + 1) << 2 | (gz + 1) << 4``, stored with the next entry's code as
+      ``code[i] | code[i + 1] << 8`` (int32), so two corners cost one load.
 
     ``perm`` is the doubled permutation (512 entries), ``table`` the doubled random-gradient
-    table (512 x dim) and ``EDGE`` vectors are those of :data:`pyperlin_cl.tables.EDGE_GRADIENTS`.
+    table (512 x dim); edge vectors are :data:`pyperlin_cl.tables.EDGE_GRADIENTS`.
     """
     from .tables import EDGE_GRADIENTS
 
@@ -65,10 +104,11 @@ def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarr
     p = np.asarray(perm, dtype=np.int64)
     if gradients == "edges":
         hashed = {3: p[index], 2: p[p[index]], 1: p[p[p[index]]]}[dim]
-        vectors = np.asarray(EDGE_GRADIENTS, dtype=np.float64)[hashed & 15, :dim]
-    else:
-        rows = np.asarray(table, dtype=np.float64).reshape(2 * 256, dim)
-        vectors = {3: rows[index], 2: rows[p[index]], 1: rows[p[index]]}[dim]
+        vectors = np.asarray(EDGE_GRADIENTS, dtype=np.int64)[hashed & 15] + 1
+        codes = vectors[:, 0] | (vectors[:, 1] << 2) | (vectors[:, 2] << 4)
+        return (codes | (np.roll(codes, -1) << 8)).astype(np.int32)
+    rows = np.asarray(table, dtype=np.float64).reshape(2 * 256, dim)
+    vectors = {3: rows[index], 2: rows[p[index]], 1: rows[p[index]]}[dim]
     width = 4 if dim == 3 else dim
     folded = np.zeros((2 * 256, width), dtype=dtype)
     folded[:, :dim] = vectors

@@ -102,6 +102,9 @@ def test_tiles_bitwise_equal(queue, impl, variant):
     whole = make(queue, variant, "float32", impl, "fbm3").grid(**TILE_GRID)
     on_device = make(queue, variant, "float32", impl, "fbm3").grid(**TILE_GRID, on_device=True).get()
     assert np.array_equal(whole, on_device)
+    strided = np.zeros(TILE_GRID["shape"][:2] + (2 * TILE_GRID["shape"][2],), dtype=np.float32)
+    make(queue, variant, "float32", impl, "fbm3").grid(**TILE_GRID, out=strided[:, :, ::2])  # staged copies
+    assert np.array_equal(strided[:, :, ::2], whole) and not strided[:, :, 1::2].any()
     for samples in TILE_SAMPLES:
         tiled = make(queue, variant, "float32", impl, "fbm3", max_tile_bytes=4 * samples).grid(**TILE_GRID)
         assert np.array_equal(tiled.view(np.uint32), whole.view(np.uint32)), samples
@@ -142,7 +145,7 @@ def test_long_rows_cross_chunks(queue):
 def test_segments_layout():
     cells = np.array([[0, 0, 0, 1, 1, 2, 2, 2, 2, 3, 3],
                       [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15]], dtype=np.int32)
-    chunk_first, seg_start = runs.segments(cells, 11, 2, chunk=4)
+    chunk_first, seg_start, seg_of = runs.segments(cells, 11, 2, chunk=4)
     nchunks = runs.chunk_count(11, 4)
     assert nchunks == 3
     for octave in range(2):
@@ -153,11 +156,20 @@ def test_segments_layout():
                 samples = list(range(seg_start[s], seg_start[s + 1]))
                 assert samples and len(set(cells[octave, samples])) == 1
                 assert all(c * 4 <= i < (c + 1) * 4 for i in samples)
+                assert all(seg_of[octave * 11 + i] == s - firsts[c] for i in samples)
                 covered += samples
         assert covered == list(range(11))
     # octave 0: cuts at cell changes (3, 5, 9) and chunk edges (4, 8)
     assert seg_start[:7].tolist() == [0, 3, 4, 5, 8, 9, 11]
     assert chunk_first[:4].tolist() == [0, 2, 4, 6]
+
+
+def test_launch_sizes():
+    for work in [(4, 256, 256), (64, 4096), (262144,), (1, 3, 2), (3,), (5, 7, 1)]:
+        global_size, local_size = runs.launch_sizes(work)
+        assert int(np.prod(local_size)) <= runs.RUN_GROUP
+        assert all(g % l == 0 and g >= n for g, l, n in zip(global_size, local_size, work))
+        assert all(g - n < l for g, l, n in zip(global_size, local_size, work))
 
 
 def test_coherent_octaves():
