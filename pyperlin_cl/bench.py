@@ -340,13 +340,28 @@ def quick_filter(case: Case) -> bool:
     return case.octaves == 1 and case.impl == "runs" and (case.variant == "improved" or case.dtype == "float32")
 
 
+def standard_filter(case: Case) -> bool:
+    """The default set: every 3D variant and dtype (not periodic); periodic, 2D and 1D cases
+    for improved float32 (1D at 1 octave: its end-to-end time is the host's lattice split)."""
+    if case.dim == 3 and not case.periodic:
+        return True
+    if case.variant != "improved" or case.dtype != "float32":
+        return False
+    if case.dim == 1:
+        return case.octaves == 1 and not case.periodic
+    return case.dim == 3 or not case.periodic
+
+
+PRESETS = {"quick": quick_filter, "standard": standard_filter, "full": lambda case: True}
+
+
 def run_benchmark(args) -> dict:
     queue0 = resolve_queue(args.device)
     queue = cl.CommandQueue(queue0.context, queue0.device, properties=cl.command_queue_properties.PROFILING_ENABLE)
     info = machine_info(queue)
-    cases = select_cases(args)
-    if args.quick:
-        cases = [c for c in cases if quick_filter(c)]
+    cases = [c for c in select_cases(args) if PRESETS[args.preset](c)]
+    if not cases:
+        raise ValueError("no benchmark case matches these options")
     print(f"# pyperlin-cl bench: {len(cases)} cases on {info['device']} ({info['platform_version']}), "
           f"CPU {info['cpu_model']}, {info['cpu_threads']} threads", file=sys.stderr, flush=True)
     for number, case in enumerate(cases, 1):
@@ -477,6 +492,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true",
                         help="a small subset (3D 128^3, improved and original, 3 runs) that runs in about a minute")
+    parser.add_argument("--preset", choices=sorted(PRESETS), default="standard",
+                        help="which cases: 'standard' (every 3D variant and dtype; periodic, 2D and 1D for "
+                             "improved float32), 'full' (every combination: long) or 'quick'; the options "
+                             "below narrow it further")
     parser.add_argument("--dims", type=int, nargs="+", choices=(1, 2, 3), default=[3, 2, 1])
     parser.add_argument("--octaves", type=int, nargs="+", default=list(OCTAVE_CHOICES))
     parser.add_argument("--variants", nargs="+", help="presets or fade+gradients (default: all four)")
@@ -495,6 +514,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
 
 def command_bench(args) -> int:
     if args.quick:
+        args.preset = "quick"
         defaults = configure_defaults()
         for key, value in QUICK.items():
             if getattr(args, key) == defaults[key]:

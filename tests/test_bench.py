@@ -1,0 +1,43 @@
+"""The benchmark harness runs end to end on a tiny case set and reports what it promises."""
+
+import json
+
+import pytest
+
+from pyperlin_cl import bench
+from pyperlin_cl.cli import main as cli_main
+
+
+def test_bench_tiny_run(tmp_path, capsys):
+    report_path = tmp_path / "bench.json"
+    status = bench.main(["--dims", "3", "2", "--shape-3d", "8", "8", "12", "--shape-2d", "16", "20",
+                         "--octaves", "1", "3", "--variants", "improved", "--dtypes", "float32",
+                         "--periodic", "no", "--repeat", "1", "--no-peers", "--json", str(report_path),
+                         "--plot", str(tmp_path / "bench.png")])
+    assert status == 0
+    assert (tmp_path / "bench.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    report = json.loads(report_path.read_text())
+    assert {"device", "platform_version", "cpu_model", "cpu_threads"} <= set(report["machine"])
+    assert [c["impl"] for c in report["cases"]].count("runs") == 4
+    assert len(report["cases"]) == 8
+    for case in report["cases"]:
+        r = case["results"]
+        for key in ("kernel", "e2e_reused", "e2e_fresh"):
+            assert 0 < r[key]["min"] <= r[key]["median"] <= r[key]["max"]
+        assert r["build_cold_s"] > 0 and r["build_cached_s"] >= 0
+        assert r["binding_limit"] in ("compute", "store") and r["fraction_of_limit"] > 0
+    limits = report["limits"]["float32"]
+    assert limits["store_kernel_gs"] > 0 and limits["fma_rate_g"] > 0
+    table = capsys.readouterr().out
+    assert table.count("| 3D improved float32") == 4 and table.count("| 2D improved float32") == 4
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--repeat", "0"], "--repeat"),
+    (["--octaves", "0"], "--octaves"),
+    (["--shape-1d", "1"], "--shape-1d"),
+])
+def test_bench_bad_options(argv, message, capsys):
+    assert cli_main(["bench", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
