@@ -187,9 +187,10 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
  * The host cuts each row, per octave, into segments of samples sharing a cell, also cut at
  * chunk boundaries: seg_start lists every segment's first sample (then nx, per octave), and
  * chunk_first[o * (nchunks + 1) + c] is the first segment of chunk c in octave o. Octaves
- * whose bit is set in `coherent` (several samples a cell) walk the segments; the others
- * compute the cell constants per sample, in a loop the compiler vectorises. Both paths
- * evaluate the very same expressions, and a sample's value depends only on its cell, its row
+ * whose bit is set in `long_runs` (many samples a cell) walk the segments one by one;
+ * those set in `coherent` (a few samples a cell) compute all segments' constants, then all
+ * samples; the others compute the cell constants per sample. The loops over samples or
+ * segments are vectorised by the compiler. All paths evaluate the very same expressions, and a sample's value depends only on its cell, its row
  * and its fraction, never on where a chunk or a tile starts: bitwise the same for any tiling.
  *
  * Global sizes are rounded up to whole work-groups: work-items past the grid return at once.
@@ -364,6 +365,22 @@ INLINE real along_x(real x, real A1, real A0, real D1, real D0)
             }                                                                                   \
     }
 
+/* Per segment, for long segments (many samples a cell): the cell constants once, then a
+ * plain loop over the segment's samples, which the compiler vectorises. */
+#define PER_LONG_SEGMENT(CELL_CONSTANTS)                                                        \
+    for (int s = s_begin; s < s_end; ++s) {                                                     \
+        const int start = seg_start[s], stop = seg_start[s + 1];                                \
+        const int cx = cells[start];                                                            \
+        real A1, A0, D1, D0;                                                                    \
+        CELL_CONSTANTS;                                                                         \
+        if (o == 0)                                                                             \
+            for (int i = start; i < stop; ++i)                                                  \
+                row[i] = (real)0 + weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));    \
+        else                                                                                    \
+            for (int i = start; i < stop; ++i)                                                  \
+                row[i] += weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));             \
+    }
+
 #define CHUNK_CONSTANTS real cA1[RUN_CHUNK], cA0[RUN_CHUNK], cD1[RUN_CHUNK], cD0[RUN_CHUNK];
 
 #define OCTAVE_SETUP                                                                            \
@@ -374,7 +391,7 @@ INLINE real along_x(real x, real A1, real A0, real D1, real D0)
     const int s_begin = chunk_first[o * (nchunks + 1) + c];                                     \
     const int s_end = chunk_first[o * (nchunks + 1) + c + 1];
 
-__kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks, const ulong coherent,
+__kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks, const ulong coherent, const ulong long_runs,
                          __global const int *restrict chunk_first, __global const int *restrict seg_start,
                          __global const int *restrict seg_of,
                          __global const int *restrict cell_x, __global const real *restrict frac_x,
@@ -389,7 +406,9 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         OCTAVE_SETUP
-        if ((coherent >> o) & 1)
+        if ((long_runs >> o) & 1)
+            PER_LONG_SEGMENT(cell1(cx, grad, &A1, &A0, &D1, &D0))
+        else if ((coherent >> o) & 1)
             PER_SEGMENT(cell1(cx, grad, &A1, &A0, &D1, &D0))
         else
             PER_SAMPLE(cell1(cx, grad, &A1, &A0, &D1, &D0))
@@ -397,7 +416,7 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
 }
 
 __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny, const int nchunks,
-                         const ulong coherent,
+                         const ulong coherent, const ulong long_runs,
                          __global const int *restrict chunk_first, __global const int *restrict seg_start,
                          __global const int *restrict seg_of,
                          __global const int *restrict cell_x, __global const real *restrict frac_x,
@@ -418,6 +437,8 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
         const real y = frac_y[o * ny + j], ym = y - (real)1, v = fade(y);
         if (!next_corner(y0, y1))
             PER_SAMPLE(cell2(cx, y0, y1, y, ym, v, 0, perm, grad, &A1, &A0, &D1, &D0))
+        else if ((long_runs >> o) & 1)
+            PER_LONG_SEGMENT(cell2(cx, y0, y1, y, ym, v, 1, perm, grad, &A1, &A0, &D1, &D0))
         else if ((coherent >> o) & 1)
             PER_SEGMENT(cell2(cx, y0, y1, y, ym, v, 1, perm, grad, &A1, &A0, &D1, &D0))
         else
@@ -426,7 +447,7 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
 }
 
 __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nchunks,
-                         const ulong coherent,
+                         const ulong coherent, const ulong long_runs,
                          __global const int *restrict chunk_first, __global const int *restrict seg_start,
                          __global const int *restrict seg_of,
                          __global const int *restrict cell_x, __global const real *restrict frac_x,
@@ -446,6 +467,8 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
         const row_t r = row_of(cell_y[o * ny + j], frac_y[o * ny + j], cell_z[o * nz + k], frac_z[o * nz + k]);
         if (!(next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1)))
             PER_SAMPLE(cell3(cx, r, 0, perm, grad, &A1, &A0, &D1, &D0))
+        else if ((long_runs >> o) & 1)
+            PER_LONG_SEGMENT(cell3(cx, r, 1, perm, grad, &A1, &A0, &D1, &D0))
         else if ((coherent >> o) & 1)
             PER_SEGMENT(cell3(cx, r, 1, perm, grad, &A1, &A0, &D1, &D0))
         else

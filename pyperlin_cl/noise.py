@@ -17,7 +17,7 @@ import pyopencl.array as cl_array
 from . import checks, lattice
 from .device import DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
-from .runs import chunk_count, coherent_octaves, folded_gradients, launch_sizes, paired_perm, segments
+from .runs import chunk_count, coherent_octaves, folded_gradients, launch_sizes, long_run_octaves, paired_perm, segments
 from .tables import Tables
 from .tiling import tile_shape, tiles
 from .variants import Variant
@@ -303,8 +303,9 @@ class Noise:
         nchunks = chunk_count(sizes[0])
         chunk_first, seg_start, seg_of = segments(x_cells, sizes[0], self.octaves)
         coherent = coherent_octaves(step[0], self.lacunarity, self.octaves)
+        long_runs = long_run_octaves(step[0], self.lacunarity, self.octaves)
         global_size, local_size = launch_sizes((nchunks, *sizes[1:]))
-        return self.program.launch(self.queue, name, global_size, buffer, *sizes, nchunks, coherent,
+        return self.program.launch(self.queue, name, global_size, buffer, *sizes, nchunks, coherent, long_runs,
                                    self._upload(chunk_first), self._upload(seg_start), self._upload(seg_of),
                                    *axis_args, perm_buf, grad_buf, self._weights, local_size=local_size)
 

@@ -78,9 +78,9 @@ class NoiseProgram:
             "grid3": [None, np.int32, np.int32, np.int32] + [None] * 9,
         },
         "runs": {
-            "grid1_runs": [None, np.int32, np.int32, np.uint64] + [None] * 8,
-            "grid2_runs": [None, np.int32, np.int32, np.int32, np.uint64] + [None] * 10,
-            "grid3_runs": [None, np.int32, np.int32, np.int32, np.int32, np.uint64] + [None] * 12,
+            "grid1_runs": [None, np.int32, np.int32, np.uint64, np.uint64] + [None] * 8,
+            "grid2_runs": [None, np.int32, np.int32, np.int32, np.uint64, np.uint64] + [None] * 10,
+            "grid3_runs": [None, np.int32, np.int32, np.int32, np.int32, np.uint64, np.uint64] + [None] * 12,
         },
         "common": {"points": [None, np.int64, np.int32] + [None] * 5},
     }

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 #: Samples along x that one work-item of a ``runs`` kernel walks.
-RUN_CHUNK = 64
+RUN_CHUNK = 256
 
 
 #: Work-items per work-group of the runs kernels. Each holds RUN_CHUNK cell constants in
@@ -115,20 +115,33 @@ def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarr
     return folded.ravel()
 
 
-#: An octave is walked segment by segment when its cells hold at least this many samples
-#: along x; sparser octaves compute the cell constants per sample (vectorised).
+#: An octave is computed segment by segment when its cells hold at least this many samples
+#: along x (``coherent``); sparser octaves compute the cell constants per sample.
 COHERENT_SAMPLES_PER_CELL = 2.0
+#: From this many samples a cell on, segments are walked one by one (``long_runs``): each
+#: is long enough for a vectorised loop of its own.
+LONG_RUN_SAMPLES_PER_CELL = 16.0
 
 
-def coherent_octaves(step_x: float, lacunarity: float, octaves: int) -> int:
-    """Bit o set when octave o has at least ``COHERENT_SAMPLES_PER_CELL`` samples a cell along x.
+def octave_mask(step_x: float, lacunarity: float, octaves: int, samples_per_cell: float) -> int:
+    """Bit o set when octave o has at least ``samples_per_cell`` samples a cell along x.
 
     Depends only on the grid's step and the fractal settings, never on the tile, so every
-    tile of a grid takes the same path (and both paths give the same values anyway).
+    tile of a grid takes the same path (and all paths give the same values anyway).
     """
     mask = 0
     for octave in range(octaves):
         cells_per_sample = abs(step_x) * lacunarity**octave
-        if cells_per_sample * COHERENT_SAMPLES_PER_CELL <= 1.0:
+        if cells_per_sample * samples_per_cell <= 1.0:
             mask |= 1 << octave
     return mask
+
+
+def coherent_octaves(step_x: float, lacunarity: float, octaves: int) -> int:
+    """The octaves with at least ``COHERENT_SAMPLES_PER_CELL`` samples a cell (bit mask)."""
+    return octave_mask(step_x, lacunarity, octaves, COHERENT_SAMPLES_PER_CELL)
+
+
+def long_run_octaves(step_x: float, lacunarity: float, octaves: int) -> int:
+    """The octaves with at least ``LONG_RUN_SAMPLES_PER_CELL`` samples a cell (bit mask)."""
+    return octave_mask(step_x, lacunarity, octaves, LONG_RUN_SAMPLES_PER_CELL)

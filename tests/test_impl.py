@@ -119,17 +119,26 @@ def test_tiles_bitwise_equal_float64_runs(queue, dim):
         assert np.array_equal(tiled.view(np.uint64), whole.view(np.uint64)), samples
 
 
+RUNS_PATHS = {  # (COHERENT_SAMPLES_PER_CELL, LONG_RUN_SAMPLES_PER_CELL): 0 sets every octave's bit
+    "long segments": (0.0, 0.0),
+    "two passes": (0.0, 1e30),
+    "per sample": (1e30, 1e30),
+}
+
+
 @pytest.mark.parametrize("dim", [1, 2, 3])
 @pytest.mark.parametrize("variant", ["improved", "original"])
 def test_runs_paths_bitwise_equal(queue, monkeypatch, variant, dim):
-    """Walking segments and computing cell constants per sample give the very same bits."""
+    """Walking long segments, two passes per chunk and constants per sample give the same bits."""
     noise = make(queue, variant, "float32", "runs", "fbm3")
     grid = GRIDS[dim]
-    monkeypatch.setattr(runs, "COHERENT_SAMPLES_PER_CELL", 0.0)  # every octave walks segments
-    walked = noise.grid(**grid)
-    monkeypatch.setattr(runs, "COHERENT_SAMPLES_PER_CELL", 1e30)  # every octave per sample
-    per_sample = noise.grid(**grid)
-    assert np.array_equal(walked.view(np.uint32), per_sample.view(np.uint32))
+    results = {}
+    for name, (coherent, long_runs) in RUNS_PATHS.items():
+        monkeypatch.setattr(runs, "COHERENT_SAMPLES_PER_CELL", coherent)
+        monkeypatch.setattr(runs, "LONG_RUN_SAMPLES_PER_CELL", long_runs)
+        results[name] = noise.grid(**grid).view(np.uint32)
+    for name, bits in results.items():
+        assert np.array_equal(bits, results["per sample"]), name
 
 
 def test_long_rows_cross_chunks(queue):
@@ -172,10 +181,12 @@ def test_launch_sizes():
         assert all(g - n < l for g, l, n in zip(global_size, local_size, work))
 
 
-def test_coherent_octaves():
+def test_octave_masks():
     assert runs.coherent_octaves(0.1, 2.0, 4) == 0b0111  # 10, 5, 2.5 samples a cell; then 1.25
     assert runs.coherent_octaves(-0.5, 2.0, 2) == 0b01
     assert runs.coherent_octaves(1.0, 2.0, 3) == 0
+    assert runs.long_run_octaves(0.01, 2.0, 4) == 0b0111  # 100, 50, 25 samples a cell; then 12.5
+    assert runs.long_run_octaves(1 / 32, 2.0, 4) == 0b0011  # 32, 16; then 8, 4
 
 
 def test_impl_choice_and_errors(queue):
