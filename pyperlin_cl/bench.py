@@ -471,9 +471,10 @@ def plot(report: dict, path: Path) -> None:
     ax.set_xlabel("Msamples/s (log)")
     m = report["machine"]
     ax.set_title(f"pyperlin-cl on {m['device']} ({m['cpu_threads']} threads)", fontsize=9)
-    ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
+    ax.grid(axis="x", which="both", linewidth=0.3, alpha=0.5)
+    fig.legend(*ax.get_legend_handles_labels(), fontsize=7, loc="lower center", ncol=4, frameon=False)
+    fig.tight_layout(rect=(0, 1.1 / fig.get_figheight(), 1, 1))
+    fig.savefig(path, dpi=64)
     plt.close(fig)
 
 

@@ -17,7 +17,8 @@ import pyopencl.array as cl_array
 from . import checks, lattice
 from .device import DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
-from .runs import chunk_count, coherent_octaves, folded_gradients, launch_sizes, long_run_octaves, paired_perm, segments
+from .runs import (chunk_count, coherent_octaves, folded_gradients, launch_sizes, long_run_octaves, paired_perm,
+                   segments)
 from .tables import Tables
 from .tiling import tile_shape, tiles
 from .variants import Variant
@@ -249,7 +250,9 @@ class Noise:
         """
         shape = result.shape
         itemsize = self.dtype.itemsize
-        per_sample = itemsize + (self.octaves * (4 + itemsize) if len(shape) == 1 else 0)
+        # 1D tiles also hold per-sample lattice tables (cells, fractions; segment indices for runs)
+        per_octave = 4 + itemsize + (4 if self.impl == "runs" else 0)
+        per_sample = itemsize + (self.octaves * per_octave if len(shape) == 1 else 0)
         block = tile_shape(shape, self.max_tile_bytes // per_sample)
         in_place = bool(self.device.type & cl.device_type.CPU)
         device_buf = None
