@@ -478,11 +478,45 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
 
 #endif /* GRID_RUNS */
 
-/* ---- point sets: cells and fractions laid out [octave][axis][point] ---- */
+/* ---- point sets: cells and fractions laid out [octave][axis][point] ----
+ *
+ * A point is evaluated with the arithmetic of this program's grid kernels (and their
+ * tables), so at() and grid() of one Noise give bitwise the same value at the same
+ * coordinates, whichever grid implementation it uses. */
+
+#if GRID_RUNS
+#define POINT_TABLES __global const int *restrict perm, GRAD_TABLE
+
+INLINE real point1(int cx, real x, POINT_TABLES)
+{
+    real A1, A0, D1, D0;
+    cell1(cx, grad, &A1, &A0, &D1, &D0);
+    return along_x(x, A1, A0, D1, D0);
+}
+
+INLINE real point2(int cx, int cy, real x, real y, POINT_TABLES)
+{
+    real A1, A0, D1, D0;
+    cell2(cx, corner0(cy), corner1(cy), y, y - (real)1, fade(y), 0, perm, grad, &A1, &A0, &D1, &D0);
+    return along_x(x, A1, A0, D1, D0);
+}
+
+INLINE real point3(int cx, int cy, int cz, real x, real y, real z, POINT_TABLES)
+{
+    real A1, A0, D1, D0;
+    cell3(cx, row_of(cy, y, cz, z), 0, perm, grad, &A1, &A0, &D1, &D0);
+    return along_x(x, A1, A0, D1, D0);
+}
+#else
+#define POINT_TABLES __global const uchar *perm, __global const real *grad
+#define point1 noise1
+#define point2 noise2
+#define point3 noise3
+#endif
 
 __kernel void points(__global real *out, const long n, const int dim,
                      __global const int *cells, __global const real *fracs,
-                     __global const uchar *perm, __global const real *grad, __global const real *weights)
+                     POINT_TABLES, __global const real *weights)
 {
     const long p = get_global_id(0);
     if (p >= n)
@@ -492,11 +526,11 @@ __kernel void points(__global real *out, const long n, const int dim,
         const long base = (long)o * dim * n + p;
         real value;
         if (dim == 1)
-            value = noise1(cells[base], fracs[base], perm, grad);
+            value = point1(cells[base], fracs[base], perm, grad);
         else if (dim == 2)
-            value = noise2(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad);
+            value = point2(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad);
         else
-            value = noise3(cells[base], cells[base + n], cells[base + 2 * n],
+            value = point3(cells[base], cells[base + n], cells[base + 2 * n],
                            fracs[base], fracs[base + n], fracs[base + 2 * n], perm, grad);
         acc += weights[o] * octave_value(value);
     }

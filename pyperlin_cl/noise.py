@@ -89,7 +89,7 @@ class Noise:
         self.program = get_program(self.context, options)
         weights = np.array([self.gain**o for o in range(self.octaves)], dtype=np.float64)
         self._weights = self._upload((weights / weights.sum()).astype(self.dtype))
-        self._tables_on_device: dict[object, tuple[cl.Buffer, cl.Buffer]] = {}
+        self._tables_on_device: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
 
     # --- construction helpers -----------------------------------------------------------
 
@@ -170,23 +170,17 @@ class Noise:
         return cl.Buffer(self.context, flags, hostbuf=np.ascontiguousarray(array))
 
     def _tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer]:
-        """perm (uint8) and gradient tables as the points and ``direct`` grid kernels read them."""
+        """The permutation and gradient tables this Noise's program reads (grids and points).
+
+        ``direct``: perm as uint8 and the gradient table as it is; ``runs``: perm in int32
+        pairs and the gradients folded per partial hash (:mod:`pyperlin_cl.runs`).
+        """
         if dim not in self._tables_on_device:
             perm, grad = self.tables.device_arrays(dim, self.dtype)
+            if self.impl == "runs":
+                perm, grad = paired_perm(perm), folded_gradients(perm, self.variant.gradients, dim, grad, self.dtype)
             self._tables_on_device[dim] = (self._upload(perm), self._upload(grad))
         return self._tables_on_device[dim]
-
-    def _grid_tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer]:
-        """The tables of this Noise's grid kernels: for ``runs``, perm in int32 pairs and the
-        gradients folded per partial hash (:mod:`pyperlin_cl.runs`)."""
-        if self.impl == "direct":
-            return self._tables_for(dim)
-        key = ("runs", dim)
-        if key not in self._tables_on_device:
-            perm, grad = self.tables.device_arrays(dim, self.dtype)
-            folded = folded_gradients(perm, self.variant.gradients, dim, grad, self.dtype)
-            self._tables_on_device[key] = (self._upload(paired_perm(perm)), self._upload(folded))
-        return self._tables_on_device[key]
 
     def _axis_periods(self, dim: int) -> list[int | None]:
         if self.period is None:
@@ -287,7 +281,7 @@ class Noise:
     def _run_grid(self, buffer: cl.Buffer, region: tuple[slice, ...], origin, step) -> cl.Event:
         """Launch the grid kernel for one C-ordered block ``region`` into ``buffer``."""
         dim = len(region)
-        perm_buf, grad_buf = self._grid_tables_for(dim)
+        perm_buf, grad_buf = self._tables_for(dim)
         periods = self._axis_periods(dim)
         region_xyz = tuple(reversed(region))
         sizes = [s.stop - s.start for s in region_xyz]

@@ -81,13 +81,20 @@ def test_periodic_seeded_grid_matches_reference(queue, impl, variant, dim):
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("variant", ["improved", "original"])
 @pytest.mark.parametrize("impl", GRID_IMPLS)
-def test_points_unaffected_by_impl(queue, impl, dim):
-    """``at`` reads its own tables whatever grid implementation the Noise uses."""
-    noise = make(queue, "original", "float32", impl, "fbm3")
+def test_points_match_reference_and_grid_bitwise(queue, impl, variant, dim):
+    """``at`` uses the arithmetic of the Noise's grid kernels: same bits as ``grid`` there."""
+    noise = make(queue, variant, "float32", impl, "fbm3")
     points = np.random.default_rng(3).uniform(-20, 20, size=(40, dim))
     expected = [R.fractal(p, noise.variant, noise.tables, octaves=3) for p in points.tolist()]
-    assert np.max(np.abs(noise.at(points) - expected)) <= tolerance("float32", 1.0)
+    assert np.max(np.abs(noise.at(points) - expected)) <= tolerance("float32", R.bound(noise.variant, noise.tables, dim))
+    grid = GRIDS[dim]
+    values = noise.grid(**grid)
+    axes = [o + s * np.arange(n) for o, s, n in zip(grid["origin"], grid["step"], reversed(grid["shape"]))]
+    mesh = np.meshgrid(*reversed(axes), indexing="ij")  # [z][y][x]
+    at_grid = np.stack([m.ravel() for m in reversed(mesh)], axis=1)
+    assert np.array_equal(noise.at(at_grid).view(np.uint32), values.ravel().view(np.uint32))
 
 
 TILE_GRID = dict(shape=(3, 5, 37), origin=(-0.4, 1.3, 7.9), step=(0.11, 0.37, 0.29))
