@@ -10,14 +10,16 @@
  *   -D TURBULENCE=0|1         sum noise (fBm) or |noise| (turbulence)
  *   -D GRID_RUNS=0|1          grid kernels: one work-item per sample (grid1/2/3) or one per run
  *                             of samples along x (grid1_runs/2_runs/3_runs, see below)
+ *   -D RUN_CHUNK=n            samples along x of one work-item of the runs kernels
  *
  * Coordinates arrive already split on the host (in float64): per axis and octave, a packed
  * lattice cell  c = x0 | (x1 << 8)  with x0, x1 the table indices of the cell's two corners
  * (periods and the 256-wrap applied), and the fraction f in [0, 1] inside the cell. The
  * kernels therefore never hold a large coordinate, and periodicity costs nothing here.
  *
- * Tables: perm is P doubled to 512 entries; grad is G doubled (512 x dim reals), read only
- * by the random-gradient set. weights[o] = gain^o / sum(gain^k), the fractal weights.
+ * Tables (direct kernels): perm is P doubled to 512 entries; grad is G doubled (512 x dim
+ * reals), read only by the random-gradient set. The runs kernels read tables derived from
+ * these (described with them). weights[o] = gain^o / sum(gain^k), the fractal weights.
  */
 
 #if REAL_DOUBLE
