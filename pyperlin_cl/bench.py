@@ -230,6 +230,26 @@ def measure_limits(queue: cl.CommandQueue, dtype: str, samples: int, repeats: in
     }
 
 
+def measure_overhead(queue: cl.CommandQueue, repeats: int) -> dict:
+    """A new Noise's first 32^3 grid (program build included) and the per-call time of later
+    32^3 grids into a reused array, per implementation (improved, float32, 1 octave)."""
+    shape = (32, 32, 32)
+    origin, step = grid_spacing(shape)
+    result = {}
+    for impl in GRID_IMPLS:
+        clear_program_cache()
+        out = np.empty(shape, dtype=np.float32)
+        start = time.perf_counter()
+        noise = Noise("improved", impl=impl, device=queue)
+        noise.grid(shape, origin=origin, step=step, out=out)
+        first = time.perf_counter() - start
+        calls = repeat(lambda: wall(lambda: noise.grid(shape, origin=origin, step=step, out=out)),
+                       max(repeats, 20), warmup=3)
+        result[impl] = {"first_grid_s": first, "per_call_s": statistics.median(calls),
+                        "per_call_min_s": min(calls)}
+    return result
+
+
 # --- peers -----------------------------------------------------------------------------------
 
 
@@ -374,6 +394,7 @@ def run_benchmark(args) -> dict:
         samples = max(int(np.prod(c.shape)) for c in cases if c.dtype == dtype)
         limits[dtype] = measure_limits(queue, dtype, samples, args.repeat)
 
+    overhead = measure_overhead(queue, args.repeat)
     peers: dict[str, dict] = {}
     if not args.no_peers:
         for dim, octaves in sorted({(c.dim, c.octaves) for c in cases}):
@@ -402,7 +423,7 @@ def run_benchmark(args) -> dict:
                     "kernel": case.results["kernel"]["median"] / peer["median"],
                     "e2e_reused": case.results["e2e_reused"]["median"] / peer["median"]}
     return {"machine": info, "cells_per_axis": CELLS_PER_AXIS, "repeats": args.repeat, "limits": limits,
-            "peers": peers, "cases": [asdict(c) | {"label": c.label} for c in cases]}
+            "overhead_32cubed": overhead, "peers": peers, "cases": [asdict(c) | {"label": c.label} for c in cases]}
 
 
 def markdown(report: dict) -> str:
@@ -415,6 +436,10 @@ def markdown(report: dict) -> str:
         lines.append(f"Limits ({dtype}): store-only kernel {lim['store_kernel_gs']:.2f} Gs/s, numpy fill "
                      f"{lim['numpy_fill_warm_gs']:.2f} Gs/s warm / {lim['numpy_fill_fresh_gs']:.2f} fresh, "
                      f"FMA rate {lim['fma_rate_g']:.1f} G/s")
+    lines.append("")
+    lines.append("32³ grid, improved float32: " + "; ".join(
+        f"{impl}: new Noise's first grid {o['first_grid_s']:.3f} s, later calls {1e3 * o['per_call_s']:.2f} ms "
+        f"(min {1e3 * o['per_call_min_s']:.2f})" for impl, o in report["overhead_32cubed"].items()))
     if report["peers"]:
         lines.append("")
         lines.append("Peers (Ms/s): " + "; ".join(
