@@ -199,8 +199,8 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
  *
  * Tables (pyperlin_cl/runs.py): entries are pairs, so that the corners at Y and Y+1 (or Z
  * and Z+1) cost one load. perm[i] = P[i] | P[i+1] << 16. grad is folded per partial hash,
- * the last lookups done: for the edge set an int code per corner,
- * (gx+1) | (gy+1) << 2 | (gz+1) << 4, paired as code[i] | code[i+1] << 8; for the random set
+ * the last lookups done: for the edge set a 6-bit code per corner, gx | gy << 2 | gz << 4 in
+ * 2-bit two's complement, paired as code[i] | code[i+1] << 8; for the random set
  * the gradient values (3D rows padded to 4). A row is "paired" when y1 = y0 + 1 and
  * z1 = z0 + 1 (mod 256): always without a period, all but the wrap rows with one; unpaired
  * rows read the low halves only, and get the same values.
@@ -211,9 +211,12 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
 
 #if GRADIENTS_EDGES
 #define GRAD_TABLE __global const int *restrict grad
-INLINE real code_x(int code) { return (real)((code & 3) - 1); }
-INLINE real code_y(int code) { return (real)(((code >> 2) & 3) - 1); }
-INLINE real code_z(int code) { return (real)(((code >> 4) & 3) - 1); }
+/* Component of the code at bit `at` of entry e (at = 0: the entry's own corner, 8: the next):
+ * 2-bit two's complement fields, sign-extended by shifting them to the top and back. */
+INLINE real code_field(int e, int shift) { return (real)(as_int(as_uint(e) << shift) >> 30); }
+INLINE real code_x(int e, int at) { return code_field(e, 30 - at); }
+INLINE real code_y(int e, int at) { return code_field(e, 28 - at); }
+INLINE real code_z(int e, int at) { return code_field(e, 26 - at); }
 #else
 #define GRAD_TABLE __global const real *restrict grad
 #endif
@@ -246,11 +249,13 @@ INLINE int next_corner(int c0, int c1) { return c1 == ((c0 + 1) & 255); }
  * PAIRED: i' = i + 1, both from one load. */
 #if GRADIENTS_EDGES
 #define CORNER_PAIR3(name, b, r, yo, PAIRED)                                                      \
-    const int name##_e = grad[(b) + (r).z0];                                                      \
-    const int name##_c0 = name##_e & 255;                                                         \
-    const int name##_c1 = (PAIRED) ? (name##_e >> 8) : (grad[(b) + (r).z1] & 255);                \
-    const real name##0_x = code_x(name##_c0), name##0_k = code_y(name##_c0) * (yo) + code_z(name##_c0) * (r).z; \
-    const real name##1_x = code_x(name##_c1), name##1_k = code_y(name##_c1) * (yo) + code_z(name##_c1) * (r).zm;
+    const int name##_e0 = grad[(b) + (r).z0];                                                     \
+    const int name##_e1 = (PAIRED) ? name##_e0 : grad[(b) + (r).z1];                              \
+    const int name##_at1 = (PAIRED) ? 8 : 0;                                                      \
+    const real name##0_x = code_x(name##_e0, 0);                                                  \
+    const real name##0_k = code_y(name##_e0, 0) * (yo) + code_z(name##_e0, 0) * (r).z;            \
+    const real name##1_x = code_x(name##_e1, name##_at1);                                         \
+    const real name##1_k = code_y(name##_e1, name##_at1) * (yo) + code_z(name##_e1, name##_at1) * (r).zm;
 #else
 #define CORNER_PAIR3(name, b, r, yo, PAIRED)                                                      \
     __global const real *name##_g0 = grad + 4 * ((b) + (r).z0);                                   \
@@ -285,13 +290,13 @@ INLINE void cell2(int cx, int y0, int y1, real y, real ym, real v, const int pai
 {
     const int a0 = LOW16(perm[corner0(cx)]), a1 = LOW16(perm[corner1(cx)]);
 #if GRADIENTS_EDGES
-    const int e0 = grad[a0 + y0], e1 = grad[a1 + y0];
-    const int c00 = e0 & 255, c10 = e1 & 255;
-    const int c01 = paired ? (e0 >> 8) : (grad[a0 + y1] & 255);
-    const int c11 = paired ? (e1 >> 8) : (grad[a1 + y1] & 255);
-    *A1 = lerp(v, code_x(c00), code_x(c01));
-    *A0 = lerp(v, code_y(c00) * y, code_y(c01) * ym);
-    const real B1 = lerp(v, code_x(c10), code_x(c11)), B0 = lerp(v, code_y(c10) * y, code_y(c11) * ym);
+    const int e00 = grad[a0 + y0], e10 = grad[a1 + y0];
+    const int e01 = paired ? e00 : grad[a0 + y1], e11 = paired ? e10 : grad[a1 + y1];
+    const int at1 = paired ? 8 : 0;
+    *A1 = lerp(v, code_x(e00, 0), code_x(e01, at1));
+    *A0 = lerp(v, code_y(e00, 0) * y, code_y(e01, at1) * ym);
+    const real B1 = lerp(v, code_x(e10, 0), code_x(e11, at1));
+    const real B0 = lerp(v, code_y(e10, 0) * y, code_y(e11, at1) * ym);
 #else
     __global const real *g00 = grad + 2 * (a0 + y0), *g01 = grad + 2 * (a0 + y1);
     __global const real *g10 = grad + 2 * (a1 + y0), *g11 = grad + 2 * (a1 + y1);
@@ -307,7 +312,7 @@ INLINE void cell2(int cx, int y0, int y1, real y, real ym, real v, const int pai
 INLINE void cell1(int cx, GRAD_TABLE, real *A1, real *A0, real *D1, real *D0)
 {
 #if GRADIENTS_EDGES
-    const real g0 = code_x(grad[corner0(cx)] & 255), g1 = code_x(grad[corner1(cx)] & 255);
+    const real g0 = code_x(grad[corner0(cx)], 0), g1 = code_x(grad[corner1(cx)], 0);
 #else
     const real g0 = grad[corner0(cx)], g1 = grad[corner1(cx)];
 #endif
@@ -323,23 +328,29 @@ INLINE real along_x(real x, real A1, real A0, real D1, real D0)
 }
 
 /* Per sample: the cell constants recomputed for every sample (vectorised over samples). */
+/* Loops whose every iteration walks a chain of dependent table gathers: two iterations
+ * interleaved hide part of the gathers' latency (measured: +35% here; four spill registers). */
+#define GATHER_LOOP _Pragma("clang loop interleave_count(2)")
 #define PER_SAMPLE(CELL_CONSTANTS)                                                              \
     {                                                                                           \
         const int i_end = seg_start[s_end];                                                     \
-        if (o == 0)                                                                             \
+        if (o == 0) {                                                                           \
+            GATHER_LOOP                                                                         \
             for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
                 const int cx = cells[i];                                                        \
                 real A1, A0, D1, D0;                                                            \
                 CELL_CONSTANTS;                                                                 \
                 row[i] = (real)0 + weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));    \
             }                                                                                   \
-        else                                                                                    \
+        } else {                                                                                \
+            GATHER_LOOP                                                                         \
             for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
                 const int cx = cells[i];                                                        \
                 real A1, A0, D1, D0;                                                            \
                 CELL_CONSTANTS;                                                                 \
                 row[i] += weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));             \
             }                                                                                   \
+        }                                                                                       \
     }
 
 /* Per segment, in two passes over the chunk: the cell constants of every segment (one
@@ -347,6 +358,7 @@ INLINE real along_x(real x, real A1, real A0, real D1, real D0)
  * vectorised loop over samples; seg_of[i] is sample i's segment within its chunk). */
 #define PER_SEGMENT(CELL_CONSTANTS)                                                             \
     {                                                                                           \
+        GATHER_LOOP                                                                             \
         for (int s = s_begin; s < s_end; ++s) {                                                 \
             const int cx = cells[seg_start[s]];                                                 \
             real A1, A0, D1, D0;                                                                \

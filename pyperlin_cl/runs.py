@@ -92,7 +92,7 @@ def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarr
     * ``random``: the table's own values (``dtype``), 3D rows padded to 4 components; nothing
       is rounded differently from the reference.
     * ``edges``: the edge vector (components -1, 0, 1, exact in any float type) as a code
-      ``(gx + 1) | (gy + 1) << 2 | (gz + 1) << 4``, stored with the next entry's code as
+      ``gx | gy << 2 | gz << 4`` of 2-bit two's complement fields, stored with the next entry's code as
       ``code[i] | code[i + 1] << 8`` (int32), so two corners cost one load.
 
     ``perm`` is the doubled permutation (512 entries), ``table`` the doubled random-gradient
@@ -104,7 +104,7 @@ def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarr
     p = np.asarray(perm, dtype=np.int64)
     if gradients == "edges":
         hashed = {3: p[index], 2: p[p[index]], 1: p[p[p[index]]]}[dim]
-        vectors = np.asarray(EDGE_GRADIENTS, dtype=np.int64)[hashed & 15] + 1
+        vectors = np.asarray(EDGE_GRADIENTS, dtype=np.int64)[hashed & 15] & 3  # 2-bit two's complement
         codes = vectors[:, 0] | (vectors[:, 1] << 2) | (vectors[:, 2] << 4)
         return (codes | (np.roll(codes, -1) << 8)).astype(np.int32)
     rows = np.asarray(table, dtype=np.float64).reshape(2 * 256, dim)
@@ -117,7 +117,7 @@ def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarr
 
 #: An octave is computed segment by segment when its cells hold at least this many samples
 #: along x (``coherent``); sparser octaves compute the cell constants per sample.
-COHERENT_SAMPLES_PER_CELL = 2.0
+COHERENT_SAMPLES_PER_CELL = 1.6
 #: From this many samples a cell on, segments are walked one by one (``long_runs``): each
 #: is long enough for a vectorised loop of its own.
 LONG_RUN_SAMPLES_PER_CELL = 16.0
