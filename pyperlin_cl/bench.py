@@ -22,6 +22,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import statistics
 import sys
 import time
@@ -94,6 +95,12 @@ def repeat(run: Callable[[], float], repeats: int, warmup: int = 1) -> list[floa
     return [run() for _ in range(repeats)]
 
 
+def process_cpu_seconds() -> float:
+    """User + system CPU time of this process (PoCL's CPU device runs its threads here)."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
 def wall(function: Callable[[], object]) -> float:
     start = time.perf_counter()
     function()
@@ -156,6 +163,7 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
     first_grid = wall(lambda: noise.grid((8,) * case.dim, origin=origin, step=step))
 
     out = np.empty(shape, dtype=noise.dtype)
+    cpu_seconds: list[float] = []
 
     def kernel_only() -> float:
         events: list[cl.Event] = []
@@ -163,6 +171,22 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
         return sum((e.profile.end - e.profile.start) * 1e-9 for e in events)
 
     kernel = Timing(repeat(kernel_only, repeats), samples)
+
+    # CPU time of one whole-grid launch into a device buffer (with its small per-tile table
+    # preparation on the host; 1D grids are left out, their preparation is not small).
+    region = tuple(slice(0, n) for n in shape)
+    nbytes = samples * noise.dtype.itemsize
+    if is_cpu_device(queue) and case.dim > 1 and nbytes <= noise.max_tile_bytes:
+        scratch = cl.Buffer(queue.context, cl.mem_flags.WRITE_ONLY, nbytes)
+
+        def kernel_cpu() -> float:
+            start = process_cpu_seconds()
+            noise._run_grid(scratch, region, origin, step).wait()
+            cpu_seconds.append(process_cpu_seconds() - start)
+            return cpu_seconds[-1]
+
+        repeat(kernel_cpu, repeats)
+        cpu_seconds[:] = cpu_seconds[-repeats:]
     reused = Timing(repeat(lambda: wall(lambda: noise.grid(shape, origin=origin, step=step, out=out)), repeats),
                     samples)
     del out
@@ -170,8 +194,21 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
     case.results = {
         "build_cold_s": build_cold, "build_cached_s": build_cached, "first_small_grid_s": first_grid,
         "kernel": kernel.rates(), "e2e_reused": reused.rates(), "e2e_fresh": fresh.rates(),
+        "kernel_cpu_time": cpu_time_rate(samples, cpu_seconds, queue) if cpu_seconds else None,
         "ops_per_sample": counted_ops(case, step[0]),
     }
+
+
+def is_cpu_device(queue: cl.CommandQueue) -> bool:
+    return bool(queue.device.type & cl.device_type.CPU)
+
+
+def cpu_time_rate(samples: int, cpu_seconds: list[float], queue: cl.CommandQueue) -> dict:
+    """Ms/s the kernel would reach with all compute units to itself: samples over its CPU
+    time spread on the device's threads. Robust to other jobs sharing the cores, though
+    hyper-threads and caches shared with them still cost something."""
+    threads = int(queue.device.max_compute_units)
+    return {"median": samples * threads / statistics.median(cpu_seconds) / 1e6, "threads": threads}
 
 
 def counted_ops(case: Case, step_x: float) -> float:
@@ -445,16 +482,18 @@ def markdown(report: dict) -> str:
         lines.append("Peers (Ms/s): " + "; ".join(
             f"{key}: " + ", ".join(f"{n} {r['median']:.1f}" for n, r in ps.items()) for key, ps in report["peers"].items()))
     peer_names = [n for n in PEERS if any(n in ps for ps in report["peers"].values())]
-    lines += ["", "| case | shape | kernel Ms/s | end-to-end reused | fresh | build cold / cached s | "
+    lines += ["", "| case | shape | kernel Ms/s | by CPU time | end-to-end reused | fresh | build cold / cached s | "
               "limit (fraction) | " + " | ".join(f"× {n} (kernel/e2e)" for n in peer_names) + " |",
-              "|" + "---|" * (7 + len(peer_names))]
+              "|" + "---|" * (8 + len(peer_names))]
     for case in report["cases"]:
         r = case["results"]
         k, e, f = r["kernel"], r["e2e_reused"], r["e2e_fresh"]
         ratios = [f"{r['vs_peers'][n]['kernel']:.0f}× / {r['vs_peers'][n]['e2e_reused']:.0f}×"
                   if n in r["vs_peers"] else "" for n in peer_names]
+        cpu = r.get("kernel_cpu_time")
         lines.append(
             f"| {case['label']} | {'×'.join(map(str, case['shape']))} | {k['median']:.0f} [{k['min']:.0f}–{k['max']:.0f}] | "
+            f"{'' if cpu is None else format(cpu['median'], '.0f')} | "
             f"{e['median']:.0f} [{e['min']:.0f}–{e['max']:.0f}] | {f['median']:.0f} | "
             f"{r['build_cold_s']:.2f} / {r['build_cached_s']:.4f} | {r['binding_limit']} "
             f"({100 * r['fraction_of_limit']:.0f}%) | " + " | ".join(ratios) + " |")
