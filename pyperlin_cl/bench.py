@@ -128,7 +128,7 @@ def machine_info(queue: cl.CommandQueue) -> dict:
         except metadata.PackageNotFoundError:
             packages[name] = None
     return {
-        "device": device.name.strip(), "platform": device.platform.name.strip(),
+        "device": device.name.strip(), "device_is_cpu": is_cpu_device(queue), "platform": device.platform.name.strip(),
         "platform_version": device.platform.version.strip(), "driver_version": device.driver_version.strip(),
         "compute_units": int(device.max_compute_units), "cpu_model": cpu, "cpu_threads": os.cpu_count(),
         "python": platform.python_version(), "packages": packages,

@@ -26,7 +26,10 @@ def test_bench_tiny_run(tmp_path, capsys):
             assert 0 < r[key]["min"] <= r[key]["median"] <= r[key]["max"]
         assert r["build_cold_s"] > 0 and r["build_cached_s"] >= 0
         assert r["binding_limit"] in ("compute", "store") and r["fraction_of_limit"] > 0
-        assert r["kernel_cpu_time"]["median"] > 0  # PoCL's CPU device: its threads are ours
+        if report["machine"]["device_is_cpu"]:  # a CPU device's threads run in this process
+            assert r["kernel_cpu_time"]["median"] > 0
+        else:
+            assert r["kernel_cpu_time"] is None
     for impl, overhead in report["overhead_32cubed"].items():
         assert overhead["first_grid_s"] > 0 and 0 < overhead["per_call_min_s"] <= overhead["per_call_s"]
     limits = report["limits"]["float32"]
