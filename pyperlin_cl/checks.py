@@ -92,6 +92,29 @@ def shape(value) -> tuple[int, ...]:
     return tuple(int(n) for n in values)
 
 
+def region(value, grid_shape: tuple[int, ...]) -> tuple[slice, ...]:
+    """One slice per axis of ``grid_shape`` (C order), step 1, bounds inside the grid, as explicit slices."""
+    if isinstance(value, slice):
+        value = (value,)
+    if not isinstance(value, Sequence) or isinstance(value, (str, bytes)):
+        raise TypeError(f"region must be a tuple of {len(grid_shape)} slices ([z,] [y,] x), got {value!r}")
+    if len(value) != len(grid_shape):
+        raise ValueError(f"region must have {len(grid_shape)} slices for a grid of shape {grid_shape}, "
+                         f"got {len(value)}")
+    slices = []
+    for axis, (s, n) in enumerate(zip(value, grid_shape)):
+        if not isinstance(s, slice):
+            raise TypeError(f"region[{axis}] must be a slice, got {s!r}")
+        start = 0 if s.start is None else s.start
+        stop = n if s.stop is None else s.stop
+        if not (_is_int(start) and _is_int(stop)) or s.step not in (None, 1):
+            raise ValueError(f"region[{axis}] must be a slice of ints with step 1, got {s!r}")
+        if not 0 <= start <= stop <= n:
+            raise ValueError(f"region[{axis}] = {start}:{stop} must lie within 0:{n} (grid shape {grid_shape})")
+        slices.append(slice(int(start), int(stop)))
+    return tuple(slices)
+
+
 def per_axis(name: str, value, dim: int) -> tuple[float, ...]:
     """A scalar (same on every axis) or ``dim`` finite reals in x, y, z order."""
     if _is_real(value):

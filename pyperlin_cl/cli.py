@@ -69,8 +69,10 @@ def _per_axis(values: list[float], dim: int, name: str):
 
 def command_generate(args) -> int:
     output = Path(args.output)
+    if output.suffix == ".zarr":
+        return _generate_zarr(args, output)
     if output.suffix != ".npy":
-        raise UsageError(f"--output {output}: supported format is .npy")
+        raise UsageError(f"--output {output}: supported formats are .npy and .zarr")
     check_writable(output, args.force)
     noise = noise_from_args(args)
     shape = tuple(args.shape)
@@ -89,6 +91,20 @@ def command_generate(args) -> int:
     print(f"wrote {output} {shape} {noise.dtype.name}, {output.stat().st_size / 2**20:.1f} MiB, "
           f"range [{low:.4f}, {high:.4f}], {seconds:.2f} s ({samples / seconds / 1e6:.1f} Msamples/s)")
     return 0
+
+
+def _generate_zarr(args, output: Path) -> int:
+    """--output *.zarr: a chunked store written through Dask (needs the 'scale' extra)."""
+    try:
+        from .scale import write_zarr_cli
+    except ImportError as error:
+        raise RuntimeError(str(error)) from None
+    noise = noise_from_args(args)
+    shape = tuple(args.shape)
+    origin, step = _per_axis(args.origin, len(shape), "origin"), _per_axis(args.step, len(shape), "step")
+    chunks = None if args.chunks is None else _per_axis(args.chunks, len(shape), "chunks")
+    return write_zarr_cli(noise, shape, origin, step, output, chunks=chunks, compressor=args.compressor,
+                          scheduler=args.scheduler, resume=args.resume, force=args.force, quiet=args.quiet)
 
 
 def command_devices(args) -> int:
@@ -122,6 +138,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_grid_options(generate)
     generate.add_argument("--output", required=True, help="output path (.npy)")
     generate.add_argument("--force", action="store_true", help="overwrite an existing output")
+    chunked = generate.add_argument_group(".zarr output (needs pip install 'pyperlin-cl[scale]')")
+    chunked.add_argument("--chunks", type=int, nargs="+", metavar="N", help="chunk shape, NZ NY NX or one "
+                         "size for all axes (default 128 per axis in 3D)")
+    chunked.add_argument("--compressor", choices=("zstd", "blosc", "gzip", "none"), help="default zstd")
+    chunked.add_argument("--scheduler", metavar="ADDRESS", help="dask.distributed scheduler address, or "
+                         "threads/processes/sync (default: threads)")
+    chunked.add_argument("--resume", action="store_true", help="finish an interrupted write")
+    chunked.add_argument("--quiet", action="store_true", help="no progress bar")
     generate.set_defaults(run=command_generate)
 
     devices = commands.add_parser("devices", help="list OpenCL devices and the default choice")

@@ -197,9 +197,7 @@ class Noise:
         dim = len(shape)
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
-        sizes_xyz = tuple(reversed(shape))
-        far = max((abs(o) + abs(s) * max(n - 1, 0) for o, s, n in zip(origin, step, sizes_xyz)), default=0.0)
-        self._check_range(far, "origin and step")
+        self._check_grid_range(shape, origin, step)
 
         if on_device or isinstance(out, cl_array.Array):
             return self._grid_on_device(shape, origin, step, out)
@@ -207,24 +205,72 @@ class Noise:
         if result.size == 0:
             return result
 
+        self._fill_host(result, (0,) * dim, origin, step)
+        return result
+
+    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
+        """The part ``region`` of ``grid(shape, origin, step)``, computed alone, bitwise equal to it.
+
+        ``region`` is a tuple of one slice per axis (C order, step 1, within ``shape``). Samples
+        are placed by their global indices (``origin + i * step`` with ``i`` counted from the
+        grid's first sample), so a block computed here is identical to the same block of the
+        whole grid; shifting ``origin`` to the block's corner instead would round differently.
+        This is what chunked writers (:mod:`pyperlin_cl.scale`) call for each chunk.
+        """
+        shape = checks.shape(shape)
+        dim = len(shape)
+        region = checks.region(region, shape)
+        origin = checks.per_axis("origin", origin, dim)
+        step = checks.per_axis("step", step, dim)
+        self._check_grid_range(shape, origin, step)
+        block_shape = tuple(s.stop - s.start for s in region)
+        result = self._host_output(block_shape, out)
+        if result.size:
+            self._fill_host(result, tuple(s.start for s in region), origin, step)
+        return result
+
+    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
+        """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
+
+        Needs the ``scale`` extra; see :func:`pyperlin_cl.scale.to_dask`.
+        """
+        from . import scale
+
+        return scale.to_dask(self, shape, origin, step, chunks=chunks)
+
+    def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
+                scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True):
+        """Write :meth:`grid` to a chunked Zarr v3 store with bounded memory; resumable.
+
+        Needs the ``scale`` extra; see :func:`pyperlin_cl.scale.to_zarr`.
+        """
+        from . import scale
+
+        return scale.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
+                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+
+    def _fill_host(self, result: np.ndarray, offset: tuple[int, ...], origin, step) -> None:
+        """Fill host array ``result``, the block of the grid whose first sample has index ``offset``."""
+        shape = result.shape
+        dim = len(shape)
         itemsize = self.dtype.itemsize
         per_sample = itemsize + (self.octaves * (4 + itemsize) if dim == 1 else 0)
         block = tile_shape(shape, self.max_tile_bytes // per_sample)
         device_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY, int(np.prod(block)) * itemsize)
         staging = None
-        for region in tiles(shape, block):
+        for local in tiles(shape, block):
+            region = tuple(slice(o + s.start, o + s.stop) for o, s in zip(offset, local))
             self._run_grid(device_buf, region, origin, step)
-            view = result[region]
+            view = result[local]
             if view.flags.c_contiguous:
                 cl.enqueue_copy(self.queue, view, device_buf)
             else:
-                tile_dims = tuple(s.stop - s.start for s in region)
+                tile_dims = tuple(s.stop - s.start for s in local)
                 if staging is None:
                     staging = np.empty(int(np.prod(block)), dtype=self.dtype)
                 host_tile = staging[: int(np.prod(tile_dims))].reshape(tile_dims)
                 cl.enqueue_copy(self.queue, host_tile, device_buf)
                 view[...] = host_tile
-        return result
 
     def _run_grid(self, buffer: cl.Buffer, region: tuple[slice, ...], origin, step) -> cl.Event:
         """Launch the grid kernel for one C-ordered block ``region`` into ``buffer``."""
@@ -276,6 +322,11 @@ class Noise:
             region = tuple(slice(0, n) for n in shape)
             self._run_grid(out.base_data, region, origin, step)
         return out
+
+    def _check_grid_range(self, shape, origin, step) -> None:
+        sizes_xyz = tuple(reversed(shape))
+        far = max((abs(o) + abs(s) * max(n - 1, 0) for o, s, n in zip(origin, step, sizes_xyz)), default=0.0)
+        self._check_range(far, "origin and step")
 
     def _check_range(self, largest: float, name: str) -> None:
         """Coordinates times the top octave's frequency must stay finite in float64."""
