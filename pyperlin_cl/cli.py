@@ -141,7 +141,8 @@ def build_parser() -> argparse.ArgumentParser:
     chunked = generate.add_argument_group(".zarr output (needs pip install 'pyperlin-cl[scale]')")
     chunked.add_argument("--chunks", type=int, nargs="+", metavar="N", help="chunk shape, NZ NY NX or one "
                          "size for all axes (default 128 per axis in 3D)")
-    chunked.add_argument("--compressor", choices=("zstd", "blosc", "gzip", "none"), help="default zstd")
+    chunked.add_argument("--compressor", choices=("blosc", "zstd", "gzip", "none"),
+                         help="default blosc (LZ4, byte shuffle)")
     chunked.add_argument("--scheduler", metavar="ADDRESS", help="dask.distributed scheduler address, or "
                          "threads/processes/sync (default: threads)")
     chunked.add_argument("--resume", action="store_true", help="finish an interrupted write")

@@ -56,8 +56,8 @@ from .noise import Noise
 #: Chunk shape used when none is given (clipped to the volume): 8 MiB of float32 in 3D.
 DEFAULT_CHUNKS = {1: (2**21,), 2: (1024, 1024), 3: (128, 128, 128)}
 #: Compressor names accepted by :func:`to_zarr` (a zarr codec object is accepted too).
-COMPRESSORS = ("zstd", "blosc", "gzip", "none")
-DEFAULT_COMPRESSOR = "zstd"
+COMPRESSORS = ("blosc", "zstd", "gzip", "none")
+DEFAULT_COMPRESSOR = "blosc"
 #: Local Dask scheduler names; any other string is taken as a distributed scheduler address.
 LOCAL_SCHEDULERS = ("threads", "threading", "sync", "synchronous", "single-threaded", "processes",
                     "multiprocessing")
@@ -246,8 +246,10 @@ def compressor_codecs(compressor) -> tuple:
         compressor = DEFAULT_COMPRESSOR
     if isinstance(compressor, str):
         table = {
-            "zstd": lambda: (zarr.codecs.ZstdCodec(level=3),),
-            "blosc": lambda: (zarr.codecs.BloscCodec(cname="zstd", clevel=3, shuffle="shuffle"),),
+            # Byte-shuffled LZ4 compressed noise best and fastest of these (about 0.82 of the raw
+            # size for float32 at 32 samples a cell, against 0.92 for zstd; docs/scale.md).
+            "blosc": lambda: (zarr.codecs.BloscCodec(cname="lz4", clevel=5, shuffle="shuffle"),),
+            "zstd": lambda: (zarr.codecs.ZstdCodec(level=1),),
             "gzip": lambda: (zarr.codecs.GzipCodec(level=5),),
             "none": lambda: (),
         }
@@ -450,7 +452,7 @@ def to_zarr(noise: Noise, store, shape, origin=0.0, step=1.0, *, chunks=None, co
 
     ``chunks``: one size per axis (an int for all); None: :data:`DEFAULT_CHUNKS`, or the
     stored chunks when resuming. ``compressor``: a name in :data:`COMPRESSORS` (default
-    zstd) or a zarr codec. ``scheduler``: see :func:`resolve_scheduler`. ``resume``: finish
+    blosc: LZ4 with byte shuffle) or a zarr codec; None keeps the stored one when resuming. ``scheduler``: see :func:`resolve_scheduler`. ``resume``: finish
     an interrupted write of the same noise and grid, computing only the chunks not stored;
     ``overwrite``: replace an existing store. ``progress``: a tqdm bar of chunks (stderr).
     The store's ``pyperlin_cl`` attribute records the noise parameters, shape, origin and
