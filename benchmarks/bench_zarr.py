@@ -43,9 +43,8 @@ def _peak_rss_bytes() -> int:
     raise RuntimeError("no VmHWM in /proc/self/status (this benchmark reads peak memory the Linux way)")
 
 
-def _baseline(noise: pn.Noise, size: int, depth: int, step: float) -> float:
-    """Msamples/s of Noise.grid on a (depth, size, size) slab in this process (best of 3)."""
-    shape = (depth, size, size)
+def _baseline(noise: pn.Noise, shape: tuple[int, int, int], step: float) -> float:
+    """Msamples/s of Noise.grid on a slab of ``shape`` in this process (best of 3)."""
     out = np.empty(shape, dtype=noise.dtype)
     noise.grid((1, 8, 8), step=step)                     # build and first launch
     best = float("inf")
@@ -83,13 +82,9 @@ def main() -> None:
 
     noise = pn.Noise("improved", octaves=args.octaves)
     print(f"noise: {noise}")
-    base_size = min(max(args.size), 1024)
-    baseline = _baseline(noise, base_size, min(args.chunks, base_size), args.step)
-    print(f"baseline Noise.grid in memory, ({min(args.chunks, base_size)}, {base_size}, {base_size}) slab, "
-          f"this process: {baseline:.1f} Msamples/s")
-
     folder = Path(args.dir) if args.dir else Path(tempfile.mkdtemp(prefix="bench_zarr."))
     folder.mkdir(parents=True, exist_ok=True)
+    rows = []
     with LocalCluster(n_workers=args.workers, threads_per_worker=args.threads_per_worker, processes=True,
                       memory_limit=args.memory_limit, dashboard_address=None) as cluster, Client(cluster) as client:
         limit = next(iter(client.scheduler_info()["workers"].values()))["memory_limit"]
@@ -99,25 +94,32 @@ def main() -> None:
         warm = folder / "warm-up.zarr"
         noise.to_zarr(warm, (args.chunks,) * 3, step=args.step, chunks=args.chunks, progress=False)
         shutil.rmtree(warm)
-        print(f"{'volume':>14} {'GiB':>7} {'x limit':>8} {'seconds':>8} {'Msamples/s':>11} {'MiB/s':>7} "
-              f"{'vs grid':>8} {'stored GiB':>10} {'peak worker RSS MiB':>22} {'x limit':>8}")
         for size in args.size:
             shape = (size,) * 3
             path = folder / f"noise-{size}.zarr"
             result = noise.to_zarr(path, shape, step=args.step, chunks=args.chunks, compressor=args.compressor,
                                    overwrite=True, progress=False)
             peaks = client.run(_peak_rss_bytes)
-            volume = int(np.prod(shape)) * noise.dtype.itemsize
-            rate = np.prod(shape) / result.seconds / 1e6
             checked = _spot_check(noise, path, shape, args.step, result.chunks)
-            peak = max(peaks.values())
-            print(f"{'x'.join(map(str, shape)):>14} {volume / GIB:7.2f} {volume / limit:8.1f} {result.seconds:8.1f} "
-                  f"{rate:11.1f} {volume / MIB / result.seconds:7.0f} {rate / baseline:8.2f} "
-                  f"{result.stored_bytes() / GIB:10.2f} "
-                  f"{' '.join(f'{p / MIB:.0f}' for p in peaks.values()):>22} {peak / limit:8.2f}"
-                  f"   ({result.chunks_total} chunks, {checked} checked against Noise.grid_region)")
+            rows.append((shape, result, result.stored_bytes(), list(peaks.values()), checked))
             shutil.rmtree(path)
-    print(f"peak RSS of this (client) process: {_peak_rss_bytes() / MIB:.0f} MiB (includes the baseline slab)")
+        client_peak = _peak_rss_bytes()
+        # Measured after the writes, so this process's peak above does not include its slab.
+        slab = (min(args.chunks, 512), 512, 512)
+        baseline = _baseline(noise, slab, args.step)
+
+    print(f"baseline: Noise.grid of a {slab} slab into memory in this process, no Dask or Zarr: "
+          f"{baseline:.1f} Msamples/s")
+    print(f"{'volume':>14} {'GiB':>6} {'x worker limit':>14} {'seconds':>8} {'Msamples/s':>11} {'MiB/s':>6} "
+          f"{'vs grid':>8} {'stored GiB':>10} {'peak RSS per worker MiB':>24} {'x limit':>8}")
+    for shape, result, stored, peaks, checked in rows:
+        volume = int(np.prod(shape)) * noise.dtype.itemsize
+        rate = np.prod(shape) / result.seconds / 1e6
+        print(f"{'x'.join(map(str, shape)):>14} {volume / GIB:6.2f} {volume / limit:14.1f} {result.seconds:8.1f} "
+              f"{rate:11.1f} {volume / MIB / result.seconds:6.0f} {rate / baseline:8.2f} {stored / GIB:10.2f} "
+              f"{' '.join(f'{p / MIB:.0f}' for p in peaks):>24} {max(peaks) / limit:8.2f}"
+              f"   ({result.chunks_total} chunks, {checked} checked against Noise.grid_region)")
+    print(f"peak RSS of this (client) process during the writes: {client_peak / MIB:.0f} MiB")
     if not args.dir:
         shutil.rmtree(folder)
 

@@ -7,10 +7,8 @@ the distributed tests run on a real LocalCluster of two worker processes.
 from __future__ import annotations
 
 import json
-import os
 import pickle
 
-import dask
 import dask.array as da
 import numpy as np
 import pytest
