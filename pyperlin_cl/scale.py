@@ -430,7 +430,7 @@ def prepare_store(path: Path, *, resume: bool, overwrite: bool, overwrite_hint: 
                   resume_hint: str = "resume=True") -> bool:
     """Check what is at ``path``; True when an existing store is to be resumed."""
     if resume and overwrite:
-        raise ValueError("give either resume or overwrite, not both")
+        raise ValueError(f"give either {resume_hint.split('=')[0]} or {overwrite_hint.split('=')[0]}, not both")
     if not path.parent.is_dir():
         raise FileNotFoundError(f"folder {path.parent} does not exist")
     if not path.exists() or (path.is_dir() and not any(path.iterdir())):

@@ -298,7 +298,7 @@ def test_resume_refuses_a_different_volume(tmp_path, change, words):
     (dict(compressor="lzma"), ValueError, "compressor must be one of"),
     (dict(compressor=3), TypeError, "compressor"),
     (dict(scheduler=3.5), TypeError, "scheduler"),
-    (dict(resume=True, overwrite=True), ValueError, "either resume or overwrite"),
+    (dict(resume=True, overwrite=True), ValueError, "either resume or overwrite, not both"),
 ])
 def test_bad_arguments_leave_no_store(tmp_path, kwargs, error, words):
     path = tmp_path / "vol.zarr"
@@ -390,6 +390,8 @@ def test_cli_zarr_resume_and_errors(tmp_path, capsys):
     assert cli.main(argv + ["--resume"]) == 0
     assert "0 of 18 chunks" in capsys.readouterr().out
     assert cli.main(argv + ["--force"]) == 0
+    assert cli.main(argv + ["--force", "--resume"]) == 2
+    assert "either --resume or --force" in capsys.readouterr().err
     assert cli.main(argv[:-7] + ["--chunks", "3", "4", "--scheduler", "sync", "--quiet", "--force"]) == 2
     assert "--chunks takes 1 or 3 values" in capsys.readouterr().err
     np.testing.assert_array_equal(zarr.open_array(str(path), mode="r")[...], expected)
