@@ -16,12 +16,19 @@ from typing import Iterator
 
 def check_writable(path: Path, force: bool) -> None:
     """Refuse an existing ``path`` unless ``force``, and a folder that does not exist."""
+    if path.is_dir():
+        raise IsADirectoryError(f"{path} is a folder, not a file name")
     if path.exists() and not force:
         raise FileExistsError(f"{path} exists (use --force to overwrite)")
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"folder {path.parent} does not exist")
-    if not os.access(path.parent, os.W_OK):
-        raise PermissionError(f"folder {path.parent} is not writable")
+    check_folder_writable(path.parent)
+
+
+def check_folder_writable(folder: Path) -> None:
+    """Refuse a folder that does not exist or that this process cannot write into."""
+    if not folder.is_dir():
+        raise FileNotFoundError(f"folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise PermissionError(f"folder {folder} is not writable")
 
 
 @contextlib.contextmanager
@@ -40,3 +47,26 @@ def atomic_path(path: "str | os.PathLike") -> Iterator[Path]:
         with contextlib.suppress(FileNotFoundError):
             temporary.unlink()
         raise
+
+
+def partial_files(path: "str | os.PathLike") -> list[Path]:
+    """Temporary files :func:`atomic_path` left beside ``path`` (a killed process cannot clean up)."""
+    final = Path(path)
+    if not final.parent.is_dir():
+        return []
+    return sorted(final.parent.glob(f".{glob_escape(final.name)}.*.partial"))
+
+
+def remove_partial_files(path: "str | os.PathLike") -> int:
+    """Delete the leftovers :func:`partial_files` finds for ``path``; returns how many."""
+    removed = 0
+    for leftover in partial_files(path):
+        with contextlib.suppress(FileNotFoundError):
+            leftover.unlink()
+            removed += 1
+    return removed
+
+
+def glob_escape(name: str) -> str:
+    """``name`` with glob wildcards taken literally."""
+    return "".join(f"[{c}]" if c in "*?[" else c for c in name)

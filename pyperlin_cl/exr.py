@@ -1,0 +1,198 @@
+"""Writing and reading noise slices as OpenEXR images, with the recipe in the header.
+
+Each slice is one image with one channel (default ``Y``), 32-bit float or, with ``half``,
+16-bit float. The header records everything needed to regenerate the slice, under the
+``pyperlin:`` prefix: the noise parameters (variant, fade, gradients, tables, seed, octaves,
+lacunarity, gain, fractal, period), the grid (shape, origin, step), the slice (axis, index,
+world coordinate, the world position of pixel (0, 0)) and the package version; and
+``pyperlin:parameters``, a JSON text holding the exact values (EXR float attributes are
+32-bit) that :func:`noise_from_header` rebuilds the Noise from.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+import OpenEXR
+
+from . import __version__
+from .atomic import atomic_path
+from .slices import slice_coordinate, slice_origin
+
+PREFIX = "pyperlin:"
+DEFAULT_CHANNEL = "Y"
+DEFAULT_COMPRESSION = "zip"
+
+
+def _compression_table() -> dict[str, "OpenEXR.Compression"]:
+    table = {}
+    for name, member in OpenEXR.Compression.__members__.items():
+        if name.startswith("NUM_"):
+            continue
+        short = name.removesuffix("_COMPRESSION").lower()
+        table["none" if short == "no" else short] = member
+    return table
+
+
+#: Compression names (as ``--compression`` takes them) -> OpenEXR's enum, as this OpenEXR offers.
+COMPRESSIONS: dict[str, "OpenEXR.Compression"] = _compression_table()
+#: Methods that change float32 values (pxr24 rounds to 24 bits, dwaa/dwab quantise Y/R/G/B),
+#: or half values (b44, b44a): the others give back exactly what was written.
+LOSSY = {"float32": {"pxr24", "dwaa", "dwab"}, "float16": {"b44", "b44a"}}
+
+
+def compression_name(value) -> str:
+    """The ``--compression`` name of an OpenEXR compression enum value."""
+    for name, member in COMPRESSIONS.items():
+        if member == value:
+            return name
+    raise ValueError(f"unknown EXR compression {value!r}")
+
+
+@dataclass(frozen=True)
+class SliceFormat:
+    """How slices are stored: pixel type, compression and channel name."""
+
+    half: bool = False
+    compression: str = DEFAULT_COMPRESSION
+    channel: str = DEFAULT_CHANNEL
+
+    def __post_init__(self) -> None:
+        if self.compression not in COMPRESSIONS:
+            raise ValueError(f"compression must be one of {sorted(COMPRESSIONS)}, got {self.compression!r}")
+        if not self.channel or not self.channel.strip() or "\0" in self.channel:
+            raise ValueError(f"channel name must be a non-empty text, got {self.channel!r}")
+
+    @property
+    def pixel_dtype(self) -> np.dtype:
+        return np.dtype(np.float16 if self.half else np.float32)
+
+    def pixels(self, values: np.ndarray) -> np.ndarray:
+        """``values`` as this format's pixel type, 2D and C-contiguous."""
+        image = np.ascontiguousarray(values, dtype=self.pixel_dtype)
+        return image.reshape(1, -1) if image.ndim == 1 else image
+
+
+def _exr_text(value) -> str:
+    return "none" if value is None else " ".join(map(str, value)) if isinstance(value, (list, tuple)) else str(value)
+
+
+def recipe(parameters: Mapping, shape: Sequence[int], origin: Sequence[float], step: Sequence[float]) -> dict:
+    """The JSON-ready description of a grid: noise parameters plus shape, origin and step (x, y, z)."""
+    return {"noise": dict(parameters), "shape": list(shape), "origin": list(origin), "step": list(step),
+            "version": __version__}
+
+
+def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence[float],
+                     step: Sequence[float], axis: str, index: int, frame: int | None) -> dict:
+    """The ``pyperlin:`` header attributes of slice ``index`` along ``axis``."""
+    def vector(values):
+        values = [float(v) for v in values]
+        return np.array(values, dtype=np.float64) if len(values) in (2, 3) else values[0]
+
+    attributes = {
+        "version": __version__,
+        "variant": parameters["variant"], "fade": parameters["fade"], "gradients": parameters["gradients_set"],
+        "tables": parameters["tables"], "seed": _exr_text(parameters["seed"]),
+        "octaves": int(parameters["octaves"]), "lacunarity": float(parameters["lacunarity"]),
+        "gain": float(parameters["gain"]), "fractal": parameters["fractal"],
+        "period": _exr_text(parameters["period"]), "dtype": parameters["dtype"],
+        "shape": _exr_text(list(shape)), "origin": vector(origin), "step": vector(step),
+        "sliceAxis": axis, "sliceIndex": int(index),
+        "sliceCoordinate": float(slice_coordinate(origin, step, axis, index)),
+        "sliceOrigin": vector(slice_origin(origin, step, axis, index)),
+        "parameters": json.dumps(recipe(parameters, shape, origin, step), sort_keys=True),
+    }
+    if frame is not None:
+        attributes["frame"] = int(frame)
+    return {PREFIX + key: value for key, value in attributes.items()}
+
+
+def _header(fmt: SliceFormat, attributes: Mapping) -> dict:
+    return {"compression": COMPRESSIONS[fmt.compression], "type": OpenEXR.scanlineimage, **attributes}
+
+
+def write_image(path: "str | os.PathLike", values: np.ndarray, fmt: SliceFormat, attributes: Mapping) -> None:
+    """One single-part EXR image of ``values``, written atomically to ``path``."""
+    image = OpenEXR.File(_header(fmt, attributes), {fmt.channel: fmt.pixels(values)})
+    with atomic_path(path) as temporary:
+        image.write(str(temporary))
+
+
+def part_name(index: int) -> str:
+    """The part name of slice ``index`` in a multi-part file."""
+    return f"slice.{index:04d}"
+
+
+def write_multipart(path: "str | os.PathLike", slices: Sequence[tuple[int, np.ndarray, Mapping]],
+                    fmt: SliceFormat) -> None:
+    """One multi-part EXR file with a part per ``(index, values, attributes)``, written atomically."""
+    parts = [OpenEXR.Part(_header(fmt, attributes), {fmt.channel: fmt.pixels(values)}, part_name(index))
+             for index, values, attributes in slices]
+    image = OpenEXR.File(parts)
+    with atomic_path(path) as temporary:
+        image.write(str(temporary))
+
+
+@dataclass
+class ExrPart:
+    """One part of an EXR file as read back: its pixels (by channel), header and name."""
+
+    name: str
+    channels: dict[str, np.ndarray]
+    header: dict
+
+    @property
+    def pixels(self) -> np.ndarray:
+        """The pixels of the only channel (an error when there are several)."""
+        if len(self.channels) != 1:
+            raise ValueError(f"EXR part {self.name!r} has channels {sorted(self.channels)}; expected one")
+        return next(iter(self.channels.values()))
+
+    def attribute(self, key: str, default=None):
+        return self.header.get(PREFIX + key, default)
+
+
+def _check_readable(path: Path) -> None:
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} does not exist")
+    if not OpenEXR.isOpenExrFile(str(path)):
+        raise ValueError(f"{path} is not an OpenEXR file")
+
+
+def read_parts(path: "str | os.PathLike", header_only: bool = False) -> list[ExrPart]:
+    """Every part of an EXR file (one for a single-part image)."""
+    path = Path(path)
+    _check_readable(path)
+    image = OpenEXR.File(str(path), separate_channels=True, header_only=header_only)
+    parts = []
+    for part in image.parts:
+        channels = {} if header_only else {name: np.asarray(c.pixels) for name, c in part.channels.items()}
+        parts.append(ExrPart(part.name() or "", channels, dict(part.header)))
+    return parts
+
+
+def read_recipe(part: ExrPart) -> dict | None:
+    """The ``pyperlin:parameters`` recipe of a part, or None when the file was not written by this package."""
+    text = part.attribute("parameters")
+    if text is None:
+        return None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        raise ValueError(f"EXR part {part.name!r}: the {PREFIX}parameters attribute is not valid JSON") from None
+
+
+def noise_from_header(part: ExrPart, device=None):
+    """The Noise that produced ``part``, rebuilt from its recipe."""
+    from .noise import Noise
+
+    found = read_recipe(part)
+    if found is None:
+        raise ValueError(f"EXR part {part.name!r} has no {PREFIX}parameters attribute")
+    return Noise.from_parameters(found["noise"], device=device)

@@ -1,0 +1,235 @@
+"""Writing a generated grid to files, one function per output format.
+
+Every writer has the signature ``write(noise, shape, origin, step, args) -> Written``
+(``origin``/``step`` per axis in x, y, z order, ``args`` the parsed command line), writes
+each file atomically (:mod:`pyperlin_cl.atomic`) and reports what it wrote
+(:class:`~pyperlin_cl.summary.Written`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import exr
+from .atomic import atomic_path, check_folder_writable, check_writable, remove_partial_files
+from .errors import IncompleteOutput, UsageError
+from .frames import FramePattern, describe_frames
+from .progress import progress_bar
+from .slices import AXES, array_axis, slice_count, slice_grid, slice_origin
+from .summary import ValueRange, Written
+
+
+def _dims(shape) -> str:
+    return "x".join(map(str, shape))
+
+
+# --- .npy -----------------------------------------------------------------------------------
+
+
+def write_npy(noise, shape, origin, step, args: argparse.Namespace) -> Written:
+    """One ``.npy`` file, written through a memory map (volumes larger than RAM work).
+
+    3D grids are computed one z slice at a time straight into the map (the progress bar
+    counts slices); 1D and 2D grids in one call.
+    """
+    output = Path(args.output)
+    check_writable(output, args.force)
+    values = ValueRange()
+    with atomic_path(output) as temporary:
+        volume = np.lib.format.open_memmap(temporary, mode="w+", dtype=noise.dtype, shape=tuple(shape))
+        if len(shape) == 3:
+            with progress_bar(shape[0], "slice", args.quiet, output.name) as bar:
+                for k in range(shape[0]):
+                    slab = volume[k:k + 1]
+                    noise.grid((1, *shape[1:]), origin=slice_origin(origin, step, "z", k), step=step, out=slab)
+                    values.update(slab)
+                    bar.update(1)
+        else:
+            noise.grid(tuple(shape), origin=origin, step=step, out=volume)
+            values.update(volume)
+        volume.flush()
+        del volume
+    return Written(f"{output} ({_dims(shape)} {noise.dtype.name}, {noise.variant.name})",
+                   output.stat().st_size, int(np.prod(shape)), values)
+
+
+# --- .exr -----------------------------------------------------------------------------------
+
+
+def slice_format(args: argparse.Namespace) -> exr.SliceFormat:
+    """The EXR pixel type, compression and channel the command line asks for."""
+    return exr.SliceFormat(half=bool(args.half), compression=args.compression or exr.DEFAULT_COMPRESSION,
+                           channel=exr.DEFAULT_CHANNEL if args.channel is None else args.channel)
+
+
+def slice_axis(shape, args: argparse.Namespace) -> str:
+    """``--axis``, by default the slowest axis of the grid (z for 3D)."""
+    dim = len(shape)
+    axis = args.axis or AXES[dim - 1]
+    if axis not in AXES[:dim]:
+        raise UsageError(f"--axis {axis}: a {dim}D grid has axes {', '.join(AXES[:dim])}")
+    return axis
+
+
+def write_exr(noise, shape, origin, step, args: argparse.Namespace) -> Written:
+    """EXR output: a slice sequence (frame pattern), one multi-part file, or one image."""
+    if noise.dtype != np.float32:
+        raise UsageError("EXR stores 16- or 32-bit floats: use --dtype float32 (with --half for 16-bit) "
+                         "or write float64 to .npy")
+    fmt = slice_format(args)
+    pattern = FramePattern.parse(str(args.output))
+    if len(shape) == 1:
+        if pattern is not None or args.multipart:
+            raise UsageError("a 1D grid is a single row: write it to one .exr image, without a frame "
+                             "pattern or --multipart")
+        return _write_single(noise, shape, origin, step, args, fmt, axis=None)
+    axis = slice_axis(shape, args) if len(shape) == 3 or args.axis or pattern or args.multipart else None
+    if pattern is not None:
+        if args.multipart:
+            raise UsageError(f"--output {args.output}: --multipart writes one file; drop the frame field "
+                             "(#### or %04d) or --multipart")
+        return _write_sequence(noise, shape, origin, step, args, fmt, axis, pattern)
+    if args.resume:
+        raise UsageError("--resume applies to slice sequences (an --output pattern with #### or %04d)")
+    if args.multipart:
+        return _write_multipart(noise, shape, origin, step, args, fmt, axis)
+    if axis is not None and slice_count(shape, axis) > 1 and len(shape) == 3:
+        count = slice_count(shape, axis)
+        raise UsageError(f"--output {args.output} has no frame field (#### or %04d) for a {count}-slice "
+                         f"export along {axis}: use a pattern such as {_example_pattern(args.output)} "
+                         "or --multipart")
+    return _write_single(noise, shape, origin, step, args, fmt, axis)
+
+
+def _example_pattern(output) -> str:
+    path = Path(str(output))
+    return str(path.with_name(f"{path.stem}.####{path.suffix}"))
+
+
+def _write_single(noise, shape, origin, step, args, fmt: exr.SliceFormat, axis: str | None) -> Written:
+    """One image: a 1D or 2D grid, or the single slice of a 3D grid along ``axis``."""
+    output = Path(args.output)
+    check_writable(output, args.force)
+    if len(shape) == 3:
+        values = slice_grid(noise, shape, origin, step, axis, 0)
+        attributes = exr.slice_attributes(noise.parameters(), shape, origin, step, axis, 0, None)
+    else:
+        values = noise.grid(tuple(shape), origin=origin, step=step)
+        attributes = exr.slice_attributes(noise.parameters(), shape, origin, step, axis or AXES[len(shape) - 1],
+                                          0, None)
+    pixels = fmt.pixels(values)
+    exr.write_image(output, pixels, fmt, attributes)
+    found = ValueRange()
+    found.update(pixels)
+    return Written(f"{output} ({_image_dims(pixels)} {fmt.pixel_dtype.name} {fmt.compression}, "
+                   f"{noise.variant.name})", output.stat().st_size, int(np.prod(shape)), found)
+
+
+def _image_dims(pixels: np.ndarray) -> str:
+    return f"{pixels.shape[1]}x{pixels.shape[0]}"
+
+
+def _write_multipart(noise, shape, origin, step, args, fmt: exr.SliceFormat, axis: str) -> Written:
+    """All slices along ``axis`` in one multi-part EXR file (held in memory until written)."""
+    output = Path(args.output)
+    check_writable(output, args.force)
+    count = slice_count(shape, axis)
+    parameters = noise.parameters()
+    found = ValueRange()
+    parts = []
+    with progress_bar(count, "slice", args.quiet, output.name) as bar:
+        for index in range(count):
+            pixels = fmt.pixels(slice_grid(noise, shape, origin, step, axis, index))
+            found.update(pixels)
+            parts.append((index, pixels, exr.slice_attributes(parameters, shape, origin, step, axis, index, None)))
+            bar.update(1)
+    exr.write_multipart(output, parts, fmt)
+    return Written(f"{output} ({count} parts along {axis}, {_image_dims(parts[0][1])} {fmt.pixel_dtype.name} "
+                   f"{fmt.compression}, {noise.variant.name})", output.stat().st_size, int(np.prod(shape)), found)
+
+
+def _existing_frame_problem(path: Path, expected_recipe: dict, fmt: exr.SliceFormat, axis: str,
+                            index: int) -> str | None:
+    """Why the existing ``path`` is not the frame this run would write (None when it is)."""
+    try:
+        parts = exr.read_parts(path)
+    except (ValueError, RuntimeError, OSError) as error:
+        return f"cannot be read ({error})"
+    if len(parts) != 1:
+        return f"has {len(parts)} parts"
+    part = parts[0]
+    if exr.read_recipe(part) != expected_recipe:
+        return "was written with other noise or grid parameters"
+    if part.attribute("sliceAxis") != axis or part.attribute("sliceIndex") != index:
+        return "holds another slice"
+    if list(part.channels) != [fmt.channel] or part.pixels.dtype != fmt.pixel_dtype:
+        return "has another channel name or pixel type"
+    if exr.compression_name(part.header.get("compression")) != fmt.compression:
+        return "has another compression"
+    return None
+
+
+def _write_sequence(noise, shape, origin, step, args, fmt: exr.SliceFormat, axis: str,
+                    pattern: FramePattern) -> Written:
+    """One EXR image per slice along ``axis``, frames numbered from ``--first-frame``."""
+    count = slice_count(shape, axis)
+    first = args.first_frame if args.first_frame is not None else 1
+    frames = {first + index: index for index in range(count)}
+    folder = pattern.folder
+    check_folder_writable(folder)
+    existing = sorted(set(pattern.existing_frames()) & set(frames))
+    parameters = noise.parameters()
+    expected = json.loads(json.dumps(exr.recipe(parameters, shape, origin, step)))
+    if existing and args.resume:
+        for frame in existing:
+            problem = _existing_frame_problem(pattern.path(frame), expected, fmt, axis, frames[frame])
+            if problem:
+                raise UsageError(f"--resume: {pattern.path(frame)} {problem}; use --force to rewrite all frames")
+        todo = [frame for frame in frames if frame not in set(existing)]
+    elif existing and not args.force:
+        raise UsageError(f"{pattern} has frames {describe_frames(existing)} already (use --resume to write "
+                         "the missing ones, --force to overwrite)")
+    else:
+        todo = list(frames)
+
+    found = ValueRange()
+    if not todo:
+        return Written(f"all {count} frames of {pattern} exist", 0, 0, found)
+    nbytes = 0
+    done = []
+    try:
+        with progress_bar(len(todo), "slice", args.quiet, Path(str(pattern)).name) as bar:
+            for frame in todo:
+                index = frames[frame]
+                path = pattern.path(frame)
+                pixels = fmt.pixels(slice_grid(noise, shape, origin, step, axis, index))
+                remove_partial_files(path)
+                exr.write_image(path, pixels, fmt,
+                                exr.slice_attributes(parameters, shape, origin, step, axis, index, frame))
+                found.update(pixels)
+                nbytes += path.stat().st_size
+                done.append(frame)
+                bar.update(1)
+    except BaseException as error:
+        missing = [frame for frame in frames if not pattern.path(frame).exists()]
+        stopped = "interrupted" if isinstance(error, KeyboardInterrupt) else f"failed ({error})"
+        raise IncompleteOutput(
+            f"{stopped} after writing {len(done)} of {len(todo)} frames; {pattern} is missing frames "
+            f"{describe_frames(missing)} (the others are complete); rerun with --resume to write only those",
+            interrupted=isinstance(error, KeyboardInterrupt)) from error
+    last = first + count - 1
+    what = f"{len(todo)} of {count} frames" if len(todo) != count else f"{count} frames"
+    pixel_count = int(np.prod(shape)) // count * len(todo)
+    return Written(f"{what} {pattern} [{first}-{last}] ({axis} slices, {_slice_size(shape, axis)} "
+                   f"{fmt.pixel_dtype.name} {fmt.compression}, {noise.variant.name})", nbytes, pixel_count, found)
+
+
+def _slice_size(shape, axis: str) -> str:
+    """Width x height of the images of slices along ``axis``."""
+    dims = list(shape)
+    del dims[array_axis(axis, len(shape))]
+    return f"{dims[-1]}x{dims[0] if len(dims) == 2 else 1}"
