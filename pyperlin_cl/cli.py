@@ -141,7 +141,7 @@ def grid_from_args(args) -> tuple[tuple[int, ...], tuple[float, ...], tuple[floa
 
 def _say(args, text: str) -> None:
     if not getattr(args, "quiet", False):
-        print(text, file=sys.stderr, flush=True)
+        print(text, flush=True)
 
 
 # --- generate ----------------------------------------------------------------------------------
