@@ -151,10 +151,16 @@ Writer = Callable[[Noise, tuple, tuple, tuple, argparse.Namespace], Written]
 
 @dataclass(frozen=True)
 class OutputFormat:
-    """An output format of ``generate``: which ``--output`` it takes, its writer, its own options."""
+    """An output format of ``generate``.
+
+    ``matches(path)`` says whether ``--output path`` is this format; ``check(shape, args)``
+    raises usage errors before any OpenCL work; ``write`` writes; ``options`` are the
+    format-specific options (``FORMAT_OPTIONS`` dests) it accepts.
+    """
 
     name: str
     matches: Callable[[str], bool]
+    check: Callable[[tuple, argparse.Namespace], None]
     write: Writer
     options: frozenset = frozenset()
 
@@ -164,8 +170,8 @@ FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "half", "compression", "ch
 
 #: ``--output`` forms, tried in order. A new format appends an entry here.
 OUTPUT_FORMATS: list[OutputFormat] = [
-    OutputFormat("npy", lambda path: path.endswith(".npy"), outputs.write_npy),
-    OutputFormat("exr", lambda path: path.lower().endswith(".exr"), outputs.write_exr,
+    OutputFormat("npy", lambda path: path.endswith(".npy"), outputs.check_npy, outputs.write_npy),
+    OutputFormat("exr", lambda path: path.lower().endswith(".exr"), outputs.check_exr, outputs.write_exr,
                  frozenset(FORMAT_OPTIONS)),
 ]
 
@@ -190,6 +196,7 @@ def command_generate(args) -> int:
     fmt = output_format(str(args.output))
     _check_format_options(fmt, args)
     shape, origin, step = grid_from_args(args)
+    fmt.check(shape, args)
     noise = noise_from_args(args)
     start = time.perf_counter()
     written = fmt.write(noise, shape, origin, step, args)

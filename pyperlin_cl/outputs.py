@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -75,34 +76,73 @@ def slice_axis(shape, args: argparse.Namespace) -> str:
     return axis
 
 
-def write_exr(noise, shape, origin, step, args: argparse.Namespace) -> Written:
-    """EXR output: a slice sequence (frame pattern), one multi-part file, or one image."""
-    if noise.dtype != np.float32:
+@dataclass(frozen=True)
+class ExrPlan:
+    """What an EXR ``--output`` asks for: ``kind`` is "sequence", "multipart" or "single"."""
+
+    kind: str
+    fmt: exr.SliceFormat
+    axis: str | None
+    pattern: FramePattern | None
+
+
+def plan_exr(shape, args: argparse.Namespace) -> ExrPlan:
+    """Check the EXR options against the grid and the file system, before any noise is computed."""
+    if args.dtype != "float32":
         raise UsageError("EXR stores 16- or 32-bit floats: use --dtype float32 (with --half for 16-bit) "
                          "or write float64 to .npy")
     fmt = slice_format(args)
     pattern = FramePattern.parse(str(args.output))
-    if len(shape) == 1:
-        if pattern is not None or args.multipart:
-            raise UsageError("a 1D grid is a single row: write it to one .exr image, without a frame "
-                             "pattern or --multipart")
-        return _write_single(noise, shape, origin, step, args, fmt, axis=None)
-    axis = slice_axis(shape, args) if len(shape) == 3 or args.axis or pattern or args.multipart else None
+    if len(shape) == 1 and (pattern is not None or args.multipart):
+        raise UsageError("a 1D grid is a single row: write it to one .exr image, without a frame "
+                         "pattern or --multipart")
+    sliced = len(shape) == 3 or args.axis or pattern or args.multipart
+    axis = slice_axis(shape, args) if len(shape) > 1 and sliced else None
     if pattern is not None:
         if args.multipart:
             raise UsageError(f"--output {args.output}: --multipart writes one file; drop the frame field "
                              "(#### or %04d) or --multipart")
-        return _write_sequence(noise, shape, origin, step, args, fmt, axis, pattern)
+        check_folder_writable(pattern.folder)
+        if not (args.resume or args.force):
+            first = 1 if args.first_frame is None else args.first_frame
+            frames = set(range(first, first + slice_count(shape, axis)))
+            existing = sorted(set(pattern.existing_frames()) & frames)
+            if existing:
+                raise UsageError(f"{pattern} has frames {describe_frames(existing)} already (use --resume to "
+                                 "write the missing ones, --force to overwrite)")
+        return ExrPlan("sequence", fmt, axis, pattern)
     if args.resume:
         raise UsageError("--resume applies to slice sequences (an --output pattern with #### or %04d)")
+    check_writable(Path(args.output), args.force)
     if args.multipart:
-        return _write_multipart(noise, shape, origin, step, args, fmt, axis)
-    if axis is not None and slice_count(shape, axis) > 1 and len(shape) == 3:
-        count = slice_count(shape, axis)
-        raise UsageError(f"--output {args.output} has no frame field (#### or %04d) for a {count}-slice "
-                         f"export along {axis}: use a pattern such as {_example_pattern(args.output)} "
-                         "or --multipart")
-    return _write_single(noise, shape, origin, step, args, fmt, axis)
+        return ExrPlan("multipart", fmt, axis, None)
+    if len(shape) == 3 and slice_count(shape, axis) > 1:
+        raise UsageError(f"--output {args.output} has no frame field (#### or %04d) for a "
+                         f"{slice_count(shape, axis)}-slice export along {axis}: use a pattern such as "
+                         f"{_example_pattern(args.output)} or --multipart")
+    return ExrPlan("single", fmt, axis, None)
+
+
+def check_exr(shape, args: argparse.Namespace) -> None:
+    """Usage errors of an EXR output, found without building the noise."""
+    plan_exr(shape, args)
+
+
+def check_npy(shape, args: argparse.Namespace) -> None:
+    """Usage errors of a .npy output, found without building the noise."""
+    check_writable(Path(args.output), args.force)
+
+
+def write_exr(noise, shape, origin, step, args: argparse.Namespace) -> Written:
+    """EXR output: a slice sequence (frame pattern), one multi-part file, or one image."""
+    plan = plan_exr(shape, args)
+    if noise.dtype != np.float32:
+        raise UsageError(f"EXR stores 16- or 32-bit floats; this noise computes {noise.dtype.name}")
+    if plan.kind == "sequence":
+        return _write_sequence(noise, shape, origin, step, args, plan.fmt, plan.axis, plan.pattern)
+    if plan.kind == "multipart":
+        return _write_multipart(noise, shape, origin, step, args, plan.fmt, plan.axis)
+    return _write_single(noise, shape, origin, step, args, plan.fmt, plan.axis)
 
 
 def _example_pattern(output) -> str:
@@ -179,8 +219,6 @@ def _write_sequence(noise, shape, origin, step, args, fmt: exr.SliceFormat, axis
     count = slice_count(shape, axis)
     first = args.first_frame if args.first_frame is not None else 1
     frames = {first + index: index for index in range(count)}
-    folder = pattern.folder
-    check_folder_writable(folder)
     existing = sorted(set(pattern.existing_frames()) & set(frames))
     parameters = noise.parameters()
     expected = json.loads(json.dumps(exr.recipe(parameters, shape, origin, step)))
@@ -190,10 +228,7 @@ def _write_sequence(noise, shape, origin, step, args, fmt: exr.SliceFormat, axis
             if problem:
                 raise UsageError(f"--resume: {pattern.path(frame)} {problem}; use --force to rewrite all frames")
         todo = [frame for frame in frames if frame not in set(existing)]
-    elif existing and not args.force:
-        raise UsageError(f"{pattern} has frames {describe_frames(existing)} already (use --resume to write "
-                         "the missing ones, --force to overwrite)")
-    else:
+    else:  # no frames there, or --force (plan_exr refused existing frames otherwise)
         todo = list(frames)
 
     found = ValueRange()

@@ -1,0 +1,284 @@
+"""``pyperlin-cl`` end to end through its console script: outputs, bad input, interruptions, previews."""
+
+from __future__ import annotations
+
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pyperlin_cl as pn
+from pyperlin_cl import exr
+from pyperlin_cl.frames import FramePattern
+
+SCRIPT = shutil.which("pyperlin-cl", path=str(Path(sys.executable).parent)) or shutil.which("pyperlin-cl")
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def run(*args, cwd=None, check_status: int | None = 0) -> subprocess.CompletedProcess:
+    assert SCRIPT, "the pyperlin-cl console script is not installed"
+    done = subprocess.run([SCRIPT, *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=300)
+    if check_status is not None:
+        assert done.returncode == check_status, done.stderr
+    return done
+
+
+@pytest.mark.parametrize("command", [[], ["generate"], ["preview"], ["figures"], ["devices"]],
+                         ids=lambda c: c[0] if c else "top")
+def test_help_has_examples(command):
+    done = run(*command, "--help")
+    assert "usage: pyperlin-cl" in done.stdout
+    assert "examples:" in done.stdout
+
+
+def test_devices_lists_the_default():
+    done = run("devices")
+    lines = done.stdout.strip().splitlines()
+    assert lines[-1].startswith("default (*): ")
+    assert sum(line.startswith("*") for line in lines) == 1
+    assert all("fp64" in line and "max allocation" in line for line in lines[:-1])
+
+
+@pytest.mark.parametrize("dtype", ("float32", "float64"))
+@pytest.mark.parametrize("shape", [(9, 12, 14), (12, 14), (30,)], ids=("3D", "2D", "1D"))
+def test_generate_npy_equals_grid(tmp_path, shape, dtype):
+    dim = len(shape)
+    origin, step = (0.5, -2.25, 7.0)[:dim], (0.1, 0.3, 1 / 7)[:dim]
+    done = run("generate", "--variant", "quintic+random", "--seed", "11", "--octaves", "3", "--dtype", dtype,
+               "--shape", *shape, "--origin", *map(repr, origin), "--step", *map(repr, step),
+               "--output", tmp_path / "vol.npy")
+    volume = np.load(tmp_path / "vol.npy")
+    expected = pn.Noise("quintic+random", seed=11, octaves=3, dtype=dtype).grid(shape, origin=origin, step=step)
+    assert volume.dtype == np.dtype(dtype)
+    np.testing.assert_array_equal(volume, expected)
+    # stdout: one summary line; stderr: nothing (no terminal, so no progress bar)
+    assert done.stderr == ""
+    (line,) = done.stdout.splitlines()
+    assert line.startswith(f"wrote {tmp_path / 'vol.npy'}") and "Msamples/s" in line
+    assert f"[{expected.min():.4f}, {expected.max():.4f}]" in line
+
+
+def test_generate_accepts_fractions_and_per_axis_period(tmp_path):
+    run("generate", "--shape", 8, 64, "--step", "1/16", "--period", 2, 3, "--output", tmp_path / "t.npy")
+    volume = np.load(tmp_path / "t.npy")
+    np.testing.assert_array_equal(volume, pn.Noise(period=(2, 3)).grid((8, 64), step=1 / 16))
+    np.testing.assert_array_equal(volume[:, :32], volume[:, 32:])   # period 2 cells = 32 samples in x
+
+
+def test_quiet_prints_nothing(tmp_path):
+    done = run("generate", "--quiet", "--shape", 4, 4, 4, "--output", tmp_path / "q.npy")
+    assert done.stdout == "" and done.stderr == ""
+
+
+def _bad_inputs(tmp: Path):
+    (tmp / "exists.npy").write_bytes(b"x")
+    (tmp / "a-file").write_text("x")
+    (tmp / "frames").mkdir()
+    (tmp / "frames" / "f.0002.exr").write_bytes(b"x")
+    g = ["generate", "--shape", "4", "4", "4"]
+    return [
+        (g[:1] + ["--output", "v.npy"], "--shape"),
+        (["generate", "--shape", "0", "4", "4", "--output", "v.npy"], "--shape takes 1 to 3 positive sizes"),
+        (["generate", "--shape", "1", "2", "3", "4", "--output", "v.npy"], "--shape takes 1 to 3"),
+        (["generate", "--shape", "-4", "--output", "v.npy"], "--shape"),
+        (["generate", "--shape", "4", "x", "--output", "v.npy"], "invalid int value"),
+        (g + ["--step", "0", "--output", "v.npy"], "--step takes finite non-zero numbers"),
+        (g + ["--step", "nan", "--output", "v.npy"], "--step takes finite non-zero numbers"),
+        (g + ["--step", "1/0", "--output", "v.npy"], "fraction"),
+        (g + ["--step", "0.1", "0.2", "--output", "v.npy"], "--step takes 1 or 3 values"),
+        (g + ["--origin", "inf", "--output", "v.npy"], "--origin takes finite numbers"),
+        (g + ["--period", "0", "--output", "v.npy"], "--period takes 1 to 3 positive"),
+        (g + ["--period", "1", "2", "3", "4", "--output", "v.npy"], "--period takes 1 to 3 positive"),
+        (g + ["--variant", "bogus", "--output", "v.npy"], "--variant"),
+        (g + ["--fade", "linear", "--output", "v.npy"], "--fade"),
+        (g + ["--octaves", "0", "--output", "v.npy"], "--octaves"),
+        (g + ["--lacunarity", "-2", "--output", "v.npy"], "--lacunarity"),
+        (g + ["--seed", "-1", "--output", "v.npy"], "--seed"),
+        (g + ["--device", "no-such-device", "--output", "v.npy"], "matches no OpenCL device"),
+        (g + ["--output", "v.txt"], "expected vol.npy"),
+        (g + ["--output", "exists.npy"], "exists (use --force"),
+        (g + ["--output", "missing/v.npy"], "does not exist"),
+        (g + ["--output", "a-file/v.npy"], "does not exist"),
+        (g + ["--output", "frames"], "expected vol.npy"),
+        (g + ["--output", "missing/f.####.exr"], "does not exist"),
+        (g + ["--output", "v.exr"], "no frame field (#### or %04d) for a 4-slice export"),
+        (g + ["--output", "f.##.%04d.exr"], "2 frame fields"),
+        (g + ["--multipart", "--output", "f.####.exr"], "--multipart writes one file"),
+        (g + ["--dtype", "float64", "--output", "f.####.exr"], "EXR stores 16- or 32-bit floats"),
+        (g + ["--half", "--output", "v.npy"], "--half does not apply to npy"),
+        (g + ["--resume", "--output", "v.npy"], "--resume does not apply to npy"),
+        (g + ["--resume", "--multipart", "--output", "v.exr"], "--resume applies to slice sequences"),
+        (g + ["--compression", "jpeg", "--output", "f.####.exr"], "--compression"),
+        (g + ["--channel", "", "--output", "f.####.exr"], "channel name"),
+        (g + ["--output", "frames/f.####.exr"], "has frames 2 already (use --resume"),
+        (g + ["--resume", "--output", "frames/f.####.exr"], "frames/f.0002.exr cannot be read"),
+        (["generate", "--shape", "4", "4", "--axis", "z", "--output", "f.####.exr"], "--axis z"),
+        (["preview", "--output", "p.png"], "give an input volume"),
+        (["preview", "exists.npy", "--shape", "4", "--output", "p.png"], "not both"),
+        (["preview", "nothing.npy", "--output", "p.png"], "does not exist"),
+        (["preview", "a-file", "--output", "p.png"], "can read .npy, .exr"),
+        (["preview", "exists.npy", "--output", "p.png"], "not a readable .npy"),
+        (["preview", "--shape", "4", "4", "4", "--output", "p.jpg"], "PNG"),
+        (["preview", "--shape", "4", "4", "4", "--index", "9", "--output", "p.png"], "outside 0..3"),
+        (["preview", "--shape", "4", "4", "4", "--montage", "0", "--output", "p.png"], "--montage"),
+        (["preview", "missing.####.exr", "--output", "p.png"], "no frames match"),
+        (["figures", "--output", "a-file"], "is a file"),
+        (["figures", "--output", "fig", "--size", "8"], "--size"),
+        (["unknown-command"], "invalid choice"),
+    ]
+
+
+def test_bad_input_is_one_line_and_exit_2(tmp_path):
+    cases = _bad_inputs(tmp_path)
+    with ThreadPoolExecutor(max_workers=4) as pool:   # independent processes: overlap their start-up
+        results = list(pool.map(lambda case: run(*case[0], cwd=tmp_path, check_status=None), cases))
+    for (argv, message), done in zip(cases, results):
+        assert done.returncode == 2, (argv, done.stderr)
+        assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, (argv, done.stderr)
+        assert message in done.stderr, (argv, done.stderr)
+    assert (tmp_path / "exists.npy").read_bytes() == b"x"           # never overwritten without --force
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "exists.npy", "frames"]
+
+
+def test_force_overwrites(tmp_path):
+    target = tmp_path / "v.npy"
+    target.write_bytes(b"old")
+    run("generate", "--shape", 3, 3, 3, "--force", "--output", target)
+    np.testing.assert_array_equal(np.load(target), pn.Noise().grid((3, 3, 3), step=1 / 32))
+
+
+def test_resume_refuses_frames_of_other_parameters(tmp_path):
+    pattern = tmp_path / "n.####.exr"
+    run("generate", "--shape", 3, 5, 5, "--seed", 1, "--output", pattern)
+    (tmp_path / "n.0002.exr").unlink()
+    done = run("generate", "--shape", 3, 5, 5, "--seed", 2, "--resume", "--output", pattern, check_status=2)
+    assert "n.0001.exr was written with other noise or grid parameters" in done.stderr
+    done = run("generate", "--shape", 3, 5, 5, "--seed", 1, "--half", "--resume", "--output", pattern,
+               check_status=2)
+    assert "pixel type" in done.stderr
+
+
+KILL_SHAPE = (96, 256, 256)
+KILL_OPTIONS = ("--octaves", "4", "--seed", "3", "--shape", *KILL_SHAPE)
+
+
+def _start_export(pattern: Path) -> subprocess.Popen:
+    return subprocess.Popen([SCRIPT, "generate", *map(str, KILL_OPTIONS), "--output", str(pattern)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_frames(process: subprocess.Popen, pattern: FramePattern, count: int) -> None:
+    deadline = time.monotonic() + 120
+    while len(pattern.existing_frames()) < count:
+        assert process.poll() is None, process.communicate()
+        assert time.monotonic() < deadline
+        time.sleep(0.005)
+
+
+def _frames_valid(pattern: FramePattern, noise: pn.Noise) -> list[int]:
+    """Check every frame under a final name holds exactly its slice; return the frame numbers."""
+    frames = pattern.existing_frames()
+    for frame in frames:
+        part = exr.read_parts(pattern.path(frame))[0]
+        index = frame - 1
+        expected = noise.grid((1, *KILL_SHAPE[1:]), origin=(0.0, 0.0, index / 32), step=1 / 32)[0]
+        np.testing.assert_array_equal(part.pixels, expected)
+    return frames
+
+
+@pytest.mark.parametrize("how", (signal.SIGKILL, signal.SIGINT, signal.SIGTERM), ids=("kill", "int", "term"))
+def test_interrupted_export_leaves_complete_frames_and_resume_finishes(tmp_path, how):
+    noise = pn.Noise(octaves=4, seed=3)
+    pattern = FramePattern.parse(str(tmp_path / "run" / "n.####.exr"))
+    (tmp_path / "run").mkdir()
+    process = _start_export(tmp_path / "run" / "n.####.exr")
+    _wait_for_frames(process, pattern, 3)
+    process.send_signal(how)
+    _, stderr = process.communicate(timeout=120)
+    if how == signal.SIGKILL:
+        assert process.returncode == -signal.SIGKILL
+    else:
+        assert process.returncode == 130
+        (line,) = stderr.splitlines()
+        assert "interrupted after writing" in line and "missing frames" in line and "--resume" in line
+        assert not list((tmp_path / "run").glob(".*.partial"))     # cleaned up on a signal it can catch
+    written = _frames_valid(pattern, noise)
+    assert 3 <= len(written) < KILL_SHAPE[0]
+    assert written == list(range(1, len(written) + 1))
+    assert all(p.name.startswith(".") and p.suffix == ".partial"
+               for p in (tmp_path / "run").iterdir() if p.name not in {f"n.{f:04d}.exr" for f in written})
+
+    done = run("generate", *KILL_OPTIONS, "--resume", "--output", tmp_path / "run" / "n.####.exr")
+    assert done.stdout.startswith(f"wrote {KILL_SHAPE[0] - len(written)} of {KILL_SHAPE[0]} frames")
+    assert not list((tmp_path / "run").glob(".*.partial"))
+    (tmp_path / "clean").mkdir()
+    run("generate", *KILL_OPTIONS, "--output", tmp_path / "clean" / "n.####.exr")
+    clean = FramePattern.parse(str(tmp_path / "clean" / "n.####.exr"))
+    assert pattern.existing_frames() == clean.existing_frames() == list(range(1, KILL_SHAPE[0] + 1))
+    for frame in clean.existing_frames():
+        resumed, fresh = exr.read_parts(pattern.path(frame))[0], exr.read_parts(clean.path(frame))[0]
+        np.testing.assert_array_equal(resumed.pixels, fresh.pixels)
+        assert {k: v for k, v in resumed.header.items() if k.startswith("pyperlin:")}.keys() == \
+            {k: v for k, v in fresh.header.items() if k.startswith("pyperlin:")}.keys()
+        assert resumed.attribute("parameters") == fresh.attribute("parameters")
+
+
+def test_resume_with_nothing_missing(tmp_path):
+    pattern = tmp_path / "n.####.exr"
+    run("generate", "--shape", 2, 4, 4, "--output", pattern)
+    before = {p: p.stat().st_mtime_ns for p in tmp_path.iterdir()}
+    done = run("generate", "--shape", 2, 4, 4, "--resume", "--output", pattern)
+    assert done.stdout.startswith("nothing to write: all 2 frames")
+    assert {p: p.stat().st_mtime_ns for p in tmp_path.iterdir()} == before
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == PNG_MAGIC
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+@pytest.mark.parametrize("source", ("npy", "sequence", "multipart", "generated", "2D", "1D"))
+def test_preview_writes_a_png(tmp_path, source):
+    shape = ["6", "16", "20"]
+    if source == "npy":
+        run("generate", "--shape", *shape, "--output", tmp_path / "v.npy")
+        inputs = [tmp_path / "v.npy"]
+    elif source == "sequence":
+        run("generate", "--shape", *shape, "--output", tmp_path / "s.####.exr")
+        inputs = [tmp_path / "s.####.exr"]
+    elif source == "multipart":
+        run("generate", "--shape", *shape, "--multipart", "--half", "--output", tmp_path / "m.exr")
+        inputs = [tmp_path / "m.exr"]
+    elif source == "2D":
+        run("generate", "--shape", "16", "20", "--output", tmp_path / "i.exr")
+        inputs = [tmp_path / "i.exr"]
+    elif source == "1D":
+        inputs = ["--shape", "50"]
+    else:
+        inputs = ["--shape", *shape, "--variant", "original"]
+    done = run("preview", *inputs, "--output", tmp_path / "one.png")
+    assert done.stdout.startswith(f"wrote {tmp_path / 'one.png'}")
+    width, height = _png_size(tmp_path / "one.png")
+    assert width > 100 and height > 100
+    if source not in ("2D", "1D"):
+        done = run("preview", *inputs, "--montage", "4", "--axis", "y", "--output", tmp_path / "many.png")
+        assert "slices 0, 5, 10, 15 along y" in done.stdout
+        assert _png_size(tmp_path / "many.png")[0] > width
+
+
+def test_preview_of_exr_equals_preview_of_npy(tmp_path):
+    """The EXR reader stacks slices back into the volume: both sources draw the same image."""
+    run("generate", "--shape", 5, 12, 14, "--output", tmp_path / "v.npy")
+    run("generate", "--shape", 5, 12, 14, "--axis", "x", "--output", tmp_path / "x.####.exr")
+    run("preview", tmp_path / "v.npy", "--axis", "y", "--index", 3, "--output", tmp_path / "a.png")
+    run("preview", tmp_path / "x.####.exr", "--axis", "y", "--index", 3, "--output", tmp_path / "b.png")
+    from pyperlin_cl.volumes import open_volume
+    np.testing.assert_array_equal(open_volume(tmp_path / "x.####.exr").values, np.load(tmp_path / "v.npy"))
+    assert _png_size(tmp_path / "a.png") == _png_size(tmp_path / "b.png")
