@@ -158,11 +158,16 @@ class ExrPart:
         return self.header.get(PREFIX + key, default)
 
 
+#: The first four bytes of every OpenEXR file (the format's magic number 20000630, little-endian).
+EXR_MAGIC = bytes((0x76, 0x2F, 0x31, 0x01))
+
+
 def _check_readable(path: Path) -> None:
     if not path.is_file():
         raise FileNotFoundError(f"{path} does not exist")
-    if not OpenEXR.isOpenExrFile(str(path)):
-        raise ValueError(f"{path} is not an OpenEXR file")
+    with open(path, "rb") as handle:
+        if handle.read(4) != EXR_MAGIC:
+            raise ValueError(f"{path} is not an OpenEXR file")
 
 
 def read_parts(path: "str | os.PathLike", header_only: bool = False) -> list[ExrPart]:

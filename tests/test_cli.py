@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import signal
 import subprocess
@@ -69,6 +70,34 @@ def test_generate_accepts_fractions_and_per_axis_period(tmp_path):
     volume = np.load(tmp_path / "t.npy")
     np.testing.assert_array_equal(volume, pn.Noise(period=(2, 3)).grid((8, 64), step=1 / 16))
     np.testing.assert_array_equal(volume[:, :32], volume[:, 32:])   # period 2 cells = 32 samples in x
+
+
+def test_progress_bar_on_a_terminal(tmp_path):
+    """With stderr on a terminal, work longer than a second shows tqdm's bar: slices done, rate, time left."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))   # a 100-column terminal
+    process = subprocess.Popen([SCRIPT, "generate", *map(str, KILL_OPTIONS), "--output", tmp_path / "n.####.exr"],
+                               stdout=subprocess.PIPE, stderr=follower, text=True)
+    os.close(follower)
+    screen = b""
+    while True:
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:  # the terminal closes when the process exits
+            break
+        if not chunk:
+            break
+        screen += chunk
+    process.wait(timeout=120)
+    os.close(leader)
+    assert process.returncode == 0
+    text = screen.decode(errors="replace")
+    assert "slice/s" in text and f"/{KILL_SHAPE[0]}" in text and "<" in text   # rate, total, time left
 
 
 def test_quiet_prints_nothing(tmp_path):
