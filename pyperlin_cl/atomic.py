@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
+import secrets
 from pathlib import Path
 from typing import Iterator
 
@@ -31,18 +31,43 @@ def check_folder_writable(folder: Path) -> None:
         raise PermissionError(f"folder {folder} is not writable")
 
 
+def _create_temporary(final: Path) -> Path:
+    """A new empty file ``.<name>.<random>.partial`` beside ``final``, with the permissions the
+    umask gives ordinary new files (``tempfile.mkstemp`` would make it private, 0600)."""
+    while True:
+        candidate = final.parent / f".{final.name}.{secrets.token_hex(4)}.partial"
+        try:
+            os.close(os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            return candidate
+        except FileExistsError:
+            continue
+
+
+def _fsync_folder(folder: Path) -> None:
+    """Make a rename in ``folder`` durable (where the platform allows opening folders)."""
+    try:
+        handle = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(handle)
+    except OSError:
+        pass
+    finally:
+        os.close(handle)
+
+
 @contextlib.contextmanager
 def atomic_path(path: "str | os.PathLike") -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it to ``path`` when the block succeeds."""
     final = Path(path)
-    fd, temporary = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".partial", dir=final.parent)
-    os.close(fd)
-    temporary = Path(temporary)
+    temporary = _create_temporary(final)
     try:
         yield temporary
         with open(temporary, "rb+") as handle:
             os.fsync(handle.fileno())
         os.replace(temporary, final)
+        _fsync_folder(final.parent)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             temporary.unlink()

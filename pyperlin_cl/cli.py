@@ -19,11 +19,11 @@ from typing import Callable, Sequence
 
 import pyopencl as cl
 
-from . import __version__, outputs
+from . import __version__, exr, outputs
 from .atomic import check_writable
 from .errors import IncompleteOutput, UsageError
 from .noise import FRACTALS, Noise
-from .slices import AXES
+from .slices import AXES, array_axis
 from .summary import Written
 from .variants import FADES, GRADIENTS, PRESETS, Variant
 
@@ -42,8 +42,8 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
-    """Show defaults and keep the hand-laid-out examples of the epilogs."""
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """Keep the hand-laid-out examples of the epilogs."""
 
 
 # --- shared options ------------------------------------------------------------------------
@@ -52,17 +52,17 @@ class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescription
 def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("noise")
     group.add_argument("--variant", default="improved",
-                       help=f"preset {', '.join(sorted(PRESETS))}, or fade+gradients (e.g. cubic+edges)")
+                       help=f"preset {', '.join(sorted(PRESETS))}, or fade+gradients (e.g. cubic+edges); default: improved")
     group.add_argument("--fade", choices=FADES, help="override the variant's fade curve")
     group.add_argument("--gradients", choices=GRADIENTS, help="override the variant's gradient set")
     group.add_argument("--seed", type=int, help="draw tables from this seed (default: Perlin's published tables)")
-    group.add_argument("--octaves", type=int, default=1, help="octaves of the fractal sum")
-    group.add_argument("--lacunarity", type=float, default=2.0, help="frequency ratio between octaves")
-    group.add_argument("--gain", type=float, default=0.5, help="amplitude ratio between octaves")
-    group.add_argument("--fractal", choices=FRACTALS, default="fbm", help="sum of values or of absolute values")
+    group.add_argument("--octaves", type=int, default=1, help="octaves of the fractal sum (default: 1)")
+    group.add_argument("--lacunarity", type=float, default=2.0, help="frequency ratio between octaves (default: 2)")
+    group.add_argument("--gain", type=float, default=0.5, help="amplitude ratio between octaves (default: 0.5)")
+    group.add_argument("--fractal", choices=FRACTALS, default="fbm", help="sum of values (fbm, default) or of absolute values")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
                        help="repeat every P cells: one value for all axes, or x y [z]")
-    group.add_argument("--dtype", choices=("float32", "float64"), default="float32", help="sample type")
+    group.add_argument("--dtype", choices=("float32", "float64"), default="float32", help="sample type (default: float32)")
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
                        "(default: a GPU, else PoCL's CPU device)")
 
@@ -81,9 +81,9 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
     group.add_argument("--shape", type=int, nargs="+", required=required, metavar="N",
                        help="samples per axis, slowest first: NZ NY NX, NY NX or NX")
     group.add_argument("--origin", type=_fraction, nargs="+", default=[0.0], metavar="X",
-                       help="coordinate of sample 0 in lattice cells: one value, or x y [z]")
+                       help="coordinate of sample 0 in lattice cells: one value, or x y [z] (default: 0)")
     group.add_argument("--step", type=_fraction, nargs="+", default=[1 / 32], metavar="D",
-                       help="spacing of samples in cells (1/32: 32 samples a cell): one value, or x y [z]")
+                       help="spacing of samples in cells: one value, or x y [z] (default: 1/32, 32 samples a cell)")
 
 
 def _variant_from_args(args) -> Variant:
@@ -211,7 +211,7 @@ examples:
   pyperlin-cl generate --variant original --shape 64 256 256 --axis y --half --compression piz \\
       --first-frame 1001 --output out/n.%04d.exr
   pyperlin-cl generate --shape 32 256 256 --multipart --output vol.exr
-  pyperlin-cl generate --shape 512 512 --period 4 --output tile.exr        # one 2D image, tiles
+  pyperlin-cl generate --shape 512 512 --period 4 --output tile.exr        # one 2D image that tiles
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
 
 --output picks the format: .npy (memory-mapped, any size), an .exr name with #### or %04d
@@ -231,16 +231,16 @@ def add_generate_parser(commands) -> None:
     group.add_argument("--force", action="store_true", help="overwrite existing files")
     group.add_argument("--resume", action="store_true",
                        help="EXR sequences: write only the frames that are missing")
-    group.add_argument("--quiet", action="store_true", help="no progress bar, device or summary line")
+    group.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
     ex = parser.add_argument_group("EXR")
     ex.add_argument("--axis", choices=AXES, help="slice axis (default: z, the slowest)")
     ex.add_argument("--first-frame", type=int, help="frame number of slice 0 (default: 1)")
     ex.add_argument("--multipart", action="store_true", help="all slices as parts of one .exr file")
     ex.add_argument("--half", action="store_true", help="16-bit float pixels (default: 32-bit float)")
-    ex.add_argument("--compression", choices=sorted(outputs.exr.COMPRESSIONS),
-                    help=f"EXR compression (default: {outputs.exr.DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
+    ex.add_argument("--compression", choices=sorted(exr.COMPRESSIONS),
+                    help=f"EXR compression (default: {exr.DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
                     "change float32 values, b44/b44a half values")
-    ex.add_argument("--channel", help=f"channel name (default: {outputs.exr.DEFAULT_CHANNEL})")
+    ex.add_argument("--channel", help=f"channel name (default: {exr.DEFAULT_CHANNEL})")
     parser.set_defaults(run=command_generate)
 
 
@@ -278,7 +278,7 @@ def command_preview(args) -> int:
         volume = GeneratedVolume(noise, shape, origin, step)
     axis = args.axis
     if len(volume.shape) == 3:
-        count = volume.shape[2 - AXES.index(axis)]
+        count = volume.shape[array_axis(axis, 3)]
         indices = montage_indices(count, args.montage) if args.montage else [
             count // 2 if args.index is None else args.index]
     else:
@@ -297,10 +297,10 @@ def add_preview_parser(commands) -> None:
                                  epilog=PREVIEW_EXAMPLES, formatter_class=_Formatter)
     parser.add_argument("input", nargs="?", help="vol.npy, vol.exr or 'slices.####.exr' (omit to generate)")
     parser.add_argument("--output", required=True, metavar="PNG", help="the image to write")
-    parser.add_argument("--axis", choices=AXES, default="z", help="slice axis of a 3D volume")
+    parser.add_argument("--axis", choices=AXES, default="z", help="slice axis of a 3D volume (default: z)")
     parser.add_argument("--index", type=int, help="slice to draw (default: the middle one)")
     parser.add_argument("--montage", type=int, metavar="N", help="draw N slices spread over the volume")
-    parser.add_argument("--cmap", default="gray", help="matplotlib colour map")
+    parser.add_argument("--cmap", default="gray", help="matplotlib colour map (default: gray)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing image")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
     _add_noise_options(parser)
@@ -344,7 +344,7 @@ def add_figures_parser(commands) -> None:
                                  "vs (1.2) and random vs edge gradients, as PNG images plus figures.md.",
                                  epilog=FIGURES_EXAMPLES, formatter_class=_Formatter)
     parser.add_argument("--output", required=True, metavar="DIR", help="folder for the images and figures.md")
-    parser.add_argument("--size", type=int, default=384, help="pixels per side of the rendered slices")
+    parser.add_argument("--size", type=int, default=384, help="pixels per side of the rendered slices (default: 384)")
     parser.add_argument("--device", help="OpenCL device (as for generate)")
     parser.add_argument("--force", action="store_true", help="overwrite existing files in DIR")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")

@@ -25,8 +25,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from . import __version__
-from .artefacts import (LINE_Y, LINE_Z, JumpMeasurement, ValueStatistics, line_values, measurement_dtype, second_derivative,
-                        second_derivative_jumps, value_statistics)
+from .artefacts import (LINE_Y, LINE_Z, JumpMeasurement, ValueStatistics, line_values, measurement_dtype,
+                        second_derivative, second_derivative_jumps, value_statistics)
 from .atomic import atomic_path, check_writable
 from .noise import Noise
 from .preview import save_png

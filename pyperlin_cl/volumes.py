@@ -23,7 +23,8 @@ class GeneratedVolume:
 
     def __init__(self, noise, shape: Sequence[int], origin: Sequence[float], step: Sequence[float]) -> None:
         self.noise, self.shape, self.origin, self.step = noise, tuple(shape), tuple(origin), tuple(step)
-        self.label = f"{noise.variant.name} noise, {'x'.join(map(str, shape))}"
+        octaves = f", {noise.octaves} octaves {noise.fractal}" if noise.octaves > 1 else ""
+        self.label = f"{noise.variant.name} noise{octaves}, {'x'.join(map(str, shape))}"
 
     def slice(self, axis: str, index: int) -> np.ndarray:
         if len(self.shape) < 3:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -73,15 +74,18 @@ def test_generate_accepts_fractions_and_per_axis_period(tmp_path):
 
 
 def test_progress_bar_on_a_terminal(tmp_path):
-    """With stderr on a terminal, work longer than a second shows tqdm's bar: slices done, rate, time left."""
+    """With stderr on a terminal, work longer than a second shows tqdm's bar (slices done, rate,
+    time left); shorter work shows none. The run's own timing (summary line) says which applies."""
     import fcntl
     import pty
     import struct
     import termios
 
+    frames = 64
     leader, follower = pty.openpty()
     fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))   # a 100-column terminal
-    process = subprocess.Popen([SCRIPT, "generate", *map(str, KILL_OPTIONS), "--output", tmp_path / "n.####.exr"],
+    process = subprocess.Popen([SCRIPT, "generate", "--octaves", "8", "--shape", str(frames), "384", "384",
+                                "--output", str(tmp_path / "n.####.exr")],
                                stdout=subprocess.PIPE, stderr=follower, text=True)
     os.close(follower)
     screen = b""
@@ -93,11 +97,16 @@ def test_progress_bar_on_a_terminal(tmp_path):
         if not chunk:
             break
         screen += chunk
-    process.wait(timeout=120)
+    summary, _ = process.communicate(timeout=300)
     os.close(leader)
     assert process.returncode == 0
+    seconds = float(re.search(r", ([0-9.]+) s \(", summary).group(1))
     text = screen.decode(errors="replace")
-    assert "slice/s" in text and f"/{KILL_SHAPE[0]}" in text and "<" in text   # rate, total, time left
+    shown = "slice/s" in text and f"/{frames} [" in text and "<" in text   # rate, total, time left
+    if seconds > 1.5:
+        assert shown, (seconds, text[-300:])
+    elif seconds < 0.9:
+        assert text.strip() == "", (seconds, text[-300:])
 
 
 def test_quiet_prints_nothing(tmp_path):
@@ -173,6 +182,16 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
         assert message in done.stderr, (argv, done.stderr)
     assert (tmp_path / "exists.npy").read_bytes() == b"x"           # never overwritten without --force
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "exists.npy", "frames"]
+
+
+def test_outputs_get_ordinary_file_permissions(tmp_path):
+    umask = os.umask(0)
+    os.umask(umask)
+    run("generate", "--shape", 2, 3, 3, "--output", tmp_path / "v.npy")
+    run("generate", "--shape", 2, 3, 3, "--output", tmp_path / "s.####.exr")
+    run("preview", tmp_path / "v.npy", "--output", tmp_path / "p.png")
+    for path in tmp_path.iterdir():
+        assert path.stat().st_mode & 0o777 == 0o666 & ~umask, path
 
 
 def test_force_overwrites(tmp_path):
