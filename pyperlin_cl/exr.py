@@ -11,11 +11,14 @@ world coordinate, the world position of pixel (0, 0)) and the package version; a
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import sys
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Iterator, Mapping, Sequence
 
 import numpy as np
 import OpenEXR
@@ -170,15 +173,50 @@ def _check_readable(path: Path) -> None:
             raise ValueError(f"{path} is not an OpenEXR file")
 
 
+@contextlib.contextmanager
+def _captured_library_output() -> Iterator[list[str]]:
+    """Collect what the OpenEXR library prints on file descriptors 1 and 2 while the block runs.
+
+    The library reports damaged files by printing; captured, its words go into our one-line
+    error instead of around it.
+    """
+    lines: list[str] = []
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in (1, 2)}
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        for fd in saved:
+            os.dup2(sink.fileno(), fd)
+        try:
+            yield lines
+        finally:
+            for fd, copy in saved.items():
+                os.dup2(copy, fd)
+                os.close(copy)
+            sink.seek(0)
+            lines.extend(line.strip() for line in sink.read().decode(errors="replace").splitlines() if line.strip())
+
+
 def read_parts(path: "str | os.PathLike", header_only: bool = False) -> list[ExrPart]:
-    """Every part of an EXR file (one for a single-part image)."""
+    """Every part of an EXR file (one for a single-part image); a damaged file is a ValueError."""
     path = Path(path)
     _check_readable(path)
-    image = OpenEXR.File(str(path), separate_channels=True, header_only=header_only)
     parts = []
-    for part in image.parts:
-        channels = {} if header_only else {name: np.asarray(c.pixels) for name, c in part.channels.items()}
-        parts.append(ExrPart(part.name() or "", channels, dict(part.header)))
+    with _captured_library_output() as messages:
+        try:
+            image = OpenEXR.File(str(path), separate_channels=True, header_only=header_only)
+            for part in image.parts:
+                channels = {} if header_only else {name: c.pixels for name, c in part.channels.items()}
+                parts.append(ExrPart(part.name() or "", channels, dict(part.header)))
+        except (RuntimeError, IndexError, ValueError) as error:
+            messages.append(str(error))
+    problem = "; ".join(messages)
+    for part in parts:
+        for name, pixels in part.channels.items():
+            if not isinstance(pixels, np.ndarray) or pixels.ndim != 2:
+                problem = problem or f"channel {name!r} has no pixel data"
+    if problem or not parts or (not header_only and any(not part.channels for part in parts)):
+        raise ValueError(f"{path} is damaged or truncated: {problem or 'no pixel data'}")
     return parts
 
 

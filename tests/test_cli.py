@@ -119,6 +119,8 @@ def _bad_inputs(tmp: Path):
     (tmp / "a-file").write_text("x")
     (tmp / "frames").mkdir()
     (tmp / "frames" / "f.0002.exr").write_bytes(b"x")
+    exr.write_image(tmp / "whole.exr", np.zeros((64, 64), np.float32), exr.SliceFormat(compression="none"), {})
+    (tmp / "cut.exr").write_bytes((tmp / "whole.exr").read_bytes()[:5000])
     g = ["generate", "--shape", "4", "4", "4"]
     return [
         (g[:1] + ["--output", "v.npy"], "--shape"),
@@ -166,6 +168,7 @@ def _bad_inputs(tmp: Path):
         (["preview", "--shape", "4", "4", "4", "--index", "9", "--output", "p.png"], "outside 0..3"),
         (["preview", "--shape", "4", "4", "4", "--montage", "0", "--output", "p.png"], "--montage"),
         (["preview", "missing.####.exr", "--output", "p.png"], "no frames match"),
+        (["preview", "cut.exr", "--output", "p.png"], "cut.exr is damaged or truncated"),
         (["figures", "--output", "a-file"], "is a file"),
         (["figures", "--output", "fig", "--size", "8"], "--size"),
         (["unknown-command"], "invalid choice"),
@@ -179,9 +182,11 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
     for (argv, message), done in zip(cases, results):
         assert done.returncode == 2, (argv, done.stderr)
         assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, (argv, done.stderr)
+        assert done.stdout == "", (argv, done.stdout)
         assert message in done.stderr, (argv, done.stderr)
     assert (tmp_path / "exists.npy").read_bytes() == b"x"           # never overwritten without --force
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "exists.npy", "frames"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "cut.exr", "exists.npy", "frames", "whole.exr"]
+    assert sorted(p.name for p in (tmp_path / "frames").iterdir()) == ["f.0002.exr"]
 
 
 def test_outputs_get_ordinary_file_permissions(tmp_path):
