@@ -168,12 +168,12 @@ class OutputFormat:
 #: Options that only some formats read (their ``dest``); a format lists those it accepts.
 FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "half", "compression", "channel", "resume")
 
-#: ``--output`` forms, tried in order. A new format appends an entry here.
-OUTPUT_FORMATS: list[OutputFormat] = [
+#: ``--output`` forms, tried in order. A new format adds an entry here.
+OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
     OutputFormat("npy", lambda path: path.endswith(".npy"), outputs.check_npy, outputs.write_npy),
     OutputFormat("exr", lambda path: path.lower().endswith(".exr"), outputs.check_exr, outputs.write_exr,
                  frozenset(FORMAT_OPTIONS)),
-]
+)
 
 
 def output_format(path: str) -> OutputFormat:
@@ -386,8 +386,9 @@ def add_devices_parser(commands) -> None:
 
 # --- entry point ---------------------------------------------------------------------------------
 
-#: Sub-command registrations, in the order ``--help`` lists them.
-COMMANDS: list[Callable] = [add_generate_parser, add_preview_parser, add_figures_parser, add_devices_parser]
+#: Sub-command registrations, in the order ``--help`` lists them. A new command adds its
+#: ``add_parser(commands)`` here.
+COMMANDS: tuple[Callable, ...] = (add_generate_parser, add_preview_parser, add_figures_parser, add_devices_parser)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -116,7 +116,7 @@ def plan_exr(shape, args: argparse.Namespace) -> ExrPlan:
     check_writable(Path(args.output), args.force)
     if args.multipart:
         return ExrPlan("multipart", fmt, axis, None)
-    if len(shape) == 3 and slice_count(shape, axis) > 1:
+    if axis is not None and slice_count(shape, axis) > 1:   # a 3D grid, or a 2D one with --axis
         raise UsageError(f"--output {args.output} has no frame field (#### or %04d) for a "
                          f"{slice_count(shape, axis)}-slice export along {axis}: use a pattern such as "
                          f"{_example_pattern(args.output)} or --multipart")
@@ -259,7 +259,7 @@ def _write_sequence(noise, shape, origin, step, args, fmt: exr.SliceFormat, axis
     last = first + count - 1
     what = f"{len(todo)} of {count} frames" if len(todo) != count else f"{count} frames"
     pixel_count = int(np.prod(shape)) // count * len(todo)
-    return Written(f"{what} {pattern} [{first}-{last}] ({axis} slices, {_slice_size(shape, axis)} "
+    return Written(f"{what} {pattern} [{first}..{last}] ({axis} slices, {_slice_size(shape, axis)} "
                    f"{fmt.pixel_dtype.name} {fmt.compression}, {noise.variant.name})", nbytes, pixel_count, found)
 
 

@@ -148,6 +148,7 @@ def _bad_inputs(tmp: Path):
         (g + ["--output", "frames"], "expected vol.npy"),
         (g + ["--output", "missing/f.####.exr"], "does not exist"),
         (g + ["--output", "v.exr"], "no frame field (#### or %04d) for a 4-slice export"),
+        (["generate", "--shape", "3", "5", "--axis", "y", "--output", "v.exr"], "for a 3-slice export along y"),
         (g + ["--output", "f.##.%04d.exr"], "2 frame fields"),
         (g + ["--multipart", "--output", "f.####.exr"], "--multipart writes one file"),
         (g + ["--dtype", "float64", "--output", "f.####.exr"], "EXR stores 16- or 32-bit floats"),
