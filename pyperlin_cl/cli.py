@@ -52,17 +52,20 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
 def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("noise")
     group.add_argument("--variant", default="improved",
-                       help=f"preset {', '.join(sorted(PRESETS))}, or fade+gradients (e.g. cubic+edges); default: improved")
+                       help=f"preset {', '.join(sorted(PRESETS))}, or fade+gradients (e.g. cubic+edges); "
+                       "default: improved")
     group.add_argument("--fade", choices=FADES, help="override the variant's fade curve")
     group.add_argument("--gradients", choices=GRADIENTS, help="override the variant's gradient set")
     group.add_argument("--seed", type=int, help="draw tables from this seed (default: Perlin's published tables)")
     group.add_argument("--octaves", type=int, default=1, help="octaves of the fractal sum (default: 1)")
     group.add_argument("--lacunarity", type=float, default=2.0, help="frequency ratio between octaves (default: 2)")
     group.add_argument("--gain", type=float, default=0.5, help="amplitude ratio between octaves (default: 0.5)")
-    group.add_argument("--fractal", choices=FRACTALS, default="fbm", help="sum of values (fbm, default) or of absolute values")
+    group.add_argument("--fractal", choices=FRACTALS, default="fbm",
+                       help="sum of values (fbm, default) or of absolute values")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
                        help="repeat every P cells: one value for all axes, or x y [z]")
-    group.add_argument("--dtype", choices=("float32", "float64"), default="float32", help="sample type (default: float32)")
+    group.add_argument("--dtype", choices=("float32", "float64"), default="float32",
+                       help="sample type (default: float32)")
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
                        "(default: a GPU, else PoCL's CPU device)")
 

@@ -227,18 +227,18 @@ def _write_sequence(noise, shape, origin, step, args, fmt: exr.SliceFormat, axis
             problem = _existing_frame_problem(pattern.path(frame), expected, fmt, axis, frames[frame])
             if problem:
                 raise UsageError(f"--resume: {pattern.path(frame)} {problem}; use --force to rewrite all frames")
-        todo = [frame for frame in frames if frame not in set(existing)]
+        pending = sorted(set(frames) - set(existing))
     else:  # no frames there, or --force (plan_exr refused existing frames otherwise)
-        todo = list(frames)
+        pending = list(frames)
 
     found = ValueRange()
-    if not todo:
+    if not pending:
         return Written(f"all {count} frames of {pattern} exist", 0, 0, found)
     nbytes = 0
     done = []
     try:
-        with progress_bar(len(todo), "slice", args.quiet, Path(str(pattern)).name) as bar:
-            for frame in todo:
+        with progress_bar(len(pending), "slice", args.quiet, Path(str(pattern)).name) as bar:
+            for frame in pending:
                 index = frames[frame]
                 path = pattern.path(frame)
                 pixels = fmt.pixels(slice_grid(noise, shape, origin, step, axis, index))
@@ -253,12 +253,12 @@ def _write_sequence(noise, shape, origin, step, args, fmt: exr.SliceFormat, axis
         missing = [frame for frame in frames if not pattern.path(frame).exists()]
         stopped = "interrupted" if isinstance(error, KeyboardInterrupt) else f"failed ({error})"
         raise IncompleteOutput(
-            f"{stopped} after writing {len(done)} of {len(todo)} frames; {pattern} is missing frames "
+            f"{stopped} after writing {len(done)} of {len(pending)} frames; {pattern} is missing frames "
             f"{describe_frames(missing)} (the others are complete); rerun with --resume to write only those",
             interrupted=isinstance(error, KeyboardInterrupt)) from error
     last = first + count - 1
-    what = f"{len(todo)} of {count} frames" if len(todo) != count else f"{count} frames"
-    pixel_count = int(np.prod(shape)) // count * len(todo)
+    what = f"{len(pending)} of {count} frames" if len(pending) != count else f"{count} frames"
+    pixel_count = int(np.prod(shape)) // count * len(pending)
     return Written(f"{what} {pattern} [{first}..{last}] ({axis} slices, {_slice_size(shape, axis)} "
                    f"{fmt.pixel_dtype.name} {fmt.compression}, {noise.variant.name})", nbytes, pixel_count, found)
 
