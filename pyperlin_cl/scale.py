@@ -52,6 +52,7 @@ from tqdm import tqdm
 
 from . import __version__, checks
 from .noise import Noise
+from .progress import progress_bar
 
 #: Chunk shape used when none is given (clipped to the volume): 8 MiB of float32 in 3D.
 DEFAULT_CHUNKS = {1: (2**21,), 2: (1024, 1024), 3: (128, 128, 128)}
@@ -492,8 +493,8 @@ def to_zarr(noise: Noise, store, shape, origin=0.0, step=1.0, *, chunks=None, co
             tasks.append(write(source, grid, str(path), coords, chunks, dask_key_name=key))
             keys.add(key)
         start = time.perf_counter()
-        with tqdm(total=total, initial=total - len(todo), unit="chunk", desc="chunks", file=sys.stderr,
-                  disable=not progress, dynamic_ncols=True) as bar:
+        with progress_bar(total, "chunk", quiet=not progress, description="chunks") as bar:
+            bar.update(total - len(todo))  # chunks already stored by an earlier run
             _run_tasks(tasks, keys, chosen, bar)
         seconds = time.perf_counter() - start
     finally:
@@ -504,24 +505,6 @@ def to_zarr(noise: Noise, store, shape, origin=0.0, step=1.0, *, chunks=None, co
                            "resume the write to finish it")
     array.update_attributes({ATTRIBUTE_KEY: {**dict(array.attrs)[ATTRIBUTE_KEY], "complete": True}})
     return ZarrWrite(path, grid.shape, chunks, noise.dtype, total, len(todo), seconds)
-
-
-def write_zarr_cli(noise: Noise, shape, origin, step, output, *, chunks=None, compressor=None,
-                   scheduler=None, resume: bool = False, force: bool = False, quiet: bool = False) -> int:
-    """``pyperlin-cl generate --output vol.zarr``: write the store, print one summary line; returns 0.
-
-    Bad input raises ValueError / TypeError / FileExistsError / FileNotFoundError with a
-    one-line message (the CLI reports them with exit status 2).
-    """
-    result = to_zarr(noise, output, shape, origin, step, chunks=chunks, compressor=compressor,
-                     scheduler=scheduler, resume=resume, overwrite=force, progress=not quiet,
-                     _hints=("--force", "--resume"))
-    samples = int(np.prod(result.shape))
-    rate = samples / result.seconds / 1e6 if result.seconds > 0 else float("inf")
-    print(f"wrote {result.path} {result.shape} {result.dtype.name}, chunks {result.chunks}, "
-          f"{result.chunks_written} of {result.chunks_total} chunks this run, "
-          f"{result.stored_bytes() / 2**20:.1f} MiB stored, {result.seconds:.2f} s ({rate:.1f} Msamples/s)")
-    return 0
 
 
 # --- 2D slices for slice-sequence exporters ----------------------------------------------------

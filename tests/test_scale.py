@@ -226,7 +226,7 @@ def test_resume_on_cluster_writes_only_missing_chunks(client, tmp_path):
 def test_cli_writes_zarr_on_cluster_address(client, tmp_path, capsys):
     path = tmp_path / "cli.zarr"
     argv = ["generate", "--shape", "9", "10", "11", "--seed", "3", "--output", str(path), "--chunks", "4",
-            "--scheduler", client.scheduler.address, "--quiet"]
+            "--scheduler", client.scheduler.address]
     assert cli.main(argv) == 0
     np.testing.assert_array_equal(zarr.open_array(str(path), mode="r")[...],
                                   pn.Noise(seed=3).grid((9, 10, 11), step=1 / 32))
@@ -379,7 +379,7 @@ def test_iter_slices_rejects_bad_input():
 def test_cli_zarr_resume_and_errors(tmp_path, capsys):
     path = tmp_path / "cli.zarr"
     argv = ["generate", "--shape", "8", "9", "10", "--octaves", "2", "--output", str(path), "--chunks", "3", "4", "5",
-            "--scheduler", "sync", "--quiet"]
+            "--scheduler", "sync"]
     assert cli.main(argv) == 0
     expected = pn.Noise(octaves=2).grid((8, 9, 10), step=1 / 32)
     np.testing.assert_array_equal(zarr.open_array(str(path), mode="r")[...], expected)
@@ -392,6 +392,6 @@ def test_cli_zarr_resume_and_errors(tmp_path, capsys):
     assert cli.main(argv + ["--force"]) == 0
     assert cli.main(argv + ["--force", "--resume"]) == 2
     assert "either --resume or --force" in capsys.readouterr().err
-    assert cli.main(argv[:-7] + ["--chunks", "3", "4", "--scheduler", "sync", "--quiet", "--force"]) == 2
+    assert cli.main(argv[:-6] + ["--chunks", "3", "4", "--scheduler", "sync", "--force"]) == 2
     assert "--chunks takes 1 or 3 values" in capsys.readouterr().err
     np.testing.assert_array_equal(zarr.open_array(str(path), mode="r")[...], expected)
