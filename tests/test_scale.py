@@ -9,6 +9,8 @@ from __future__ import annotations
 import json
 import pickle
 
+import sys
+
 import dask.array as da
 import numpy as np
 import pytest
@@ -338,9 +340,33 @@ def test_compressors_round_trip(tmp_path, compressor):
     np.testing.assert_array_equal(array[...], noise.grid((9, 10, 11), ORIGIN, STEP))
 
 
-def test_progress_bar_counts_chunks(tmp_path, capsys):
+def test_progress_bar_counts_chunks_on_a_terminal(tmp_path, monkeypatch):
+    import io
+
+    from pyperlin_cl import progress, scale
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    bars = []
+
+    def recording_bar(*args, **kwargs):
+        bars.append(progress.progress_bar(*args, **kwargs))
+        return bars[-1]
+
+    monkeypatch.setattr(progress, "SHOW_AFTER_SECONDS", 0.0)
+    monkeypatch.setattr(sys, "stderr", Terminal())
+    monkeypatch.setattr(scale, "progress_bar", recording_bar)
     pn.Noise().to_zarr(tmp_path / "v.zarr", (6, 6, 6), chunks=(2, 3, 6), scheduler="sync")
-    assert "6/6" in capsys.readouterr().err
+    (bar,) = bars
+    assert bar.total == 6 and bar.n == 6
+    assert "chunks" in sys.stderr.getvalue()  # it was drawn (a disabled bar writes nothing)
+
+
+def test_progress_bar_is_silent_off_a_terminal(tmp_path, capsys):
+    pn.Noise().to_zarr(tmp_path / "v.zarr", (6, 6, 6), chunks=(2, 3, 6), scheduler="sync")
+    assert capsys.readouterr().err == ""
 
 
 # --- slices for slice-sequence exporters ------------------------------------------------------------
