@@ -1,0 +1,118 @@
+"""Every kernel, variant, dimension and dtype under Oclgrind's memory, race and initialisation checks.
+
+Each case runs in a child process (``oclgrind_worker.py``) with Oclgrind's checks switched on
+through its environment variables -- the memory checker is always on; ``OCLGRIND_DATA_RACES``
+is the command line's ``--data-races`` and ``OCLGRIND_UNINITIALIZED`` its ``--uninitialized``.
+Oclgrind prints each fault it finds on stderr and carries on, so a case passes only when the
+child exits cleanly with an empty stderr, every kernel of the built program was launched, and
+the values equal the reference. The canary tests show that each check, as set up here, does
+report a kernel with that fault.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pyperlin_cl as pn
+from pyperlin_cl.device import all_devices, default_device, is_simulator, resolve_queue
+from reference_values import reference_grid, reference_points, tolerance
+
+pytestmark = pytest.mark.oclgrind
+
+WORKER = Path(__file__).with_name("oclgrind_worker.py")
+CHECKS = {"OCLGRIND_DATA_RACES": "1", "OCLGRIND_UNINITIALIZED": "1"}
+
+#: Build-option sets: one octave, and a periodic turbulence sum (other OCTAVES/TURBULENCE code).
+FRACTALS = {
+    "single": dict(octaves=1),
+    "turbulence3-periodic": dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="turbulence",
+                                 period=(4, 3, 5), seed=11),
+}
+
+GRIDS = [((11,), -3.3, 0.37), ((5, 6), (1.2, -7.5), (0.41, 0.29)),
+         ((3, 4, 5), (0.3, -2.2, 9.1), (0.45, 0.31, 0.52))]
+
+
+def workloads(dtype: str, octaves: int) -> list[dict]:
+    """Small grids whole, in tiles that do not divide them, in 1-sample tiles, on device; point sets."""
+    itemsize = np.dtype(dtype).itemsize
+    work = []
+    for shape, origin, step in GRIDS:
+        per_sample = itemsize + (octaves * (4 + itemsize) if len(shape) == 1 else 0)
+        for tile_samples in (None, 4, 1):
+            work.append(dict(kind="grid", shape=shape, origin=origin, step=step,
+                             max_tile_bytes=None if tile_samples is None else tile_samples * per_sample))
+    work.append(dict(kind="grid", shape=(2, 3, 4), origin=(0.5, 1.5, -0.25), step=0.7, on_device=True))
+    rng = np.random.default_rng(5)
+    for dim in (1, 2, 3):
+        points = rng.uniform(-40, 40, size=(13, dim)).tolist()
+        per_point = itemsize + octaves * dim * (4 + itemsize)
+        for chunk in (None, 5):
+            work.append(dict(kind="points", points=points,
+                             max_tile_bytes=None if chunk is None else chunk * per_point))
+    return work
+
+
+def run_worker(args: list[str], tmp_path: Path) -> subprocess.CompletedProcess:
+    env = dict(os.environ, **CHECKS)
+    env.pop("PYOPENCL_CTX", None)
+    return subprocess.run([sys.executable, str(WORKER), *args], capture_output=True, text=True,
+                          env=env, cwd=tmp_path, timeout=600)
+
+
+def oclgrind_reports(stderr: str) -> str:
+    """Everything the child wrote on stderr: Oclgrind's reports (Python warnings are silenced there)."""
+    return stderr.strip()
+
+
+@pytest.mark.parametrize("fractal", list(FRACTALS))
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+@pytest.mark.parametrize("variant", pn.ALL_VARIANTS, ids=lambda v: v.name)
+def test_kernels_clean_under_oclgrind(variant, dtype, fractal, tmp_path):
+    noise_args = dict(variant=variant.name, dtype=dtype, **FRACTALS[fractal])
+    work = workloads(dtype, noise_args.get("octaves", 1))
+    (tmp_path / "case.json").write_text(json.dumps({"noise": noise_args, "workloads": work}))
+    child = run_worker(["case.json", "out.npz"], tmp_path)
+
+    assert child.returncode == 0, child.stderr[-4000:]
+    assert oclgrind_reports(child.stderr) == "", f"Oclgrind reported:\n{child.stderr[:4000]}"
+    coverage = json.loads(child.stdout.strip().splitlines()[-1])
+    missing = set(coverage["program_kernels"]) - set(coverage["launched"])
+    assert coverage["program_kernels"] and not missing, f"kernels never run under Oclgrind: {sorted(missing)}"
+
+    noise = pn.Noise(**noise_args, device=resolve_queue(None))  # for its tables and parameters only
+    results = np.load(tmp_path / "out.npz")
+    for index, item in enumerate(work):
+        got = results[f"w{index}"]
+        if item["kind"] == "grid":
+            expected = reference_grid(noise, item["shape"], item["origin"], item["step"])
+            dim = len(item["shape"])
+        else:
+            expected = reference_points(noise, item["points"])
+            dim = len(item["points"][0])
+        assert got.dtype == np.dtype(dtype) and got.shape == expected.shape
+        np.testing.assert_allclose(got, expected, rtol=0, atol=tolerance(noise, dim), err_msg=str(item))
+
+
+@pytest.mark.parametrize("fault", ["out_of_bounds", "uninitialized", "data_race"])
+def test_oclgrind_checks_report_a_faulty_kernel(fault, tmp_path):
+    child = run_worker(["--canary", fault], tmp_path)
+    expected = {"out_of_bounds": "Invalid write", "uninitialized": "Uninitialized value",
+                "data_race": "data race"}[fault]
+    assert expected in oclgrind_reports(child.stderr), child.stderr[-2000:]
+
+
+def test_default_device_is_never_the_simulator(monkeypatch):
+    monkeypatch.delenv("PYOPENCL_CTX", raising=False)
+    assert any(is_simulator(d) for d in all_devices()), "Oclgrind is part of the test extra: it must be installed"
+    chosen, _ = default_device()
+    assert not is_simulator(chosen)
+    assert not is_simulator(pn.Noise().device)
+    assert not is_simulator(resolve_queue("cpu").device)
