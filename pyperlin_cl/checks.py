@@ -10,6 +10,8 @@ import numpy as np
 
 DTYPES = {"float32": np.dtype(np.float32), "float64": np.dtype(np.float64)}
 MAX_OCTAVES = 64
+#: Largest period (cells): lattice cells are 32-bit in the kernels' tables and exact in float64.
+MAX_PERIOD = 2**31 - 1
 
 
 def _is_int(value) -> bool:
@@ -42,8 +44,28 @@ def finite_real(name: str, value, positive: bool = False) -> float:
     return value
 
 
+def boolean(name: str, value) -> bool:
+    """A plain bool (numpy's included): no truthy strings or numbers."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {value!r} ({type(value).__name__})")
+    return bool(value)
+
+
+def octave_growth(name: str, base: float, octaves: int) -> None:
+    """``base ** (octaves - 1)`` (the top octave's frequency or weight) must be a finite float."""
+    try:
+        top = base ** (octaves - 1)
+    except OverflowError:
+        top = math.inf
+    if not math.isfinite(top):
+        raise ValueError(f"{name}={base} overflows over {octaves} octaves ({name}**{octaves - 1} is not a "
+                         "finite float64): use a smaller value or fewer octaves")
+
+
 def dtype(value) -> np.dtype:
     """float32 or float64, from a name or a numpy dtype-like."""
+    if value is None:
+        raise TypeError("dtype must be 'float32' or 'float64', got None")
     try:
         resolved = np.dtype(value)
     except TypeError:
@@ -65,14 +87,14 @@ def period(value) -> tuple[int, ...] | None:
     if value is None:
         return None
     if _is_int(value):
-        p = positive_int("period", value)
+        p = positive_int("period", value, MAX_PERIOD)
         return (p, p, p)
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
         raise TypeError(f"period must be a positive integer or a sequence of 1 to 3 of them, got {value!r}")
     values = list(value)
     if not 1 <= len(values) <= 3:
         raise ValueError(f"period must have 1 to 3 values (x, y, z), got {len(values)}")
-    return tuple(positive_int(f"period[{i}]", v) for i, v in enumerate(values))
+    return tuple(positive_int(f"period[{i}]", v, MAX_PERIOD) for i, v in enumerate(values))
 
 
 def shape(value) -> tuple[int, ...]:

@@ -5,6 +5,15 @@ indices of the cell's two corners, period and 256-wrap applied) and the fraction
 cell. Doing this on the host in float64 keeps float32 kernels exact to float32 rounding of
 the fraction, whatever the size of the coordinate: no large float32 value is ever formed.
 The arithmetic follows :mod:`pyperlin_cl.reference` operation for operation.
+
+Far from the origin. Every finite coordinate is accepted, and the result is always the
+reference noise at that float64 coordinate: finite and inside the documented bound. What
+shrinks with distance is the resolution of the fraction, 2**-52 * |c| for an octave's scaled
+coordinate c = frequency * x: samples are as precise as float32 arithmetic allows for
+|c| < 2**28 (the precise range) and lose one bit of their fraction per doubling beyond.
+From |c| >= 2**52 every float64 lies on the lattice or half-way between, and from 2**53 on
+every one is a lattice point, where the noise is exactly 0 (+-0.0). A coordinate whose
+top-octave product overflows float64 is refused with a ValueError.
 """
 
 from __future__ import annotations

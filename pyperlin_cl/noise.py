@@ -7,6 +7,8 @@ fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz
 
 from __future__ import annotations
 
+import functools
+import math
 import os
 from typing import Mapping, Sequence
 
@@ -22,6 +24,7 @@ from .tiling import tile_shape, tiles
 from .variants import Variant
 
 FRACTALS = ("fbm", "turbulence")
+_REQUIRED_PARAMETERS = ("fade", "gradients_set", "octaves", "lacunarity", "gain", "fractal", "dtype")
 DEFAULT_TILE_BYTES = 256 * 2**20
 
 
@@ -30,6 +33,29 @@ def _host_memory_bytes() -> int | None:
         return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
         return None
+
+
+def _device_failures(action: str):
+    """Re-raise OpenCL failures inside the decorated method as errors saying what failed and what to try.
+
+    Out-of-memory reports (``pyopencl.MemoryError``) become :class:`MemoryError`, any other
+    OpenCL error a :class:`RuntimeError`; both keep the OpenCL error as their cause.
+    """
+    def decorate(method):
+        @functools.wraps(method)
+        def wrapper(self, *args, **kwargs):
+            try:
+                return method(self, *args, **kwargs)
+            except cl.Error as error:
+                device = self.device.name.strip() if hasattr(self, "device") else "the OpenCL device"
+                if isinstance(error, cl.MemoryError):
+                    tile = getattr(self, "max_tile_bytes", None)
+                    hint = f"pass a smaller max_tile_bytes (now {tile})" if tile else "pass a smaller max_tile_bytes"
+                    raise MemoryError(f"{action} ran out of memory on {device} ({error.routine}: {error}); "
+                                      f"{hint} or free device memory") from error
+                raise RuntimeError(f"{action} failed on {device} ({error.routine}: {error})") from error
+        return wrapper
+    return decorate
 
 
 class Noise:
@@ -45,9 +71,15 @@ class Noise:
     dtype : ``"float32"`` (default) or ``"float64"`` (needs a device with fp64).
     device : None (default device, or ``PYOPENCL_CTX``), a string, or a pyopencl
         Device / Context / CommandQueue.
-    max_tile_bytes : largest device buffer one tile of output may take.
+    max_tile_bytes : largest device buffer one tile of output may take (capped at the device's
+        largest allocation).
+
+    Coordinates of any finite size are accepted; see :mod:`pyperlin_cl.lattice` for how
+    precise the result is far from the origin. A device failure (out of memory included)
+    raises :class:`MemoryError` or :class:`RuntimeError` naming what failed.
     """
 
+    @_device_failures("setting up the noise")
     def __init__(self, variant: "str | Variant" = "improved", *, seed: int | None = None,
                  perm: Sequence[int] | None = None, gradients: Mapping[int, object] | None = None,
                  octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
@@ -59,6 +91,8 @@ class Noise:
         self.octaves = checks.positive_int("octaves", octaves, checks.MAX_OCTAVES)
         self.lacunarity = checks.finite_real("lacunarity", lacunarity, positive=True)
         self.gain = checks.finite_real("gain", gain, positive=True)
+        checks.octave_growth("lacunarity", self.lacunarity, self.octaves)
+        checks.octave_growth("gain", self.gain, self.octaves)
         self.fractal = checks.choice("fractal", fractal, FRACTALS)
         self.period = checks.period(period)
         self.dtype = checks.dtype(dtype)
@@ -120,6 +154,11 @@ class Noise:
     @classmethod
     def from_parameters(cls, params: Mapping, device: DeviceLike = None, **overrides) -> "Noise":
         """Rebuild a Noise from :meth:`parameters` (e.g. in another process)."""
+        if not isinstance(params, Mapping):
+            raise TypeError(f"params must be a mapping as returned by Noise.parameters(), got {type(params).__name__}")
+        missing = [key for key in _REQUIRED_PARAMETERS if key not in params]
+        if missing:
+            raise ValueError(f"params lacks {', '.join(missing)}: pass a mapping as returned by Noise.parameters()")
         kwargs = dict(
             variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
             octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
@@ -162,6 +201,7 @@ class Noise:
 
     # --- evaluation -----------------------------------------------------------------------
 
+    @_device_failures("computing noise at points")
     def at(self, points) -> np.ndarray:
         """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,)."""
         pts = checks.points(points)
@@ -185,6 +225,7 @@ class Noise:
             cl.enqueue_copy(self.queue, result[start:stop], out_buf)
         return result
 
+    @_device_failures("computing the grid")
     def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
         """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
 
@@ -197,6 +238,7 @@ class Noise:
         dim = len(shape)
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
+        on_device = checks.boolean("on_device", on_device)
         sizes_xyz = tuple(reversed(shape))
         far = max((abs(o) + abs(s) * max(n - 1, 0) for o, s, n in zip(origin, step, sizes_xyz)), default=0.0)
         self._check_range(far, "origin and step")
@@ -279,7 +321,7 @@ class Noise:
 
     def _check_range(self, largest: float, name: str) -> None:
         """Coordinates times the top octave's frequency must stay finite in float64."""
-        if not np.isfinite(largest * self.lacunarity ** (self.octaves - 1)):
+        if not math.isfinite(float(largest) * self.lacunarity ** (self.octaves - 1)):
             raise ValueError(f"{name} reach coordinates too large for {self.octaves} octaves at lacunarity "
                              f"{self.lacunarity} (float64 overflow)")
 

@@ -21,6 +21,8 @@ from typing import Iterator, Mapping, Sequence
 import numpy as np
 
 TABLE_SIZE = 256
+#: Largest gradient component accepted in user tables: far inside float32 range for any sum.
+MAX_GRADIENT = 1e6
 
 #: Ken Perlin's reference permutation (ImprovedNoise.java, 2002; https://mrl.cs.nyu.edu/~perlin/noise/).
 PERLIN_PERMUTATION: tuple[int, ...] = (
@@ -204,7 +206,7 @@ class Tables:
         base = fallback or cls.noise_c()
         tables = {1: base.g1, 2: base.g2, 3: base.g3}
         for dim, table in (gradients or {}).items():
-            if dim not in (1, 2, 3):
+            if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or dim not in (1, 2, 3):
                 raise ValueError(f"gradients keys must be dimensions 1, 2 or 3, got {dim!r}")
             expected = (TABLE_SIZE,) if dim == 1 else (TABLE_SIZE, dim)
             array = np.asarray(table)
@@ -214,7 +216,11 @@ class Tables:
                 raise TypeError(f"gradients[{dim}] must hold real numbers, got dtype {array.dtype}")
             if not np.all(np.isfinite(array)):
                 raise ValueError(f"gradients[{dim}] must be finite (no NaN or inf)")
+            if np.abs(array).max() > MAX_GRADIENT:
+                raise ValueError(f"gradients[{dim}] components must lie within +-{MAX_GRADIENT:g}, "
+                                 f"got {np.abs(array).max():g}")
             array = array.astype(np.float64)
+            dim = int(dim)
             tables[dim] = tuple(array.tolist()) if dim == 1 else tuple(tuple(row) for row in array.tolist())
         return cls(tuple(int(v) for v in perm_array), tables[1], tables[2], tables[3], "user")
 
