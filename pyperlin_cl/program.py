@@ -69,13 +69,17 @@ class NoiseProgram:
     def __init__(self, context: cl.Context, options: BuildOptions) -> None:
         source = (kernel_source_dir() / KERNEL_FILE).read_text()
         try:
-            self.program = cl.Program(context, source).build(options=options.defines())
+            program = cl.Program(context, source).build(options=options.defines())
         except cl.RuntimeError as error:
             raise RuntimeError(f"building {KERNEL_FILE} with {options.defines()} failed: {error}") from error
         self.options = options
+        #: Every kernel the built program defines (tests check that each one is exercised).
+        self.kernel_names = tuple(n for n in program.get_info(cl.program_info.KERNEL_NAMES).split(";") if n)
+        # Only the kernels are kept: pyopencl's Program holds its Context, and a cached value
+        # holding its own weak key would keep every context (and its programs) alive forever.
         self.kernels: dict[str, cl.Kernel] = {}
         for name, dtypes in self._SCALARS.items():
-            kernel = getattr(self.program, name)
+            kernel = getattr(program, name)
             kernel.set_scalar_arg_dtypes(dtypes)
             self.kernels[name] = kernel
         self._lock = threading.Lock()

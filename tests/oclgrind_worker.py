@@ -38,8 +38,7 @@ def run(case: dict, out_path: str) -> dict:
     program_kernels: set[str] = set()
     for index, work in enumerate(case["workloads"]):
         noise = pn.Noise(device="oclgrind", max_tile_bytes=work.get("max_tile_bytes"), **case["noise"])
-        names = noise.program.program.get_info(cl.program_info.KERNEL_NAMES)
-        program_kernels.update(n for n in names.split(";") if n)
+        program_kernels.update(noise.program.kernel_names)
         if work["kind"] == "grid":
             value = noise.grid(tuple(work["shape"]), work["origin"], work["step"],
                                on_device=work.get("on_device", False))
