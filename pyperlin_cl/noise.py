@@ -290,7 +290,7 @@ class Noise:
             if memory is not None and nbytes > memory:
                 raise MemoryError(f"a grid of shape {shape} needs {nbytes / 2**30:.1f} GiB, more than this "
                                   f"machine's {memory / 2**30:.1f} GiB of memory: pass out=numpy.memmap(...) "
-                                  "or write a chunked store")
+                                  "or write a chunked store (such as Zarr)")
             return np.empty(shape, dtype=self.dtype)
         if not isinstance(out, np.ndarray):
             raise TypeError(f"out must be a numpy array or a pyopencl.array.Array, got {type(out).__name__}")

@@ -36,6 +36,9 @@ FRACTALS = {
                                  period=(4, 3, 5), seed=11),
 }
 
+#: Further Noise options each case runs under (e.g. a choice of kernel implementation): one entry each.
+NOISE_OPTIONS = {"default": {}}
+
 GRIDS = [((11,), -3.3, 0.37), ((5, 6), (1.2, -7.5), (0.41, 0.29)),
          ((3, 4, 5), (0.3, -2.2, 9.1), (0.45, 0.31, 0.52))]
 
@@ -72,11 +75,12 @@ def oclgrind_reports(stderr: str) -> str:
     return stderr.strip()
 
 
+@pytest.mark.parametrize("options", list(NOISE_OPTIONS))
 @pytest.mark.parametrize("fractal", list(FRACTALS))
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("variant", pn.ALL_VARIANTS, ids=lambda v: v.name)
-def test_kernels_clean_under_oclgrind(variant, dtype, fractal, tmp_path):
-    noise_args = dict(variant=variant.name, dtype=dtype, **FRACTALS[fractal])
+def test_kernels_clean_under_oclgrind(variant, dtype, fractal, options, tmp_path):
+    noise_args = dict(variant=variant.name, dtype=dtype, **FRACTALS[fractal], **NOISE_OPTIONS[options])
     work = workloads(dtype, noise_args.get("octaves", 1))
     (tmp_path / "case.json").write_text(json.dumps({"noise": noise_args, "workloads": work}))
     child = run_worker(["case.json", "out.npz"], tmp_path)

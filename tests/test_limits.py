@@ -1,0 +1,145 @@
+"""Resource limits and device faults: refused before allocating, or a clear error, and nothing broken after."""
+
+from __future__ import annotations
+
+import time
+import tracemalloc
+
+import numpy as np
+import pyopencl as cl
+import pytest
+
+import pyperlin_cl as pn
+from pyperlin_cl.device import resolve_queue
+from pyperlin_cl.program import NoiseProgram
+
+QUEUE = resolve_queue(None)
+
+
+@pytest.fixture
+def buffer_calls(monkeypatch):
+    """Count device buffer creations (the real pyopencl.Buffer is still called)."""
+    calls = []
+    real = cl.Buffer
+
+    def counting(*args, **kwargs):
+        calls.append(args)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(cl, "Buffer", counting)
+    return calls
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+@pytest.mark.parametrize("shape", [(100_000,) * 3, (10**13,), (3 * 10**6, 10**6)])
+def test_output_larger_than_host_memory_is_refused_before_allocating(shape, dtype, buffer_calls):
+    noise = pn.Noise(dtype=dtype, device=QUEUE)
+    buffer_calls.clear()
+    tracemalloc.start()
+    started = time.perf_counter()
+    with pytest.raises(MemoryError) as caught:
+        noise.grid(shape)
+    elapsed = time.perf_counter() - started
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    message = str(caught.value)
+    assert "out=" in message and "memmap" in message and "chunked" in message and str(shape) in message
+    assert buffer_calls == [] and peak < 2**20 and elapsed < 1.0
+
+
+def test_device_resident_output_beyond_the_device_limit_is_refused(buffer_calls):
+    noise = pn.Noise(device=QUEUE)
+    side = int(round((QUEUE.device.max_mem_alloc_size / 4 * 2) ** (1 / 3))) + 1
+    buffer_calls.clear()
+    with pytest.raises(ValueError, match="device-resident grid"):
+        noise.grid((side, side, side), on_device=True)
+    assert buffer_calls == []
+
+
+def test_huge_grid_into_a_memmap_is_accepted(tmp_path):
+    # The remedy the error suggests works: a grid bigger than the tile limit, tile by tile into a file.
+    noise = pn.Noise(device=QUEUE, max_tile_bytes=2**16)
+    out = np.lib.format.open_memmap(tmp_path / "g.npy", mode="w+", dtype=np.float32, shape=(8, 64, 96))
+    noise.grid(out.shape, step=0.1, out=out)
+    out.flush()
+    assert np.load(tmp_path / "g.npy").tobytes() == pn.Noise(device=QUEUE).grid(out.shape, step=0.1).tobytes()
+
+
+def driver_error(kind, code: int, routine: str, status: str):
+    """A pyopencl error as the driver's status code produces it (the fault is simulated, the error type is real)."""
+    return kind(cl._cl._ErrorRecord(msg=f"{routine} failed: {status}", code=code, routine=routine))
+
+
+def failing_allocation_after(monkeypatch, successes: int, oversize: bool = False):
+    """Make buffer creations after the first ``successes`` fail.
+
+    Default: the driver reports MEM_OBJECT_ALLOCATION_FAILURE (simulated: a full device).
+    ``oversize``: a genuine driver error, a real request beyond the device's allocation limit.
+    """
+    real = cl.Buffer
+    count = [0]
+
+    def allocate(context, flags, size=0, hostbuf=None):
+        count[0] += 1
+        if count[0] > successes:
+            if oversize:
+                return real(context, cl.mem_flags.READ_WRITE, 2**62)
+            raise driver_error(cl.MemoryError, cl.status_code.MEM_OBJECT_ALLOCATION_FAILURE, "clCreateBuffer",
+                               "MEM_OBJECT_ALLOCATION_FAILURE")
+        return real(context, flags, size, hostbuf) if hostbuf is not None else real(context, flags, size)
+
+    monkeypatch.setattr(cl, "Buffer", allocate)
+
+
+def runner(call: str):
+    noise = pn.Noise(octaves=2, device=QUEUE, max_tile_bytes=4 * 64)  # many tiles / point chunks
+    points = np.random.default_rng(1).uniform(-9, 9, size=(500, 3))
+    return (lambda: noise.grid((6, 7, 64), step=0.1)) if call == "grid" else (lambda: noise.at(points))
+
+
+@pytest.mark.parametrize("call", ["grid", "at"])
+def test_device_allocation_failure_mid_run_is_a_clear_error(call, monkeypatch):
+    run = runner(call)
+    clean = run()
+    failing_allocation_after(monkeypatch, successes=12)  # the first tiles succeed, then the device is full
+    with pytest.raises(MemoryError) as caught:
+        run()
+    message = str(caught.value)
+    assert "ran out of memory" in message and "max_tile_bytes" in message and QUEUE.device.name.strip() in message
+    assert "clCreateBuffer" in message and isinstance(caught.value.__cause__, cl.MemoryError)
+    monkeypatch.undo()
+    assert run().tobytes() == clean.tobytes()  # the Noise is intact afterwards
+
+
+@pytest.mark.parametrize("call", ["grid", "at"])
+def test_driver_error_mid_run_is_a_clear_error(call, monkeypatch):
+    run = runner(call)
+    clean = run()
+    failing_allocation_after(monkeypatch, successes=12, oversize=True)
+    with pytest.raises(RuntimeError) as caught:
+        run()
+    assert "failed on" in str(caught.value) and "INVALID_BUFFER_SIZE" in str(caught.value)
+    assert isinstance(caught.value.__cause__, cl.Error)
+    monkeypatch.undo()
+    assert run().tobytes() == clean.tobytes()
+
+
+def test_kernel_launch_failure_is_a_clear_error(monkeypatch):
+    noise = pn.Noise(device=QUEUE, max_tile_bytes=4 * 64)
+    clean = noise.grid((5, 64), step=0.1)
+    real = NoiseProgram.launch
+    launches = [0]
+
+    def launch(self, queue, name, global_size, *args):
+        launches[0] += 1
+        if launches[0] == 3:  # simulated: the device cannot run the third tile
+            raise driver_error(cl.MemoryError, cl.status_code.OUT_OF_RESOURCES, "clEnqueueNDRangeKernel",
+                               "OUT_OF_RESOURCES")
+        return real(self, queue, name, global_size, *args)
+
+    monkeypatch.setattr(NoiseProgram, "launch", launch)
+    with pytest.raises(MemoryError) as caught:
+        noise.grid((5, 64), step=0.1)
+    assert "computing the grid ran out of memory" in str(caught.value) and "clEnqueueNDRangeKernel" in str(caught.value)
+    monkeypatch.undo()
+    assert noise.grid((5, 64), step=0.1).tobytes() == clean.tobytes()
