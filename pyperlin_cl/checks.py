@@ -10,7 +10,8 @@ import numpy as np
 
 DTYPES = {"float32": np.dtype(np.float32), "float64": np.dtype(np.float64)}
 MAX_OCTAVES = 64
-#: Largest period (cells): lattice cells are 32-bit in the kernels' tables and exact in float64.
+#: Largest period (cells): the host wraps float64 cells by it, so it must be exact in float64, with room
+#: for the octaves' multiples; it is far beyond the precise coordinate range (2**28) anyway.
 MAX_PERIOD = 2**31 - 1
 
 
