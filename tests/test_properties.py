@@ -7,8 +7,11 @@ by 20 (``=quick`` divides them, for a smoke run).
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import json
 import os
+import pickle
 import subprocess
 import sys
 
@@ -183,25 +186,26 @@ def test_values_stay_inside_the_documented_bound(args, grid):
 
 
 NEW_PROCESS = """
-import hashlib, json, sys
+import base64, hashlib, json, pickle, sys
 import pyperlin_cl as pn
 for case in json.loads(sys.stdin.read()):
-    noise = pn.Noise.from_parameters(case["parameters"])
-    values = noise.grid(tuple(case["shape"]), case["origin"], case["step"])
-    print(hashlib.sha256(values.tobytes()).hexdigest())
+    for noise in (pn.Noise.from_parameters(case["parameters"]), pickle.loads(base64.b64decode(case["pickle"]))):
+        values = noise.grid(tuple(case["shape"]), case["origin"], case["step"])
+        print(hashlib.sha256(values.tobytes()).hexdigest())
 """
 
 
 @examples(6)
 @given(st.lists(st.tuples(noise_args(), grid_args()), min_size=1, max_size=4))
 def test_same_parameters_give_same_bits_in_a_new_process(cases):
-    import hashlib
+    # Rebuilt from parameters() sent as JSON, and unpickled.
 
     payload, expected = [], []
     for args, (shape, origin, step) in cases:
         noise = make(args)
-        expected.append(hashlib.sha256(noise.grid(shape, origin, step).tobytes()).hexdigest())
-        payload.append(dict(parameters=noise.parameters(), shape=shape, origin=origin, step=step))
+        expected += [hashlib.sha256(noise.grid(shape, origin, step).tobytes()).hexdigest()] * 2
+        payload.append(dict(parameters=noise.parameters(), pickle=base64.b64encode(pickle.dumps(noise)).decode(),
+                            shape=shape, origin=origin, step=step))
     env = dict(os.environ)
     env.pop("PYOPENCL_CTX", None)
     child = subprocess.run([sys.executable, "-c", NEW_PROCESS], input=json.dumps(payload), capture_output=True,
