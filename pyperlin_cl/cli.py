@@ -31,6 +31,14 @@ EXIT_USAGE = 2
 EXIT_FAILURE = 1
 EXIT_INTERRUPTED = 130
 
+EXIT_STATUS_HELP = f"""\
+exit status:
+  0    done
+  {EXIT_FAILURE}    the run failed (device, memory or file-system error such as a full disk)
+  {EXIT_USAGE}    bad usage (options, paths, existing outputs); nothing was written
+  {EXIT_INTERRUPTED}  interrupted (Ctrl-C, SIGTERM); files under their final names are complete
+       (rerun with --resume to finish)"""
+
 __all__ = ["main", "build_parser", "UsageError", "OutputFormat", "OUTPUT_FORMATS", "COMMANDS",
            "noise_from_args", "grid_from_args"]
 
@@ -174,7 +182,8 @@ FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "half", "compression", "ch
 
 #: ``--output`` forms, tried in order. A new format adds an entry here.
 OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
-    OutputFormat("npy", lambda path: path.endswith(".npy"), outputs.check_npy, outputs.write_npy),
+    OutputFormat("npy", lambda path: path.endswith(".npy"), outputs.check_npy, outputs.write_npy,
+                 frozenset({"resume"})),
     OutputFormat("exr", lambda path: path.lower().endswith(".exr"), outputs.check_exr, outputs.write_exr,
                  frozenset({"axis", "first_frame", "multipart", "half", "compression", "channel", "resume"})),
     OutputFormat("zarr", lambda path: path.rstrip("/").endswith(".zarr"), outputs.check_zarr, outputs.write_zarr,
@@ -225,7 +234,9 @@ examples:
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
 (one part per slice), or .zarr (a chunked Zarr v3 store written through Dask, resumable;
 needs pip install 'pyperlin-cl[scale]'). EXR headers and Zarr attributes record every
-parameter needed to regenerate the data."""
+parameter needed to regenerate the data.
+
+""" + EXIT_STATUS_HELP
 
 
 def add_generate_parser(commands) -> None:
@@ -239,7 +250,11 @@ def add_generate_parser(commands) -> None:
                        help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, or vol.zarr")
     group.add_argument("--force", action="store_true", help="overwrite existing files")
     group.add_argument("--resume", action="store_true",
-                       help="EXR sequences and Zarr stores: write only the frames or chunks that are missing")
+                       help="finish an interrupted export: EXR sequences and Zarr stores get only the frames or "
+                       "chunks that are missing; a .npy (only ever complete under its name) is kept if its "
+                       "header has this shape and dtype and its corner and centre samples, recomputed, equal "
+                       "this run's bit for bit (no record of the parameters is kept beside it), and written "
+                       "otherwise; temporary files of a killed run are removed"),
     group.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
     ex = parser.add_argument_group("EXR")
     ex.add_argument("--axis", choices=AXES, help="slice axis (default: z, the slowest)")
@@ -415,7 +430,8 @@ def build_parser() -> argparse.ArgumentParser:
                            epilog="examples:\n  pyperlin-cl generate --shape 128 128 128 --output vol.npy\n"
                            "  pyperlin-cl preview vol.npy --output vol.png\n"
                            "  pyperlin-cl figures --output figures/\n"
-                           "  pyperlin-cl devices\n\n'pyperlin-cl COMMAND --help' describes each command.")
+                           "  pyperlin-cl devices\n\n'pyperlin-cl COMMAND --help' describes each command.\n\n"
+                           + EXIT_STATUS_HELP)
     parser.add_argument("--version", action="version", version=f"pyperlin-cl {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for add_parser in COMMANDS:

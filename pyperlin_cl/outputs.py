@@ -9,6 +9,7 @@ each file atomically (:mod:`pyperlin_cl.atomic`) and reports what it wrote
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -35,27 +36,71 @@ def write_npy(noise, shape, origin, step, args: argparse.Namespace) -> Written:
     """One ``.npy`` file, written through a memory map (volumes larger than RAM work).
 
     3D grids are computed one z slice at a time straight into the map (the progress bar
-    counts slices); 1D and 2D grids in one call.
+    counts slices); 1D and 2D grids in one call. The file appears under its name only when
+    complete, so ``--resume`` keeps a file that is there (once :func:`npy_mismatch` finds it
+    is this grid) and otherwise writes it, removing the temporary files of a killed run.
     """
     output = Path(args.output)
-    check_writable(output, args.force)
+    check_npy(shape, args)
+    if args.resume:
+        remove_partial_files(output)
+        if output.exists():
+            problem = npy_mismatch(output, noise, shape, origin, step)
+            if problem:
+                raise UsageError(f"--resume: {output} {problem}; use --force to rewrite it")
+            return Written(f"{output} is complete ({_dims(shape)} {noise.dtype.name}; its corner and centre "
+                           "samples equal this run's)", 0, 0)
     values = ValueRange()
-    with atomic_path(output) as temporary:
-        volume = np.lib.format.open_memmap(temporary, mode="w+", dtype=noise.dtype, shape=tuple(shape))
-        if len(shape) == 3:
-            with progress_bar(shape[0], "slice", args.quiet, output.name) as bar:
-                for k in range(shape[0]):
-                    slab = volume[k:k + 1]
-                    noise.grid((1, *shape[1:]), origin=slice_origin(origin, step, "z", k), step=step, out=slab)
-                    values.update(slab)
-                    bar.update(1)
-        else:
-            noise.grid(tuple(shape), origin=origin, step=step, out=volume)
-            values.update(volume)
-        volume.flush()
-        del volume
+    try:
+        with atomic_path(output) as temporary:
+            volume = np.lib.format.open_memmap(temporary, mode="w+", dtype=noise.dtype, shape=tuple(shape))
+            if len(shape) == 3:
+                with progress_bar(shape[0], "slice", args.quiet, output.name) as bar:
+                    for k in range(shape[0]):
+                        slab = volume[k:k + 1]
+                        noise.grid((1, *shape[1:]), origin=slice_origin(origin, step, "z", k), step=step,
+                                   out=slab)
+                        values.update(slab)
+                        bar.update(1)
+            else:
+                noise.grid(tuple(shape), origin=origin, step=step, out=volume)
+                values.update(volume)
+            volume.flush()
+            del volume
+    except (KeyboardInterrupt, OSError) as error:
+        stopped = "interrupted" if isinstance(error, KeyboardInterrupt) else f"failed ({error})"
+        raise IncompleteOutput(f"{stopped}: {output} was not written (no file is left under that name); "
+                               "rerun to write it", interrupted=isinstance(error, KeyboardInterrupt)) from error
     return Written(f"{output} ({_dims(shape)} {noise.dtype.name}, {noise.variant.name})",
                    output.stat().st_size, int(np.prod(shape)), values)
+
+
+def probe_indices(shape) -> list[tuple[int, ...]]:
+    """The grid's corners and centre: the samples :func:`npy_mismatch` recomputes."""
+    corners = itertools.product(*[sorted({0, n - 1}) for n in shape])
+    return sorted(set(corners) | {tuple(n // 2 for n in shape)})
+
+
+def npy_mismatch(path: Path, noise, shape, origin, step) -> str | None:
+    """Why the ``.npy`` at ``path`` is not this run's grid (None when it is).
+
+    The header must give the shape and dtype, and the samples at :func:`probe_indices`
+    must equal, bit for bit, those :meth:`Noise.grid_region` computes now. No record of the
+    parameters is kept beside the file: a few recomputed samples tell other noise or another
+    grid apart, at the cost of a few tiny grids.
+    """
+    try:
+        stored = np.load(path, mmap_mode="r", allow_pickle=False)
+    except (ValueError, OSError, EOFError) as error:
+        return f"is not a complete .npy file ({error})"
+    if stored.shape != tuple(shape) or stored.dtype != noise.dtype:
+        return (f"holds a {_dims(stored.shape)} {stored.dtype} array, this run writes "
+                f"{_dims(shape)} {noise.dtype.name}")
+    for index in probe_indices(shape):
+        region = tuple(slice(i, i + 1) for i in index)
+        if stored[region].tobytes() != noise.grid_region(tuple(shape), region, origin, step).tobytes():
+            return f"was written with other noise or grid parameters (sample {list(index)} differs)"
+    return None
 
 
 # --- .exr -----------------------------------------------------------------------------------
@@ -130,7 +175,15 @@ def check_exr(shape, args: argparse.Namespace) -> None:
 
 def check_npy(shape, args: argparse.Namespace) -> None:
     """Usage errors of a .npy output, found without building the noise."""
-    check_writable(Path(args.output), args.force)
+    output = Path(args.output)
+    if args.resume:
+        if args.force:
+            raise UsageError("give either --resume or --force, not both")
+        if output.is_dir():
+            raise IsADirectoryError(f"{output} is a folder, not a file name")
+        check_folder_writable(output.parent)
+    else:
+        check_writable(output, args.force)
 
 
 def write_exr(noise, shape, origin, step, args: argparse.Namespace) -> Written:
@@ -295,9 +348,14 @@ def write_zarr(noise, shape, origin, step, args: argparse.Namespace) -> Written:
     """A chunked Zarr v3 store written through Dask (see :func:`pyperlin_cl.scale.to_zarr`)."""
     from .scale import to_zarr
 
-    result = to_zarr(noise, args.output, tuple(shape), origin, step, chunks=_zarr_chunks(shape, args),
-                     compressor=args.compressor, scheduler=args.scheduler, resume=args.resume,
-                     overwrite=args.force, progress=not args.quiet, _hints=("--force", "--resume"))
+    try:
+        result = to_zarr(noise, args.output, tuple(shape), origin, step, chunks=_zarr_chunks(shape, args),
+                         compressor=args.compressor, scheduler=args.scheduler, resume=args.resume,
+                         overwrite=args.force, progress=not args.quiet, _hints=("--force", "--resume"))
+    except KeyboardInterrupt as error:
+        raise IncompleteOutput(f"interrupted before {args.output} was complete (the chunks stored are whole "
+                               "and kept; its 'complete' attribute stays false); rerun with --resume to write "
+                               "the missing chunks", interrupted=True) from error
     description = (f"{result.path} ({_dims(result.shape)} {result.dtype.name}, {noise.variant.name}, chunks "
                    f"{_dims(result.chunks)}, {result.chunks_written} of {result.chunks_total} chunks this run)")
     return Written(description, result.stored_bytes(), int(np.prod(result.shape)), values=None)

@@ -1,14 +1,13 @@
-"""``pyperlin-cl`` end to end through its console script: outputs, bad input, interruptions, previews."""
+"""``pyperlin-cl`` end to end through its console script: outputs, bad input, resuming, previews.
+
+Killed exports are tested in test_faults.py.
+"""
 
 from __future__ import annotations
 
 import os
 import re
-import shutil
-import signal
 import subprocess
-import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -17,18 +16,10 @@ import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl import exr
-from pyperlin_cl.frames import FramePattern
 
-SCRIPT = shutil.which("pyperlin-cl", path=str(Path(sys.executable).parent)) or shutil.which("pyperlin-cl")
+from cli_process import SCRIPT, run
+
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def run(*args, cwd=None, check_status: int | None = 0) -> subprocess.CompletedProcess:
-    assert SCRIPT, "the pyperlin-cl console script is not installed"
-    done = subprocess.run([SCRIPT, *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=300)
-    if check_status is not None:
-        assert done.returncode == check_status, done.stderr
-    return done
 
 
 @pytest.mark.parametrize("command", [[], ["generate"], ["preview"], ["figures"], ["devices"]],
@@ -153,7 +144,9 @@ def _bad_inputs(tmp: Path):
         (g + ["--multipart", "--output", "f.####.exr"], "--multipart writes one file"),
         (g + ["--dtype", "float64", "--output", "f.####.exr"], "EXR stores 16- or 32-bit floats"),
         (g + ["--half", "--output", "v.npy"], "--half does not apply to npy"),
-        (g + ["--resume", "--output", "v.npy"], "--resume does not apply to npy"),
+        (g + ["--resume", "--force", "--output", "v.npy"], "either --resume or --force"),
+        (g + ["--resume", "--output", "exists.npy"], "--resume: exists.npy is not a complete .npy file"),
+        (g + ["--resume", "--output", "frames"], "expected vol.npy"),
         (g + ["--resume", "--multipart", "--output", "v.exr"], "--resume applies to slice sequences"),
         (g + ["--compression", "jpeg", "--output", "f.####.exr"], "--compression"),
         (g + ["--channel", "", "--output", "f.####.exr"], "channel name"),
@@ -218,71 +211,6 @@ def test_resume_refuses_frames_of_other_parameters(tmp_path):
     assert "pixel type" in done.stderr
 
 
-KILL_SHAPE = (96, 256, 256)
-KILL_OPTIONS = ("--octaves", "4", "--seed", "3", "--shape", *KILL_SHAPE)
-
-
-def _start_export(pattern: Path) -> subprocess.Popen:
-    return subprocess.Popen([SCRIPT, "generate", *map(str, KILL_OPTIONS), "--output", str(pattern)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def _wait_for_frames(process: subprocess.Popen, pattern: FramePattern, count: int) -> None:
-    deadline = time.monotonic() + 120
-    while len(pattern.existing_frames()) < count:
-        assert process.poll() is None, process.communicate()
-        assert time.monotonic() < deadline
-        time.sleep(0.005)
-
-
-def _frames_valid(pattern: FramePattern, noise: pn.Noise) -> list[int]:
-    """Check every frame under a final name holds exactly its slice; return the frame numbers."""
-    frames = pattern.existing_frames()
-    for frame in frames:
-        part = exr.read_parts(pattern.path(frame))[0]
-        index = frame - 1
-        expected = noise.grid((1, *KILL_SHAPE[1:]), origin=(0.0, 0.0, index / 32), step=1 / 32)[0]
-        np.testing.assert_array_equal(part.pixels, expected)
-    return frames
-
-
-@pytest.mark.parametrize("how", (signal.SIGKILL, signal.SIGINT, signal.SIGTERM), ids=("kill", "int", "term"))
-def test_interrupted_export_leaves_complete_frames_and_resume_finishes(tmp_path, how):
-    noise = pn.Noise(octaves=4, seed=3)
-    pattern = FramePattern.parse(str(tmp_path / "run" / "n.####.exr"))
-    (tmp_path / "run").mkdir()
-    process = _start_export(tmp_path / "run" / "n.####.exr")
-    _wait_for_frames(process, pattern, 3)
-    process.send_signal(how)
-    _, stderr = process.communicate(timeout=120)
-    if how == signal.SIGKILL:
-        assert process.returncode == -signal.SIGKILL
-    else:
-        assert process.returncode == 130
-        (line,) = stderr.splitlines()
-        assert "interrupted after writing" in line and "missing frames" in line and "--resume" in line
-        assert not list((tmp_path / "run").glob(".*.partial"))     # cleaned up on a signal it can catch
-    written = _frames_valid(pattern, noise)
-    assert 3 <= len(written) < KILL_SHAPE[0]
-    assert written == list(range(1, len(written) + 1))
-    assert all(p.name.startswith(".") and p.suffix == ".partial"
-               for p in (tmp_path / "run").iterdir() if p.name not in {f"n.{f:04d}.exr" for f in written})
-
-    done = run("generate", *KILL_OPTIONS, "--resume", "--output", tmp_path / "run" / "n.####.exr")
-    assert done.stdout.startswith(f"wrote {KILL_SHAPE[0] - len(written)} of {KILL_SHAPE[0]} frames")
-    assert not list((tmp_path / "run").glob(".*.partial"))
-    (tmp_path / "clean").mkdir()
-    run("generate", *KILL_OPTIONS, "--output", tmp_path / "clean" / "n.####.exr")
-    clean = FramePattern.parse(str(tmp_path / "clean" / "n.####.exr"))
-    assert pattern.existing_frames() == clean.existing_frames() == list(range(1, KILL_SHAPE[0] + 1))
-    for frame in clean.existing_frames():
-        resumed, fresh = exr.read_parts(pattern.path(frame))[0], exr.read_parts(clean.path(frame))[0]
-        np.testing.assert_array_equal(resumed.pixels, fresh.pixels)
-        assert {k: v for k, v in resumed.header.items() if k.startswith("pyperlin:")}.keys() == \
-            {k: v for k, v in fresh.header.items() if k.startswith("pyperlin:")}.keys()
-        assert resumed.attribute("parameters") == fresh.attribute("parameters")
-
-
 def test_resume_with_nothing_missing(tmp_path):
     pattern = tmp_path / "n.####.exr"
     run("generate", "--shape", 2, 4, 4, "--output", pattern)
@@ -290,6 +218,37 @@ def test_resume_with_nothing_missing(tmp_path):
     done = run("generate", "--shape", 2, 4, 4, "--resume", "--output", pattern)
     assert done.stdout.startswith("nothing to write: all 2 frames")
     assert {p: p.stat().st_mtime_ns for p in tmp_path.iterdir()} == before
+
+
+@pytest.mark.parametrize("change, words", [
+    (("--seed", "5"), "was written with other noise or grid parameters"),
+    (("--origin", "1/32"), "was written with other noise or grid parameters"),
+    (("--octaves", "2"), "was written with other noise or grid parameters"),
+    (("--dtype", "float64"), "holds a 5x6x7 float32 array, this run writes 5x6x7 float64"),
+    (("--shape", "5", "6", "8"), "holds a 5x6x7 float32 array, this run writes 5x6x8 float32"),
+], ids=("seed", "origin", "octaves", "dtype", "shape"))
+def test_npy_resume_keeps_the_complete_file_and_refuses_another(tmp_path, change, words):
+    target = tmp_path / "v.npy"
+    options = ("--shape", 5, 6, 7, "--octaves", 3, "--seed", 4)
+    run("generate", *options, "--output", target)
+    before = target.stat().st_mtime_ns, target.read_bytes()
+    leftover = tmp_path / ".v.npy.0123abcd.partial"     # what a killed run leaves
+    leftover.write_bytes(b"torn")
+    done = run("generate", *options, "--resume", "--output", target)
+    assert done.stdout == f"nothing to write: {target} is complete (5x6x7 float32; its corner and centre " \
+                          "samples equal this run's)\n"
+    assert not leftover.exists()
+    done = run("generate", *options, *change, "--resume", "--output", target, check_status=2)
+    (line,) = done.stderr.splitlines()
+    assert line.startswith(f"pyperlin-cl: error: --resume: {target} ") and words in line and "--force" in line
+    assert (target.stat().st_mtime_ns, target.read_bytes()) == before
+    np.testing.assert_array_equal(np.load(target), pn.Noise(octaves=3, seed=4).grid((5, 6, 7), step=1 / 32))
+
+
+def test_npy_resume_without_a_file_writes_it(tmp_path):
+    done = run("generate", "--shape", 6, 9, "--resume", "--output", tmp_path / "v.npy")
+    assert done.stdout.startswith(f"wrote {tmp_path / 'v.npy'}")
+    np.testing.assert_array_equal(np.load(tmp_path / "v.npy"), pn.Noise().grid((6, 9), step=1 / 32))
 
 
 def _png_size(path: Path) -> tuple[int, int]:

@@ -1,0 +1,189 @@
+"""Faults in the middle of an export, and the exit statuses of ``pyperlin-cl``.
+
+``pyperlin-cl generate`` runs as users run it (its console script, a separate process) and is
+killed with SIGINT, SIGTERM or SIGKILL at points of its progress drawn from a seeded random
+generator: after the n-th EXR frame, the n-th Zarr chunk or the n-th .npy slice can be seen on
+disk. After every kill, each file under a final name must hold exactly its part of
+``Noise.grid``; the next run, with ``--resume``, is killed again, and so on; a last ``--resume``
+finishes the job, and its files must equal those of a clean run byte for byte.
+"""
+
+from __future__ import annotations
+
+import signal
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pyperlin_cl as pn
+from pyperlin_cl import cli, exr, scale
+from pyperlin_cl.atomic import partial_files
+from pyperlin_cl.frames import FramePattern
+
+from cli_process import run, signal_when, start
+
+SHAPE = (48, 256, 256)          # 48 slices; each takes long enough (8 octaves) for a kill to land mid-run
+OPTIONS = ("--octaves", "8", "--seed", "5", "--shape", *SHAPE)
+STEP = 1 / 32                   # the CLI's default step
+#: The signals of one chain of kills, in order: each twice, every kill followed by ``--resume``.
+KILLS = (signal.SIGINT, signal.SIGKILL, signal.SIGTERM, signal.SIGKILL, signal.SIGINT, signal.SIGTERM)
+SEED = 20261212
+
+
+@pytest.fixture(scope="module")
+def expected() -> np.ndarray:
+    return pn.Noise(octaves=8, seed=5).grid(SHAPE, step=STEP)
+
+
+class Sequence:
+    """EXR frames n.0001.exr ... (frame f is z slice f - 1); progress is frames on disk."""
+
+    name, options, units = "n.####.exr", (), SHAPE[0]
+    accumulates = True          # a resumed run keeps what killed runs wrote
+
+    def __init__(self, folder: Path) -> None:
+        self.output = folder / self.name
+        self.pattern = FramePattern.parse(str(self.output))
+
+    def kept(self) -> int:
+        """Units a resumed run keeps."""
+        return len(self.pattern.existing_frames())
+
+    def reached(self, target: int, before: set) -> bool:
+        return len(self.pattern.existing_frames()) >= target
+
+    def leftovers(self) -> list[Path]:
+        return [p for p in self.output.parent.iterdir() if p.suffix == ".partial"]
+
+    def check(self, expected: np.ndarray) -> None:
+        frames = self.pattern.existing_frames()
+        assert frames == list(range(1, len(frames) + 1))      # written in order, none skipped
+        for frame in frames:
+            (part,) = exr.read_parts(self.pattern.path(frame))
+            np.testing.assert_array_equal(part.pixels, expected[frame - 1])
+        names = {self.pattern.path(f).name for f in frames}
+        assert all(p.name in names or p.suffix == ".partial" for p in self.output.parent.iterdir())
+
+    def complete(self) -> bool:
+        return len(self.pattern.existing_frames()) == self.units
+
+    def files(self) -> dict[str, bytes]:
+        return {p.name: p.read_bytes() for p in sorted(self.output.parent.iterdir())}
+
+
+class Npy(Sequence):
+    """One .npy, written through a memory-mapped temporary file; progress is slices in that file.
+
+    Nothing of a killed run is kept: ``--resume`` starts it again.
+    """
+
+    name, accumulates = "v.npy", False
+
+    def kept(self) -> int:
+        return 0
+
+    def reached(self, target: int, before: set) -> bool:
+        """Slice ``target - 1`` of this run's temporary file holds values (slices are written in order)."""
+        for temporary in set(partial_files(self.output)) - before:
+            try:
+                return bool(np.any(np.load(temporary, mmap_mode="r")[target - 1]))
+            except (ValueError, OSError, EOFError):   # the header is not written yet, or renamed meanwhile
+                return False
+        return False
+
+    def leftovers(self) -> list[Path]:
+        return partial_files(self.output)
+
+    def check(self, expected: np.ndarray) -> None:
+        if self.output.exists():                               # only ever the whole grid
+            np.testing.assert_array_equal(np.load(self.output), expected)
+        assert all(p == self.output or p.suffix == ".partial" for p in self.output.parent.iterdir())
+
+    def complete(self) -> bool:
+        return self.output.exists()
+
+
+class Store(Sequence):
+    """A Zarr store of one-slice chunks; progress is chunk keys on disk."""
+
+    name, options = "v.zarr", ("--chunks", 1, SHAPE[1], SHAPE[2])
+
+    def _keys(self) -> list[Path]:
+        chunks = self.output / "c"
+        return [p for p in chunks.rglob("*") if p.is_file() and p.suffix != ".partial"] if chunks.is_dir() else []
+
+    def kept(self) -> int:
+        return len(self._keys())
+
+    def reached(self, target: int, before: set) -> bool:
+        return len(self._keys()) >= target
+
+    def leftovers(self) -> list[Path]:
+        return list(self.output.rglob("*.partial"))
+
+    def _array(self):
+        import zarr
+        return zarr.open_array(str(self.output), mode="r")
+
+    def check(self, expected: np.ndarray) -> None:
+        array = self._array()
+        missing = set(scale.missing_chunks(self.output, array))
+        assert missing, "a killed run cannot have stored every chunk"
+        assert array.attrs["pyperlin_cl"]["complete"] is False
+        assert len(self._keys()) == SHAPE[0] - len(missing)
+        for coords in np.ndindex(*scale.chunk_grid(array.shape, array.chunks)):
+            if coords not in missing:
+                region = scale.chunk_region(coords, array.shape, array.chunks)
+                np.testing.assert_array_equal(array[region], expected[region])
+
+    def complete(self) -> bool:
+        return self._array().attrs["pyperlin_cl"]["complete"] is True
+
+    def files(self) -> dict[str, bytes]:
+        return {str(p.relative_to(self.output)): p.read_bytes() for p in sorted(self.output.rglob("*"))
+                if p.is_file()}
+
+
+def _generate(kind, *extra):
+    return (*map(str, OPTIONS), *map(str, kind.options), *extra, "--output", str(kind.output))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("number, kind", list(enumerate((Sequence, Npy, Store))), ids=("exr", "npy", "zarr"))
+def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, number, kind, expected):
+    (tmp_path / "clean").mkdir()
+    (tmp_path / "killed").mkdir()
+    clean, killed = kind(tmp_path / "clean"), kind(tmp_path / "killed")
+    run("generate", *_generate(clean))
+    rng = np.random.default_rng([SEED, number])
+    landed = []
+    for kill, how in enumerate(KILLS):
+        kept = killed.kept()
+        # a point in the first part of what is left, so that later kills in the chain still land mid-run
+        span = (killed.units - kept) // (2 * (len(KILLS) - kill)) if kind.accumulates else killed.units * 3 // 4
+        target = kept + 1 + int(rng.integers(0, span))
+        before = set(killed.leftovers())
+        process = start("generate", *_generate(killed, *(("--resume",) if kill else ())))
+        status, stderr = signal_when(process, lambda: killed.reached(target, before), how)
+        landed.append((how.name, target, killed.kept()))
+        if how == signal.SIGKILL:
+            assert status == -signal.SIGKILL
+        else:
+            assert status == cli.EXIT_INTERRUPTED, stderr
+            (line,) = stderr.splitlines()
+            assert line.startswith("pyperlin-cl: error: interrupted") and "rerun" in line, line
+            assert not killed.leftovers()                      # a signal it can catch: temporary files removed
+        assert not killed.complete(), landed
+        killed.check(expected)
+
+    done = run("generate", *_generate(killed, "--resume"))
+    assert done.stdout.startswith("wrote "), done.stdout
+    assert not killed.leftovers()
+    assert killed.complete()
+    resumed, fresh = killed.files(), clean.files()
+    assert resumed.keys() == fresh.keys()
+    for name in fresh:
+        assert resumed[name] == fresh[name], (name, landed)
+    if kind is not Npy:                                        # EXR frames and Zarr chunks: only the rest
+        assert killed.kept() == kind.units
