@@ -161,7 +161,7 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
     for kill, how in enumerate(KILLS):
         kept = killed.kept()
         # a point in the first part of what is left, so that later kills in the chain still land mid-run
-        span = (killed.units - kept) // (2 * (len(KILLS) - kill)) if kind.accumulates else killed.units * 3 // 4
+        span = max(1, (killed.units - kept) // (2 * (len(KILLS) - kill))) if kind.accumulates else killed.units * 3 // 4
         target = kept + 1 + int(rng.integers(0, span))
         before = set(killed.leftovers())
         process = start("generate", *_generate(killed, *(("--resume",) if kill else ())))
