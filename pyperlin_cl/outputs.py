@@ -67,7 +67,7 @@ def write_npy(noise, shape, origin, step, args: argparse.Namespace) -> Written:
                 values.update(volume)
             volume.flush()
             del volume
-    except (KeyboardInterrupt, OSError) as error:
+    except (KeyboardInterrupt, OSError, MemoryError, RuntimeError) as error:   # after the checks: a fault
         stopped = "interrupted" if isinstance(error, KeyboardInterrupt) else f"failed ({error})"
         raise IncompleteOutput(f"{stopped}: {output} was not written (no file is left under that name); "
                                "rerun to write it", interrupted=isinstance(error, KeyboardInterrupt)) from error

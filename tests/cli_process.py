@@ -28,19 +28,26 @@ def start(*args) -> subprocess.Popen:
     return subprocess.Popen([SCRIPT, *map(str, args)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def signal_when(process: subprocess.Popen, reached: Callable[[], bool], how: int,
+def signal_when(process: subprocess.Popen, reached: Callable[[], bool], how: int, delay: float = 0.0,
                 timeout: float = 120) -> tuple[int, str]:
-    """Send signal ``how`` as soon as ``reached()`` (polled every few ms) holds; (exit status, stderr).
+    """Send signal ``how`` ``delay`` seconds after ``reached()`` (polled every few ms) holds;
+    return (exit status, stderr).
 
     Fails if the process ends first: a kill point must fall inside the run it interrupts.
     """
     deadline = time.monotonic() + timeout
     while not reached():
-        if process.poll() is not None:
-            out, err = process.communicate()
-            raise AssertionError(f"the run ended (status {process.returncode}) before the kill point: {out}{err}")
+        _assert_running(process)
         assert time.monotonic() < deadline, "the kill point was never reached"
         time.sleep(0.005)
+    time.sleep(delay)
+    _assert_running(process)
     process.send_signal(how)
     _, stderr = process.communicate(timeout=timeout)
     return process.returncode, stderr
+
+
+def _assert_running(process: subprocess.Popen) -> None:
+    if process.poll() is not None:
+        out, err = process.communicate()
+        raise AssertionError(f"the run ended (status {process.returncode}) before the kill point: {out}{err}")

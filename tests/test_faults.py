@@ -10,18 +10,24 @@ finishes the job, and its files must equal those of a clean run byte for byte.
 
 from __future__ import annotations
 
+import re
+import resource
 import signal
+import subprocess
 from pathlib import Path
 
 import numpy as np
+import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl import cli, exr, scale
 from pyperlin_cl.atomic import partial_files
 from pyperlin_cl.frames import FramePattern
+from pyperlin_cl.program import NoiseProgram
 
 from cli_process import run, signal_when, start
+from test_limits import driver_error
 
 SHAPE = (48, 256, 256)          # 48 slices; each takes long enough (8 octaves) for a kill to land mid-run
 OPTIONS = ("--octaves", "8", "--seed", "5", "--shape", *SHAPE)
@@ -29,6 +35,9 @@ STEP = 1 / 32                   # the CLI's default step
 #: The signals of one chain of kills, in order: each twice, every kill followed by ``--resume``.
 KILLS = (signal.SIGINT, signal.SIGKILL, signal.SIGTERM, signal.SIGKILL, signal.SIGINT, signal.SIGTERM)
 SEED = 20261212
+#: About the time one frame, slice or chunk takes here: a kill lands a random part of it after the
+#: n-th one is seen, anywhere in computing or writing the next.
+UNIT_SECONDS = 0.025
 
 
 @pytest.fixture(scope="module")
@@ -131,7 +140,7 @@ class Store(Sequence):
         missing = set(scale.missing_chunks(self.output, array))
         assert missing, "a killed run cannot have stored every chunk"
         assert array.attrs["pyperlin_cl"]["complete"] is False
-        assert len(self._keys()) == SHAPE[0] - len(missing)
+        assert len(self._keys()) == np.prod(scale.chunk_grid(array.shape, array.chunks)) - len(missing)
         for coords in np.ndindex(*scale.chunk_grid(array.shape, array.chunks)):
             if coords not in missing:
                 region = scale.chunk_region(coords, array.shape, array.chunks)
@@ -165,8 +174,9 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
         target = kept + 1 + int(rng.integers(0, span))
         before = set(killed.leftovers())
         process = start("generate", *_generate(killed, *(("--resume",) if kill else ())))
-        status, stderr = signal_when(process, lambda: killed.reached(target, before), how)
-        landed.append((how.name, target, killed.kept()))
+        delay = float(rng.uniform(0, UNIT_SECONDS))
+        status, stderr = signal_when(process, lambda: killed.reached(target, before), how, delay)
+        landed.append((how.name, target, round(delay, 3), killed.kept()))
         if how == signal.SIGKILL:
             assert status == -signal.SIGKILL
         else:
@@ -187,3 +197,87 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
         assert resumed[name] == fresh[name], (name, landed)
     if kind is not Npy:                                        # EXR frames and Zarr chunks: only the rest
         assert killed.kept() == kind.units
+
+
+# --- exit statuses ------------------------------------------------------------------------------
+
+#: Each exit status and a word of its documented meaning.
+STATUSES = {0: "done", cli.EXIT_FAILURE: "failed", cli.EXIT_USAGE: "bad usage", cli.EXIT_INTERRUPTED: "interrupted"}
+
+
+def test_exit_statuses_are_documented():
+    docs = (Path(__file__).parents[1] / "docs" / "cli.md").read_text()
+    for where, text in (("pyperlin-cl --help", run("--help").stdout),
+                        ("pyperlin-cl generate --help", run("generate", "--help").stdout), ("docs/cli.md", docs)):
+        for status, meaning in STATUSES.items():
+            assert re.search(rf"^\W*{status}\W+[^\n]*\b{meaning}", text, re.MULTILINE), (where, status)
+
+
+def _file_size_limit(limit: int):
+    """For ``preexec_fn``: no file larger than ``limit`` bytes (Python ignores SIGXFSZ, so writes
+    beyond it fail with EFBIG, as on a full disk)."""
+    return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+
+@pytest.mark.parametrize("status", STATUSES, ids=lambda s: f"{s}-{STATUSES[s].replace(' ', '-')}")
+def test_exit_status(tmp_path, status):
+    output = tmp_path / "v.npy"
+    if status == 0:
+        done = run("generate", "--shape", 4, 5, 6, "--output", output, check_status=0)
+        np.testing.assert_array_equal(np.load(output), pn.Noise().grid((4, 5, 6), step=STEP))
+        return
+    if status == cli.EXIT_FAILURE:   # 256 MiB to write where files may hold 64 MiB: a full disk
+        done = run("generate", "--shape", 64, 1024, 1024, "--output", output, check_status=None,
+                   preexec_fn=_file_size_limit(64 << 20))
+        expected = "failed ([Errno 27] File too large): "
+    elif status == cli.EXIT_USAGE:
+        done = run("generate", "--shape", 0, 5, 6, "--output", output, check_status=None)
+        expected = "--shape takes 1 to 3 positive sizes"
+    else:
+        npy = Npy(tmp_path)
+        status_seen, stderr = signal_when(start("generate", *_generate(npy)), lambda: npy.reached(3, set()),
+                                          signal.SIGINT)
+        done = subprocess.CompletedProcess([], status_seen, "", stderr)
+        expected = "interrupted: "
+    assert done.returncode == status, done.stderr
+    (line,) = done.stderr.splitlines()
+    assert line.startswith("pyperlin-cl: error: ") and expected in line, line
+    assert not list(tmp_path.iterdir())                        # nothing left, not even a temporary file
+
+
+@pytest.mark.parametrize("output", ("v.npy", "n.####.exr", "v.zarr"))
+def test_device_failure_mid_run_exits_1_and_resume_finishes(tmp_path, monkeypatch, capsys, output):
+    """The device cannot run the 4th kernel launch (simulated driver status): one line, status 1,
+    only complete files left; ``--resume`` then writes the rest."""
+    real = NoiseProgram.launch
+    launches = [0]
+
+    def launch(self, queue, name, global_size, *args):
+        launches[0] += 1
+        if launches[0] == 4:
+            raise driver_error(cl.MemoryError, cl.status_code.OUT_OF_RESOURCES, "clEnqueueNDRangeKernel",
+                               "OUT_OF_RESOURCES")
+        return real(self, queue, name, global_size, *args)
+
+    zarr_options = ["--chunks", "1", "16", "16", "--scheduler", "sync"] if output.endswith(".zarr") else []
+    argv = ["generate", "--shape", "6", "16", "16", *zarr_options, "--output", str(tmp_path / output)]
+    monkeypatch.setattr(NoiseProgram, "launch", launch)
+    assert cli.main(argv) == cli.EXIT_FAILURE
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("pyperlin-cl: error: ") and "OUT_OF_RESOURCES" in line, line
+    expected = pn.Noise().grid((6, 16, 16), step=STEP)
+    left = sorted(p.name for p in tmp_path.iterdir())
+    if output == "v.npy":
+        assert left == [] and "v.npy was not written" in line
+    elif output == "v.zarr":
+        store = Store(tmp_path)
+        store.check(expected)
+        assert store.kept() == 3
+    else:
+        assert left == ["n.0001.exr", "n.0002.exr", "n.0003.exr"] and "--resume" in line
+    monkeypatch.undo()
+    assert cli.main(argv + ["--resume"]) == 0
+    written = (np.load(tmp_path / output) if output == "v.npy" else
+               Store(tmp_path)._array()[...] if output == "v.zarr" else
+               np.stack([exr.read_parts(tmp_path / f"n.{f:04d}.exr")[0].pixels for f in range(1, 7)]))
+    np.testing.assert_array_equal(written, expected)
