@@ -165,16 +165,16 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
     (tmp_path / "killed").mkdir()
     clean, killed = kind(tmp_path / "clean"), kind(tmp_path / "killed")
     run("generate", *_generate(clean))
-    rng = np.random.default_rng([SEED, number])
+    points, delays = np.random.default_rng([SEED, number]).spawn(2)
     landed = []
     for kill, how in enumerate(KILLS):
         kept = killed.kept()
         # a point in the first part of what is left, so that later kills in the chain still land mid-run
         span = max(1, (killed.units - kept) // (2 * (len(KILLS) - kill))) if kind.accumulates else killed.units * 3 // 4
-        target = kept + 1 + int(rng.integers(0, span))
+        target = kept + 1 + int(points.integers(0, span))
         before = set(killed.leftovers())
         process = start("generate", *_generate(killed, *(("--resume",) if kill else ())))
-        delay = float(rng.uniform(0, UNIT_SECONDS))
+        delay = float(delays.uniform(0, UNIT_SECONDS))
         status, stderr = signal_when(process, lambda: killed.reached(target, before), how, delay)
         landed.append((how.name, target, round(delay, 3), killed.kept()))
         if how == signal.SIGKILL:
