@@ -45,11 +45,12 @@ def expected() -> np.ndarray:
     return pn.Noise(octaves=8, seed=5).grid(SHAPE, step=STEP)
 
 
-class Sequence:
+class ExrSequence:
     """EXR frames n.0001.exr ... (frame f is z slice f - 1); progress is frames on disk."""
 
     name, options, units = "n.####.exr", (), SHAPE[0]
     accumulates = True          # a resumed run keeps what killed runs wrote
+    resumed = "wrote {todo} of {units} frames"      # what the finishing --resume says
 
     def __init__(self, folder: Path) -> None:
         self.output = folder / self.name
@@ -81,13 +82,13 @@ class Sequence:
         return {p.name: p.read_bytes() for p in sorted(self.output.parent.iterdir())}
 
 
-class Npy(Sequence):
+class NpyFile(ExrSequence):
     """One .npy, written through a memory-mapped temporary file; progress is slices in that file.
 
     Nothing of a killed run is kept: ``--resume`` starts it again.
     """
 
-    name, accumulates = "v.npy", False
+    name, accumulates, resumed = "v.npy", False, "wrote {output} (48x256x256 float32"
 
     def kept(self) -> int:
         return 0
@@ -113,10 +114,11 @@ class Npy(Sequence):
         return self.output.exists()
 
 
-class Store(Sequence):
+class ZarrStore(ExrSequence):
     """A Zarr store of one-slice chunks; progress is chunk keys on disk."""
 
     name, options = "v.zarr", ("--chunks", 1, SHAPE[1], SHAPE[2])
+    resumed = "{todo} of {units} chunks this run"
 
     def _keys(self) -> list[Path]:
         chunks = self.output / "c"
@@ -159,7 +161,7 @@ def _generate(kind, *extra):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("number, kind", list(enumerate((Sequence, Npy, Store))), ids=("exr", "npy", "zarr"))
+@pytest.mark.parametrize("number, kind", list(enumerate((ExrSequence, NpyFile, ZarrStore))), ids=("exr", "npy", "zarr"))
 def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, number, kind, expected):
     (tmp_path / "clean").mkdir()
     (tmp_path / "killed").mkdir()
@@ -187,15 +189,16 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
         assert not killed.complete(), landed
         killed.check(expected)
 
+    kept = killed.kept()
     done = run("generate", *_generate(killed, "--resume"))
-    assert done.stdout.startswith("wrote "), done.stdout
+    assert kind.resumed.format(todo=kind.units - kept, units=kind.units, output=killed.output) in done.stdout
     assert not killed.leftovers()
     assert killed.complete()
     resumed, fresh = killed.files(), clean.files()
     assert resumed.keys() == fresh.keys()
     for name in fresh:
         assert resumed[name] == fresh[name], (name, landed)
-    if kind is not Npy:                                        # EXR frames and Zarr chunks: only the rest
+    if kind is not NpyFile:                                        # EXR frames and Zarr chunks: only the rest
         assert killed.kept() == kind.units
 
 
@@ -234,7 +237,7 @@ def test_exit_status(tmp_path, status):
         done = run("generate", "--shape", 0, 5, 6, "--output", output, check_status=None)
         expected = "--shape takes 1 to 3 positive sizes"
     else:
-        npy = Npy(tmp_path)
+        npy = NpyFile(tmp_path)
         status_seen, stderr = signal_when(start("generate", *_generate(npy)), lambda: npy.reached(3, set()),
                                           signal.SIGINT)
         done = subprocess.CompletedProcess([], status_seen, "", stderr)
@@ -270,7 +273,7 @@ def test_device_failure_mid_run_exits_1_and_resume_finishes(tmp_path, monkeypatc
     if output == "v.npy":
         assert left == [] and "v.npy was not written" in line
     elif output == "v.zarr":
-        store = Store(tmp_path)
+        store = ZarrStore(tmp_path)
         store.check(expected)
         assert store.kept() == 3
     else:
@@ -278,6 +281,6 @@ def test_device_failure_mid_run_exits_1_and_resume_finishes(tmp_path, monkeypatc
     monkeypatch.undo()
     assert cli.main(argv + ["--resume"]) == 0
     written = (np.load(tmp_path / output) if output == "v.npy" else
-               Store(tmp_path)._array()[...] if output == "v.zarr" else
+               ZarrStore(tmp_path)._array()[...] if output == "v.zarr" else
                np.stack([exr.read_parts(tmp_path / f"n.{f:04d}.exr")[0].pixels for f in range(1, 7)]))
     np.testing.assert_array_equal(written, expected)
