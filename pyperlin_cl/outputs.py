@@ -337,8 +337,10 @@ def _zarr_chunks(shape, args: argparse.Namespace):
 
 def check_zarr(shape, args: argparse.Namespace) -> None:
     """Usage errors of a .zarr output, found without building the noise."""
+    import importlib
+
     try:
-        from . import scale  # noqa: F401  (dask and zarr are the optional 'scale' extra)
+        importlib.import_module(".scale", __package__)  # dask and zarr are the optional 'scale' extra
     except ImportError as error:
         raise UsageError(str(error)) from None
     _zarr_chunks(shape, args)

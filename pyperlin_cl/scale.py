@@ -27,7 +27,6 @@ import collections
 import json
 import math
 import os
-import sys
 import threading
 import time
 from dataclasses import dataclass
