@@ -9,34 +9,89 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
+import secrets
 from pathlib import Path
 from typing import Iterator
 
 
 def check_writable(path: Path, force: bool) -> None:
     """Refuse an existing ``path`` unless ``force``, and a folder that does not exist."""
+    if path.is_dir():
+        raise IsADirectoryError(f"{path} is a folder, not a file name")
     if path.exists() and not force:
         raise FileExistsError(f"{path} exists (use --force to overwrite)")
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"folder {path.parent} does not exist")
-    if not os.access(path.parent, os.W_OK):
-        raise PermissionError(f"folder {path.parent} is not writable")
+    check_folder_writable(path.parent)
+
+
+def check_folder_writable(folder: Path) -> None:
+    """Refuse a folder that does not exist or that this process cannot write into."""
+    if not folder.is_dir():
+        raise FileNotFoundError(f"folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise PermissionError(f"folder {folder} is not writable")
+
+
+def _create_temporary(final: Path) -> Path:
+    """A new empty file ``.<name>.<random>.partial`` beside ``final``, with the permissions the
+    umask gives ordinary new files (``tempfile.mkstemp`` would make it private, 0600)."""
+    while True:
+        candidate = final.parent / f".{final.name}.{secrets.token_hex(4)}.partial"
+        try:
+            os.close(os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            return candidate
+        except FileExistsError:
+            continue
+
+
+def _fsync_folder(folder: Path) -> None:
+    """Make a rename in ``folder`` durable (where the platform allows opening folders)."""
+    try:
+        handle = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(handle)
+    except OSError:
+        pass
+    finally:
+        os.close(handle)
 
 
 @contextlib.contextmanager
 def atomic_path(path: "str | os.PathLike") -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it to ``path`` when the block succeeds."""
     final = Path(path)
-    fd, temporary = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".partial", dir=final.parent)
-    os.close(fd)
-    temporary = Path(temporary)
+    temporary = _create_temporary(final)
     try:
         yield temporary
         with open(temporary, "rb+") as handle:
             os.fsync(handle.fileno())
         os.replace(temporary, final)
+        _fsync_folder(final.parent)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             temporary.unlink()
         raise
+
+
+def partial_files(path: "str | os.PathLike") -> list[Path]:
+    """Temporary files :func:`atomic_path` left beside ``path`` (a killed process cannot clean up)."""
+    final = Path(path)
+    if not final.parent.is_dir():
+        return []
+    return sorted(final.parent.glob(f".{glob_escape(final.name)}.*.partial"))
+
+
+def remove_partial_files(path: "str | os.PathLike") -> int:
+    """Delete the leftovers :func:`partial_files` finds for ``path``; returns how many."""
+    removed = 0
+    for leftover in partial_files(path):
+        with contextlib.suppress(FileNotFoundError):
+            leftover.unlink()
+            removed += 1
+    return removed
+
+
+def glob_escape(name: str) -> str:
+    """``name`` with glob wildcards taken literally."""
+    return "".join(f"[{c}]" if c in "*?[" else c for c in name)

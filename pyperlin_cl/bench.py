@@ -167,7 +167,7 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
 
     def kernel_only() -> float:
         events: list[cl.Event] = []
-        noise._grid_into_host(out, origin, step, events)
+        noise._fill_host(out, (0,) * case.dim, origin, step, events)
         return sum((e.profile.end - e.profile.start) * 1e-9 for e in events)
 
     kernel = Timing(repeat(kernel_only, repeats), samples)

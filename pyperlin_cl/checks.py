@@ -10,6 +10,9 @@ import numpy as np
 
 DTYPES = {"float32": np.dtype(np.float32), "float64": np.dtype(np.float64)}
 MAX_OCTAVES = 64
+#: Largest period (cells): the host wraps float64 cells by it, so it must be exact in float64, with room
+#: for the octaves' multiples; it is far beyond the precise coordinate range (2**28) anyway.
+MAX_PERIOD = 2**31 - 1
 
 
 def _is_int(value) -> bool:
@@ -42,8 +45,28 @@ def finite_real(name: str, value, positive: bool = False) -> float:
     return value
 
 
+def boolean(name: str, value) -> bool:
+    """A plain bool (numpy's included): no truthy strings or numbers."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {value!r} ({type(value).__name__})")
+    return bool(value)
+
+
+def octave_growth(name: str, base: float, octaves: int) -> None:
+    """``base ** (octaves - 1)`` (the top octave's frequency or weight) must be a finite float."""
+    try:
+        top = base ** (octaves - 1)
+    except OverflowError:
+        top = math.inf
+    if not math.isfinite(top):
+        raise ValueError(f"{name}={base} overflows over {octaves} octaves ({name}**{octaves - 1} is not a "
+                         "finite float64): use a smaller value or fewer octaves")
+
+
 def dtype(value) -> np.dtype:
     """float32 or float64, from a name or a numpy dtype-like."""
+    if value is None:
+        raise TypeError("dtype must be 'float32' or 'float64', got None")
     try:
         resolved = np.dtype(value)
     except TypeError:
@@ -65,14 +88,14 @@ def period(value) -> tuple[int, ...] | None:
     if value is None:
         return None
     if _is_int(value):
-        p = positive_int("period", value)
+        p = positive_int("period", value, MAX_PERIOD)
         return (p, p, p)
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
         raise TypeError(f"period must be a positive integer or a sequence of 1 to 3 of them, got {value!r}")
     values = list(value)
     if not 1 <= len(values) <= 3:
         raise ValueError(f"period must have 1 to 3 values (x, y, z), got {len(values)}")
-    return tuple(positive_int(f"period[{i}]", v) for i, v in enumerate(values))
+    return tuple(positive_int(f"period[{i}]", v, MAX_PERIOD) for i, v in enumerate(values))
 
 
 def shape(value) -> tuple[int, ...]:
@@ -90,6 +113,29 @@ def shape(value) -> tuple[int, ...]:
         if n < 0:
             raise ValueError(f"shape[{i}] must be >= 0, got {n}")
     return tuple(int(n) for n in values)
+
+
+def region(value, grid_shape: tuple[int, ...]) -> tuple[slice, ...]:
+    """One slice per axis of ``grid_shape`` (C order), step 1, bounds inside the grid, as explicit slices."""
+    if isinstance(value, slice):
+        value = (value,)
+    if not isinstance(value, Sequence) or isinstance(value, (str, bytes)):
+        raise TypeError(f"region must be a tuple of {len(grid_shape)} slices ([z,] [y,] x), got {value!r}")
+    if len(value) != len(grid_shape):
+        raise ValueError(f"region must have {len(grid_shape)} slices for a grid of shape {grid_shape}, "
+                         f"got {len(value)}")
+    slices = []
+    for axis, (s, n) in enumerate(zip(value, grid_shape)):
+        if not isinstance(s, slice):
+            raise TypeError(f"region[{axis}] must be a slice, got {s!r}")
+        start = 0 if s.start is None else s.start
+        stop = n if s.stop is None else s.stop
+        if not (_is_int(start) and _is_int(stop)) or s.step not in (None, 1):
+            raise ValueError(f"region[{axis}] must be a slice of ints with step 1, got {s!r}")
+        if not 0 <= start <= stop <= n:
+            raise ValueError(f"region[{axis}] = {start}:{stop} must lie within 0:{n} (grid shape {grid_shape})")
+        slices.append(slice(int(start), int(stop)))
+    return tuple(slices)
 
 
 def per_axis(name: str, value, dim: int) -> tuple[float, ...]:

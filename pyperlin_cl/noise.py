@@ -7,6 +7,8 @@ fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz
 
 from __future__ import annotations
 
+import functools
+import math
 import os
 from typing import Mapping, Sequence
 
@@ -25,6 +27,7 @@ from .variants import Variant
 
 FRACTALS = ("fbm", "turbulence")
 IMPLS = ("auto",) + GRID_IMPLS
+_REQUIRED_PARAMETERS = ("fade", "gradients_set", "octaves", "lacunarity", "gain", "fractal", "dtype")
 DEFAULT_TILE_BYTES = 256 * 2**20
 
 
@@ -33,6 +36,29 @@ def _host_memory_bytes() -> int | None:
         return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
         return None
+
+
+def _device_failures(action: str):
+    """Re-raise OpenCL failures inside the decorated method as errors saying what failed and what to try.
+
+    Out-of-memory reports (``pyopencl.MemoryError``) become :class:`MemoryError`, any other
+    OpenCL error a :class:`RuntimeError`; both keep the OpenCL error as their cause.
+    """
+    def decorate(method):
+        @functools.wraps(method)
+        def wrapper(self, *args, **kwargs):
+            try:
+                return method(self, *args, **kwargs)
+            except cl.Error as error:
+                device = self.device.name.strip() if hasattr(self, "device") else "the OpenCL device"
+                if isinstance(error, cl.MemoryError):
+                    tile = getattr(self, "max_tile_bytes", None)
+                    hint = f"pass a smaller max_tile_bytes (now {tile})" if tile else "pass a smaller max_tile_bytes"
+                    raise MemoryError(f"{action} ran out of memory on {device} ({error.routine}: {error}); "
+                                      f"{hint} or free device memory") from error
+                raise RuntimeError(f"{action} failed on {device} ({error.routine}: {error})") from error
+        return wrapper
+    return decorate
 
 
 class Noise:
@@ -48,13 +74,20 @@ class Noise:
     dtype : ``"float32"`` (default) or ``"float64"`` (needs a device with fp64).
     device : None (default device, or ``PYOPENCL_CTX``), a string, or a pyopencl
         Device / Context / CommandQueue.
-    max_tile_bytes : largest device buffer one tile of output may take.
+    max_tile_bytes : largest device buffer one tile of output may take (capped at the device's
+        largest allocation).
     impl : grid kernel implementation: ``"direct"`` (one work-item per sample), ``"runs"``
         (one work-item per run of samples along x, hashing each lattice cell once), or
         ``"auto"`` (default): ``runs`` on CPU devices, ``direct`` on others. All agree with
         :mod:`pyperlin_cl.reference` to the same tolerance; they may differ in the last bits.
+        ``at`` uses the same arithmetic as the grids, so both agree bitwise.
+
+    Coordinates of any finite size are accepted; see :mod:`pyperlin_cl.lattice` for how
+    precise the result is far from the origin. A device failure (out of memory included)
+    raises :class:`MemoryError` or :class:`RuntimeError` naming what failed.
     """
 
+    @_device_failures("setting up the noise")
     def __init__(self, variant: "str | Variant" = "improved", *, seed: int | None = None,
                  perm: Sequence[int] | None = None, gradients: Mapping[int, object] | None = None,
                  octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
@@ -66,6 +99,8 @@ class Noise:
         self.octaves = checks.positive_int("octaves", octaves, checks.MAX_OCTAVES)
         self.lacunarity = checks.finite_real("lacunarity", lacunarity, positive=True)
         self.gain = checks.finite_real("gain", gain, positive=True)
+        checks.octave_growth("lacunarity", self.lacunarity, self.octaves)
+        checks.octave_growth("gain", self.gain, self.octaves)
         self.fractal = checks.choice("fractal", fractal, FRACTALS)
         self.period = checks.period(period)
         self.dtype = checks.dtype(dtype)
@@ -138,6 +173,11 @@ class Noise:
     @classmethod
     def from_parameters(cls, params: Mapping, device: DeviceLike = None, **overrides) -> "Noise":
         """Rebuild a Noise from :meth:`parameters` (e.g. in another process)."""
+        if not isinstance(params, Mapping):
+            raise TypeError(f"params must be a mapping as returned by Noise.parameters(), got {type(params).__name__}")
+        missing = [key for key in _REQUIRED_PARAMETERS if key not in params]
+        if missing:
+            raise ValueError(f"params lacks {', '.join(missing)}: pass a mapping as returned by Noise.parameters()")
         kwargs = dict(
             variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
             octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
@@ -189,6 +229,7 @@ class Noise:
 
     # --- evaluation -----------------------------------------------------------------------
 
+    @_device_failures("computing noise at points")
     def at(self, points) -> np.ndarray:
         """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,)."""
         pts = checks.points(points)
@@ -212,6 +253,7 @@ class Noise:
             cl.enqueue_copy(self.queue, result[start:stop], out_buf)
         return result
 
+    @_device_failures("computing the grid")
     def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
         """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
 
@@ -224,35 +266,82 @@ class Noise:
         dim = len(shape)
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
-        sizes_xyz = tuple(reversed(shape))
-        far = max((abs(o) + abs(s) * max(n - 1, 0) for o, s, n in zip(origin, step, sizes_xyz)), default=0.0)
-        self._check_range(far, "origin and step")
+        on_device = checks.boolean("on_device", on_device)
+        self._check_grid_range(shape, origin, step)
 
         if on_device or isinstance(out, cl_array.Array):
             return self._grid_on_device(shape, origin, step, out)
         result = self._host_output(shape, out)
-        if result.size:
-            self._grid_into_host(result, origin, step)
+        if result.size == 0:
+            return result
+
+        self._fill_host(result, (0,) * dim, origin, step)
         return result
 
-    def _grid_into_host(self, result: np.ndarray, origin, step, events: list | None = None) -> None:
-        """Fill host array ``result`` tile by tile; kernel events are appended to ``events``.
+    @_device_failures("computing a grid region")
+    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
+        """The part ``region`` of ``grid(shape, origin, step)``, computed alone, bitwise equal to it.
 
-        On CPU devices a C-contiguous tile is written in place: a ``USE_HOST_PTR`` buffer over
-        the tile, mapped once the kernel is done, is the very same memory on PoCL (no copy).
-        Other tiles (and other devices) go through one device buffer and a copy.
+        ``region`` is a tuple of one slice per axis (C order, step 1, within ``shape``). Samples
+        are placed by their global indices (``origin + i * step`` with ``i`` counted from the
+        grid's first sample), so a block computed here is identical to the same block of the
+        whole grid; shifting ``origin`` to the block's corner instead would round differently.
+        This is what chunked writers (:mod:`pyperlin_cl.scale`) call for each chunk.
+        """
+        shape = checks.shape(shape)
+        dim = len(shape)
+        region = checks.region(region, shape)
+        origin = checks.per_axis("origin", origin, dim)
+        step = checks.per_axis("step", step, dim)
+        self._check_grid_range(shape, origin, step)
+        block_shape = tuple(s.stop - s.start for s in region)
+        result = self._host_output(block_shape, out)
+        if result.size:
+            self._fill_host(result, tuple(s.start for s in region), origin, step)
+        return result
+
+    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
+        """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
+
+        Needs the ``scale`` extra; see :func:`pyperlin_cl.scale.to_dask`.
+        """
+        from . import scale
+
+        return scale.to_dask(self, shape, origin, step, chunks=chunks)
+
+    def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
+                scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True):
+        """Write :meth:`grid` to a chunked Zarr v3 store with bounded memory; resumable.
+
+        Needs the ``scale`` extra; see :func:`pyperlin_cl.scale.to_zarr`.
+        """
+        from . import scale
+
+        return scale.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
+                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+
+    def _fill_host(self, result: np.ndarray, offset: tuple[int, ...], origin, step,
+                   events: list | None = None) -> None:
+        """Fill host array ``result``, the block of the grid whose first sample has index ``offset``.
+
+        Kernel events are appended to ``events`` (for the benchmark). On CPU devices a
+        C-contiguous tile is written in place: a ``USE_HOST_PTR`` buffer over the tile, mapped
+        once the kernel is done, is the very same memory on PoCL (no copy). Other tiles (and
+        other devices) go through one device buffer and a copy.
         """
         shape = result.shape
+        dim = len(shape)
         itemsize = self.dtype.itemsize
         # 1D tiles also hold per-sample lattice tables (cells, fractions; segment indices for runs)
         per_octave = 4 + itemsize + (4 if self.impl == "runs" else 0)
-        per_sample = itemsize + (self.octaves * per_octave if len(shape) == 1 else 0)
+        per_sample = itemsize + (self.octaves * per_octave if dim == 1 else 0)
         block = tile_shape(shape, self.max_tile_bytes // per_sample)
         in_place = bool(self.device.type & cl.device_type.CPU)
         device_buf = None
         staging = None
-        for region in tiles(shape, block):
-            view = result[region]
+        for local in tiles(shape, block):
+            region = tuple(slice(o + s.start, o + s.stop) for o, s in zip(offset, local))
+            view = result[local]
             if in_place and view.flags.c_contiguous:
                 host_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY | cl.mem_flags.USE_HOST_PTR, hostbuf=view)
                 event = self._run_grid(host_buf, region, origin, step)
@@ -271,7 +360,7 @@ class Noise:
             if view.flags.c_contiguous:
                 cl.enqueue_copy(self.queue, view, device_buf)
             else:
-                tile_dims = tuple(s.stop - s.start for s in region)
+                tile_dims = tuple(s.stop - s.start for s in local)
                 if staging is None:
                     staging = np.empty(int(np.prod(block)), dtype=self.dtype)
                 host_tile = staging[: int(np.prod(tile_dims))].reshape(tile_dims)
@@ -313,7 +402,7 @@ class Noise:
             if memory is not None and nbytes > memory:
                 raise MemoryError(f"a grid of shape {shape} needs {nbytes / 2**30:.1f} GiB, more than this "
                                   f"machine's {memory / 2**30:.1f} GiB of memory: pass out=numpy.memmap(...) "
-                                  "or write a chunked store")
+                                  "or write a chunked store (such as Zarr)")
             return np.empty(shape, dtype=self.dtype)
         if not isinstance(out, np.ndarray):
             raise TypeError(f"out must be a numpy array or a pyopencl.array.Array, got {type(out).__name__}")
@@ -342,9 +431,14 @@ class Noise:
             self._run_grid(out.base_data, region, origin, step)
         return out
 
+    def _check_grid_range(self, shape, origin, step) -> None:
+        sizes_xyz = tuple(reversed(shape))
+        far = max((abs(o) + abs(s) * max(n - 1, 0) for o, s, n in zip(origin, step, sizes_xyz)), default=0.0)
+        self._check_range(far, "origin and step")
+
     def _check_range(self, largest: float, name: str) -> None:
         """Coordinates times the top octave's frequency must stay finite in float64."""
-        if not np.isfinite(largest * self.lacunarity ** (self.octaves - 1)):
+        if not math.isfinite(float(largest) * self.lacunarity ** (self.octaves - 1)):
             raise ValueError(f"{name} reach coordinates too large for {self.octaves} octaves at lacunarity "
                              f"{self.lacunarity} (float64 overflow)")
 
