@@ -19,8 +19,7 @@ import pyopencl.array as cl_array
 from . import checks, lattice
 from .device import DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
-from .runs import (chunk_count, coherent_octaves, folded_gradients, launch_sizes, long_run_octaves, paired_perm,
-                   segments)
+from .runs import chunk_count, coherent_octaves, folded_gradients, long_run_octaves, paired_perm, segments
 from .tables import Tables
 from .tiling import tile_shape, tiles
 from .variants import Variant
@@ -344,11 +343,18 @@ class Noise:
             view = result[local]
             if in_place and view.flags.c_contiguous:
                 host_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY | cl.mem_flags.USE_HOST_PTR, hostbuf=view)
-                event = self._run_grid(host_buf, region, origin, step)
-                mapped, _ = cl.enqueue_map_buffer(self.queue, host_buf, cl.map_flags.READ, 0, view.shape,
-                                                  self.dtype, wait_for=[event], is_blocking=True)
-                mapped.base.release(self.queue)
-                host_buf.release()
+                try:
+                    event = self._run_grid(host_buf, region, origin, step)
+                    mapped, _ = cl.enqueue_map_buffer(self.queue, host_buf, cl.map_flags.READ, 0, view.shape,
+                                                      self.dtype, wait_for=[event], is_blocking=True)
+                    mapped.base.release(self.queue)
+                except BaseException:
+                    # The kernel writes into the caller's memory (a memory map, maybe about to be
+                    # closed): never leave it running behind an error or an interrupt.
+                    self.queue.finish()
+                    raise
+                finally:
+                    host_buf.release()
                 if events is not None:
                     events.append(event)
                 continue
@@ -390,10 +396,9 @@ class Noise:
         chunk_first, seg_start, seg_of = segments(x_cells, sizes[0], self.octaves)
         coherent = coherent_octaves(step[0], self.lacunarity, self.octaves)
         long_runs = long_run_octaves(step[0], self.lacunarity, self.octaves)
-        global_size, local_size = launch_sizes((nchunks, *sizes[1:]))
-        return self.program.launch(self.queue, name, global_size, buffer, *sizes, nchunks, coherent, long_runs,
-                                   self._upload(chunk_first), self._upload(seg_start), self._upload(seg_of),
-                                   *axis_args, perm_buf, grad_buf, self._weights, local_size=local_size)
+        return self.program.launch(self.queue, name, (nchunks, *sizes[1:]), buffer, *sizes, nchunks, coherent,
+                                   long_runs, self._upload(chunk_first), self._upload(seg_start),
+                                   self._upload(seg_of), *axis_args, perm_buf, grad_buf, self._weights)
 
     def _host_output(self, shape: tuple[int, ...], out) -> np.ndarray:
         if out is None:

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pyopencl as cl
 
-from .runs import RUN_CHUNK
+from .runs import RUN_CHUNK, launch_sizes
 from .variants import Variant
 
 KERNEL_FILE = "perlin.cl"
@@ -107,11 +107,19 @@ class NoiseProgram:
         """The name of this program's grid kernel for ``dim`` dimensions."""
         return f"grid{dim}" if self.options.impl == "direct" else f"grid{dim}_runs"
 
-    def launch(self, queue: cl.CommandQueue, name: str, global_size, *args, local_size=None,
-               wait_for=None) -> cl.Event:
-        """Enqueue kernel ``name`` over ``global_size`` (local size left to the runtime if None)."""
+    def launch(self, queue: cl.CommandQueue, name: str, work_size, *args) -> cl.Event:
+        """Enqueue kernel ``name`` over ``work_size`` work-items.
+
+        The runs kernels get small work-groups and a global size rounded up to whole groups
+        (:func:`pyperlin_cl.runs.launch_sizes`; they skip the excess); the others leave the
+        local size to the runtime.
+        """
+        if name.endswith("_runs"):
+            global_size, local_size = launch_sizes(tuple(work_size))
+        else:
+            global_size, local_size = work_size, None
         with self._lock:
-            return self.kernels[name](queue, global_size, local_size, *args, wait_for=wait_for)
+            return self.kernels[name](queue, global_size, local_size, *args)
 
 
 _cache: "weakref.WeakKeyDictionary[cl.Context, dict[BuildOptions, NoiseProgram]]" = weakref.WeakKeyDictionary()

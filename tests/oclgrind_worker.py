@@ -24,9 +24,9 @@ from pyperlin_cl.program import NoiseProgram
 def record_launches(launched: set) -> None:
     original = NoiseProgram.launch
 
-    def launch(self, queue, name, global_size, *args, **kwargs):
+    def launch(self, queue, name, global_size, *args):
         launched.add(name)
-        return original(self, queue, name, global_size, *args, **kwargs)
+        return original(self, queue, name, global_size, *args)
 
     NoiseProgram.launch = launch
 
