@@ -209,8 +209,12 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
 #define LOW16(p) ((p) & 0xFFFF)
 #define HIGH16(p) ((p) >> 16)
 
+/* GRAD_TABLE: the kernels' parameter; GRAD_PARAM: the helpers' (no restrict on inlined
+ * helpers: it would leave noalias scope intrinsics that some OpenCL implementations, such
+ * as Oclgrind, cannot run). */
 #if GRADIENTS_EDGES
 #define GRAD_TABLE __global const int *restrict grad
+#define GRAD_PARAM __global const int *grad
 /* Component of the code at bit `at` of entry e (at = 0: the entry's own corner, 8: the next):
  * 2-bit two's complement fields, sign-extended by shifting them to the top and back. */
 INLINE real code_field(int e, int shift) { return (real)(as_int(as_uint(e) << shift) >> 30); }
@@ -219,6 +223,7 @@ INLINE real code_y(int e, int at) { return code_field(e, 28 - at); }
 INLINE real code_z(int e, int at) { return code_field(e, 26 - at); }
 #else
 #define GRAD_TABLE __global const real *restrict grad
+#define GRAD_PARAM __global const real *grad
 #endif
 
 /* The per-cell constants of one x side: blend of four corners (gx and k) over y then z. */
@@ -265,7 +270,7 @@ INLINE int next_corner(int c0, int c1) { return c1 == ((c0 + 1) & 255); }
 #endif
 
 /* The per-cell constants (A1, A0, D1, D0) of the noise along a row, for x cell cx. */
-INLINE void cell3(int cx, row_t r, const int paired, __global const int *restrict perm, GRAD_TABLE,
+INLINE void cell3(int cx, row_t r, const int paired, __global const int *perm, GRAD_PARAM,
                   real *A1, real *A0, real *D1, real *D0)
 {
     const int a0 = LOW16(perm[corner0(cx)]), a1 = LOW16(perm[corner1(cx)]);
@@ -286,7 +291,7 @@ INLINE void cell3(int cx, row_t r, const int paired, __global const int *restric
 
 /* 2D: grad folded per P[X] + Y. */
 INLINE void cell2(int cx, int y0, int y1, real y, real ym, real v, const int paired,
-                  __global const int *restrict perm, GRAD_TABLE, real *A1, real *A0, real *D1, real *D0)
+                  __global const int *perm, GRAD_PARAM, real *A1, real *A0, real *D1, real *D0)
 {
     const int a0 = LOW16(perm[corner0(cx)]), a1 = LOW16(perm[corner1(cx)]);
 #if GRADIENTS_EDGES
@@ -309,7 +314,7 @@ INLINE void cell2(int cx, int y0, int y1, real y, real ym, real v, const int pai
 }
 
 /* 1D: grad folded per X. */
-INLINE void cell1(int cx, GRAD_TABLE, real *A1, real *A0, real *D1, real *D0)
+INLINE void cell1(int cx, GRAD_PARAM, real *A1, real *A0, real *D1, real *D0)
 {
 #if GRADIENTS_EDGES
     const real g0 = code_x(grad[corner0(cx)], 0), g1 = code_x(grad[corner1(cx)], 0);
@@ -499,7 +504,7 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
  * coordinates, whichever grid implementation it uses. */
 
 #if GRID_RUNS
-#define POINT_TABLES __global const int *restrict perm, GRAD_TABLE
+#define POINT_TABLES __global const int *perm, GRAD_PARAM
 
 INLINE real point1(int cx, real x, POINT_TABLES)
 {

@@ -177,7 +177,7 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
     region = tuple(slice(0, n) for n in shape)
     nbytes = samples * noise.dtype.itemsize
     if is_cpu_device(queue) and case.dim > 1 and nbytes <= noise.max_tile_bytes:
-        scratch = cl.Buffer(queue.context, cl.mem_flags.WRITE_ONLY, nbytes)
+        scratch = cl.Buffer(queue.context, cl.mem_flags.READ_WRITE, nbytes)
 
         def kernel_cpu() -> float:
             start = process_cpu_seconds()

@@ -17,7 +17,7 @@ import pyopencl as cl
 import pyopencl.array as cl_array
 
 from . import checks, lattice
-from .device import DeviceLike, resolve_queue, supports_fp64
+from .device import POCL_PLATFORM, DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
 from .runs import chunk_count, coherent_octaves, folded_gradients, long_run_octaves, paired_perm, segments
 from .tables import Tables
@@ -118,6 +118,9 @@ class Noise:
         self.max_tile_bytes = min(max_tile_bytes or DEFAULT_TILE_BYTES, limit)
 
         self.impl = self._resolve_impl(self.impl_requested, self.device)
+        # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
+        self._writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
+            POCL_PLATFORM in self.device.platform.name.lower()
         options = BuildOptions(self.variant, self.dtype == np.float64, self.octaves, self.fractal == "turbulence",
                                self.impl)
         self.program = get_program(self.context, options)
@@ -323,7 +326,7 @@ class Noise:
                    events: list | None = None) -> None:
         """Fill host array ``result``, the block of the grid whose first sample has index ``offset``.
 
-        Kernel events are appended to ``events`` (for the benchmark). On CPU devices a
+        Kernel events are appended to ``events`` (for the benchmark). On PoCL's CPU device a
         C-contiguous tile is written in place: a ``USE_HOST_PTR`` buffer over the tile, mapped
         once the kernel is done, is the very same memory on PoCL (no copy). Other tiles (and
         other devices) go through one device buffer and a copy.
@@ -335,14 +338,16 @@ class Noise:
         per_octave = 4 + itemsize + (4 if self.impl == "runs" else 0)
         per_sample = itemsize + (self.octaves * per_octave if dim == 1 else 0)
         block = tile_shape(shape, self.max_tile_bytes // per_sample)
-        in_place = bool(self.device.type & cl.device_type.CPU)
+        in_place = self._writes_in_place
+        # the runs kernels accumulate octaves in the output: they read it back
+        access = cl.mem_flags.READ_WRITE if self.impl == "runs" else cl.mem_flags.WRITE_ONLY
         device_buf = None
         staging = None
         for local in tiles(shape, block):
             region = tuple(slice(o + s.start, o + s.stop) for o, s in zip(offset, local))
             view = result[local]
             if in_place and view.flags.c_contiguous:
-                host_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY | cl.mem_flags.USE_HOST_PTR, hostbuf=view)
+                host_buf = cl.Buffer(self.context, access | cl.mem_flags.USE_HOST_PTR, hostbuf=view)
                 try:
                     event = self._run_grid(host_buf, region, origin, step)
                     mapped, _ = cl.enqueue_map_buffer(self.queue, host_buf, cl.map_flags.READ, 0, view.shape,
@@ -359,7 +364,7 @@ class Noise:
                     events.append(event)
                 continue
             if device_buf is None:
-                device_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY, int(np.prod(block)) * itemsize)
+                device_buf = cl.Buffer(self.context, access, int(np.prod(block)) * itemsize)
             event = self._run_grid(device_buf, region, origin, step)
             if events is not None:
                 events.append(event)

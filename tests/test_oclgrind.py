@@ -37,7 +37,7 @@ FRACTALS = {
 }
 
 #: Further Noise options each case runs under (e.g. a choice of kernel implementation): one entry each.
-NOISE_OPTIONS = {"default": {}}
+NOISE_OPTIONS = {"default": {}, "direct": {"impl": "direct"}}
 
 GRIDS = [((11,), -3.3, 0.37), ((5, 6), (1.2, -7.5), (0.41, 0.29)),
          ((3, 4, 5), (0.3, -2.2, 9.1), (0.45, 0.31, 0.52))]
