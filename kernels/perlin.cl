@@ -178,24 +178,37 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
 
 /* ---- grids: one work-item per run of samples along x (a "chunk" of a row) ----
  *
- * Samples of one row (fixed y, z) that fall in the same lattice cell share the cell's eight
- * corner hashes and gradients, and the y/z parts of the dot products and of the blend. With
- * d = g . (x, yo, zo) = gx x + k per corner, blending the four corners of each x side over
- * y and z (weights fade(y), fade(z)) leaves two linear functions of the x fraction:
- *     a(x) = A1 x + A0  (side x0)      b(x) = B1 (x - 1) + B0  (side x1)
- * and the noise is a + u (b - a) with u = fade(x). Per cell we compute A1, A0 and
- * D1 = B1 - A1, D0 = B0 - B1 - A0; per sample only n = (A1 x + A0) + u (D1 x + D0).
+ * Along a row (fixed y, z), the four corners of a lattice plane X (its y0/y1, z0/z1 corners)
+ * blended over y and z (weights fade(y), fade(z)) leave a linear function of the x offset:
+ *     S1(X) * xo + S0(X),   S1 = sum_c W_c gx_c,   S0 = sum_c W_c (gy_c yo_c + gz_c zo_c)
+ * over the plane's corners c, with W_c the corner's y/z blend weight and yo, zo its offsets:
+ * the "plane constants" (slope S1, offset S0), which depend on the plane and the row only.
+ * A cell between planes X0 and X1 then has the constants
+ *     A1 = S1(X0), A0 = S0(X0), D1 = S1(X1) - A1, D0 = (S0(X1) - S1(X1)) - A0
+ * and a sample at fraction x is n = (A1 x + A0) + u (D1 x + D0) with u = fade(x): about nine
+ * operations.
  *
  * The host cuts each row, per octave, into segments of samples sharing a cell, also cut at
  * chunk boundaries: seg_start lists every segment's first sample (then nx, per octave), and
- * chunk_first[o * (nchunks + 1) + c] is the first segment of chunk c in octave o. Octaves
- * whose bit is set in `long_runs` (many samples a cell) walk the segments one by one;
- * those set in `coherent` (a few samples a cell) compute all segments' constants, then all
- * samples; the others compute the cell constants per sample. The loops over samples or
- * segments are vectorised by the compiler. All paths evaluate the very same expressions, and a sample's value depends only on its cell, its row
- * and its fraction, never on where a chunk or a tile starts: bitwise the same for any tiling.
+ * chunk_first[o * (nchunks + 1) + c] is the first segment of chunk c in octave o; seg_of[i]
+ * is sample i's segment within its chunk. Each octave takes one of three paths (bit o of the
+ * masks; pyperlin_cl/runs.py):
+ *   - `long_runs` (many samples a cell): segment by segment, the cell constants, then a plain
+ *     loop over the segment's samples, which the compiler vectorises;
+ *   - `coherent` (a few samples a cell): two vectorised passes over the chunk, the constants
+ *     of every segment, then every sample from its segment's constants;
+ *   - otherwise (about a cell a sample or more): the constants of every sample.
+ * Measured here, sharing one plane between two neighbouring cells (a third pass) lost to
+ * these: the passes' gathers from private arrays cost more than the plane they save.
+ * Every path evaluates the very same expressions, so a sample's value depends only on its
+ * cell, its row and its fraction, never on the path, a chunk or a tile: bitwise the same for
+ * any tiling.
  *
  * Global sizes are rounded up to whole work-groups: work-items past the grid return at once.
+ *
+ * In 2D and 3D the x cells arrive hashed: c = P[x0] | (P[x1] << 8), the first lookup done on
+ * the host (pyperlin_cl/runs.py: hashed_cells), for grids and point sets alike. In 3D, on
+ * paired rows of the edge set, one entry of the cube table holds a plane's four corner codes.
  *
  * Tables (pyperlin_cl/runs.py): entries are pairs, so that the corners at Y and Y+1 (or Z
  * and Z+1) cost one load. perm[i] = P[i] | P[i+1] << 16. grad is folded per partial hash,
@@ -226,179 +239,194 @@ INLINE real code_z(int e, int at) { return code_field(e, 26 - at); }
 #define GRAD_PARAM __global const real *grad
 #endif
 
-/* The per-cell constants of one x side: blend of four corners (gx and k) over y then z. */
-INLINE void side_blend(real v, real w, real gx00, real gx10, real gx01, real gx11,
-                       real k00, real k10, real k01, real k11, real *slope, real *offset)
-{
-    *slope = lerp(w, lerp(v, gx00, gx10), lerp(v, gx01, gx11));
-    *offset = lerp(w, lerp(v, k00, k10), lerp(v, k01, k11));
-}
-
-/* What a row (fixed y, z) shares in one octave: corner indices, fractions, fades. */
-typedef struct {
-    int y0, y1, z0, z1;
-    real y, ym, z, zm, v, w;
-} row_t;
-
-INLINE row_t row_of(int cy, real y, int cz, real z)
-{
-    row_t r;
-    r.y0 = corner0(cy); r.y1 = corner1(cy); r.z0 = corner0(cz); r.z1 = corner1(cz);
-    r.y = y; r.ym = y - (real)1; r.z = z; r.zm = z - (real)1; r.v = fade(y); r.w = fade(z);
-    return r;
-}
-
 INLINE int next_corner(int c0, int c1) { return c1 == ((c0 + 1) & 255); }
 
-/* gx and k = gy*yo + gz*zo of the 3D corners at partial hashes i (z0) and i' (z1);
- * PAIRED: i' = i + 1, both from one load. */
-#if GRADIENTS_EDGES
-#define CORNER_PAIR3(name, b, r, yo, PAIRED)                                                      \
-    const int name##_e0 = grad[(b) + (r).z0];                                                     \
-    const int name##_e1 = (PAIRED) ? name##_e0 : grad[(b) + (r).z1];                              \
-    const int name##_at1 = (PAIRED) ? 8 : 0;                                                      \
-    const real name##0_x = code_x(name##_e0, 0);                                                  \
-    const real name##0_k = code_y(name##_e0, 0) * (yo) + code_z(name##_e0, 0) * (r).z;            \
-    const real name##1_x = code_x(name##_e1, name##_at1);                                         \
-    const real name##1_k = code_y(name##_e1, name##_at1) * (yo) + code_z(name##_e1, name##_at1) * (r).zm;
-#else
-#define CORNER_PAIR3(name, b, r, yo, PAIRED)                                                      \
-    __global const real *name##_g0 = grad + 4 * ((b) + (r).z0);                                   \
-    __global const real *name##_g1 = grad + 4 * ((b) + (r).z1);                                   \
-    const real name##0_x = name##_g0[0], name##0_k = name##_g0[1] * (yo) + name##_g0[2] * (r).z;  \
-    const real name##1_x = name##_g1[0], name##1_k = name##_g1[1] * (yo) + name##_g1[2] * (r).zm;
-#endif
-
-/* The per-cell constants (A1, A0, D1, D0) of the noise along a row, for x cell cx. */
-INLINE void cell3(int cx, row_t r, const int paired, __global const int *perm, GRAD_PARAM,
-                  real *A1, real *A0, real *D1, real *D0)
-{
-    const int a0 = LOW16(perm[corner0(cx)]), a1 = LOW16(perm[corner1(cx)]);
-    const int p0 = perm[a0 + r.y0], p1 = perm[a1 + r.y0];
-    const int b00 = LOW16(p0), b10 = LOW16(p1);
-    const int b01 = paired ? HIGH16(p0) : LOW16(perm[a0 + r.y1]);
-    const int b11 = paired ? HIGH16(p1) : LOW16(perm[a1 + r.y1]);
-    CORNER_PAIR3(g00, b00, r, r.y, paired)   /* g<x side><y side><z side> */
-    CORNER_PAIR3(g01, b01, r, r.ym, paired)
-    CORNER_PAIR3(g10, b10, r, r.y, paired)
-    CORNER_PAIR3(g11, b11, r, r.ym, paired)
-    real B1, B0;
-    side_blend(r.v, r.w, g000_x, g010_x, g001_x, g011_x, g000_k, g010_k, g001_k, g011_k, A1, A0);
-    side_blend(r.v, r.w, g100_x, g110_x, g101_x, g111_x, g100_k, g110_k, g101_k, g111_k, &B1, &B0);
-    *D1 = B1 - *A1;
-    *D0 = B0 - B1 - *A0;
-}
-
-/* 2D: grad folded per P[X] + Y. */
-INLINE void cell2(int cx, int y0, int y1, real y, real ym, real v, const int paired,
-                  __global const int *perm, GRAD_PARAM, real *A1, real *A0, real *D1, real *D0)
-{
-    const int a0 = LOW16(perm[corner0(cx)]), a1 = LOW16(perm[corner1(cx)]);
-#if GRADIENTS_EDGES
-    const int e00 = grad[a0 + y0], e10 = grad[a1 + y0];
-    const int e01 = paired ? e00 : grad[a0 + y1], e11 = paired ? e10 : grad[a1 + y1];
-    const int at1 = paired ? 8 : 0;
-    *A1 = lerp(v, code_x(e00, 0), code_x(e01, at1));
-    *A0 = lerp(v, code_y(e00, 0) * y, code_y(e01, at1) * ym);
-    const real B1 = lerp(v, code_x(e10, 0), code_x(e11, at1));
-    const real B0 = lerp(v, code_y(e10, 0) * y, code_y(e11, at1) * ym);
-#else
-    __global const real *g00 = grad + 2 * (a0 + y0), *g01 = grad + 2 * (a0 + y1);
-    __global const real *g10 = grad + 2 * (a1 + y0), *g11 = grad + 2 * (a1 + y1);
-    *A1 = lerp(v, g00[0], g01[0]);
-    *A0 = lerp(v, g00[1] * y, g01[1] * ym);
-    const real B1 = lerp(v, g10[0], g11[0]), B0 = lerp(v, g10[1] * y, g11[1] * ym);
-#endif
-    *D1 = B1 - *A1;
-    *D0 = B0 - B1 - *A0;
-}
-
-/* 1D: grad folded per X. */
-INLINE void cell1(int cx, GRAD_PARAM, real *A1, real *A0, real *D1, real *D0)
-{
-#if GRADIENTS_EDGES
-    const real g0 = code_x(grad[corner0(cx)], 0), g1 = code_x(grad[corner1(cx)], 0);
-#else
-    const real g0 = grad[corner0(cx)], g1 = grad[corner1(cx)];
-#endif
-    *A1 = g0;
-    *A0 = (real)0;
-    *D1 = g1 - g0;
-    *D0 = -g1;
-}
+/* Cell constants from the planes at X0 (a1, a0) and X1 (b1, b0); the one expression for them. */
+#define DIFF_SLOPE(a1, b1) ((b1) - (a1))
+#define DIFF_OFFSET(a0, b1, b0) (((b0) - (b1)) - (a0))
 
 INLINE real along_x(real x, real A1, real A0, real D1, real D0)
 {
     return (A1 * x + A0) + fade(x) * (D1 * x + D0);
 }
 
-/* Per sample: the cell constants recomputed for every sample (vectorised over samples). */
+/* What a 3D row (fixed y, z) shares in one octave: corner indices and, per corner
+ * (y side, z side), its blend weight and that weight times its y and z offsets. */
+typedef struct {
+    int y0, y1, z0, z1;
+    real w00, w10, w01, w11, wy00, wy10, wy01, wy11, wz00, wz10, wz01, wz11;
+} row3_t;
+
+INLINE row3_t row3(int cy, real y, int cz, real z)
+{
+    row3_t r;
+    r.y0 = corner0(cy); r.y1 = corner1(cy); r.z0 = corner0(cz); r.z1 = corner1(cz);
+    const real v = fade(y), w = fade(z), ym = y - (real)1, zm = z - (real)1;
+    const real v0 = (real)1 - v, w0 = (real)1 - w;
+    r.w00 = v0 * w0; r.w10 = v * w0; r.w01 = v0 * w; r.w11 = v * w;
+    r.wy00 = r.w00 * y; r.wy10 = r.w10 * ym; r.wy01 = r.w01 * y; r.wy11 = r.w11 * ym;
+    r.wz00 = r.w00 * z; r.wz10 = r.w10 * z; r.wz01 = r.w01 * zm; r.wz11 = r.w11 * zm;
+    return r;
+}
+
+/* Plane constants of the plane whose hashed x is a = P[X] (3D: grad folded per P[P[X]+Y]+Z).
+ * PAIRED: y1 = y0 + 1 and z1 = z0 + 1; then, for the edge set, one entry of `cube` holds the
+ * codes of all four corners (the cube table below), else each corner is looked up. */
+#if GRADIENTS_EDGES
+#define CUBE_PARAM __global const int *cube
+/* The plane from four corner codes e<y side><z side>, code at bit at<..> of its entry. */
+INLINE void plane3_codes(const row3_t r, int e00, int at00, int e10, int at10, int e01, int at01, int e11, int at11,
+                         real *slope, real *offset)
+{
+    *slope = (r.w00 * code_x(e00, at00) + r.w10 * code_x(e10, at10)) + (r.w01 * code_x(e01, at01) + r.w11 * code_x(e11, at11));
+    *offset = ((r.wy00 * code_y(e00, at00) + r.wz00 * code_z(e00, at00)) + (r.wy10 * code_y(e10, at10) + r.wz10 * code_z(e10, at10)))
+            + ((r.wy01 * code_y(e01, at01) + r.wz01 * code_z(e01, at01)) + (r.wy11 * code_y(e11, at11) + r.wz11 * code_z(e11, at11)));
+}
+
+INLINE void plane3(int a, const row3_t r, const int paired, __global const int *perm, GRAD_PARAM, CUBE_PARAM,
+                   real *slope, real *offset)
+{
+    if (paired) {
+        const int e = cube[(r.z0 << 9) + a + r.y0];
+        plane3_codes(r, e, 0, e, 16, e, 8, e, 24, slope, offset);
+    } else {
+        const int b0 = LOW16(perm[a + r.y0]), b1 = LOW16(perm[a + r.y1]);
+        plane3_codes(r, grad[b0 + r.z0], 0, grad[b1 + r.z0], 0, grad[b0 + r.z1], 0, grad[b1 + r.z1], 0, slope, offset);
+    }
+}
+#else
+#define CUBE_PARAM __global const int *cube
+INLINE void plane3(int a, const row3_t r, const int paired, __global const int *perm, GRAD_PARAM, CUBE_PARAM,
+                   real *slope, real *offset)
+{
+    const int p = perm[a + r.y0];
+    const int b0 = LOW16(p), b1 = paired ? HIGH16(p) : LOW16(perm[a + r.y1]);
+    __global const real *g00 = grad + 4 * (b0 + r.z0), *g10 = grad + 4 * (b1 + r.z0);
+    __global const real *g01 = grad + 4 * (b0 + r.z1), *g11 = grad + 4 * (b1 + r.z1);
+    *slope = (r.w00 * g00[0] + r.w10 * g10[0]) + (r.w01 * g01[0] + r.w11 * g11[0]);
+    *offset = ((r.wy00 * g00[1] + r.wz00 * g00[2]) + (r.wy10 * g10[1] + r.wz10 * g10[2]))
+            + ((r.wy01 * g01[1] + r.wz01 * g01[2]) + (r.wy11 * g11[1] + r.wz11 * g11[2]));
+}
+#endif
+
+/* 2D rows: corner indices, per y side the blend weight and that weight times the y offset. */
+typedef struct {
+    int y0, y1;
+    real w0, w1, wy0, wy1;
+} row2_t;
+
+INLINE row2_t row2(int cy, real y)
+{
+    row2_t r;
+    r.y0 = corner0(cy); r.y1 = corner1(cy);
+    const real v = fade(y);
+    r.w0 = (real)1 - v; r.w1 = v; r.wy0 = r.w0 * y; r.wy1 = v * (y - (real)1);
+    return r;
+}
+
+/* 2D plane constants, grad folded per P[X] + Y. */
+INLINE void plane2(int a, const row2_t r, const int paired, GRAD_PARAM, real *slope, real *offset)
+{
+#if GRADIENTS_EDGES
+    const int e0 = grad[a + r.y0], e1 = paired ? e0 : grad[a + r.y1];
+    const int at = paired ? 8 : 0;
+    *slope = r.w0 * code_x(e0, 0) + r.w1 * code_x(e1, at);
+    *offset = r.wy0 * code_y(e0, 0) + r.wy1 * code_y(e1, at);
+#else
+    __global const real *g0 = grad + 2 * (a + r.y0), *g1 = grad + 2 * (a + r.y1);
+    *slope = r.w0 * g0[0] + r.w1 * g1[0];
+    *offset = r.wy0 * g0[1] + r.wy1 * g1[1];
+#endif
+}
+
+/* 1D plane constants, grad folded per X: the gradient itself, no offset. */
+INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
+{
+#if GRADIENTS_EDGES
+    *slope = code_x(grad[X], 0);
+#else
+    *slope = grad[X];
+#endif
+    *offset = (real)0;
+}
+
+/* The cell constants A1, A0, D1, D0 of packed (hashed) cell cx from its two planes. */
+#define CELL(PLANE, cx)                                                                         \
+    real A1, A0, D1, D0;                                                                        \
+    {                                                                                           \
+        real b1_, b0_;                                                                          \
+        PLANE(corner0(cx), &A1, &A0);                                                           \
+        PLANE(corner1(cx), &b1_, &b0_);                                                         \
+        D1 = DIFF_SLOPE(A1, b1_);                                                               \
+        D0 = DIFF_OFFSET(A0, b1_, b0_);                                                         \
+    }
+
 /* Loops whose every iteration walks a chain of dependent table gathers: two iterations
  * interleaved hide part of the gathers' latency (measured: +35% here; four spill registers). */
 #define GATHER_LOOP _Pragma("clang loop interleave_count(2)")
-#define PER_SAMPLE(CELL_CONSTANTS)                                                              \
+#define NO_PRAGMA
+
+/* for i in [first, last): SETUP, then this octave's share of VALUE into row[i]. */
+#define SAMPLE_LOOP(PRAGMA, first, last, SETUP, VALUE)                                          \
     {                                                                                           \
-        const int i_end = seg_start[s_end];                                                     \
-        if (o == 0) {                                                                           \
-            GATHER_LOOP                                                                         \
-            for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
-                const int cx = cells[i];                                                        \
-                real A1, A0, D1, D0;                                                            \
-                CELL_CONSTANTS;                                                                 \
-                row[i] = (real)0 + weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));    \
-            }                                                                                   \
-        } else {                                                                                \
-            GATHER_LOOP                                                                         \
-            for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
-                const int cx = cells[i];                                                        \
-                real A1, A0, D1, D0;                                                            \
-                CELL_CONSTANTS;                                                                 \
-                row[i] += weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));             \
-            }                                                                                   \
+    const int i_first = (first), i_last = (last); /* read once: a countable loop vectorises */  \
+    if (o == 0) {                                                                               \
+        PRAGMA                                                                                  \
+        for (int i = i_first; i < i_last; ++i) {                                                \
+            SETUP;                                                                              \
+            row[i] = (real)0 + weight * octave_value(VALUE);                                    \
         }                                                                                       \
+    } else {                                                                                    \
+        PRAGMA                                                                                  \
+        for (int i = i_first; i < i_last; ++i) {                                                \
+            SETUP;                                                                              \
+            row[i] += weight * octave_value(VALUE);                                             \
+        }                                                                                       \
+    }                                                                                           \
     }
 
-/* Per segment, in two passes over the chunk: the cell constants of every segment (one
- * vectorised loop over segments), then every sample from its segment's constants (one
- * vectorised loop over samples; seg_of[i] is sample i's segment within its chunk). */
-#define PER_SEGMENT(CELL_CONSTANTS)                                                             \
+/* Both planes of every sample's cell (vectorised over samples). */
+#define PER_SAMPLE(PLANE)                                                                       \
+    SAMPLE_LOOP(GATHER_LOOP, seg_start[s_begin], seg_start[s_end],                              \
+                const int cx = cells[i]; CELL(PLANE, cx),                                       \
+                along_x(fracs[i], A1, A0, D1, D0))
+
+/* Two passes over the chunk: the cell constants of every segment (one vectorised loop over
+ * segments), then every sample from its segment's constants (one over samples). */
+#define PER_SEGMENT(PLANE)                                                                      \
     {                                                                                           \
         GATHER_LOOP                                                                             \
         for (int s = s_begin; s < s_end; ++s) {                                                 \
             const int cx = cells[seg_start[s]];                                                 \
-            real A1, A0, D1, D0;                                                                \
-            CELL_CONSTANTS;                                                                     \
-            cA1[s - s_begin] = A1; cA0[s - s_begin] = A0;                                       \
-            cD1[s - s_begin] = D1; cD0[s - s_begin] = D0;                                       \
+            CELL(PLANE, cx)                                                                     \
+            cA1[s - s_begin] = A1;                                                              \
+            cA0[s - s_begin] = A0;                                                              \
+            cD1[s - s_begin] = D1;                                                              \
+            cD0[s - s_begin] = D0;                                                              \
         }                                                                                       \
-        const int i_end = seg_start[s_end];                                                     \
-        if (o == 0)                                                                             \
-            for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
-                const int q = segs[i];                                                          \
-                row[i] = (real)0 + weight * octave_value(along_x(fracs[i], cA1[q], cA0[q], cD1[q], cD0[q])); \
-            }                                                                                   \
-        else                                                                                    \
-            for (int i = seg_start[s_begin]; i < i_end; ++i) {                                  \
-                const int q = segs[i];                                                          \
-                row[i] += weight * octave_value(along_x(fracs[i], cA1[q], cA0[q], cD1[q], cD0[q])); \
-            }                                                                                   \
+        SAMPLE_LOOP(NO_PRAGMA, seg_start[s_begin], seg_start[s_end], const int q = segs[i],     \
+                    along_x(fracs[i], cA1[q], cA0[q], cD1[q], cD0[q]))                          \
     }
 
-/* Per segment, for long segments (many samples a cell): the cell constants once, then a
- * plain loop over the segment's samples, which the compiler vectorises. */
-#define PER_LONG_SEGMENT(CELL_CONSTANTS)                                                        \
+/* Segment by segment, for long segments: the cell constants once, then a plain loop over
+ * the segment's samples, which the compiler vectorises. */
+#define PER_LONG_SEGMENT(PLANE)                                                                 \
     for (int s = s_begin; s < s_end; ++s) {                                                     \
         const int start = seg_start[s], stop = seg_start[s + 1];                                \
         const int cx = cells[start];                                                            \
-        real A1, A0, D1, D0;                                                                    \
-        CELL_CONSTANTS;                                                                         \
-        if (o == 0)                                                                             \
-            for (int i = start; i < stop; ++i)                                                  \
-                row[i] = (real)0 + weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));    \
-        else                                                                                    \
-            for (int i = start; i < stop; ++i)                                                  \
-                row[i] += weight * octave_value(along_x(fracs[i], A1, A0, D1, D0));             \
+        CELL(PLANE, cx)                                                                         \
+        SAMPLE_LOOP(NO_PRAGMA, start, stop, NO_PRAGMA, along_x(fracs[i], A1, A0, D1, D0))       \
     }
+
+#define OCTAVE_PATHS(PAIRED_PLANE, ANY_PLANE, paired)                                           \
+    if (!(paired))                                                                              \
+        PER_SAMPLE(ANY_PLANE)                                                                   \
+    else if ((long_runs >> o) & 1)                                                              \
+        PER_LONG_SEGMENT(PAIRED_PLANE)                                                          \
+    else if ((coherent >> o) & 1)                                                               \
+        PER_SEGMENT(PAIRED_PLANE)                                                               \
+    else                                                                                        \
+        PER_SAMPLE(PAIRED_PLANE)
 
 #define CHUNK_CONSTANTS real cA1[RUN_CHUNK], cA0[RUN_CHUNK], cD1[RUN_CHUNK], cD0[RUN_CHUNK];
 
@@ -410,9 +438,12 @@ INLINE real along_x(real x, real A1, real A0, real D1, real D0)
     const int s_begin = chunk_first[o * (nchunks + 1) + c];                                     \
     const int s_end = chunk_first[o * (nchunks + 1) + c + 1];
 
-__kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks, const ulong coherent, const ulong long_runs,
-                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
-                         __global const int *restrict seg_of,
+#define RUNS_ARGS                                                                               \
+    const ulong coherent, const ulong long_runs,                                                  \
+    __global const int *restrict chunk_first, __global const int *restrict seg_start,           \
+    __global const int *restrict seg_of
+
+__kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks, RUNS_ARGS,
                          __global const int *restrict cell_x, __global const real *restrict frac_x,
                          __global const int *restrict perm, GRAD_TABLE,
                          __global const real *restrict weights)
@@ -422,22 +453,16 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
         return;
     __global real *row = out;
     CHUNK_CONSTANTS
+#define PLANE1(X, s1, s0) plane1(X, grad, s1, s0)
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         OCTAVE_SETUP
-        if ((long_runs >> o) & 1)
-            PER_LONG_SEGMENT(cell1(cx, grad, &A1, &A0, &D1, &D0))
-        else if ((coherent >> o) & 1)
-            PER_SEGMENT(cell1(cx, grad, &A1, &A0, &D1, &D0))
-        else
-            PER_SAMPLE(cell1(cx, grad, &A1, &A0, &D1, &D0))
+        OCTAVE_PATHS(PLANE1, PLANE1, 1)
     }
+#undef PLANE1
 }
 
-__kernel void grid2_runs(__global real *restrict out, const int nx, const int ny, const int nchunks,
-                         const ulong coherent, const ulong long_runs,
-                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
-                         __global const int *restrict seg_of,
+__kernel void grid2_runs(__global real *restrict out, const int nx, const int ny, const int nchunks, RUNS_ARGS,
                          __global const int *restrict cell_x, __global const real *restrict frac_x,
                          __global const int *restrict cell_y, __global const real *restrict frac_y,
                          __global const int *restrict perm, GRAD_TABLE,
@@ -448,31 +473,24 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
         return;
     __global real *row = out + (long)j * nx;
     CHUNK_CONSTANTS
+#define PLANE2_PAIRED(a, s1, s0) plane2(a, r, 1, grad, s1, s0)
+#define PLANE2_ANY(a, s1, s0) plane2(a, r, 0, grad, s1, s0)
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         OCTAVE_SETUP
-        const int cy = cell_y[o * ny + j];
-        const int y0 = corner0(cy), y1 = corner1(cy);
-        const real y = frac_y[o * ny + j], ym = y - (real)1, v = fade(y);
-        if (!next_corner(y0, y1))
-            PER_SAMPLE(cell2(cx, y0, y1, y, ym, v, 0, perm, grad, &A1, &A0, &D1, &D0))
-        else if ((long_runs >> o) & 1)
-            PER_LONG_SEGMENT(cell2(cx, y0, y1, y, ym, v, 1, perm, grad, &A1, &A0, &D1, &D0))
-        else if ((coherent >> o) & 1)
-            PER_SEGMENT(cell2(cx, y0, y1, y, ym, v, 1, perm, grad, &A1, &A0, &D1, &D0))
-        else
-            PER_SAMPLE(cell2(cx, y0, y1, y, ym, v, 1, perm, grad, &A1, &A0, &D1, &D0))
+        const row2_t r = row2(cell_y[o * ny + j], frac_y[o * ny + j]);
+        OCTAVE_PATHS(PLANE2_PAIRED, PLANE2_ANY, next_corner(r.y0, r.y1))
     }
+#undef PLANE2_PAIRED
+#undef PLANE2_ANY
 }
 
 __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nchunks,
-                         const ulong coherent, const ulong long_runs,
-                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
-                         __global const int *restrict seg_of,
+                         RUNS_ARGS,
                          __global const int *restrict cell_x, __global const real *restrict frac_x,
                          __global const int *restrict cell_y, __global const real *restrict frac_y,
                          __global const int *restrict cell_z, __global const real *restrict frac_z,
-                         __global const int *restrict perm, GRAD_TABLE,
+                         __global const int *restrict perm, GRAD_TABLE, __global const int *restrict cube,
                          __global const real *restrict weights)
 {
     const int c = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
@@ -480,19 +498,16 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
         return;
     __global real *row = out + ((long)k * ny + j) * nx;
     CHUNK_CONSTANTS
+#define PLANE3_PAIRED(a, s1, s0) plane3(a, r, 1, perm, grad, cube, s1, s0)
+#define PLANE3_ANY(a, s1, s0) plane3(a, r, 0, perm, grad, cube, s1, s0)
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         OCTAVE_SETUP
-        const row_t r = row_of(cell_y[o * ny + j], frac_y[o * ny + j], cell_z[o * nz + k], frac_z[o * nz + k]);
-        if (!(next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1)))
-            PER_SAMPLE(cell3(cx, r, 0, perm, grad, &A1, &A0, &D1, &D0))
-        else if ((long_runs >> o) & 1)
-            PER_LONG_SEGMENT(cell3(cx, r, 1, perm, grad, &A1, &A0, &D1, &D0))
-        else if ((coherent >> o) & 1)
-            PER_SEGMENT(cell3(cx, r, 1, perm, grad, &A1, &A0, &D1, &D0))
-        else
-            PER_SAMPLE(cell3(cx, r, 1, perm, grad, &A1, &A0, &D1, &D0))
+        const row3_t r = row3(cell_y[o * ny + j], frac_y[o * ny + j], cell_z[o * nz + k], frac_z[o * nz + k]);
+        OCTAVE_PATHS(PLANE3_PAIRED, PLANE3_ANY, next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1))
     }
+#undef PLANE3_PAIRED
+#undef PLANE3_ANY
 }
 
 #endif /* GRID_RUNS */
@@ -504,33 +519,41 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
  * coordinates, whichever grid implementation it uses. */
 
 #if GRID_RUNS
-#define POINT_TABLES __global const int *perm, GRAD_PARAM
+#define POINT_TABLES __global const int *perm, GRAD_PARAM, CUBE_PARAM
 
 INLINE real point1(int cx, real x, POINT_TABLES)
 {
-    real A1, A0, D1, D0;
-    cell1(cx, grad, &A1, &A0, &D1, &D0);
+#define PLANE1(X, s1, s0) plane1(X, grad, s1, s0)
+    CELL(PLANE1, cx)
+#undef PLANE1
     return along_x(x, A1, A0, D1, D0);
 }
 
 INLINE real point2(int cx, int cy, real x, real y, POINT_TABLES)
 {
-    real A1, A0, D1, D0;
-    cell2(cx, corner0(cy), corner1(cy), y, y - (real)1, fade(y), 0, perm, grad, &A1, &A0, &D1, &D0);
+    const row2_t r = row2(cy, y);
+#define PLANE2_ANY(a, s1, s0) plane2(a, r, 0, grad, s1, s0)
+    CELL(PLANE2_ANY, cx)
+#undef PLANE2_ANY
     return along_x(x, A1, A0, D1, D0);
 }
 
 INLINE real point3(int cx, int cy, int cz, real x, real y, real z, POINT_TABLES)
 {
-    real A1, A0, D1, D0;
-    cell3(cx, row_of(cy, y, cz, z), 0, perm, grad, &A1, &A0, &D1, &D0);
+    const row3_t r = row3(cy, y, cz, z);
+#define PLANE3_ANY(a, s1, s0) plane3(a, r, 0, perm, grad, cube, s1, s0)
+    CELL(PLANE3_ANY, cx)
+#undef PLANE3_ANY
     return along_x(x, A1, A0, D1, D0);
 }
 #else
-#define POINT_TABLES __global const uchar *perm, __global const real *grad
-#define point1 noise1
-#define point2 noise2
-#define point3 noise3
+#define POINT_TABLES __global const uchar *perm, __global const real *grad, __global const int *cube
+INLINE real point1(int cx, real x, POINT_TABLES) { return noise1(cx, x, perm, grad); }
+INLINE real point2(int cx, int cy, real x, real y, POINT_TABLES) { return noise2(cx, cy, x, y, perm, grad); }
+INLINE real point3(int cx, int cy, int cz, real x, real y, real z, POINT_TABLES)
+{
+    return noise3(cx, cy, cz, x, y, z, perm, grad);
+}
 #endif
 
 __kernel void points(__global real *out, const long n, const int dim,
@@ -545,12 +568,12 @@ __kernel void points(__global real *out, const long n, const int dim,
         const long base = (long)o * dim * n + p;
         real value;
         if (dim == 1)
-            value = point1(cells[base], fracs[base], perm, grad);
+            value = point1(cells[base], fracs[base], perm, grad, cube);
         else if (dim == 2)
-            value = point2(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad);
+            value = point2(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad, cube);
         else
             value = point3(cells[base], cells[base + n], cells[base + 2 * n],
-                           fracs[base], fracs[base + n], fracs[base + 2 * n], perm, grad);
+                           fracs[base], fracs[base + n], fracs[base + 2 * n], perm, grad, cube);
         acc += weights[o] * octave_value(value);
     }
     out[p] = acc;

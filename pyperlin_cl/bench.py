@@ -52,7 +52,7 @@ OCTAVE_CHOICES = (1, 4, 8)
 # roofline is optimistic for sparse octaves, where gathers dominate.
 DIRECT_OPS = {1: 12, 2: 30, 3: 56}          # fades, corner dots, lerps, accumulate
 RUNS_SAMPLE_OPS = 9                          # fade (5), two linear parts and the blend (3), accumulate
-RUNS_CELL_OPS = {1: 3, 2: 12, 3: 44}         # per lattice cell of a row: corner parts, y/z blends
+RUNS_CELL_OPS = {1: 4, 2: 18, 3: 50}         # per lattice cell of a row: two planes (3D: 12 products, 12 conversions each), two differences
 
 
 @dataclass

@@ -19,7 +19,8 @@ import pyopencl.array as cl_array
 from . import checks, lattice
 from .device import POCL_PLATFORM, DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
-from .runs import chunk_count, coherent_octaves, folded_gradients, long_run_octaves, paired_perm, segments
+from .runs import (chunk_count, cube_codes, folded_gradients, hashed_cells, long_run_octaves, paired_perm, coherent_octaves,
+                   segments)
 from .tables import Tables
 from .tiling import tile_shape, tiles
 from .variants import Variant
@@ -211,17 +212,21 @@ class Noise:
         flags = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
         return cl.Buffer(self.context, flags, hostbuf=np.ascontiguousarray(array))
 
-    def _tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer]:
-        """The permutation and gradient tables this Noise's program reads (grids and points).
+    def _tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer, cl.Buffer]:
+        """The permutation, gradient and cube tables this Noise's program reads (grids, points).
 
         ``direct``: perm as uint8 and the gradient table as it is; ``runs``: perm in int32
-        pairs and the gradients folded per partial hash (:mod:`pyperlin_cl.runs`).
+        pairs, the gradients folded per partial hash and, in 3D, the four corner codes of
+        every plane (:mod:`pyperlin_cl.runs`). The cube table is a placeholder elsewhere.
         """
         if dim not in self._tables_on_device:
             perm, grad = self.tables.device_arrays(dim, self.dtype)
+            cube = np.zeros(1, dtype=np.int32)
             if self.impl == "runs":
+                if dim == 3:
+                    cube = cube_codes(perm, self.variant.gradients)
                 perm, grad = paired_perm(perm), folded_gradients(perm, self.variant.gradients, dim, grad, self.dtype)
-            self._tables_on_device[dim] = (self._upload(perm), self._upload(grad))
+            self._tables_on_device[dim] = (self._upload(perm), self._upload(grad), self._upload(cube))
         return self._tables_on_device[dim]
 
     def _axis_periods(self, dim: int) -> list[int | None]:
@@ -240,7 +245,7 @@ class Noise:
         result = np.empty(n, dtype=self.dtype)
         if n == 0:
             return result
-        perm_buf, grad_buf = self._tables_for(dim)
+        perm_buf, grad_buf, cube_buf = self._tables_for(dim)
         periods = self._axis_periods(dim)
         per_point = self.dtype.itemsize + self.octaves * dim * (4 + self.dtype.itemsize)
         chunk = max(1, self.max_tile_bytes // per_point)
@@ -249,8 +254,11 @@ class Noise:
             stop = min(n, start + chunk)
             cells, fractions = lattice.point_tables(pts[start:stop], self.octaves, self.lacunarity,
                                                     periods, self.dtype)
+            if self.impl == "runs" and dim > 1:
+                per_axis = cells.reshape(self.octaves, dim, -1)
+                per_axis[:, 0] = hashed_cells(per_axis[:, 0], self.tables.perm)
             self.program.launch(self.queue, "points", (stop - start,), out_buf, stop - start, dim,
-                                self._upload(cells), self._upload(fractions), perm_buf, grad_buf,
+                                self._upload(cells), self._upload(fractions), perm_buf, grad_buf, cube_buf,
                                 self._weights)
             cl.enqueue_copy(self.queue, result[start:stop], out_buf)
         return result
@@ -381,7 +389,8 @@ class Noise:
     def _run_grid(self, buffer: cl.Buffer, region: tuple[slice, ...], origin, step) -> cl.Event:
         """Launch the grid kernel for one C-ordered block ``region`` into ``buffer``."""
         dim = len(region)
-        perm_buf, grad_buf = self._tables_for(dim)
+        perm_buf, grad_buf, cube_buf = self._tables_for(dim)
+        cube_arg = [cube_buf] if dim == 3 and self.impl == "runs" else []
         periods = self._axis_periods(dim)
         region_xyz = tuple(reversed(region))
         sizes = [s.stop - s.start for s in region_xyz]
@@ -390,9 +399,11 @@ class Noise:
         for axis in range(dim):
             cells, fractions = lattice.axis_tables(origin[axis], step[axis], region_xyz[axis].start, sizes[axis],
                                                    self.octaves, self.lacunarity, periods[axis], self.dtype)
-            axis_args += [self._upload(cells), self._upload(fractions)]
             if axis == 0:
+                if self.impl == "runs" and dim > 1:
+                    cells = hashed_cells(cells, self.tables.perm)
                 x_cells = cells
+            axis_args += [self._upload(cells), self._upload(fractions)]
         name = self.program.grid_kernel_name(dim)
         if self.impl == "direct":
             return self.program.launch(self.queue, name, tuple(sizes), buffer, *sizes, *axis_args,
@@ -403,7 +414,7 @@ class Noise:
         long_runs = long_run_octaves(step[0], self.lacunarity, self.octaves)
         return self.program.launch(self.queue, name, (nchunks, *sizes[1:]), buffer, *sizes, nchunks, coherent,
                                    long_runs, self._upload(chunk_first), self._upload(seg_start),
-                                   self._upload(seg_of), *axis_args, perm_buf, grad_buf, self._weights)
+                                   self._upload(seg_of), *axis_args, perm_buf, grad_buf, *cube_arg, self._weights)
 
     def _host_output(self, shape: tuple[int, ...], out) -> np.ndarray:
         if out is None:

@@ -80,9 +80,9 @@ class NoiseProgram:
         "runs": {
             "grid1_runs": [None, np.int32, np.int32, np.uint64, np.uint64] + [None] * 8,
             "grid2_runs": [None, np.int32, np.int32, np.int32, np.uint64, np.uint64] + [None] * 10,
-            "grid3_runs": [None, np.int32, np.int32, np.int32, np.int32, np.uint64, np.uint64] + [None] * 12,
+            "grid3_runs": [None, np.int32, np.int32, np.int32, np.int32, np.uint64, np.uint64] + [None] * 13,
         },
-        "common": {"points": [None, np.int64, np.int32] + [None] * 5},
+        "common": {"points": [None, np.int64, np.int32] + [None] * 6},
     }
 
     def __init__(self, context: cl.Context, options: BuildOptions) -> None:

@@ -76,6 +76,17 @@ def segments(cells: np.ndarray, nx: int, octaves: int, chunk: int = RUN_CHUNK
     return (np.concatenate(firsts).astype(np.int32), np.concatenate(starts).astype(np.int32), seg_of.ravel())
 
 
+def hashed_cells(cells: np.ndarray, perm: np.ndarray) -> np.ndarray:
+    """Packed cells ``x0 | x1 << 8`` with the first hash done: ``P[x0] | P[x1] << 8``.
+
+    The 2D and 3D ``runs`` kernels read x cells in this form (one dependent table lookup
+    fewer per cell). P is a permutation, so distinct cells stay distinct.
+    """
+    cells = np.asarray(cells, dtype=np.int32)
+    p = np.asarray(perm, dtype=np.int32)[:256]
+    return p[cells & 255] | (p[cells >> 8] << 8)
+
+
 def paired_perm(perm: np.ndarray) -> np.ndarray:
     """``P[i] | P[i + 1] << 16`` for the doubled permutation (index taken mod 512, int32)."""
     p = np.asarray(perm, dtype=np.int64)
@@ -98,14 +109,10 @@ def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarr
     ``perm`` is the doubled permutation (512 entries), ``table`` the doubled random-gradient
     table (512 x dim); edge vectors are :data:`pyperlin_cl.tables.EDGE_GRADIENTS`.
     """
-    from .tables import EDGE_GRADIENTS
-
     index = np.arange(2 * 256)
     p = np.asarray(perm, dtype=np.int64)
     if gradients == "edges":
-        hashed = {3: p[index], 2: p[p[index]], 1: p[p[p[index]]]}[dim]
-        vectors = np.asarray(EDGE_GRADIENTS, dtype=np.int64)[hashed & 15] & 3  # 2-bit two's complement
-        codes = vectors[:, 0] | (vectors[:, 1] << 2) | (vectors[:, 2] << 4)
+        codes = edge_codes(perm, dim)
         return (codes | (np.roll(codes, -1) << 8)).astype(np.int32)
     rows = np.asarray(table, dtype=np.float64).reshape(2 * 256, dim)
     vectors = {3: rows[index], 2: rows[p[index]], 1: rows[p[index]]}[dim]
@@ -113,6 +120,39 @@ def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarr
     folded = np.zeros((2 * 256, width), dtype=dtype)
     folded[:, :dim] = vectors
     return folded.ravel()
+
+
+def edge_codes(perm: np.ndarray, dim: int) -> np.ndarray:
+    """The 6-bit code ``gx | gy << 2 | gz << 4`` (2-bit two's complement) of the edge gradient
+    at every partial hash 0..511 (3D ``P[P[X]+Y]+Z``, 2D ``P[X]+Y``, 1D ``X``; int64)."""
+    from .tables import EDGE_GRADIENTS
+
+    index = np.arange(2 * 256)
+    p = np.asarray(perm, dtype=np.int64)
+    hashed = {3: p[index], 2: p[p[index]], 1: p[p[p[index]]]}[dim]
+    vectors = np.asarray(EDGE_GRADIENTS, dtype=np.int64)[hashed & 15] & 3
+    return vectors[:, 0] | (vectors[:, 1] << 2) | (vectors[:, 2] << 4)
+
+
+def cube_codes(perm: np.ndarray, gradients: str) -> np.ndarray:
+    """The codes of the four corners (y0/y1 x z0/z1) of a lattice plane, in one int32 each.
+
+    Entry ``z0 * 512 + i`` (``i = P[X] + y0`` in 0..511) holds, for b0 = P[i] and
+    b1 = P[i + 1], the codes (:func:`edge_codes`, 3D) at b0 + z0, b0 + z0 + 1, b1 + z0 and
+    b1 + z0 + 1 in bits 0, 8, 16 and 24: on rows with y1 = y0 + 1 and z1 = z0 + 1 (all rows
+    but a period's wrap rows), the 3D ``runs`` kernels read a plane's four gradients with
+    one load (512 KiB, the cache-friendly way round: one row reads one 2 KiB slice). The
+    random-gradient set does not use it (one placeholder entry).
+    """
+    if gradients != "edges":
+        return np.zeros(1, dtype=np.int32)
+    codes = edge_codes(perm, 3)
+    p = np.asarray(perm, dtype=np.int64)
+    i = np.arange(2 * 256)
+    b0, b1 = p[i], p[(i + 1) % (2 * 256)]
+    z0 = np.arange(256)[:, None]
+    cube = codes[b0 + z0] | (codes[b0 + z0 + 1] << 8) | (codes[b1 + z0] << 16) | (codes[b1 + z0 + 1] << 24)
+    return cube.astype(np.int32).ravel()
 
 
 #: An octave is computed segment by segment when its cells hold at least this many samples
