@@ -210,3 +210,32 @@ def test_impl_survives_parameters_and_pickle(queue, impl):
     again = pickle.loads(pickle.dumps(noise))
     assert again.impl_requested == impl and again.impl == noise.impl
     assert pn.Noise.from_parameters(noise.parameters(), device=queue).impl == noise.impl
+
+
+def _decode(code: int) -> tuple[int, int, int]:
+    """A 6-bit gradient code (gx | gy << 2 | gz << 4, 2-bit two's complement) as a vector."""
+    return tuple(((code >> shift) & 3) - 4 * (((code >> shift) & 2) == 2) for shift in (0, 2, 4))
+
+
+@pytest.mark.parametrize("seed", [0, 7])
+def test_cube_table_holds_each_planes_four_reference_gradients(seed):
+    """Entry z0 * 512 + P[X] + y0 holds the reference gradients of the corners
+    (X, y0 / y0 + 1, z0 / z0 + 1), in the bit positions the 3D runs kernel reads."""
+    tables = pn.Tables.from_seed(seed)
+    perm = np.array(tables.perm + tables.perm)
+    cube = runs.cube_codes(perm, "edges")
+    rng = np.random.default_rng(seed)
+    for X, y0, z0 in rng.integers(0, 256, size=(200, 3)):
+        entry = int(cube[z0 * 512 + tables.perm[X] + y0])
+        corners = {0: (y0, z0), 8: (y0, z0 + 1), 16: (y0 + 1, z0), 24: (y0 + 1, z0 + 1)}
+        for bit, (y, z) in corners.items():
+            expected = R.edge_gradient(tables, (int(X), int(y) % 256, int(z) % 256))
+            assert _decode((entry >> bit) & 63) == tuple(int(c) for c in expected), (X, y0, z0, bit)
+
+
+def test_hashed_cells_do_the_first_lookup():
+    tables = pn.Tables.from_seed(3)
+    cells = np.array([0 | 1 << 8, 254 | 255 << 8, 255 | 0 << 8, 17 | 5 << 8], dtype=np.int32)
+    hashed = runs.hashed_cells(cells, np.array(tables.perm + tables.perm))
+    for cell, h in zip(cells, hashed):
+        assert h & 255 == tables.perm[cell & 255] and h >> 8 == tables.perm[cell >> 8]
