@@ -7,6 +7,7 @@ One run measures, on the chosen device:
   array, end-to-end ``grid()`` into a fresh one, and the program build time (cold, after
   :func:`~pyperlin_cl.program.clear_program_cache`, and cached); a warm-up, then the median,
   min and max of ``--repeat`` runs, in Msamples/s;
+* the first grid of a machine's first run, in a child process with empty compiler caches;
 * peers on the same grid spacing (each optional: the ``bench`` extra installs them):
   ``noise`` (``pnoise*`` in a Python loop, on a subgrid), ``pyfastnoiselite``
   (``gen_from_coords``, on a slab), ``vnoise`` (vectorised numpy, on a subgrid);
@@ -287,6 +288,41 @@ def measure_overhead(queue: cl.CommandQueue, repeats: int) -> dict:
     return result
 
 
+#: A child process's script for :func:`measure_first_build`: import, construct, first 32^3 grid.
+_FIRST_BUILD_SCRIPT = """
+import json, sys, time
+start = time.perf_counter()
+import pyperlin_cl
+imported = time.perf_counter()
+noise = pyperlin_cl.Noise("improved", octaves=int(sys.argv[2]), device=sys.argv[1] or None)
+built = time.perf_counter()
+noise.grid((32, 32, 32), step=1 / 8)
+print(json.dumps({"import_s": imported - start, "construct_s": built - imported,
+                  "first_grid_s": time.perf_counter() - built}))
+"""
+
+
+def measure_first_build(device: str | None, octave_counts: list[int]) -> dict:
+    """The first grid of a machine's first run: in a child process whose OpenCL compiler
+    caches are empty (a fresh PoCL cache directory, pyopencl's and NVIDIA's caches off), the
+    seconds to import, to construct an improved float32 Noise, and for its first 32^3 grid
+    (where PoCL compiles the kernel for its launch). Later processes find their kernels in
+    the caches (the ``build cold`` column)."""
+    import subprocess
+    import tempfile
+
+    result = {}
+    for octaves in octave_counts:
+        with tempfile.TemporaryDirectory() as cache:
+            env = dict(os.environ, POCL_CACHE_DIR=cache, PYOPENCL_NO_CACHE="1", CUDA_CACHE_DISABLE="1")
+            child = subprocess.run([sys.executable, "-c", _FIRST_BUILD_SCRIPT, device or "", str(octaves)],
+                                   capture_output=True, text=True, env=env, timeout=600)
+        if child.returncode != 0:
+            raise RuntimeError(f"the first-build probe failed: {child.stderr.strip()[-2000:]}")
+        result[str(octaves)] = json.loads(child.stdout.strip().splitlines()[-1])
+    return result
+
+
 # --- peers -----------------------------------------------------------------------------------
 
 
@@ -432,6 +468,7 @@ def run_benchmark(args) -> dict:
         limits[dtype] = measure_limits(queue, dtype, samples, args.repeat)
 
     overhead = measure_overhead(queue, args.repeat)
+    first_build = measure_first_build(args.device, sorted({c.octaves for c in cases}))
     peers: dict[str, dict] = {}
     if not args.no_peers:
         for dim, octaves in sorted({(c.dim, c.octaves) for c in cases}):
@@ -460,7 +497,7 @@ def run_benchmark(args) -> dict:
                     "kernel": case.results["kernel"]["median"] / peer["median"],
                     "e2e_reused": case.results["e2e_reused"]["median"] / peer["median"]}
     return {"machine": info, "cells_per_axis": CELLS_PER_AXIS, "repeats": args.repeat, "limits": limits,
-            "overhead_32cubed": overhead, "peers": peers, "cases": [asdict(c) | {"label": c.label} for c in cases]}
+            "overhead_32cubed": overhead, "first_build": first_build, "peers": peers, "cases": [asdict(c) | {"label": c.label} for c in cases]}
 
 
 def markdown(report: dict) -> str:
@@ -477,6 +514,10 @@ def markdown(report: dict) -> str:
     lines.append("32³ grid, improved float32: " + "; ".join(
         f"{impl}: new Noise's first grid {o['first_grid_s']:.3f} s, later calls {1e3 * o['per_call_s']:.2f} ms "
         f"(min {1e3 * o['per_call_min_s']:.2f})" for impl, o in report["overhead_32cubed"].items()))
+    lines.append("First run on a machine (a process with empty compiler caches; improved float32, "
+                 "default implementation, 32³): " + "; ".join(
+                     f"{octaves} oct: import {b['import_s']:.2f} s, Noise {b['construct_s']:.2f} s, "
+                     f"first grid {b['first_grid_s']:.2f} s" for octaves, b in report["first_build"].items()))
     if report["peers"]:
         lines.append("")
         lines.append("Peers (Ms/s): " + "; ".join(

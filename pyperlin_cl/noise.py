@@ -19,9 +19,10 @@ import pyopencl.array as cl_array
 from . import checks, lattice
 from .device import POCL_PLATFORM, DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
-from .runs import (chunk_count, cube_codes, folded_gradients, hashed_cells, long_run_octaves, paired_perm, coherent_octaves,
-                   segments)
-from .tables import Tables
+from .reference import octave_period
+from .runs import (chunk_count, coherent_octaves, cube_codes, folded_gradients, hashed_cells, long_run_octaves,
+                   paired_perm, segments)
+from .tables import TABLE_SIZE, Tables
 from .tiling import tile_shape, tiles
 from .variants import Variant
 
@@ -123,11 +124,12 @@ class Noise:
         self._writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
             POCL_PLATFORM in self.device.platform.name.lower()
         options = BuildOptions(self.variant, self.dtype == np.float64, self.octaves, self.fractal == "turbulence",
-                               self.impl)
+                               self.impl, fp64=supports_fp64(self.device))
         self.program = get_program(self.context, options)
         weights = np.array([self.gain**o for o in range(self.octaves)], dtype=np.float64)
         self._weights = self._upload((weights / weights.sum()).astype(self.dtype))
-        self._tables_on_device: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
+        self._tables_on_device: dict[int, tuple[cl.Buffer, cl.Buffer, cl.Buffer]] = {}
+        self._split_buffers: tuple[cl.Buffer, cl.Buffer] | None = None
 
     # --- construction helpers -----------------------------------------------------------
 
@@ -342,9 +344,11 @@ class Noise:
         shape = result.shape
         dim = len(shape)
         itemsize = self.dtype.itemsize
-        # 1D tiles also hold per-sample lattice tables (cells, fractions; segment indices for runs)
+        # 1D tiles split on the host also hold per-sample lattice tables (cells, fractions;
+        # segment indices for runs)
         per_octave = 4 + itemsize + (4 if self.impl == "runs" else 0)
-        per_sample = itemsize + (self.octaves * per_octave if dim == 1 else 0)
+        tables_per_sample = dim == 1 and not self._splits_in_kernel(origin[0], step[0], offset[0], shape[0])
+        per_sample = itemsize + (self.octaves * per_octave if tables_per_sample else 0)
         block = tile_shape(shape, self.max_tile_bytes // per_sample)
         in_place = self._writes_in_place
         # the runs kernels accumulate octaves in the output: they read it back
@@ -386,9 +390,35 @@ class Noise:
                 cl.enqueue_copy(self.queue, host_tile, device_buf)
                 view[...] = host_tile
 
+    def _splits_in_kernel(self, origin: float, step: float, start: int, count: int) -> bool:
+        """Whether 1D samples start..start+count-1 are split into cells and fractions by the
+        kernel (``grid1_split``: devices with float64, every scaled coordinate below 2**51)
+        rather than from per-sample tables built on the host. Both give the same bits."""
+        if "grid1_split" not in self.program.kernels or count == 0:
+            return False
+        ends = (origin + start * step, origin + (start + count - 1) * step)
+        top_frequency = max(self.lacunarity**o for o in range(self.octaves))
+        return max(abs(e) for e in ends) * top_frequency < 2.0**51
+
+    def _split_constants(self) -> tuple[cl.Buffer, cl.Buffer]:
+        """Per octave, the frequency and the x modulus (period, or 256) for grid1_split."""
+        if self._split_buffers is None:
+            period = self._axis_periods(1)[0]
+            frequency = [1.0] + [self.lacunarity**o for o in range(1, self.octaves)]
+            modulus = [float(octave_period(period, self.lacunarity, o) or TABLE_SIZE) for o in range(self.octaves)]
+            self._split_buffers = (self._upload(np.array(frequency, dtype=np.float64)),
+                                   self._upload(np.array(modulus, dtype=np.float64)))
+        return self._split_buffers
+
     def _run_grid(self, buffer: cl.Buffer, region: tuple[slice, ...], origin, step) -> cl.Event:
         """Launch the grid kernel for one C-ordered block ``region`` into ``buffer``."""
         dim = len(region)
+        if dim == 1:
+            start, count = region[0].start, region[0].stop - region[0].start
+            if self._splits_in_kernel(origin[0], step[0], start, count):
+                return self.program.launch(self.queue, "grid1_split", (count,), buffer, count, start,
+                                           float(origin[0]), float(step[0]), *self._split_constants(),
+                                           *self._tables_for(1), self._weights)
         perm_buf, grad_buf, cube_buf = self._tables_for(dim)
         cube_arg = [cube_buf] if dim == 3 and self.impl == "runs" else []
         periods = self._axis_periods(dim)

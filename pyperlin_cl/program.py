@@ -46,6 +46,8 @@ class BuildOptions:
     octaves: int
     turbulence: bool
     impl: str = "direct"
+    #: the device does float64: the program also has grid1_split (1D grids split in the kernel)
+    fp64: bool = False
 
     def __post_init__(self) -> None:
         if self.impl not in GRID_IMPLS:
@@ -61,6 +63,7 @@ class BuildOptions:
             f"-DTURBULENCE={int(self.turbulence)}",
             f"-DGRID_RUNS={int(self.impl == 'runs')}",
             f"-DRUN_CHUNK={RUN_CHUNK}",
+            f"-DHAS_FP64={int(self.fp64)}",
         ]
 
 
@@ -83,6 +86,7 @@ class NoiseProgram:
             "grid3_runs": [None, np.int32, np.int32, np.int32, np.int32, np.uint64, np.uint64] + [None] * 13,
         },
         "common": {"points": [None, np.int64, np.int32] + [None] * 6},
+        "fp64": {"grid1_split": [None, np.int64, np.int64, np.float64, np.float64] + [None] * 6},
     }
 
     def __init__(self, context: cl.Context, options: BuildOptions) -> None:
@@ -97,7 +101,9 @@ class NoiseProgram:
         # Only the kernels are kept: pyopencl's Program holds its Context, and a cached value
         # holding its own weak key would keep every context (and its programs) alive forever.
         self.kernels: dict[str, cl.Kernel] = {}
-        for name, dtypes in {**self._SCALARS[options.impl], **self._SCALARS["common"]}.items():
+        scalars = {**self._SCALARS[options.impl], **self._SCALARS["common"],
+                   **(self._SCALARS["fp64"] if options.fp64 else {})}
+        for name, dtypes in scalars.items():
             kernel = getattr(program, name)
             kernel.set_scalar_arg_dtypes(dtypes)
             self.kernels[name] = kernel

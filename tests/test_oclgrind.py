@@ -39,7 +39,9 @@ FRACTALS = {
 #: Further Noise options each case runs under (e.g. a choice of kernel implementation): one entry each.
 NOISE_OPTIONS = {"default": {}, "direct": {"impl": "direct"}}
 
-GRIDS = [((11,), -3.3, 0.37), ((5, 6), (1.2, -7.5), (0.41, 0.29)),
+#: The second 1D grid lies beyond 2**51, where 1D grids are split on the host (per-sample
+#: tables and the grid1 kernels) rather than in the kernel (grid1_split).
+GRIDS = [((11,), -3.3, 0.37), ((9,), 3.0e15 + 0.5, 1.5), ((5, 6), (1.2, -7.5), (0.41, 0.29)),
          ((3, 4, 5), (0.3, -2.2, 9.1), (0.45, 0.31, 0.52))]
 
 
@@ -48,7 +50,8 @@ def workloads(dtype: str, octaves: int) -> list[dict]:
     itemsize = np.dtype(dtype).itemsize
     work = []
     for shape, origin, step in GRIDS:
-        per_sample = itemsize + (octaves * (4 + itemsize) if len(shape) == 1 else 0)
+        host_split = len(shape) == 1 and abs(origin) >= 2.0**50
+        per_sample = itemsize + (octaves * (8 + itemsize) if host_split else 0)
         for tile_samples in (None, 4, 1):
             work.append(dict(kind="grid", shape=shape, origin=origin, step=step,
                              max_tile_bytes=None if tile_samples is None else tile_samples * per_sample))
