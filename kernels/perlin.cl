@@ -387,6 +387,28 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
     }                                                                                           \
     }
 
+/* The plane constants of all 256 hashed x planes of this row (a = P[X] in 0..255; a
+ * vectorised loop, over consecutive table entries), then every sample's cell constants from
+ * its two planes (gathers from that private table). A row of 256 samples whose cells are a
+ * cell or more apart needs up to 512 planes: the table halves the planes computed. */
+#if RUN_CHUNK < 256
+#error "the runs kernels keep a 256-entry plane table in their chunk arrays"
+#endif
+#define PER_ROW_TABLE(PLANE)                                                                    \
+    {                                                                                           \
+        for (int a = 0; a < 256; ++a) {                                                         \
+            real s1, s0;                                                                        \
+            PLANE(a, &s1, &s0);                                                                 \
+            cA1[a] = s1;                                                                        \
+            cA0[a] = s0;                                                                        \
+        }                                                                                       \
+        SAMPLE_LOOP(NO_PRAGMA, seg_start[s_begin], seg_start[s_end],                            \
+                    const int cx = cells[i];                                                    \
+                    const real a1 = cA1[corner0(cx)]; const real a0 = cA0[corner0(cx)];         \
+                    const real b1 = cA1[corner1(cx)]; const real b0 = cA0[corner1(cx)],         \
+                    along_x(fracs[i], a1, a0, DIFF_SLOPE(a1, b1), DIFF_OFFSET(a0, b1, b0)))     \
+    }
+
 /* Both planes of every sample's cell (vectorised over samples). */
 #define PER_SAMPLE(PLANE)                                                                       \
     SAMPLE_LOOP(GATHER_LOOP, seg_start[s_begin], seg_start[s_end],                              \
@@ -428,7 +450,7 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
     else if ((coherent >> o) & 1)                                                               \
         PER_SEGMENT(PAIRED_PLANE)                                                               \
     else                                                                                        \
-        PER_SAMPLE(PAIRED_PLANE)
+        PER_ROW_TABLE(PAIRED_PLANE)
 
 #define CHUNK_CONSTANTS real cA1[RUN_CHUNK], cA0[RUN_CHUNK], cD1[RUN_CHUNK], cD0[RUN_CHUNK];
 

@@ -156,8 +156,9 @@ def cube_codes(perm: np.ndarray, gradients: str) -> np.ndarray:
 
 
 #: An octave is computed segment by segment when its cells hold at least this many samples
-#: along x (``coherent``); sparser octaves compute the cell constants per sample.
-COHERENT_SAMPLES_PER_CELL = 1.6
+#: along x (``coherent``); sparser octaves build the row's table of all 256 planes (rows
+#: whose y and z corners are not neighbours: the cell constants per sample).
+COHERENT_SAMPLES_PER_CELL = 3.0
 #: From this many samples a cell on, segments are walked one by one (``long_runs``): each
 #: is long enough for a vectorised loop of its own.
 LONG_RUN_SAMPLES_PER_CELL = 16.0

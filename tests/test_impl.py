@@ -24,7 +24,7 @@ OCTAVES = {
     "turbulence3": dict(octaves=3, lacunarity=1.9, gain=0.6, fractal="turbulence"),
 }
 # x steps give about 4 samples a cell at octave 0 (walked as runs) and under 2 from octave
-# 2 on (constants per sample), so both paths of the runs kernels are checked.
+# 2 on (the row's plane table), so both paths of the runs kernels are checked.
 GRIDS = {
     1: dict(shape=(150,), origin=(-3.3,), step=(0.23,)),
     2: dict(shape=(4, 30), origin=(1.6, -0.45), step=(0.27, 0.61)),
@@ -118,7 +118,8 @@ def test_tiles_bitwise_equal(queue, impl, variant):
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
-def test_tiles_bitwise_equal_float64_runs(queue, dim):
+def test_tiles_bitwise_equal_float64_runs(queue, monkeypatch, dim):
+    host_split_1d(monkeypatch, dim)
     grid = GRIDS[dim]
     whole = make(queue, "improved", "float64", "runs", "fbm3").grid(**grid)
     for samples in (1, 13):
@@ -129,14 +130,21 @@ def test_tiles_bitwise_equal_float64_runs(queue, dim):
 RUNS_PATHS = {  # (COHERENT_SAMPLES_PER_CELL, LONG_RUN_SAMPLES_PER_CELL): 0 sets every octave's bit
     "long segments": (0.0, 0.0),
     "two passes": (0.0, 1e30),
-    "per sample": (1e30, 1e30),
+    "row table": (1e30, 1e30),
 }
+
+
+def host_split_1d(monkeypatch, dim: int) -> None:
+    """1D grids from the host's per-sample tables (the grid1 kernels), not grid1_split."""
+    if dim == 1:
+        monkeypatch.setattr(pn.Noise, "_splits_in_kernel", lambda self, *args: False)
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
 @pytest.mark.parametrize("variant", ["improved", "original"])
 def test_runs_paths_bitwise_equal(queue, monkeypatch, variant, dim):
-    """Walking long segments, two passes per chunk and constants per sample give the same bits."""
+    """Walking long segments, two passes per chunk and the row's plane table give the same bits."""
+    host_split_1d(monkeypatch, dim)
     noise = make(queue, variant, "float32", "runs", "fbm3")
     grid = GRIDS[dim]
     results = {}
@@ -145,7 +153,7 @@ def test_runs_paths_bitwise_equal(queue, monkeypatch, variant, dim):
         monkeypatch.setattr(runs, "LONG_RUN_SAMPLES_PER_CELL", long_runs)
         results[name] = noise.grid(**grid).view(np.uint32)
     for name, bits in results.items():
-        assert np.array_equal(bits, results["per sample"]), name
+        assert np.array_equal(bits, results["row table"]), name
 
 
 def test_long_rows_cross_chunks(queue):
@@ -189,8 +197,8 @@ def test_launch_sizes():
 
 
 def test_octave_masks():
-    assert runs.coherent_octaves(0.1, 2.0, 4) == 0b0111  # 10, 5, 2.5 samples a cell; then 1.25
-    assert runs.coherent_octaves(-0.5, 2.0, 2) == 0b01
+    assert runs.coherent_octaves(0.1, 2.0, 4) == 0b0011  # 10, 5 samples a cell; then 2.5, 1.25
+    assert runs.coherent_octaves(-0.25, 2.0, 2) == 0b01  # 4, then 2
     assert runs.coherent_octaves(1.0, 2.0, 3) == 0
     assert runs.long_run_octaves(0.01, 2.0, 4) == 0b0111  # 100, 50, 25 samples a cell; then 12.5
     assert runs.long_run_octaves(1 / 32, 2.0, 4) == 0b0011  # 32, 16; then 8, 4
