@@ -13,6 +13,8 @@
  *   -D RUN_CHUNK=n            samples along x of one work-item of the runs kernels
  *   -D HAS_FP64=0|1           the device does float64: build grid1_split (1D grids split into
  *                             cells and fractions in the kernel)
+ *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
+ *                             work-items (0: in private memory)
  *
  * Coordinates arrive already split on the host (in float64): per axis and octave, a packed
  * lattice cell  c = x0 | (x1 << 8)  with x0, x1 the table indices of the cell's two corners
@@ -452,7 +454,20 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
     else                                                                                        \
         PER_ROW_TABLE(PAIRED_PLANE)
 
+/* The chunk arrays (cell constants of the segments, or the row's plane table). With
+ * RUN_LOCAL_GROUP > 0 they live in local memory, one slice per work-item of a group of at
+ * most that many: PoCL lays private arrays out per work-item of a group and gathers from
+ * them with 64-bit addresses; from local memory the gathers take 32-bit offsets from one
+ * base, which measured 9-15% faster here. Each work-item touches its own slice only. */
+#if RUN_LOCAL_GROUP
+#define CHUNK_CONSTANTS                                                                         \
+    __local real cA1_[RUN_LOCAL_GROUP * RUN_CHUNK], cA0_[RUN_LOCAL_GROUP * RUN_CHUNK];          \
+    __local real cD1_[RUN_LOCAL_GROUP * RUN_CHUNK], cD0_[RUN_LOCAL_GROUP * RUN_CHUNK];          \
+    const int slice = (int)get_local_linear_id() * RUN_CHUNK;                                   \
+    __local real *cA1 = cA1_ + slice, *cA0 = cA0_ + slice, *cD1 = cD1_ + slice, *cD0 = cD0_ + slice;
+#else
 #define CHUNK_CONSTANTS real cA1[RUN_CHUNK], cA0[RUN_CHUNK], cD1[RUN_CHUNK], cD0[RUN_CHUNK];
+#endif
 
 #define OCTAVE_SETUP                                                                            \
     const real weight = weights[o];                                                             \

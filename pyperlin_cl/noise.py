@@ -20,8 +20,8 @@ from . import checks, lattice
 from .device import POCL_PLATFORM, DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
 from .reference import octave_period
-from .runs import (chunk_count, coherent_octaves, cube_codes, folded_gradients, hashed_cells, long_run_octaves,
-                   paired_perm, segments)
+from .runs import (chunk_count, coherent_octaves, cube_codes, folded_gradients, hashed_cells, local_group,
+                   long_run_octaves, paired_perm, segments)
 from .tables import TABLE_SIZE, Tables
 from .tiling import tile_shape, tiles
 from .variants import Variant
@@ -123,8 +123,9 @@ class Noise:
         # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
         self._writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
             POCL_PLATFORM in self.device.platform.name.lower()
+        group = local_group(int(self.device.local_mem_size), self.dtype.itemsize) if self.impl == "runs" else 0
         options = BuildOptions(self.variant, self.dtype == np.float64, self.octaves, self.fractal == "turbulence",
-                               self.impl, fp64=supports_fp64(self.device))
+                               self.impl, fp64=supports_fp64(self.device), local_group=group)
         self.program = get_program(self.context, options)
         weights = np.array([self.gain**o for o in range(self.octaves)], dtype=np.float64)
         self._weights = self._upload((weights / weights.sum()).astype(self.dtype))

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pyopencl as cl
 
-from .runs import RUN_CHUNK, launch_sizes
+from .runs import RUN_CHUNK, RUN_GROUP, launch_sizes
 from .variants import Variant
 
 KERNEL_FILE = "perlin.cl"
@@ -48,6 +48,8 @@ class BuildOptions:
     impl: str = "direct"
     #: the device does float64: the program also has grid1_split (1D grids split in the kernel)
     fp64: bool = False
+    #: runs kernels: work-items per group with their chunk arrays in local memory (0: private)
+    local_group: int = 0
 
     def __post_init__(self) -> None:
         if self.impl not in GRID_IMPLS:
@@ -64,6 +66,7 @@ class BuildOptions:
             f"-DGRID_RUNS={int(self.impl == 'runs')}",
             f"-DRUN_CHUNK={RUN_CHUNK}",
             f"-DHAS_FP64={int(self.fp64)}",
+            f"-DRUN_LOCAL_GROUP={self.local_group}",
         ]
 
 
@@ -121,7 +124,7 @@ class NoiseProgram:
         local size to the runtime.
         """
         if name.endswith("_runs"):
-            global_size, local_size = launch_sizes(tuple(work_size))
+            global_size, local_size = launch_sizes(tuple(work_size), self.options.local_group or RUN_GROUP)
         else:
             global_size, local_size = work_size, None
         with self._lock:

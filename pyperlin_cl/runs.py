@@ -21,16 +21,32 @@ import numpy as np
 RUN_CHUNK = 256
 
 
-#: Work-items per work-group of the runs kernels. Each holds RUN_CHUNK cell constants in
-#: private memory, which PoCL keeps per work-item of a group on a worker thread's stack:
-#: small groups keep that far below the stack size.
+#: Work-items per work-group of the runs kernels (at most). Each holds four arrays of
+#: RUN_CHUNK cell constants: in local memory where the device has room for a group's
+#: (:func:`local_group`), else in private memory, which PoCL keeps per work-item of a
+#: group on a worker thread's stack: small groups keep that far below the stack size.
 RUN_GROUP = 64
+#: Cell-constant arrays per work-item of the runs kernels.
+CHUNK_ARRAYS = 4
 
 
-def launch_sizes(work: tuple[int, ...]) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """(global, local) sizes for ``work`` = (chunks, [ny, [nz]]): groups of RUN_GROUP work-items
-    (x chunks first, then rows), global sizes rounded up (the kernels skip the excess)."""
-    local, budget = [], RUN_GROUP
+def local_group(local_mem_bytes: int, itemsize: int) -> int:
+    """Work-items per group whose chunk arrays fit the device's local memory: the largest
+    power of two up to RUN_GROUP, or 0 when not even one fits (the arrays stay private).
+
+    Measured on PoCL's CPU device, local arrays make the runs kernels 9-15% faster than
+    private ones (their gathers take 32-bit offsets from one base)."""
+    per_item = CHUNK_ARRAYS * RUN_CHUNK * itemsize
+    group = RUN_GROUP
+    while group and group * per_item > local_mem_bytes:
+        group //= 2
+    return group
+
+
+def launch_sizes(work: tuple[int, ...], group: int = RUN_GROUP) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """(global, local) sizes for ``work`` = (chunks, [ny, [nz]]): groups of at most ``group``
+    work-items (x chunks first, then rows), global sizes rounded up (the kernels skip the excess)."""
+    local, budget = [], group
     for n in work:
         size = 1
         while size * 2 <= min(n, budget):

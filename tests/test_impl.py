@@ -188,10 +188,33 @@ def test_segments_layout():
     assert chunk_first[:4].tolist() == [0, 2, 4, 6]
 
 
+def test_local_group_fits_the_device():
+    per_item = runs.CHUNK_ARRAYS * runs.RUN_CHUNK
+    assert runs.local_group(2 * 2**20, 4) == runs.RUN_GROUP  # PoCL's CPU device: 2 MiB
+    assert runs.local_group(32768, 4) == 8 and runs.local_group(32768, 8) == 4  # Oclgrind: 32 KiB
+    assert runs.local_group(48 * 1024, 4) == 8
+    assert runs.local_group(per_item * 4 - 1, 4) == 0
+    for local_mem in (2**14, 2**15, 3 * 2**16, 2**21):
+        group = runs.local_group(local_mem, 8)
+        assert group * per_item * 8 <= local_mem and (group == runs.RUN_GROUP or 2 * group * per_item * 8 > local_mem)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_local_and_private_chunk_arrays_bitwise_equal(queue, monkeypatch, dim):
+    """Chunk arrays in local memory (the default where they fit) or in private memory."""
+    grid = GRIDS[dim]
+    local = make(queue, "improved", "float32", "runs", "fbm3")
+    monkeypatch.setattr(pn.noise, "local_group", lambda *args: 0)
+    private = make(queue, "improved", "float32", "runs", "fbm3")
+    assert private.program.options.local_group == 0
+    assert np.array_equal(local.grid(**grid).view(np.uint32), private.grid(**grid).view(np.uint32))
+
+
 def test_launch_sizes():
     for work in [(4, 256, 256), (64, 4096), (262144,), (1, 3, 2), (3,), (5, 7, 1)]:
         global_size, local_size = runs.launch_sizes(work)
         assert int(np.prod(local_size)) <= runs.RUN_GROUP
+        assert int(np.prod(runs.launch_sizes(work, 8)[1])) <= 8
         assert all(g % l == 0 and g >= n for g, l, n in zip(global_size, local_size, work))
         assert all(g - n < l for g, l, n in zip(global_size, local_size, work))
 
