@@ -463,7 +463,8 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
 #define CHUNK_CONSTANTS                                                                         \
     __local real cA1_[RUN_LOCAL_GROUP * RUN_CHUNK], cA0_[RUN_LOCAL_GROUP * RUN_CHUNK];          \
     __local real cD1_[RUN_LOCAL_GROUP * RUN_CHUNK], cD0_[RUN_LOCAL_GROUP * RUN_CHUNK];          \
-    const int slice = (int)get_local_linear_id() * RUN_CHUNK;                                   \
+    const int slice = (int)(get_local_id(0) + get_local_size(0) *                               \
+                            (get_local_id(1) + get_local_size(1) * get_local_id(2))) * RUN_CHUNK; \
     __local real *cA1 = cA1_ + slice, *cA0 = cA0_ + slice, *cD1 = cD1_ + slice, *cD0 = cD0_ + slice;
 #else
 #define CHUNK_CONSTANTS real cA1[RUN_CHUNK], cA0[RUN_CHUNK], cD1[RUN_CHUNK], cD0[RUN_CHUNK];
