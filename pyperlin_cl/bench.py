@@ -38,7 +38,7 @@ import pyopencl as cl
 from .device import resolve_queue
 from .noise import Noise
 from .program import GRID_IMPLS, clear_program_cache, kernel_source_dir
-from .runs import coherent_octaves
+from .runs import RUN_CHUNK, coherent_octaves
 from .variants import ALL_VARIANTS, Variant
 
 #: Samples per axis of each dimension's grid (the issue's cases: 256^3, 4096^2, 2^24).
@@ -53,7 +53,9 @@ OCTAVE_CHOICES = (1, 4, 8)
 # roofline is optimistic for sparse octaves, where gathers dominate.
 DIRECT_OPS = {1: 12, 2: 30, 3: 56}          # fades, corner dots, lerps, accumulate
 RUNS_SAMPLE_OPS = 9                          # fade (5), two linear parts and the blend (3), accumulate
-RUNS_CELL_OPS = {1: 4, 2: 18, 3: 50}         # per lattice cell of a row: two planes (3D: 12 products, 12 conversions each), two differences
+RUNS_PLANE_OPS = {1: 1, 2: 8, 3: 24}         # per lattice plane of a row: gradient conversions and products
+RUNS_CELL_OPS = 2                            # per cell, from its two planes: two differences
+SPLIT_OPS_1D = 10                            # 1D grids: the float64 split of a sample (grid1_split)
 
 
 @dataclass
@@ -214,14 +216,21 @@ def cpu_time_rate(samples: int, cpu_seconds: list[float], queue: cl.CommandQueue
 
 def counted_ops(case: Case, step_x: float) -> float:
     """Counted FMA-unit operations per sample of ``case`` (see the constants above)."""
+    plane = RUNS_PLANE_OPS[case.dim]
+    if case.dim == 1:  # grid1_split: the float64 split and each sample's cell from its two planes
+        per_sample = DIRECT_OPS[1] if case.impl == "direct" else RUNS_SAMPLE_OPS + 2 * plane + RUNS_CELL_OPS
+        return (SPLIT_OPS_1D + per_sample) * case.octaves
     if case.impl == "direct":
         return DIRECT_OPS[case.dim] * case.octaves
     mask = coherent_octaves(step_x, 2.0, case.octaves)
+    row_chunk = min(case.shape[-1], RUN_CHUNK)
     ops = 0.0
     for octave in range(case.octaves):
-        cells_per_sample = abs(step_x) * 2.0**octave
-        per_cell = RUNS_CELL_OPS[case.dim] * (min(1.0, cells_per_sample) if (mask >> octave) & 1 else 1.0)
-        ops += RUNS_SAMPLE_OPS + per_cell
+        if (mask >> octave) & 1:  # per segment: the cell's two planes
+            cells_per_sample = abs(step_x) * 2.0**octave
+            ops += RUNS_SAMPLE_OPS + (2 * plane + RUNS_CELL_OPS) * min(1.0, cells_per_sample)
+        else:  # the row's table of 256 planes, then each sample's cell from it
+            ops += RUNS_SAMPLE_OPS + plane * 256 / row_chunk + RUNS_CELL_OPS
     return ops
 
 
