@@ -199,9 +199,12 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
  * masks; pyperlin_cl/runs.py):
  *   - `long_runs` (many samples a cell): segment by segment, the cell constants, then a plain
  *     loop over the segment's samples, which the compiler vectorises;
- *   - `coherent` (a few samples a cell): two vectorised passes over the chunk, the constants
- *     of every segment, then every sample from its segment's constants;
- *   - otherwise (about a cell a sample or more): the constants of every sample.
+ *   - `coherent` (3 or more samples a cell): two vectorised passes over the chunk, the
+ *     constants of every segment, then every sample from its segment's constants;
+ *   - otherwise: the row's table of all 256 planes (a = P[X] takes 256 values), then every
+ *     sample's two planes from it: half the planes of computing two per sample;
+ *   - rows whose y or z corners are not neighbours (a period's wrap rows): the constants of
+ *     every sample, each corner looked up.
  * Measured here, sharing one plane between two neighbouring cells (a third pass) lost to
  * these: the passes' gathers from private arrays cost more than the plane they save.
  * Every path evaluates the very same expressions, so a sample's value depends only on its

@@ -1,7 +1,7 @@
-"""1D grids split into cells and fractions in the kernel (``grid1_split``) against the host's
-per-sample tables: the very same bits, for every variant, dtype, implementation, fractal
-setting and period, and across the 2**51 limit where the host takes over tile by tile.
-The reference comparison of 1D grids is in test_kernels.py and test_impl.py.
+"""1D grids split into cells and fractions in the kernel (``grid1_split``, on devices with
+float64) against the host's per-sample tables: the very same bits, for every variant, dtype,
+implementation, fractal setting and period, and across the 2**51 limit where the host takes
+over tile by tile. The reference comparison of 1D grids is in test_kernels.py and test_impl.py.
 """
 
 import numpy as np
@@ -22,10 +22,7 @@ GRIDS = [((1000,), -37.3, 0.173), ((513,), 1e9 + 0.5, 0.61), ((300,), -2.0**40, 
 
 @pytest.fixture(scope="module")
 def queue():
-    queue = resolve_queue(None)
-    if not supports_fp64(queue.device):
-        pytest.skip("the device has no float64: 1D grids always use host tables there")
-    return queue
+    return resolve_queue(None)
 
 
 def host_tables_grid(noise, shape, origin, step, monkeypatch):
@@ -42,7 +39,8 @@ def host_tables_grid(noise, shape, origin, step, monkeypatch):
 def test_kernel_split_equals_host_tables(queue, monkeypatch, variant, dtype, impl, setting, grid):
     noise = pn.Noise(variant, dtype=dtype, impl=impl, seed=5, device=queue, **SETTINGS[setting])
     shape, origin, step = grid
-    assert noise._splits_in_kernel(origin, step, 0, shape[0])
+    # devices without float64 have no grid1_split: there both sides come from host tables
+    assert noise._splits_in_kernel(origin, step, 0, shape[0]) == supports_fp64(queue.device)
     split = noise.grid(shape, origin=origin, step=step)
     tables = host_tables_grid(noise, shape, origin, step, monkeypatch)
     assert np.array_equal(split.view(f"u{split.itemsize}"), tables.view(f"u{tables.itemsize}"))
@@ -53,7 +51,8 @@ def test_grid_across_the_split_limit(queue, monkeypatch, impl):
     """Tiles below 2**51 are split in the kernel, those beyond on the host: one seamless grid."""
     origin, step, shape = 2.0**50 - 2.0, 0.25, (16,)  # octave 1 (frequency 2) crosses 2**51 at sample 8
     noise = pn.Noise("improved", octaves=2, impl=impl, device=queue, max_tile_bytes=4 * 4)
-    assert noise._splits_in_kernel(origin, step, 0, 8) and not noise._splits_in_kernel(origin, step, 8, 4)
+    assert noise._splits_in_kernel(origin, step, 0, 8) == supports_fp64(queue.device)
+    assert not noise._splits_in_kernel(origin, step, 8, 4)
     mixed = noise.grid(shape, origin=origin, step=step)
     tables = host_tables_grid(noise, shape, origin, step, monkeypatch)
     assert np.array_equal(mixed.view(np.uint32), tables.view(np.uint32))
