@@ -303,6 +303,19 @@ INLINE void plane3(int a, const row3_t r, const int paired, __global const int *
 }
 #else
 #define CUBE_PARAM __global const int *cube
+/* One y side's share of a plane's constants: its corners at z0 (gradient g0, weights w0,
+ * wy0, wz0) and z1 (g1, ...). A plane is the sum of its two y sides' shares, so the row's
+ * plane table can take them from per-row tables of all 256 partial hashes (PER_SIDE_TABLES). */
+INLINE real side_slope(real w0, real w1, __global const real *g0, __global const real *g1)
+{
+    return w0 * g0[0] + w1 * g1[0];
+}
+
+INLINE real side_offset(real wy0, real wz0, real wy1, real wz1, __global const real *g0, __global const real *g1)
+{
+    return (wy0 * g0[1] + wz0 * g0[2]) + (wy1 * g1[1] + wz1 * g1[2]);
+}
+
 INLINE void plane3(int a, const row3_t r, const int paired, __global const int *perm, GRAD_PARAM, CUBE_PARAM,
                    real *slope, real *offset)
 {
@@ -310,9 +323,9 @@ INLINE void plane3(int a, const row3_t r, const int paired, __global const int *
     const int b0 = LOW16(p), b1 = paired ? HIGH16(p) : LOW16(perm[a + r.y1]);
     __global const real *g00 = grad + 4 * (b0 + r.z0), *g10 = grad + 4 * (b1 + r.z0);
     __global const real *g01 = grad + 4 * (b0 + r.z1), *g11 = grad + 4 * (b1 + r.z1);
-    *slope = (r.w00 * g00[0] + r.w10 * g10[0]) + (r.w01 * g01[0] + r.w11 * g11[0]);
-    *offset = ((r.wy00 * g00[1] + r.wz00 * g00[2]) + (r.wy10 * g10[1] + r.wz10 * g10[2]))
-            + ((r.wy01 * g01[1] + r.wz01 * g01[2]) + (r.wy11 * g11[1] + r.wz11 * g11[2]));
+    *slope = side_slope(r.w00, r.w01, g00, g01) + side_slope(r.w10, r.w11, g10, g11);
+    *offset = side_offset(r.wy00, r.wz00, r.wy01, r.wz01, g00, g01)
+            + side_offset(r.wy10, r.wz10, r.wy11, r.wz11, g10, g11);
 }
 #endif
 
@@ -407,11 +420,37 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
             cA1[a] = s1;                                                                        \
             cA0[a] = s0;                                                                        \
         }                                                                                       \
-        SAMPLE_LOOP(NO_PRAGMA, seg_start[s_begin], seg_start[s_end],                            \
-                    const int cx = cells[i];                                                    \
-                    const real a1 = cA1[corner0(cx)]; const real a0 = cA0[corner0(cx)];         \
-                    const real b1 = cA1[corner1(cx)]; const real b0 = cA0[corner1(cx)],         \
-                    along_x(fracs[i], a1, a0, DIFF_SLOPE(a1, b1), DIFF_OFFSET(a0, b1, b0)))     \
+        ROW_TABLE_SAMPLES                                                                       \
+    }
+
+/* Every sample's cell constants from the row's plane table in cA1 / cA0. */
+#define ROW_TABLE_SAMPLES                                                                       \
+    SAMPLE_LOOP(NO_PRAGMA, seg_start[s_begin], seg_start[s_end],                                \
+                const int cx = cells[i];                                                        \
+                const real a1 = cA1[corner0(cx)]; const real a0 = cA0[corner0(cx)];             \
+                const real b1 = cA1[corner1(cx)]; const real b0 = cA0[corner1(cx)],             \
+                along_x(fracs[i], a1, a0, DIFF_SLOPE(a1, b1), DIFF_OFFSET(a0, b1, b0)))
+
+/* The 3D random-gradient set's row table, on paired rows: first each y side's share of a
+ * plane for all 256 partial hashes b = P[P[X] + Y] (contiguous gradient rows b + z0 and
+ * b + z1), then every plane as the sum of its two sides' shares (two gathers each from
+ * those tables, where plane3 makes twelve from the gradient table): the same values. */
+#define PER_SIDE_TABLES                                                                         \
+    {                                                                                           \
+        for (int b = 0; b < 256; ++b) {                                                         \
+            __global const real *g0 = grad + 4 * (b + r.z0), *g1 = grad + 4 * (b + r.z1);       \
+            cE1[b] = side_slope(r.w00, r.w01, g0, g1);                                          \
+            cE0[b] = side_offset(r.wy00, r.wz00, r.wy01, r.wz01, g0, g1);                       \
+            cD1[b] = side_slope(r.w10, r.w11, g0, g1);                                          \
+            cD0[b] = side_offset(r.wy10, r.wz10, r.wy11, r.wz11, g0, g1);                       \
+        }                                                                                       \
+        for (int a = 0; a < 256; ++a) {                                                         \
+            const int p = perm[a + r.y0];                                                       \
+            const int b0 = LOW16(p), b1 = HIGH16(p);                                            \
+            cA1[a] = cE1[b0] + cD1[b1];                                                         \
+            cA0[a] = cE0[b0] + cD0[b1];                                                         \
+        }                                                                                       \
+        ROW_TABLE_SAMPLES                                                                       \
     }
 
 /* Both planes of every sample's cell (vectorised over samples). */
@@ -447,7 +486,7 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
         SAMPLE_LOOP(NO_PRAGMA, start, stop, NO_PRAGMA, along_x(fracs[i], A1, A0, D1, D0))       \
     }
 
-#define OCTAVE_PATHS(PAIRED_PLANE, ANY_PLANE, paired)                                           \
+#define OCTAVE_PATHS(PAIRED_PLANE, ANY_PLANE, paired, ROW_TABLE)                                \
     if (!(paired))                                                                              \
         PER_SAMPLE(ANY_PLANE)                                                                   \
     else if ((long_runs >> o) & 1)                                                              \
@@ -455,7 +494,7 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
     else if ((coherent >> o) & 1)                                                               \
         PER_SEGMENT(PAIRED_PLANE)                                                               \
     else                                                                                        \
-        PER_ROW_TABLE(PAIRED_PLANE)
+        ROW_TABLE
 
 /* The chunk arrays (cell constants of the segments, or the row's plane table). With
  * RUN_LOCAL_GROUP > 0 they live in local memory, one slice per work-item of a group of at
@@ -463,14 +502,21 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
  * them with 64-bit addresses; from local memory the gathers take 32-bit offsets from one
  * base, which measured 9-15% faster here. Each work-item touches its own slice only. */
 #if RUN_LOCAL_GROUP
-#define CHUNK_CONSTANTS                                                                         \
-    __local real cA1_[RUN_LOCAL_GROUP * RUN_CHUNK], cA0_[RUN_LOCAL_GROUP * RUN_CHUNK];          \
-    __local real cD1_[RUN_LOCAL_GROUP * RUN_CHUNK], cD0_[RUN_LOCAL_GROUP * RUN_CHUNK];          \
+#define CHUNK_ARRAY(name) __local real name##_[RUN_LOCAL_GROUP * RUN_CHUNK]; __local real *name = name##_ + slice;
+#define CHUNK_SLICE                                                                             \
     const int slice = (int)(get_local_id(0) + get_local_size(0) *                               \
-                            (get_local_id(1) + get_local_size(1) * get_local_id(2))) * RUN_CHUNK; \
-    __local real *cA1 = cA1_ + slice, *cA0 = cA0_ + slice, *cD1 = cD1_ + slice, *cD0 = cD0_ + slice;
+                            (get_local_id(1) + get_local_size(1) * get_local_id(2))) * RUN_CHUNK;
 #else
-#define CHUNK_CONSTANTS real cA1[RUN_CHUNK], cA0[RUN_CHUNK], cD1[RUN_CHUNK], cD0[RUN_CHUNK];
+#define CHUNK_ARRAY(name) real name[RUN_CHUNK];
+#define CHUNK_SLICE
+#endif
+/* Four arrays; the random-gradient set's 3D row table needs two more (pyperlin_cl/runs.py:
+ * chunk_arrays must agree). */
+#if GRADIENTS_EDGES
+#define CHUNK_CONSTANTS CHUNK_SLICE CHUNK_ARRAY(cA1) CHUNK_ARRAY(cA0) CHUNK_ARRAY(cD1) CHUNK_ARRAY(cD0)
+#else
+#define CHUNK_CONSTANTS CHUNK_SLICE CHUNK_ARRAY(cA1) CHUNK_ARRAY(cA0) CHUNK_ARRAY(cD1) CHUNK_ARRAY(cD0) \
+    CHUNK_ARRAY(cE1) CHUNK_ARRAY(cE0)
 #endif
 
 #define OCTAVE_SETUP                                                                            \
@@ -500,7 +546,7 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         OCTAVE_SETUP
-        OCTAVE_PATHS(PLANE1, PLANE1, 1)
+        OCTAVE_PATHS(PLANE1, PLANE1, 1, PER_ROW_TABLE(PLANE1))
     }
 #undef PLANE1
 }
@@ -522,7 +568,7 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
     for (int o = 0; o < OCTAVES; ++o) {
         OCTAVE_SETUP
         const row2_t r = row2(cell_y[o * ny + j], frac_y[o * ny + j]);
-        OCTAVE_PATHS(PLANE2_PAIRED, PLANE2_ANY, next_corner(r.y0, r.y1))
+        OCTAVE_PATHS(PLANE2_PAIRED, PLANE2_ANY, next_corner(r.y0, r.y1), PER_ROW_TABLE(PLANE2_PAIRED))
     }
 #undef PLANE2_PAIRED
 #undef PLANE2_ANY
@@ -547,7 +593,13 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     for (int o = 0; o < OCTAVES; ++o) {
         OCTAVE_SETUP
         const row3_t r = row3(cell_y[o * ny + j], frac_y[o * ny + j], cell_z[o * nz + k], frac_z[o * nz + k]);
-        OCTAVE_PATHS(PLANE3_PAIRED, PLANE3_ANY, next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1))
+#if GRADIENTS_EDGES
+        OCTAVE_PATHS(PLANE3_PAIRED, PLANE3_ANY, next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1),
+                     PER_ROW_TABLE(PLANE3_PAIRED))
+#else
+        OCTAVE_PATHS(PLANE3_PAIRED, PLANE3_ANY, next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1),
+                     PER_SIDE_TABLES)
+#endif
     }
 #undef PLANE3_PAIRED
 #undef PLANE3_ANY

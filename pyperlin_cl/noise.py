@@ -20,7 +20,7 @@ from . import checks, lattice
 from .device import POCL_PLATFORM, DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
 from .reference import octave_period
-from .runs import (chunk_count, coherent_octaves, cube_codes, folded_gradients, hashed_cells, local_group,
+from .runs import (chunk_arrays, chunk_count, coherent_octaves, cube_codes, folded_gradients, hashed_cells, local_group,
                    long_run_octaves, paired_perm, segments)
 from .tables import TABLE_SIZE, Tables
 from .tiling import tile_shape, tiles
@@ -123,7 +123,10 @@ class Noise:
         # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
         self._writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
             POCL_PLATFORM in self.device.platform.name.lower()
-        group = local_group(int(self.device.local_mem_size), self.dtype.itemsize) if self.impl == "runs" else 0
+        group = 0
+        if self.impl == "runs":
+            group = local_group(int(self.device.local_mem_size), self.dtype.itemsize,
+                                chunk_arrays(self.variant.gradients))
         options = BuildOptions(self.variant, self.dtype == np.float64, self.octaves, self.fractal == "turbulence",
                                self.impl, fp64=supports_fp64(self.device), local_group=group)
         self.program = get_program(self.context, options)

@@ -21,22 +21,24 @@ import numpy as np
 RUN_CHUNK = 256
 
 
-#: Work-items per work-group of the runs kernels (at most). Each holds four arrays of
-#: RUN_CHUNK cell constants: in local memory where the device has room for a group's
+#: Work-items per work-group of the runs kernels (at most). Each holds four or six arrays of
+#: RUN_CHUNK cell constants (:func:`chunk_arrays`): in local memory where the device has room for a group's
 #: (:func:`local_group`), else in private memory, which PoCL keeps per work-item of a
 #: group on a worker thread's stack: small groups keep that far below the stack size.
 RUN_GROUP = 64
-#: Cell-constant arrays per work-item of the runs kernels.
-CHUNK_ARRAYS = 4
+def chunk_arrays(gradients: str) -> int:
+    """Chunk arrays per work-item of the runs kernels: four, and two more for the random
+    gradient set's 3D row tables (as ``CHUNK_CONSTANTS`` in kernels/perlin.cl)."""
+    return 4 if gradients == "edges" else 6
 
 
-def local_group(local_mem_bytes: int, itemsize: int) -> int:
+def local_group(local_mem_bytes: int, itemsize: int, arrays: int = 4) -> int:
     """Work-items per group whose chunk arrays fit the device's local memory: the largest
     power of two up to RUN_GROUP, or 0 when not even one fits (the arrays stay private).
 
     Measured on PoCL's CPU device, local arrays make the runs kernels 9-15% faster than
     private ones (their gathers take 32-bit offsets from one base)."""
-    per_item = CHUNK_ARRAYS * RUN_CHUNK * itemsize
+    per_item = arrays * RUN_CHUNK * itemsize
     group = RUN_GROUP
     while group and group * per_item > local_mem_bytes:
         group //= 2

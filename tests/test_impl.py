@@ -189,7 +189,7 @@ def test_segments_layout():
 
 
 def test_local_group_fits_the_device():
-    per_item = runs.CHUNK_ARRAYS * runs.RUN_CHUNK
+    per_item = 4 * runs.RUN_CHUNK
     assert runs.local_group(2 * 2**20, 4) == runs.RUN_GROUP  # PoCL's CPU device: 2 MiB
     assert runs.local_group(32768, 4) == 8 and runs.local_group(32768, 8) == 4  # Oclgrind: 32 KiB
     assert runs.local_group(48 * 1024, 4) == 8
@@ -197,6 +197,8 @@ def test_local_group_fits_the_device():
     for local_mem in (2**14, 2**15, 3 * 2**16, 2**21):
         group = runs.local_group(local_mem, 8)
         assert group * per_item * 8 <= local_mem and (group == runs.RUN_GROUP or 2 * group * per_item * 8 > local_mem)
+    assert runs.chunk_arrays("edges") == 4 and runs.chunk_arrays("random") == 6
+    assert runs.local_group(32768, 4, runs.chunk_arrays("random")) == 4
 
 
 @pytest.mark.parametrize("dim", [2, 3])
