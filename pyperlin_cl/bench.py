@@ -176,10 +176,12 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
     kernel = Timing(repeat(kernel_only, repeats), samples)
 
     # CPU time of one whole-grid launch into a device buffer (with its small per-tile table
-    # preparation on the host; 1D grids are left out, their preparation is not small).
+    # preparation on the host; 1D grids only where the kernel splits them, since per-sample
+    # host tables are not small).
     region = tuple(slice(0, n) for n in shape)
     nbytes = samples * noise.dtype.itemsize
-    if is_cpu_device(queue) and case.dim > 1 and nbytes <= noise.max_tile_bytes:
+    small_preparation = case.dim > 1 or noise._splits_in_kernel(origin[0], step[0], 0, shape[0])
+    if is_cpu_device(queue) and small_preparation and nbytes <= noise.max_tile_bytes:
         scratch = cl.Buffer(queue.context, cl.mem_flags.READ_WRITE, nbytes)
 
         def kernel_cpu() -> float:
