@@ -31,16 +31,15 @@ def check_folder_writable(folder: Path) -> None:
         raise PermissionError(f"folder {folder} is not writable")
 
 
-def _create_temporary(final: Path) -> Path:
-    """A new empty file ``.<name>.<random>.partial`` beside ``final``, with the permissions the
-    umask gives ordinary new files (``tempfile.mkstemp`` would make it private, 0600)."""
-    while True:
-        candidate = final.parent / f".{final.name}.{secrets.token_hex(4)}.partial"
-        try:
-            os.close(os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
-            return candidate
-        except FileExistsError:
-            continue
+def _temporary_name(final: Path) -> Path:
+    """A fresh name ``.<name>.<random>.partial`` beside ``final`` (64 random bits)."""
+    return final.parent / f".{final.name}.{secrets.token_hex(8)}.partial"
+
+
+def _create_exclusive(candidate: Path) -> None:
+    """Create the empty file ``candidate`` (FileExistsError if it exists), with the
+    permissions the umask gives ordinary new files (``tempfile.mkstemp`` makes them 0600)."""
+    os.close(os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
 
 
 def _fsync_folder(folder: Path) -> None:
@@ -61,8 +60,17 @@ def _fsync_folder(folder: Path) -> None:
 def atomic_path(path: "str | os.PathLike") -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it to ``path`` when the block succeeds."""
     final = Path(path)
-    temporary = _create_temporary(final)
+    # The name is chosen before the file exists and the file is created inside the try: an
+    # interruption (SIGINT, or SIGTERM turned into an exception) landing just after the
+    # creation still removes it.
+    temporary = _temporary_name(final)
     try:
+        while True:
+            try:
+                _create_exclusive(temporary)
+                break
+            except FileExistsError:
+                temporary = _temporary_name(final)
         yield temporary
         with open(temporary, "rb+") as handle:
             os.fsync(handle.fileno())
