@@ -6,7 +6,7 @@
  *   -D FADE_QUINTIC=0|1       3t^2-2t^3 (Perlin 1985) or 6t^5-15t^4+10t^3 (Perlin 2002)
  *   -D GRADIENTS_EDGES=0|1    table G of pseudo-random gradients (noise.c) or the 16
  *                             cube-edge gradients picked by hash & 15 (ImprovedNoise.java)
- *   -D OCTAVES=n              octaves of the fractal sum (known at build time: unrolled)
+ *   -D OCTAVES=n              octaves of the fractal sum (known at build time)
  *   -D TURBULENCE=0|1         sum noise (fBm) or |noise| (turbulence)
  *   -D GRID_RUNS=0|1          grid kernels: one work-item per sample (grid1/2/3) or one per run
  *                             of samples along x (grid1_runs/2_runs/3_runs, see below)
@@ -203,8 +203,8 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
  *     constants of every segment, then every sample from its segment's constants;
  *   - otherwise: the row's table of all 256 planes (a = P[X] takes 256 values), then every
  *     sample's two planes from it: half the planes of computing two per sample;
- *   - rows whose y or z corners are not neighbours (a period's wrap rows): the constants of
- *     every sample, each corner looked up.
+ *   - rows whose y or z corners are not neighbours in some octave (a period's wrap rows):
+ *     in every octave, the constants of every sample, each corner looked up.
  * Measured here, sharing one plane between two neighbouring cells (a third pass) lost to
  * these: the passes' gathers from private arrays cost more than the plane they save.
  * Every path evaluates the very same expressions, so a sample's value depends only on its
@@ -247,6 +247,17 @@ INLINE real code_z(int e, int at) { return code_field(e, 26 - at); }
 #endif
 
 INLINE int next_corner(int c0, int c1) { return c1 == ((c0 + 1) & 255); }
+
+/* Whether a row is paired in every octave: its y cells (packed, one per octave, `stride`
+ * apart) and its z cells (the y cells again in 2D) all have neighbouring corners. */
+INLINE int rows_paired(__global const int *cy, int y_stride, __global const int *cz, int z_stride)
+{
+    int paired = 1;
+    for (int o = 0; o < OCTAVES; ++o)
+        paired &= next_corner(corner0(cy[o * y_stride]), corner1(cy[o * y_stride]))
+                & next_corner(corner0(cz[o * z_stride]), corner1(cz[o * z_stride]));
+    return paired;
+}
 
 /* Cell constants from the planes at X0 (a1, a0) and X1 (b1, b0); the one expression for them. */
 #define DIFF_SLOPE(a1, b1) ((b1) - (a1))
@@ -486,15 +497,43 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
         SAMPLE_LOOP(NO_PRAGMA, start, stop, NO_PRAGMA, along_x(fracs[i], A1, A0, D1, D0))       \
     }
 
-#define OCTAVE_PATHS(PAIRED_PLANE, ANY_PLANE, paired, ROW_TABLE)                                \
-    if (!(paired))                                                                              \
-        PER_SAMPLE(ANY_PLANE)                                                                   \
-    else if ((long_runs >> o) & 1)                                                              \
+/* A paired row's octave: one of the three paths (see above). ROW_TABLE is the name of a
+ * function-like macro without arguments, expanded only here: a path passed as text through
+ * two macro levels would split at its commas. */
+#define OCTAVE_PATHS(PAIRED_PLANE, ROW_TABLE)                                                   \
+    if ((long_runs >> o) & 1)                                                                   \
         PER_LONG_SEGMENT(PAIRED_PLANE)                                                          \
     else if ((coherent >> o) & 1)                                                               \
         PER_SEGMENT(PAIRED_PLANE)                                                               \
     else                                                                                        \
-        ROW_TABLE
+        ROW_TABLE()
+
+/* The octave loops are kept rolled. Unrolled, they measured no faster here (within the
+ * machine's noise), and their per-octave copies of every path made PoCL's first compile of
+ * an 8-octave kernel 2.9 s (0.55 s rolled; a one-line kernel's is 0.04 s).
+ *
+ * A row unpaired in some octave (a period's wrap rows) walks its own octave loop: the row
+ * table in its paired octaves, every sample's constants in the others. Its values are the
+ * same as the paths' (the same expressions); the other rows' loop stays free of the
+ * per-sample path, the largest. */
+#define UNPAIRED_ROW(ROW_SETUP, paired, ANY_PLANE, ROW_TABLE)                                   \
+    _Pragma("clang loop unroll(disable)")                                                       \
+    for (int o = 0; o < OCTAVES; ++o) {                                                         \
+        OCTAVE_SETUP                                                                            \
+        ROW_SETUP;                                                                              \
+        if (paired)                                                                             \
+            ROW_TABLE()                                                                         \
+        else                                                                                    \
+            PER_SAMPLE(ANY_PLANE)                                                               \
+    }
+
+#define PAIRED_ROW(ROW_SETUP, PAIRED_PLANE, ROW_TABLE)                                          \
+    _Pragma("clang loop unroll(disable)")                                                       \
+    for (int o = 0; o < OCTAVES; ++o) {                                                         \
+        OCTAVE_SETUP                                                                            \
+        ROW_SETUP;                                                                              \
+        OCTAVE_PATHS(PAIRED_PLANE, ROW_TABLE)                                                   \
+    }
 
 /* The chunk arrays (cell constants of the segments, or the row's plane table). With
  * RUN_LOCAL_GROUP > 0 they live in local memory, one slice per work-item of a group of at
@@ -543,11 +582,9 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
     __global real *row = out;
     CHUNK_CONSTANTS
 #define PLANE1(X, s1, s0) plane1(X, grad, s1, s0)
-#pragma unroll
-    for (int o = 0; o < OCTAVES; ++o) {
-        OCTAVE_SETUP
-        OCTAVE_PATHS(PLANE1, PLANE1, 1, PER_ROW_TABLE(PLANE1))
-    }
+#define ROW_TABLE1() PER_ROW_TABLE(PLANE1)
+    PAIRED_ROW(NO_PRAGMA, PLANE1, ROW_TABLE1)
+#undef ROW_TABLE1
 #undef PLANE1
 }
 
@@ -564,12 +601,15 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
     CHUNK_CONSTANTS
 #define PLANE2_PAIRED(a, s1, s0) plane2(a, r, 1, grad, s1, s0)
 #define PLANE2_ANY(a, s1, s0) plane2(a, r, 0, grad, s1, s0)
-#pragma unroll
-    for (int o = 0; o < OCTAVES; ++o) {
-        OCTAVE_SETUP
-        const row2_t r = row2(cell_y[o * ny + j], frac_y[o * ny + j]);
-        OCTAVE_PATHS(PLANE2_PAIRED, PLANE2_ANY, next_corner(r.y0, r.y1), PER_ROW_TABLE(PLANE2_PAIRED))
+#define ROW2 const row2_t r = row2(cell_y[o * ny + j], frac_y[o * ny + j])
+#define ROW_TABLE2() PER_ROW_TABLE(PLANE2_PAIRED)
+    if (rows_paired(cell_y + j, ny, cell_y + j, ny)) {
+        PAIRED_ROW(ROW2, PLANE2_PAIRED, ROW_TABLE2)
+    } else {
+        UNPAIRED_ROW(ROW2, next_corner(r.y0, r.y1), PLANE2_ANY, ROW_TABLE2)
     }
+#undef ROW_TABLE2
+#undef ROW2
 #undef PLANE2_PAIRED
 #undef PLANE2_ANY
 }
@@ -589,18 +629,21 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     CHUNK_CONSTANTS
 #define PLANE3_PAIRED(a, s1, s0) plane3(a, r, 1, perm, grad, cube, s1, s0)
 #define PLANE3_ANY(a, s1, s0) plane3(a, r, 0, perm, grad, cube, s1, s0)
-#pragma unroll
-    for (int o = 0; o < OCTAVES; ++o) {
-        OCTAVE_SETUP
-        const row3_t r = row3(cell_y[o * ny + j], frac_y[o * ny + j], cell_z[o * nz + k], frac_z[o * nz + k]);
+#define ROW3 const row3_t r = row3(cell_y[o * ny + j], frac_y[o * ny + j], cell_z[o * nz + k], frac_z[o * nz + k])
+#define PAIRED3 (next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1))
 #if GRADIENTS_EDGES
-        OCTAVE_PATHS(PLANE3_PAIRED, PLANE3_ANY, next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1),
-                     PER_ROW_TABLE(PLANE3_PAIRED))
+#define ROW_TABLE3() PER_ROW_TABLE(PLANE3_PAIRED)
 #else
-        OCTAVE_PATHS(PLANE3_PAIRED, PLANE3_ANY, next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1),
-                     PER_SIDE_TABLES)
+#define ROW_TABLE3() PER_SIDE_TABLES
 #endif
+    if (rows_paired(cell_y + j, ny, cell_z + k, nz)) {
+        PAIRED_ROW(ROW3, PLANE3_PAIRED, ROW_TABLE3)
+    } else {
+        UNPAIRED_ROW(ROW3, PAIRED3, PLANE3_ANY, ROW_TABLE3)
     }
+#undef ROW_TABLE3
+#undef PAIRED3
+#undef ROW3
 #undef PLANE3_PAIRED
 #undef PLANE3_ANY
 }

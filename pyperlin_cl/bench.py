@@ -7,7 +7,8 @@ One run measures, on the chosen device:
   array, end-to-end ``grid()`` into a fresh one, and the program build time (cold, after
   :func:`~pyperlin_cl.program.clear_program_cache`, and cached); a warm-up, then the median,
   min and max of ``--repeat`` runs, in Msamples/s;
-* the first grid of a machine's first run, in a child process with empty compiler caches;
+* the first grid of a machine's first run, in a child process with empty compiler caches,
+  beside the floor the compiler sets: a one-line kernel's first build and launch there;
 * peers on the same grid spacing (each optional: the ``bench`` extra installs them):
   ``noise`` (``pnoise*`` in a Python loop, on a subgrid), ``pyfastnoiselite``
   (``gen_from_coords``, on a slab), ``vnoise`` (vectorised numpy, on a subgrid);
@@ -312,25 +313,45 @@ print(json.dumps({"import_s": imported - start, "construct_s": built - imported,
                   "first_grid_s": time.perf_counter() - built}))
 """
 
+#: The same for a one-line kernel: the floor that the OpenCL compiler itself sets for a
+#: first build and launch in a fresh process, on the same device.
+_FLOOR_BUILD_SCRIPT = """
+import json, sys, time
+import numpy as np
+import pyopencl as cl
+from pyperlin_cl.device import resolve_queue
+queue = resolve_queue(sys.argv[1] or None)
+start = time.perf_counter()
+program = cl.Program(queue.context, "__kernel void fill(__global float *out) { out[get_global_id(0)] = 0.0f; }").build()
+built = time.perf_counter()
+out = cl.Buffer(queue.context, cl.mem_flags.WRITE_ONLY, 4 * 32768)
+program.fill(queue, (32768,), None, out)
+queue.finish()
+print(json.dumps({"build_s": built - start, "first_launch_s": time.perf_counter() - built}))
+"""
+
 
 def measure_first_build(device: str | None, octave_counts: list[int]) -> dict:
     """The first grid of a machine's first run: in a child process whose OpenCL compiler
     caches are empty (a fresh PoCL cache directory, pyopencl's and NVIDIA's caches off), the
     seconds to import, to construct an improved float32 Noise, and for its first 32^3 grid
     (where PoCL compiles the kernel for its launch). Later processes find their kernels in
-    the caches (the ``build cold`` column)."""
+    the caches (the ``build cold`` column). Key ``one_line_kernel``: the same compiler's
+    first build and launch of a one-line kernel, the floor of any first grid."""
     import subprocess
     import tempfile
 
-    result = {}
-    for octaves in octave_counts:
+    def child(script: str, *args: str) -> dict:
         with tempfile.TemporaryDirectory() as cache:
             env = dict(os.environ, POCL_CACHE_DIR=cache, PYOPENCL_NO_CACHE="1", CUDA_CACHE_DISABLE="1")
-            child = subprocess.run([sys.executable, "-c", _FIRST_BUILD_SCRIPT, device or "", str(octaves)],
-                                   capture_output=True, text=True, env=env, timeout=600)
-        if child.returncode != 0:
-            raise RuntimeError(f"the first-build probe failed: {child.stderr.strip()[-2000:]}")
-        result[str(octaves)] = json.loads(child.stdout.strip().splitlines()[-1])
+            run = subprocess.run([sys.executable, "-c", script, device or "", *args],
+                                 capture_output=True, text=True, env=env, timeout=600)
+        if run.returncode != 0:
+            raise RuntimeError(f"the first-build probe failed: {run.stderr.strip()[-2000:]}")
+        return json.loads(run.stdout.strip().splitlines()[-1])
+
+    result = {str(octaves): child(_FIRST_BUILD_SCRIPT, str(octaves)) for octaves in octave_counts}
+    result["one_line_kernel"] = child(_FLOOR_BUILD_SCRIPT)
     return result
 
 
@@ -525,10 +546,15 @@ def markdown(report: dict) -> str:
     lines.append("32³ grid, improved float32: " + "; ".join(
         f"{impl}: new Noise's first grid {o['first_grid_s']:.3f} s, later calls {1e3 * o['per_call_s']:.2f} ms "
         f"(min {1e3 * o['per_call_min_s']:.2f})" for impl, o in report["overhead_32cubed"].items()))
+    first = dict(report["first_build"])
+    floor = first.pop("one_line_kernel", None)
     lines.append("First run on a machine (a process with empty compiler caches; improved float32, "
                  "default implementation, 32³): " + "; ".join(
                      f"{octaves} oct: import {b['import_s']:.2f} s, Noise {b['construct_s']:.2f} s, "
-                     f"first grid {b['first_grid_s']:.2f} s" for octaves, b in report["first_build"].items()))
+                     f"first grid {b['first_grid_s']:.2f} s" for octaves, b in first.items())
+                 + ("" if floor is None else
+                    f"; the compiler's floor, a one-line kernel: build {floor['build_s']:.2f} s, "
+                    f"first launch {floor['first_launch_s']:.2f} s"))
     if report["peers"]:
         lines.append("")
         lines.append("Peers (Ms/s): " + "; ".join(

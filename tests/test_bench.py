@@ -32,10 +32,16 @@ def test_bench_tiny_run(tmp_path, capsys):
             assert r["kernel_cpu_time"] is None
     for impl, overhead in report["overhead_32cubed"].items():
         assert overhead["first_grid_s"] > 0 and 0 < overhead["per_call_min_s"] <= overhead["per_call_s"]
+    first = report["first_build"]
+    assert set(first) == {"1", "3", "one_line_kernel"}
+    for octaves in ("1", "3"):
+        assert all(first[octaves][key] > 0 for key in ("import_s", "construct_s", "first_grid_s"))
+    assert first["one_line_kernel"]["build_s"] > 0 and first["one_line_kernel"]["first_launch_s"] > 0
     limits = report["limits"]["float32"]
     assert limits["store_kernel_gs"] > 0 and limits["fma_rate_g"] > 0
     table = capsys.readouterr().out
     assert table.count("| 3D improved float32") == 4 and table.count("| 2D improved float32") == 4
+    assert "the compiler's floor, a one-line kernel: build" in table
 
 
 @pytest.mark.parametrize("argv, message", [
