@@ -204,7 +204,8 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
  *   - otherwise: the row's table of all 256 planes (a = P[X] takes 256 values), then every
  *     sample's two planes from it: half the planes of computing two per sample;
  *   - rows whose y or z corners are not neighbours in some octave (a period's wrap rows):
- *     in every octave, the constants of every sample, each corner looked up.
+ *     in every octave the two passes or the row table, each plane's corners looked up one
+ *     by one (no pairing, no cube table).
  * Measured here, sharing one plane between two neighbouring cells (a third pass) lost to
  * these: the passes' gathers from private arrays cost more than the plane they save.
  * Every path evaluates the very same expressions, so a sample's value depends only on its
@@ -464,12 +465,6 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
         ROW_TABLE_SAMPLES                                                                       \
     }
 
-/* Both planes of every sample's cell (vectorised over samples). */
-#define PER_SAMPLE(PLANE)                                                                       \
-    SAMPLE_LOOP(GATHER_LOOP, seg_start[s_begin], seg_start[s_end],                              \
-                const int cx = cells[i]; CELL(PLANE, cx),                                       \
-                along_x(fracs[i], A1, A0, D1, D0))
-
 /* Two passes over the chunk: the cell constants of every segment (one vectorised loop over
  * segments), then every sample from its segment's constants (one over samples). */
 #define PER_SEGMENT(PLANE)                                                                      \
@@ -512,19 +507,19 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
  * machine's noise), and their per-octave copies of every path made PoCL's first compile of
  * an 8-octave kernel 2.9 s (0.55 s rolled; a one-line kernel's is 0.04 s).
  *
- * A row unpaired in some octave (a period's wrap rows) walks its own octave loop: the row
- * table in its paired octaves, every sample's constants in the others. Its values are the
- * same as the paths' (the same expressions); the other rows' loop stays free of the
- * per-sample path, the largest. */
-#define UNPAIRED_ROW(ROW_SETUP, paired, ANY_PLANE, ROW_TABLE)                                   \
+ * A row unpaired in some octave (a period's wrap rows) walks its own octave loop, in which
+ * every plane comes from plane lookups that need no pairing: by segment where the octave is
+ * coherent, else by the row's table. Its values are the same as the paths' (the same
+ * expressions); the other rows' loop stays free of its lookups. */
+#define UNPAIRED_ROW(ROW_SETUP, ANY_PLANE)                                                      \
     _Pragma("clang loop unroll(disable)")                                                       \
     for (int o = 0; o < OCTAVES; ++o) {                                                         \
         OCTAVE_SETUP                                                                            \
         ROW_SETUP;                                                                              \
-        if (paired)                                                                             \
-            ROW_TABLE()                                                                         \
+        if ((coherent >> o) & 1)                                                                \
+            PER_SEGMENT(ANY_PLANE)                                                              \
         else                                                                                    \
-            PER_SAMPLE(ANY_PLANE)                                                               \
+            PER_ROW_TABLE(ANY_PLANE)                                                            \
     }
 
 #define PAIRED_ROW(ROW_SETUP, PAIRED_PLANE, ROW_TABLE)                                          \
@@ -606,7 +601,7 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
     if (rows_paired(cell_y + j, ny, cell_y + j, ny)) {
         PAIRED_ROW(ROW2, PLANE2_PAIRED, ROW_TABLE2)
     } else {
-        UNPAIRED_ROW(ROW2, next_corner(r.y0, r.y1), PLANE2_ANY, ROW_TABLE2)
+        UNPAIRED_ROW(ROW2, PLANE2_ANY)
     }
 #undef ROW_TABLE2
 #undef ROW2
@@ -630,7 +625,6 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
 #define PLANE3_PAIRED(a, s1, s0) plane3(a, r, 1, perm, grad, cube, s1, s0)
 #define PLANE3_ANY(a, s1, s0) plane3(a, r, 0, perm, grad, cube, s1, s0)
 #define ROW3 const row3_t r = row3(cell_y[o * ny + j], frac_y[o * ny + j], cell_z[o * nz + k], frac_z[o * nz + k])
-#define PAIRED3 (next_corner(r.y0, r.y1) && next_corner(r.z0, r.z1))
 #if GRADIENTS_EDGES
 #define ROW_TABLE3() PER_ROW_TABLE(PLANE3_PAIRED)
 #else
@@ -639,10 +633,9 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     if (rows_paired(cell_y + j, ny, cell_z + k, nz)) {
         PAIRED_ROW(ROW3, PLANE3_PAIRED, ROW_TABLE3)
     } else {
-        UNPAIRED_ROW(ROW3, PAIRED3, PLANE3_ANY, ROW_TABLE3)
+        UNPAIRED_ROW(ROW3, PLANE3_ANY)
     }
 #undef ROW_TABLE3
-#undef PAIRED3
 #undef ROW3
 #undef PLANE3_PAIRED
 #undef PLANE3_ANY

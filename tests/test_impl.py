@@ -140,12 +140,14 @@ def host_split_1d(monkeypatch, dim: int) -> None:
         monkeypatch.setattr(pn.Noise, "_splits_in_kernel", lambda self, *args: False)
 
 
+@pytest.mark.parametrize("period", [None, (5, 3, 4)], ids=["aperiodic", "periodic"])
 @pytest.mark.parametrize("dim", [1, 2, 3])
 @pytest.mark.parametrize("variant", ["improved", "original"])
-def test_runs_paths_bitwise_equal(queue, monkeypatch, variant, dim):
-    """Walking long segments, two passes per chunk and the row's plane table give the same bits."""
+def test_runs_paths_bitwise_equal(queue, monkeypatch, variant, dim, period):
+    """Walking long segments, two passes per chunk and the row's plane table give the same bits;
+    with a period, its wrap rows (own octave loop, corners looked up one by one) too."""
     host_split_1d(monkeypatch, dim)
-    noise = make(queue, variant, "float32", "runs", "fbm3")
+    noise = make(queue, variant, "float32", "runs", "fbm3", period=period)
     grid = GRIDS[dim]
     results = {}
     for name, (coherent, long_runs) in RUNS_PATHS.items():
@@ -154,6 +156,12 @@ def test_runs_paths_bitwise_equal(queue, monkeypatch, variant, dim):
         results[name] = noise.grid(**grid).view(np.uint32)
     for name, bits in results.items():
         assert np.array_equal(bits, results["row table"]), name
+    if period is not None:  # the wrap rows' values are those of the point kernel's lookups
+        axes = [o + np.arange(n, dtype=np.float64) * step
+                for o, step, n in zip(grid["origin"], grid["step"], reversed(grid["shape"]))]
+        mesh = np.meshgrid(*reversed(axes), indexing="ij")  # [z, y, x]: the grid's C order
+        points = np.stack([m.ravel() for m in reversed(mesh)], axis=1)
+        assert np.array_equal(noise.at(points).view(np.uint32), results["row table"].ravel())
 
 
 def test_long_rows_cross_chunks(queue):
