@@ -99,6 +99,21 @@ def repeat(run: Callable[[], float], repeats: int, warmup: int = 1) -> list[floa
     return [run() for _ in range(repeats)]
 
 
+def interleaved(runs: dict[str, Callable[[], float]], repeats: int, warmup: int = 1) -> dict[str, list[float]]:
+    """Like :func:`repeat` for several measurements at once, in rounds that call each in
+    turn: a busy spell of a machine shared with other jobs then falls on all of them alike,
+    instead of on every run of one (which made a kernel-only median come out below the
+    end-to-end one, though the latter includes the kernel)."""
+    for _ in range(warmup):
+        for run in runs.values():
+            run()
+    seconds: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            seconds[name].append(run())
+    return seconds
+
+
 def process_cpu_seconds() -> float:
     """User + system CPU time of this process (PoCL's CPU device runs its threads here)."""
     usage = resource.getrusage(resource.RUSAGE_SELF)
@@ -167,15 +182,15 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
     first_grid = wall(lambda: noise.grid((8,) * case.dim, origin=origin, step=step))
 
     out = np.empty(shape, dtype=noise.dtype)
-    cpu_seconds: list[float] = []
 
     def kernel_only() -> float:
         events: list[cl.Event] = []
         noise._fill_host(out, (0,) * case.dim, origin, step, events)
         return sum((e.profile.end - e.profile.start) * 1e-9 for e in events)
 
-    kernel = Timing(repeat(kernel_only, repeats), samples)
-
+    runs = {"kernel": kernel_only,
+            "reused": lambda: wall(lambda: noise.grid(shape, origin=origin, step=step, out=out)),
+            "fresh": lambda: wall(lambda: noise.grid(shape, origin=origin, step=step))}
     # CPU time of one whole-grid launch into a device buffer (with its small per-tile table
     # preparation on the host; 1D grids only where the kernel splits them, since per-sample
     # host tables are not small).
@@ -188,15 +203,12 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
         def kernel_cpu() -> float:
             start = process_cpu_seconds()
             noise._run_grid(scratch, region, origin, step).wait()
-            cpu_seconds.append(process_cpu_seconds() - start)
-            return cpu_seconds[-1]
+            return process_cpu_seconds() - start
 
-        repeat(kernel_cpu, repeats)
-        cpu_seconds[:] = cpu_seconds[-repeats:]
-    reused = Timing(repeat(lambda: wall(lambda: noise.grid(shape, origin=origin, step=step, out=out)), repeats),
-                    samples)
-    del out
-    fresh = Timing(repeat(lambda: wall(lambda: noise.grid(shape, origin=origin, step=step)), repeats), samples)
+        runs["cpu"] = kernel_cpu
+    seconds = interleaved(runs, repeats)
+    cpu_seconds = seconds.get("cpu", [])
+    kernel, reused, fresh = (Timing(seconds[name], samples) for name in ("kernel", "reused", "fresh"))
     case.results = {
         "build_cold_s": build_cold, "build_cached_s": build_cached, "first_small_grid_s": first_grid,
         "kernel": kernel.rates(), "e2e_reused": reused.rates(), "e2e_fresh": fresh.rates(),
