@@ -9,6 +9,8 @@ One run measures, on the chosen device:
   min and max of ``--repeat`` runs, in Msamples/s;
 * the first grid of a machine's first run, in a child process with empty compiler caches,
   beside the floor the compiler sets: a one-line kernel's first build and launch there;
+* side by side on the 3D grid: improved float32, original float32 and improved float64,
+  calls alternating, for ratios that a shared machine's busy spells do not skew;
 * peers on the same grid spacing (each optional: the ``bench`` extra installs them):
   ``noise`` (``pnoise*`` in a Python loop, on a subgrid), ``pyfastnoiselite``
   (``gen_from_coords``, on a slab), ``vnoise`` (vectorised numpy, on a subgrid);
@@ -36,7 +38,7 @@ from typing import Callable
 import numpy as np
 import pyopencl as cl
 
-from .device import resolve_queue
+from .device import resolve_queue, supports_fp64
 from .noise import Noise
 from .program import GRID_IMPLS, clear_program_cache, kernel_source_dir
 from .runs import RUN_CHUNK, coherent_octaves
@@ -182,13 +184,7 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
     first_grid = wall(lambda: noise.grid((8,) * case.dim, origin=origin, step=step))
 
     out = np.empty(shape, dtype=noise.dtype)
-
-    def kernel_only() -> float:
-        events: list[cl.Event] = []
-        noise._fill_host(out, (0,) * case.dim, origin, step, events)
-        return sum((e.profile.end - e.profile.start) * 1e-9 for e in events)
-
-    runs = {"kernel": kernel_only,
+    runs = {"kernel": lambda: kernel_seconds(noise, out, origin, step),
             "reused": lambda: wall(lambda: noise.grid(shape, origin=origin, step=step, out=out)),
             "fresh": lambda: wall(lambda: noise.grid(shape, origin=origin, step=step))}
     # CPU time of one whole-grid launch into a device buffer (with its small per-tile table
@@ -215,6 +211,39 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
         "kernel_cpu_time": cpu_time_rate(samples, cpu_seconds, queue) if cpu_seconds else None,
         "ops_per_sample": counted_ops(case, step[0]),
     }
+
+
+def kernel_seconds(noise: Noise, out: np.ndarray, origin, step) -> float:
+    """Kernel-only seconds of one grid into ``out``: the OpenCL profiling times of its
+    launches (every tile), on a queue with profiling enabled."""
+    events: list[cl.Event] = []
+    noise._fill_host(out, (0,) * out.ndim, origin, step, events)
+    return sum((e.profile.end - e.profile.start) * 1e-9 for e in events)
+
+
+#: The side-by-side comparison: what the targets compare with improved float32.
+SIDE_BY_SIDE = (("improved", "float32"), ("original", "float32"), ("improved", "float64"))
+
+
+def measure_side_by_side(queue: cl.CommandQueue, shape: tuple[int, ...], octave_counts: list[int],
+                         repeats: int) -> dict:
+    """Kernel-only rates of improved float32, original float32 and improved float64 on one
+    grid (default implementation), their calls alternating round by round: ratios that a
+    busy spell of a shared machine, falling on all three alike, does not skew as it can
+    skew cases measured minutes apart."""
+    origin, step = grid_spacing(shape)
+    result = {}
+    for octaves in octave_counts:
+        noises = {f"{variant} {dtype}": Noise(variant, octaves=octaves, dtype=dtype, device=queue)
+                  for variant, dtype in SIDE_BY_SIDE if dtype == "float32" or supports_fp64(queue.device)}
+        outs = {label: np.empty(shape, dtype=n.dtype) for label, n in noises.items()}
+        seconds = interleaved({label: (lambda n=n, out=outs[label]: kernel_seconds(n, out, origin, step))
+                               for label, n in noises.items()}, max(repeats, 5))
+        rates = {label: Timing(t, int(np.prod(shape))).rates() for label, t in seconds.items()}
+        base = rates["improved float32"]["median_s"]
+        result[str(octaves)] = {label: {**r, "slower_than_improved_float32": r["median_s"] / base}
+                                for label, r in rates.items()}
+    return result
 
 
 def is_cpu_device(queue: cl.CommandQueue) -> bool:
@@ -513,6 +542,9 @@ def run_benchmark(args) -> dict:
 
     overhead = measure_overhead(queue, args.repeat)
     first_build = measure_first_build(args.device, sorted({c.octaves for c in cases}))
+    shape_3d = next((c.shape for c in cases if c.dim == 3), None)
+    side_by_side = {} if shape_3d is None else measure_side_by_side(queue, shape_3d, sorted({c.octaves for c in cases}),
+                                                                     args.repeat)
     peers: dict[str, dict] = {}
     if not args.no_peers:
         for dim, octaves in sorted({(c.dim, c.octaves) for c in cases}):
@@ -541,7 +573,7 @@ def run_benchmark(args) -> dict:
                     "kernel": case.results["kernel"]["median"] / peer["median"],
                     "e2e_reused": case.results["e2e_reused"]["median"] / peer["median"]}
     return {"machine": info, "cells_per_axis": CELLS_PER_AXIS, "repeats": args.repeat, "limits": limits,
-            "overhead_32cubed": overhead, "first_build": first_build, "peers": peers, "cases": [asdict(c) | {"label": c.label} for c in cases]}
+            "overhead_32cubed": overhead, "first_build": first_build, "side_by_side_3d": side_by_side, "peers": peers, "cases": [asdict(c) | {"label": c.label} for c in cases]}
 
 
 def markdown(report: dict) -> str:
@@ -567,6 +599,14 @@ def markdown(report: dict) -> str:
                  + ("" if floor is None else
                     f"; the compiler's floor, a one-line kernel: build {floor['build_s']:.2f} s, "
                     f"first launch {floor['first_launch_s']:.2f} s"))
+    if report.get("side_by_side_3d"):
+        lines.append("Side by side (3D, default implementation, kernel-only, calls alternating; median Ms/s, "
+                     "× slower than improved float32): " + "; ".join(
+                         f"{octaves} oct: " + ", ".join(
+                             f"{label} {r['median']:.0f}" + ("" if label == "improved float32" else
+                                                              f" ({r['slower_than_improved_float32']:.2f}×)")
+                             for label, r in rates.items())
+                         for octaves, rates in report["side_by_side_3d"].items()))
     if report["peers"]:
         lines.append("")
         lines.append("Peers (Ms/s): " + "; ".join(

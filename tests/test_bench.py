@@ -37,11 +37,21 @@ def test_bench_tiny_run(tmp_path, capsys):
     for octaves in ("1", "3"):
         assert all(first[octaves][key] > 0 for key in ("import_s", "construct_s", "first_grid_s"))
     assert first["one_line_kernel"]["build_s"] > 0 and first["one_line_kernel"]["first_launch_s"] > 0
+    side = report["side_by_side_3d"]
+    assert set(side) == {"1", "3"}
+    for rates in side.values():
+        # float64 where the device has it
+        assert {"improved float32", "original float32"} <= set(rates) <= {"improved float32", "original float32",
+                                                                           "improved float64"}
+        assert rates["improved float32"]["slower_than_improved_float32"] == 1.0
+        for r in rates.values():
+            assert 0 < r["min"] <= r["median"] <= r["max"] and r["slower_than_improved_float32"] > 0
     limits = report["limits"]["float32"]
     assert limits["store_kernel_gs"] > 0 and limits["fma_rate_g"] > 0
     table = capsys.readouterr().out
     assert table.count("| 3D improved float32") == 4 and table.count("| 2D improved float32") == 4
     assert "the compiler's floor, a one-line kernel: build" in table
+    assert "Side by side (3D" in table and "original float32" in table
 
 
 @pytest.mark.parametrize("argv, message", [
