@@ -530,6 +530,15 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
         OCTAVE_PATHS(PAIRED_PLANE, ROW_TABLE)                                                   \
     }
 
+/* A 2D or 3D row's octaves: the paired rows' loop where `paired` (every octave), else the
+ * unpaired rows' loop. */
+#define ROW_OCTAVES(paired, ROW_SETUP, PAIRED_PLANE, ANY_PLANE, ROW_TABLE)                      \
+    if (paired) {                                                                               \
+        PAIRED_ROW(ROW_SETUP, PAIRED_PLANE, ROW_TABLE)                                          \
+    } else {                                                                                    \
+        UNPAIRED_ROW(ROW_SETUP, ANY_PLANE)                                                      \
+    }
+
 /* The chunk arrays (cell constants of the segments, or the row's plane table). With
  * RUN_LOCAL_GROUP > 0 they live in local memory, one slice per work-item of a group of at
  * most that many: PoCL lays private arrays out per work-item of a group and gathers from
@@ -598,11 +607,7 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
 #define PLANE2_ANY(a, s1, s0) plane2(a, r, 0, grad, s1, s0)
 #define ROW2 const row2_t r = row2(cell_y[o * ny + j], frac_y[o * ny + j])
 #define ROW_TABLE2() PER_ROW_TABLE(PLANE2_PAIRED)
-    if (rows_paired(cell_y + j, ny, cell_y + j, ny)) {
-        PAIRED_ROW(ROW2, PLANE2_PAIRED, ROW_TABLE2)
-    } else {
-        UNPAIRED_ROW(ROW2, PLANE2_ANY)
-    }
+    ROW_OCTAVES(rows_paired(cell_y + j, ny, cell_y + j, ny), ROW2, PLANE2_PAIRED, PLANE2_ANY, ROW_TABLE2)
 #undef ROW_TABLE2
 #undef ROW2
 #undef PLANE2_PAIRED
@@ -630,11 +635,7 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
 #else
 #define ROW_TABLE3() PER_SIDE_TABLES
 #endif
-    if (rows_paired(cell_y + j, ny, cell_z + k, nz)) {
-        PAIRED_ROW(ROW3, PLANE3_PAIRED, ROW_TABLE3)
-    } else {
-        UNPAIRED_ROW(ROW3, PLANE3_ANY)
-    }
+    ROW_OCTAVES(rows_paired(cell_y + j, ny, cell_z + k, nz), ROW3, PLANE3_PAIRED, PLANE3_ANY, ROW_TABLE3)
 #undef ROW_TABLE3
 #undef ROW3
 #undef PLANE3_PAIRED
