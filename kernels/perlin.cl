@@ -505,7 +505,7 @@ INLINE void plane1(int X, GRAD_PARAM, real *slope, real *offset)
 
 /* The octave loops are kept rolled. Unrolled, they measured no faster here (within the
  * machine's noise), and their per-octave copies of every path made PoCL's first compile of
- * an 8-octave kernel 2.9 s (0.5-0.9 s rolled; a one-line kernel's is 0.04 s).
+ * an 8-octave kernel 2.9 s (0.4-1.1 s rolled; a one-line kernel's is 0.04-0.06 s).
  *
  * A row unpaired in some octave (a period's wrap rows) walks its own octave loop, in which
  * every plane comes from plane lookups that need no pairing: by segment where the octave is

@@ -358,7 +358,6 @@ print(json.dumps({"import_s": imported - start, "construct_s": built - imported,
 #: first build and launch in a fresh process, on the same device.
 _FLOOR_BUILD_SCRIPT = """
 import json, sys, time
-import numpy as np
 import pyopencl as cl
 from pyperlin_cl.device import resolve_queue
 queue = resolve_queue(sys.argv[1] or None)
