@@ -454,26 +454,42 @@ def _fail(message: str, status: int) -> int:
     return status
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    in_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
+def _interrupted() -> int:
+    print("pyperlin-cl: interrupted", file=sys.stderr)
+    return EXIT_INTERRUPTED
+
+
+def _run_command(args: argparse.Namespace) -> int:
+    """Run the parsed command; every error it raises becomes one line and an exit status."""
     try:
         return args.run(args)
     except IncompleteOutput as error:
         return _fail(str(error), EXIT_INTERRUPTED if error.interrupted else EXIT_FAILURE)
     except KeyboardInterrupt:
-        print("pyperlin-cl: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted()
     except (UsageError, ValueError, TypeError, IndexError, FileExistsError, FileNotFoundError,
             IsADirectoryError, NotADirectoryError, PermissionError) as error:
         return _fail(str(error), EXIT_USAGE)
     except (MemoryError, RuntimeError, OSError, cl.Error) as error:
         return _fail(str(error) or type(error).__name__, EXIT_FAILURE)
-    finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
+        try:
+            return _run_command(args)
+        finally:
+            if in_main_thread:
+                signal.signal(signal.SIGTERM, previous)
+    except KeyboardInterrupt:
+        # A signal landing outside the command's handlers: while the SIGTERM handler is set or
+        # restored, or while an error line is printed. Files under final names are complete
+        # all the same (each writer renames only complete files), so this is status 130 too.
+        return _interrupted()
 
 
 if __name__ == "__main__":

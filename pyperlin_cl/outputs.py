@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -51,8 +52,11 @@ def write_npy(noise, shape, origin, step, args: argparse.Namespace) -> Written:
             return Written(f"{output} is complete ({_dims(shape)} {noise.dtype.name}; its corner and centre "
                            "samples equal this run's)", 0, 0)
     values = ValueRange()
+    replaced = output.exists()           # with --force: the file there before stays until the rename
+    written_inode = None
     try:
         with atomic_path(output) as temporary:
+            written_inode = os.stat(temporary).st_ino
             volume = np.lib.format.open_memmap(temporary, mode="w+", dtype=noise.dtype, shape=tuple(shape))
             if len(shape) == 3:
                 with progress_bar(shape[0], "slice", args.quiet, output.name) as bar:
@@ -68,11 +72,24 @@ def write_npy(noise, shape, origin, step, args: argparse.Namespace) -> Written:
             volume.flush()
             del volume
     except (KeyboardInterrupt, OSError, MemoryError, RuntimeError) as error:   # after the checks: a fault
-        stopped = "interrupted" if isinstance(error, KeyboardInterrupt) else f"failed ({error})"
-        raise IncompleteOutput(f"{stopped}: {output} was not written (no file is left under that name); "
-                               "rerun to write it", interrupted=isinstance(error, KeyboardInterrupt)) from error
+        interrupted = isinstance(error, KeyboardInterrupt)
+        stopped = "interrupted" if interrupted else f"failed ({error})"
+        if _holds_file(output, written_inode):       # the fault came after the rename (syncing the folder)
+            raise IncompleteOutput(f"{stopped} after {output} was complete under its name; rerun with --resume "
+                                   "to check it", interrupted=interrupted) from error
+        left = "the file there before is unchanged" if replaced else "no file is left under that name"
+        raise IncompleteOutput(f"{stopped}: {output} was not written ({left}); rerun to write it",
+                               interrupted=interrupted) from error
     return Written(f"{output} ({_dims(shape)} {noise.dtype.name}, {noise.variant.name})",
                    output.stat().st_size, int(np.prod(shape)), values)
+
+
+def _holds_file(path: Path, inode: int | None) -> bool:
+    """Whether ``path`` is the file whose inode was ``inode`` (the temporary file, once renamed)."""
+    try:
+        return inode is not None and os.stat(path).st_ino == inode
+    except OSError:
+        return False
 
 
 def probe_indices(shape) -> list[tuple[int, ...]]:
@@ -299,12 +316,15 @@ def _write_sequence(noise, shape, origin, step, args, fmt: exr.SliceFormat, axis
                 exr.write_image(path, pixels, fmt,
                                 exr.slice_attributes(parameters, shape, origin, step, axis, index, frame))
                 found.update(pixels)
-                nbytes += path.stat().st_size
                 done.append(frame)
+                nbytes += path.stat().st_size
                 bar.update(1)
     except BaseException as error:
         missing = [frame for frame in frames if not pattern.path(frame).exists()]
         stopped = "interrupted" if isinstance(error, KeyboardInterrupt) else f"failed ({error})"
+        if not missing:     # the fault came after the last frame's rename (syncing the folder)
+            raise IncompleteOutput(f"{stopped} after the last frame was written; all {count} frames of {pattern} "
+                                   "are complete", interrupted=isinstance(error, KeyboardInterrupt)) from error
         raise IncompleteOutput(
             f"{stopped} after writing {len(done)} of {len(pending)} frames; {pattern} is missing frames "
             f"{describe_frames(missing)} (the others are complete); rerun with --resume to write only those",

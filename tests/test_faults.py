@@ -14,6 +14,7 @@ import re
 import resource
 import signal
 import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,7 @@ import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl import cli, exr, scale
+from pyperlin_cl import atomic, cli, exr, scale
 from pyperlin_cl.atomic import partial_files
 from pyperlin_cl.frames import FramePattern
 from pyperlin_cl.program import NoiseProgram
@@ -35,9 +36,6 @@ STEP = 1 / 32                   # the CLI's default step
 #: The signals of one chain of kills, in order: each twice, every kill followed by ``--resume``.
 KILLS = (signal.SIGINT, signal.SIGKILL, signal.SIGTERM, signal.SIGKILL, signal.SIGINT, signal.SIGTERM)
 SEED = 20261212
-#: About the time one frame, slice or chunk takes here: a kill lands a random part of it after the
-#: n-th one is seen, anywhere in computing or writing the next.
-UNIT_SECONDS = 0.025
 
 
 @pytest.fixture(scope="module")
@@ -160,24 +158,39 @@ def _generate(kind, *extra):
     return (*map(str, OPTIONS), *map(str, kind.options), *extra, "--output", str(kind.output))
 
 
+def _seconds_per_unit(clean) -> float:
+    """Run ``clean``'s export to the end; the seconds one frame, slice or chunk took in it."""
+    process = start("generate", *_generate(clean))
+    while not clean.reached(1, set()):
+        assert process.poll() is None, process.communicate()
+        time.sleep(0.001)
+    first = time.monotonic()
+    _, stderr = process.communicate(timeout=300)
+    assert process.returncode == 0, stderr
+    return (time.monotonic() - first) / (clean.units - 1)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("number, kind", list(enumerate((ExrSequence, NpyFile, ZarrStore))), ids=("exr", "npy", "zarr"))
 def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, number, kind, expected):
     (tmp_path / "clean").mkdir()
     (tmp_path / "killed").mkdir()
     clean, killed = kind(tmp_path / "clean"), kind(tmp_path / "killed")
-    run("generate", *_generate(clean))
+    unit_seconds = _seconds_per_unit(clean)
     points, delays = np.random.default_rng([SEED, number]).spawn(2)
     landed = []
     for kill, how in enumerate(KILLS):
         kept = killed.kept()
         # a point in the first part of what is left, so that later kills in the chain still land mid-run
-        span = max(1, (killed.units - kept) // (2 * (len(KILLS) - kill))) if kind.accumulates else killed.units * 3 // 4
+        span = max(1, (killed.units - kept) // (2 * (len(KILLS) - kill))) if kind.accumulates else killed.units // 2
         target = kept + 1 + int(points.integers(0, span))
         before = set(killed.leftovers())
         process = start("generate", *_generate(killed, *(("--resume",) if kill else ())))
-        delay = float(delays.uniform(0, UNIT_SECONDS))
-        status, stderr = signal_when(process, lambda: killed.reached(target, before), how, delay)
+        # the kill lands a random part of a unit after the target-th one is seen, anywhere in
+        # computing or writing the next
+        delay = float(delays.uniform(0, unit_seconds))
+        status, stderr = signal_when(process, lambda: killed.reached(target, before), how, delay,
+                                     unfinished=lambda: not killed.complete())
         landed.append((how.name, target, round(delay, 3), killed.kept()))
         if how == signal.SIGKILL:
             assert status == -signal.SIGKILL
@@ -246,6 +259,89 @@ def test_exit_status(tmp_path, status):
     (line,) = done.stderr.splitlines()
     assert line.startswith("pyperlin-cl: error: ") and expected in line, line
     assert not list(tmp_path.iterdir())                        # nothing left, not even a temporary file
+
+
+def test_signal_after_the_command_returned_is_one_line_and_status_130(tmp_path, monkeypatch, capsys):
+    """A SIGINT landing while the SIGTERM handler is restored, after the file was written:
+    one line and status 130, never a traceback; the file is complete under its name."""
+    real = signal.signal
+
+    def restore_then_interrupt(signum, handler):
+        previous = real(signum, handler)
+        if signum == signal.SIGTERM and handler is not cli._on_sigterm:     # the restore in main's teardown
+            raise KeyboardInterrupt
+        return previous
+
+    output = tmp_path / "v.npy"
+    monkeypatch.setattr(signal, "signal", restore_then_interrupt)
+    try:
+        status = cli.main(["generate", "--shape", "4", "5", "6", "--quiet", "--output", str(output)])
+    except KeyboardInterrupt:
+        pytest.fail("the interrupt escaped pyperlin-cl's main (a traceback for the user)")
+    monkeypatch.undo()
+    assert status == cli.EXIT_INTERRUPTED
+    assert capsys.readouterr().err.splitlines() == ["pyperlin-cl: interrupted"]
+    np.testing.assert_array_equal(np.load(output), pn.Noise().grid((4, 5, 6), step=STEP))
+
+
+def test_npy_interrupted_after_its_rename_says_it_is_complete(tmp_path, monkeypatch, capsys):
+    """Ctrl-C while the folder is synced, after the temporary file was renamed: the line says
+    the file is complete (it is), not that it was not written."""
+    def interrupted(folder):
+        raise KeyboardInterrupt
+
+    output = tmp_path / "v.npy"
+    monkeypatch.setattr(atomic, "_fsync_folder", interrupted)
+    assert cli.main(["generate", "--shape", "3", "8", "8", "--output", str(output)]) == cli.EXIT_INTERRUPTED
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("pyperlin-cl: error: interrupted after ") and f"{output} was complete" in line, line
+    np.testing.assert_array_equal(np.load(output), pn.Noise().grid((3, 8, 8), step=STEP))
+    assert sorted(tmp_path.iterdir()) == [output]
+
+
+def test_sequence_interrupted_after_its_last_rename_says_it_is_complete(tmp_path, monkeypatch, capsys):
+    """Ctrl-C while the folder is synced after the last frame's rename: all frames are complete
+    and the line says so, instead of listing no missing frames."""
+    real = atomic._fsync_folder
+    renames = [0]
+
+    def interrupted_at_the_last(folder):
+        renames[0] += 1
+        real(folder)
+        if renames[0] == 3:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(atomic, "_fsync_folder", interrupted_at_the_last)
+    pattern = tmp_path / "n.####.exr"
+    assert cli.main(["generate", "--shape", "3", "8", "8", "--output", str(pattern)]) == cli.EXIT_INTERRUPTED
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("pyperlin-cl: error: interrupted after the last frame was written; all 3 frames"), line
+    expected = pn.Noise().grid((3, 8, 8), step=STEP)
+    for frame in range(3):
+        np.testing.assert_array_equal(exr.read_parts(tmp_path / f"n.{frame + 1:04d}.exr")[0].pixels, expected[frame])
+
+
+def test_npy_interrupted_with_force_keeps_the_file_there_before(tmp_path, monkeypatch, capsys):
+    """--force over an existing file, interrupted mid-run: the old file is untouched and the
+    line says so (not that no file is left)."""
+    real = NoiseProgram.launch
+    launches = [0]
+
+    def launch(self, *args):
+        launches[0] += 1
+        if launches[0] == 2:
+            raise KeyboardInterrupt
+        return real(self, *args)
+
+    output = tmp_path / "v.npy"
+    np.save(output, np.arange(6.0))
+    before = output.read_bytes()
+    monkeypatch.setattr(NoiseProgram, "launch", launch)
+    argv = ["generate", "--shape", "3", "8", "8", "--force", "--output", str(output)]
+    assert cli.main(argv) == cli.EXIT_INTERRUPTED
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("pyperlin-cl: error: interrupted: ") and "the file there before is unchanged" in line, line
+    assert output.read_bytes() == before and sorted(tmp_path.iterdir()) == [output]
 
 
 @pytest.mark.parametrize("output", ("v.npy", "n.####.exr", "v.zarr"))
