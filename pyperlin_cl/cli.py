@@ -454,19 +454,13 @@ def _fail(message: str, status: int) -> int:
     return status
 
 
-def _interrupted() -> int:
-    print("pyperlin-cl: interrupted", file=sys.stderr)
-    return EXIT_INTERRUPTED
-
-
 def _run_command(args: argparse.Namespace) -> int:
-    """Run the parsed command; every error it raises becomes one line and an exit status."""
+    """Run the parsed command; every error it raises becomes one line and an exit status
+    (an interrupt that no writer turned into IncompleteOutput is :func:`main`'s)."""
     try:
         return args.run(args)
     except IncompleteOutput as error:
         return _fail(str(error), EXIT_INTERRUPTED if error.interrupted else EXIT_FAILURE)
-    except KeyboardInterrupt:
-        return _interrupted()
     except (UsageError, ValueError, TypeError, IndexError, FileExistsError, FileNotFoundError,
             IsADirectoryError, NotADirectoryError, PermissionError) as error:
         return _fail(str(error), EXIT_USAGE)
@@ -486,10 +480,11 @@ def main(argv: list[str] | None = None) -> int:
             if in_main_thread:
                 signal.signal(signal.SIGTERM, previous)
     except KeyboardInterrupt:
-        # A signal landing outside the command's handlers: while the SIGTERM handler is set or
+        # Ctrl-C or SIGTERM anywhere: in the command, while the SIGTERM handler is set or
         # restored, or while an error line is printed. Files under final names are complete
-        # all the same (each writer renames only complete files), so this is status 130 too.
-        return _interrupted()
+        # all the same (each writer renames only complete files).
+        print("pyperlin-cl: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":
