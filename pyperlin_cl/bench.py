@@ -542,8 +542,8 @@ def run_benchmark(args) -> dict:
     overhead = measure_overhead(queue, args.repeat)
     first_build = measure_first_build(args.device, sorted({c.octaves for c in cases}))
     shape_3d = next((c.shape for c in cases if c.dim == 3), None)
-    side_by_side = {} if shape_3d is None else measure_side_by_side(queue, shape_3d, sorted({c.octaves for c in cases}),
-                                                                     args.repeat)
+    side_by_side = ({} if shape_3d is None else
+                    measure_side_by_side(queue, shape_3d, sorted({c.octaves for c in cases}), args.repeat))
     peers: dict[str, dict] = {}
     if not args.no_peers:
         for dim, octaves in sorted({(c.dim, c.octaves) for c in cases}):
@@ -572,7 +572,8 @@ def run_benchmark(args) -> dict:
                     "kernel": case.results["kernel"]["median"] / peer["median"],
                     "e2e_reused": case.results["e2e_reused"]["median"] / peer["median"]}
     return {"machine": info, "cells_per_axis": CELLS_PER_AXIS, "repeats": args.repeat, "limits": limits,
-            "overhead_32cubed": overhead, "first_build": first_build, "side_by_side_3d": side_by_side, "peers": peers, "cases": [asdict(c) | {"label": c.label} for c in cases]}
+            "overhead_32cubed": overhead, "first_build": first_build, "side_by_side_3d": side_by_side,
+            "peers": peers, "cases": [asdict(c) | {"label": c.label} for c in cases]}
 
 
 def markdown(report: dict) -> str:

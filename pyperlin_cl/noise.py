@@ -20,8 +20,8 @@ from . import checks, lattice
 from .device import POCL_PLATFORM, DeviceLike, resolve_queue, supports_fp64
 from .program import GRID_IMPLS, BuildOptions, get_program
 from .reference import octave_period
-from .runs import (chunk_arrays, chunk_count, coherent_octaves, cube_codes, folded_gradients, hashed_cells, local_group,
-                   long_run_octaves, paired_perm, segments)
+from .runs import (chunk_arrays, chunk_count, coherent_octaves, cube_codes, folded_gradients, hashed_cells,
+                   local_group, long_run_octaves, paired_perm, segments)
 from .tables import TABLE_SIZE, Tables
 from .tiling import tile_shape, tiles
 from .variants import Variant

@@ -22,10 +22,12 @@ RUN_CHUNK = 256
 
 
 #: Work-items per work-group of the runs kernels (at most). Each holds four or six arrays of
-#: RUN_CHUNK cell constants (:func:`chunk_arrays`): in local memory where the device has room for a group's
-#: (:func:`local_group`), else in private memory, which PoCL keeps per work-item of a
-#: group on a worker thread's stack: small groups keep that far below the stack size.
+#: RUN_CHUNK cell constants (:func:`chunk_arrays`): in local memory where the device has room
+#: for a group's (:func:`local_group`), else in private memory, which PoCL keeps per work-item
+#: of a group on a worker thread's stack: small groups keep that far below the stack size.
 RUN_GROUP = 64
+
+
 def chunk_arrays(gradients: str) -> int:
     """Chunk arrays per work-item of the runs kernels: four, and two more for the random
     gradient set's 3D row tables (as ``CHUNK_CONSTANTS`` in kernels/perlin.cl)."""
