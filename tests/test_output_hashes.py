@@ -1,0 +1,37 @@
+"""Every output keeps its bits: the digests of a matrix of outputs against those recorded.
+
+See ``tests/output_matrix.py`` for the cases and how the record was made (PoCL's CPU
+device, the commit before the engine split). Bits are a property of one device's compiler
+and arithmetic, so the comparison runs where the record was made: on PoCL's CPU device.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import pyperlin_cl as pn
+from output_matrix import cases, digest
+
+RECORD = json.loads((Path(__file__).parent / "data" / "output_hashes.json").read_text())
+RECORDED_PLATFORM = RECORD["device"].split(" / ")[0]
+
+
+def test_record_covers_every_case_and_tells_cases_apart():
+    names = [name for name, _ in cases()]
+    assert sorted(names) == sorted(RECORD["hashes"])
+    # cases that differ in their parameters differ in every digest (one implementation;
+    # the two agree bitwise in many cases, and tiles and regions repeat the grid by design)
+    distinct = [digest for name, digest in RECORD["hashes"].items()
+                if "/direct/" in name and name.rsplit("/", 1)[1] in ("grid", "points", "far1d")]
+    assert len(set(distinct)) == len(distinct) > 500
+
+
+def test_every_output_keeps_its_bits(queue):
+    info = pn.describe(queue.device)
+    if info.platform != RECORDED_PLATFORM or info.kind != "cpu":
+        pytest.skip(f"digests were recorded on {RECORD['device']}; this run uses {info.platform} / {info.name}")
+    changed = [name for name, compute in cases() if digest(compute()) != RECORD["hashes"][name]]
+    assert not changed, f"{len(changed)} of {len(RECORD['hashes'])} outputs changed bits, e.g. {changed[:8]}"
