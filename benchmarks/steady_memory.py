@@ -13,8 +13,8 @@ import psutil
 import pyopencl as cl
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import describe, resolve_queue
-from pyperlin_cl.program import cached_program_count
+from pyperlin_cl.engine.device import describe, resolve_queue
+from pyperlin_cl.engine.program import cached_program_count
 
 
 def live_buffers() -> int:

@@ -5,9 +5,9 @@
 """
 
 from . import reference
-from .device import default_device, describe, resolve_queue
+from .engine.device import default_device, describe, resolve_queue
 from .noise import Noise
-from .program import clear_program_cache
+from .engine.program import clear_program_cache
 from .tables import EDGE_GRADIENTS, PERLIN_PERMUTATION, Tables
 from .variants import ALL_VARIANTS, PRESETS, Variant
 

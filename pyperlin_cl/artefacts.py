@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .device import supports_fp64
+from .engine.device import supports_fp64
 from .noise import Noise
 
 #: Samples per cell along the measured lines (faces fall exactly on samples).

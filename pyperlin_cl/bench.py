@@ -38,10 +38,10 @@ from typing import Callable
 import numpy as np
 import pyopencl as cl
 
-from .device import resolve_queue, supports_fp64
+from .engine.device import resolve_queue, supports_fp64
 from .noise import Noise
-from .program import GRID_IMPLS, clear_program_cache, kernel_source_dir
-from .runs import RUN_CHUNK, coherent_octaves
+from .engine.program import GRID_IMPLS, clear_program_cache, kernel_source_dir
+from .engine.runs_tables import RUN_CHUNK, coherent_octaves
 from .variants import ALL_VARIANTS, Variant
 
 #: Samples per axis of each dimension's grid (the issue's cases: 256^3, 4096^2, 2^24).
@@ -359,7 +359,7 @@ print(json.dumps({"import_s": imported - start, "construct_s": built - imported,
 _FLOOR_BUILD_SCRIPT = """
 import json, sys, time
 import pyopencl as cl
-from pyperlin_cl.device import resolve_queue
+from pyperlin_cl.engine.device import resolve_queue
 queue = resolve_queue(sys.argv[1] or None)
 start = time.perf_counter()
 program = cl.Program(queue.context, "__kernel void fill(__global float *out) { out[get_global_id(0)] = 0.0f; }").build()

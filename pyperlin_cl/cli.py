@@ -388,7 +388,7 @@ def add_figures_parser(commands) -> None:
 
 
 def command_devices(args) -> int:
-    from .device import all_devices, default_device, describe
+    from .engine.device import all_devices, default_device, describe
 
     try:
         chosen, reason = default_device()

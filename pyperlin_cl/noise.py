@@ -16,14 +16,15 @@ import numpy as np
 import pyopencl as cl
 import pyopencl.array as cl_array
 
-from . import checks, lattice
-from .device import POCL_PLATFORM, DeviceLike, resolve_queue, supports_fp64
-from .program import GRID_IMPLS, BuildOptions, get_program
+from . import checks
+from .engine import lattice
+from .engine.device import POCL_PLATFORM, DeviceLike, resolve_queue, supports_fp64
+from .engine.program import GRID_IMPLS, BuildOptions, get_program
+from .engine.runs_tables import (chunk_arrays, chunk_count, coherent_octaves, cube_codes, folded_gradients,
+                                 hashed_cells, local_group, long_run_octaves, paired_perm, segments)
 from .reference import octave_period
-from .runs import (chunk_arrays, chunk_count, coherent_octaves, cube_codes, folded_gradients, hashed_cells,
-                   local_group, long_run_octaves, paired_perm, segments)
+from .regions import Region, block_shape
 from .tables import TABLE_SIZE, Tables
-from .tiling import tile_shape, tiles
 from .variants import Variant
 
 FRACTALS = ("fbm", "turbulence")
@@ -353,14 +354,16 @@ class Noise:
         per_octave = 4 + itemsize + (4 if self.impl == "runs" else 0)
         tables_per_sample = dim == 1 and not self._splits_in_kernel(origin[0], step[0], offset[0], shape[0])
         per_sample = itemsize + (self.octaves * per_octave if tables_per_sample else 0)
-        block = tile_shape(shape, self.max_tile_bytes // per_sample)
+        block = block_shape(shape, self.max_tile_bytes // per_sample)
         in_place = self._writes_in_place
         # the runs kernels accumulate octaves in the output: they read it back
         access = cl.mem_flags.READ_WRITE if self.impl == "runs" else cl.mem_flags.WRITE_ONLY
         device_buf = None
         staging = None
-        for local in tiles(shape, block):
-            region = tuple(slice(o + s.start, o + s.stop) for o, s in zip(offset, local))
+        whole = Region(offset, shape)
+        for tile in whole.split(block):
+            local = tile.within(whole)
+            region = tile.slices
             view = result[local]
             if in_place and view.flags.c_contiguous:
                 host_buf = cl.Buffer(self.context, access | cl.mem_flags.USE_HOST_PTR, hostbuf=view)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import describe, resolve_queue
+from pyperlin_cl.engine.device import describe, resolve_queue
 
 
 @pytest.fixture(scope="session")

@@ -18,7 +18,7 @@ import numpy as np
 import pyopencl as cl
 
 import pyperlin_cl as pn
-from pyperlin_cl.program import NoiseProgram
+from pyperlin_cl.engine.program import NoiseProgram
 
 
 def record_launches(launched: set) -> None:

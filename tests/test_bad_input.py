@@ -10,7 +10,7 @@ import pyopencl.array as cl_array
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import resolve_queue
+from pyperlin_cl.engine.device import resolve_queue
 from reference_values import reference_points, tolerance
 
 QUEUE = resolve_queue(None)

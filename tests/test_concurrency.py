@@ -11,8 +11,8 @@ import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import resolve_queue
-from pyperlin_cl.program import cached_program_count
+from pyperlin_cl.engine.device import resolve_queue
+from pyperlin_cl.engine.program import cached_program_count
 from reference_values import reference_grid, tolerance
 
 QUEUE = resolve_queue(None)

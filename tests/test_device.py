@@ -5,8 +5,8 @@ import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl import device as dev
-from pyperlin_cl import program
+from pyperlin_cl.engine import device as dev
+from pyperlin_cl.engine import program
 
 
 def test_default_device_is_never_a_simulator():

@@ -25,7 +25,7 @@ import pyperlin_cl as pn
 from pyperlin_cl import atomic, cli, exr, scale
 from pyperlin_cl.atomic import partial_files
 from pyperlin_cl.frames import FramePattern
-from pyperlin_cl.program import NoiseProgram
+from pyperlin_cl.engine.program import NoiseProgram
 
 from cli_process import run, signal_when, start
 from test_limits import driver_error

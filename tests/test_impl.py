@@ -12,9 +12,9 @@ import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl import reference as R
-from pyperlin_cl import runs
-from pyperlin_cl.device import describe, resolve_queue
-from pyperlin_cl.program import GRID_IMPLS
+from pyperlin_cl.engine import runs_tables as runs
+from pyperlin_cl.engine.device import describe, resolve_queue
+from pyperlin_cl.engine.program import GRID_IMPLS
 from pyperlin_cl.variants import ALL_VARIANTS
 
 DTYPES = ["float32", "float64"]

@@ -10,8 +10,8 @@ import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import resolve_queue
-from pyperlin_cl.program import NoiseProgram
+from pyperlin_cl.engine.device import resolve_queue
+from pyperlin_cl.engine.program import NoiseProgram
 
 QUEUE = resolve_queue(None)
 

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import all_devices, default_device, is_simulator, resolve_queue
+from pyperlin_cl.engine.device import all_devices, default_device, is_simulator, resolve_queue
 from reference_values import reference_grid, reference_points, tolerance
 
 pytestmark = pytest.mark.oclgrind

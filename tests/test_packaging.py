@@ -26,7 +26,7 @@ def test_wheel_ships_kernels_and_runs_outside_the_source_tree(tmp_path):
                    check=True)
     script = (
         "import json, pyperlin_cl as pn\n"
-        "from pyperlin_cl.program import kernel_source_dir\n"
+        "from pyperlin_cl.engine.program import kernel_source_dir\n"
         "v = pn.Noise('improved').grid((4, 4, 4), step=0.3)\n"
         "print(json.dumps({'module': pn.__file__, 'kernels': str(kernel_source_dir()), 'shape': v.shape}))\n"
     )

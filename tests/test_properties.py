@@ -22,7 +22,7 @@ from hypothesis.extra import numpy as hnp
 
 import pyperlin_cl as pn
 from pyperlin_cl import reference
-from pyperlin_cl.device import resolve_queue
+from pyperlin_cl.engine.device import resolve_queue
 from reference_values import reference_grid, reference_points, tolerance
 
 PROFILES = {"quick": 0.2, "ci": 1, "thorough": 20}

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import resolve_queue, supports_fp64
-from pyperlin_cl.program import GRID_IMPLS
+from pyperlin_cl.engine.device import resolve_queue, supports_fp64
+from pyperlin_cl.engine.program import GRID_IMPLS
 
 SETTINGS = {
     "single": dict(octaves=1),

@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .reference import octave_period
-from .tables import TABLE_SIZE
+from ..reference import octave_period
+from ..tables import TABLE_SIZE
 
 
 def split(coordinates: np.ndarray, period: int | None, dtype) -> tuple[np.ndarray, np.ndarray]:

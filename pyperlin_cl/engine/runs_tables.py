@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..tables import EDGE_GRADIENTS
+
 #: Samples along x that one work-item of a ``runs`` kernel walks.
 RUN_CHUNK = 256
 
@@ -145,8 +147,6 @@ def folded_gradients(perm: np.ndarray, gradients: str, dim: int, table: np.ndarr
 def edge_codes(perm: np.ndarray, dim: int) -> np.ndarray:
     """The 6-bit code ``gx | gy << 2 | gz << 4`` (2-bit two's complement) of the edge gradient
     at every partial hash 0..511 (3D ``P[P[X]+Y]+Z``, 2D ``P[X]+Y``, 1D ``X``; int64)."""
-    from .tables import EDGE_GRADIENTS
-
     index = np.arange(2 * 256)
     p = np.asarray(perm, dtype=np.int64)
     hashed = {3: p[index], 2: p[p[index]], 1: p[p[p[index]]]}[dim]

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pyopencl as cl
 
-from .runs import RUN_CHUNK, RUN_GROUP, launch_sizes
-from .variants import Variant
+from ..variants import Variant
+from .runs_tables import RUN_CHUNK, RUN_GROUP, launch_sizes
 
 KERNEL_FILE = "perlin.cl"
 
@@ -31,7 +31,7 @@ def kernel_source_dir() -> Path:
     packaged = Path(str(resources.files("pyperlin_cl"))) / "kernels"
     if (packaged / KERNEL_FILE).is_file():
         return packaged
-    source_tree = Path(__file__).resolve().parent.parent / "kernels"
+    source_tree = Path(__file__).resolve().parents[2] / "kernels"
     if (source_tree / KERNEL_FILE).is_file():
         return source_tree
     raise FileNotFoundError(f"{KERNEL_FILE} not found in {packaged} or {source_tree}: broken installation")
@@ -120,7 +120,7 @@ class NoiseProgram:
         """Enqueue kernel ``name`` over ``work_size`` work-items.
 
         The runs kernels get small work-groups and a global size rounded up to whole groups
-        (:func:`pyperlin_cl.runs.launch_sizes`; they skip the excess); the others leave the
+        (:func:`pyperlin_cl.engine.runs_tables.launch_sizes`; they skip the excess); the others leave the
         local size to the runtime.
         """
         if name.endswith("_runs"):

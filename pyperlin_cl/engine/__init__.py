@@ -1,0 +1,1 @@
+"""The engines that evaluate noise on an OpenCL device: device choice, program building, kernels."""
