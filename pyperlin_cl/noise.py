@@ -7,9 +7,9 @@ fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
-import os
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -17,27 +17,17 @@ import pyopencl as cl
 import pyopencl.array as cl_array
 
 from . import checks
-from .engine import lattice
-from .engine.device import POCL_PLATFORM, DeviceLike, resolve_queue, supports_fp64
-from .engine.program import GRID_IMPLS, BuildOptions, get_program
-from .engine.runs_tables import (chunk_arrays, chunk_count, coherent_octaves, cube_codes, folded_gradients,
-                                 hashed_cells, local_group, long_run_octaves, paired_perm, segments)
-from .reference import octave_period
-from .regions import Region, block_shape
-from .tables import TABLE_SIZE, Tables
+from .engine import GRID_IMPLS, Engine, NoiseSpec, engine_for
+from .engine.device import DeviceLike, resolve_queue, supports_fp64
+from .engine.program import NoiseProgram
+from .regions import Region
+from .tables import Tables
 from .variants import Variant
 
 FRACTALS = ("fbm", "turbulence")
 IMPLS = ("auto",) + GRID_IMPLS
 _REQUIRED_PARAMETERS = ("fade", "gradients_set", "octaves", "lacunarity", "gain", "fractal", "dtype")
 DEFAULT_TILE_BYTES = 256 * 2**20
-
-
-def _host_memory_bytes() -> int | None:
-    try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        return None
 
 
 def _device_failures(action: str):
@@ -84,7 +74,7 @@ class Noise:
         :mod:`pyperlin_cl.reference` to the same tolerance; they may differ in the last bits.
         ``at`` uses the same arithmetic as the grids, so both agree bitwise.
 
-    Coordinates of any finite size are accepted; see :mod:`pyperlin_cl.lattice` for how
+    Coordinates of any finite size are accepted; see :mod:`pyperlin_cl.engine.lattice` for how
     precise the result is far from the origin. A device failure (out of memory included)
     raises :class:`MemoryError` or :class:`RuntimeError` naming what failed.
     """
@@ -120,31 +110,13 @@ class Noise:
         limit = int(self.device.max_mem_alloc_size)
         self.max_tile_bytes = min(max_tile_bytes or DEFAULT_TILE_BYTES, limit)
 
-        self.impl = self._resolve_impl(self.impl_requested, self.device)
-        # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
-        self._writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
-            POCL_PLATFORM in self.device.platform.name.lower()
-        group = 0
-        if self.impl == "runs":
-            group = local_group(int(self.device.local_mem_size), self.dtype.itemsize,
-                                chunk_arrays(self.variant.gradients))
-        options = BuildOptions(self.variant, self.dtype == np.float64, self.octaves, self.fractal == "turbulence",
-                               self.impl, fp64=supports_fp64(self.device), local_group=group)
-        self.program = get_program(self.context, options)
-        weights = np.array([self.gain**o for o in range(self.octaves)], dtype=np.float64)
-        self._weights = self._upload((weights / weights.sum()).astype(self.dtype))
-        self._tables_on_device: dict[int, tuple[cl.Buffer, cl.Buffer, cl.Buffer]] = {}
-        self._split_buffers: tuple[cl.Buffer, cl.Buffer] | None = None
+        spec = NoiseSpec(self.variant, self.tables, self.dtype, self.octaves, self.lacunarity, self.gain,
+                         self.fractal == "turbulence", self.period)
+        #: The engine that runs the kernels of the implementation chosen (``engine.name``).
+        self.engine: Engine = engine_for(self.impl_requested, self.device)(spec, self.queue, self.max_tile_bytes)
+        self.impl = self.engine.name
 
     # --- construction helpers -----------------------------------------------------------
-
-    @staticmethod
-    def _resolve_impl(impl: str, device: cl.Device) -> str:
-        """``auto``: the run-walking kernels on CPUs (long loops per work-item suit them, and
-        they measure fastest there: ``pyperlin-cl bench``); one work-item per sample elsewhere."""
-        if impl != "auto":
-            return impl
-        return "runs" if device.type & cl.device_type.CPU else "direct"
 
     @staticmethod
     def _make_tables(variant: Variant, seed, perm, gradients) -> Tables:
@@ -213,33 +185,30 @@ class Noise:
         return (f"Noise({self.variant.name!r}, tables={self.tables.source!r}{extra}{period}, "
                 f"dtype={self.dtype.name!r}{impl}, device={self.device.name.strip()!r})")
 
-    # --- device buffers -------------------------------------------------------------------
+    # --- the engine's public face -----------------------------------------------------------
 
-    def _upload(self, array: np.ndarray) -> cl.Buffer:
-        flags = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
-        return cl.Buffer(self.context, flags, hostbuf=np.ascontiguousarray(array))
+    @property
+    def device_spec(self) -> str | None:
+        """The ``device=`` string this Noise was made with (None for objects or the default):
+        what another process passes to rebuild it on a device of its own."""
+        return self._device_spec
 
-    def _tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer, cl.Buffer]:
-        """The permutation, gradient and cube tables this Noise's program reads (grids, points).
+    @property
+    def program(self) -> NoiseProgram:
+        """The built program (shared by every Noise of the same build options and context)."""
+        return self.engine.program
 
-        ``direct``: perm as uint8 and the gradient table as it is; ``runs``: perm in int32
-        pairs, the gradients folded per partial hash and, in 3D, the four corner codes of
-        every plane (:mod:`pyperlin_cl.runs`). The cube table is a placeholder elsewhere.
-        """
-        if dim not in self._tables_on_device:
-            perm, grad = self.tables.device_arrays(dim, self.dtype)
-            cube = np.zeros(1, dtype=np.int32)
-            if self.impl == "runs":
-                if dim == 3:
-                    cube = cube_codes(perm, self.variant.gradients)
-                perm, grad = paired_perm(perm), folded_gradients(perm, self.variant.gradients, dim, grad, self.dtype)
-            self._tables_on_device[dim] = (self._upload(perm), self._upload(grad), self._upload(cube))
-        return self._tables_on_device[dim]
+    def record_events(self) -> "contextlib.AbstractContextManager[list[cl.Event]]":
+        """A ``with`` block yielding a list that receives the ``pyopencl.Event`` of every kernel
+        this Noise launches inside it (read kernel times from them on a profiling queue)."""
+        return self.engine.record_events()
 
-    def _axis_periods(self, dim: int) -> list[int | None]:
-        if self.period is None:
-            return [None] * dim
-        return list(self.period[:dim]) + [None] * (dim - len(self.period))
+    def check_grid(self, shape, origin=0.0, step=1.0) -> "tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]":
+        """``(shape, origin, step)`` checked and normalised as :meth:`grid` takes them (tuples;
+        origin and step per axis in x, y, z order); raises what :meth:`grid` raises for them."""
+        shape, origin, step = self._grid_arguments(shape, origin, step)
+        self._check_grid_range(shape, origin, step)
+        return shape, origin, step
 
     # --- evaluation -----------------------------------------------------------------------
 
@@ -247,28 +216,8 @@ class Noise:
     def at(self, points) -> np.ndarray:
         """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,)."""
         pts = checks.points(points)
-        n, dim = pts.shape
         self._check_range(np.abs(pts).max(initial=0.0), "points")
-        result = np.empty(n, dtype=self.dtype)
-        if n == 0:
-            return result
-        perm_buf, grad_buf, cube_buf = self._tables_for(dim)
-        periods = self._axis_periods(dim)
-        per_point = self.dtype.itemsize + self.octaves * dim * (4 + self.dtype.itemsize)
-        chunk = max(1, self.max_tile_bytes // per_point)
-        out_buf = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY, min(n, chunk) * self.dtype.itemsize)
-        for start in range(0, n, chunk):
-            stop = min(n, start + chunk)
-            cells, fractions = lattice.point_tables(pts[start:stop], self.octaves, self.lacunarity,
-                                                    periods, self.dtype)
-            if self.impl == "runs" and dim > 1:
-                per_axis = cells.reshape(self.octaves, dim, -1)
-                per_axis[:, 0] = hashed_cells(per_axis[:, 0], self.tables.perm)
-            self.program.launch(self.queue, "points", (stop - start,), out_buf, stop - start, dim,
-                                self._upload(cells), self._upload(fractions), perm_buf, grad_buf, cube_buf,
-                                self._weights)
-            cl.enqueue_copy(self.queue, result[start:stop], out_buf)
-        return result
+        return self.engine.at(pts)
 
     @_device_failures("computing the grid")
     def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
@@ -279,21 +228,12 @@ class Noise:
         a numpy one. Grids larger than ``max_tile_bytes`` are computed tile by tile; every
         value depends only on its own coordinates, so the result does not depend on tiling.
         """
-        shape = checks.shape(shape)
-        dim = len(shape)
-        origin = checks.per_axis("origin", origin, dim)
-        step = checks.per_axis("step", step, dim)
+        shape, origin, step = self._grid_arguments(shape, origin, step)
         on_device = checks.boolean("on_device", on_device)
         self._check_grid_range(shape, origin, step)
-
         if on_device or isinstance(out, cl_array.Array):
-            return self._grid_on_device(shape, origin, step, out)
-        result = self._host_output(shape, out)
-        if result.size == 0:
-            return result
-
-        self._fill_host(result, (0,) * dim, origin, step)
-        return result
+            return self.engine.grid_on_device(shape, origin, step, out)
+        return self.engine.grid_on_host(Region.whole(shape), origin, step, out)
 
     @_device_failures("computing a grid region")
     def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
@@ -303,7 +243,7 @@ class Noise:
         are placed by their global indices (``origin + i * step`` with ``i`` counted from the
         grid's first sample), so a block computed here is identical to the same block of the
         whole grid; shifting ``origin`` to the block's corner instead would round differently.
-        This is what chunked writers (:mod:`pyperlin_cl.scale`) call for each chunk.
+        This is what chunked writers (Dask, Zarr) call for each chunk.
         """
         shape = checks.shape(shape)
         dim = len(shape)
@@ -311,18 +251,14 @@ class Noise:
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
         self._check_grid_range(shape, origin, step)
-        block_shape = tuple(s.stop - s.start for s in region)
-        result = self._host_output(block_shape, out)
-        if result.size:
-            self._fill_host(result, tuple(s.start for s in region), origin, step)
-        return result
+        return self.engine.grid_on_host(Region.from_slices(region), origin, step, out)
 
     def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
         """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
 
         Needs the ``scale`` extra; see :func:`pyperlin_cl.scale.to_dask`.
         """
-        from . import scale
+        from . import scale  # lazily: the chunked writers build on this class
 
         return scale.to_dask(self, shape, origin, step, chunks=chunks)
 
@@ -332,162 +268,18 @@ class Noise:
 
         Needs the ``scale`` extra; see :func:`pyperlin_cl.scale.to_zarr`.
         """
-        from . import scale
+        from . import scale  # lazily: the chunked writers build on this class
 
         return scale.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
                              scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
 
-    def _fill_host(self, result: np.ndarray, offset: tuple[int, ...], origin, step,
-                   events: list | None = None) -> None:
-        """Fill host array ``result``, the block of the grid whose first sample has index ``offset``.
+    # --- checks ---------------------------------------------------------------------------
 
-        Kernel events are appended to ``events`` (for the benchmark). On PoCL's CPU device a
-        C-contiguous tile is written in place: a ``USE_HOST_PTR`` buffer over the tile, mapped
-        once the kernel is done, is the very same memory on PoCL (no copy). Other tiles (and
-        other devices) go through one device buffer and a copy.
-        """
-        shape = result.shape
+    @staticmethod
+    def _grid_arguments(shape, origin, step) -> tuple:
+        shape = checks.shape(shape)
         dim = len(shape)
-        itemsize = self.dtype.itemsize
-        # 1D tiles split on the host also hold per-sample lattice tables (cells, fractions;
-        # segment indices for runs)
-        per_octave = 4 + itemsize + (4 if self.impl == "runs" else 0)
-        tables_per_sample = dim == 1 and not self._splits_in_kernel(origin[0], step[0], offset[0], shape[0])
-        per_sample = itemsize + (self.octaves * per_octave if tables_per_sample else 0)
-        block = block_shape(shape, self.max_tile_bytes // per_sample)
-        in_place = self._writes_in_place
-        # the runs kernels accumulate octaves in the output: they read it back
-        access = cl.mem_flags.READ_WRITE if self.impl == "runs" else cl.mem_flags.WRITE_ONLY
-        device_buf = None
-        staging = None
-        whole = Region(offset, shape)
-        for tile in whole.split(block):
-            local = tile.within(whole)
-            region = tile.slices
-            view = result[local]
-            if in_place and view.flags.c_contiguous:
-                host_buf = cl.Buffer(self.context, access | cl.mem_flags.USE_HOST_PTR, hostbuf=view)
-                try:
-                    event = self._run_grid(host_buf, region, origin, step)
-                    mapped, _ = cl.enqueue_map_buffer(self.queue, host_buf, cl.map_flags.READ, 0, view.shape,
-                                                      self.dtype, wait_for=[event], is_blocking=True)
-                    mapped.base.release(self.queue)
-                except BaseException:
-                    # The kernel writes into the caller's memory (a memory map, maybe about to be
-                    # closed): never leave it running behind an error or an interrupt.
-                    self.queue.finish()
-                    raise
-                finally:
-                    host_buf.release()
-                if events is not None:
-                    events.append(event)
-                continue
-            if device_buf is None:
-                device_buf = cl.Buffer(self.context, access, int(np.prod(block)) * itemsize)
-            event = self._run_grid(device_buf, region, origin, step)
-            if events is not None:
-                events.append(event)
-            if view.flags.c_contiguous:
-                cl.enqueue_copy(self.queue, view, device_buf)
-            else:
-                tile_dims = tuple(s.stop - s.start for s in local)
-                if staging is None:
-                    staging = np.empty(int(np.prod(block)), dtype=self.dtype)
-                host_tile = staging[: int(np.prod(tile_dims))].reshape(tile_dims)
-                cl.enqueue_copy(self.queue, host_tile, device_buf)
-                view[...] = host_tile
-
-    def _splits_in_kernel(self, origin: float, step: float, start: int, count: int) -> bool:
-        """Whether 1D samples start..start+count-1 are split into cells and fractions by the
-        kernel (``grid1_split``: devices with float64, every scaled coordinate below 2**51)
-        rather than from per-sample tables built on the host. Both give the same bits."""
-        if "grid1_split" not in self.program.kernels or count == 0:
-            return False
-        ends = (origin + start * step, origin + (start + count - 1) * step)
-        top_frequency = max(self.lacunarity**o for o in range(self.octaves))
-        return max(abs(e) for e in ends) * top_frequency < 2.0**51
-
-    def _split_constants(self) -> tuple[cl.Buffer, cl.Buffer]:
-        """Per octave, the frequency and the x modulus (period, or 256) for grid1_split."""
-        if self._split_buffers is None:
-            period = self._axis_periods(1)[0]
-            frequency = [1.0] + [self.lacunarity**o for o in range(1, self.octaves)]
-            modulus = [float(octave_period(period, self.lacunarity, o) or TABLE_SIZE) for o in range(self.octaves)]
-            self._split_buffers = (self._upload(np.array(frequency, dtype=np.float64)),
-                                   self._upload(np.array(modulus, dtype=np.float64)))
-        return self._split_buffers
-
-    def _run_grid(self, buffer: cl.Buffer, region: tuple[slice, ...], origin, step) -> cl.Event:
-        """Launch the grid kernel for one C-ordered block ``region`` into ``buffer``."""
-        dim = len(region)
-        if dim == 1:
-            start, count = region[0].start, region[0].stop - region[0].start
-            if self._splits_in_kernel(origin[0], step[0], start, count):
-                return self.program.launch(self.queue, "grid1_split", (count,), buffer, count, start,
-                                           float(origin[0]), float(step[0]), *self._split_constants(),
-                                           *self._tables_for(1), self._weights)
-        perm_buf, grad_buf, cube_buf = self._tables_for(dim)
-        cube_arg = [cube_buf] if dim == 3 and self.impl == "runs" else []
-        periods = self._axis_periods(dim)
-        region_xyz = tuple(reversed(region))
-        sizes = [s.stop - s.start for s in region_xyz]
-        axis_args = []
-        x_cells = None
-        for axis in range(dim):
-            cells, fractions = lattice.axis_tables(origin[axis], step[axis], region_xyz[axis].start, sizes[axis],
-                                                   self.octaves, self.lacunarity, periods[axis], self.dtype)
-            if axis == 0:
-                if self.impl == "runs" and dim > 1:
-                    cells = hashed_cells(cells, self.tables.perm)
-                x_cells = cells
-            axis_args += [self._upload(cells), self._upload(fractions)]
-        name = self.program.grid_kernel_name(dim)
-        if self.impl == "direct":
-            return self.program.launch(self.queue, name, tuple(sizes), buffer, *sizes, *axis_args,
-                                       perm_buf, grad_buf, self._weights)
-        nchunks = chunk_count(sizes[0])
-        chunk_first, seg_start, seg_of = segments(x_cells, sizes[0], self.octaves)
-        coherent = coherent_octaves(step[0], self.lacunarity, self.octaves)
-        long_runs = long_run_octaves(step[0], self.lacunarity, self.octaves)
-        return self.program.launch(self.queue, name, (nchunks, *sizes[1:]), buffer, *sizes, nchunks, coherent,
-                                   long_runs, self._upload(chunk_first), self._upload(seg_start),
-                                   self._upload(seg_of), *axis_args, perm_buf, grad_buf, *cube_arg, self._weights)
-
-    def _host_output(self, shape: tuple[int, ...], out) -> np.ndarray:
-        if out is None:
-            nbytes = int(np.prod(shape, dtype=object)) * self.dtype.itemsize
-            memory = _host_memory_bytes()
-            if memory is not None and nbytes > memory:
-                raise MemoryError(f"a grid of shape {shape} needs {nbytes / 2**30:.1f} GiB, more than this "
-                                  f"machine's {memory / 2**30:.1f} GiB of memory: pass out=numpy.memmap(...) "
-                                  "or write a chunked store (such as Zarr)")
-            return np.empty(shape, dtype=self.dtype)
-        if not isinstance(out, np.ndarray):
-            raise TypeError(f"out must be a numpy array or a pyopencl.array.Array, got {type(out).__name__}")
-        if out.shape != shape or out.dtype != self.dtype:
-            raise ValueError(f"out must have shape {shape} and dtype {self.dtype.name}, "
-                             f"got shape {out.shape} and dtype {out.dtype}")
-        if not out.flags.writeable:
-            raise ValueError("out must be writeable")
-        return out
-
-    def _grid_on_device(self, shape, origin, step, out) -> cl_array.Array:
-        nbytes = int(np.prod(shape)) * self.dtype.itemsize
-        if nbytes > self.device.max_mem_alloc_size:
-            raise ValueError(f"a device-resident grid of shape {shape} needs {nbytes} bytes, more than the "
-                             f"device's largest allocation ({self.device.max_mem_alloc_size}); "
-                             "generate it into host memory (tiled) instead")
-        if out is None:
-            out = cl_array.empty(self.queue, shape, self.dtype)
-        elif out.shape != shape or out.dtype != self.dtype or not out.flags.c_contiguous:
-            raise ValueError(f"out must be a C-contiguous device array of shape {shape} and dtype "
-                             f"{self.dtype.name}, got shape {out.shape} and dtype {out.dtype}")
-        elif out.context != self.context:
-            raise ValueError("out lives in another OpenCL context than this Noise")
-        if out.size:
-            region = tuple(slice(0, n) for n in shape)
-            self._run_grid(out.base_data, region, origin, step)
-        return out
+        return shape, checks.per_axis("origin", origin, dim), checks.per_axis("step", step, dim)
 
     def _check_grid_range(self, shape, origin, step) -> None:
         sizes_xyz = tuple(reversed(shape))

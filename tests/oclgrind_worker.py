@@ -24,9 +24,9 @@ from pyperlin_cl.engine.program import NoiseProgram
 def record_launches(launched: set) -> None:
     original = NoiseProgram.launch
 
-    def launch(self, queue, name, global_size, *args):
+    def launch(self, queue, name, *args, **kwargs):
         launched.add(name)
-        return original(self, queue, name, global_size, *args)
+        return original(self, queue, name, *args, **kwargs)
 
     NoiseProgram.launch = launch
 

@@ -327,11 +327,11 @@ def test_npy_interrupted_with_force_keeps_the_file_there_before(tmp_path, monkey
     real = NoiseProgram.launch
     launches = [0]
 
-    def launch(self, *args):
+    def launch(self, *args, **kwargs):
         launches[0] += 1
         if launches[0] == 2:
             raise KeyboardInterrupt
-        return real(self, *args)
+        return real(self, *args, **kwargs)
 
     output = tmp_path / "v.npy"
     np.save(output, np.arange(6.0))
@@ -351,12 +351,12 @@ def test_device_failure_mid_run_exits_1_and_resume_finishes(tmp_path, monkeypatc
     real = NoiseProgram.launch
     launches = [0]
 
-    def launch(self, queue, name, global_size, *args):
+    def launch(self, queue, name, *args, **kwargs):
         launches[0] += 1
         if launches[0] == 4:
             raise driver_error(cl.MemoryError, cl.status_code.OUT_OF_RESOURCES, "clEnqueueNDRangeKernel",
                                "OUT_OF_RESOURCES")
-        return real(self, queue, name, global_size, *args)
+        return real(self, queue, name, *args, **kwargs)
 
     zarr_options = ["--chunks", "1", "16", "16", "--scheduler", "sync"] if output.endswith(".zarr") else []
     argv = ["generate", "--shape", "6", "16", "16", *zarr_options, "--output", str(tmp_path / output)]

@@ -12,9 +12,10 @@ import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl import reference as R
+from pyperlin_cl.engine import GRID_IMPLS, Engine
+from pyperlin_cl.engine import runs as runs_engine
 from pyperlin_cl.engine import runs_tables as runs
 from pyperlin_cl.engine.device import describe, resolve_queue
-from pyperlin_cl.engine.program import GRID_IMPLS
 from pyperlin_cl.variants import ALL_VARIANTS
 
 DTYPES = ["float32", "float64"]
@@ -137,7 +138,7 @@ RUNS_PATHS = {  # (COHERENT_SAMPLES_PER_CELL, LONG_RUN_SAMPLES_PER_CELL): 0 sets
 def host_split_1d(monkeypatch, dim: int) -> None:
     """1D grids from the host's per-sample tables (the grid1 kernels), not grid1_split."""
     if dim == 1:
-        monkeypatch.setattr(pn.Noise, "_splits_in_kernel", lambda self, *args: False)
+        monkeypatch.setattr(Engine, "splits_in_kernel", lambda self, *args: False)
 
 
 @pytest.mark.parametrize("period", [None, (5, 3, 4)], ids=["aperiodic", "periodic"])
@@ -214,9 +215,9 @@ def test_local_and_private_chunk_arrays_bitwise_equal(queue, monkeypatch, dim):
     """Chunk arrays in local memory (the default where they fit) or in private memory."""
     grid = GRIDS[dim]
     local = make(queue, "improved", "float32", "runs", "fbm3")
-    monkeypatch.setattr(pn.noise, "local_group", lambda *args: 0)
+    monkeypatch.setattr(runs_engine, "local_group", lambda *args: 0)
     private = make(queue, "improved", "float32", "runs", "fbm3")
-    assert private.program.options.local_group == 0
+    assert private.engine.local_group == 0 and ("RUN_LOCAL_GROUP", 0) in private.program.options.macros
     assert np.array_equal(local.grid(**grid).view(np.uint32), private.grid(**grid).view(np.uint32))
 
 

@@ -130,12 +130,12 @@ def test_kernel_launch_failure_is_a_clear_error(monkeypatch):
     real = NoiseProgram.launch
     launches = [0]
 
-    def launch(self, queue, name, global_size, *args):
+    def launch(self, queue, name, *args, **kwargs):
         launches[0] += 1
         if launches[0] == 3:  # simulated: the device cannot run the third tile
             raise driver_error(cl.MemoryError, cl.status_code.OUT_OF_RESOURCES, "clEnqueueNDRangeKernel",
                                "OUT_OF_RESOURCES")
-        return real(self, queue, name, global_size, *args)
+        return real(self, queue, name, *args, **kwargs)
 
     monkeypatch.setattr(NoiseProgram, "launch", launch)
     with pytest.raises(MemoryError) as caught:

@@ -19,7 +19,7 @@ def test_wheel_ships_kernels_and_runs_outside_the_source_tree(tmp_path):
                    check=True)
     (wheel,) = wheels.glob("pyperlin_cl-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    assert "pyperlin_cl/kernels/perlin.cl" in names
+    assert "pyperlin_cl/kernels/noise.cl" in names and "pyperlin_cl/kernels/perlin.cl" in names
 
     site = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site), str(wheel)],

@@ -9,7 +9,7 @@ import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl.engine.device import resolve_queue, supports_fp64
-from pyperlin_cl.engine.program import GRID_IMPLS
+from pyperlin_cl.engine import GRID_IMPLS
 
 SETTINGS = {
     "single": dict(octaves=1),
@@ -27,7 +27,7 @@ def queue():
 
 def host_tables_grid(noise, shape, origin, step, monkeypatch):
     with monkeypatch.context() as patch:
-        patch.setattr(type(noise), "_splits_in_kernel", lambda self, *args: False)
+        patch.setattr(type(noise.engine), "splits_in_kernel", lambda self, *args: False)
         return noise.grid(shape, origin=origin, step=step)
 
 
@@ -40,7 +40,7 @@ def test_kernel_split_equals_host_tables(queue, monkeypatch, variant, dtype, imp
     noise = pn.Noise(variant, dtype=dtype, impl=impl, seed=5, device=queue, **SETTINGS[setting])
     shape, origin, step = grid
     # devices without float64 have no grid1_split: there both sides come from host tables
-    assert noise._splits_in_kernel(origin, step, 0, shape[0]) == supports_fp64(queue.device)
+    assert noise.engine.splits_in_kernel(origin, step, 0, shape[0]) == supports_fp64(queue.device)
     split = noise.grid(shape, origin=origin, step=step)
     tables = host_tables_grid(noise, shape, origin, step, monkeypatch)
     assert np.array_equal(split.view(f"u{split.itemsize}"), tables.view(f"u{tables.itemsize}"))
@@ -51,8 +51,8 @@ def test_grid_across_the_split_limit(queue, monkeypatch, impl):
     """Tiles below 2**51 are split in the kernel, those beyond on the host: one seamless grid."""
     origin, step, shape = 2.0**50 - 2.0, 0.25, (16,)  # octave 1 (frequency 2) crosses 2**51 at sample 8
     noise = pn.Noise("improved", octaves=2, impl=impl, device=queue, max_tile_bytes=4 * 4)
-    assert noise._splits_in_kernel(origin, step, 0, 8) == supports_fp64(queue.device)
-    assert not noise._splits_in_kernel(origin, step, 8, 4)
+    assert noise.engine.splits_in_kernel(origin, step, 0, 8) == supports_fp64(queue.device)
+    assert not noise.engine.splits_in_kernel(origin, step, 8, 4)
     mixed = noise.grid(shape, origin=origin, step=step)
     tables = host_tables_grid(noise, shape, origin, step, monkeypatch)
     assert np.array_equal(mixed.view(np.uint32), tables.view(np.uint32))

@@ -1,8 +1,11 @@
-"""Building the noise kernels: one program per (context, build options), kernels fetched once.
+"""Building the noise kernels: one program per (context, build options, kernels), kernels fetched once.
 
-``get_program(context, options)`` returns a cached :class:`NoiseProgram`; the cache is keyed
-weakly by context (a dropped context drops its programs) and ``clear_program_cache()``
-empties it. Kernel scalar argument dtypes are set once, when the program is built.
+The program is ``kernels/noise.cl`` built with ``-I <kernel dir>`` (it includes the other
+files) and the ``-D`` options of :class:`BuildOptions`. ``get_program(context, options,
+signatures)`` returns a cached :class:`NoiseProgram`; the cache is keyed weakly by context (a
+dropped context drops its programs) and ``clear_program_cache()`` empties it. Each kernel's
+arguments are declared once (:mod:`pyperlin_cl.engine.signature`): its scalar dtypes are set
+from that declaration when the program is built, and launches pass arguments by name.
 """
 
 from __future__ import annotations
@@ -12,18 +15,15 @@ import weakref
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from typing import Sequence
 
-import numpy as np
 import pyopencl as cl
 
 from ..variants import Variant
-from .runs_tables import RUN_CHUNK, RUN_GROUP, launch_sizes
+from .signature import KernelSignature
 
-KERNEL_FILE = "perlin.cl"
-
-#: Grid kernel implementations: one work-item per sample, or one per run of samples along x
-#: that hashes each lattice cell once (see kernels/perlin.cl).
-GRID_IMPLS = ("direct", "runs")
+#: The entry file of the program; it #includes the others from the same folder.
+KERNEL_FILE = "noise.cl"
 
 
 def kernel_source_dir() -> Path:
@@ -45,15 +45,10 @@ class BuildOptions:
     double: bool
     octaves: int
     turbulence: bool
-    impl: str = "direct"
     #: the device does float64: the program also has grid1_split (1D grids split in the kernel)
     fp64: bool = False
-    #: runs kernels: work-items per group with their chunk arrays in local memory (0: private)
-    local_group: int = 0
-
-    def __post_init__(self) -> None:
-        if self.impl not in GRID_IMPLS:
-            raise ValueError(f"impl must be one of {GRID_IMPLS}, got {self.impl!r}")
+    #: the engine's own ``-D`` macros as (name, value) pairs; ``GRID_RUNS`` selects its grid kernels
+    macros: tuple[tuple[str, int], ...] = ()
 
     def defines(self) -> list[str]:
         """The ``-D`` options for the OpenCL compiler."""
@@ -63,85 +58,75 @@ class BuildOptions:
             f"-DGRADIENTS_EDGES={int(self.variant.gradients == 'edges')}",
             f"-DOCTAVES={self.octaves}",
             f"-DTURBULENCE={int(self.turbulence)}",
-            f"-DGRID_RUNS={int(self.impl == 'runs')}",
-            f"-DRUN_CHUNK={RUN_CHUNK}",
             f"-DHAS_FP64={int(self.fp64)}",
-            f"-DRUN_LOCAL_GROUP={self.local_group}",
-        ]
+        ] + [f"-D{name}={int(value)}" for name, value in self.macros]
+
+
+def include_option(folder: Path) -> list[str]:
+    """``-I folder`` as build options (quoted when the path holds white space)."""
+    text = str(folder)
+    return ["-I", f'"{text}"' if any(c.isspace() for c in text) else text]
 
 
 class NoiseProgram:
-    """A built program and its kernels, with scalar argument dtypes set.
+    """A built program and its kernels, each with the scalar dtypes of its signature set.
 
+    The kernels the program defines and the signatures given must match one to one, and each
+    kernel must take as many arguments as its signature declares; otherwise building fails.
     pyopencl kernels hold their arguments between set and enqueue, so launches go through
     :meth:`launch`, which serialises them per program (safe from many threads).
     """
 
-    _SCALARS = {
-        "direct": {
-            "grid1": [None, np.int32] + [None] * 5,
-            "grid2": [None, np.int32, np.int32] + [None] * 7,
-            "grid3": [None, np.int32, np.int32, np.int32] + [None] * 9,
-        },
-        "runs": {
-            "grid1_runs": [None, np.int32, np.int32, np.uint64, np.uint64] + [None] * 8,
-            "grid2_runs": [None, np.int32, np.int32, np.int32, np.uint64, np.uint64] + [None] * 10,
-            "grid3_runs": [None, np.int32, np.int32, np.int32, np.int32, np.uint64, np.uint64] + [None] * 13,
-        },
-        "common": {"points": [None, np.int64, np.int32] + [None] * 6},
-        "fp64": {"grid1_split": [None, np.int64, np.int64, np.float64, np.float64] + [None] * 6},
-    }
-
-    def __init__(self, context: cl.Context, options: BuildOptions) -> None:
-        source = (kernel_source_dir() / KERNEL_FILE).read_text()
+    def __init__(self, context: cl.Context, options: BuildOptions, signatures: Sequence[KernelSignature]) -> None:
+        folder = kernel_source_dir()
+        source = (folder / KERNEL_FILE).read_text()
+        build_options = options.defines() + include_option(folder)
         try:
-            program = cl.Program(context, source).build(options=options.defines())
+            program = cl.Program(context, source).build(options=build_options)
         except cl.RuntimeError as error:
-            raise RuntimeError(f"building {KERNEL_FILE} with {options.defines()} failed: {error}") from error
+            raise RuntimeError(f"building {KERNEL_FILE} with {build_options} failed: {error}") from error
         self.options = options
         #: Every kernel the built program defines (tests check that each one is exercised).
         self.kernel_names = tuple(n for n in program.get_info(cl.program_info.KERNEL_NAMES).split(";") if n)
+        #: The declaration of every kernel's arguments, by kernel name.
+        self.signatures: dict[str, KernelSignature] = {s.name: s for s in signatures}
+        undeclared = sorted(set(self.kernel_names) - set(self.signatures))
+        absent = sorted(set(self.signatures) - set(self.kernel_names))
+        if undeclared or absent:
+            raise RuntimeError(f"{KERNEL_FILE} with {options.defines()}: kernels without a signature "
+                               f"{undeclared}, signatures without a kernel {absent}")
         # Only the kernels are kept: pyopencl's Program holds its Context, and a cached value
         # holding its own weak key would keep every context (and its programs) alive forever.
         self.kernels: dict[str, cl.Kernel] = {}
-        scalars = {**self._SCALARS[options.impl], **self._SCALARS["common"],
-                   **(self._SCALARS["fp64"] if options.fp64 else {})}
-        for name, dtypes in scalars.items():
-            kernel = getattr(program, name)
-            kernel.set_scalar_arg_dtypes(dtypes)
+        for name, signature in self.signatures.items():
+            kernel = cl.Kernel(program, name)
+            signature.check(kernel.num_args)
+            kernel.set_scalar_arg_dtypes(signature.scalar_dtypes())
             self.kernels[name] = kernel
         self._lock = threading.Lock()
 
-    def grid_kernel_name(self, dim: int) -> str:
-        """The name of this program's grid kernel for ``dim`` dimensions."""
-        return f"grid{dim}" if self.options.impl == "direct" else f"grid{dim}_runs"
-
-    def launch(self, queue: cl.CommandQueue, name: str, work_size, *args) -> cl.Event:
-        """Enqueue kernel ``name`` over ``work_size`` work-items.
-
-        The runs kernels get small work-groups and a global size rounded up to whole groups
-        (:func:`pyperlin_cl.engine.runs_tables.launch_sizes`; they skip the excess); the others leave the
-        local size to the runtime.
-        """
-        if name.endswith("_runs"):
-            global_size, local_size = launch_sizes(tuple(work_size), self.options.local_group or RUN_GROUP)
-        else:
-            global_size, local_size = work_size, None
+    def launch(self, queue: cl.CommandQueue, name: str, global_size, local_size=None, /, **args) -> cl.Event:
+        """Enqueue kernel ``name`` over ``global_size`` work-items (``local_size``: None lets the
+        runtime choose), its arguments given by name (:meth:`KernelSignature.arguments`)."""
+        ordered = self.signatures[name].arguments(args)
         with self._lock:
-            return self.kernels[name](queue, global_size, local_size, *args)
+            return self.kernels[name](queue, global_size, local_size, *ordered)
 
 
-_cache: "weakref.WeakKeyDictionary[cl.Context, dict[BuildOptions, NoiseProgram]]" = weakref.WeakKeyDictionary()
+_cache: "weakref.WeakKeyDictionary[cl.Context, dict[tuple, NoiseProgram]]" = weakref.WeakKeyDictionary()
 _cache_lock = threading.Lock()
 
 
-def get_program(context: cl.Context, options: BuildOptions) -> NoiseProgram:
-    """The program for (context, options), built on first use and reused after."""
+def get_program(context: cl.Context, options: BuildOptions,
+                signatures: tuple[KernelSignature, ...]) -> NoiseProgram:
+    """The program for (context, options) with these kernel signatures, built on first use and
+    reused after."""
+    key = (options, signatures)
     with _cache_lock:
         per_context = _cache.setdefault(context, {})
-        program = per_context.get(options)
+        program = per_context.get(key)
         if program is None:
-            program = per_context[options] = NoiseProgram(context, options)
+            program = per_context[key] = NoiseProgram(context, options, signatures)
         return program
 
 

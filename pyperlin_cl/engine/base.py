@@ -1,0 +1,344 @@
+"""The shared part of every engine: device tables, tiling, output handling and launches.
+
+An engine evaluates one :class:`NoiseSpec` on one command queue with one implementation of
+the grid kernels. This base class does what all implementations share: it builds the
+program with the engine's kernel signatures and macros, uploads the tables once per
+dimension, splits grids into device tiles (:func:`pyperlin_cl.regions.tiles`), fills host or
+device outputs, evaluates point sets (``points``) and 1D grids split in the kernel
+(``grid1_split``), and hands every kernel event to :meth:`Engine.record_events` blocks.
+A subclass (:mod:`.direct`, :mod:`.runs`) declares its grid kernels, its device tables and
+how it launches a grid tile.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import threading
+from dataclasses import dataclass
+from typing import ClassVar, Iterator
+
+import numpy as np
+import pyopencl as cl
+import pyopencl.array as cl_array
+
+from ..reference import octave_period
+from ..regions import Region, block_shape
+from ..tables import TABLE_SIZE, Tables
+from ..variants import Variant
+from .device import POCL_PLATFORM, supports_fp64
+from .lattice import axis_tables, point_tables
+from .program import BuildOptions, get_program
+from .signature import KernelSignature, buffer, buffers, scalar, scalars
+
+#: The tables every point-set and split-1D kernel reads (what they are depends on the engine).
+POINT_TABLES = buffers("perm", "grad", "cube")
+
+POINTS = KernelSignature("points", (
+    buffer("out"), scalar("n", np.int64), scalar("dim", np.int32), *buffers("cells", "fracs"),
+    *POINT_TABLES, buffer("weights")))
+
+#: Only in programs for devices with float64 (1D grids split into cells in the kernel).
+GRID1_SPLIT = KernelSignature("grid1_split", (
+    buffer("out"), *scalars(np.int64, "nx", "start"), *scalars(np.float64, "origin", "step"),
+    *buffers("frequency", "modulus"), *POINT_TABLES, buffer("weights")))
+
+#: Grid kernels' size arguments, x first.
+SIZE_NAMES = ("nx", "ny", "nz")
+
+
+@dataclass(frozen=True)
+class NoiseSpec:
+    """What determines the values: variant, tables, fractal sum, period and dtype (checked)."""
+
+    variant: Variant
+    tables: Tables
+    dtype: np.dtype
+    octaves: int
+    lacunarity: float
+    gain: float
+    turbulence: bool
+    period: tuple[int, ...] | None
+
+    def axis_periods(self, dim: int) -> list[int | None]:
+        """The period of each of the first ``dim`` axes (x first; None: not periodic)."""
+        if self.period is None:
+            return [None] * dim
+        return list(self.period[:dim]) + [None] * (dim - len(self.period))
+
+
+def host_memory_bytes() -> int | None:
+    """This machine's physical memory, or None where the system does not say."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+class Engine:
+    """One implementation of the noise kernels, bound to a queue (see the module docstring)."""
+
+    #: the ``impl`` name that selects this engine
+    name: ClassVar[str]
+    #: this engine's grid kernels (besides :data:`POINTS` and :data:`GRID1_SPLIT`)
+    GRID_KERNELS: ClassVar[tuple[KernelSignature, ...]] = ()
+    #: the grid kernels read their output back (they accumulate octaves in it)
+    READS_OUTPUT: ClassVar[bool] = False
+
+    def __init__(self, spec: NoiseSpec, queue: cl.CommandQueue, max_tile_bytes: int) -> None:
+        self.spec = spec
+        self.dtype = spec.dtype
+        self.octaves = spec.octaves
+        self.queue = queue
+        self.context = queue.context
+        self.device = queue.device
+        self.max_tile_bytes = max_tile_bytes
+        fp64 = supports_fp64(self.device)
+        options = BuildOptions(spec.variant, spec.dtype == np.float64, spec.octaves, spec.turbulence,
+                               fp64=fp64, macros=self.macros())
+        self.program = get_program(self.context, options, self.kernels(fp64))
+        # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
+        self.writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
+            POCL_PLATFORM in self.device.platform.name.lower()
+        weights = np.array([spec.gain**o for o in range(spec.octaves)], dtype=np.float64)
+        self.weights = self.upload((weights / weights.sum()).astype(spec.dtype))
+        self._tables: dict[int, tuple[cl.Buffer, cl.Buffer, cl.Buffer]] = {}
+        self._split_buffers: tuple[cl.Buffer, cl.Buffer] | None = None
+        # the lists of open record_events blocks; replaced (never changed) under the lock
+        self._recorders: tuple[list, ...] = ()
+        self._recorders_lock = threading.Lock()
+
+    # --- what a subclass declares -----------------------------------------------------------
+
+    def macros(self) -> tuple[tuple[str, int], ...]:
+        """This engine's ``-D`` macros (:attr:`BuildOptions.macros`)."""
+        raise NotImplementedError
+
+    def device_tables(self, dim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The (perm, grad, cube) arrays the kernels of ``dim`` dimensions read."""
+        raise NotImplementedError
+
+    def launch_grid(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
+        """Launch the grid kernel for ``region`` (sample indices of the whole grid) into ``buffer``."""
+        raise NotImplementedError
+
+    def point_cells(self, cells: np.ndarray, dim: int) -> np.ndarray:
+        """The packed cells of a point set as the ``points`` kernel reads them ([octave][axis][point])."""
+        return cells
+
+    def host_table_bytes(self) -> int:
+        """Bytes per sample and octave of a 1D tile's host-built tables (cells, fractions)."""
+        return 4 + self.dtype.itemsize
+
+    # --- program and launches ---------------------------------------------------------------
+
+    @classmethod
+    def kernels(cls, fp64: bool) -> tuple[KernelSignature, ...]:
+        """Every kernel of this engine's program (``grid1_split`` only on float64 devices)."""
+        return (*cls.GRID_KERNELS, POINTS) + ((GRID1_SPLIT,) if fp64 else ())
+
+    def launch(self, name: str, global_size, local_size=None, /, **args) -> cl.Event:
+        """Enqueue kernel ``name`` with its arguments by name; open :meth:`record_events` blocks get the event."""
+        event = self.program.launch(self.queue, name, global_size, local_size, **args)
+        for events in self._recorders:
+            events.append(event)
+        return event
+
+    @contextlib.contextmanager
+    def record_events(self) -> Iterator[list[cl.Event]]:
+        """A block whose list receives the event of every kernel this engine launches meanwhile."""
+        events: list[cl.Event] = []
+        with self._recorders_lock:
+            self._recorders = (*self._recorders, events)
+        try:
+            yield events
+        finally:
+            with self._recorders_lock:
+                self._recorders = tuple(r for r in self._recorders if r is not events)
+
+    def upload(self, array: np.ndarray) -> cl.Buffer:
+        """A read-only device copy of ``array``."""
+        flags = cl.mem_flags.READ_ONLY | cl.mem_flags.COPY_HOST_PTR
+        return cl.Buffer(self.context, flags, hostbuf=np.ascontiguousarray(array))
+
+    def tables_for(self, dim: int) -> tuple[cl.Buffer, cl.Buffer, cl.Buffer]:
+        """The (perm, grad, cube) buffers for ``dim`` dimensions, uploaded on first use."""
+        tables = self._tables.get(dim)
+        if tables is None:
+            tables = self._tables[dim] = tuple(self.upload(a) for a in self.device_tables(dim))
+        return tables
+
+    def axis_tables(self, region: Region, origin, step) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per axis (x first): the cells and fractions of ``region``'s samples, octave-major."""
+        dim = region.ndim
+        periods = self.spec.axis_periods(dim)
+        starts, sizes = region.start[::-1], region.shape[::-1]
+        return [axis_tables(origin[a], step[a], starts[a], sizes[a], self.octaves, self.spec.lacunarity,
+                            periods[a], self.dtype) for a in range(dim)]
+
+    def axis_buffers(self, tables: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, cl.Buffer]:
+        """``cell_x``, ``frac_x``, ... uploaded (the grid kernels' axis arguments)."""
+        args = {}
+        for axis, (cells, fractions) in zip("xyz", tables):
+            args[f"cell_{axis}"] = self.upload(cells)
+            args[f"frac_{axis}"] = self.upload(fractions)
+        return args
+
+    # --- 1D grids split in the kernel -------------------------------------------------------
+
+    def splits_in_kernel(self, origin: float, step: float, start: int, count: int) -> bool:
+        """Whether 1D samples start..start+count-1 are split into cells and fractions by the
+        kernel (``grid1_split``: devices with float64, every scaled coordinate below 2**51)
+        rather than from per-sample tables built on the host. Both give the same bits."""
+        if "grid1_split" not in self.program.kernels or count == 0:
+            return False
+        ends = (origin + start * step, origin + (start + count - 1) * step)
+        top_frequency = max(self.spec.lacunarity**o for o in range(self.octaves))
+        return max(abs(e) for e in ends) * top_frequency < 2.0**51
+
+    def _split_constants(self) -> tuple[cl.Buffer, cl.Buffer]:
+        """Per octave, the frequency and the x modulus (period, or 256) for grid1_split."""
+        if self._split_buffers is None:
+            period = self.spec.axis_periods(1)[0]
+            lacunarity = self.spec.lacunarity
+            frequency = [1.0] + [lacunarity**o for o in range(1, self.octaves)]
+            modulus = [float(octave_period(period, lacunarity, o) or TABLE_SIZE) for o in range(self.octaves)]
+            self._split_buffers = (self.upload(np.array(frequency, dtype=np.float64)),
+                                   self.upload(np.array(modulus, dtype=np.float64)))
+        return self._split_buffers
+
+    def run_region(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
+        """Launch the kernel that computes ``region`` of the grid into ``buffer`` (C order)."""
+        if region.ndim == 1:
+            start, count = region.start[0], region.shape[0]
+            if self.splits_in_kernel(origin[0], step[0], start, count):
+                frequency, modulus = self._split_constants()
+                perm, grad, cube = self.tables_for(1)
+                return self.launch("grid1_split", (count,), out=buffer, nx=count, start=start,
+                                   origin=float(origin[0]), step=float(step[0]), frequency=frequency,
+                                   modulus=modulus, perm=perm, grad=grad, cube=cube, weights=self.weights)
+        return self.launch_grid(buffer, region, origin, step)
+
+    # --- evaluation -------------------------------------------------------------------------
+
+    def at(self, points: np.ndarray) -> np.ndarray:
+        """Noise at a checked (N, d) float64 point array; shape (N,)."""
+        n, dim = points.shape
+        itemsize = self.dtype.itemsize
+        result = np.empty(n, dtype=self.dtype)
+        if n == 0:
+            return result
+        perm, grad, cube = self.tables_for(dim)
+        periods = self.spec.axis_periods(dim)
+        per_point = itemsize + self.octaves * dim * (4 + itemsize)
+        chunk = max(1, self.max_tile_bytes // per_point)
+        out = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY, min(n, chunk) * itemsize)
+        for start in range(0, n, chunk):
+            stop = min(n, start + chunk)
+            cells, fractions = point_tables(points[start:stop], self.octaves, self.spec.lacunarity, periods,
+                                            self.dtype)
+            cells = self.point_cells(cells, dim)
+            self.launch("points", (stop - start,), out=out, n=stop - start, dim=dim, cells=self.upload(cells),
+                        fracs=self.upload(fractions), perm=perm, grad=grad, cube=cube, weights=self.weights)
+            cl.enqueue_copy(self.queue, result[start:stop], out)
+        return result
+
+    def grid_on_host(self, region: Region, origin, step, out=None) -> np.ndarray:
+        """``region`` of the grid into ``out`` (a numpy array of its shape) or a new array."""
+        result = self.host_output(region.shape, out)
+        if result.size:
+            self.fill_host(result, region, origin, step)
+        return result
+
+    def grid_on_device(self, shape: tuple[int, ...], origin, step, out=None) -> cl_array.Array:
+        """The whole grid into ``out`` (a ``pyopencl.array.Array``) or a new device array, in one launch."""
+        out = self.device_output(shape, out)
+        if out.size:
+            self.run_region(out.base_data, Region.whole(shape), origin, step)
+        return out
+
+    def fill_host(self, result: np.ndarray, region: Region, origin, step) -> None:
+        """Fill host array ``result``, which holds ``region`` of the grid, tile by tile.
+
+        On PoCL's CPU device a C-contiguous tile is written in place: a ``USE_HOST_PTR``
+        buffer over the tile, mapped once the kernel is done, is the very same memory on PoCL
+        (no copy). Other tiles (and other devices) go through one device buffer and a copy.
+        """
+        itemsize = self.dtype.itemsize
+        # 1D tiles split on the host also hold per-sample lattice tables
+        tables_per_sample = region.ndim == 1 and not self.splits_in_kernel(origin[0], step[0], region.start[0],
+                                                                            region.shape[0])
+        per_sample = itemsize + (self.octaves * self.host_table_bytes() if tables_per_sample else 0)
+        block = block_shape(region.shape, self.max_tile_bytes // per_sample)
+        access = cl.mem_flags.READ_WRITE if self.READS_OUTPUT else cl.mem_flags.WRITE_ONLY
+        device_buf = None
+        staging = None
+        for tile in region.split(block):
+            view = result[tile.within(region)]
+            if self.writes_in_place and view.flags.c_contiguous:
+                self._fill_in_place(view, tile, origin, step, access)
+                continue
+            if device_buf is None:
+                device_buf = cl.Buffer(self.context, access, int(np.prod(block)) * itemsize)
+            self.run_region(device_buf, tile, origin, step)
+            if view.flags.c_contiguous:
+                cl.enqueue_copy(self.queue, view, device_buf)
+            else:
+                if staging is None:
+                    staging = np.empty(int(np.prod(block)), dtype=self.dtype)
+                host_tile = staging[: tile.size].reshape(tile.shape)
+                cl.enqueue_copy(self.queue, host_tile, device_buf)
+                view[...] = host_tile
+
+    def _fill_in_place(self, view: np.ndarray, tile: Region, origin, step, access) -> None:
+        host_buf = cl.Buffer(self.context, access | cl.mem_flags.USE_HOST_PTR, hostbuf=view)
+        try:
+            event = self.run_region(host_buf, tile, origin, step)
+            mapped, _ = cl.enqueue_map_buffer(self.queue, host_buf, cl.map_flags.READ, 0, view.shape, self.dtype,
+                                              wait_for=[event], is_blocking=True)
+            mapped.base.release(self.queue)
+        except BaseException:
+            # The kernel writes into the caller's memory (a memory map, maybe about to be
+            # closed): never leave it running behind an error or an interrupt.
+            self.queue.finish()
+            raise
+        finally:
+            host_buf.release()
+
+    # --- outputs ----------------------------------------------------------------------------
+
+    def host_output(self, shape: tuple[int, ...], out) -> np.ndarray:
+        """``out`` checked against ``shape`` and the dtype, or a new array (refused beyond host memory)."""
+        if out is None:
+            nbytes = int(np.prod(shape, dtype=object)) * self.dtype.itemsize
+            memory = host_memory_bytes()
+            if memory is not None and nbytes > memory:
+                raise MemoryError(f"a grid of shape {shape} needs {nbytes / 2**30:.1f} GiB, more than this "
+                                  f"machine's {memory / 2**30:.1f} GiB of memory: pass out=numpy.memmap(...) "
+                                  "or write a chunked store (such as Zarr)")
+            return np.empty(shape, dtype=self.dtype)
+        if not isinstance(out, np.ndarray):
+            raise TypeError(f"out must be a numpy array or a pyopencl.array.Array, got {type(out).__name__}")
+        if out.shape != shape or out.dtype != self.dtype:
+            raise ValueError(f"out must have shape {shape} and dtype {self.dtype.name}, "
+                             f"got shape {out.shape} and dtype {out.dtype}")
+        if not out.flags.writeable:
+            raise ValueError("out must be writeable")
+        return out
+
+    def device_output(self, shape: tuple[int, ...], out) -> cl_array.Array:
+        """``out`` checked (C-contiguous, this context), or a new device array; refused beyond
+        the device's largest allocation."""
+        nbytes = int(np.prod(shape)) * self.dtype.itemsize
+        if nbytes > self.device.max_mem_alloc_size:
+            raise ValueError(f"a device-resident grid of shape {shape} needs {nbytes} bytes, more than the "
+                             f"device's largest allocation ({self.device.max_mem_alloc_size}); "
+                             "generate it into host memory (tiled) instead")
+        if out is None:
+            return cl_array.empty(self.queue, shape, self.dtype)
+        if out.shape != shape or out.dtype != self.dtype or not out.flags.c_contiguous:
+            raise ValueError(f"out must be a C-contiguous device array of shape {shape} and dtype "
+                             f"{self.dtype.name}, got shape {out.shape} and dtype {out.dtype}")
+        if out.context != self.context:
+            raise ValueError("out lives in another OpenCL context than this Noise")
+        return out

@@ -1,0 +1,87 @@
+"""The ``runs`` engine: one work-item per chunk of a row, walking it run by run of samples.
+
+A run is a stretch of samples along x in one lattice cell; the kernel hashes each cell's
+corners once per run and does only arithmetic per sample (the tables it needs are built on
+the host: :mod:`pyperlin_cl.engine.runs_tables`). The kernels accumulate octaves in their
+output, so output buffers are read back; launches use small work-groups whose chunk arrays
+fit the device's local memory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyopencl as cl
+
+from ..regions import Region
+from .base import SIZE_NAMES, Engine, NoiseSpec
+from .runs_tables import (RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
+                          folded_gradients, hashed_cells, launch_sizes, local_group, long_run_octaves, paired_perm,
+                          segments)
+from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
+
+
+def grid_signature(dim: int) -> KernelSignature:
+    """``grid{dim}_runs(out, nx[, ny[, nz]], nchunks, coherent, long_runs, chunk_first, seg_start,
+    seg_of, cell_x, frac_x, ..., perm, grad[, cube], weights)`` (``cube`` in 3D only)."""
+    cube = (buffer("cube"),) if dim == 3 else ()
+    return KernelSignature(f"grid{dim}_runs", (
+        buffer("out"), *scalars(np.int32, *SIZE_NAMES[:dim], "nchunks"), *scalars(np.uint64, "coherent", "long_runs"),
+        *buffers("chunk_first", "seg_start", "seg_of"), *axis_tables(dim), *buffers("perm", "grad"), *cube,
+        buffer("weights")))
+
+
+class RunsEngine(Engine):
+    """One work-item per ``RUN_CHUNK`` samples of a row (the default on CPUs)."""
+
+    name = "runs"
+    GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3))
+    READS_OUTPUT = True
+
+    def __init__(self, spec: NoiseSpec, queue: cl.CommandQueue, max_tile_bytes: int) -> None:
+        #: work-items per group with their chunk arrays in local memory (0: in private memory)
+        self.local_group = local_group(int(queue.device.local_mem_size), spec.dtype.itemsize,
+                                       chunk_arrays(spec.variant.gradients))
+        super().__init__(spec, queue, max_tile_bytes)
+
+    def macros(self) -> tuple[tuple[str, int], ...]:
+        return (("GRID_RUNS", 1), ("RUN_CHUNK", RUN_CHUNK), ("RUN_LOCAL_GROUP", self.local_group))
+
+    def host_table_bytes(self) -> int:
+        return super().host_table_bytes() + 4  # and the segment index of every sample
+
+    def device_tables(self, dim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Perm in int32 pairs, the gradients folded per partial hash and, in 3D, the four
+        corner codes of every plane (a placeholder elsewhere)."""
+        gradients = self.spec.variant.gradients
+        perm, grad = self.spec.tables.device_arrays(dim, self.dtype)
+        cube = cube_codes(perm, gradients) if dim == 3 else np.zeros(1, dtype=np.int32)
+        return paired_perm(perm), folded_gradients(perm, gradients, dim, grad, self.dtype), cube
+
+    def point_cells(self, cells: np.ndarray, dim: int) -> np.ndarray:
+        """x cells with the first hash done (:func:`hashed_cells`) in 2D and 3D, as the grids."""
+        if dim > 1:
+            per_axis = cells.reshape(self.octaves, dim, -1)
+            per_axis[:, 0] = hashed_cells(per_axis[:, 0], self.spec.tables.perm)
+        return cells
+
+    def launch_grid(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
+        dim = region.ndim
+        sizes = region.shape[::-1]
+        tables = self.axis_tables(region, origin, step)
+        x_cells, x_fractions = tables[0]
+        if dim > 1:
+            x_cells = hashed_cells(x_cells, self.spec.tables.perm)
+            tables[0] = (x_cells, x_fractions)
+        nchunks = chunk_count(sizes[0])
+        chunk_first, seg_start, seg_of = segments(x_cells, sizes[0], self.octaves)
+        lacunarity = self.spec.lacunarity
+        perm, grad, cube = self.tables_for(dim)
+        cube_arg = {"cube": cube} if dim == 3 else {}
+        # groups of whole chunks and rows; the kernels skip the work-items past the grid
+        global_size, local_size = launch_sizes((nchunks, *sizes[1:]), self.local_group or RUN_GROUP)
+        return self.launch(f"grid{dim}_runs", global_size, local_size, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
+                           nchunks=nchunks, coherent=coherent_octaves(step[0], lacunarity, self.octaves),
+                           long_runs=long_run_octaves(step[0], lacunarity, self.octaves),
+                           chunk_first=self.upload(chunk_first), seg_start=self.upload(seg_start),
+                           seg_of=self.upload(seg_of), **self.axis_buffers(tables), perm=perm, grad=grad,
+                           **cube_arg, weights=self.weights)
