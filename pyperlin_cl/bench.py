@@ -37,10 +37,12 @@ from typing import Callable
 
 import numpy as np
 import pyopencl as cl
+import pyopencl.array as cl_array
 
 from .engine.device import resolve_queue, supports_fp64
 from .noise import Noise
-from .engine.program import GRID_IMPLS, clear_program_cache, kernel_source_dir
+from .engine import GRID_IMPLS
+from .engine.program import clear_program_cache, kernel_source_dir
 from .engine.runs_tables import RUN_CHUNK, coherent_octaves
 from .variants import ALL_VARIANTS, Variant
 
@@ -184,21 +186,23 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
     first_grid = wall(lambda: noise.grid((8,) * case.dim, origin=origin, step=step))
 
     out = np.empty(shape, dtype=noise.dtype)
-    runs = {"kernel": lambda: kernel_seconds(noise, out, origin, step),
+    device_out = cl_array.empty(queue, shape, noise.dtype)
+    runs = {"kernel": lambda: kernel_seconds(noise, device_out, origin, step),
             "reused": lambda: wall(lambda: noise.grid(shape, origin=origin, step=step, out=out)),
             "fresh": lambda: wall(lambda: noise.grid(shape, origin=origin, step=step))}
     # CPU time of one whole-grid launch into a device buffer (with its small per-tile table
     # preparation on the host; 1D grids only where the kernel splits them, since per-sample
     # host tables are not small).
-    region = tuple(slice(0, n) for n in shape)
     nbytes = samples * noise.dtype.itemsize
-    small_preparation = case.dim > 1 or noise._splits_in_kernel(origin[0], step[0], 0, shape[0])
+    small_preparation = case.dim > 1 or noise.engine.splits_in_kernel(origin[0], step[0], 0, shape[0])
     if is_cpu_device(queue) and small_preparation and nbytes <= noise.max_tile_bytes:
-        scratch = cl.Buffer(queue.context, cl.mem_flags.READ_WRITE, nbytes)
+        scratch = cl_array.empty(queue, shape, noise.dtype)
 
         def kernel_cpu() -> float:
             start = process_cpu_seconds()
-            noise._run_grid(scratch, region, origin, step).wait()
+            with noise.record_events() as events:
+                noise.grid(shape, origin=origin, step=step, out=scratch)
+            cl.wait_for_events(events)
             return process_cpu_seconds() - start
 
         runs["cpu"] = kernel_cpu
@@ -213,11 +217,12 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
     }
 
 
-def kernel_seconds(noise: Noise, out: np.ndarray, origin, step) -> float:
-    """Kernel-only seconds of one grid into ``out``: the OpenCL profiling times of its
-    launches (every tile), on a queue with profiling enabled."""
-    events: list[cl.Event] = []
-    noise._fill_host(out, (0,) * out.ndim, origin, step, events)
+def kernel_seconds(noise: Noise, out: cl_array.Array, origin, step) -> float:
+    """Kernel-only seconds of one grid into device array ``out``: the OpenCL profiling times
+    of its launches, on a queue with profiling enabled."""
+    with noise.record_events() as events:
+        noise.grid(out.shape, origin=origin, step=step, out=out)
+    cl.wait_for_events(events)
     return sum((e.profile.end - e.profile.start) * 1e-9 for e in events)
 
 
@@ -236,7 +241,7 @@ def measure_side_by_side(queue: cl.CommandQueue, shape: tuple[int, ...], octave_
     for octaves in octave_counts:
         noises = {f"{variant} {dtype}": Noise(variant, octaves=octaves, dtype=dtype, device=queue)
                   for variant, dtype in SIDE_BY_SIDE if dtype == "float32" or supports_fp64(queue.device)}
-        outs = {label: np.empty(shape, dtype=n.dtype) for label, n in noises.items()}
+        outs = {label: cl_array.empty(queue, shape, n.dtype) for label, n in noises.items()}
         seconds = interleaved({label: (lambda n=n, out=outs[label]: kernel_seconds(n, out, origin, step))
                                for label, n in noises.items()}, max(repeats, 5))
         rates = {label: Timing(t, int(np.prod(shape))).rates() for label, t in seconds.items()}
@@ -521,8 +526,7 @@ PRESETS = {"quick": quick_filter, "standard": standard_filter, "full": lambda ca
 
 
 def run_benchmark(args) -> dict:
-    queue0 = resolve_queue(args.device)
-    queue = cl.CommandQueue(queue0.context, queue0.device, properties=cl.command_queue_properties.PROFILING_ENABLE)
+    queue = resolve_queue(args.device)  # a profiling queue: kernel times are read from events
     info = machine_info(queue)
     cases = [c for c in select_cases(args) if PRESETS[args.preset](c)]
     if not cases:

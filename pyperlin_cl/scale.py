@@ -134,7 +134,7 @@ class NoiseSource:
 
     def __init__(self, noise: Noise) -> None:
         self.parameters = noise.parameters()
-        self.device = noise._device_spec
+        self.device = noise.device_spec
         self._local: Noise | None = noise
 
     def noise(self) -> Noise:
@@ -165,11 +165,7 @@ class GridSpec:
 
     @classmethod
     def make(cls, noise: Noise, shape, origin, step) -> "GridSpec":
-        shape = checks.shape(shape)
-        origin = checks.per_axis("origin", origin, len(shape))
-        step = checks.per_axis("step", step, len(shape))
-        noise._check_grid_range(shape, origin, step)
-        return cls(shape, origin, step)
+        return cls(*noise.check_grid(shape, origin, step))
 
     def attributes(self, noise: Noise) -> dict:
         """What the store's attributes record (JSON-ready)."""
