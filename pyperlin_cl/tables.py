@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Iterator, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -234,6 +234,3 @@ class Tables:
         grads = np.asarray(self.gradient_table(dim), dtype=np.float64).reshape(TABLE_SIZE, -1)
         grads = np.concatenate([grads, grads]).astype(dtype).ravel()
         return perm, grads
-
-    def __iter__(self) -> Iterator:
-        return iter((self.perm, self.g1, self.g2, self.g3))

@@ -83,17 +83,22 @@ def all_devices() -> list[cl.Device]:
     return devices
 
 
-def _default_rank(device: cl.Device) -> tuple[int, int] | None:
-    """Sort key for the default choice (lower is better); None rules the device out."""
+def _default_rank(device: cl.Device) -> int | None:
+    """Rank for the default choice (lower is better; ties go to the first listed); None rules
+    the device out."""
     if is_simulator(device):
         return None
     if device.type & cl.device_type.GPU:
-        return (0, 0)
+        return 0
     if POCL_PLATFORM in device.platform.name.lower():
-        return (1, 0)
+        return 1
     if device.type & cl.device_type.CPU:
-        return (2, 0)
-    return (3, 0)
+        return 2
+    return 3
+
+
+_DEFAULT_REASONS = ("first GPU", "PoCL CPU device (no GPU found)", "first CPU device (no GPU or PoCL)",
+                    "first non-simulator device")
 
 
 def default_device() -> tuple[cl.Device, str]:
@@ -104,9 +109,7 @@ def default_device() -> tuple[cl.Device, str]:
         raise RuntimeError("no usable OpenCL device found: install the 'pocl-binary-distribution' "
                            "package (pip) for a CPU device, or a GPU vendor's OpenCL driver")
     rank, _, device = min(ranked, key=lambda item: (item[0], item[1]))
-    reason = {0: "first GPU", 1: "PoCL CPU device (no GPU found)", 2: "first CPU device (no GPU or PoCL)",
-              3: "first non-simulator device"}[rank[0]]
-    return device, reason
+    return device, _DEFAULT_REASONS[rank]
 
 
 def find_device(text: str) -> cl.Device:
