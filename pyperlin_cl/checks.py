@@ -15,7 +15,8 @@ MAX_OCTAVES = 64
 MAX_PERIOD = 2**31 - 1
 
 
-def _is_int(value) -> bool:
+def is_int(value) -> bool:
+    """An integer (Python's or numpy's), not a bool."""
     return isinstance(value, (numbers.Integral, np.integer)) and not isinstance(value, (bool, np.bool_))
 
 
@@ -25,7 +26,7 @@ def _is_real(value) -> bool:
 
 def positive_int(name: str, value, maximum: int | None = None) -> int:
     """An int >= 1 (and <= maximum when given)."""
-    if not _is_int(value):
+    if not is_int(value):
         raise TypeError(f"{name} must be a positive integer, got {value!r} ({type(value).__name__})")
     if value < 1 or (maximum is not None and value > maximum):
         limit = f" and at most {maximum}" if maximum is not None else ""
@@ -87,7 +88,7 @@ def period(value) -> tuple[int, ...] | None:
     """None, one positive int for every axis, or one per axis in x, y, z order (1 to 3 values)."""
     if value is None:
         return None
-    if _is_int(value):
+    if is_int(value):
         p = positive_int("period", value, MAX_PERIOD)
         return (p, p, p)
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
@@ -100,7 +101,7 @@ def period(value) -> tuple[int, ...] | None:
 
 def shape(value) -> tuple[int, ...]:
     """A grid shape ([nz,] [ny,] nx) of 1 to 3 non-negative ints."""
-    if _is_int(value):
+    if is_int(value):
         value = (value,)
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
         raise TypeError(f"shape must be an int or a tuple of 1 to 3 ints ([nz,] [ny,] nx), got {value!r}")
@@ -108,7 +109,7 @@ def shape(value) -> tuple[int, ...]:
     if not 1 <= len(values) <= 3:
         raise ValueError(f"shape must have 1 to 3 entries ([nz,] [ny,] nx), got {len(values)}")
     for i, n in enumerate(values):
-        if not _is_int(n):
+        if not is_int(n):
             raise TypeError(f"shape[{i}] must be an int, got {n!r} ({type(n).__name__})")
         if n < 0:
             raise ValueError(f"shape[{i}] must be >= 0, got {n}")
@@ -130,7 +131,7 @@ def region(value, grid_shape: tuple[int, ...]) -> tuple[slice, ...]:
             raise TypeError(f"region[{axis}] must be a slice, got {s!r}")
         start = 0 if s.start is None else s.start
         stop = n if s.stop is None else s.stop
-        if not (_is_int(start) and _is_int(stop)) or s.step not in (None, 1):
+        if not (is_int(start) and is_int(stop)) or s.step not in (None, 1):
             raise ValueError(f"region[{axis}] must be a slice of ints with step 1, got {s!r}")
         if not 0 <= start <= stop <= n:
             raise ValueError(f"region[{axis}] = {start}:{stop} must lie within 0:{n} (grid shape {grid_shape})")

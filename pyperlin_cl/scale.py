@@ -186,7 +186,7 @@ def chunk_shape(chunks, shape: tuple[int, ...]) -> tuple[int, ...]:
     dim = len(shape)
     if chunks is None:
         return tuple(max(1, min(c, n)) for c, n in zip(DEFAULT_CHUNKS[dim], shape))
-    if checks._is_int(chunks):
+    if checks.is_int(chunks):
         chunks = (chunks,) * dim
     if isinstance(chunks, (str, bytes)) or not isinstance(chunks, (Sequence, np.ndarray)):
         raise TypeError(f"chunks must be an int or a tuple of {dim} ints ([z,] [y,] x), got {chunks!r}")
