@@ -200,6 +200,22 @@ class Noise:
         kwargs.update(overrides)
         return cls(**kwargs)
 
+    @property
+    def device_spec(self) -> str | None:
+        """The ``device=`` text this Noise was made with (None otherwise): what another process
+        rebuilds it from."""
+        return self._device_spec
+
+    def check_grid(self, shape, origin=0.0, step=1.0
+                   ) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
+        """``(shape, origin, step)`` checked and normalised (tuples; origin and step in x, y, z
+        order), raising what :meth:`grid` raises for them."""
+        shape = checks.shape(shape)
+        origin = checks.per_axis("origin", origin, len(shape))
+        step = checks.per_axis("step", step, len(shape))
+        self._check_grid_range(shape, origin, step)
+        return shape, origin, step
+
     def __reduce__(self):
         # Pickle the parameters, never the context: the receiving process picks its own device.
         return (_rebuild, (self.parameters(), self._device_spec))
