@@ -113,3 +113,8 @@ def slabs(shape: Sequence[int], axis: int = 0, thickness: int = 1) -> Iterator[R
     """The slabs of ``thickness`` samples covering ``shape`` along array axis ``axis``, in order."""
     for index in range(0, shape[axis], thickness):
         yield slab(shape, axis, index, thickness)
+
+
+def chunk_counts(shape: Sequence[int], chunk: Sequence[int]) -> tuple[int, ...]:
+    """How many chunks of ``chunk`` samples cover ``shape`` along each axis (0 for an empty axis)."""
+    return tuple(-(-int(n) // int(c)) for n, c in zip(shape, chunk))
