@@ -25,7 +25,8 @@ import zarr
 from distributed import Client, LocalCluster
 
 import pyperlin_cl as pn
-from pyperlin_cl import scale
+from pyperlin_cl.io import zarr as zarr_io
+from pyperlin_cl.regions import chunk_counts, chunk_region
 
 GIB = 2**30
 MIB = 2**20
@@ -57,11 +58,11 @@ def _baseline(noise: pn.Noise, shape: tuple[int, int, int], step: float) -> floa
 
 def _spot_check(noise: pn.Noise, path: Path, shape, step: float, chunks) -> int:
     array = zarr.open_array(str(path), mode="r")
-    counts = scale.chunk_grid(shape, chunks)
+    counts = chunk_counts(shape, chunks)
     rng = np.random.default_rng(0)
     picks = {tuple(int(rng.integers(n)) for n in counts) for _ in range(3)} | {tuple(n - 1 for n in counts)}
     for coords in picks:
-        region = scale.chunk_region(coords, shape, chunks)
+        region = chunk_region(coords, shape, chunks).slices
         if not np.array_equal(array[region], noise.grid_region(shape, region, 0.0, step)):
             raise SystemExit(f"chunk {coords} of {path} differs from Noise.grid_region")
     return len(picks)
@@ -74,7 +75,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--threads-per-worker", type=int, default=1)
     parser.add_argument("--memory-limit", default="1GiB", help="per worker (default 1GiB)")
-    parser.add_argument("--compressor", default=scale.DEFAULT_COMPRESSOR, choices=scale.COMPRESSORS)
+    parser.add_argument("--compressor", default=zarr_io.DEFAULT_COMPRESSOR, choices=zarr_io.COMPRESSORS)
     parser.add_argument("--octaves", type=int, default=1)
     parser.add_argument("--step", type=float, default=1 / 32)
     parser.add_argument("--dir", help="where to write the stores (default: a temporary folder, removed)")

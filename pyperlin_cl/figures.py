@@ -27,7 +27,7 @@ from matplotlib.figure import Figure
 from . import __version__
 from .artefacts import (LINE_Y, LINE_Z, JumpMeasurement, ValueStatistics, line_values, measurement_dtype,
                         second_derivative, second_derivative_jumps, value_statistics)
-from .atomic import atomic_path, check_writable
+from .io.atomic import atomic_path, check_writable
 from .noise import Noise
 from .preview import save_png
 from .variants import Variant
@@ -259,7 +259,7 @@ def write_figures(folder: "str | Path", size: int = 384, device=None, force: boo
     folder = Path(folder)
     paths = {key: folder / name for key, name in FILES.items()}
     for path in paths.values():
-        check_writable(path, force)
+        check_writable(path, force, "force")
     m, noises = measure(device)
     save_png(_fade_figure(noises["fade_cubic"], "(1.1) cubic fade", size), paths["fade_cubic"])
     save_png(_fade_figure(noises["fade_quintic"], "(1.2) quintic fade", size), paths["fade_quintic"])

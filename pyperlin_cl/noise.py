@@ -318,7 +318,7 @@ class Noise:
         are placed by their global indices (``origin + i * step`` with ``i`` counted from the
         grid's first sample), so a block computed here is identical to the same block of the
         whole grid; shifting ``origin`` to the block's corner instead would round differently.
-        This is what chunked writers (:mod:`pyperlin_cl.scale`) call for each chunk.
+        This is what chunked writers (:mod:`pyperlin_cl.io.zarr`) call for each chunk.
         """
         shape = checks.shape(shape)
         dim = len(shape)
@@ -335,22 +335,22 @@ class Noise:
     def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
         """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
 
-        Needs the ``scale`` extra; see :func:`pyperlin_cl.scale.to_dask`.
+        Needs the ``scale`` extra; see :func:`pyperlin_cl.io.dask.to_dask`.
         """
-        from . import scale
+        from .io import dask
 
-        return scale.to_dask(self, shape, origin, step, chunks=chunks)
+        return dask.to_dask(self, shape, origin, step, chunks=chunks)
 
     def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
                 scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True):
         """Write :meth:`grid` to a chunked Zarr v3 store with bounded memory; resumable.
 
-        Needs the ``scale`` extra; see :func:`pyperlin_cl.scale.to_zarr`.
+        Needs the ``scale`` extra; see :func:`pyperlin_cl.io.zarr.to_zarr`.
         """
-        from . import scale
+        from .io import zarr
 
-        return scale.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
-                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+        return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
+                            scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
 
     def _fill_host(self, result: np.ndarray, offset: tuple[int, ...], origin, step,
                    events: list | None = None) -> None:

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl import exr
+from pyperlin_cl.io import exr
 
 from cli_process import SCRIPT, run
 
@@ -116,16 +116,16 @@ def _bad_inputs(tmp: Path):
     return [
         (g[:1] + ["--output", "v.npy"], "--shape"),
         (["generate", "--shape", "0", "4", "4", "--output", "v.npy"], "--shape takes 1 to 3 positive sizes"),
-        (["generate", "--shape", "1", "2", "3", "4", "--output", "v.npy"], "--shape takes 1 to 3"),
+        (["generate", "--shape", "1", "2", "3", "4", "--output", "v.npy"], "--shape must have 1 to 3 entries"),
         (["generate", "--shape", "-4", "--output", "v.npy"], "--shape"),
         (["generate", "--shape", "4", "x", "--output", "v.npy"], "invalid int value"),
-        (g + ["--step", "0", "--output", "v.npy"], "--step takes finite non-zero numbers"),
-        (g + ["--step", "nan", "--output", "v.npy"], "--step takes finite non-zero numbers"),
+        (g + ["--step", "0", "--output", "v.npy"], "--step takes non-zero numbers"),
+        (g + ["--step", "nan", "--output", "v.npy"], "--step must be finite"),
         (g + ["--step", "1/0", "--output", "v.npy"], "fraction"),
-        (g + ["--step", "0.1", "0.2", "--output", "v.npy"], "--step takes 1 or 3 values"),
-        (g + ["--origin", "inf", "--output", "v.npy"], "--origin takes finite numbers"),
-        (g + ["--period", "0", "--output", "v.npy"], "--period takes 1 to 3 positive"),
-        (g + ["--period", "1", "2", "3", "4", "--output", "v.npy"], "--period takes 1 to 3 positive"),
+        (g + ["--step", "0.1", "0.2", "--output", "v.npy"], "--step must have 3 values"),
+        (g + ["--origin", "inf", "--output", "v.npy"], "--origin must be finite"),
+        (g + ["--period", "0", "--output", "v.npy"], "--period must be a positive integer"),
+        (g + ["--period", "1", "2", "3", "4", "--output", "v.npy"], "--period must have 1 to 3 values"),
         (g + ["--variant", "bogus", "--output", "v.npy"], "--variant"),
         (g + ["--fade", "linear", "--output", "v.npy"], "--fade"),
         (g + ["--octaves", "0", "--output", "v.npy"], "--octaves"),
@@ -149,7 +149,7 @@ def _bad_inputs(tmp: Path):
         (g + ["--resume", "--output", "frames"], "expected vol.npy"),
         (g + ["--resume", "--multipart", "--output", "v.exr"], "--resume applies to slice sequences"),
         (g + ["--compression", "jpeg", "--output", "f.####.exr"], "--compression"),
-        (g + ["--channel", "", "--output", "f.####.exr"], "channel name"),
+        (g + ["--channel", "", "--output", "f.####.exr"], "--channel must be a non-empty name"),
         (g + ["--output", "frames/f.####.exr"], "has frames 2 already (use --resume"),
         (g + ["--resume", "--output", "frames/f.####.exr"], "frames/f.0002.exr cannot be read"),
         (["generate", "--shape", "4", "4", "--axis", "z", "--output", "f.####.exr"], "--axis z"),
@@ -292,6 +292,6 @@ def test_preview_of_exr_equals_preview_of_npy(tmp_path):
     run("generate", "--shape", 5, 12, 14, "--axis", "x", "--output", tmp_path / "x.####.exr")
     run("preview", tmp_path / "v.npy", "--axis", "y", "--index", 3, "--output", tmp_path / "a.png")
     run("preview", tmp_path / "x.####.exr", "--axis", "y", "--index", 3, "--output", tmp_path / "b.png")
-    from pyperlin_cl.volumes import open_volume
+    from pyperlin_cl.io.volumes import open_volume
     np.testing.assert_array_equal(open_volume(tmp_path / "x.####.exr").values, np.load(tmp_path / "v.npy"))
     assert _png_size(tmp_path / "a.png") == _png_size(tmp_path / "b.png")

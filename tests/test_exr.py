@@ -10,10 +10,11 @@ import OpenImageIO as oiio
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl import __version__, exr
+from pyperlin_cl import __version__
 from pyperlin_cl.cli import main
-from pyperlin_cl.frames import FramePattern
-from pyperlin_cl.slices import AXES, array_axis
+from pyperlin_cl.io import exr
+from pyperlin_cl.io.frames import FramePattern
+from pyperlin_cl.io.slices import AXES, array_axis
 
 SHAPE = (6, 8, 10)                      # nz, ny, nx
 ORIGIN = (0.25, -1.5, 3.125)            # x, y, z
@@ -175,7 +176,7 @@ def test_single_image(tmp_path, shape):
 def test_slice_format_rejects_bad_values():
     with pytest.raises(ValueError, match="compression must be one of"):
         exr.SliceFormat(compression="jpeg")
-    with pytest.raises(ValueError, match="channel name"):
+    with pytest.raises(ValueError, match="channel must be a non-empty name"):
         exr.SliceFormat(channel="")
     for name, member in exr.COMPRESSIONS.items():
         assert exr.compression_name(member) == name

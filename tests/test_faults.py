@@ -22,9 +22,11 @@ import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl import atomic, cli, exr, scale
-from pyperlin_cl.atomic import partial_files
-from pyperlin_cl.frames import FramePattern
+from pyperlin_cl import cli, regions
+from pyperlin_cl.io import atomic, exr
+from pyperlin_cl.io import zarr as zarr_io
+from pyperlin_cl.io.atomic import partial_files
+from pyperlin_cl.io.frames import FramePattern
 from pyperlin_cl.program import NoiseProgram
 
 from cli_process import run, signal_when, start
@@ -137,13 +139,13 @@ class ZarrStore(ExrSequence):
 
     def check(self, expected: np.ndarray) -> None:
         array = self._array()
-        missing = set(scale.missing_chunks(self.output, array))
+        missing = set(zarr_io.missing_chunks(self.output, array))
         assert missing, "a killed run cannot have stored every chunk"
         assert array.attrs["pyperlin_cl"]["complete"] is False
-        assert len(self._keys()) == np.prod(scale.chunk_grid(array.shape, array.chunks)) - len(missing)
-        for coords in np.ndindex(*scale.chunk_grid(array.shape, array.chunks)):
+        assert len(self._keys()) == np.prod(regions.chunk_counts(array.shape, array.chunks)) - len(missing)
+        for coords in np.ndindex(*regions.chunk_counts(array.shape, array.chunks)):
             if coords not in missing:
-                region = scale.chunk_region(coords, array.shape, array.chunks)
+                region = regions.chunk_region(coords, array.shape, array.chunks).slices
                 np.testing.assert_array_equal(array[region], expected[region])
 
     def complete(self) -> bool:

@@ -18,7 +18,9 @@ import zarr
 from distributed import Client, LocalCluster
 
 import pyperlin_cl as pn
-from pyperlin_cl import cli, scale
+from pyperlin_cl import cli
+from pyperlin_cl.io import dask as dask_io
+from pyperlin_cl.io import zarr as zarr_io
 from pyperlin_cl.variants import ALL_VARIANTS
 
 # Origins and steps whose float64 sums round differently when a block's origin is shifted.
@@ -40,7 +42,7 @@ def client():
 
 
 def _worker_builds(client) -> dict:
-    return client.run(lambda: scale.WORKER_NOISE.builds)
+    return client.run(lambda: dask_io.WORKER_NOISE.builds)
 
 
 def _chunk_files(path):
@@ -124,22 +126,22 @@ def test_to_dask_rejects_bad_chunks():
 
 def test_source_pickles_parameters_not_a_context():
     noise = pn.Noise("original", seed=5, octaves=2)
-    source = scale.NoiseSource(noise)
+    source = dask_io.NoiseSource(noise)
     assert source.noise() is noise                        # in-process: the user's own object
     payload = pickle.dumps(source)
     assert len(payload) < 4096
-    cache = scale.WORKER_NOISE
+    cache = dask_io.WORKER_NOISE
     cache.clear()
     copy = pickle.loads(payload)
     rebuilt = copy.noise()
     assert rebuilt is not noise and rebuilt is copy.noise() and len(cache) == 1
     np.testing.assert_array_equal(rebuilt.grid((8, 9), ORIGIN[:2], STEP[:2]), noise.grid((8, 9), ORIGIN[:2], STEP[:2]))
-    scale.clear_worker_noise_cache()
+    dask_io.clear_worker_noise_cache()
     assert len(cache) == 0
 
 
 def test_noise_cache_reuses_and_evicts():
-    cache = scale.NoiseCache(maxsize=2)
+    cache = dask_io.NoiseCache(maxsize=2)
     a = pn.Noise(seed=1).parameters()
     first = cache.get(a)
     assert cache.get(dict(a)) is first and cache.builds == 1
@@ -253,7 +255,7 @@ def test_resume_after_failure_computes_only_missing_chunks(tmp_path, monkeypatch
     monkeypatch.setattr(pn.Noise, "grid_region", failing)
     with pytest.raises(RuntimeError, match="device lost"):
         noise.to_zarr(path, shape, ORIGIN, STEP, chunks=chunks, scheduler="sync", progress=False)
-    assert len(scale.missing_chunks(path)) == 24 - 5
+    assert len(zarr_io.missing_chunks(path)) == 24 - 5
     assert zarr.open_array(str(path), mode="r").attrs["pyperlin_cl"]["complete"] is False
     with pytest.raises(FileExistsError, match="resume"):
         noise.to_zarr(path, shape, ORIGIN, STEP, chunks=chunks, scheduler="sync", progress=False)
@@ -300,7 +302,7 @@ def test_resume_refuses_a_different_volume(tmp_path, change, words):
     (dict(compressor="lzma"), ValueError, "compressor must be one of"),
     (dict(compressor=3), TypeError, "compressor"),
     (dict(scheduler=3.5), TypeError, "scheduler"),
-    (dict(resume=True, overwrite=True), ValueError, "either resume or overwrite, not both"),
+    (dict(resume=True, overwrite=True), ValueError, "give either resume=True or overwrite=True, not both"),
 ])
 def test_bad_arguments_leave_no_store(tmp_path, kwargs, error, words):
     path = tmp_path / "vol.zarr"
@@ -329,7 +331,7 @@ def test_store_target_checks(tmp_path):
     np.testing.assert_array_equal(replaced.open()[...], pn.Noise(seed=1).grid((5, 6)))
 
 
-@pytest.mark.parametrize("compressor", scale.COMPRESSORS)
+@pytest.mark.parametrize("compressor", zarr_io.COMPRESSORS)
 def test_compressors_round_trip(tmp_path, compressor):
     noise = pn.Noise("original", dtype="float64", octaves=2)
     path = tmp_path / "v.zarr"
@@ -343,7 +345,7 @@ def test_compressors_round_trip(tmp_path, compressor):
 def test_progress_bar_counts_chunks_on_a_terminal(tmp_path, monkeypatch):
     import io
 
-    from pyperlin_cl import progress, scale
+    from pyperlin_cl.io import progress
 
     class Terminal(io.StringIO):
         def isatty(self):
@@ -357,7 +359,7 @@ def test_progress_bar_counts_chunks_on_a_terminal(tmp_path, monkeypatch):
 
     monkeypatch.setattr(progress, "SHOW_AFTER_SECONDS", 0.0)
     monkeypatch.setattr(sys, "stderr", Terminal())
-    monkeypatch.setattr(scale, "progress_bar", recording_bar)
+    monkeypatch.setattr(zarr_io, "progress_bar", recording_bar)
     pn.Noise().to_zarr(tmp_path / "v.zarr", (6, 6, 6), chunks=(2, 3, 6), scheduler="sync")
     (bar,) = bars
     assert bar.total == 6 and bar.n == 6
@@ -380,24 +382,24 @@ def test_iter_slices_equal_grid_slices(tmp_path, axis):
     lazy = noise.to_dask(shape, ORIGIN, STEP, chunks=(3, 4, 5))
     plane_bytes = whole.nbytes // shape[axis]
     for max_bytes in (2**20, plane_bytes):                 # whole chunk slabs, then one plane at a time
-        got = list(scale.iter_slices(lazy, axis, max_bytes=max_bytes, scheduler="sync"))
+        got = list(dask_io.iter_slices(lazy, axis, max_bytes=max_bytes, scheduler="sync"))
         assert [k for k, _ in got] == list(range(shape[axis]))
         for (_, plane), want in zip(got, expected):
             assert plane.flags.c_contiguous
             np.testing.assert_array_equal(plane, want)
     stored = noise.to_zarr(tmp_path / "v.zarr", shape, ORIGIN, STEP, chunks=(3, 4, 5), scheduler="sync",
                            progress=False).open()
-    for (k, plane), want in zip(scale.iter_slices(stored, axis), expected):
+    for (k, plane), want in zip(dask_io.iter_slices(stored, axis), expected):
         np.testing.assert_array_equal(plane, want)
 
 
 def test_iter_slices_rejects_bad_input():
     with pytest.raises(ValueError, match="3D volume"):
-        next(scale.iter_slices(da.zeros((4, 4))))
+        next(dask_io.iter_slices(da.zeros((4, 4))))
     with pytest.raises(ValueError, match="axis"):
-        next(scale.iter_slices(da.zeros((4, 4, 4)), axis=3))
+        next(dask_io.iter_slices(da.zeros((4, 4, 4)), axis=3))
     with pytest.raises(TypeError, match="dask or zarr"):
-        next(scale.iter_slices(np.zeros((4, 4, 4))))
+        next(dask_io.iter_slices(np.zeros((4, 4, 4))))
 
 
 # --- the command line ---------------------------------------------------------------------------------
@@ -419,5 +421,5 @@ def test_cli_zarr_resume_and_errors(tmp_path, capsys):
     assert cli.main(argv + ["--force", "--resume"]) == 2
     assert "either --resume or --force" in capsys.readouterr().err
     assert cli.main(argv[:-6] + ["--chunks", "3", "4", "--scheduler", "sync", "--force"]) == 2
-    assert "--chunks takes 1 or 3 values" in capsys.readouterr().err
+    assert "--chunks must have 3 entries" in capsys.readouterr().err
     np.testing.assert_array_equal(zarr.open_array(str(path), mode="r")[...], expected)

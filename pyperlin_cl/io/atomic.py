@@ -14,12 +14,15 @@ from pathlib import Path
 from typing import Iterator
 
 
-def check_writable(path: Path, force: bool) -> None:
-    """Refuse an existing ``path`` unless ``force``, and a folder that does not exist."""
+def check_writable(path: Path, overwrite: bool, parameter: str = "overwrite") -> None:
+    """Refuse an existing ``path`` unless ``overwrite``, and a folder that does not exist.
+
+    ``parameter`` is the caller's name for ``overwrite``, as the message names it.
+    """
     if path.is_dir():
         raise IsADirectoryError(f"{path} is a folder, not a file name")
-    if path.exists() and not force:
-        raise FileExistsError(f"{path} exists (use --force to overwrite)")
+    if path.exists() and not overwrite:
+        raise FileExistsError(f"{path} exists (use {parameter}=True to overwrite)")
     check_folder_writable(path.parent)
 
 

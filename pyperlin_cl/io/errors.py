@@ -1,16 +1,13 @@
-"""Errors the command line reports as one line: bad usage (exit 2) and unfinished outputs."""
+"""The error a writer raises when it stops before its output is complete."""
 
 from __future__ import annotations
-
-
-class UsageError(Exception):
-    """Bad command-line input: reported as one line on stderr, exit status 2."""
 
 
 class IncompleteOutput(Exception):
     """A run stopped before its output was complete; the message says what is missing.
 
-    ``interrupted`` is True for Ctrl-C / SIGTERM (exit 130), False for a failure (exit 1).
+    ``interrupted`` is True for an interrupt (Ctrl-C, or SIGTERM turned into one), False for
+    a failure. Files under their final names are complete all the same.
     """
 
     def __init__(self, message: str, interrupted: bool) -> None:

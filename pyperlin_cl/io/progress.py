@@ -1,4 +1,4 @@
-"""The progress bar of long command-line runs (tqdm), silent when nobody is watching."""
+"""The progress bar of long writes (tqdm), silent when nobody is watching."""
 
 from __future__ import annotations
 

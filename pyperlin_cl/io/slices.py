@@ -1,9 +1,11 @@
-"""Slices of a grid along one axis, computed one at a time with the same values as the full grid.
+"""Slices of a grid along one named axis, computed one at a time with the bits of the full grid.
 
-Slice ``index`` along ``axis`` of a grid of ``shape`` ([nz,] [ny,] nx) is the grid of that
-shape with the axis reduced to one sample, whose origin on that axis is
-``origin + index * step`` -- the same float64 operations :meth:`Noise.grid` does for sample
-``index``, so every slice equals the matching slice of the full grid bit for bit.
+Slice ``index`` along ``axis`` of a grid of ``shape`` ([nz,] [ny,] nx) is the one-sample
+slab :func:`pyperlin_cl.regions.slab` of that grid, computed by
+:meth:`Noise.grid_region`, which places samples by their global index: every slice equals
+the matching slice of the full grid bit for bit. :func:`slice_origin` gives the origin of
+a one-slice grid holding the same samples (``origin + index * step`` on the slice axis,
+the float64 sum the full grid forms for sample ``index``), recorded in EXR headers.
 Image layout: a z slice has rows y and columns x; a y slice rows z, columns x; an x slice
 rows z, columns y.
 """
@@ -13,6 +15,8 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
+
+from ..regions import Region, slab
 
 AXES = ("x", "y", "z")
 
@@ -42,14 +46,17 @@ def slice_origin(origin: Sequence[float], step: Sequence[float], axis: str, inde
     return tuple(moved)
 
 
+def slice_region(shape: Sequence[int], axis: str, index: int) -> Region:
+    """The region of slice ``index`` along ``axis`` (an IndexError outside the grid)."""
+    numpy_axis = array_axis(axis, len(shape))
+    if not 0 <= index < shape[numpy_axis]:
+        raise IndexError(f"slice {index} is outside 0..{shape[numpy_axis] - 1} along {axis}")
+    return slab(shape, numpy_axis, index)
+
+
 def slice_grid(noise, shape: Sequence[int], origin: Sequence[float], step: Sequence[float], axis: str,
                index: int) -> np.ndarray:
     """Slice ``index`` along ``axis`` of ``noise.grid(shape, origin, step)`` as a 2D (or 1D) array."""
-    dim = len(shape)
-    numpy_axis = array_axis(axis, dim)
-    if not 0 <= index < shape[numpy_axis]:
-        raise IndexError(f"slice {index} is outside 0..{shape[numpy_axis] - 1} along {axis}")
-    thin = list(shape)
-    thin[numpy_axis] = 1
-    values = noise.grid(tuple(thin), origin=slice_origin(origin, step, axis, index), step=tuple(step))
-    return np.take(values, 0, axis=numpy_axis)
+    region = slice_region(shape, axis, index)
+    values = noise.grid_region(tuple(shape), region.slices, tuple(origin), tuple(step))
+    return np.take(values, 0, axis=array_axis(axis, len(shape)))

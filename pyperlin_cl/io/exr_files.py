@@ -1,18 +1,13 @@
-"""Writing and reading noise slices as OpenEXR images, with the recipe in the header.
+"""OpenEXR files: pixel format and compression, images and multi-part files written atomically, parts read back.
 
-Each slice is one image with one channel (default ``Y``), 32-bit float or, with ``half``,
-16-bit float. The header records everything needed to regenerate the slice, under the
-``pyperlin:`` prefix: the noise parameters (variant, fade, gradients, tables, seed, octaves,
-lacunarity, gain, fractal, period), the grid (shape, origin, step), the slice (axis, index,
-world coordinate, the world position of pixel (0, 0)) and the package version; and
-``pyperlin:parameters``, a JSON text holding the exact values (EXR float attributes are
-32-bit) that :func:`noise_from_header` rebuilds the Noise from.
+Each image has one channel (default ``Y``) of 32-bit float or, with ``half``, 16-bit float
+pixels. What the headers record about the noise is :mod:`pyperlin_cl.io.exr`'s concern;
+here a header is a mapping of attributes passed through.
 """
 
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import sys
 import tempfile
@@ -23,10 +18,9 @@ from typing import Iterator, Mapping, Sequence
 import numpy as np
 import OpenEXR
 
-from . import __version__
 from .atomic import atomic_path
-from .slices import slice_coordinate, slice_origin
 
+#: Attribute names this package writes start with this prefix.
 PREFIX = "pyperlin:"
 DEFAULT_CHANNEL = "Y"
 DEFAULT_COMPRESSION = "zip"
@@ -68,8 +62,8 @@ class SliceFormat:
     def __post_init__(self) -> None:
         if self.compression not in COMPRESSIONS:
             raise ValueError(f"compression must be one of {sorted(COMPRESSIONS)}, got {self.compression!r}")
-        if not self.channel or not self.channel.strip() or "\0" in self.channel:
-            raise ValueError(f"channel name must be a non-empty text, got {self.channel!r}")
+        if not isinstance(self.channel, str) or not self.channel.strip() or "\0" in self.channel:
+            raise ValueError(f"channel must be a non-empty name, got {self.channel!r}")
 
     @property
     def pixel_dtype(self) -> np.dtype:
@@ -79,41 +73,6 @@ class SliceFormat:
         """``values`` as this format's pixel type, 2D and C-contiguous."""
         image = np.ascontiguousarray(values, dtype=self.pixel_dtype)
         return image.reshape(1, -1) if image.ndim == 1 else image
-
-
-def _exr_text(value) -> str:
-    return "none" if value is None else " ".join(map(str, value)) if isinstance(value, (list, tuple)) else str(value)
-
-
-def recipe(parameters: Mapping, shape: Sequence[int], origin: Sequence[float], step: Sequence[float]) -> dict:
-    """The JSON-ready description of a grid: noise parameters plus shape, origin and step (x, y, z)."""
-    return {"noise": dict(parameters), "shape": list(shape), "origin": list(origin), "step": list(step),
-            "version": __version__}
-
-
-def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence[float],
-                     step: Sequence[float], axis: str, index: int, frame: int | None) -> dict:
-    """The ``pyperlin:`` header attributes of slice ``index`` along ``axis``."""
-    def vector(values):
-        values = [float(v) for v in values]
-        return np.array(values, dtype=np.float64) if len(values) in (2, 3) else values[0]
-
-    attributes = {
-        "version": __version__,
-        "variant": parameters["variant"], "fade": parameters["fade"], "gradients": parameters["gradients_set"],
-        "tables": parameters["tables"], "seed": _exr_text(parameters["seed"]),
-        "octaves": int(parameters["octaves"]), "lacunarity": float(parameters["lacunarity"]),
-        "gain": float(parameters["gain"]), "fractal": parameters["fractal"],
-        "period": _exr_text(parameters["period"]), "dtype": parameters["dtype"],
-        "shape": _exr_text(list(shape)), "origin": vector(origin), "step": vector(step),
-        "sliceAxis": axis, "sliceIndex": int(index),
-        "sliceCoordinate": float(slice_coordinate(origin, step, axis, index)),
-        "sliceOrigin": vector(slice_origin(origin, step, axis, index)),
-        "parameters": json.dumps(recipe(parameters, shape, origin, step), sort_keys=True),
-    }
-    if frame is not None:
-        attributes["frame"] = int(frame)
-    return {PREFIX + key: value for key, value in attributes.items()}
 
 
 def _header(fmt: SliceFormat, attributes: Mapping) -> dict:
@@ -197,16 +156,16 @@ def _captured_library_output() -> Iterator[list[str]]:
             lines.extend(line.strip() for line in sink.read().decode(errors="replace").splitlines() if line.strip())
 
 
-def read_parts(path: "str | os.PathLike", header_only: bool = False) -> list[ExrPart]:
+def read_parts(path: "str | os.PathLike") -> list[ExrPart]:
     """Every part of an EXR file (one for a single-part image); a damaged file is a ValueError."""
     path = Path(path)
     _check_readable(path)
     parts = []
     with _captured_library_output() as messages:
         try:
-            image = OpenEXR.File(str(path), separate_channels=True, header_only=header_only)
+            image = OpenEXR.File(str(path), separate_channels=True)
             for part in image.parts:
-                channels = {} if header_only else {name: c.pixels for name, c in part.channels.items()}
+                channels = {name: c.pixels for name, c in part.channels.items()}
                 parts.append(ExrPart(part.name() or "", channels, dict(part.header)))
         except (RuntimeError, IndexError, ValueError) as error:
             messages.append(str(error))
@@ -215,27 +174,6 @@ def read_parts(path: "str | os.PathLike", header_only: bool = False) -> list[Exr
         for name, pixels in part.channels.items():
             if not isinstance(pixels, np.ndarray) or pixels.ndim != 2:
                 problem = problem or f"channel {name!r} has no pixel data"
-    if problem or not parts or (not header_only and any(not part.channels for part in parts)):
+    if problem or not parts or any(not part.channels for part in parts):
         raise ValueError(f"{path} is damaged or truncated: {problem or 'no pixel data'}")
     return parts
-
-
-def read_recipe(part: ExrPart) -> dict | None:
-    """The ``pyperlin:parameters`` recipe of a part, or None when the file was not written by this package."""
-    text = part.attribute("parameters")
-    if text is None:
-        return None
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        raise ValueError(f"EXR part {part.name!r}: the {PREFIX}parameters attribute is not valid JSON") from None
-
-
-def noise_from_header(part: ExrPart, device=None):
-    """The Noise that produced ``part``, rebuilt from its recipe."""
-    from .noise import Noise
-
-    found = read_recipe(part)
-    if found is None:
-        raise ValueError(f"EXR part {part.name!r} has no {PREFIX}parameters attribute")
-    return Noise.from_parameters(found["noise"], device=device)

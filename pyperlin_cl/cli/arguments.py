@@ -1,0 +1,57 @@
+"""Parsed options turned into the library's arguments: the Noise, and the grid's shape, origin and step.
+
+Values go to the library as given (one value, or one per axis) and are checked there; the
+command adds only its own rules: an output grid has at least one sample per axis, and a
+step is never zero (one sample repeated).
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Sequence
+
+from ..noise import Noise
+from ..variants import Variant
+from .errors import UsageError
+
+
+def fraction(text: str) -> float:
+    """A float, also written as a fraction such as 1/32 (an argparse type)."""
+    numerator, slash, denominator = text.partition("/")
+    try:
+        return float(numerator) / float(denominator) if slash else float(text)
+    except (ValueError, ZeroDivisionError):
+        raise argparse.ArgumentTypeError(f"expected a number or a fraction such as 1/32, got {text!r}") from None
+
+
+def _one_or_each(values: Sequence):
+    """One value as a scalar (the library applies it to every axis), several as a tuple."""
+    return values[0] if len(values) == 1 else tuple(values)
+
+
+def noise_from_args(args: argparse.Namespace) -> Noise:
+    """The Noise the command-line options describe."""
+    base = Variant.parse(args.variant)
+    variant = Variant(args.fade or base.fade, args.gradients or base.gradients)
+    period = None if args.period is None else _one_or_each(args.period)
+    return Noise(variant, seed=args.seed, octaves=args.octaves, lacunarity=args.lacunarity, gain=args.gain,
+                 fractal=args.fractal, period=period, dtype=args.dtype, device=args.device)
+
+
+def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, object]:
+    """(shape, origin, step) from ``--shape``, ``--origin`` and ``--step``; origin and step in
+    x, y, z order, one value or one per axis, as :meth:`Noise.check_grid` takes them."""
+    shape = tuple(args.shape)
+    if any(n < 1 for n in shape):
+        raise UsageError(f"--shape takes 1 to 3 positive sizes (NZ NY NX, NY NX or NX), got "
+                         f"{' '.join(map(str, shape))}")
+    if any(s == 0 for s in args.step):
+        raise UsageError(f"--step takes non-zero numbers (a zero step repeats one sample), got "
+                         f"{' '.join(map(str, args.step))}")
+    return shape, _one_or_each(args.origin), _one_or_each(args.step)
+
+
+def say(args: argparse.Namespace, text: str) -> None:
+    """Print ``text`` unless ``--quiet``."""
+    if not getattr(args, "quiet", False):
+        print(text, flush=True)

@@ -1,0 +1,31 @@
+"""``pyperlin-cl figures``: the fade and gradient comparisons, with their measured numbers."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from .arguments import say
+from .errors import UsageError
+
+#: Smallest image side the figures are drawn at: below it the cells are too few to compare.
+MIN_SIZE = 32
+
+
+def command_figures(args: argparse.Namespace) -> int:
+    from ..figures import write_figures   # matplotlib loads only for this command
+
+    if args.size < MIN_SIZE:
+        raise UsageError(f"--size must be at least {MIN_SIZE} pixels, got {args.size}")
+    folder = Path(args.output)
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"--output {folder} is a file; figures go into a folder")
+    if not folder.parent.is_dir():
+        raise UsageError(f"folder {folder.parent} does not exist")
+    folder.mkdir(exist_ok=True)
+    start = time.perf_counter()
+    written = write_figures(folder, size=args.size, device=args.device, force=args.force)
+    say(args, f"wrote {len(written)} files to {folder}: {', '.join(p.name for p in written)} "
+              f"({time.perf_counter() - start:.1f} s)")
+    return 0

@@ -1,0 +1,100 @@
+"""``pyperlin-cl generate``: the output format ``--output`` names, written by its :mod:`pyperlin_cl.io` writer.
+
+Each format of :data:`OUTPUT_FORMATS` names its writer module (``check`` and a write
+function, both taking the same keywords) and the options it reads. The writer's checks run
+before the noise is built, so bad usage costs no OpenCL work.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import time
+from dataclasses import dataclass, field
+from types import ModuleType
+from typing import Callable, Mapping
+
+from .arguments import grid_from_args, noise_from_args, say
+from .errors import UsageError
+
+
+@dataclass(frozen=True)
+class OutputFormat:
+    """An output format of ``generate``.
+
+    ``matches(path)`` says whether ``--output path`` is this format; ``module`` is the
+    writer module under :mod:`pyperlin_cl.io` (imported when used: Zarr needs an extra) and
+    ``writer`` its write function; ``options`` maps the ``dest`` of each option the format
+    reads to the writer's keyword.
+    """
+
+    name: str
+    matches: Callable[[str], bool]
+    module: str
+    writer: str
+    options: Mapping[str, str] = field(default_factory=dict)
+
+    def load(self) -> ModuleType:
+        try:
+            return importlib.import_module(f"..io.{self.module}", __package__)
+        except ImportError as error:        # the 'scale' extra is missing
+            raise UsageError(str(error)) from None
+
+    def keywords(self, args: argparse.Namespace) -> dict:
+        """The writer's keyword arguments the command line gives (options left out keep its defaults)."""
+        found = {}
+        for dest, keyword in self.options.items():
+            value = getattr(args, dest, None)
+            if value is not None:
+                found[keyword] = tuple(value) if isinstance(value, list) else value
+        if isinstance(found.get("chunks"), tuple) and len(found["chunks"]) == 1:
+            found["chunks"] = found["chunks"][0]         # one size for every axis
+        return found
+
+
+#: Options that only some formats read (their ``dest``); a format lists those it accepts.
+FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "half", "compression", "channel", "resume",
+                  "chunks", "compressor", "scheduler")
+
+_EVERY_FORMAT = {"force": "overwrite", "resume": "resume"}
+
+#: ``--output`` forms, tried in order. A new format adds an entry here.
+OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
+    OutputFormat("npy", lambda path: path.endswith(".npy"), "npy", "write", _EVERY_FORMAT),
+    OutputFormat("exr", lambda path: path.lower().endswith(".exr"), "exr", "write_slices",
+                 {**_EVERY_FORMAT, **{dest: dest for dest in ("axis", "first_frame", "multipart", "half",
+                                                              "compression", "channel")}}),
+    OutputFormat("zarr", lambda path: path.rstrip("/").endswith(".zarr"), "zarr", "write",
+                 {**_EVERY_FORMAT, "chunks": "chunks", "compressor": "compressor", "scheduler": "scheduler"}),
+)
+
+
+def output_format(path: str) -> OutputFormat:
+    """The format ``--output path`` asks for."""
+    for fmt in OUTPUT_FORMATS:
+        if fmt.matches(path):
+            return fmt
+    raise UsageError(f"--output {path}: expected vol.npy, slices.####.exr (or %04d), vol.exr "
+                     "(one image, or all slices with --multipart), or vol.zarr")
+
+
+def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:
+    for dest in FORMAT_OPTIONS:
+        value = getattr(args, dest, None)
+        if value not in (None, False) and dest not in fmt.options:
+            raise UsageError(f"--{dest.replace('_', '-')} does not apply to {fmt.name} output")
+
+
+def command_generate(args: argparse.Namespace) -> int:
+    fmt = output_format(str(args.output))
+    _check_format_options(fmt, args)
+    shape, origin, step = grid_from_args(args)
+    options = fmt.keywords(args)
+    writer = fmt.load()
+    writer.check(args.output, shape, args.dtype, **options)
+    noise = noise_from_args(args)
+    start = time.perf_counter()
+    written = getattr(writer, fmt.writer)(args.output, noise, shape, origin, step, progress=not args.quiet,
+                                          **options)
+    say(args, written.line(time.perf_counter() - start, noise.device.name.strip()))
+    return 0

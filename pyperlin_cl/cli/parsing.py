@@ -1,0 +1,216 @@
+"""The ``pyperlin-cl`` argument parser: every command's options, help and examples.
+
+Each sub-command is registered by an ``add_parser(commands)`` function listed in
+:data:`COMMANDS`, which sets ``run`` to the function that carries the command out.
+Limits and choices come from the library (``checks.MAX_OCTAVES``, the EXR compressions),
+never typed again here.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Callable
+
+from .. import __version__, checks
+from ..bench import add_parser as add_bench_parser
+from ..io.exr_files import COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
+from ..io.slices import AXES
+from ..noise import FRACTALS
+from ..variants import FADES, GRADIENTS, PRESETS
+from .arguments import fraction
+from .devices import command_devices
+from .errors import EXIT_STATUS_HELP, EXIT_USAGE
+from .figures import command_figures
+from .generate import command_generate
+from .preview import command_preview
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, with usage errors reported as one line (exit status 2)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """Keep the hand-laid-out examples of the epilogs."""
+
+
+# --- shared options ------------------------------------------------------------------------
+
+
+def _add_noise_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("noise")
+    group.add_argument("--variant", default="improved",
+                       help=f"preset {', '.join(sorted(PRESETS))}, or fade+gradients (e.g. cubic+edges); "
+                       "default: improved")
+    group.add_argument("--fade", choices=FADES, help="override the variant's fade curve")
+    group.add_argument("--gradients", choices=GRADIENTS, help="override the variant's gradient set")
+    group.add_argument("--seed", type=int, help="draw tables from this seed (default: Perlin's published tables)")
+    group.add_argument("--octaves", type=int, default=1,
+                       help=f"octaves of the fractal sum, 1 to {checks.MAX_OCTAVES} (default: 1)")
+    group.add_argument("--lacunarity", type=float, default=2.0, help="frequency ratio between octaves (default: 2)")
+    group.add_argument("--gain", type=float, default=0.5, help="amplitude ratio between octaves (default: 0.5)")
+    group.add_argument("--fractal", choices=FRACTALS, default="fbm",
+                       help="sum of values (fbm, default) or of absolute values")
+    group.add_argument("--period", type=int, nargs="+", metavar="P",
+                       help="repeat every P cells: one value for all axes, or x y [z]")
+    group.add_argument("--dtype", choices=tuple(checks.DTYPES), default="float32",
+                       help="sample type (default: float32)")
+    group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
+                       "(default: a GPU, else PoCL's CPU device)")
+
+
+def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
+    group = parser.add_argument_group("grid")
+    group.add_argument("--shape", type=int, nargs="+", required=required, metavar="N",
+                       help="samples per axis, slowest first: NZ NY NX, NY NX or NX")
+    group.add_argument("--origin", type=fraction, nargs="+", default=[0.0], metavar="X",
+                       help="coordinate of sample 0 in lattice cells: one value, or x y [z] (default: 0)")
+    group.add_argument("--step", type=fraction, nargs="+", default=[1 / 32], metavar="D",
+                       help="spacing of samples in cells: one value, or x y [z] (default: 1/32, 32 samples a cell)")
+
+
+# --- generate ----------------------------------------------------------------------------------
+
+GENERATE_EXAMPLES = """\
+examples:
+  pyperlin-cl generate --shape 256 256 256 --output vol.npy
+  pyperlin-cl generate --shape 128 512 512 --step 1/64 --octaves 5 --output slices/noise.####.exr
+  pyperlin-cl generate --variant original --shape 64 256 256 --axis y --half --compression piz \\
+      --first-frame 1001 --output out/n.%04d.exr
+  pyperlin-cl generate --shape 32 256 256 --multipart --output vol.exr
+  pyperlin-cl generate --shape 512 512 --period 4 --output tile.exr        # one 2D image that tiles
+  pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
+  pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
+
+--output picks the format: .npy (memory-mapped, any size), an .exr name with #### or %04d
+(one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
+(one part per slice), or .zarr (a chunked Zarr v3 store written through Dask, resumable;
+needs pip install 'pyperlin-cl[scale]'). EXR headers and Zarr attributes record every
+parameter needed to regenerate the data.
+
+""" + EXIT_STATUS_HELP
+
+
+def add_generate_parser(commands) -> None:
+    parser = commands.add_parser("generate", help="render a noise grid to .npy or EXR slices",
+                                 description="Render a noise grid to a file or a sequence of EXR slices.",
+                                 epilog=GENERATE_EXAMPLES, formatter_class=_Formatter)
+    _add_noise_options(parser)
+    _add_grid_options(parser, required=True)
+    group = parser.add_argument_group("output")
+    group.add_argument("--output", required=True, metavar="PATH",
+                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, or vol.zarr")
+    group.add_argument("--force", action="store_true", help="overwrite existing files")
+    group.add_argument("--resume", action="store_true",
+                       help="finish an interrupted export: EXR sequences and Zarr stores get only the frames or "
+                       "chunks that are missing; a .npy (only ever complete under its name) is kept if its "
+                       "header has this shape and dtype and its corner and centre samples, recomputed, equal "
+                       "this run's bit for bit (no record of the parameters is kept beside it), and written "
+                       "otherwise; temporary files of a killed run are removed")
+    group.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
+    ex = parser.add_argument_group("EXR")
+    ex.add_argument("--axis", choices=AXES, help="slice axis (default: z, the slowest)")
+    ex.add_argument("--first-frame", type=int, help="frame number of slice 0 (default: 1)")
+    ex.add_argument("--multipart", action="store_true", help="all slices as parts of one .exr file")
+    ex.add_argument("--half", action="store_true", help="16-bit float pixels (default: 32-bit float)")
+    ex.add_argument("--compression", choices=sorted(COMPRESSIONS),
+                    help=f"EXR compression (default: {DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
+                    "change float32 values, b44/b44a half values")
+    ex.add_argument("--channel", help=f"channel name (default: {DEFAULT_CHANNEL})")
+    chunked = parser.add_argument_group("Zarr (needs pip install 'pyperlin-cl[scale]')")
+    chunked.add_argument("--chunks", type=int, nargs="+", metavar="N",
+                         help="chunk shape, NZ NY NX or one size for all axes (default: 128 per axis in 3D)")
+    chunked.add_argument("--compressor", metavar="NAME",
+                         help="chunk compressor: blosc (default, LZ4 with byte shuffle), zstd, gzip or none")
+    chunked.add_argument("--scheduler", metavar="ADDRESS",
+                         help="dask.distributed scheduler address, or threads/processes/sync (default: an "
+                         "active distributed client, else threads)")
+    parser.set_defaults(run=command_generate)
+
+
+# --- preview, figures, devices ---------------------------------------------------------------------
+
+PREVIEW_EXAMPLES = """\
+examples:
+  pyperlin-cl preview vol.npy --output vol.png                    # the middle z slice
+  pyperlin-cl preview 'slices/noise.####.exr' --montage 9 --output montage.png
+  pyperlin-cl preview vol.exr --axis y --index 10 --output y10.png
+  pyperlin-cl preview --variant original --shape 3 256 256 --step 1/32 --montage 3 --output look.png"""
+
+
+def add_preview_parser(commands) -> None:
+    parser = commands.add_parser("preview", help="a PNG of a slice or a montage of slices, with a colour bar",
+                                 description="Draw a slice (or a montage of slices) of a volume as a PNG with "
+                                 "a colour bar: read from .npy / .exr / an EXR frame pattern, or generated "
+                                 "from the noise and grid options.",
+                                 epilog=PREVIEW_EXAMPLES, formatter_class=_Formatter)
+    parser.add_argument("input", nargs="?", help="vol.npy, vol.exr or 'slices.####.exr' (omit to generate)")
+    parser.add_argument("--output", required=True, metavar="PNG", help="the image to write")
+    parser.add_argument("--axis", choices=AXES, default="z", help="slice axis of a 3D volume (default: z)")
+    parser.add_argument("--index", type=int, help="slice to draw (default: the middle one)")
+    parser.add_argument("--montage", type=int, metavar="N", help="draw N slices spread over the volume")
+    parser.add_argument("--cmap", default="gray", help="matplotlib colour map (default: gray)")
+    parser.add_argument("--force", action="store_true", help="overwrite an existing image")
+    parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    _add_noise_options(parser)
+    _add_grid_options(parser, required=False)
+    parser.set_defaults(run=command_preview)
+
+
+FIGURES_EXAMPLES = """\
+examples:
+  pyperlin-cl figures --output figures/
+  pyperlin-cl figures --output small/ --size 128      # quicker, coarser images
+
+Writes the four comparisons (fade 1.1 vs 1.2, random vs edge gradients), the second
+derivative along a line crossing cell faces, value histograms, and figures.md with the
+measured numbers. The same options give the same files."""
+
+
+def add_figures_parser(commands) -> None:
+    parser = commands.add_parser("figures", help="reproduce the four fade/gradient comparisons, with numbers",
+                                 description="Reproduce the comparisons of Perlin's 2002 changes: fade (1.1) "
+                                 "vs (1.2) and random vs edge gradients, as PNG images plus figures.md.",
+                                 epilog=FIGURES_EXAMPLES, formatter_class=_Formatter)
+    parser.add_argument("--output", required=True, metavar="DIR", help="folder for the images and figures.md")
+    parser.add_argument("--size", type=int, default=384, help="pixels per side of the rendered slices (default: 384)")
+    parser.add_argument("--device", help="OpenCL device (as for generate)")
+    parser.add_argument("--force", action="store_true", help="overwrite existing files in DIR")
+    parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    parser.set_defaults(run=command_figures)
+
+
+def add_devices_parser(commands) -> None:
+    parser = commands.add_parser("devices", help="list OpenCL devices and the default choice",
+                                 description="List OpenCL platforms and devices: kind, compute units, fp64, "
+                                 "largest allocation; * marks the default device and the last line says why.",
+                                 epilog="examples:\n  pyperlin-cl devices\n"
+                                 "  PYOPENCL_CTX=0 pyperlin-cl generate ...   # pyopencl's own selection",
+                                 formatter_class=_Formatter)
+    parser.set_defaults(run=command_devices)
+
+
+# --- the whole command ---------------------------------------------------------------------------
+
+#: Sub-command registrations, in the order ``--help`` lists them. A new command adds its
+#: ``add_parser(commands)`` here.
+COMMANDS: tuple[Callable, ...] = (add_generate_parser, add_preview_parser, add_figures_parser, add_devices_parser,
+                                  add_bench_parser)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = OneLineParser(prog="pyperlin-cl", formatter_class=argparse.RawDescriptionHelpFormatter,
+                           description="Perlin noise (1985 original, 2002 improved, and each change alone) "
+                           "on OpenCL devices.",
+                           epilog="examples:\n  pyperlin-cl generate --shape 128 128 128 --output vol.npy\n"
+                           "  pyperlin-cl preview vol.npy --output vol.png\n"
+                           "  pyperlin-cl figures --output figures/\n"
+                           "  pyperlin-cl devices\n\n'pyperlin-cl COMMAND --help' describes each command.\n\n"
+                           + EXIT_STATUS_HELP)
+    parser.add_argument("--version", action="version", version=f"pyperlin-cl {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add_parser in COMMANDS:
+        add_parser(commands)
+    return parser

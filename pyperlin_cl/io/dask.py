@@ -1,0 +1,292 @@
+"""Noise as a Dask array, and what chunk tasks carry to the processes that compute them.
+
+Noise is a pure function of position, so a volume is split into chunks that are computed
+independently, by whatever Dask scheduler the user has (local threads, processes, or a
+``dask.distributed`` cluster); nothing here schedules work by itself.
+
+* :func:`to_dask` -- a lazy ``dask.array.Array``; each block is computed on demand by
+  :meth:`Noise.grid_region`, so it is bitwise equal to the same block of :meth:`Noise.grid`.
+* :func:`iter_slices` -- the 2D slices of a chunked volume (a Dask or Zarr array), one slab
+  of chunks at a time, for code that exports the slices of a volume larger than memory.
+* :func:`resolve_scheduler` -- the scheduler a write runs on (:mod:`pyperlin_cl.io.zarr`).
+
+Tasks carry the noise parameters (:class:`NoiseSource`), never an OpenCL context. A worker
+process turns them into a :class:`~pyperlin_cl.noise.Noise` through :data:`WORKER_NOISE`, a
+per-process :class:`NoiseCache`, so it builds its context and program once and reuses them for
+every later chunk.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import math
+import threading
+from dataclasses import dataclass
+from typing import Any, Iterator, Mapping
+
+import numpy as np
+
+try:
+    import dask.array as da
+    import zarr
+    from dask.array.core import normalize_chunks
+    from dask.base import tokenize
+except ImportError as error:  # pragma: no cover - exercised only without the extra
+    raise ImportError(f"pyperlin_cl.io.dask needs dask and zarr ({error}): "
+                      "pip install 'pyperlin-cl[scale]'") from error
+
+from .. import checks
+from ..noise import Noise
+from ..regions import Region
+
+#: Chunk shape used when none is given (clipped to the volume): 8 MiB of float32 in 3D.
+DEFAULT_CHUNKS = {1: (2**21,), 2: (1024, 1024), 3: (128, 128, 128)}
+#: Local Dask scheduler names; any other string is taken as a distributed scheduler address.
+LOCAL_SCHEDULERS = ("threads", "threading", "sync", "synchronous", "single-threaded", "processes",
+                    "multiprocessing")
+#: Largest slab :func:`iter_slices` computes at once (unless told otherwise).
+DEFAULT_SLAB_BYTES = 256 * 2**20
+
+
+# --- per-process Noise objects ------------------------------------------------------------
+
+def _canonical(parameters: Mapping) -> str:
+    """A stable text form of noise parameters (JSON, sorted keys): the cache key."""
+    return json.dumps(parameters, sort_keys=True, default=str)
+
+
+class NoiseCache:
+    """Noise objects of one process, keyed by (parameters, device spec), each built once.
+
+    A Dask worker runs many chunk tasks; each carries only the noise parameters, and building
+    a context and a program per task would cost more than many chunks. The cache changes no
+    value (a Noise is a pure function of its parameters); it only saves the rebuild. It holds
+    at most ``maxsize`` entries (least recently used dropped first), is safe to use from
+    several threads, and :meth:`clear` empties it (the next use rebuilds).
+    """
+
+    def __init__(self, maxsize: int = 8) -> None:
+        self.maxsize = checks.positive_int("maxsize", maxsize)
+        self._items: "collections.OrderedDict[tuple[str, str | None], Noise]" = collections.OrderedDict()
+        self._lock = threading.Lock()
+        self.builds = 0
+
+    def get(self, parameters: Mapping, device: str | None = None) -> Noise:
+        """The Noise for ``parameters`` on ``device`` (None: the process's default device)."""
+        key = (_canonical(parameters), device)
+        with self._lock:
+            noise = self._items.get(key)
+            if noise is None:
+                noise = Noise.from_parameters(parameters, device=device)
+                self.builds += 1
+                self._items[key] = noise
+                while len(self._items) > self.maxsize:
+                    self._items.popitem(last=False)
+            else:
+                self._items.move_to_end(key)
+            return noise
+
+    def clear(self) -> None:
+        """Forget every cached Noise (and with it, its context)."""
+        with self._lock:
+            self._items.clear()
+
+    def __len__(self) -> int:
+        with self._lock:
+            return len(self._items)
+
+
+#: The cache chunk tasks use in this process (one per worker process); see :class:`NoiseCache`.
+WORKER_NOISE = NoiseCache()
+
+
+def clear_worker_noise_cache() -> None:
+    """Empty :data:`WORKER_NOISE` in this process (e.g. ``client.run(clear_worker_noise_cache)``)."""
+    WORKER_NOISE.clear()
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """A checked grid: shape ([nz,] [ny,] nx), origin and step in x, y, z order."""
+
+    shape: tuple[int, ...]
+    origin: tuple[float, ...]
+    step: tuple[float, ...]
+
+    @classmethod
+    def make(cls, noise: Noise, shape, origin, step) -> "GridSpec":
+        return cls(*noise.check_grid(shape, origin, step))
+
+
+class NoiseSource:
+    """What a chunk task carries: noise parameters and device spec, never a context.
+
+    In the process that made it, :meth:`noise` returns the user's own Noise; once pickled to
+    another process it returns that process's cached Noise of the same parameters.
+    """
+
+    def __init__(self, noise: Noise) -> None:
+        self.parameters = noise.parameters()
+        self.device = noise.device_spec
+        self._local: Noise | None = noise
+
+    def noise(self) -> Noise:
+        return self._local if self._local is not None else WORKER_NOISE.get(self.parameters, self.device)
+
+    def block(self, grid: GridSpec, region: Region) -> np.ndarray:
+        """The samples of ``region`` of ``grid``, placed by their global index."""
+        return self.noise().grid_region(grid.shape, region.slices, grid.origin, grid.step)
+
+    def __reduce__(self):
+        return (_source_from_parameters, (self.parameters, self.device))
+
+    def __dask_tokenize__(self):
+        return ("pyperlin_cl.NoiseSource", _canonical(self.parameters), self.device)
+
+
+def _source_from_parameters(parameters: Mapping, device: str | None) -> NoiseSource:
+    source = NoiseSource.__new__(NoiseSource)
+    source.parameters, source.device, source._local = dict(parameters), device, None
+    return source
+
+
+def default_chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
+    """:data:`DEFAULT_CHUNKS` for a grid of ``shape``, clipped to it."""
+    return tuple(max(1, min(c, n)) for c, n in zip(DEFAULT_CHUNKS[len(shape)], shape))
+
+
+# --- a lazy array -----------------------------------------------------------------------------
+
+def _dask_block(source: NoiseSource, grid: GridSpec, block_info=None) -> np.ndarray:
+    location = block_info[None]["array-location"]
+    return source.block(grid, Region(tuple(a for a, _ in location), tuple(b - a for a, b in location)))
+
+
+def to_dask(noise: Noise, shape, origin=0.0, step=1.0, chunks=None) -> "da.Array":
+    """A lazy Dask array of ``noise.grid(shape, origin, step)``, generated block by block.
+
+    ``chunks`` is anything Dask accepts (an int, one size per axis, explicit block sizes per
+    axis, ``"auto"``); None gives :data:`DEFAULT_CHUNKS`. Every block is bitwise equal to the
+    same region of :meth:`Noise.grid`.
+    """
+    grid = GridSpec.make(noise, shape, origin, step)
+    if chunks is None:
+        chunks = default_chunks(grid.shape)
+    try:
+        blocks = normalize_chunks(chunks, grid.shape, dtype=noise.dtype)
+    except (ValueError, TypeError) as error:
+        raise ValueError(f"chunks {chunks!r} do not fit a grid of shape {grid.shape}: {error}") from None
+    source = NoiseSource(noise)
+    name = "pyperlin-noise-" + tokenize(source, grid, blocks)
+    meta = np.empty((0,) * len(grid.shape), dtype=noise.dtype)
+    return da.map_blocks(_dask_block, source, grid, chunks=blocks, dtype=noise.dtype, meta=meta, name=name)
+
+
+# --- schedulers -------------------------------------------------------------------------------
+
+@dataclass
+class Scheduler:
+    """The scheduler a write runs on: a distributed client, or a local Dask scheduler name."""
+
+    client: Any = None
+    local: str | None = None
+    owned: bool = False
+
+    def describe(self) -> str:
+        if self.client is not None:
+            return f"dask.distributed scheduler at {self.client.scheduler.address}"
+        return f"local Dask scheduler ({self.local or 'threads'})"
+
+    def close(self) -> None:
+        if self.owned and self.client is not None:
+            self.client.close()
+
+
+def check_scheduler(scheduler) -> None:
+    """A TypeError unless ``scheduler`` is something :func:`resolve_scheduler` takes (connects to nothing)."""
+    if scheduler is None or isinstance(scheduler, str) or _is_client(scheduler):
+        return
+    raise TypeError(f"scheduler must be None, one of {LOCAL_SCHEDULERS}, a scheduler address or a "
+                    f"distributed.Client, got {type(scheduler).__name__}")
+
+
+def _is_client(value) -> bool:
+    return hasattr(value, "compute") and hasattr(value, "scheduler")
+
+
+def resolve_scheduler(scheduler=None) -> Scheduler:
+    """None: the active ``dask.distributed`` client if there is one, else Dask's threads; a
+    name in :data:`LOCAL_SCHEDULERS`; a ``distributed.Client``; or a scheduler address
+    (``tcp://host:8786``), to which a client is connected for this write only.
+    """
+    check_scheduler(scheduler)
+    if scheduler is None:
+        try:
+            from distributed import default_client
+            return Scheduler(client=default_client())
+        except (ImportError, ValueError):
+            return Scheduler(local=None)
+    if not isinstance(scheduler, str):
+        return Scheduler(client=scheduler)
+    if scheduler in LOCAL_SCHEDULERS:
+        return Scheduler(local=scheduler)
+    try:
+        from distributed import Client
+    except ImportError as error:
+        raise RuntimeError(f"scheduler address {scheduler!r} needs dask.distributed: "
+                           "pip install 'pyperlin-cl[scale]'") from error
+    try:
+        return Scheduler(client=Client(scheduler, timeout="10s"), owned=True)
+    except (OSError, TimeoutError) as error:
+        raise OSError(f"could not connect to the Dask scheduler at {scheduler!r}: {error}") from None
+
+
+# --- 2D slices of a chunked volume --------------------------------------------------------------
+
+def iter_slices(volume, axis: int = 0, *, max_bytes: int = DEFAULT_SLAB_BYTES,
+                scheduler=None) -> Iterator[tuple[int, np.ndarray]]:
+    """Yield ``(index, plane)`` for every 2D slice of a 3D volume along ``axis``, in order.
+
+    ``volume`` is a Dask array (:func:`to_dask`, ``dask.array.from_zarr``) or a zarr array.
+    Slices are computed a slab at a time: the slice-axis extent of one chunk, or fewer slices
+    when a slab would exceed ``max_bytes`` (then each chunk is computed once per slab; give
+    :func:`to_dask` thin chunks along ``axis`` to avoid that). Memory stays at one slab plus
+    the chunks in flight, whatever the volume size. Planes are C-contiguous numpy arrays.
+    (The EXR writer computes its slices from the noise itself; this serves volumes that
+    exist only as a store or a Dask graph.)
+    """
+    if isinstance(volume, zarr.Array):
+        volume = da.from_zarr(volume)
+    if not isinstance(volume, da.Array):
+        raise TypeError(f"volume must be a dask or zarr array, got {type(volume).__name__}")
+    if volume.ndim != 3:
+        raise ValueError(f"slices need a 3D volume, got {volume.ndim} dimensions (shape {volume.shape})")
+    axis = int(axis)
+    if axis not in (0, 1, 2, -1, -2, -3):
+        raise ValueError(f"axis must be 0, 1 or 2 (z, y, x), got {axis}")
+    axis %= 3
+    max_bytes = checks.positive_int("max_bytes", max_bytes)
+    plane_bytes = volume.dtype.itemsize * math.prod(n for a, n in enumerate(volume.shape) if a != axis)
+    per_slab = max(1, max_bytes // max(plane_bytes, 1))
+    chosen = None if scheduler is None else resolve_scheduler(scheduler)
+    try:
+        start = 0
+        for size in volume.chunks[axis]:
+            for offset in range(0, size, per_slab):
+                low, high = start + offset, start + min(size, offset + per_slab)
+                index = [slice(None)] * 3
+                index[axis] = slice(low, high)
+                # Copy each piece out of its chunk so the chunk itself is freed at once.
+                pieces = volume[tuple(index)].map_blocks(np.array, dtype=volume.dtype)
+                if chosen is not None and chosen.client is not None:
+                    slab = chosen.client.compute(pieces).result()
+                else:
+                    slab = pieces.compute(scheduler=None if chosen is None else chosen.local)
+                for k in range(high - low):
+                    yield low + k, np.ascontiguousarray(np.take(slab, k, axis=axis))
+                del slab
+            start += size
+    finally:
+        if chosen is not None:
+            chosen.close()
