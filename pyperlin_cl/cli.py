@@ -288,7 +288,7 @@ examples:
 
 
 def command_preview(args) -> int:
-    from .preview import montage_indices, render_preview
+    from .study.preview import montage_indices, render_preview
     from .volumes import GeneratedVolume, open_volume
 
     if args.index is not None and args.montage is not None:
@@ -354,7 +354,7 @@ measured numbers. The same options give the same files."""
 
 
 def command_figures(args) -> int:
-    from .figures import write_figures
+    from .study.figures import write_figures
 
     if args.size < 32:
         raise UsageError(f"--size must be at least 32 pixels, got {args.size}")

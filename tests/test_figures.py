@@ -7,10 +7,10 @@ import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl import reference
-from pyperlin_cl.artefacts import (LINE_SAMPLES_PER_CELL, LINE_Y, LINE_Y_STEP, LINE_Z, face_changes,
-                                   second_derivative_jumps, value_statistics)
+from pyperlin_cl.study.artefacts import (LINE_SAMPLES_PER_CELL, LINE_Y, LINE_Y_STEP, LINE_Z, face_changes,
+                                         second_derivative_jumps, value_statistics)
 from pyperlin_cl.cli import main
-from pyperlin_cl.figures import FILES
+from pyperlin_cl.study.figures import FILES
 from pyperlin_cl.variants import Variant
 
 GRADIENT_SETS = ("random", "edges")

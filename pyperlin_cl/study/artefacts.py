@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .device import supports_fp64
-from .noise import Noise
+from .. import describe
+from ..noise import Noise
 
 #: Samples per cell along the measured lines (faces fall exactly on samples).
 LINE_SAMPLES_PER_CELL = 256
@@ -26,7 +26,7 @@ LINE_Y, LINE_Y_STEP, LINE_Z = 0.3125, 0.6171875, 0.6875
 
 def measurement_dtype(noise_device) -> str:
     """float64 where the device has it (finite differences are then far below the effects)."""
-    return "float64" if supports_fp64(noise_device) else "float32"
+    return "float64" if describe(noise_device).fp64 else "float32"
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .atomic import atomic_path
-from .slices import AXES, array_axis
+from ..atomic import atomic_path
+from ..slices import AXES, array_axis
 
 #: PNG metadata without the matplotlib version: the same input gives the same bytes.
 PNG_METADATA = {"Software": None}

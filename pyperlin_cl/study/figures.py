@@ -12,7 +12,7 @@ shown alone, the other part of the variant held fixed:
   contours at 2.5) where clumps of high values show.
 
 plus the second derivative along a line crossing cell faces, value histograms of both
-gradient sets, and ``figures.md`` with the measured numbers (:mod:`pyperlin_cl.artefacts`).
+gradient sets, and ``figures.md`` with the measured numbers (:mod:`pyperlin_cl.study.artefacts`).
 The output depends only on the options and the device's arithmetic: same inputs, same bytes.
 """
 
@@ -24,13 +24,13 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from . import __version__
+from .. import __version__
+from ..atomic import atomic_path, check_writable
+from ..noise import Noise
+from ..variants import Variant
 from .artefacts import (LINE_Y, LINE_Z, JumpMeasurement, ValueStatistics, line_values, measurement_dtype,
                         second_derivative, second_derivative_jumps, value_statistics)
-from .atomic import atomic_path, check_writable
-from .noise import Noise
 from .preview import save_png
-from .variants import Variant
 
 CUBIC_FADE = Variant("cubic", "edges")
 QUINTIC_FADE = Variant("quintic", "edges")
