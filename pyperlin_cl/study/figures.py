@@ -32,10 +32,11 @@ from .artefacts import (LINE_Y, LINE_Z, JumpMeasurement, ValueStatistics, line_v
                         second_derivative, second_derivative_jumps, value_statistics)
 from .preview import save_png
 
-CUBIC_FADE = Variant("cubic", "edges")
-QUINTIC_FADE = Variant("quintic", "edges")
-RANDOM_GRADIENTS = Variant("quintic", "random")
-EDGE_GRADIENTS = Variant("quintic", "edges")
+#: The variants compared: each change alone. Fade figures 1.1 / 1.2: CUBIC_EDGES vs
+#: QUINTIC_EDGES; gradient figures 1.3 / 1.4: QUINTIC_RANDOM vs QUINTIC_EDGES.
+CUBIC_EDGES = Variant("cubic", "edges")
+QUINTIC_EDGES = Variant("quintic", "edges")
+QUINTIC_RANDOM = Variant("quintic", "random")
 
 #: Cells across the fade images and the gradient images.
 FADE_CELLS = 4
@@ -242,12 +243,12 @@ def _markdown(m: Measurements, size: int) -> str:
 
 def measure(device=None) -> tuple[Measurements, dict[str, Noise]]:
     """The numbers of figures.md, and the noises the images are drawn from."""
-    probe = Noise(QUINTIC_FADE, device=device)
+    probe = Noise(QUINTIC_EDGES, device=device)
     dtype = measurement_dtype(probe.device)
-    fade_noises = [Noise(v, dtype=dtype, device=device) for v in (CUBIC_FADE, QUINTIC_FADE)]
+    fade_noises = [Noise(v, dtype=dtype, device=device) for v in (CUBIC_EDGES, QUINTIC_EDGES)]
     jumps = [second_derivative_jumps(n) for n in fade_noises]
     jumps_half = [second_derivative_jumps(n, samples_per_cell=512) for n in fade_noises]
-    gradient_noises = [Noise(v, dtype=dtype, device=device) for v in (RANDOM_GRADIENTS, EDGE_GRADIENTS)]
+    gradient_noises = [Noise(v, dtype=dtype, device=device) for v in (QUINTIC_RANDOM, QUINTIC_EDGES)]
     stats = [value_statistics(n) for n in gradient_noises]
     noises = {"fade_cubic": fade_noises[0], "fade_quintic": fade_noises[1],
               "gradients_random": gradient_noises[0], "gradients_edges": gradient_noises[1]}
