@@ -11,7 +11,8 @@ import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl.device import resolve_queue
-from reference_values import reference_points, tolerance
+from pyperlin_cl.accuracy import noise_tolerance
+from reference_values import reference_points
 
 QUEUE = resolve_queue(None)
 NAN, INF = float("nan"), float("inf")
@@ -158,7 +159,7 @@ def test_far_coordinates_follow_the_reference(variant, dtype):
     rng = np.random.default_rng(3)
     for dim in (1, 2, 3):
         far = rng.uniform(2.0**28, 2.0**51, size=(20, dim)) * rng.choice([-1, 1], size=(20, dim))
-        np.testing.assert_allclose(noise.at(far), reference_points(noise, far), rtol=0, atol=tolerance(noise, dim))
+        np.testing.assert_allclose(noise.at(far), reference_points(noise, far), rtol=0, atol=noise_tolerance(noise, dim))
         beyond = np.array([[2.0**53] * dim, [-(2.0**60) - 2048.0] * dim, [1e300] * dim, [-1.7e307] * dim])
         values = noise.at(beyond)
         assert np.all(values == 0.0) and np.all(reference_points(noise, beyond) == 0.0)

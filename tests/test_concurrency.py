@@ -11,9 +11,10 @@ import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
+from pyperlin_cl.accuracy import noise_tolerance
 from pyperlin_cl.device import resolve_queue
 from pyperlin_cl.program import cached_program_count
-from reference_values import reference_grid, tolerance
+from reference_values import reference_grid
 
 QUEUE = resolve_queue(None)
 
@@ -50,7 +51,7 @@ def test_one_noise_from_eight_threads(variant, dtype):
     # ... and the serial results are right, not merely repeatable.
     shape, origin, step = jobs[0]
     np.testing.assert_allclose(serial_grids[0], reference_grid(noise, shape, origin, step),
-                               rtol=0, atol=tolerance(noise, 3))
+                               rtol=0, atol=noise_tolerance(noise, 3))
 
 
 def test_many_noise_objects_on_one_queue_keep_memory_flat():

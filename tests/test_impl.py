@@ -1,8 +1,7 @@
 """Grid kernel implementations (``impl=``) against the pure-Python reference, and the
 bitwise independence of every sample from tiling, run start and work-group decomposition.
 
-Tolerances are those of the kernel tests: float32 1e-6 times the value bound (coordinates
-are split on the host in float64), float64 1e-12 times the bound.
+Tolerances are :mod:`pyperlin_cl.accuracy`'s, as in the kernel tests.
 """
 
 import pickle
@@ -13,6 +12,7 @@ import pytest
 import pyperlin_cl as pn
 from pyperlin_cl import reference as R
 from pyperlin_cl import runs
+from pyperlin_cl.accuracy import agreement, max_error, tolerance
 from pyperlin_cl.device import describe, resolve_queue
 from pyperlin_cl.program import GRID_IMPLS
 from pyperlin_cl.variants import ALL_VARIANTS
@@ -35,10 +35,6 @@ GRIDS = {
 @pytest.fixture(scope="module")
 def queue():
     return resolve_queue(None)
-
-
-def tolerance(dtype: str, bound: float) -> float:
-    return (1e-6 if dtype == "float32" else 1e-12) * max(1.0, bound)
 
 
 def make(queue, variant, dtype, impl, octaves="single", **kwargs) -> pn.Noise:
@@ -64,7 +60,7 @@ def test_grid_matches_reference(queue, impl, variant, dim, dtype, octaves):
     got = noise.grid(grid["shape"], origin=grid["origin"], step=grid["step"])
     expected = reference_grid(noise, grid["shape"], grid["origin"], grid["step"])
     assert got.dtype == np.dtype(dtype) and got.shape == grid["shape"]
-    error = np.max(np.abs(got - expected))
+    error = max_error(got, expected)
     assert error <= tolerance(dtype, R.bound(noise.variant, noise.tables, dim)), error
 
 
@@ -77,7 +73,7 @@ def test_periodic_seeded_grid_matches_reference(queue, impl, variant, dim):
     grid = GRIDS[dim]
     got = noise.grid(grid["shape"], origin=grid["origin"], step=grid["step"])
     expected = reference_grid(noise, grid["shape"], grid["origin"], grid["step"], period=period[:dim])
-    assert np.max(np.abs(got - expected)) <= tolerance("float32", R.bound(noise.variant, noise.tables, dim))
+    assert max_error(got, expected) <= tolerance("float32", R.bound(noise.variant, noise.tables, dim))
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
@@ -88,7 +84,7 @@ def test_points_match_reference_and_grid_bitwise(queue, impl, variant, dim):
     noise = make(queue, variant, "float32", impl, "fbm3")
     points = np.random.default_rng(3).uniform(-20, 20, size=(40, dim))
     expected = [R.fractal(p, noise.variant, noise.tables, octaves=3) for p in points.tolist()]
-    assert np.max(np.abs(noise.at(points) - expected)) <= tolerance("float32", R.bound(noise.variant, noise.tables, dim))
+    assert max_error(noise.at(points), expected) <= tolerance("float32", R.bound(noise.variant, noise.tables, dim))
     grid = GRIDS[dim]
     values = noise.grid(**grid)
     axes = [o + s * np.arange(n) for o, s, n in zip(grid["origin"], grid["step"], reversed(grid["shape"]))]
@@ -167,9 +163,10 @@ def test_runs_paths_bitwise_equal(queue, monkeypatch, variant, dim, period):
 def test_long_rows_cross_chunks(queue):
     """Rows longer than a run chunk: chunk edges cut segments without changing a value."""
     shape, origin, step = (2, 2 * runs.RUN_CHUNK + 37), (0.1, 0.6), (0.013, 0.4)
-    direct = make(queue, "improved", "float64", "direct").grid(shape, origin=origin, step=step)
+    direct_noise = make(queue, "improved", "float64", "direct")
+    direct = direct_noise.grid(shape, origin=origin, step=step)
     walked = make(queue, "improved", "float64", "runs").grid(shape, origin=origin, step=step)
-    assert np.max(np.abs(direct - walked)) <= 1e-12
+    assert max_error(direct, walked) <= agreement("float64", R.bound(direct_noise.variant, direct_noise.tables, 2))
     sub = make(queue, "improved", "float64", "runs", max_tile_bytes=8 * 301).grid(shape, origin=origin, step=step)
     assert np.array_equal(sub, walked)
 

@@ -1,9 +1,8 @@
 """Kernels against the pure-Python reference, over every variant, dimension, dtype, fractal
 mode, period and table source; points (``at``) and grids (``grid``).
 
-Tolerances: float32 kernels get coordinates split on the host in float64, so the error is
-float32 rounding of the fractions and the arithmetic: 1e-6 times the value bound. float64
-kernels agree to 1e-12 times the bound (operation order and FMA contraction only).
+Tolerances are :mod:`pyperlin_cl.accuracy`'s (float32: rounding of the fractions and the
+arithmetic; float64: operation order and FMA contraction), times the value bound.
 """
 
 import itertools
@@ -13,6 +12,7 @@ import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl import reference as R
+from pyperlin_cl.accuracy import FAR_FLOAT32, tolerance
 from pyperlin_cl.variants import ALL_VARIANTS
 
 DTYPES = ["float32", "float64"]
@@ -24,10 +24,6 @@ FRACTALS = {
 PERIODS = {"free": None, "periodic": (5, 7, 3)}
 TABLE_SOURCES = ["default", "seed", "user"]
 GRID_SHAPES = {1: (61,), 2: (7, 9), 3: (3, 4, 5)}
-
-
-def tolerance(dtype: str, bound: float) -> float:
-    return (1e-6 if dtype == "float32" else 1e-12) * max(1.0, bound)
 
 
 def table_kwargs(source: str, variant) -> dict:
@@ -99,16 +95,17 @@ def test_thousands_of_points(queue, variant, dtype):
 @pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
 @pytest.mark.parametrize("dim", [1, 2, 3])
 def test_large_coordinates_float32_match_float64_reference(queue, variant, dim):
-    """Coordinates up to +-1e7 and grid origins up to +-2**31 cells stay within 1e-5."""
+    """Coordinates up to +-1e7 and grid origins up to +-2**31 cells stay within 1e-5 (the README's figure)."""
     noise = pn.Noise(variant, device=queue)
     rng = np.random.default_rng(dim)
     points = rng.uniform(-1e7, 1e7, size=(300, dim))
     expected = [R.noise(list(p), noise.variant, noise.tables) for p in points]
-    np.testing.assert_allclose(noise.at(points), expected, rtol=0, atol=1e-5)
+    np.testing.assert_allclose(noise.at(points), expected, rtol=0, atol=FAR_FLOAT32)
 
     shape = GRID_SHAPES[dim]
     for sign in (1, -1):
         origin = tuple(sign * (2.0**31 - 3.3) for _ in range(dim))
         step = tuple([0.37] * dim)
         expected_grid = np.array(R.grid(shape, origin, step, noise.variant, noise.tables)).reshape(shape)
-        np.testing.assert_allclose(noise.grid(shape, origin=origin, step=step), expected_grid, rtol=0, atol=1e-5)
+        np.testing.assert_allclose(noise.grid(shape, origin=origin, step=step), expected_grid, rtol=0,
+                                   atol=FAR_FLOAT32)

@@ -21,8 +21,9 @@ import numpy as np
 import pytest
 
 import pyperlin_cl as pn
+from pyperlin_cl.accuracy import noise_tolerance
 from pyperlin_cl.device import all_devices, default_device, is_simulator, resolve_queue
-from reference_values import reference_grid, reference_points, tolerance
+from reference_values import reference_grid, reference_points
 
 pytestmark = pytest.mark.oclgrind
 
@@ -105,7 +106,7 @@ def test_kernels_clean_under_oclgrind(variant, dtype, fractal, options, tmp_path
             expected = reference_points(noise, item["points"])
             dim = len(item["points"][0])
         assert got.dtype == np.dtype(dtype) and got.shape == expected.shape
-        np.testing.assert_allclose(got, expected, rtol=0, atol=tolerance(noise, dim), err_msg=str(item))
+        np.testing.assert_allclose(got, expected, rtol=0, atol=noise_tolerance(noise, dim), err_msg=str(item))
 
 
 @pytest.mark.parametrize("fault", ["out_of_bounds", "uninitialized", "data_race"])

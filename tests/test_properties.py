@@ -1,6 +1,6 @@
 """Property-based tests: the invariants of the noise over generated variants, tables and grids.
 
-Expected values come from :mod:`pyperlin_cl.reference`; tolerances are in reference_values.py.
+Expected values come from :mod:`pyperlin_cl.reference`; tolerances from :mod:`pyperlin_cl.accuracy`.
 Example counts are modest by default; ``PYPERLIN_HYPOTHESIS_PROFILE=thorough`` multiplies them
 by 20 (``=quick`` divides them, for a smoke run).
 """
@@ -22,8 +22,9 @@ from hypothesis.extra import numpy as hnp
 
 import pyperlin_cl as pn
 from pyperlin_cl import reference
+from pyperlin_cl.accuracy import noise_tolerance
 from pyperlin_cl.device import resolve_queue
-from reference_values import reference_grid, reference_points, tolerance
+from reference_values import reference_grid, reference_points
 
 PROFILES = {"quick": 0.2, "ci": 1, "thorough": 20}
 PROFILE = os.environ.get("PYPERLIN_HYPOTHESIS_PROFILE", "ci")
@@ -109,7 +110,7 @@ def test_grid_agrees_with_reference(args, grid):
     shape, origin, step = grid
     noise = make(args)
     np.testing.assert_allclose(noise.grid(shape, origin, step), reference_grid(noise, shape, origin, step),
-                               rtol=0, atol=tolerance(noise, len(shape)))
+                               rtol=0, atol=noise_tolerance(noise, len(shape)))
 
 
 @examples(100)
@@ -119,7 +120,7 @@ def test_points_agree_with_reference(args, dim, data):
                                   elements=st.floats(-1e5, 1e5, allow_nan=False)))
     noise = make(args)
     np.testing.assert_allclose(noise.at(points), reference_points(noise, points), rtol=0,
-                               atol=tolerance(noise, dim))
+                               atol=noise_tolerance(noise, dim))
 
 
 @examples(100)
@@ -180,7 +181,7 @@ def test_values_stay_inside_the_documented_bound(args, grid):
     shape, origin, step = grid
     noise = make(args)
     values = noise.grid(shape, origin, step)
-    limit = reference.bound(noise.variant, noise.tables, len(shape)) + tolerance(noise, len(shape))
+    limit = reference.bound(noise.variant, noise.tables, len(shape)) + noise_tolerance(noise, len(shape))
     assert np.all(np.isfinite(values)) and np.abs(values).max() <= limit
 
 

@@ -1,0 +1,75 @@
+"""How close kernel results must come to the pure-Python reference (:mod:`pyperlin_cl.reference`).
+
+The tests, and anything else that checks kernels against the reference, take their figures
+from here, so that one claim has one number.
+
+Where the error comes from. Coordinates are split into lattice cell and fraction in float64
+(on the host, or for 1D grids on float64 devices in the kernel, with the same operations and
+bits), exactly as the reference splits them: a kernel and the reference see the same cell
+and the same float64 fraction, whatever the size of the coordinate. What differs is the
+arithmetic after the split:
+
+* float32 kernels round the fraction to float32 (2**-24 relative) and round again in each
+  of the few dozen float32 operations of the fade, the corner dot products, the lerps and
+  the fractal sum. Measured worst case on PoCL 3.0 (CPU): 6.6e-7 times ``max(1, bound)``
+  over every variant, 1-3D, 1 octave and 3-octave fbm and turbulence, Perlin's and user
+  tables, both grid implementations (150 points and a grid each, coordinates up to +-40
+  and their octave multiples); 4.4e-7 over 2,400 points with gradients no longer than
+  sqrt(2). :data:`TOLERANCE` ``float32`` = 1e-6 leaves a margin of 1.5 over the former.
+* float64 kernels do the same operations in float64; they differ from the reference only in
+  operation order and FMA contraction, a few units in the last place of values of order 1.
+  Measured worst case (same matrix): 1.0e-15 times ``max(1, bound)``; 6.1e-16 over the
+  2,400 points. ``float64`` = 2e-15 is 9 units in the last place of 1.0.
+
+Both scale with ``max(1, bound)`` (:func:`pyperlin_cl.reference.bound`): the rounding errors
+grow with the gradient lengths that set the bound (user gradient tables may be longer than
+the unit ones), and are never counted on a scale below that of unit values.
+
+:data:`FAR_FLOAT32` = 1e-5 is the README's promise for float32 far from the origin
+(coordinates up to +-1e7, grid origins up to +-2**31 cells). Since the split is in float64,
+the error there is still float32 rounding (measured worst case 6.1e-7): the figure is the
+documented guarantee, an order of magnitude above the level measured, and the tests hold
+the code to the guarantee as written.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from . import reference
+
+if TYPE_CHECKING:
+    from .noise import Noise
+
+#: Absolute tolerance per dtype against the reference, for a noise whose bound is at most 1;
+#: multiplied by the bound above that (see :func:`tolerance`).
+TOLERANCE: dict[str, float] = {"float32": 1e-6, "float64": 2e-15}
+
+#: The README's bound on the error of float32 kernels for coordinates up to +-1e7 and grid
+#: origins up to +-2**31 cells, absolute (Perlin's tables).
+FAR_FLOAT32 = 1e-5
+
+
+def tolerance(dtype, bound: float) -> float:
+    """Absolute tolerance of a ``dtype`` kernel result against the reference, for a noise
+    whose values are bounded by ``bound`` (:func:`pyperlin_cl.reference.bound`)."""
+    return TOLERANCE[np.dtype(dtype).name] * max(1.0, bound)
+
+
+def noise_tolerance(noise: "Noise", dim: int) -> float:
+    """:func:`tolerance` of ``noise`` (its dtype, and its variant's and tables' bound) in ``dim`` dimensions."""
+    return tolerance(noise.dtype, reference.bound(noise.variant, noise.tables, dim))
+
+
+def agreement(dtype, bound: float) -> float:
+    """How far two kernel results for the same samples (two implementations, say) may be
+    apart: each lies within :func:`tolerance` of the reference, so twice that."""
+    return 2.0 * tolerance(dtype, bound)
+
+
+def max_error(got, expected) -> float:
+    """The largest absolute difference between ``got`` and ``expected`` (0.0 for no samples)."""
+    difference = np.asarray(got, dtype=np.float64) - np.asarray(expected, dtype=np.float64)
+    return float(np.max(np.abs(difference), initial=0.0))
