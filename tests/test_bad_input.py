@@ -10,11 +10,9 @@ import pyopencl.array as cl_array
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import resolve_queue
 from pyperlin_cl.accuracy import noise_tolerance
 from reference_values import reference_points
 
-QUEUE = resolve_queue(None)
 NAN, INF = float("nan"), float("inf")
 GRID = (2, 3)
 
@@ -83,14 +81,14 @@ GRID_CASES = [
 ]
 
 
-def noise_kwargs(param, value) -> dict:
+def noise_kwargs(queue, param, value) -> dict:
     kwargs = {param: value}
     if param == "gradients":
         kwargs["variant"] = "original"
     if param in ("lacunarity", "gain"):
         kwargs["octaves"] = 3
     if param != "device":
-        kwargs["device"] = QUEUE
+        kwargs["device"] = queue
     return kwargs
 
 
@@ -102,48 +100,54 @@ def check_error(call, name: str):
 
 
 @pytest.mark.parametrize("param, kind, value", NOISE_CASES, ids=[f"{p}-{k}-{i}" for i, (p, k, _) in enumerate(NOISE_CASES)])
-def test_noise_parameter(param, kind, value):
-    check_error(lambda: pn.Noise(**noise_kwargs(param, value)), param)
+def test_noise_parameter(queue, param, kind, value):
+    check_error(lambda: pn.Noise(**noise_kwargs(queue, param, value)), param)
 
 
-def test_gradients_refused_by_edge_variants():
-    check_error(lambda: pn.Noise("improved", gradients={1: np.zeros(256)}, device=QUEUE), "gradients")
+def test_gradients_refused_by_edge_variants(queue):
+    check_error(lambda: pn.Noise("improved", gradients={1: np.zeros(256)}, device=queue), "gradients")
 
 
-def test_seed_and_perm_together_refused():
-    check_error(lambda: pn.Noise(seed=1, perm=list(range(256)), device=QUEUE), "perm")
+def test_seed_and_perm_together_refused(queue):
+    check_error(lambda: pn.Noise(seed=1, perm=list(range(256)), device=queue), "perm")
 
 
 @pytest.mark.parametrize("kind, value", POINTS_CASES, ids=[f"{k}-{i}" for i, (k, _) in enumerate(POINTS_CASES)])
-def test_points_parameter(kind, value):
-    noise = pn.Noise(octaves=2, device=QUEUE)
+def test_points_parameter(queue, kind, value):
+    noise = pn.Noise(octaves=2, device=queue)
     check_error(lambda: noise.at(value), "points")
 
 
 @pytest.mark.parametrize("param, kind, value", GRID_CASES, ids=[f"{p}-{k}-{i}" for i, (p, k, _) in enumerate(GRID_CASES)])
-def test_grid_parameter(param, kind, value):
-    noise = pn.Noise(octaves=2, device=QUEUE)
+def test_grid_parameter(queue, param, kind, value):
+    noise = pn.Noise(octaves=2, device=queue)
     if param == "out" and kind == "value":
         value.flags.writeable = False
     if isinstance(value, str) and value.startswith("device"):
-        value = cl_array.zeros(QUEUE, (3, 2), np.float32)
+        value = cl_array.zeros(queue, (3, 2), np.float32)
     kwargs = {"shape": GRID} if param != "shape" else {}
     kwargs[param] = value
     check_error(lambda: noise.grid(**kwargs), param)
 
 
+class OneBad(dict):
+    """A Noise's parameters with these values changed (the Noise is made in the test, on its queue)."""
+
+
 @pytest.mark.parametrize("params, name", [
     (5, "params"), (["fade"], "params"), ({"fade": "quintic"}, "params"),
-    ({**pn.Noise(device=QUEUE).parameters(), "fade": "linear"}, "fade"),
-    ({**pn.Noise(device=QUEUE).parameters(), "octaves": 0}, "octaves"),
+    (OneBad(fade="linear"), "fade"),
+    (OneBad(octaves=0), "octaves"),
 ])
-def test_from_parameters_bad_params(params, name):
-    check_error(lambda: pn.Noise.from_parameters(params, device=QUEUE), name)
+def test_from_parameters_bad_params(queue, params, name):
+    if isinstance(params, OneBad):
+        params = {**pn.Noise(device=queue).parameters(), **params}
+    check_error(lambda: pn.Noise.from_parameters(params, device=queue), name)
 
 
-def test_huge_tile_bytes_are_capped_at_the_device_limit():
-    noise = pn.Noise(max_tile_bytes=10**30, device=QUEUE)
-    assert noise.max_tile_bytes == QUEUE.device.max_mem_alloc_size
+def test_huge_tile_bytes_are_capped_at_the_device_limit(queue):
+    noise = pn.Noise(max_tile_bytes=10**30, device=queue)
+    assert noise.max_tile_bytes == queue.device.max_mem_alloc_size
     assert noise.grid(GRID).shape == GRID
 
 
@@ -152,10 +156,10 @@ def test_huge_tile_bytes_are_capped_at_the_device_limit():
 
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("variant", pn.ALL_VARIANTS, ids=lambda v: v.name)
-def test_far_coordinates_follow_the_reference(variant, dtype):
+def test_far_coordinates_follow_the_reference(queue, variant, dtype):
     # Between the precise range (2**28) and 2**53 the result is the reference at the float64
     # coordinate; from 2**53 on every float64 is a lattice point and the noise is exactly 0.
-    noise = pn.Noise(variant, dtype=dtype, octaves=2, device=QUEUE)
+    noise = pn.Noise(variant, dtype=dtype, octaves=2, device=queue)
     rng = np.random.default_rng(3)
     for dim in (1, 2, 3):
         far = rng.uniform(2.0**28, 2.0**51, size=(20, dim)) * rng.choice([-1, 1], size=(20, dim))
@@ -167,8 +171,8 @@ def test_far_coordinates_follow_the_reference(variant, dtype):
         assert np.all(grid == 0.0)
 
 
-def test_coordinates_that_overflow_are_refused():
-    noise = pn.Noise(octaves=4, lacunarity=2.0, device=QUEUE)
+def test_coordinates_that_overflow_are_refused(queue):
+    noise = pn.Noise(octaves=4, lacunarity=2.0, device=queue)
     check_error(lambda: noise.at([[1e308, 0.0]]), "points")
     check_error(lambda: noise.grid((4,), origin=1.7e308), "origin")
     check_error(lambda: noise.grid((4,), step=1e308), "step")

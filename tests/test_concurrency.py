@@ -12,11 +12,8 @@ import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl.accuracy import noise_tolerance
-from pyperlin_cl.device import resolve_queue
 from pyperlin_cl.program import cached_program_count
 from reference_values import reference_grid
-
-QUEUE = resolve_queue(None)
 
 
 def live_buffers() -> int:
@@ -30,9 +27,9 @@ def rss_mib() -> float:
 
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("variant", [pn.PRESETS["original"], pn.PRESETS["improved"]], ids=lambda v: v.name)
-def test_one_noise_from_eight_threads(variant, dtype):
+def test_one_noise_from_eight_threads(queue, variant, dtype):
     # Small tiles, so every call is many launches and copies that interleave between threads.
-    noise = pn.Noise(variant, dtype=dtype, octaves=3, seed=9, max_tile_bytes=4096, device=QUEUE)
+    noise = pn.Noise(variant, dtype=dtype, octaves=3, seed=9, max_tile_bytes=4096, device=queue)
     jobs = [((6, 20, 33), (0.5 * k, -1.25 * k, 3.0 + k), 0.21) if k % 3 == 0 else
             ((40, 70), (k, -k), (0.13, 0.17)) if k % 3 == 1 else
             ((2500,), -k * 7.5, 0.05) for k in range(24)]
@@ -54,10 +51,10 @@ def test_one_noise_from_eight_threads(variant, dtype):
                                rtol=0, atol=noise_tolerance(noise, 3))
 
 
-def test_many_noise_objects_on_one_queue_keep_memory_flat():
+def test_many_noise_objects_on_one_queue_keep_memory_flat(queue):
     # 1,000 grids, each from a Noise created and dropped: no growth in RSS, buffers or programs.
     def one(i: int) -> np.ndarray:
-        noise = pn.Noise("improved", octaves=2, device=QUEUE)
+        noise = pn.Noise("improved", octaves=2, device=queue)
         return noise.grid((128, 128), origin=(i, -i), step=0.05)
 
     for i in range(100):  # warm-up: program build, allocator pools

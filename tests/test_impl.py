@@ -13,7 +13,6 @@ import pyperlin_cl as pn
 from pyperlin_cl import reference as R
 from pyperlin_cl import runs
 from pyperlin_cl.accuracy import agreement, max_error, tolerance
-from pyperlin_cl.device import describe, resolve_queue
 from pyperlin_cl.program import GRID_IMPLS
 from pyperlin_cl.variants import ALL_VARIANTS
 
@@ -32,13 +31,8 @@ GRIDS = {
 }
 
 
-@pytest.fixture(scope="module")
-def queue():
-    return resolve_queue(None)
-
-
 def make(queue, variant, dtype, impl, octaves="single", **kwargs) -> pn.Noise:
-    if dtype == "float64" and not describe(queue.device).fp64:
+    if dtype == "float64" and not pn.describe(queue.device).fp64:
         pytest.fail("this device has no fp64; select one with PYOPENCL_CTX")
     return pn.Noise(variant, dtype=dtype, impl=impl, device=queue, **OCTAVES[octaves], **kwargs)
 
@@ -235,7 +229,7 @@ def test_octave_masks():
 
 
 def test_impl_choice_and_errors(queue):
-    assert pn.Noise(device=queue).impl == ("runs" if describe(queue.device).kind == "cpu" else "direct")
+    assert pn.Noise(device=queue).impl == ("runs" if pn.describe(queue.device).kind == "cpu" else "direct")
     assert pn.Noise(device=queue, impl="direct").impl == "direct"
     with pytest.raises(ValueError, match="impl must be one of"):
         pn.Noise(device=queue, impl="fast")

@@ -10,10 +10,7 @@ import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import resolve_queue
 from pyperlin_cl.program import NoiseProgram
-
-QUEUE = resolve_queue(None)
 
 
 @pytest.fixture
@@ -32,8 +29,8 @@ def buffer_calls(monkeypatch):
 
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("shape", [(100_000,) * 3, (10**13,), (3 * 10**6, 10**6)])
-def test_output_larger_than_host_memory_is_refused_before_allocating(shape, dtype, buffer_calls):
-    noise = pn.Noise(dtype=dtype, device=QUEUE)
+def test_output_larger_than_host_memory_is_refused_before_allocating(queue, shape, dtype, buffer_calls):
+    noise = pn.Noise(dtype=dtype, device=queue)
     buffer_calls.clear()
     tracemalloc.start()
     started = time.perf_counter()
@@ -47,22 +44,22 @@ def test_output_larger_than_host_memory_is_refused_before_allocating(shape, dtyp
     assert buffer_calls == [] and peak < 2**20 and elapsed < 1.0
 
 
-def test_device_resident_output_beyond_the_device_limit_is_refused(buffer_calls):
-    noise = pn.Noise(device=QUEUE)
-    side = int(round((QUEUE.device.max_mem_alloc_size / 4 * 2) ** (1 / 3))) + 1
+def test_device_resident_output_beyond_the_device_limit_is_refused(queue, buffer_calls):
+    noise = pn.Noise(device=queue)
+    side = int(round((queue.device.max_mem_alloc_size / 4 * 2) ** (1 / 3))) + 1
     buffer_calls.clear()
     with pytest.raises(ValueError, match="device-resident grid"):
         noise.grid((side, side, side), on_device=True)
     assert buffer_calls == []
 
 
-def test_huge_grid_into_a_memmap_is_accepted(tmp_path):
+def test_huge_grid_into_a_memmap_is_accepted(queue, tmp_path):
     # The remedy the error suggests works: a grid bigger than the tile limit, tile by tile into a file.
-    noise = pn.Noise(device=QUEUE, max_tile_bytes=2**16)
+    noise = pn.Noise(device=queue, max_tile_bytes=2**16)
     out = np.lib.format.open_memmap(tmp_path / "g.npy", mode="w+", dtype=np.float32, shape=(8, 64, 96))
     noise.grid(out.shape, step=0.1, out=out)
     out.flush()
-    assert np.load(tmp_path / "g.npy").tobytes() == pn.Noise(device=QUEUE).grid(out.shape, step=0.1).tobytes()
+    assert np.load(tmp_path / "g.npy").tobytes() == pn.Noise(device=queue).grid(out.shape, step=0.1).tobytes()
 
 
 def driver_error(kind, code: int, routine: str, status: str):
@@ -91,29 +88,29 @@ def failing_allocation_after(monkeypatch, successes: int, oversize: bool = False
     monkeypatch.setattr(cl, "Buffer", allocate)
 
 
-def runner(call: str):
-    noise = pn.Noise(octaves=2, device=QUEUE, max_tile_bytes=4 * 64)  # many tiles / point chunks
+def runner(queue, call: str):
+    noise = pn.Noise(octaves=2, device=queue, max_tile_bytes=4 * 64)  # many tiles / point chunks
     points = np.random.default_rng(1).uniform(-9, 9, size=(500, 3))
     return (lambda: noise.grid((6, 7, 64), step=0.1)) if call == "grid" else (lambda: noise.at(points))
 
 
 @pytest.mark.parametrize("call", ["grid", "at"])
-def test_device_allocation_failure_mid_run_is_a_clear_error(call, monkeypatch):
-    run = runner(call)
+def test_device_allocation_failure_mid_run_is_a_clear_error(queue, call, monkeypatch):
+    run = runner(queue, call)
     clean = run()
     failing_allocation_after(monkeypatch, successes=12)  # the first tiles succeed, then the device is full
     with pytest.raises(MemoryError) as caught:
         run()
     message = str(caught.value)
-    assert "ran out of memory" in message and "max_tile_bytes" in message and QUEUE.device.name.strip() in message
+    assert "ran out of memory" in message and "max_tile_bytes" in message and queue.device.name.strip() in message
     assert "clCreateBuffer" in message and isinstance(caught.value.__cause__, cl.MemoryError)
     monkeypatch.undo()
     assert run().tobytes() == clean.tobytes()  # the Noise is intact afterwards
 
 
 @pytest.mark.parametrize("call", ["grid", "at"])
-def test_driver_error_mid_run_is_a_clear_error(call, monkeypatch):
-    run = runner(call)
+def test_driver_error_mid_run_is_a_clear_error(queue, call, monkeypatch):
+    run = runner(queue, call)
     clean = run()
     failing_allocation_after(monkeypatch, successes=12, oversize=True)
     with pytest.raises(RuntimeError) as caught:
@@ -124,8 +121,8 @@ def test_driver_error_mid_run_is_a_clear_error(call, monkeypatch):
     assert run().tobytes() == clean.tobytes()
 
 
-def test_kernel_launch_failure_is_a_clear_error(monkeypatch):
-    noise = pn.Noise(device=QUEUE, max_tile_bytes=4 * 64)
+def test_kernel_launch_failure_is_a_clear_error(queue, monkeypatch):
+    noise = pn.Noise(device=queue, max_tile_bytes=4 * 64)
     clean = noise.grid((5, 64), step=0.1)
     real = NoiseProgram.launch
     launches = [0]

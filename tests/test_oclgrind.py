@@ -83,7 +83,7 @@ def oclgrind_reports(stderr: str) -> str:
 @pytest.mark.parametrize("fractal", list(FRACTALS))
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("variant", pn.ALL_VARIANTS, ids=lambda v: v.name)
-def test_kernels_clean_under_oclgrind(variant, dtype, fractal, options, tmp_path):
+def test_kernels_clean_under_oclgrind(queue, variant, dtype, fractal, options, tmp_path):
     noise_args = dict(variant=variant.name, dtype=dtype, **FRACTALS[fractal], **NOISE_OPTIONS[options])
     work = workloads(dtype, noise_args.get("octaves", 1))
     (tmp_path / "case.json").write_text(json.dumps({"noise": noise_args, "workloads": work}))
@@ -95,7 +95,7 @@ def test_kernels_clean_under_oclgrind(variant, dtype, fractal, options, tmp_path
     missing = set(coverage["program_kernels"]) - set(coverage["launched"])
     assert coverage["program_kernels"] and not missing, f"kernels never run under Oclgrind: {sorted(missing)}"
 
-    noise = pn.Noise(**noise_args, device=resolve_queue(None))  # for its tables and parameters only
+    noise = pn.Noise(**noise_args, device=queue)  # for its tables and parameters only
     results = np.load(tmp_path / "out.npz")
     for index, item in enumerate(work):
         got = results[f"w{index}"]

@@ -23,7 +23,6 @@ from hypothesis.extra import numpy as hnp
 import pyperlin_cl as pn
 from pyperlin_cl import reference
 from pyperlin_cl.accuracy import noise_tolerance
-from pyperlin_cl.device import resolve_queue
 from reference_values import reference_grid, reference_points
 
 PROFILES = {"quick": 0.2, "ci": 1, "thorough": 20}
@@ -37,8 +36,6 @@ def examples(ci_count: int):
     return settings(max_examples=max(1, round(ci_count * PROFILES[PROFILE])), deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
-
-QUEUE = resolve_queue(None)  # one queue, so each build-option set is compiled once per run
 
 # --- strategies ---------------------------------------------------------------------------
 
@@ -90,8 +87,9 @@ def grid_args(draw, max_side=6):
     return shape, origin, step
 
 
-def make(args, **extra) -> pn.Noise:
-    return pn.Noise(**args, **extra, device=QUEUE)
+def make(queue, args, **extra) -> pn.Noise:
+    """The Noise of ``args`` on the session's queue (each build-option set is compiled once per run)."""
+    return pn.Noise(**args, **extra, device=queue)
 
 
 def grid_points(shape, origin, step) -> np.ndarray:
@@ -106,48 +104,48 @@ def grid_points(shape, origin, step) -> np.ndarray:
 
 @examples(100)
 @given(noise_args(), grid_args())
-def test_grid_agrees_with_reference(args, grid):
+def test_grid_agrees_with_reference(queue, args, grid):
     shape, origin, step = grid
-    noise = make(args)
+    noise = make(queue, args)
     np.testing.assert_allclose(noise.grid(shape, origin, step), reference_grid(noise, shape, origin, step),
                                rtol=0, atol=noise_tolerance(noise, len(shape)))
 
 
 @examples(100)
 @given(noise_args(), st.integers(1, 3), st.data())
-def test_points_agree_with_reference(args, dim, data):
+def test_points_agree_with_reference(queue, args, dim, data):
     points = data.draw(hnp.arrays(np.float64, (data.draw(st.integers(1, 30)), dim),
                                   elements=st.floats(-1e5, 1e5, allow_nan=False)))
-    noise = make(args)
+    noise = make(queue, args)
     np.testing.assert_allclose(noise.at(points), reference_points(noise, points), rtol=0,
                                atol=noise_tolerance(noise, dim))
 
 
 @examples(100)
 @given(noise_args(), grid_args())
-def test_grid_equals_at_bitwise(args, grid):
+def test_grid_equals_at_bitwise(queue, args, grid):
     # Both paths split the same float64 coordinates on the host and run the same noise code.
     shape, origin, step = grid
-    noise = make(args)
+    noise = make(queue, args)
     assert noise.grid(shape, origin, step).ravel().tobytes() == noise.at(grid_points(shape, origin, step)).tobytes()
 
 
 @examples(100)
 @given(noise_args(), grid_args(max_side=9), st.data())
-def test_tiling_never_changes_a_value(args, grid, data):
+def test_tiling_never_changes_a_value(queue, args, grid, data):
     shape, origin, step = grid
-    whole = make(args).grid(shape, origin, step)
+    whole = make(queue, args).grid(shape, origin, step)
     itemsize = whole.dtype.itemsize
     per_sample = itemsize + (args["octaves"] * (4 + itemsize) if len(shape) == 1 else 0)
     tile_samples = data.draw(st.integers(1, whole.size), label="samples per tile")  # 1 = one-voxel tiles
-    tiled = make(args, max_tile_bytes=tile_samples * per_sample).grid(shape, origin, step)
+    tiled = make(queue, args, max_tile_bytes=tile_samples * per_sample).grid(shape, origin, step)
     assert tiled.tobytes() == whole.tobytes()
     # Into a non-contiguous view (the staged copy path) and on the device: the same bits.
     host = np.full(shape[:-1] + (shape[-1] + 3,), np.nan, dtype=whole.dtype)
-    make(args, max_tile_bytes=tile_samples * per_sample).grid(shape, origin, step, out=host[..., 1:-2])
+    make(queue, args, max_tile_bytes=tile_samples * per_sample).grid(shape, origin, step, out=host[..., 1:-2])
     assert host[..., 1:-2].tobytes() == whole.tobytes()
     assert np.isnan(host[..., :1]).all() and np.isnan(host[..., -2:]).all()
-    assert make(args).grid(shape, origin, step, on_device=True).get().tobytes() == whole.tobytes()
+    assert make(queue, args).grid(shape, origin, step, on_device=True).get().tobytes() == whole.tobytes()
 
 
 @st.composite
@@ -165,9 +163,9 @@ def periodic_case(draw):
 
 @examples(100)
 @given(periodic_case())
-def test_periodicity_to_the_last_bit(case):
+def test_periodicity_to_the_last_bit(queue, case):
     args, shape, origin, step, shift = case
-    noise = make(args)
+    noise = make(queue, args)
     shifted = tuple(o + k * p for o, k, p in zip(origin, shift, noise.period))
     base = noise.grid(shape, origin, step)
     assert noise.grid(shape, shifted, step).tobytes() == base.tobytes()
@@ -177,9 +175,9 @@ def test_periodicity_to_the_last_bit(case):
 
 @examples(100)
 @given(noise_args(), grid_args(max_side=8))
-def test_values_stay_inside_the_documented_bound(args, grid):
+def test_values_stay_inside_the_documented_bound(queue, args, grid):
     shape, origin, step = grid
-    noise = make(args)
+    noise = make(queue, args)
     values = noise.grid(shape, origin, step)
     limit = reference.bound(noise.variant, noise.tables, len(shape)) + noise_tolerance(noise, len(shape))
     assert np.all(np.isfinite(values)) and np.abs(values).max() <= limit
@@ -197,12 +195,12 @@ for case in json.loads(sys.stdin.read()):
 
 @examples(6)
 @given(st.lists(st.tuples(noise_args(), grid_args()), min_size=1, max_size=4))
-def test_same_parameters_give_same_bits_in_a_new_process(cases):
+def test_same_parameters_give_same_bits_in_a_new_process(queue, cases):
     # Rebuilt from parameters() sent as JSON, and unpickled.
 
     payload, expected = [], []
     for args, (shape, origin, step) in cases:
-        noise = make(args)
+        noise = make(queue, args)
         expected += [hashlib.sha256(noise.grid(shape, origin, step).tobytes()).hexdigest()] * 2
         payload.append(dict(parameters=noise.parameters(), pickle=base64.b64encode(pickle.dumps(noise)).decode(),
                             shape=shape, origin=origin, step=step))

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.device import resolve_queue, supports_fp64
 from pyperlin_cl.program import GRID_IMPLS
 
 SETTINGS = {
@@ -18,11 +17,6 @@ SETTINGS = {
     "fbm3-period-300": dict(octaves=3, period=300),
 }
 GRIDS = [((1000,), -37.3, 0.173), ((513,), 1e9 + 0.5, 0.61), ((300,), -2.0**40, -1.25)]
-
-
-@pytest.fixture(scope="module")
-def queue():
-    return resolve_queue(None)
 
 
 def host_tables_grid(noise, shape, origin, step, monkeypatch):
@@ -40,7 +34,7 @@ def test_kernel_split_equals_host_tables(queue, monkeypatch, variant, dtype, imp
     noise = pn.Noise(variant, dtype=dtype, impl=impl, seed=5, device=queue, **SETTINGS[setting])
     shape, origin, step = grid
     # devices without float64 have no grid1_split: there both sides come from host tables
-    assert noise._splits_in_kernel(origin, step, 0, shape[0]) == supports_fp64(queue.device)
+    assert noise._splits_in_kernel(origin, step, 0, shape[0]) == pn.describe(queue.device).fp64
     split = noise.grid(shape, origin=origin, step=step)
     tables = host_tables_grid(noise, shape, origin, step, monkeypatch)
     assert np.array_equal(split.view(f"u{split.itemsize}"), tables.view(f"u{tables.itemsize}"))
@@ -51,7 +45,7 @@ def test_grid_across_the_split_limit(queue, monkeypatch, impl):
     """Tiles below 2**51 are split in the kernel, those beyond on the host: one seamless grid."""
     origin, step, shape = 2.0**50 - 2.0, 0.25, (16,)  # octave 1 (frequency 2) crosses 2**51 at sample 8
     noise = pn.Noise("improved", octaves=2, impl=impl, device=queue, max_tile_bytes=4 * 4)
-    assert noise._splits_in_kernel(origin, step, 0, 8) == supports_fp64(queue.device)
+    assert noise._splits_in_kernel(origin, step, 0, 8) == pn.describe(queue.device).fp64
     assert not noise._splits_in_kernel(origin, step, 8, 4)
     mixed = noise.grid(shape, origin=origin, step=step)
     tables = host_tables_grid(noise, shape, origin, step, monkeypatch)
