@@ -11,24 +11,21 @@ finishes the job, and its files must equal those of a clean run byte for byte.
 from __future__ import annotations
 
 import re
-import resource
 import signal
 import subprocess
 import time
 from pathlib import Path
 
 import numpy as np
-import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl import atomic, cli, exr, scale
+from pyperlin_cl import cli, exr, scale
 from pyperlin_cl.atomic import partial_files
 from pyperlin_cl.frames import FramePattern
-from pyperlin_cl.program import NoiseProgram
 
-from cli_process import run, signal_when, start
-from test_limits import driver_error
+from cli_process import run, start
+from faults import failing_launch, file_size_limit, interrupted_folder_sync, out_of_resources, signal_when
 
 SHAPE = (48, 256, 256)          # 48 slices; each takes long enough (8 octaves) for a kill to land mid-run
 OPTIONS = ("--octaves", "8", "--seed", "5", "--shape", *SHAPE)
@@ -229,12 +226,6 @@ def test_exit_statuses_are_documented():
             assert re.search(rf"^\W*{status}\W+[^\n]*\b{meaning}", text, re.MULTILINE), (where, status)
 
 
-def _file_size_limit(limit: int):
-    """For ``preexec_fn``: no file larger than ``limit`` bytes (Python ignores SIGXFSZ, so writes
-    beyond it fail with EFBIG, as on a full disk)."""
-    return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
-
-
 @pytest.mark.parametrize("status", STATUSES, ids=lambda s: f"{s}-{STATUSES[s].replace(' ', '-')}")
 def test_exit_status(tmp_path, status):
     output = tmp_path / "v.npy"
@@ -244,7 +235,7 @@ def test_exit_status(tmp_path, status):
         return
     if status == cli.EXIT_FAILURE:   # 256 MiB to write where files may hold 64 MiB: a full disk
         done = run("generate", "--shape", 64, 1024, 1024, "--output", output, check_status=None,
-                   preexec_fn=_file_size_limit(64 << 20))
+                   preexec_fn=file_size_limit(64 << 20))
         expected = "failed ([Errno 27] File too large): "
     elif status == cli.EXIT_USAGE:
         done = run("generate", "--shape", 0, 5, 6, "--output", output, check_status=None)
@@ -287,11 +278,8 @@ def test_signal_after_the_command_returned_is_one_line_and_status_130(tmp_path, 
 def test_npy_interrupted_after_its_rename_says_it_is_complete(tmp_path, monkeypatch, capsys):
     """Ctrl-C while the folder is synced, after the temporary file was renamed: the line says
     the file is complete (it is), not that it was not written."""
-    def interrupted(folder):
-        raise KeyboardInterrupt
-
     output = tmp_path / "v.npy"
-    monkeypatch.setattr(atomic, "_fsync_folder", interrupted)
+    interrupted_folder_sync(monkeypatch, at=1)
     assert cli.main(["generate", "--shape", "3", "8", "8", "--output", str(output)]) == cli.EXIT_INTERRUPTED
     (line,) = capsys.readouterr().err.splitlines()
     assert line.startswith("pyperlin-cl: error: interrupted after ") and f"{output} was complete" in line, line
@@ -302,16 +290,7 @@ def test_npy_interrupted_after_its_rename_says_it_is_complete(tmp_path, monkeypa
 def test_sequence_interrupted_after_its_last_rename_says_it_is_complete(tmp_path, monkeypatch, capsys):
     """Ctrl-C while the folder is synced after the last frame's rename: all frames are complete
     and the line says so, instead of listing no missing frames."""
-    real = atomic._fsync_folder
-    renames = [0]
-
-    def interrupted_at_the_last(folder):
-        renames[0] += 1
-        real(folder)
-        if renames[0] == 3:
-            raise KeyboardInterrupt
-
-    monkeypatch.setattr(atomic, "_fsync_folder", interrupted_at_the_last)
+    interrupted_folder_sync(monkeypatch, at=3)
     pattern = tmp_path / "n.####.exr"
     assert cli.main(["generate", "--shape", "3", "8", "8", "--output", str(pattern)]) == cli.EXIT_INTERRUPTED
     (line,) = capsys.readouterr().err.splitlines()
@@ -324,19 +303,10 @@ def test_sequence_interrupted_after_its_last_rename_says_it_is_complete(tmp_path
 def test_npy_interrupted_with_force_keeps_the_file_there_before(tmp_path, monkeypatch, capsys):
     """--force over an existing file, interrupted mid-run: the old file is untouched and the
     line says so (not that no file is left)."""
-    real = NoiseProgram.launch
-    launches = [0]
-
-    def launch(self, *args):
-        launches[0] += 1
-        if launches[0] == 2:
-            raise KeyboardInterrupt
-        return real(self, *args)
-
     output = tmp_path / "v.npy"
     np.save(output, np.arange(6.0))
     before = output.read_bytes()
-    monkeypatch.setattr(NoiseProgram, "launch", launch)
+    failing_launch(monkeypatch, at=2, error=KeyboardInterrupt)
     argv = ["generate", "--shape", "3", "8", "8", "--force", "--output", str(output)]
     assert cli.main(argv) == cli.EXIT_INTERRUPTED
     (line,) = capsys.readouterr().err.splitlines()
@@ -348,19 +318,9 @@ def test_npy_interrupted_with_force_keeps_the_file_there_before(tmp_path, monkey
 def test_device_failure_mid_run_exits_1_and_resume_finishes(tmp_path, monkeypatch, capsys, output):
     """The device cannot run the 4th kernel launch (simulated driver status): one line, status 1,
     only complete files left; ``--resume`` then writes the rest."""
-    real = NoiseProgram.launch
-    launches = [0]
-
-    def launch(self, queue, name, global_size, *args):
-        launches[0] += 1
-        if launches[0] == 4:
-            raise driver_error(cl.MemoryError, cl.status_code.OUT_OF_RESOURCES, "clEnqueueNDRangeKernel",
-                               "OUT_OF_RESOURCES")
-        return real(self, queue, name, global_size, *args)
-
     zarr_options = ["--chunks", "1", "16", "16", "--scheduler", "sync"] if output.endswith(".zarr") else []
     argv = ["generate", "--shape", "6", "16", "16", *zarr_options, "--output", str(tmp_path / output)]
-    monkeypatch.setattr(NoiseProgram, "launch", launch)
+    failing_launch(monkeypatch, at=4, error=out_of_resources)
     assert cli.main(argv) == cli.EXIT_FAILURE
     (line,) = capsys.readouterr().err.splitlines()
     assert line.startswith("pyperlin-cl: error: ") and "OUT_OF_RESOURCES" in line, line

@@ -10,7 +10,7 @@ import pyopencl as cl
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.program import NoiseProgram
+from faults import failing_allocation_after, failing_launch, out_of_resources
 
 
 @pytest.fixture
@@ -62,32 +62,6 @@ def test_huge_grid_into_a_memmap_is_accepted(queue, tmp_path):
     assert np.load(tmp_path / "g.npy").tobytes() == pn.Noise(device=queue).grid(out.shape, step=0.1).tobytes()
 
 
-def driver_error(kind, code: int, routine: str, status: str):
-    """A pyopencl error as the driver's status code produces it (the fault is simulated, the error type is real)."""
-    return kind(cl._cl._ErrorRecord(msg=f"{routine} failed: {status}", code=code, routine=routine))
-
-
-def failing_allocation_after(monkeypatch, successes: int, oversize: bool = False):
-    """Make buffer creations after the first ``successes`` fail.
-
-    Default: the driver reports MEM_OBJECT_ALLOCATION_FAILURE (simulated: a full device).
-    ``oversize``: a genuine driver error, a real request beyond the device's allocation limit.
-    """
-    real = cl.Buffer
-    count = [0]
-
-    def allocate(context, flags, size=0, hostbuf=None):
-        count[0] += 1
-        if count[0] > successes:
-            if oversize:
-                return real(context, cl.mem_flags.READ_WRITE, 2**62)
-            raise driver_error(cl.MemoryError, cl.status_code.MEM_OBJECT_ALLOCATION_FAILURE, "clCreateBuffer",
-                               "MEM_OBJECT_ALLOCATION_FAILURE")
-        return real(context, flags, size, hostbuf) if hostbuf is not None else real(context, flags, size)
-
-    monkeypatch.setattr(cl, "Buffer", allocate)
-
-
 def runner(queue, call: str):
     noise = pn.Noise(octaves=2, device=queue, max_tile_bytes=4 * 64)  # many tiles / point chunks
     points = np.random.default_rng(1).uniform(-9, 9, size=(500, 3))
@@ -124,17 +98,7 @@ def test_driver_error_mid_run_is_a_clear_error(queue, call, monkeypatch):
 def test_kernel_launch_failure_is_a_clear_error(queue, monkeypatch):
     noise = pn.Noise(device=queue, max_tile_bytes=4 * 64)
     clean = noise.grid((5, 64), step=0.1)
-    real = NoiseProgram.launch
-    launches = [0]
-
-    def launch(self, queue, name, global_size, *args):
-        launches[0] += 1
-        if launches[0] == 3:  # simulated: the device cannot run the third tile
-            raise driver_error(cl.MemoryError, cl.status_code.OUT_OF_RESOURCES, "clEnqueueNDRangeKernel",
-                               "OUT_OF_RESOURCES")
-        return real(self, queue, name, global_size, *args)
-
-    monkeypatch.setattr(NoiseProgram, "launch", launch)
+    failing_launch(monkeypatch, at=3, error=out_of_resources)  # simulated: the device cannot run the third tile
     with pytest.raises(MemoryError) as caught:
         noise.grid((5, 64), step=0.1)
     assert "computing the grid ran out of memory" in str(caught.value) and "clEnqueueNDRangeKernel" in str(caught.value)
