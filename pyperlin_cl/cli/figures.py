@@ -14,7 +14,7 @@ MIN_SIZE = 32
 
 
 def command_figures(args: argparse.Namespace) -> int:
-    from ..figures import write_figures   # matplotlib loads only for this command
+    from ..study.figures import write_figures   # matplotlib loads only for this command
 
     if args.size < MIN_SIZE:
         raise UsageError(f"--size must be at least {MIN_SIZE} pixels, got {args.size}")

@@ -14,7 +14,7 @@ from .errors import UsageError
 def command_preview(args: argparse.Namespace) -> int:
     # matplotlib (the drawing) and the readers load only for this command
     from ..io.volumes import GeneratedVolume, open_volume
-    from ..preview import montage_indices, render_preview
+    from ..study.preview import montage_indices, render_preview
 
     if args.index is not None and args.montage is not None:
         raise UsageError("give --index or --montage, not both")
