@@ -21,8 +21,9 @@ import numpy as np
 import pytest
 
 import pyperlin_cl as pn
+from pyperlin_cl.accuracy import noise_tolerance
 from pyperlin_cl.engine.device import all_devices, default_device, is_simulator, resolve_queue
-from reference_values import reference_grid, reference_points, tolerance
+from reference_values import reference_grid, reference_points
 
 pytestmark = pytest.mark.oclgrind
 
@@ -82,7 +83,7 @@ def oclgrind_reports(stderr: str) -> str:
 @pytest.mark.parametrize("fractal", list(FRACTALS))
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("variant", pn.ALL_VARIANTS, ids=lambda v: v.name)
-def test_kernels_clean_under_oclgrind(variant, dtype, fractal, options, tmp_path):
+def test_kernels_clean_under_oclgrind(queue, variant, dtype, fractal, options, tmp_path):
     noise_args = dict(variant=variant.name, dtype=dtype, **FRACTALS[fractal], **NOISE_OPTIONS[options])
     work = workloads(dtype, noise_args.get("octaves", 1))
     (tmp_path / "case.json").write_text(json.dumps({"noise": noise_args, "workloads": work}))
@@ -94,7 +95,7 @@ def test_kernels_clean_under_oclgrind(variant, dtype, fractal, options, tmp_path
     missing = set(coverage["program_kernels"]) - set(coverage["launched"])
     assert coverage["program_kernels"] and not missing, f"kernels never run under Oclgrind: {sorted(missing)}"
 
-    noise = pn.Noise(**noise_args, device=resolve_queue(None))  # for its tables and parameters only
+    noise = pn.Noise(**noise_args, device=queue)  # for its tables and parameters only
     results = np.load(tmp_path / "out.npz")
     for index, item in enumerate(work):
         got = results[f"w{index}"]
@@ -105,7 +106,7 @@ def test_kernels_clean_under_oclgrind(variant, dtype, fractal, options, tmp_path
             expected = reference_points(noise, item["points"])
             dim = len(item["points"][0])
         assert got.dtype == np.dtype(dtype) and got.shape == expected.shape
-        np.testing.assert_allclose(got, expected, rtol=0, atol=tolerance(noise, dim), err_msg=str(item))
+        np.testing.assert_allclose(got, expected, rtol=0, atol=noise_tolerance(noise, dim), err_msg=str(item))
 
 
 @pytest.mark.parametrize("fault", ["out_of_bounds", "uninitialized", "data_race"])
