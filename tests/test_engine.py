@@ -13,7 +13,8 @@ import pytest
 import pyperlin_cl as pn
 from pyperlin_cl.engine import ENGINES, GRID_IMPLS
 from pyperlin_cl.engine.device import supports_fp64
-from pyperlin_cl.engine.program import KERNEL_FILE, NoiseProgram, include_option, kernel_source_dir
+from pyperlin_cl.engine import program as program_module
+from pyperlin_cl.engine.program import NoiseProgram, kernel_source_dir, program_source
 from pyperlin_cl.engine.signature import KernelSignature, buffer, scalar
 
 #: The OpenCL C spelling of each scalar dtype a signature may declare.
@@ -53,9 +54,9 @@ def test_signatures_name_and_type_the_arguments_as_the_kernels_declare_them(queu
     """Built again with argument info: every name, every scalar's C type, and buffers exactly
     where the kernel takes __global pointers."""
     noise = noise_for(queue, build)
-    folder = kernel_source_dir()
-    options = noise.program.options.defines() + include_option(folder) + ["-cl-kernel-arg-info"]
-    program = cl.Program(noise.context, (folder / KERNEL_FILE).read_text()).build(options=options)
+    source, includes = program_source(kernel_source_dir())
+    options = noise.program.options.defines() + includes + ["-cl-kernel-arg-info"]
+    program = cl.Program(noise.context, source).build(options=options)
     for name, signature in noise.program.signatures.items():
         kernel = cl.Kernel(program, name)
         try:
@@ -159,3 +160,21 @@ def test_splits_in_kernel_where_the_device_has_float64(queue):
     assert noise.engine.splits_in_kernel(0.5, 0.25, 0, 100) is fp64
     assert noise.engine.splits_in_kernel(2.0**52, 1.0, 0, 100) is False  # beyond 2**51: host tables
     assert noise.engine.splits_in_kernel(0.5, 0.25, 0, 0) is False
+
+
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_kernels_in_a_folder_with_spaces_build_to_the_same_bits(queue, tmp_path, monkeypatch, impl):
+    """Compilers split build options at spaces: such a folder gets its includes inlined."""
+    folder = tmp_path / "my kernels"
+    folder.mkdir()
+    for path in kernel_source_dir().glob("*.cl"):
+        (folder / path.name).write_text(path.read_text())
+    source, includes = program_source(folder)
+    assert includes == [] and "#include" not in source
+    assert program_source(kernel_source_dir())[1] == ["-I", str(kernel_source_dir())]
+    noise = pn.Noise(device=queue, impl=impl, octaves=2)
+    expected = noise.grid((3, 5, 300), step=0.07)
+    monkeypatch.setattr(program_module, "kernel_source_dir", lambda: folder)
+    rebuilt = NoiseProgram(noise.context, noise.program.options, tuple(noise.program.signatures.values()))
+    monkeypatch.setattr(noise.engine, "program", rebuilt)
+    assert noise.grid((3, 5, 300), step=0.07).tobytes() == expected.tobytes()

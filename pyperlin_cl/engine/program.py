@@ -1,7 +1,7 @@
 """Building the noise kernels: one program per (context, build options, kernels), kernels fetched once.
 
 The program is ``kernels/noise.cl`` built with ``-I <kernel dir>`` (it includes the other
-files) and the ``-D`` options of :class:`BuildOptions`. ``get_program(context, options,
+files; :func:`program_source`) and the ``-D`` options of :class:`BuildOptions`. ``get_program(context, options,
 signatures)`` returns a cached :class:`NoiseProgram`; the cache is keyed weakly by context (a
 dropped context drops its programs) and ``clear_program_cache()`` empties it. Each kernel's
 arguments are declared once (:mod:`pyperlin_cl.engine.signature`): its scalar dtypes are set
@@ -10,6 +10,7 @@ from that declaration when the program is built, and launches pass arguments by 
 
 from __future__ import annotations
 
+import re
 import threading
 import weakref
 from dataclasses import dataclass
@@ -62,10 +63,32 @@ class BuildOptions:
         ] + [f"-D{name}={int(value)}" for name, value in self.macros]
 
 
-def include_option(folder: Path) -> list[str]:
-    """``-I folder`` as build options (quoted when the path holds white space)."""
-    text = str(folder)
-    return ["-I", f'"{text}"' if any(c.isspace() for c in text) else text]
+#: A quoted ``#include`` on a line of its own (the kernel files include each other this way).
+_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"[ \t]*$', re.MULTILINE)
+
+
+def program_source(folder: Path) -> tuple[str, list[str]]:
+    """The entry file's text and the build options that let the compiler find what it includes.
+
+    ``-I folder`` where the path holds no white space. OpenCL compilers take the options as
+    one string split at spaces, quotes not understood (PoCL's among them), so for a folder
+    such as ``My Kernels`` the quoted includes are inlined here instead: the compiler sees
+    the same text after preprocessing.
+    """
+    entry = (folder / KERNEL_FILE).read_text()
+    if not any(c.isspace() for c in str(folder)):
+        return entry, ["-I", str(folder)]
+    return inline_includes(entry, folder), []
+
+
+def inline_includes(text: str, folder: Path, depth: int = 0) -> str:
+    """``text`` with every quoted ``#include`` replaced by that file of ``folder``, recursively."""
+    if depth > 16:
+        raise RuntimeError(f"the kernel files in {folder} include each other more than 16 deep")
+
+    def included(match: re.Match) -> str:
+        return inline_includes((folder / match.group(1)).read_text(), folder, depth + 1) + "\n"
+    return _INCLUDE.sub(included, text)
 
 
 class NoiseProgram:
@@ -78,9 +101,8 @@ class NoiseProgram:
     """
 
     def __init__(self, context: cl.Context, options: BuildOptions, signatures: Sequence[KernelSignature]) -> None:
-        folder = kernel_source_dir()
-        source = (folder / KERNEL_FILE).read_text()
-        build_options = options.defines() + include_option(folder)
+        source, includes = program_source(kernel_source_dir())
+        build_options = options.defines() + includes
         try:
             program = cl.Program(context, source).build(options=build_options)
         except cl.RuntimeError as error:
