@@ -234,7 +234,7 @@ class Noise:
         self._check_grid_range(shape, origin, step)
         if on_device or isinstance(out, cl_array.Array):
             return self.engine.grid_on_device(shape, origin, step, out)
-        return self.engine.grid_on_host(Region.whole(shape), origin, step, out)
+        return self.engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out)
 
     @_device_failures("computing a grid region")
     def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:

@@ -92,7 +92,8 @@ def test_a_signature_that_disagrees_with_its_kernel_fails_the_build(queue):
 
 def test_arguments_are_ordered_by_name_and_must_be_complete():
     signature = KernelSignature("k", (buffer("out"), scalar("n", np.int64), buffer("weights")))
-    assert signature.arguments({"weights": "w", "n": 3, "out": "o"}) == ["o", 3, "w"]
+    assert signature.arguments({"weights": "w", "n": 3, "out": "o"}) == ("o", 3, "w")
+    assert KernelSignature("one", (buffer("out"),)).arguments({"out": "o"}) == ("o",)
     assert signature.scalar_dtypes() == [None, np.dtype(np.int64), None]
     with pytest.raises(TypeError, match="no value for argument 'n'"):
         signature.arguments({"out": "o", "weights": "w"})

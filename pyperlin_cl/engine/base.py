@@ -170,7 +170,7 @@ class Engine:
 
     def axis_tables(self, region: Region, origin, step) -> list[tuple[np.ndarray, np.ndarray]]:
         """Per axis (x first): the cells and fractions of ``region``'s samples, octave-major."""
-        dim = region.ndim
+        dim = len(region.shape)
         periods = self.spec.axis_periods(dim)
         starts, sizes = region.start[::-1], region.shape[::-1]
         return [axis_tables(origin[a], step[a], starts[a], sizes[a], self.octaves, self.spec.lacunarity,
@@ -209,7 +209,7 @@ class Engine:
 
     def run_region(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
         """Launch the kernel that computes ``region`` of the grid into ``buffer`` (C order)."""
-        if region.ndim == 1:
+        if len(region.shape) == 1:
             start, count = region.start[0], region.shape[0]
             if self.splits_in_kernel(origin[0], step[0], start, count):
                 frequency, modulus = self._split_constants()
@@ -254,7 +254,7 @@ class Engine:
         """The whole grid into ``out`` (a ``pyopencl.array.Array``) or a new device array, in one launch."""
         out = self.device_output(shape, out)
         if out.size:
-            self.run_region(out.base_data, Region.whole(shape), origin, step)
+            self.run_region(out.base_data, Region((0,) * len(shape), shape), origin, step)
         return out
 
     def fill_host(self, result: np.ndarray, region: Region, origin, step) -> None:
@@ -266,15 +266,17 @@ class Engine:
         """
         itemsize = self.dtype.itemsize
         # 1D tiles split on the host also hold per-sample lattice tables
-        tables_per_sample = region.ndim == 1 and not self.splits_in_kernel(origin[0], step[0], region.start[0],
+        tables_per_sample = len(region.shape) == 1 and not self.splits_in_kernel(origin[0], step[0], region.start[0],
                                                                             region.shape[0])
         per_sample = itemsize + (self.octaves * self.host_table_bytes() if tables_per_sample else 0)
         block = block_shape(region.shape, self.max_tile_bytes // per_sample)
         access = cl.mem_flags.READ_WRITE if self.READS_OUTPUT else cl.mem_flags.WRITE_ONLY
         device_buf = None
         staging = None
-        for tile in region.split(block):
-            view = result[tile.within(region)]
+        # one tile (the common case) is the whole region: no need to split it
+        parts = [(region, result)] if block == region.shape else \
+            ((tile, result[tile.within(region)]) for tile in region.split(block))
+        for tile, view in parts:
             if self.writes_in_place and view.flags.c_contiguous:
                 self._fill_in_place(view, tile, origin, step, access)
                 continue

@@ -35,7 +35,7 @@ class DirectEngine(Engine):
         return perm, grad, np.zeros(1, dtype=np.int32)  # no cube table: a placeholder
 
     def launch_grid(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
-        dim = region.ndim
+        dim = len(region.shape)
         sizes = region.shape[::-1]
         perm, grad, _ = self.tables_for(dim)
         return self.launch(f"grid{dim}", sizes, out=buffer, **dict(zip(SIZE_NAMES, sizes)),

@@ -65,7 +65,7 @@ class RunsEngine(Engine):
         return cells
 
     def launch_grid(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
-        dim = region.ndim
+        dim = len(region.shape)
         sizes = region.shape[::-1]
         tables = self.axis_tables(region, origin, step)
         x_cells, x_fractions = tables[0]

@@ -9,8 +9,9 @@ order is written nowhere else. Modelled on pyopencl's ``VectorArg``/``ScalarArg`
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Callable, Mapping, NoReturn
 
 import numpy as np
 
@@ -58,12 +59,16 @@ class KernelSignature:
     args: tuple[Arg, ...]
     #: the argument names in order (derived: what every launch reads)
     names: tuple[str, ...] = field(init=False, repr=False, compare=False)
+    _pick: Callable[[Mapping], tuple] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         names = tuple(arg.name for arg in self.args)
         if len(set(names)) != len(names):
             raise ValueError(f"kernel {self.name}: argument names repeat: {names}")
         object.__setattr__(self, "names", names)
+        # the values in order, picked in one call (every launch does this)
+        pick = operator.itemgetter(*names) if names else (lambda values: ())
+        object.__setattr__(self, "_pick", pick if len(names) != 1 else (lambda values: (pick(values),)))
 
     def scalar_dtypes(self) -> list:
         """The list for ``pyopencl.Kernel.set_scalar_arg_dtypes`` (None for buffers)."""
@@ -76,13 +81,18 @@ class KernelSignature:
                                f"{len(self.args)} ({', '.join(self.names)}): the .cl file and the "
                                "declaration disagree")
 
-    def arguments(self, values: Mapping[str, object]) -> list:
+    def arguments(self, values: Mapping[str, object]) -> tuple:
         """``values`` (by argument name) in the kernel's order; every argument exactly once."""
-        try:
-            ordered = [values[name] for name in self.names]
-        except KeyError as missing:
-            raise TypeError(f"kernel {self.name}: no value for argument {missing.args[0]!r}") from None
-        if len(values) != len(ordered):
-            unknown = sorted(set(values) - set(self.names))
-            raise TypeError(f"kernel {self.name}: unknown arguments {unknown}")
-        return ordered
+        if len(values) == len(self.names):
+            try:
+                return self._pick(values)
+            except KeyError:
+                pass
+        self._refuse(values)
+
+    def _refuse(self, values: Mapping[str, object]) -> NoReturn:
+        missing = [name for name in self.names if name not in values]
+        if missing:
+            raise TypeError(f"kernel {self.name}: no value for argument {missing[0]!r}")
+        unknown = sorted(set(values) - set(self.names))
+        raise TypeError(f"kernel {self.name}: unknown arguments {unknown}")
