@@ -6,8 +6,8 @@
 
 from . import reference
 from .engine.device import default_device, describe, resolve_queue
-from .noise import Noise
 from .engine.program import clear_program_cache
+from .noise import Noise
 from .tables import EDGE_GRADIENTS, PERLIN_PERMUTATION, Tables
 from .variants import ALL_VARIANTS, PRESETS, Variant
 

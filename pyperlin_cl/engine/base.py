@@ -76,7 +76,12 @@ def host_memory_bytes() -> int | None:
 
 
 class Engine:
-    """One implementation of the noise kernels, bound to a queue (see the module docstring)."""
+    """One implementation of the noise kernels, bound to a queue (see the module docstring).
+
+    A subclass sets :attr:`name` and :attr:`GRID_KERNELS` and defines :meth:`macros`,
+    :meth:`device_tables` and :meth:`launch_grid`; the other hooks have defaults. Methods
+    may be called from several threads at once (launches serialise in the program).
+    """
 
     #: the ``impl`` name that selects this engine
     name: ClassVar[str]
@@ -266,8 +271,8 @@ class Engine:
         """
         itemsize = self.dtype.itemsize
         # 1D tiles split on the host also hold per-sample lattice tables
-        tables_per_sample = len(region.shape) == 1 and not self.splits_in_kernel(origin[0], step[0], region.start[0],
-                                                                            region.shape[0])
+        tables_per_sample = len(region.shape) == 1 and \
+            not self.splits_in_kernel(origin[0], step[0], region.start[0], region.shape[0])
         per_sample = itemsize + (self.octaves * self.host_table_bytes() if tables_per_sample else 0)
         block = block_shape(region.shape, self.max_tile_bytes // per_sample)
         access = cl.mem_flags.READ_WRITE if self.READS_OUTPUT else cl.mem_flags.WRITE_ONLY
