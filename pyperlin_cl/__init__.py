@@ -11,7 +11,7 @@ from .noise import Noise
 from .tables import EDGE_GRADIENTS, PERLIN_PERMUTATION, Tables
 from .variants import ALL_VARIANTS, PRESETS, Variant
 
-__version__ = "0.1.0"
+from .version import __version__
 
 __all__ = [
     "Noise", "Variant", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "PERLIN_PERMUTATION",

@@ -143,12 +143,12 @@ def test_source_pickles_parameters_not_a_context():
 def test_noise_cache_reuses_and_evicts():
     cache = dask_io.NoiseCache(maxsize=2)
     a = pn.Noise(seed=1).parameters()
-    first = cache.get(a)
-    assert cache.get(dict(a)) is first and cache.builds == 1
-    cache.get(pn.Noise(seed=2).parameters())
-    cache.get(pn.Noise(seed=3).parameters())
+    first = cache.get(a, kind=pn.Noise)
+    assert cache.get(dict(a), kind=pn.Noise) is first and cache.builds == 1
+    cache.get(pn.Noise(seed=2).parameters(), kind=pn.Noise)
+    cache.get(pn.Noise(seed=3).parameters(), kind=pn.Noise)
     assert len(cache) == 2 and cache.builds == 3
-    assert cache.get(a) is not first                      # evicted, rebuilt
+    assert cache.get(a, kind=pn.Noise) is not first                      # evicted, rebuilt
     cache.clear()
     assert len(cache) == 0
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 import argparse
 from typing import Callable
 
-from .. import __version__, checks
+from .. import checks
+from ..version import __version__
 from ..bench import add_parser as add_bench_parser
 from ..io.exr_files import COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
 from ..io.slices import AXES

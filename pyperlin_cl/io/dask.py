@@ -23,7 +23,7 @@ import json
 import math
 import threading
 from dataclasses import dataclass
-from typing import Any, Iterator, Mapping
+from typing import TYPE_CHECKING, Any, Iterator, Mapping
 
 import numpy as np
 
@@ -37,8 +37,10 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
                       "pip install 'pyperlin-cl[scale]'") from error
 
 from .. import checks
-from ..noise import Noise
 from ..regions import Region
+
+if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
+    from ..noise import Noise
 
 #: Chunk shape used when none is given (clipped to the volume): 8 MiB of float32 in 3D.
 DEFAULT_CHUNKS = {1: (2**21,), 2: (1024, 1024), 3: (128, 128, 128)}
@@ -68,17 +70,17 @@ class NoiseCache:
 
     def __init__(self, maxsize: int = 8) -> None:
         self.maxsize = checks.positive_int("maxsize", maxsize)
-        self._items: "collections.OrderedDict[tuple[str, str | None], Noise]" = collections.OrderedDict()
+        self._items: "collections.OrderedDict[tuple, Noise]" = collections.OrderedDict()
         self._lock = threading.Lock()
         self.builds = 0
 
-    def get(self, parameters: Mapping, device: str | None = None) -> Noise:
-        """The Noise for ``parameters`` on ``device`` (None: the process's default device)."""
-        key = (_canonical(parameters), device)
+    def get(self, parameters: Mapping, device: str | None = None, *, kind: "type[Noise]") -> "Noise":
+        """The ``kind`` (the Noise class) for ``parameters`` on ``device`` (None: the default device)."""
+        key = (_canonical(parameters), device, kind)
         with self._lock:
             noise = self._items.get(key)
             if noise is None:
-                noise = Noise.from_parameters(parameters, device=device)
+                noise = kind.from_parameters(parameters, device=device)
                 self.builds += 1
                 self._items[key] = noise
                 while len(self._items) > self.maxsize:
@@ -129,25 +131,26 @@ class NoiseSource:
     def __init__(self, noise: Noise) -> None:
         self.parameters = noise.parameters()
         self.device = noise.device_spec
+        self.kind = type(noise)
         self._local: Noise | None = noise
 
     def noise(self) -> Noise:
-        return self._local if self._local is not None else WORKER_NOISE.get(self.parameters, self.device)
+        return self._local if self._local is not None else WORKER_NOISE.get(self.parameters, self.device, kind=self.kind)
 
     def block(self, grid: GridSpec, region: Region) -> np.ndarray:
         """The samples of ``region`` of ``grid``, placed by their global index."""
         return self.noise().grid_region(grid.shape, region.slices, grid.origin, grid.step)
 
     def __reduce__(self):
-        return (_source_from_parameters, (self.parameters, self.device))
+        return (_source_from_parameters, (self.parameters, self.device, self.kind))
 
     def __dask_tokenize__(self):
         return ("pyperlin_cl.NoiseSource", _canonical(self.parameters), self.device)
 
 
-def _source_from_parameters(parameters: Mapping, device: str | None) -> NoiseSource:
+def _source_from_parameters(parameters: Mapping, device: str | None, kind: "type[Noise]") -> NoiseSource:
     source = NoiseSource.__new__(NoiseSource)
-    source.parameters, source.device, source._local = dict(parameters), device, None
+    source.parameters, source.device, source.kind, source._local = dict(parameters), device, kind, None
     return source
 
 

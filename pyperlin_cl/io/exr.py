@@ -22,7 +22,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .. import __version__, checks
+from .. import checks
+from ..version import __version__
 from ..noise import Noise
 from .atomic import check_folder_writable, check_writable, remove_partial_files
 from .errors import IncompleteOutput

@@ -21,7 +21,7 @@ import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
@@ -37,13 +37,16 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 
 from tqdm import tqdm
 
-from .. import __version__, checks
-from ..noise import Noise
+from .. import checks
+from ..version import __version__
 from ..regions import chunk_counts, chunk_region
 from .dask import DEFAULT_CHUNKS, GridSpec, NoiseSource, Scheduler, check_scheduler, default_chunks, resolve_scheduler
 from .errors import IncompleteOutput
 from .progress import progress_bar
 from .summary import Written
+
+if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
+    from ..noise import Noise
 
 __all__ = ["write", "check", "to_zarr", "ZarrWrite", "missing_chunks", "chunk_shape", "compressor_codecs",
            "prepare_store", "COMPRESSORS", "DEFAULT_COMPRESSOR", "DEFAULT_CHUNKS", "ATTRIBUTE_KEY"]

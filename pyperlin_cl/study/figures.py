@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from .. import __version__
+from ..version import __version__
 from ..io.atomic import atomic_path, check_writable
 from ..noise import Noise
 from ..variants import Variant
