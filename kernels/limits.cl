@@ -6,15 +6,11 @@
  *               work-item (vectorised across work-items like the noise kernels): the
  *               device's FMA rate, counted as FMA_CHAINS * FMA_STEPS per work-item.
  *
- * Build options: -D REAL_DOUBLE=0|1, -D FMA_STEPS=n (FMA_CHAINS is fixed at 8 here).
+ * Build options: -D REAL_DOUBLE=0|1 (real.cl), -D FMA_STEPS=n (FMA_CHAINS is fixed at 8 here),
+ * -I <this folder>.
  */
 
-#if REAL_DOUBLE
-#pragma OPENCL EXTENSION cl_khr_fp64 : enable
-typedef double real;
-#else
-typedef float real;
-#endif
+#include "real.cl"
 
 __kernel void store_only(__global real *out, const real value)
 {

@@ -26,12 +26,7 @@
  * these (described with them). weights[o] = gain^o / sum(gain^k), the fractal weights.
  */
 
-#if REAL_DOUBLE
-#pragma OPENCL EXTENSION cl_khr_fp64 : enable
-typedef double real;
-#else
-typedef float real;
-#endif
+#include "real.cl"
 
 #define INLINE inline __attribute__((always_inline))
 

@@ -40,7 +40,7 @@ import pyopencl as cl
 
 from .device import resolve_queue, supports_fp64
 from .noise import Noise
-from .program import GRID_IMPLS, clear_program_cache, kernel_source_dir
+from .program import GRID_IMPLS, clear_program_cache, kernel_source
 from .runs import RUN_CHUNK, coherent_octaves
 from .variants import ALL_VARIANTS, Variant
 
@@ -284,10 +284,10 @@ def counted_ops(case: Case, step_x: float) -> float:
 def measure_limits(queue: cl.CommandQueue, dtype: str, samples: int, repeats: int) -> dict:
     """Store-only kernel, numpy fill (warm and fresh) in Gsamples/s; FMA rate in G FMA/s."""
     np_dtype = np.dtype(dtype)
-    source = (kernel_source_dir() / "limits.cl").read_text()
+    source, include = kernel_source("limits.cl")
     fma_steps = 128
     program = cl.Program(queue.context, source).build(
-        options=[f"-DREAL_DOUBLE={int(np_dtype == np.float64)}", f"-DFMA_STEPS={fma_steps}"])
+        options=[f"-DREAL_DOUBLE={int(np_dtype == np.float64)}", f"-DFMA_STEPS={fma_steps}", *include])
     store = cl.Kernel(program, "store_only")
     store.set_scalar_arg_dtypes([None, np_dtype.type])
     fma = cl.Kernel(program, "fma_peak")

@@ -7,6 +7,7 @@ empties it. Kernel scalar argument dtypes are set once, when the program is buil
 
 from __future__ import annotations
 
+import re
 import threading
 import weakref
 from dataclasses import dataclass
@@ -35,6 +36,26 @@ def kernel_source_dir() -> Path:
     if (source_tree / KERNEL_FILE).is_file():
         return source_tree
     raise FileNotFoundError(f"{KERNEL_FILE} not found in {packaged} or {source_tree}: broken installation")
+
+
+_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]+"([^"]+)"[ \t]*$', re.MULTILINE)
+
+
+def kernel_source(entry: str) -> tuple[str, list[str]]:
+    """The source of kernel file ``entry`` and the build options that let it ``#include`` the
+    others: ``-I`` with the kernel folder (pyopencl's binary cache reads it to hash the
+    included files too). PoCL cannot take a path with whitespace in ``-I``, quoted or not;
+    for such a folder the includes are written into the source instead (the same text the
+    preprocessor would read; the include guards drop repeats)."""
+    directory = kernel_source_dir()
+    text = (directory / entry).read_text()
+    if not any(c.isspace() for c in str(directory)):
+        return text, ["-I", str(directory)]
+
+    def inline(match: re.Match) -> str:
+        return _INCLUDE.sub(inline, (directory / match.group(1)).read_text())
+
+    return _INCLUDE.sub(inline, text), []
 
 
 @dataclass(frozen=True)
@@ -93,11 +114,12 @@ class NoiseProgram:
     }
 
     def __init__(self, context: cl.Context, options: BuildOptions) -> None:
-        source = (kernel_source_dir() / KERNEL_FILE).read_text()
+        source, include = kernel_source(KERNEL_FILE)
+        build_options = options.defines() + include
         try:
-            program = cl.Program(context, source).build(options=options.defines())
+            program = cl.Program(context, source).build(options=build_options)
         except cl.RuntimeError as error:
-            raise RuntimeError(f"building {KERNEL_FILE} with {options.defines()} failed: {error}") from error
+            raise RuntimeError(f"building {KERNEL_FILE} with {build_options} failed: {error}") from error
         self.options = options
         #: Every kernel the built program defines (tests check that each one is exercised).
         self.kernel_names = tuple(n for n in program.get_info(cl.program_info.KERNEL_NAMES).split(";") if n)
