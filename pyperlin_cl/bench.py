@@ -52,8 +52,8 @@ PERIOD_CELLS = 32
 OCTAVE_CHOICES = (1, 4, 8)
 
 # Counted operations (FMA-unit slots: an add, multiply or fused multiply-add is one) of the
-# kernels in kernels/perlin.cl, per sample and octave. Table loads are not counted, so the
-# roofline is optimistic for sparse octaves, where gathers dominate.
+# kernels in kernels/direct.cl and kernels/runs.cl, per sample and octave. Table loads are not
+# counted, so the roofline is optimistic for sparse octaves, where gathers dominate.
 DIRECT_OPS = {1: 12, 2: 30, 3: 56}          # fades, corner dots, lerps, accumulate
 RUNS_SAMPLE_OPS = 9                          # fade (5), two linear parts and the blend (3), accumulate
 RUNS_PLANE_OPS = {1: 1, 2: 8, 3: 24}         # per lattice plane of a row: gradient conversions and products

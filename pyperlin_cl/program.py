@@ -20,10 +20,11 @@ import pyopencl as cl
 from .runs import RUN_CHUNK, RUN_GROUP, launch_sizes
 from .variants import Variant
 
-KERNEL_FILE = "perlin.cl"
+#: The program's entry file; it includes the other ``.cl`` files of the kernel folder.
+KERNEL_FILE = "noise.cl"
 
 #: Grid kernel implementations: one work-item per sample, or one per run of samples along x
-#: that hashes each lattice cell once (see kernels/perlin.cl).
+#: that hashes each lattice cell once (see kernels/direct.cl and kernels/runs.cl).
 GRID_IMPLS = ("direct", "runs")
 
 

@@ -30,7 +30,7 @@ RUN_GROUP = 64
 
 def chunk_arrays(gradients: str) -> int:
     """Chunk arrays per work-item of the runs kernels: four, and two more for the random
-    gradient set's 3D row tables (as ``CHUNK_CONSTANTS`` in kernels/perlin.cl)."""
+    gradient set's 3D row tables (as the kernels declare them: kernels/runs.cl)."""
     return 4 if gradients == "edges" else 6
 
 

@@ -19,7 +19,9 @@ def test_wheel_ships_kernels_and_runs_outside_the_source_tree(tmp_path):
                    check=True)
     (wheel,) = wheels.glob("pyperlin_cl-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    assert "pyperlin_cl/kernels/perlin.cl" in names
+    kernel_files = sorted(path.name for path in (ROOT / "kernels").glob("*.cl"))
+    assert "noise.cl" in kernel_files
+    assert [name for name in kernel_files if f"pyperlin_cl/kernels/{name}" not in names] == []
 
     site = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site), str(wheel)],

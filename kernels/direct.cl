@@ -1,0 +1,55 @@
+/*
+ * Grids, one work-item per sample (-D GRID_RUNS=0).
+ *
+ * Per axis, the host's lattice tables, octave-major: the packed cell and the fraction in
+ * [0, 1] of coordinate i in octave o at cell_*[o * n + i], frac_*[o * n + i].
+ */
+
+#ifndef PYPERLIN_DIRECT_CL
+#define PYPERLIN_DIRECT_CL
+
+#include "common.cl"
+
+__kernel void grid1(__global real *out, const int nx,
+                    __global const int *cell_x, __global const real *frac_x,
+                    __global const uchar *perm, __global const real *grad, __global const real *weights)
+{
+    const int i = get_global_id(0);
+    real acc = (real)0;
+#pragma unroll
+    for (int o = 0; o < OCTAVES; ++o)
+        acc += weights[o] * octave_value(noise1(cell_x[(long)o * nx + i], frac_x[(long)o * nx + i], perm, grad));
+    out[i] = acc;
+}
+
+__kernel void grid2(__global real *out, const int nx, const int ny,
+                    __global const int *cell_x, __global const real *frac_x,
+                    __global const int *cell_y, __global const real *frac_y,
+                    __global const uchar *perm, __global const real *grad, __global const real *weights)
+{
+    const int i = get_global_id(0), j = get_global_id(1);
+    real acc = (real)0;
+#pragma unroll
+    for (int o = 0; o < OCTAVES; ++o)
+        acc += weights[o] * octave_value(noise2(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+                                                frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], perm, grad));
+    out[(long)j * nx + i] = acc;
+}
+
+__kernel void grid3(__global real *out, const int nx, const int ny, const int nz,
+                    __global const int *cell_x, __global const real *frac_x,
+                    __global const int *cell_y, __global const real *frac_y,
+                    __global const int *cell_z, __global const real *frac_z,
+                    __global const uchar *perm, __global const real *grad, __global const real *weights)
+{
+    const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+    real acc = (real)0;
+#pragma unroll
+    for (int o = 0; o < OCTAVES; ++o)
+        acc += weights[o] * octave_value(noise3(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+                                                cell_z[(long)o * nz + k], frac_x[(long)o * nx + i],
+                                                frac_y[(long)o * ny + j], frac_z[(long)o * nz + k], perm, grad));
+    out[((long)k * ny + j) * nx + i] = acc;
+}
+
+#endif /* PYPERLIN_DIRECT_CL */

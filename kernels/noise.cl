@@ -1,0 +1,38 @@
+/*
+ * Perlin noise over grids and point sets (pyperlin-cl): the program the builder compiles
+ * (pyperlin_cl/program.py, with -I set to this folder).
+ *
+ * Build options (all required; pyperlin_cl/program.py sets them):
+ *   -D REAL_DOUBLE=0|1        float32 or float64 arithmetic and output
+ *   -D FADE_QUINTIC=0|1       3t^2-2t^3 (Perlin 1985) or 6t^5-15t^4+10t^3 (Perlin 2002)
+ *   -D GRADIENTS_EDGES=0|1    table G of pseudo-random gradients (noise.c) or the 16
+ *                             cube-edge gradients picked by hash & 15 (ImprovedNoise.java)
+ *   -D OCTAVES=n              octaves of the fractal sum (known at build time)
+ *   -D TURBULENCE=0|1         sum noise (fBm) or |noise| (turbulence)
+ *   -D GRID_RUNS=0|1          grid kernels: one work-item per sample (grid1/2/3, direct.cl) or
+ *                             one per run of samples along x (grid1_runs/2_runs/3_runs, runs.cl)
+ *   -D RUN_CHUNK=n            samples along x of one work-item of the runs kernels
+ *   -D HAS_FP64=0|1           the device does float64: build grid1_split (1D grids split into
+ *                             cells and fractions in the kernel, split.cl)
+ *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
+ *                             work-items (0: in private memory)
+ *
+ * Coordinates arrive already split on the host (in float64): per axis and octave, a packed
+ * lattice cell (common.cl) and the fraction f in [0, 1] inside the cell. The kernels
+ * therefore never hold a large coordinate, and periodicity costs nothing here.
+ * weights[o] = gain^o / sum(gain^k), the fractal weights.
+ *
+ * Files: common.cl (shared arithmetic and hashing), direct.cl, runs.cl (with runs_rows.cl
+ * and runs_planes.cl), points.cl (point sets, both implementations), split.cl.
+ */
+
+#include "common.cl"
+#if GRID_RUNS
+#include "runs.cl"
+#else
+#include "direct.cl"
+#endif
+#include "points.cl"
+#if HAS_FP64
+#include "split.cl"
+#endif

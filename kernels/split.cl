@@ -1,0 +1,65 @@
+/*
+ * 1D grids, split into cell and fraction in the kernel (-D HAS_FP64=1).
+ *
+ * A 1D grid's per-sample lattice tables would be as large as the grid itself, and building
+ * them on the host would cost far more than the noise. Here sample i sits at
+ * origin + (start + i) * step, octave o at frequency[o] times that, and the kernel splits it
+ * in float64 with the host's very operations (pyperlin_cl/lattice.py: no contraction, an
+ * exact floor and modulo), so the values are bitwise those of the table path. The host uses
+ * it while every scaled coordinate stays below 2^51 in magnitude, where floor through a
+ * 64-bit integer is exact. modulus[o] is the octave's period, or 256 without one.
+ */
+
+#ifndef PYPERLIN_SPLIT_CL
+#define PYPERLIN_SPLIT_CL
+
+#include "points.cl"
+
+#if !REAL_DOUBLE
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#endif
+
+/* floor(c) for |c| < 2^52, through an integer conversion (floor() is a library call here,
+ * which would keep the loop over work-items from being vectorised). */
+INLINE double floor_small(double c)
+{
+    const double t = (double)(long)c;
+    return t > c ? t - 1.0 : t;
+}
+
+/* The packed cell and the fraction of sample `index` in the octave of frequency f and modulus m,
+ * with no contraction (the host's rounding, operation for operation). */
+INLINE int split_sample(double origin, double step, double index, int octave, double f, double m, double *fraction)
+{
+#pragma OPENCL FP_CONTRACT OFF
+    const double base = origin + index * step;
+    const double c = octave == 0 ? base : f * base;
+    const double cell = floor_small(c);
+    /* cell mod m in [0, m): for |cell| < 2^51 the quotient never rounds across an integer
+     * (its ulp is below 1/(2m)), and the product and difference are exact integers. */
+    const double x0 = cell - floor_small(cell / m) * m;
+    const double x1 = x0 + 1.0 == m ? 0.0 : x0 + 1.0;
+    *fraction = c - cell;
+    return ((int)x0 & 255) | (((int)x1 & 255) << 8);
+}
+
+__kernel void grid1_split(__global real *out, const long nx, const long start, const double origin,
+                          const double step, __global const double *frequency, __global const double *modulus,
+                          __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube,
+                          __global const real *weights)
+{
+    const long i = get_global_id(0);
+    if (i >= nx)
+        return;
+    const double index = (double)(start + i);
+    real acc = (real)0;
+#pragma unroll
+    for (int o = 0; o < OCTAVES; ++o) {
+        double fraction;
+        const int packed = split_sample(origin, step, index, o, frequency[o], modulus[o], &fraction);
+        acc += weights[o] * octave_value(point1(packed, (real)fraction, perm, grad, cube));
+    }
+    out[i] = acc;
+}
+
+#endif /* PYPERLIN_SPLIT_CL */
