@@ -12,7 +12,7 @@ shown alone, the other part of the variant held fixed:
   contours at 2.5) where clumps of high values show.
 
 plus the second derivative along a line crossing cell faces, value histograms of both
-gradient sets, and ``figures.md`` with the measured numbers (:mod:`pyperlin_cl.artefacts`).
+gradient sets, and ``figures.md`` with the measured numbers (:mod:`pyperlin_cl.study.artefacts`).
 The output depends only on the options and the device's arithmetic: same inputs, same bytes.
 """
 
@@ -24,18 +24,19 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from . import __version__
+from .. import __version__
+from ..io.atomic import atomic_path, check_writable
+from ..noise import Noise
+from ..variants import Variant
 from .artefacts import (LINE_Y, LINE_Z, JumpMeasurement, ValueStatistics, line_values, measurement_dtype,
                         second_derivative, second_derivative_jumps, value_statistics)
-from .atomic import atomic_path, check_writable
-from .noise import Noise
 from .preview import save_png
-from .variants import Variant
 
-CUBIC_FADE = Variant("cubic", "edges")
-QUINTIC_FADE = Variant("quintic", "edges")
-RANDOM_GRADIENTS = Variant("quintic", "random")
-EDGE_GRADIENTS = Variant("quintic", "edges")
+#: The variants compared: each change alone. Fade figures 1.1 / 1.2: CUBIC_EDGES vs
+#: QUINTIC_EDGES; gradient figures 1.3 / 1.4: QUINTIC_RANDOM vs QUINTIC_EDGES.
+CUBIC_EDGES = Variant("cubic", "edges")
+QUINTIC_EDGES = Variant("quintic", "edges")
+QUINTIC_RANDOM = Variant("quintic", "random")
 
 #: Cells across the fade images and the gradient images.
 FADE_CELLS = 4
@@ -242,12 +243,12 @@ def _markdown(m: Measurements, size: int) -> str:
 
 def measure(device=None) -> tuple[Measurements, dict[str, Noise]]:
     """The numbers of figures.md, and the noises the images are drawn from."""
-    probe = Noise(QUINTIC_FADE, device=device)
+    probe = Noise(QUINTIC_EDGES, device=device)
     dtype = measurement_dtype(probe.device)
-    fade_noises = [Noise(v, dtype=dtype, device=device) for v in (CUBIC_FADE, QUINTIC_FADE)]
+    fade_noises = [Noise(v, dtype=dtype, device=device) for v in (CUBIC_EDGES, QUINTIC_EDGES)]
     jumps = [second_derivative_jumps(n) for n in fade_noises]
     jumps_half = [second_derivative_jumps(n, samples_per_cell=512) for n in fade_noises]
-    gradient_noises = [Noise(v, dtype=dtype, device=device) for v in (RANDOM_GRADIENTS, EDGE_GRADIENTS)]
+    gradient_noises = [Noise(v, dtype=dtype, device=device) for v in (QUINTIC_RANDOM, QUINTIC_EDGES)]
     stats = [value_statistics(n) for n in gradient_noises]
     noises = {"fade_cubic": fade_noises[0], "fade_quintic": fade_noises[1],
               "gradients_random": gradient_noises[0], "gradients_edges": gradient_noises[1]}
@@ -259,7 +260,7 @@ def write_figures(folder: "str | Path", size: int = 384, device=None, force: boo
     folder = Path(folder)
     paths = {key: folder / name for key, name in FILES.items()}
     for path in paths.values():
-        check_writable(path, force)
+        check_writable(path, force, "force")
     m, noises = measure(device)
     save_png(_fade_figure(noises["fade_cubic"], "(1.1) cubic fade", size), paths["fade_cubic"])
     save_png(_fade_figure(noises["fade_quintic"], "(1.2) quintic fade", size), paths["fade_quintic"])
