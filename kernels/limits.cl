@@ -1,5 +1,6 @@
 /*
- * Machine limits for the benchmark (pyperlin_cl/bench.py), measured beside the noise kernels.
+ * Machine limits for the benchmark (pyperlin_cl/bench/measuring.py), measured beside the noise
+ * kernels.
  *
  *   store_only  writes one constant per work-item: the device's output-writing limit.
  *   fma_peak    runs FMA_CHAINS independent multiply-add chains (contracted to FMA) of FMA_STEPS steps per
