@@ -1,20 +1,17 @@
 /*
- * Machine limits for the benchmark (pyperlin_cl/bench.py), measured beside the noise kernels.
+ * Machine limits for the benchmark (pyperlin_cl/bench/measuring.py), measured beside the noise
+ * kernels.
  *
  *   store_only  writes one constant per work-item: the device's output-writing limit.
  *   fma_peak    runs FMA_CHAINS independent multiply-add chains (contracted to FMA) of FMA_STEPS steps per
  *               work-item (vectorised across work-items like the noise kernels): the
  *               device's FMA rate, counted as FMA_CHAINS * FMA_STEPS per work-item.
  *
- * Build options: -D REAL_DOUBLE=0|1, -D FMA_STEPS=n (FMA_CHAINS is fixed at 8 here).
+ * Build options: -D REAL_DOUBLE=0|1 (real.cl), -D FMA_STEPS=n (FMA_CHAINS is fixed at 8 here),
+ * -I <this folder>.
  */
 
-#if REAL_DOUBLE
-#pragma OPENCL EXTENSION cl_khr_fp64 : enable
-typedef double real;
-#else
-typedef float real;
-#endif
+#include "real.cl"
 
 __kernel void store_only(__global real *out, const real value)
 {

@@ -28,7 +28,7 @@ import pyopencl.array as cl_array
 from .. import clear_program_cache, describe, resolve_queue
 from ..noise import Noise
 from ..engine import GRID_IMPLS
-from ..engine.program import kernel_source_dir
+from ..engine.program import kernel_source_dir, program_source
 from .cases import PERIOD_CELLS, Case, counted_ops, grid_spacing
 
 
@@ -235,10 +235,10 @@ def measure_side_by_side(queue: cl.CommandQueue, shape: tuple[int, ...], octave_
 def measure_limits(queue: cl.CommandQueue, dtype: str, samples: int, repeats: int) -> dict:
     """Store-only kernel, numpy fill (warm and fresh) in Gsamples/s; FMA rate in G FMA/s."""
     np_dtype = np.dtype(dtype)
-    source = (kernel_source_dir() / "limits.cl").read_text()
+    source, include = program_source(kernel_source_dir(), "limits.cl")
     fma_steps = 128
     program = cl.Program(queue.context, source).build(
-        options=[f"-DREAL_DOUBLE={int(np_dtype == np.float64)}", f"-DFMA_STEPS={fma_steps}"])
+        options=[f"-DREAL_DOUBLE={int(np_dtype == np.float64)}", f"-DFMA_STEPS={fma_steps}", *include])
     store = cl.Kernel(program, "store_only")
     store.set_scalar_arg_dtypes([None, np_dtype.type])
     fma = cl.Kernel(program, "fma_peak")

@@ -67,18 +67,19 @@ class BuildOptions:
 _INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"[ \t]*$', re.MULTILINE)
 
 
-def program_source(folder: Path) -> tuple[str, list[str]]:
-    """The entry file's text and the build options that let the compiler find what it includes.
+def program_source(folder: Path, entry: str = KERNEL_FILE) -> tuple[str, list[str]]:
+    """The text of kernel file ``entry`` and the build options that let the compiler find what
+    it includes (pyopencl's binary cache follows ``-I`` to hash the included files too).
 
     ``-I folder`` where the path holds no white space. OpenCL compilers take the options as
     one string split at spaces, quotes not understood (PoCL's among them), so for a folder
     such as ``My Kernels`` the quoted includes are inlined here instead: the compiler sees
     the same text after preprocessing.
     """
-    entry = (folder / KERNEL_FILE).read_text()
+    text = (folder / entry).read_text()
     if not any(c.isspace() for c in str(folder)):
-        return entry, ["-I", str(folder)]
-    return inline_includes(entry, folder), []
+        return text, ["-I", str(folder)]
+    return inline_includes(text, folder), []
 
 
 def inline_includes(text: str, folder: Path, depth: int = 0) -> str:
