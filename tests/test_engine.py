@@ -120,7 +120,9 @@ def test_record_events_collects_every_launch_of_the_block(queue, impl):
     with noise.record_events() as events:
         noise.grid((4, 32, 16), step=0.1, out=device)
     assert len(events) == 1  # a device output is one launch, whatever the tile size
-    cl.wait_for_events(events)
+    assert device.events == events  # as pyopencl's own operations do: finish() waits for it
+    device.finish()
+    assert events[0].command_execution_status == cl.command_execution_status.COMPLETE
     assert device.get().tobytes() == tiled.tobytes()
 
 

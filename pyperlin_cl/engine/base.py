@@ -256,10 +256,14 @@ class Engine:
         return result
 
     def grid_on_device(self, shape: tuple[int, ...], origin, step, out=None) -> cl_array.Array:
-        """The whole grid into ``out`` (a ``pyopencl.array.Array``) or a new device array, in one launch."""
+        """The whole grid into ``out`` (a ``pyopencl.array.Array``) or a new device array, in one launch.
+
+        The kernel's event is added to the array, as pyopencl's own operations do, so
+        ``out.finish()`` waits for it and later operations on the array are ordered after it.
+        """
         out = self.device_output(shape, out)
         if out.size:
-            self.run_region(out.base_data, Region((0,) * len(shape), shape), origin, step)
+            out.add_event(self.run_region(out.base_data, Region((0,) * len(shape), shape), origin, step))
         return out
 
     def fill_host(self, result: np.ndarray, region: Region, origin, step) -> None:
