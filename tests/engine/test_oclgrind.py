@@ -27,7 +27,7 @@ from reference_values import reference_grid, reference_points
 
 pytestmark = pytest.mark.oclgrind
 
-WORKER = Path(__file__).with_name("oclgrind_worker.py")
+WORKER = Path(__file__).parents[1] / "oclgrind_worker.py"
 CHECKS = {"OCLGRIND_DATA_RACES": "1", "OCLGRIND_UNINITIALIZED": "1"}
 
 #: Build-option sets: one octave, and a periodic turbulence sum (other OCTAVES/TURBULENCE code).

@@ -221,7 +221,7 @@ STATUSES = {0: "done", cli.EXIT_FAILURE: "failed", cli.EXIT_USAGE: "bad usage", 
 
 
 def test_exit_statuses_are_documented():
-    docs = (Path(__file__).parents[1] / "docs" / "cli.md").read_text()
+    docs = (Path(__file__).parents[2] / "docs" / "cli.md").read_text()
     for where, text in (("pyperlin-cl --help", run("--help").stdout),
                         ("pyperlin-cl generate --help", run("generate", "--help").stdout), ("docs/cli.md", docs)):
         for status, meaning in STATUSES.items():
