@@ -82,7 +82,7 @@ def file_size_limit(limit: int) -> Callable[[], None]:
 def interrupted_folder_sync(monkeypatch, at: int) -> None:
     """Ctrl-C (KeyboardInterrupt) as the ``at``-th folder sync of an atomic write from now on
     returns: after that write's rename, so its file is complete under its final name."""
-    real = atomic._fsync_folder
+    real = atomic.fsync_folder
     syncs = [0]
 
     def sync(folder):
@@ -91,7 +91,7 @@ def interrupted_folder_sync(monkeypatch, at: int) -> None:
         if syncs[0] == at:
             raise KeyboardInterrupt
 
-    monkeypatch.setattr(atomic, "_fsync_folder", sync)
+    monkeypatch.setattr(atomic, "fsync_folder", sync)
 
 
 # --- signals to a running process --------------------------------------------------------------

@@ -15,7 +15,7 @@ import threading
 
 import pyopencl as cl
 
-from ..io.errors import IncompleteOutput
+from ..io.errors import IncompleteOutput, OutputBusy
 from .errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_USAGE, UsageError, option_message
 from .parsing import build_parser
 
@@ -42,7 +42,7 @@ def _run_command(args: argparse.Namespace) -> int:
         return args.run(args)
     except IncompleteOutput as error:
         return _fail(str(error), EXIT_INTERRUPTED if error.interrupted else EXIT_FAILURE)
-    except (UsageError, ValueError, TypeError, IndexError, FileExistsError, FileNotFoundError,
+    except (UsageError, OutputBusy, ValueError, TypeError, IndexError, FileExistsError, FileNotFoundError,
             IsADirectoryError, NotADirectoryError, PermissionError) as error:
         return _fail(str(error), EXIT_USAGE)
     except (MemoryError, RuntimeError, OSError, cl.Error) as error:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import secrets
 from pathlib import Path
 from typing import Iterator
@@ -34,7 +35,11 @@ def check_folder_writable(folder: Path) -> None:
         raise PermissionError(f"folder {folder} is not writable")
 
 
-def _temporary_name(final: Path) -> Path:
+#: The name :func:`temporary_name` gives; group 1 is the final name.
+_TEMPORARY = re.compile(r"\.(.+)\.[0-9a-f]{16}\.partial")
+
+
+def temporary_name(final: Path) -> Path:
     """A fresh name ``.<name>.<random>.partial`` beside ``final`` (64 random bits)."""
     return final.parent / f".{final.name}.{secrets.token_hex(8)}.partial"
 
@@ -45,7 +50,7 @@ def _create_exclusive(candidate: Path) -> None:
     os.close(os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
 
 
-def _fsync_folder(folder: Path) -> None:
+def fsync_folder(folder: Path) -> None:
     """Make a rename in ``folder`` durable (where the platform allows opening folders)."""
     try:
         handle = os.open(folder, os.O_RDONLY)
@@ -66,19 +71,19 @@ def atomic_path(path: "str | os.PathLike") -> Iterator[Path]:
     # The name is chosen before the file exists and the file is created inside the try: an
     # interruption (SIGINT, or SIGTERM turned into an exception) landing just after the
     # creation still removes it.
-    temporary = _temporary_name(final)
+    temporary = temporary_name(final)
     try:
         while True:
             try:
                 _create_exclusive(temporary)
                 break
             except FileExistsError:
-                temporary = _temporary_name(final)
+                temporary = temporary_name(final)
         yield temporary
         with open(temporary, "rb+") as handle:
             os.fsync(handle.fileno())
         os.replace(temporary, final)
-        _fsync_folder(final.parent)
+        fsync_folder(final.parent)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             temporary.unlink()
@@ -94,11 +99,33 @@ def partial_files(path: "str | os.PathLike") -> list[Path]:
 
 
 def remove_partial_files(path: "str | os.PathLike") -> int:
-    """Delete the leftovers :func:`partial_files` finds for ``path``; returns how many."""
+    """Delete the leftovers :func:`partial_files` finds for ``path``; returns how many.
+
+    Call it only while holding ``path``'s lock (:mod:`.locks`): then no live writer owns them.
+    """
+    return remove_files(partial_files(path))
+
+
+def temporaries_matching(folder: "str | os.PathLike", name: "re.Pattern[str]") -> list[Path]:
+    """Temporary files :func:`atomic_path` left in ``folder`` for any final name ``name`` matches
+    (such as every frame of a sequence)."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    found = []
+    for entry in folder.iterdir():
+        match = _TEMPORARY.fullmatch(entry.name)
+        if match and name.fullmatch(match.group(1)):
+            found.append(entry)
+    return sorted(found)
+
+
+def remove_files(paths) -> int:
+    """Delete ``paths`` (those already gone are skipped); returns how many were deleted."""
     removed = 0
-    for leftover in partial_files(path):
+    for path in paths:
         with contextlib.suppress(FileNotFoundError):
-            leftover.unlink()
+            Path(path).unlink()
             removed += 1
     return removed
 

@@ -1,4 +1,4 @@
-"""The error a writer raises when it stops before its output is complete."""
+"""The errors a writer raises of its own: its output is incomplete, or another run is writing it."""
 
 from __future__ import annotations
 
@@ -13,3 +13,7 @@ class IncompleteOutput(Exception):
     def __init__(self, message: str, interrupted: bool) -> None:
         super().__init__(message)
         self.interrupted = interrupted
+
+
+class OutputBusy(Exception):
+    """Another run holds the lock of this output (:mod:`pyperlin_cl.io.locks`); nothing was touched."""
