@@ -145,7 +145,7 @@ def _bad_inputs(tmp: Path):
         (g + ["--dtype", "float64", "--output", "f.####.exr"], "EXR stores 16- or 32-bit floats"),
         (g + ["--half", "--output", "v.npy"], "--half does not apply to npy"),
         (g + ["--resume", "--force", "--output", "v.npy"], "either --resume or --force"),
-        (g + ["--resume", "--output", "exists.npy"], "--resume: exists.npy is not a complete .npy file"),
+        (g + ["--resume", "--output", "exists.npy"], "--resume: exists.npy has no record of the parameters"),
         (g + ["--resume", "--output", "frames"], "expected vol.npy"),
         (g + ["--resume", "--multipart", "--output", "v.exr"], "--resume applies to slice sequences"),
         (g + ["--compression", "jpeg", "--output", "f.####.exr"], "--compression"),
@@ -221,11 +221,11 @@ def test_resume_with_nothing_missing(tmp_path):
 
 
 @pytest.mark.parametrize("change, words", [
-    (("--seed", "5"), "was written with other noise or grid parameters"),
-    (("--origin", "1/32"), "was written with other noise or grid parameters"),
-    (("--octaves", "2"), "was written with other noise or grid parameters"),
-    (("--dtype", "float64"), "holds a 5x6x7 float32 array, this run writes 5x6x7 float64"),
-    (("--shape", "5", "6", "8"), "holds a 5x6x7 float32 array, this run writes 5x6x8 float32"),
+    (("--seed", "5"), "was written with noise --seed 4, this run has --seed 5"),
+    (("--origin", "1/32"), "was written with origin [0.0, 0.0, 0.0], this run has [0.03125, 0.03125, 0.03125]"),
+    (("--octaves", "2"), "was written with noise --octaves 3, this run has --octaves 2"),
+    (("--dtype", "float64"), "was written with dtype float32, this run has float64"),
+    (("--shape", "5", "6", "8"), "was written with shape [5, 6, 7], this run has [5, 6, 8]"),
 ], ids=("seed", "origin", "octaves", "dtype", "shape"))
 def test_npy_resume_keeps_the_complete_file_and_refuses_another(tmp_path, change, words):
     target = tmp_path / "v.npy"
@@ -235,8 +235,8 @@ def test_npy_resume_keeps_the_complete_file_and_refuses_another(tmp_path, change
     leftover = tmp_path / ".v.npy.0123abcd.partial"     # what a killed run leaves
     leftover.write_bytes(b"torn")
     done = run("generate", *options, "--resume", "--output", target)
-    assert done.stdout == f"nothing to write: {target} is complete (5x6x7 float32; its corner and centre " \
-                          "samples equal this run's)\n"
+    assert done.stdout == f"nothing to write: {target} is complete (5x6x7 float32; v.npy.json holds this run's " \
+                          "parameters and the checksums of its 5 slabs, which its data matches)\n"
     assert not leftover.exists()
     done = run("generate", *options, *change, "--resume", "--output", target, check_status=2)
     (line,) = done.stderr.splitlines()

@@ -23,7 +23,9 @@ import pyperlin_cl as pn
 from pyperlin_cl import cli, regions
 from pyperlin_cl.io import exr
 from pyperlin_cl.io import zarr as zarr_io
+from pyperlin_cl.io import npy_records
 from pyperlin_cl.io.atomic import partial_files
+from pyperlin_cl.io.locks import lock_path
 from pyperlin_cl.io.frames import FramePattern
 
 from cli_process import run, start
@@ -46,7 +48,6 @@ class ExrSequence:
     """EXR frames n.0001.exr ... (frame f is z slice f - 1); progress is frames on disk."""
 
     name, options, units = "n.####.exr", (), SHAPE[0]
-    accumulates = True          # a resumed run keeps what killed runs wrote
     resumed = "wrote {todo} of {units} frames"      # what the finishing --resume says
 
     def __init__(self, folder: Path) -> None:
@@ -57,11 +58,20 @@ class ExrSequence:
         """Units a resumed run keeps."""
         return len(self.pattern.existing_frames())
 
+    def written(self) -> int:
+        """Units on disk before a run starts: its kill point lies beyond them."""
+        return self.kept()
+
     def reached(self, target: int, before: set) -> bool:
         return len(self.pattern.existing_frames()) >= target
 
     def leftovers(self) -> list[Path]:
+        """Temporary files (a killed run's, or one in progress)."""
         return [p for p in self.output.parent.iterdir() if p.suffix == ".partial"]
+
+    def stale(self) -> list[Path]:
+        """What a run that caught its signal must not leave: temporary files no resume uses."""
+        return self.leftovers()
 
     def check(self, expected: np.ndarray) -> None:
         frames = self.pattern.existing_frames()
@@ -69,7 +79,7 @@ class ExrSequence:
         for frame in frames:
             (part,) = exr.read_parts(self.pattern.path(frame))
             np.testing.assert_array_equal(part.pixels, expected[frame - 1])
-        names = {self.pattern.path(f).name for f in frames}
+        names = {self.pattern.path(f).name for f in frames} | {lock_path(self.output).name}
         assert all(p.name in names or p.suffix == ".partial" for p in self.output.parent.iterdir())
 
     def complete(self) -> bool:
@@ -80,32 +90,65 @@ class ExrSequence:
 
 
 class NpyFile(ExrSequence):
-    """One .npy, written through a memory-mapped temporary file; progress is slices in that file.
+    """One .npy, written slice by slice into a temporary file; progress is slices in that file.
 
-    Nothing of a killed run is kept: ``--resume`` starts it again.
+    An interrupted run keeps its temporary file and the record of the slices done in it
+    (``.v.npy.partial.json``); ``--resume`` keeps the slices whose data has the recorded
+    checksums and computes the others.
     """
 
-    name, accumulates, resumed = "v.npy", False, "wrote {output} (48x256x256 float32"
+    name, resumed = "v.npy", "wrote {output} (48x256x256 float32"
+
+    def _record(self):
+        return npy_records.read_record(npy_records.partial_record_path(self.output))
 
     def kept(self) -> int:
-        return 0
+        record = self._record()
+        if record is None or record.data is None or not (self.output.parent / record.data).exists():
+            return 0
+        good, _ = npy_records.verify(self.output.parent / record.data, record)
+        return len(good)
+
+    def written(self) -> int:
+        """Slices with values in the temporary file a resume continues (recorded or not: a run killed
+        between two records wrote more than it recorded), so that a kill point lies beyond them."""
+        record = self._record()
+        if record is None or record.data is None or not (self.output.parent / record.data).exists():
+            return 0
+        stored = np.load(self.output.parent / record.data, mmap_mode="r")
+        filled = [bool(np.any(stored[k])) for k in range(len(stored))]
+        return len(filled) - filled[::-1].index(True) if any(filled) else 0
 
     def reached(self, target: int, before: set) -> bool:
-        """Slice ``target - 1`` of this run's temporary file holds values (slices are written in order)."""
-        for temporary in set(partial_files(self.output)) - before:
+        """Slice ``target - 1`` of a temporary file holds values (slices are written in order)."""
+        for temporary in partial_files(self.output):
             try:
-                return bool(np.any(np.load(temporary, mmap_mode="r")[target - 1]))
+                if np.any(np.load(temporary, mmap_mode="r")[target - 1]):
+                    return True
             except (ValueError, OSError, EOFError):   # the header is not written yet, or renamed meanwhile
-                return False
+                pass
         return False
 
     def leftovers(self) -> list[Path]:
         return partial_files(self.output)
 
+    def stale(self) -> list[Path]:
+        record = self._record()
+        kept = None if record is None or record.data is None else self.output.parent / record.data
+        return [p for p in self.leftovers() if p != kept]
+
     def check(self, expected: np.ndarray) -> None:
         if self.output.exists():                               # only ever the whole grid
             np.testing.assert_array_equal(np.load(self.output), expected)
-        assert all(p == self.output or p.suffix == ".partial" for p in self.output.parent.iterdir())
+        record = self._record()
+        if record is not None and record.data is not None:     # the slices it records, where they verify
+            good, _ = npy_records.verify(self.output.parent / record.data, record)
+            stored = np.load(self.output.parent / record.data, mmap_mode="r")
+            for index in good:
+                np.testing.assert_array_equal(stored[index], expected[index])
+        allowed = {self.output, npy_records.final_record_path(self.output),
+                   npy_records.partial_record_path(self.output), lock_path(self.output)}
+        assert all(p in allowed or p.suffix == ".partial" for p in self.output.parent.iterdir())
 
     def complete(self) -> bool:
         return self.output.exists()
@@ -179,10 +222,10 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
     points, delays = np.random.default_rng([SEED, number]).spawn(2)
     landed = []
     for kill, how in enumerate(KILLS):
-        kept = killed.kept()
+        floor = killed.written()
         # a point in the first part of what is left, so that later kills in the chain still land mid-run
-        span = max(1, (killed.units - kept) // (2 * (len(KILLS) - kill))) if kind.accumulates else killed.units // 2
-        target = kept + 1 + int(points.integers(0, span))
+        span = max(1, (killed.units - floor) // (2 * (len(KILLS) - kill)))
+        target = floor + 1 + int(points.integers(0, span))
         before = set(killed.leftovers())
         process = start("generate", *_generate(killed, *(("--resume",) if kill else ())))
         # the kill lands a random part of a unit after the target-th one is seen, anywhere in
@@ -197,13 +240,15 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
             assert status == cli.EXIT_INTERRUPTED, stderr
             (line,) = stderr.splitlines()
             assert line.startswith("pyperlin-cl: error: interrupted") and "rerun" in line, line
-            assert not killed.leftovers()                      # a signal it can catch: temporary files removed
+            assert not killed.stale()                          # a signal it can catch: no stale temporary file
         assert not killed.complete(), landed
         killed.check(expected)
 
     kept = killed.kept()
     done = run("generate", *_generate(killed, "--resume"))
     assert kind.resumed.format(todo=kind.units - kept, units=kind.units, output=killed.output) in done.stdout
+    if kind is NpyFile and kept:                                   # the slices kept were not computed again
+        assert f"{kind.units - kept} of {kind.units} slabs this run, {kept} kept" in done.stdout
     assert not killed.leftovers()
     assert killed.complete()
     resumed, fresh = killed.files(), clean.files()
@@ -212,6 +257,7 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
         assert resumed[name] == fresh[name], (name, landed)
     if kind is not NpyFile:                                        # EXR frames and Zarr chunks: only the rest
         assert killed.kept() == kind.units
+    assert not lock_path(killed.output).exists()
 
 
 # --- exit statuses ------------------------------------------------------------------------------
@@ -251,7 +297,12 @@ def test_exit_status(tmp_path, status):
     assert done.returncode == status, done.stderr
     (line,) = done.stderr.splitlines()
     assert line.startswith("pyperlin-cl: error: ") and expected in line, line
-    assert not list(tmp_path.iterdir())                        # nothing left, not even a temporary file
+    if status == cli.EXIT_INTERRUPTED:      # nothing under the final name; the slices done, kept for --resume
+        (temporary,) = partial_files(output)
+        assert sorted(tmp_path.iterdir()) == sorted([temporary, npy_records.partial_record_path(output)])
+        assert f"kept in {temporary.name}" in line and "--resume" in line, line
+    else:
+        assert not list(tmp_path.iterdir())                    # nothing left, not even a temporary file
 
 
 def test_signal_after_the_command_returned_is_one_line_and_status_130(tmp_path, monkeypatch, capsys):
@@ -286,7 +337,7 @@ def test_npy_interrupted_after_its_rename_says_it_is_complete(tmp_path, monkeypa
     (line,) = capsys.readouterr().err.splitlines()
     assert line.startswith("pyperlin-cl: error: interrupted after ") and f"{output} was complete" in line, line
     np.testing.assert_array_equal(np.load(output), pn.Noise().grid((3, 8, 8), step=STEP))
-    assert sorted(tmp_path.iterdir()) == [output]
+    assert sorted(tmp_path.iterdir()) == [output, npy_records.final_record_path(output)]
 
 
 def test_sequence_interrupted_after_its_last_rename_says_it_is_complete(tmp_path, monkeypatch, capsys):
@@ -328,8 +379,10 @@ def test_device_failure_mid_run_exits_1_and_resume_finishes(tmp_path, monkeypatc
     assert line.startswith("pyperlin-cl: error: ") and "OUT_OF_RESOURCES" in line, line
     expected = pn.Noise().grid((6, 16, 16), step=STEP)
     left = sorted(p.name for p in tmp_path.iterdir())
-    if output == "v.npy":
-        assert left == [] and "v.npy was not written" in line
+    if output == "v.npy":       # nothing under the final name; the 3 slices done are kept for --resume
+        (temporary,) = partial_files(tmp_path / output)
+        assert left == sorted([temporary.name, ".v.npy.partial.json"]) and "v.npy was not written" in line
+        assert "the 3 of 6 slabs done are kept" in line and "--resume" in line, line
     elif output == "v.zarr":
         store = ZarrStore(tmp_path)
         store.check(expected)

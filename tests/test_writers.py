@@ -14,9 +14,12 @@ import pyperlin_cl as pn
 from pyperlin_cl import cli
 from pyperlin_cl.cli.errors import option_message
 from pyperlin_cl.io import exr, npy
+from pyperlin_cl.io.atomic import partial_files
 from pyperlin_cl.io.errors import IncompleteOutput
 from pyperlin_cl.io.frames import FramePattern
 from pyperlin_cl.io.slices import AXES, array_axis
+
+from faults import failing_launch
 
 SHAPE = (5, 6, 7)                       # nz, ny, nx
 ORIGIN = (0.3, -7.1, 1000.0)            # x, y, z: sums that round differently from a shifted origin
@@ -47,7 +50,8 @@ def test_npy_write_equals_grid_and_resume_keeps_it(tmp_path, noise, whole):
     kept = npy.write(path, noise, SHAPE, ORIGIN, STEP, resume=True, progress=False)
     assert kept.samples == 0 and "is complete" in kept.description
     assert not leftover.exists() and (path.stat().st_mtime_ns, path.read_bytes()) == before
-    with pytest.raises(ValueError, match=r"^resume=True: .* other noise or grid parameters.*overwrite=True"):
+    with pytest.raises(ValueError, match=r"^resume=True: .* was written with noise seed=9, this run has seed=10; "
+                                         "use overwrite=True"):
         npy.write(path, pn.Noise("original", seed=10, octaves=2), SHAPE, ORIGIN, STEP, resume=True)
     assert path.read_bytes() == before[1]
 
@@ -78,7 +82,9 @@ def test_npy_errors_name_the_parameters(tmp_path, noise):
     assert path.read_bytes() == b"old" and sorted(p.name for p in tmp_path.iterdir()) == ["v.npy"]
 
 
-def test_npy_interrupted_leaves_nothing_and_says_so(tmp_path, noise, monkeypatch):
+def test_npy_interrupted_keeps_its_slabs_and_resume_finishes_them(tmp_path, noise, whole, monkeypatch):
+    """An interrupt after 2 of 5 slices: nothing under the final name; the 2 slices stay in the
+    temporary file with their record, and resume=True computes only the other 3."""
     real = pn.Noise.grid_region
     calls = []
 
@@ -89,10 +95,31 @@ def test_npy_interrupted_leaves_nothing_and_says_so(tmp_path, noise, monkeypatch
         return real(self, *args, **kwargs)
 
     monkeypatch.setattr(pn.Noise, "grid_region", interrupted)
-    with pytest.raises(IncompleteOutput, match="was not written") as info:
-        npy.write(tmp_path / "v.npy", noise, SHAPE, ORIGIN, STEP, progress=False)
+    path = tmp_path / "v.npy"
+    with pytest.raises(IncompleteOutput, match="was not written .*the 2 of 5 slabs done are kept in ") as info:
+        npy.write(path, noise, SHAPE, ORIGIN, STEP, progress=False)
     assert info.value.interrupted and len(calls) == 3
-    assert list(tmp_path.iterdir()) == []
+    (temporary,) = partial_files(path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([temporary.name, ".v.npy.partial.json"])
+    monkeypatch.setattr(pn.Noise, "grid_region", lambda self, *a, **k: calls.append(1) or real(self, *a, **k))
+    calls.clear()
+    written = npy.write(path, noise, SHAPE, ORIGIN, STEP, resume=True, progress=False)
+    assert len(calls) == 3 and "3 of 5 slabs this run, 2 kept" in written.description
+    np.testing.assert_array_equal(np.load(path), whole, strict=True)
+    assert (written.values.low, written.values.high) == (float(whole.min()), float(whole.max()))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["v.npy", "v.npy.json"]
+
+
+def test_npy_run_without_resume_removes_what_an_interrupted_run_kept(tmp_path, noise, whole, monkeypatch):
+    failing_launch(monkeypatch, at=3, error=KeyboardInterrupt)
+    path = tmp_path / "v.npy"
+    with pytest.raises(IncompleteOutput):
+        npy.write(path, noise, SHAPE, ORIGIN, STEP, progress=False)
+    monkeypatch.undo()
+    assert partial_files(path)
+    npy.write(path, noise, SHAPE, ORIGIN, STEP, progress=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["v.npy", "v.npy.json"]
+    np.testing.assert_array_equal(np.load(path), whole, strict=True)
 
 
 # --- EXR ------------------------------------------------------------------------------------------

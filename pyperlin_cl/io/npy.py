@@ -1,29 +1,42 @@
-"""The ``.npy`` writer: one file, through a memory map (volumes larger than memory work), atomic, resumable.
+"""The ``.npy`` writer: one file, written slab by slab (volumes larger than memory work), atomic, resumable.
 
-A 3D grid is computed one z slab (:func:`pyperlin_cl.regions.slabs`) at a time straight
-into the map of a temporary file, which is renamed to the final name only when complete
-(:mod:`pyperlin_cl.io.atomic`); 1D and 2D grids in one call. So a file under its name is
-always whole, and resuming keeps one that is there once :func:`mismatch` finds it is this
-grid (no record of the parameters is kept beside it: a few recomputed samples tell).
+The grid is computed one slab at a time (:class:`~.npy_records.Layout`: z slices of a 3D
+grid, or contiguous runs of at most 16 MiB) and written with ``os.pwrite`` into a
+temporary file whose space was reserved first (:mod:`.space`), so a full disk is an error
+before any noise is computed, never a crash. The file is renamed to its final name only
+when complete (as :mod:`.atomic` does). Beside it, ``<name>.json``
+(:mod:`.npy_records`) records the parameters and the CRC-32 of every slab; while it is
+being written, ``.<name>.partial.json`` records the slabs done so far. ``resume=True``
+keeps a complete file only if that record holds exactly this run's parameters and the
+file's data has its checksums, and finishes an interrupted temporary file, keeping the
+slabs whose data has the checksums recorded. The output's lock (:mod:`.locks`) is held
+for the run: one writer at a time, and whatever temporary files it finds are stale.
 """
 
 from __future__ import annotations
 
-import itertools
+import io
+import math
 import os
+import time
 from pathlib import Path
 
 import numpy as np
 
 from .. import checks
 from ..noise import Noise
-from ..regions import slabs
-from .atomic import atomic_path, check_folder_writable, check_writable, remove_partial_files
+from . import atomic, locks, space
+from .atomic import check_folder_writable, check_writable
 from .errors import IncompleteOutput
+from .npy_records import (Layout, Record, crc, final_record_path, partial_record_path, read_record,
+                          record_temporaries, verify, write_record)
 from .progress import progress_bar
-from .summary import ValueRange, Written
+from .summary import ValueRange, Written, human_bytes
 
-__all__ = ["write", "check", "mismatch", "probe_indices"]
+__all__ = ["write", "check", "RECORD_SECONDS"]
+
+#: How often (seconds) a run writes down the slabs it has done, for a resume after a kill.
+RECORD_SECONDS = 1.0
 
 
 def _dims(shape) -> str:
@@ -54,52 +67,209 @@ def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, 
     """Write ``noise.grid(shape, origin, step)`` to the ``.npy`` file ``path``, bitwise equal to it.
 
     An existing file is refused unless ``overwrite`` (it stays until the new one is complete)
-    or ``resume``: then a file there is kept if :func:`mismatch` finds it is this grid (a
-    ValueError otherwise), and written if missing; temporary files of a killed run are
-    removed. ``progress``: a bar of z slices on stderr (on a terminal). A run stopped by an
-    interrupt or a failure raises :class:`IncompleteOutput` saying what is on disk.
+    or ``resume``: then a file there is kept if its record (``<name>.json``) holds this run's
+    parameters and its data has the recorded checksums (a ValueError otherwise), and an
+    interrupted run's temporary file is finished, keeping the slabs that verify.
+    ``progress``: a bar of slabs on stderr (on a terminal). Another run writing ``path``
+    raises :class:`~.errors.OutputBusy`; a run stopped by an interrupt or a failure raises
+    :class:`IncompleteOutput` saying what is on disk.
     """
     check(path, shape, noise.dtype, resume=resume, overwrite=overwrite)
     shape, origin, step = noise.check_grid(shape, origin, step)
     output = Path(path)
-    if resume:
-        remove_partial_files(output)
-        if output.exists():
-            problem = mismatch(output, noise, shape, origin, step)
-            if problem:
-                raise ValueError(f"resume=True: {output} {problem}; use overwrite=True to rewrite it")
-            return Written(f"{output} is complete ({_dims(shape)} {noise.dtype.name}; its corner and centre "
-                           "samples equal this run's)", 0, 0)
-    values = ValueRange()
+    with locks.hold(output):
+        check(path, shape, noise.dtype, resume=resume, overwrite=overwrite)   # again, now that no one else writes
+        header = _header(shape, noise.dtype)
+        record = Record.new(noise.parameters(), shape, origin, step, Layout.make(shape, noise.dtype, len(header)))
+        if resume and output.exists():
+            return _keep(output, record, noise)
+        partial = _resumable(output, record) if resume else None
+        _remove_stale(output, keep=partial)
+        return _write_file(output, noise, origin, step, record, header, partial, progress)
+
+
+def _header(shape, dtype: np.dtype) -> bytes:
+    """The ``.npy`` header (format 1.0, as ``numpy.save`` writes it) of a C-ordered array."""
+    buffer = io.BytesIO()
+    np.lib.format.write_array_header_1_0(buffer, {"descr": np.lib.format.dtype_to_descr(dtype),
+                                                  "fortran_order": False, "shape": tuple(shape)})
+    return buffer.getvalue()
+
+
+# --- what an earlier run left -----------------------------------------------------------------
+
+def _remove_stale(output: Path, keep: Path | None) -> None:
+    """Delete the temporary files and records of runs no longer alive (the lock is ours), except ``keep``."""
+    stale = [p for p in atomic.partial_files(output) if p != keep] + record_temporaries(output)
+    if keep is None:
+        stale.append(partial_record_path(output))
+    atomic.remove_files(stale)
+
+
+def _keep(output: Path, record: Record, noise: Noise) -> Written:
+    """Resume over a file that exists: it stays only if its record and checksums say it is this run's."""
+    final = final_record_path(output)
+    stored = read_record(final)
+    if stored is None:
+        problem = f"has no record of the parameters it was written with ({final.name} is missing or unreadable)"
+    else:
+        problem = record.difference(stored)
+        problem = None if problem is None else f"was written with {problem}"
+    if problem is None:
+        good, damage = verify(output, stored)
+        if damage is None and not stored.complete:
+            damage = "is not complete according to its record"
+        if damage is not None:
+            raise ValueError(f"resume=True: {output} {damage} (it was changed or damaged after it was written); "
+                             "use overwrite=True to rewrite it")
+    elif not _recover_record(output, record):
+        raise ValueError(f"resume=True: {output} {problem}; use overwrite=True to rewrite it")
+    _remove_stale(output, keep=None)
+    return Written(f"{output} is complete ({_dims(record.layout.shape)} {noise.dtype.name}; {final.name} holds "
+                   f"this run's parameters and the checksums of its {record.layout.count} slabs, which its data "
+                   "matches)", 0, 0)
+
+
+def _recover_record(output: Path, record: Record) -> bool:
+    """A run stopped after renaming its complete file and before writing ``<name>.json``: its
+    partial record still holds this run's parameters and every checksum. Write the final record
+    from it when the file matches; False when there is no such record or the file does not match."""
+    found = read_record(partial_record_path(output))
+    if found is None or not found.complete or record.difference(found) is not None:
+        return False
+    good, damage = verify(output, found)
+    if damage is not None or len(good) != found.layout.count:
+        return False
+    found.data = None
+    write_record(final_record_path(output), found, durable=True)
+    partial_record_path(output).unlink(missing_ok=True)
+    atomic.fsync_folder(output.parent)
+    return True
+
+
+def _resumable(output: Path, record: Record) -> Path | None:
+    """The temporary file of an interrupted run of this grid that ``record`` can continue, with the
+    checksums of its slabs that verify copied into ``record``; None when there is none."""
+    found = read_record(partial_record_path(output))
+    if found is None or found.data is None or record.difference(found) is not None:
+        return None
+    data = output.parent / found.data
+    if data not in atomic.partial_files(output):
+        return None
+    good, _ = verify(data, found)
+    if not good:
+        return None
+    for index in good:
+        record.checksums[index] = found.checksums[index]
+    return data
+
+
+# --- writing ------------------------------------------------------------------------------------
+
+def _write_file(output: Path, noise: Noise, origin, step, record: Record, header: bytes, partial: Path | None,
+                progress: bool) -> Written:
+    layout = record.layout
     replaced = output.exists()           # when overwriting: the file there before stays until the rename
-    written_inode = None
+    kept = record.done
+    values = ValueRange()
+    temporary, handle, inode = partial, None, None
     try:
-        with atomic_path(output) as temporary:
-            written_inode = os.stat(temporary).st_ino
-            volume = np.lib.format.open_memmap(temporary, mode="w+", dtype=noise.dtype, shape=shape)
-            if len(shape) == 3:
-                with progress_bar(shape[0], "slice", not progress, output.name) as bar:
-                    for region in slabs(shape, axis=0):
-                        slab = volume[region.slices]
-                        noise.grid_region(shape, region.slices, origin, step, out=slab)
-                        values.update(slab)
-                        bar.update(1)
-            else:
-                noise.grid(shape, origin=origin, step=step, out=volume)
-                values.update(volume)
-            volume.flush()
-            del volume
+        if temporary is None:
+            # The name is chosen first and the file created inside the try: an interrupt landing
+            # just after the creation still removes it.
+            temporary = atomic.temporary_name(output)
+            handle = os.open(temporary, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o666)
+            space.write_at(handle, header, 0)
+            os.ftruncate(handle, layout.offset + layout.nbytes)
+        else:
+            handle = os.open(temporary, os.O_RDWR)
+            _values_of_kept(temporary, record, values)
+        inode = os.fstat(handle).st_ino
+        record.data = temporary.name
+        space.reserve(handle, 0, layout.offset + layout.nbytes)
+        write_record(partial_record_path(output), record)
+        computed = _fill(handle, noise, origin, step, record, values, output, progress)
+        os.fsync(handle)
+        write_record(partial_record_path(output), record)     # complete: what recovers a stop after the rename
+        os.close(handle)
+        handle = None
+        os.replace(temporary, output)
+        done = Record(record.grid, layout, record.checksums)
+        write_record(final_record_path(output), done, durable=True)
+        partial_record_path(output).unlink(missing_ok=True)
+        atomic.fsync_folder(output.parent)
     except (KeyboardInterrupt, OSError, MemoryError, RuntimeError) as error:   # after the checks: a fault
-        interrupted = isinstance(error, KeyboardInterrupt)
-        stopped = "interrupted" if interrupted else f"failed ({error})"
-        if _holds_file(output, written_inode):       # the fault came after the rename (syncing the folder)
-            raise IncompleteOutput(f"{stopped} after {output} was complete under its name; rerun with "
-                                   "resume=True to check it", interrupted=interrupted) from error
-        left = "the file there before is unchanged" if replaced else "no file is left under that name"
-        raise IncompleteOutput(f"{stopped}: {output} was not written ({left}); rerun to write it",
-                               interrupted=interrupted) from error
-    return Written(f"{output} ({_dims(shape)} {noise.dtype.name}, {noise.variant.name})",
-                   output.stat().st_size, int(np.prod(shape)), values)
+        if handle is not None:
+            os.close(handle)
+        raise _stopped(error, output, temporary, inode, record, replaced) from error
+    this_run = "" if not kept else (f", {layout.count - kept} of {layout.count} slabs this run, {kept} kept "
+                                    "from an interrupted run")
+    return Written(f"{output} ({_dims(layout.shape)} {noise.dtype.name}, {noise.variant.name}{this_run})",
+                   output.stat().st_size, computed, values)
+
+
+def _values_of_kept(temporary: Path, record: Record, values: ValueRange) -> None:
+    """Fold the kept slabs of ``temporary`` into ``values`` (the summary's range covers the whole file)."""
+    stored = np.load(temporary, mmap_mode="r", allow_pickle=False).reshape(-1)
+    layout = record.layout
+    for index, slab in enumerate(layout.slabs()):
+        if record.checksums[index] is not None:
+            start = (layout.byte_offset(slab) - layout.offset) // layout.dtype.itemsize
+            values.update(np.asarray(stored[start:start + slab.size]))
+    del stored
+
+
+def _fill(handle: int, noise: Noise, origin, step, record: Record, values: ValueRange, output: Path,
+          progress: bool) -> int:
+    """Compute and write every slab ``record`` has no checksum for, recording them as they are done;
+    returns how many samples were computed."""
+    layout = record.layout
+    buffer = np.empty(math.prod(layout.block), dtype=layout.dtype)
+    unit = "slice" if len(layout.shape) == 3 and layout.block[1:] == layout.shape[1:] else "slab"
+    recorded, computed = time.monotonic(), 0
+    with progress_bar(layout.count - record.done, unit, not progress, output.name) as bar:
+        for index, slab in enumerate(layout.slabs()):
+            if record.checksums[index] is not None:
+                continue
+            block = buffer[:slab.size].reshape(slab.shape)
+            noise.grid_region(layout.shape, slab.slices, origin, step, out=block)
+            checksum = crc(block)
+            space.write_at(handle, block, layout.byte_offset(slab))
+            record.checksums[index] = checksum
+            values.update(block)
+            computed += slab.size
+            bar.update(1)
+            if time.monotonic() - recorded >= RECORD_SECONDS:
+                write_record(partial_record_path(output), record)
+                recorded = time.monotonic()
+    return computed
+
+
+def _stopped(error: BaseException, output: Path, temporary: Path | None, inode: int | None, record: Record,
+             replaced: bool) -> IncompleteOutput:
+    """The error for a run stopped by ``error``; keeps or removes its temporary file first."""
+    interrupted = isinstance(error, KeyboardInterrupt)
+    stopped = "interrupted" if interrupted else f"failed ({error})"
+    if _holds_file(output, inode):       # the fault came after the rename (writing the record, syncing the folder)
+        return IncompleteOutput(f"{stopped} after {output} was complete under its name; rerun with resume=True "
+                                "to check it", interrupted=interrupted)
+    left = "the file there before is unchanged" if replaced else "no file is left under that name"
+    # Slices done are kept for resume=True, which continues them only where no file is in the way
+    # (it never replaces a file it cannot tell is this run's): not when a file was being replaced.
+    if temporary is not None and record.done and not replaced:
+        try:
+            write_record(partial_record_path(output), record)
+        except BaseException:
+            pass
+        else:
+            size = human_bytes(temporary.stat().st_size) if temporary.exists() else "?"
+            return IncompleteOutput(
+                f"{stopped}: {output} was not written ({left}); the {record.done} of {record.layout.count} slabs "
+                f"done are kept in {temporary.name} ({size}): rerun with resume=True to finish it (a run without "
+                "resume=True removes it)", interrupted=interrupted)
+    atomic.remove_files([p for p in (temporary, partial_record_path(output)) if p is not None])
+    return IncompleteOutput(f"{stopped}: {output} was not written ({left}); rerun to write it",
+                            interrupted=interrupted)
 
 
 def _holds_file(path: Path, inode: int | None) -> bool:
@@ -108,30 +278,3 @@ def _holds_file(path: Path, inode: int | None) -> bool:
         return inode is not None and os.stat(path).st_ino == inode
     except OSError:
         return False
-
-
-def probe_indices(shape) -> list[tuple[int, ...]]:
-    """The grid's corners and centre: the samples :func:`mismatch` recomputes."""
-    corners = itertools.product(*[sorted({0, n - 1}) for n in shape])
-    return sorted(set(corners) | {tuple(n // 2 for n in shape)})
-
-
-def mismatch(path: "str | os.PathLike", noise: Noise, shape, origin, step) -> str | None:
-    """Why the ``.npy`` at ``path`` is not this grid (None when it is).
-
-    The header must give the shape and dtype, and the samples at :func:`probe_indices`
-    must equal, bit for bit, those :meth:`Noise.grid_region` computes now: a few tiny grids
-    tell other noise or another grid apart.
-    """
-    try:
-        stored = np.load(path, mmap_mode="r", allow_pickle=False)
-    except (ValueError, OSError, EOFError) as error:
-        return f"is not a complete .npy file ({error})"
-    if stored.shape != tuple(shape) or stored.dtype != noise.dtype:
-        return (f"holds a {_dims(stored.shape)} {stored.dtype} array, this run writes "
-                f"{_dims(shape)} {noise.dtype.name}")
-    for index in probe_indices(shape):
-        region = tuple(slice(i, i + 1) for i in index)
-        if stored[region].tobytes() != noise.grid_region(tuple(shape), region, origin, step).tobytes():
-            return f"was written with other noise or grid parameters (sample {list(index)} differs)"
-    return None

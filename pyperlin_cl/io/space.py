@@ -1,0 +1,59 @@
+"""Disk space: reserving it before a long write, and telling a full disk from other failures.
+
+A file written a block at a time fails where the disk fills, after the work before it was
+done. :func:`reserve` asks the file system for all of a file's blocks at once
+(``posix_fallocate``), so a write that cannot fit fails before any noise is computed. Where
+the file system cannot reserve (``EOPNOTSUPP``, or no ``posix_fallocate`` at all), nothing
+is reserved and the writes themselves report the full disk: the writers here write with
+``os.pwrite``, never through a memory map, whose faults on a full disk kill the process
+(SIGBUS) instead of raising an error.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+
+__all__ = ["reserve", "write_at", "is_disk_full", "DISK_FULL"]
+
+#: errno values that mean "no room for this file": a full disk, a quota, a file-size limit.
+DISK_FULL = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG})
+#: posix_fallocate answers for a file system that cannot reserve space (nothing is reserved).
+_CANNOT_RESERVE = frozenset({errno.EOPNOTSUPP, errno.ENOSYS, errno.EINVAL})
+
+
+def reserve(handle: int, offset: int, length: int) -> bool:
+    """Allocate ``length`` bytes from ``offset`` of the open file ``handle`` on disk.
+
+    Returns True when the space is reserved, False when the file system cannot reserve
+    space (then later writes report a full disk themselves). A full disk, a quota or a file
+    size limit raises ``OSError`` with its errno, before anything was written.
+    """
+    if length <= 0:
+        return True
+    allocate = getattr(os, "posix_fallocate", None)
+    if allocate is None:  # pragma: no cover - macOS, Windows
+        return False
+    try:
+        allocate(handle, offset, length)
+    except OSError as error:
+        if error.errno in _CANNOT_RESERVE:
+            return False
+        raise OSError(error.errno, f"{os.strerror(error.errno)}: cannot reserve {length} bytes for the file "
+                      "on disk") from None
+    return True
+
+
+def write_at(handle: int, data, offset: int) -> None:
+    """Write all of ``data`` (a buffer) at ``offset`` of ``handle`` (``os.pwrite`` until done)."""
+    view = memoryview(data).cast("B")
+    while view:
+        done = os.pwrite(handle, view, offset)
+        if done == 0:  # pragma: no cover - pwrite reports errors by raising
+            raise OSError(errno.EIO, "write made no progress")
+        view, offset = view[done:], offset + done
+
+
+def is_disk_full(error: BaseException) -> bool:
+    """Whether ``error`` says there is no room for the file (:data:`DISK_FULL`)."""
+    return isinstance(error, OSError) and error.errno in DISK_FULL
