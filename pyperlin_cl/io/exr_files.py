@@ -177,3 +177,19 @@ def read_parts(path: "str | os.PathLike") -> list[ExrPart]:
     if problem or not parts or any(not part.channels for part in parts):
         raise ValueError(f"{path} is damaged or truncated: {problem or 'no pixel data'}")
     return parts
+
+
+def read_headers(path: "str | os.PathLike") -> list[dict]:
+    """The header of every part of an EXR file, without its pixels (a truncated file often still has
+    them); a file whose headers cannot be read is a ValueError."""
+    path = Path(path)
+    _check_readable(path)
+    headers = []
+    with _captured_library_output() as messages:
+        try:
+            headers = [dict(part.header) for part in OpenEXR.File(str(path), header_only=True).parts]
+        except (RuntimeError, IndexError, ValueError) as error:
+            messages.append(str(error))
+    if not headers:
+        raise ValueError(f"{path}: no readable EXR header ({'; '.join(messages) or 'no parts'})")
+    return headers

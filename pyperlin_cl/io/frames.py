@@ -49,17 +49,21 @@ class FramePattern:
     def folder(self) -> Path:
         return self.path(0).parent
 
+    def name_regex(self) -> "re.Pattern[str]":
+        """The file names of this pattern's frames (group 1: the frame number, as written)."""
+        name_prefix = Path(self.prefix + "x").name[:-1]
+        return re.compile(re.escape(name_prefix) + r"(-?\d{%d,})" % self.width + re.escape(self.suffix))
+
     def existing_frames(self) -> list[int]:
         """Frame numbers of the files matching this pattern that exist now, sorted."""
-        name_prefix = Path(self.prefix + "x").name[:-1]
-        matcher = re.compile(re.escape(name_prefix) + r"(-?\d+)" + re.escape(self.suffix) + r"\Z")
+        matcher = self.name_regex()
         folder = self.folder
         if not folder.is_dir():
             return []
         frames = []
         for entry in folder.iterdir():
-            found = matcher.match(entry.name)
-            if found and len(found.group(1).lstrip("-")) >= self.width and entry.is_file():
+            found = matcher.fullmatch(entry.name)
+            if found and entry.is_file():
                 frames.append(int(found.group(1)))
         return sorted(frames)
 

@@ -1,0 +1,91 @@
+"""The recipe EXR headers carry: what regenerates a slice, and a checksum of its pixels.
+
+Every header records, under the ``pyperlin:`` prefix, the noise parameters (variant, fade,
+gradients, tables, seed, octaves, lacunarity, gain, fractal, period), the grid (shape,
+origin, step), the slice (axis, index, world coordinate, the world position of pixel
+(0, 0)), the package version, and ``pyperlin:parameters``, a JSON text holding the exact
+values (EXR float attributes are 32-bit) that :func:`noise_from_header` rebuilds the Noise
+from. Where the compression gives back the pixels written (:data:`~.exr_files.LOSSY` tells
+which do not), ``pyperlin:pixelsCrc32`` holds the CRC-32 of the pixels, so that damage is
+told from a frame that only looks complete.
+"""
+
+from __future__ import annotations
+
+import json
+import zlib
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .. import __version__
+from ..noise import Noise
+from .exr_files import LOSSY, PREFIX, ExrPart, SliceFormat
+from .slices import slice_coordinate, slice_origin
+
+__all__ = ["recipe", "slice_attributes", "read_recipe", "noise_from_header", "pixels_checksum", "with_checksum"]
+
+
+def _exr_text(value) -> str:
+    return "none" if value is None else " ".join(map(str, value)) if isinstance(value, (list, tuple)) else str(value)
+
+
+def recipe(parameters: Mapping, shape: Sequence[int], origin: Sequence[float], step: Sequence[float]) -> dict:
+    """The JSON-ready description of a grid: noise parameters plus shape, origin and step (x, y, z)."""
+    return {"noise": dict(parameters), "shape": list(shape), "origin": list(origin), "step": list(step),
+            "version": __version__}
+
+
+def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence[float],
+                     step: Sequence[float], axis: str, index: int, frame: int | None) -> dict:
+    """The ``pyperlin:`` header attributes of slice ``index`` along ``axis``."""
+    def vector(values):
+        values = [float(v) for v in values]
+        return np.array(values, dtype=np.float64) if len(values) in (2, 3) else values[0]
+
+    attributes = {
+        "version": __version__,
+        "variant": parameters["variant"], "fade": parameters["fade"], "gradients": parameters["gradients_set"],
+        "tables": parameters["tables"], "seed": _exr_text(parameters["seed"]),
+        "octaves": int(parameters["octaves"]), "lacunarity": float(parameters["lacunarity"]),
+        "gain": float(parameters["gain"]), "fractal": parameters["fractal"],
+        "period": _exr_text(parameters["period"]), "dtype": parameters["dtype"],
+        "shape": _exr_text(list(shape)), "origin": vector(origin), "step": vector(step),
+        "sliceAxis": axis, "sliceIndex": int(index),
+        "sliceCoordinate": float(slice_coordinate(origin, step, axis, index)),
+        "sliceOrigin": vector(slice_origin(origin, step, axis, index)),
+        "parameters": json.dumps(recipe(parameters, shape, origin, step), sort_keys=True),
+    }
+    if frame is not None:
+        attributes["frame"] = int(frame)
+    return {PREFIX + key: value for key, value in attributes.items()}
+
+
+def read_recipe(part: ExrPart) -> dict | None:
+    """The ``pyperlin:parameters`` recipe of a part, or None when the file was not written by this package."""
+    text = part.attribute("parameters")
+    if text is None:
+        return None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        raise ValueError(f"EXR part {part.name!r}: the {PREFIX}parameters attribute is not valid JSON") from None
+
+
+def pixels_checksum(pixels: np.ndarray) -> str:
+    """The ``pyperlin:pixelsCrc32`` text of an image's pixels: CRC-32 of their bytes, 8 hex digits."""
+    return f"{zlib.crc32(np.ascontiguousarray(pixels).view(np.uint8)) & 0xFFFFFFFF:08x}"
+
+
+def noise_from_header(part: ExrPart, device=None) -> Noise:
+    """The Noise that produced ``part``, rebuilt from its recipe."""
+    found = read_recipe(part)
+    if found is None:
+        raise ValueError(f"EXR part {part.name!r} has no {PREFIX}parameters attribute")
+    return Noise.from_parameters(found["noise"], device=device)
+
+
+def with_checksum(attributes: Mapping, pixels: np.ndarray, fmt: SliceFormat) -> dict:
+    """``attributes`` plus ``pyperlin:pixelsCrc32`` where ``fmt``'s compression gives back the pixels written."""
+    lossless = fmt.compression not in LOSSY[fmt.pixel_dtype.name]
+    return {**attributes, PREFIX + "pixelsCrc32": pixels_checksum(pixels)} if lossless else dict(attributes)
