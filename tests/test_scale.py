@@ -338,7 +338,8 @@ def test_compressors_round_trip(tmp_path, compressor):
     result = noise.to_zarr(path, (9, 10, 11), ORIGIN, STEP, chunks=4, compressor=compressor,
                            scheduler="threads", progress=False)
     array = result.open()
-    assert len(array.compressors) == (0 if compressor == "none" else 1)
+    names = [type(codec).__name__ for codec in array.compressors]      # the compressor, then a checksum
+    assert len(names) == (1 if compressor == "none" else 2) and names[-1] == "Crc32cCodec"
     np.testing.assert_array_equal(array[...], noise.grid((9, 10, 11), ORIGIN, STEP))
 
 

@@ -1,13 +1,18 @@
 """Volumes beyond one machine's memory: noise written chunk by chunk to a Zarr v3 store, through Dask.
 
-* :func:`to_zarr` -- a Zarr v3 store, one task per chunk (compute, then write that chunk),
-  so memory stays at a few chunks per worker thread whatever the volume size. The array's
-  attributes record every noise parameter, the grid's origin, step and shape. It returns a
-  :class:`ZarrWrite`; :func:`write` is the same write reporting a
+* :func:`to_zarr` -- a Zarr v3 store, one task per chunk (compute, then store that chunk),
+  handed to the scheduler a bounded number at a time (:mod:`.task_window`), so memory,
+  and the time before the first chunk is stored, stay the same whatever the volume size.
+  The array's attributes record every noise parameter, the grid's origin, step and shape.
+  It returns a :class:`ZarrWrite`; :func:`write` is the same write reporting a
   :class:`~pyperlin_cl.io.summary.Written`, as the other writers do.
-* Resuming: Zarr writes every chunk as one whole object (the local store writes a temporary
-  file and renames it over the chunk's key), so a chunk whose key exists is complete. A
-  resumed write lists the chunk keys present and computes only the others.
+* Resuming: every chunk ends with a CRC-32C checksum, and the local store writes each
+  chunk as one whole object (a temporary file renamed over its key). A resumed write reads
+  back every chunk whose key exists (in the chunk tasks, on the workers), keeps those that
+  decode whole, and computes the missing and damaged ones (:mod:`.zarr_chunks`).
+* One writer at a time: the store's lock (:mod:`.locks`) is held for the write, and the
+  store records the token of the write in progress, which every chunk task checks before
+  it stores its chunk.
 
 Chunks are :func:`pyperlin_cl.regions.chunk_region` boxes of the grid, each computed by
 :meth:`Noise.grid_region` (global sample indices), so the store equals :meth:`Noise.grid`
@@ -16,101 +21,44 @@ bit for bit at any chunk shape.
 
 from __future__ import annotations
 
-import json
+import itertools
+import math
 import os
+import secrets
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import numpy as np
 
 try:
-    import dask
     import zarr
-    import zarr.codecs
-    from dask.base import tokenize
-    from dask.callbacks import Callback
 except ImportError as error:  # pragma: no cover - exercised only without the extra
     raise ImportError(f"pyperlin_cl.io.zarr needs dask and zarr ({error}): "
                       "pip install 'pyperlin-cl[scale]'") from error
 
-from tqdm import tqdm
-
 from .. import __version__, checks
 from ..noise import Noise
-from ..regions import chunk_counts, chunk_region
-from .dask import DEFAULT_CHUNKS, GridSpec, NoiseSource, Scheduler, check_scheduler, default_chunks, resolve_scheduler
+from ..regions import chunk_counts
+from . import locks
+from .dask import DEFAULT_CHUNKS, GridSpec, NoiseSource, check_scheduler, resolve_scheduler
 from .errors import IncompleteOutput
 from .progress import progress_bar
 from .summary import Written
+from .task_window import run_windowed
+from .zarr_chunks import ATTRIBUTE_KEY, KEPT, REPAIRED, ChunkJob, store_chunk
+from .zarr_store import (COMPRESSORS, DEFAULT_COMPRESSOR, check_resumable, chunk_shape, compressor_codecs,
+                         create_store, missing_chunks, prepare_store, store_attributes)
 
 __all__ = ["write", "check", "to_zarr", "ZarrWrite", "missing_chunks", "chunk_shape", "compressor_codecs",
            "prepare_store", "COMPRESSORS", "DEFAULT_COMPRESSOR", "DEFAULT_CHUNKS", "ATTRIBUTE_KEY"]
 
-#: Compressor names accepted by :func:`to_zarr` (a zarr codec object is accepted too).
-COMPRESSORS = ("blosc", "zstd", "gzip", "none")
-DEFAULT_COMPRESSOR = "blosc"
-#: Attribute key under which the store records what it holds.
-ATTRIBUTE_KEY = "pyperlin_cl"
-AXIS_NAMES = ("z", "y", "x")
-
-
-def chunk_shape(chunks, shape: tuple[int, ...]) -> tuple[int, ...]:
-    """A regular chunk shape (one size per axis) from an int, a tuple of ints, or None (default)."""
-    dim = len(shape)
-    if chunks is None:
-        return default_chunks(shape)
-    if checks.is_int(chunks):
-        chunks = (chunks,) * dim
-    if isinstance(chunks, (str, bytes)) or not isinstance(chunks, (Sequence, np.ndarray)):
-        raise TypeError(f"chunks must be an int or a tuple of {dim} ints ([z,] [y,] x), got {chunks!r}")
-    chunks = list(chunks)
-    if len(chunks) != dim:
-        raise ValueError(f"chunks must have {dim} entries for a grid of shape {shape}, got {len(chunks)}")
-    if any(isinstance(c, (tuple, list)) for c in chunks):
-        raise ValueError("chunks must be regular (one size per axis) for a Zarr store, got "
-                         f"explicit block sizes {chunks!r}")
-    return tuple(checks.positive_int(f"chunks[{axis}]", c) for axis, c in enumerate(chunks))
-
-
-def compressor_codecs(compressor) -> tuple:
-    """The zarr compressor codecs for a name in :data:`COMPRESSORS` or a zarr codec object."""
-    if compressor is None:
-        compressor = DEFAULT_COMPRESSOR
-    if isinstance(compressor, str):
-        table = {
-            # Byte-shuffled LZ4 compressed noise best and fastest of these (about 0.82 of the raw
-            # size for float32 at 32 samples a cell, against 0.92 for zstd; docs/scale.md).
-            "blosc": lambda: (zarr.codecs.BloscCodec(cname="lz4", clevel=5, shuffle="shuffle"),),
-            "zstd": lambda: (zarr.codecs.ZstdCodec(level=1),),
-            "gzip": lambda: (zarr.codecs.GzipCodec(level=5),),
-            "none": lambda: (),
-        }
-        if compressor not in table:
-            raise ValueError(f"compressor must be one of {COMPRESSORS} or a zarr codec, got {compressor!r}")
-        return table[compressor]()
-    codecs = tuple(compressor) if isinstance(compressor, (list, tuple)) else (compressor,)
-    for codec in codecs:
-        if not isinstance(codec, zarr.abc.codec.BytesBytesCodec):
-            raise TypeError(f"compressor must be one of {COMPRESSORS} or a zarr bytes-to-bytes codec "
-                            f"(such as zarr.codecs.ZstdCodec()), got {codec!r}")
-    return codecs
-
-
-def store_attributes(noise: Noise, grid: GridSpec) -> dict:
-    """What the store's ``pyperlin_cl`` attribute records (JSON-ready)."""
-    return json.loads(json.dumps({
-        "noise": noise.parameters(), "shape": list(grid.shape), "origin": list(grid.origin),
-        "step": list(grid.step),
-        "layout": "C order [z, y, x]; sample [k, j, i] is the noise at "
-                  "(x0 + i*dx, y0 + j*dy, z0 + k*dz), origin = (x0, y0, z0), step = (dx, dy, dz)",
-    }))
-
 
 @dataclass(frozen=True)
 class ZarrWrite:
-    """What :func:`to_zarr` did."""
+    """What :func:`to_zarr` did. ``chunks_written`` counts the chunks stored this run, of which
+    ``chunks_repaired`` replaced damaged ones; ``chunk_seconds`` is the sum of the chunk tasks'
+    own times (reading back, computing, storing), against which ``seconds`` shows the overhead."""
 
     path: Path
     shape: tuple[int, ...]
@@ -119,6 +67,8 @@ class ZarrWrite:
     chunks_total: int
     chunks_written: int
     seconds: float
+    chunks_repaired: int = 0
+    chunk_seconds: float = 0.0
 
     def stored_bytes(self) -> int:
         """Bytes the store takes on disk now."""
@@ -129,119 +79,21 @@ class ZarrWrite:
         return zarr.open_array(str(self.path), mode="r")
 
 
-# --- the store on disk --------------------------------------------------------------------------
+@dataclass
+class _Tally:
+    """Chunks done so far, by outcome, and the seconds the tasks took."""
 
-def _is_zarr_array(path: Path) -> bool:
-    try:
-        return json.loads((path / "zarr.json").read_text()).get("node_type") == "array"
-    except (OSError, ValueError):
-        return False
-
-
-def missing_chunks(path, array: "zarr.Array | None" = None) -> list[tuple[int, ...]]:
-    """Chunk coordinates of the array at ``path`` that are not stored yet, in C order.
-
-    A chunk is complete when its key exists: the local store writes each chunk to a
-    temporary file renamed over the key only once written whole.
-    """
-    path = Path(path)
-    array = zarr.open_array(str(path), mode="r") if array is None else array
-    return [coords for coords in np.ndindex(*chunk_counts(array.shape, array.chunks))
-            if not (path / array.metadata.encode_chunk_key(coords)).is_file()]
+    stored: int = 0
+    repaired: int = 0
+    kept: int = 0
+    seconds: float = 0.0
 
 
 def _remove_partial_files(path: Path) -> None:
-    """Delete the temporary files a killed writer can leave (never a chunk key)."""
+    """Delete the temporary files a killed writer can leave (never a chunk key); the lock is ours."""
     for stale in path.rglob("*.partial"):
         stale.unlink(missing_ok=True)
 
-
-def _check_resumable(path: Path, array: "zarr.Array", expected: dict, chunks, codecs, dtype) -> None:
-    stored = dict(array.attrs).get(ATTRIBUTE_KEY)
-    if not isinstance(stored, Mapping):
-        raise ValueError(f"{path} was not written by pyperlin-cl (no '{ATTRIBUTE_KEY}' attributes): cannot resume")
-    for field in ("shape", "origin", "step"):
-        if stored.get(field) != expected[field]:
-            raise ValueError(f"cannot resume {path}: it holds {field} {stored.get(field)}, "
-                             f"this write has {expected[field]}")
-    stored_noise, noise = stored.get("noise", {}), expected["noise"]
-    for name in sorted(set(stored_noise) | set(noise)):
-        if stored_noise.get(name) != noise.get(name):
-            raise ValueError(f"cannot resume {path}: it holds noise with {name}={stored_noise.get(name)!r}, "
-                             f"this write has {name}={noise.get(name)!r}")
-    if np.dtype(array.dtype) != dtype:
-        raise ValueError(f"cannot resume {path}: it holds dtype {array.dtype}, this write has {dtype.name}")
-    if chunks is not None and tuple(array.chunks) != chunks:
-        raise ValueError(f"cannot resume {path}: it has chunks {tuple(array.chunks)}, this write asks for {chunks}")
-    if codecs is not None:
-        stored_names = [type(c).__name__ for c in array.compressors]
-        wanted_names = [type(c).__name__ for c in codecs]
-        if stored_names != wanted_names:
-            raise ValueError(f"cannot resume {path}: it is compressed with {stored_names or 'nothing'}, "
-                             f"this write asks for {wanted_names or 'nothing'}")
-
-
-def prepare_store(path: Path, *, resume: bool, overwrite: bool) -> bool:
-    """Check what is at ``path``; True when an existing store is to be resumed."""
-    if resume and overwrite:
-        raise ValueError("give either resume=True or overwrite=True, not both")
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"folder {path.parent} does not exist")
-    if not path.exists() or (path.is_dir() and not any(path.iterdir())):
-        return False
-    if not _is_zarr_array(path):
-        raise FileExistsError(f"{path} exists and is not a Zarr array: refusing to write into or replace it")
-    if resume:
-        return True
-    if not overwrite:
-        raise FileExistsError(f"{path} exists (use overwrite=True to replace it, or resume=True "
-                              "to finish an interrupted write)")
-    return False
-
-
-# --- chunk tasks ----------------------------------------------------------------------------------
-
-def _write_chunk(source: NoiseSource, grid: GridSpec, path: str, coords: tuple[int, ...],
-                 chunks: tuple[int, ...]) -> tuple[int, ...]:
-    """One task: compute chunk ``coords`` and store it (the whole chunk, in one write)."""
-    array = zarr.open_array(path, mode="r+").with_config({"write_empty_chunks": True})
-    region = chunk_region(coords, grid.shape, chunks)
-    array[region.slices] = source.block(grid, region)
-    return coords
-
-
-class _ChunkProgress(Callback):
-    """Advances a tqdm bar each time a chunk task finishes on a local Dask scheduler."""
-
-    def __init__(self, bar: tqdm, keys: set) -> None:
-        super().__init__()
-        self._bar, self._keys = bar, keys
-
-    def _posttask(self, key, result, dsk, state, worker_id):
-        if key in self._keys:
-            self._bar.update(1)
-
-
-def _run_tasks(tasks: list, keys: set, chosen: Scheduler, bar: tqdm) -> None:
-    if not tasks:
-        return
-    if chosen.client is not None:
-        from distributed import as_completed
-
-        futures = chosen.client.compute(tasks)
-        try:
-            for future in as_completed(futures):
-                future.result()
-                bar.update(1)
-        except BaseException:
-            chosen.client.cancel(futures)
-            raise
-    else:
-        with _ChunkProgress(bar, keys):
-            dask.compute(*tasks, scheduler=chosen.local)
-
-
-# --- writing ----------------------------------------------------------------------------------------
 
 def _store_path(store) -> Path:
     if not isinstance(store, (str, os.PathLike)):
@@ -254,8 +106,7 @@ def check(store: "str | os.PathLike", shape, dtype="float32", *, chunks=None, co
     """The errors :func:`to_zarr` raises for its target and options, found before any noise is computed."""
     path = _store_path(store)
     shape = checks.shape(shape)
-    checks.dtype(dtype)
-    chunk_shape(chunks, shape)
+    chunk_shape(chunks, shape, checks.dtype(dtype))
     compressor_codecs(compressor)
     check_scheduler(scheduler)
     prepare_store(path, resume=checks.boolean("resume", resume), overwrite=checks.boolean("overwrite", overwrite))
@@ -265,58 +116,77 @@ def to_zarr(noise: Noise, store, shape, origin=0.0, step=1.0, *, chunks=None, co
             scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True) -> ZarrWrite:
     """Write ``noise.grid(shape, origin, step)`` to a Zarr v3 store at path ``store``, chunk by chunk.
 
-    ``chunks``: one size per axis (an int for all); None: :data:`DEFAULT_CHUNKS`, or the
-    stored chunks when resuming. ``compressor``: a name in :data:`COMPRESSORS` (default
-    blosc: LZ4 with byte shuffle) or a zarr codec; None keeps the stored one when resuming.
+    ``chunks``: one size per axis (an int for all; cut to the grid, at most 1 GiB a chunk);
+    None: :data:`DEFAULT_CHUNKS`, or the stored chunks when resuming. ``compressor``: a name
+    in :data:`COMPRESSORS` (default blosc: LZ4 with byte shuffle) or a zarr codec; None keeps
+    the stored one when resuming. A CRC-32C checksum follows it in every chunk.
     ``scheduler``: see :func:`~pyperlin_cl.io.dask.resolve_scheduler`. ``resume``: finish
-    an interrupted write of the same noise and grid, computing only the chunks not stored;
-    ``overwrite``: replace an existing store. ``progress``: a tqdm bar of chunks (stderr).
-    The store's ``pyperlin_cl`` attribute records the noise parameters, shape, origin and
-    step, and ``complete`` (False until every chunk is stored). Chunks not written read as
-    NaN. The path must be on a filesystem every worker sees.
+    an interrupted write of the same noise and grid, keeping the stored chunks that read back
+    whole and computing the others; ``overwrite``: replace an existing store. ``progress``: a
+    tqdm bar of chunks (stderr). The store's ``pyperlin_cl`` attribute records the noise
+    parameters, shape, origin and step, and ``complete`` (False until every chunk is stored).
+    Chunks not written read as NaN. The path must be on a filesystem every worker sees.
+    Another run writing the same store raises :class:`~.errors.OutputBusy`.
     """
+    return _locked_write(noise, store, shape, origin, step, chunks, compressor, scheduler, resume, overwrite,
+                         progress, _Tally())
+
+
+def _locked_write(noise: Noise, store, shape, origin, step, chunks, compressor, scheduler, resume: bool,
+                  overwrite: bool, progress: bool, tally: _Tally) -> ZarrWrite:
     path = _store_path(store)
+    options = dict(chunks=chunks, compressor=compressor, scheduler=scheduler, resume=resume, overwrite=overwrite)
+    check(path, shape, noise.dtype, **options)
     grid = GridSpec.make(noise, shape, origin, step)
-    wanted_chunks = None if chunks is None else chunk_shape(chunks, grid.shape)
+    with locks.hold(path):
+        check(path, shape, noise.dtype, **options)      # again, now that no one else writes
+        return _write_store(noise, path, grid, chunks, compressor, scheduler, resume, overwrite, progress, tally)
+
+
+def _write_store(noise: Noise, path: Path, grid: GridSpec, chunks, compressor, scheduler, resume: bool,
+                 overwrite: bool, progress: bool, tally: _Tally) -> ZarrWrite:
+    wanted_chunks = None if chunks is None else chunk_shape(chunks, grid.shape, noise.dtype)
     codecs = None if compressor is None else compressor_codecs(compressor)
     expected = store_attributes(noise, grid)
     resuming = prepare_store(path, resume=resume, overwrite=overwrite)
-    chosen = resolve_scheduler(scheduler)
+    run = secrets.token_hex(8)
+    chosen = resolve_scheduler(scheduler)         # connects to a cluster before the store is touched
     try:
         if resuming:
             array = zarr.open_array(str(path), mode="r+")
-            _check_resumable(path, array, expected, wanted_chunks, codecs, noise.dtype)
+            check_resumable(path, array, expected, wanted_chunks, codecs, noise.dtype)
             _remove_partial_files(path)
+            array.update_attributes({ATTRIBUTE_KEY: {**dict(array.attrs)[ATTRIBUTE_KEY], "complete": False,
+                                                     "run": run}})
         else:
-            array = zarr.create_array(
-                store=str(path), shape=grid.shape, chunks=wanted_chunks or chunk_shape(None, grid.shape),
-                dtype=noise.dtype, compressors=codecs if codecs is not None else compressor_codecs(None),
-                fill_value=np.nan, dimension_names=AXIS_NAMES[-len(grid.shape):], overwrite=overwrite,
-                attributes={ATTRIBUTE_KEY: {**expected, "complete": False, "writer": f"pyperlin-cl {__version__}"}})
+            attributes = {**expected, "complete": False, "writer": f"pyperlin-cl {__version__}", "run": run}
+            array = create_store(path, grid, wanted_chunks or chunk_shape(None, grid.shape), noise.dtype,
+                                 codecs if codecs is not None else compressor_codecs(None), attributes, overwrite)
         chunks = tuple(array.chunks)
-        todo = missing_chunks(path, array)
-        total = int(np.prod(chunk_counts(grid.shape, chunks)))
-        source = NoiseSource(noise)
-        token = tokenize(source, grid, chunks, str(path))
-        write_task = dask.delayed(_write_chunk, pure=True)
-        tasks, keys = [], set()
-        for coords in todo:
-            key = f"pyperlin-zarr-chunk-{token}-" + ".".join(map(str, coords))
-            tasks.append(write_task(source, grid, str(path), coords, chunks, dask_key_name=key))
-            keys.add(key)
+        counts = chunk_counts(grid.shape, chunks)
+        total = math.prod(counts) if all(grid.shape) else 0
+        job = ChunkJob(NoiseSource(noise), grid, str(path), chunks, run, verify=resuming)
         start = time.perf_counter()
         with progress_bar(total, "chunk", quiet=not progress, description="chunks") as bar:
-            bar.update(total - len(todo))  # chunks already stored by an earlier run
-            _run_tasks(tasks, keys, chosen, bar)
+            def done(result) -> None:
+                outcome, seconds = result
+                tally.seconds += seconds
+                if outcome == KEPT:
+                    tally.kept += 1
+                else:
+                    tally.stored += 1
+                    tally.repaired += outcome == REPAIRED
+                bar.update(1)
+
+            coords = itertools.product(*map(range, counts)) if total else iter(())
+            run_windowed(store_chunk, coords, chosen, done, args=(job,))
         seconds = time.perf_counter() - start
     finally:
         chosen.close()
-    left = missing_chunks(path, array)
-    if left:
-        raise RuntimeError(f"{len(left)} chunks of {path} were not stored (first: {left[0]}); "
-                           "resume the write to finish it")
-    array.update_attributes({ATTRIBUTE_KEY: {**dict(array.attrs)[ATTRIBUTE_KEY], "complete": True}})
-    return ZarrWrite(path, grid.shape, chunks, noise.dtype, total, len(todo), seconds)
+    final = {key: value for key, value in dict(array.attrs)[ATTRIBUTE_KEY].items() if key != "run"}
+    array.update_attributes({ATTRIBUTE_KEY: {**final, "complete": True}})
+    return ZarrWrite(path, grid.shape, chunks, noise.dtype, total, tally.stored, seconds, tally.repaired,
+                     tally.seconds)
 
 
 def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
@@ -325,15 +195,18 @@ def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, 
 
     An interrupt raises :class:`IncompleteOutput` (the chunks stored are whole and kept).
     """
+    tally = _Tally()
     try:
-        result = to_zarr(noise, path, shape, origin, step, chunks=chunks, compressor=compressor,
-                         scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+        result = _locked_write(noise, path, shape, origin, step, chunks, compressor, scheduler, resume, overwrite,
+                               progress, tally)
     except KeyboardInterrupt as error:
-        raise IncompleteOutput(f"interrupted before {path} was complete (the chunks stored are whole and kept; "
-                               "its 'complete' attribute stays false); rerun with resume=True to write the "
-                               "missing chunks", interrupted=True) from error
+        raise IncompleteOutput(f"interrupted before {path} was complete ({tally.stored} chunks stored this run; "
+                               "the chunks stored are whole and kept, its 'complete' attribute stays false); "
+                               "rerun with resume=True to write the missing chunks", interrupted=True) from error
     dims = "x".join(map(str, result.shape))
+    repaired = f", {result.chunks_repaired} of them replacing damaged chunks" if result.chunks_repaired else ""
     description = (f"{result.path} ({dims} {result.dtype.name}, {noise.variant.name}, chunks "
                    f"{'x'.join(map(str, result.chunks))}, {result.chunks_written} of {result.chunks_total} "
-                   "chunks this run)")
-    return Written(description, result.stored_bytes(), int(np.prod(result.shape)), values=None)
+                   f"chunks this run{repaired})")
+    samples = math.prod(result.shape) * result.chunks_written // max(result.chunks_total, 1)
+    return Written(description, result.stored_bytes(), samples, values=None)
