@@ -7,12 +7,22 @@ import numbers
 from typing import Sequence
 
 import numpy as np
+import pyopencl.array as cl_array
 
 DTYPES = {"float32": np.dtype(np.float32), "float64": np.dtype(np.float64)}
 MAX_OCTAVES = 64
 #: Largest period (cells): the host wraps float64 cells by it, so it must be exact in float64, with room
 #: for the octaves' multiples; it is far beyond the precise coordinate range (2**28) anyway.
 MAX_PERIOD = 2**31 - 1
+#: Most samples a grid may have: numpy's largest array of float64 (2**63 bytes) is 2**60 samples.
+MAX_SAMPLES = 2**60
+
+
+def _scalar(value):
+    """A 0-d numpy array as the scalar it holds (``np.array(5)`` is 5); anything else as it is."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        return value[()]
+    return value
 
 
 def is_int(value) -> bool:
@@ -65,15 +75,24 @@ def octave_growth(name: str, base: float, octaves: int) -> None:
 
 
 def dtype(value) -> np.dtype:
-    """float32 or float64, from a name or a numpy dtype-like."""
+    """float32 or float64 in this machine's byte order, from a name or a numpy dtype-like.
+
+    The kernels write native-order floats; another byte order (``'>f4'`` on a little-endian
+    machine) is refused rather than converted: convert the result with ``.astype(...)``.
+    """
     if value is None:
         raise TypeError("dtype must be 'float32' or 'float64', got None")
     try:
         resolved = np.dtype(value)
     except TypeError:
         raise TypeError(f"dtype must be 'float32' or 'float64', got {value!r}") from None
+    if resolved.kind == "f" and resolved.newbyteorder("=") in DTYPES.values() and not resolved.isnative:
+        order = "big" if resolved.byteorder == ">" else "little"
+        raise ValueError(f"dtype must be 'float32' or 'float64' in this machine's byte order (the kernels write "
+                         f"native floats), got {resolved.str} ({order}-endian {resolved.name}): convert the result "
+                         f"with .astype({resolved.str!r})")
     if resolved not in DTYPES.values():
-        raise ValueError(f"dtype must be 'float32' or 'float64', got {resolved.name}")
+        raise ValueError(f"dtype must be 'float32' or 'float64', got {resolved.str} ({resolved.name})")
     return resolved
 
 
@@ -88,6 +107,7 @@ def period(value) -> tuple[int, ...] | None:
     """None, one positive int for every axis, or one per axis in x, y, z order (1 to 3 values)."""
     if value is None:
         return None
+    value = _scalar(value)
     if is_int(value):
         p = positive_int("period", value, MAX_PERIOD)
         return (p, p, p)
@@ -100,7 +120,8 @@ def period(value) -> tuple[int, ...] | None:
 
 
 def shape(value) -> tuple[int, ...]:
-    """A grid shape ([nz,] [ny,] nx) of 1 to 3 non-negative ints."""
+    """A grid shape ([nz,] [ny,] nx) of 1 to 3 non-negative ints, at most :data:`MAX_SAMPLES` samples in all."""
+    value = _scalar(value)
     if is_int(value):
         value = (value,)
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
@@ -113,6 +134,9 @@ def shape(value) -> tuple[int, ...]:
             raise TypeError(f"shape[{i}] must be an int, got {n!r} ({type(n).__name__})")
         if n < 0:
             raise ValueError(f"shape[{i}] must be >= 0, got {n}")
+    if math.prod(int(n) for n in values) > MAX_SAMPLES:
+        raise ValueError(f"shape must have at most 2**60 samples in all (numpy's largest array), got "
+                         f"{' x '.join(str(int(n)) for n in values)} = {math.prod(int(n) for n in values):.3g}")
     return tuple(int(n) for n in values)
 
 
@@ -141,6 +165,7 @@ def region(value, grid_shape: tuple[int, ...]) -> tuple[slice, ...]:
 
 def per_axis(name: str, value, dim: int) -> tuple[float, ...]:
     """A scalar (same on every axis) or ``dim`` finite reals in x, y, z order."""
+    value = _scalar(value)
     if _is_real(value):
         return (finite_real(name, value),) * dim
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
@@ -149,6 +174,16 @@ def per_axis(name: str, value, dim: int) -> tuple[float, ...]:
     if len(values) != dim:
         raise ValueError(f"{name} must have {dim} values (x, y, z order) for a {dim}D grid, got {len(values)}")
     return tuple(finite_real(f"{name}[{i}]", v) for i, v in enumerate(values))
+
+
+def grid_output(out, on_device) -> bool:
+    """``on_device`` as a bool, refused with an ``out=`` numpy array (a device-resident grid fills a device array)."""
+    on_device = boolean("on_device", on_device)
+    if on_device and out is not None and not isinstance(out, cl_array.Array):
+        hint = ": drop on_device=True to fill it on the host" if isinstance(out, np.ndarray) else ""
+        raise TypeError("out must be a pyopencl.array.Array with on_device=True (a device-resident grid), got "
+                        f"{type(out).__module__}.{type(out).__name__}{hint}")
+    return on_device
 
 
 def points(value) -> np.ndarray:

@@ -298,7 +298,7 @@ class Noise:
         dim = len(shape)
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
-        on_device = checks.boolean("on_device", on_device)
+        on_device = checks.grid_output(out, on_device)
         self._check_grid_range(shape, origin, step)
 
         if on_device or isinstance(out, cl_array.Array):

@@ -163,6 +163,23 @@ def _dask_block(source: NoiseSource, grid: GridSpec, block_info=None) -> np.ndar
     return source.block(grid, Region(tuple(a for a, _ in location), tuple(b - a for a, b in location)))
 
 
+def _check_chunk_sizes(chunks) -> None:
+    """Every size in ``chunks`` (an int, or nested sequences of them) must be positive; -1 and
+    None mean "the whole axis" and strings ("auto", "64 MiB") are Dask's to read."""
+    if isinstance(chunks, (str, bytes)) or chunks is None:
+        return
+    if isinstance(chunks, (list, tuple)):
+        for inner in chunks:
+            _check_chunk_sizes(inner)
+        return
+    if isinstance(chunks, Mapping):
+        for inner in chunks.values():
+            _check_chunk_sizes(inner)
+        return
+    if checks.is_int(chunks) and chunks != -1 and chunks < 1:
+        raise ValueError(f"chunks must be positive sizes (or -1 for a whole axis), got {chunks}")
+
+
 def to_dask(noise: Noise, shape, origin=0.0, step=1.0, chunks=None) -> "da.Array":
     """A lazy Dask array of ``noise.grid(shape, origin, step)``, generated block by block.
 
@@ -173,9 +190,10 @@ def to_dask(noise: Noise, shape, origin=0.0, step=1.0, chunks=None) -> "da.Array
     grid = GridSpec.make(noise, shape, origin, step)
     if chunks is None:
         chunks = default_chunks(grid.shape)
+    _check_chunk_sizes(chunks)
     try:
         blocks = normalize_chunks(chunks, grid.shape, dtype=noise.dtype)
-    except (ValueError, TypeError) as error:
+    except (ValueError, TypeError, ZeroDivisionError, OverflowError) as error:
         raise ValueError(f"chunks {chunks!r} do not fit a grid of shape {grid.shape}: {error}") from None
     source = NoiseSource(noise)
     name = "pyperlin-noise-" + tokenize(source, grid, blocks)
