@@ -112,6 +112,8 @@ def default_device() -> tuple[cl.Device, str]:
 def find_device(text: str) -> cl.Device:
     """The first device matching ``text``: a type (gpu/cpu), a platform alias, or a name substring."""
     wanted = text.strip().lower()
+    if not wanted:    # an empty substring would match every device, the simulator first
+        raise ValueError(f"device must be gpu, cpu, pocl or part of a device's name, got {text!r}")
     devices = all_devices()
     if wanted in ("gpu", "cpu", "accelerator"):
         kind = {"gpu": cl.device_type.GPU, "cpu": cl.device_type.CPU,
