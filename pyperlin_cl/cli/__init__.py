@@ -9,6 +9,9 @@ where the library names parameters.
 from __future__ import annotations
 
 import argparse
+import atexit
+import contextlib
+import os
 import signal
 import sys
 import threading
@@ -28,6 +31,45 @@ class _Terminated(KeyboardInterrupt):
 
 def _on_sigterm(signum, frame):
     raise _Terminated()
+
+
+class _ProcessSignals:
+    """SIGINT and SIGTERM for a process that is this command (``main()`` run as ``pyperlin-cl``).
+
+    While the command runs, both raise an interrupt, which the writers turn into a clean stop.
+    Once it has finished (:meth:`finished`), the output is what the summary or error line said,
+    and a signal ends the process at once: with one line and status 130 after a success (the
+    output is complete), silently with the command's own status after a failure. Python's exit
+    (joining threads, exit handlers) then never sees an interrupt it would print a traceback
+    for. The last exit handler ignores both signals, so that none lands after Python stopped
+    handling them.
+    """
+
+    def __init__(self) -> None:
+        self.status: int | None = None
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, self._handle)
+        atexit.register(self._ignore)
+
+    def finished(self, status: int) -> None:
+        self.status = status
+
+    def _handle(self, signum, frame):
+        status = self.status
+        if status is None:
+            raise _Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+        if status == 0:
+            status = EXIT_INTERRUPTED
+            with contextlib.suppress(Exception):
+                sys.stdout.flush()
+                print("pyperlin-cl: interrupted after the command had finished; its output is complete",
+                      file=sys.stderr, flush=True)
+        os._exit(status)
+
+    @staticmethod
+    def _ignore() -> None:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, signal.SIG_IGN)
 
 
 def _fail(message: str, status: int) -> int:
@@ -50,19 +92,32 @@ def _run_command(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``pyperlin-cl`` with ``argv`` (default: the process's arguments); returns the exit status.
+
+    Called without ``argv`` in the main thread, it is the process's command, and also handles
+    signals that come after the command finished (:class:`_ProcessSignals`). Called with
+    ``argv`` (from Python), it leaves the signal handlers as they were once it returns.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     in_main_thread = threading.current_thread() is threading.main_thread()
+    owned = _ProcessSignals() if argv is None and in_main_thread else None
+    status = EXIT_INTERRUPTED
     try:
-        previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
+        restore = in_main_thread and owned is None
+        previous = signal.signal(signal.SIGTERM, _on_sigterm) if restore else None
         try:
-            return _run_command(args)
+            status = _run_command(args)
         finally:
-            if in_main_thread:
+            if restore:
                 signal.signal(signal.SIGTERM, previous)
     except KeyboardInterrupt:
         # Ctrl-C or SIGTERM anywhere: in the command, while the SIGTERM handler is set or
         # restored, or while an error line is printed. Files under final names are complete
         # all the same (each writer renames only complete files).
         print("pyperlin-cl: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        status = EXIT_INTERRUPTED
+    finally:
+        if owned is not None:
+            owned.finished(status)
+    return status
