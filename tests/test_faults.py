@@ -324,7 +324,7 @@ def test_signal_after_the_command_returned_is_one_line_and_status_130(tmp_path, 
         pytest.fail("the interrupt escaped pyperlin-cl's main (a traceback for the user)")
     monkeypatch.undo()
     assert status == cli.EXIT_INTERRUPTED
-    assert capsys.readouterr().err.splitlines() == ["pyperlin-cl: interrupted"]
+    assert capsys.readouterr().err.splitlines() == [cli.INTERRUPTED_LINE]
     np.testing.assert_array_equal(np.load(output), pn.Noise().grid((4, 5, 6), step=STEP))
 
 

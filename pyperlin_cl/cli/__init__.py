@@ -22,7 +22,14 @@ from ..io.errors import IncompleteOutput, OutputBusy
 from .errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_USAGE, UsageError, option_message
 from .parsing import build_parser
 
-__all__ = ["main", "build_parser", "UsageError", "EXIT_USAGE", "EXIT_FAILURE", "EXIT_INTERRUPTED"]
+__all__ = ["main", "build_parser", "UsageError", "EXIT_USAGE", "EXIT_FAILURE", "EXIT_INTERRUPTED", "INTERRUPTED_LINE",
+           "INTERRUPTED_AFTER_LINE"]
+
+
+#: The line for an interrupt no writer reported (before any file was touched, or after the last).
+INTERRUPTED_LINE = "pyperlin-cl: interrupted; files under their final names are complete"
+#: The line for a signal after the command finished.
+INTERRUPTED_AFTER_LINE = "pyperlin-cl: interrupted after the command had finished; its output is complete"
 
 
 class _Terminated(KeyboardInterrupt):
@@ -62,8 +69,7 @@ class _ProcessSignals:
             status = EXIT_INTERRUPTED
             with contextlib.suppress(Exception):
                 sys.stdout.flush()
-                print("pyperlin-cl: interrupted after the command had finished; its output is complete",
-                      file=sys.stderr, flush=True)
+                print(INTERRUPTED_AFTER_LINE, file=sys.stderr, flush=True)
         os._exit(status)
 
     @staticmethod
@@ -101,23 +107,43 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     in_main_thread = threading.current_thread() is threading.main_thread()
-    owned = _ProcessSignals() if argv is None and in_main_thread else None
-    status = EXIT_INTERRUPTED
+    if argv is None and in_main_thread:
+        return _run_as_process(args, _ProcessSignals())
     try:
-        restore = in_main_thread and owned is None
-        previous = signal.signal(signal.SIGTERM, _on_sigterm) if restore else None
+        previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
         try:
-            status = _run_command(args)
+            return _run_command(args)
         finally:
-            if restore:
+            if in_main_thread:
                 signal.signal(signal.SIGTERM, previous)
     except KeyboardInterrupt:
         # Ctrl-C or SIGTERM anywhere: in the command, while the SIGTERM handler is set or
         # restored, or while an error line is printed. Files under final names are complete
         # all the same (each writer renames only complete files).
-        print("pyperlin-cl: interrupted", file=sys.stderr)
-        status = EXIT_INTERRUPTED
-    finally:
-        if owned is not None:
-            owned.finished(status)
-    return status
+        print(INTERRUPTED_LINE, file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _run_as_process(args: argparse.Namespace, signals: "_ProcessSignals") -> int:
+    """The command, then the hand-over to :meth:`_ProcessSignals.finished`, which an interrupt can
+    land anywhere around: each one is caught here until the hand-over is done (from then on a
+    signal no longer raises)."""
+    status = None
+    told = False
+    while signals.status is None:
+        try:
+            if status is None:
+                try:
+                    status = _run_command(args)
+                except KeyboardInterrupt:
+                    status = EXIT_INTERRUPTED
+                    print(INTERRUPTED_LINE, file=sys.stderr)
+                    told = True
+            signals.finished(status)
+        except KeyboardInterrupt:
+            if status is None:
+                status = EXIT_INTERRUPTED
+            if status == EXIT_INTERRUPTED and not told:
+                told = True
+                print(INTERRUPTED_LINE, file=sys.stderr)
+    return signals.status
