@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import checks
 from ..noise import Noise
-from . import locks
+from . import locks, space
 from .atomic import check_folder_writable, check_writable, remove_files, remove_partial_files, temporaries_matching
 from .exr_files import (COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION, EXR_MAGIC, LOSSY, PREFIX, ExrPart,
                         SliceFormat, compression_name, part_name, read_parts, write_image, write_multipart)
@@ -98,26 +98,11 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, axis: str | None
     return SlicePlan("single", fmt, axis, None, int(first_frame))
 
 
-def _available_memory() -> int | None:
-    """Bytes of memory available to a new allocation (Linux's MemAvailable; else free pages), or None."""
-    try:
-        with open("/proc/meminfo") as handle:
-            for line in handle:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):
-        return None
-
-
 def _check_multipart_memory(shape, axis: str, fmt: SliceFormat) -> None:
     """A multi-part file is written at once, from every slice held in memory: refuse one that cannot fit."""
     count = slice_count(shape, axis)
     need = 2 * int(np.prod(shape, dtype=object)) * fmt.pixel_dtype.itemsize   # the parts, and OpenEXR's copy
-    available = _available_memory()
+    available = space.available_memory()
     if available is not None and need > available:
         raise MemoryError(f"multipart=True holds all {count} slices in memory until the file is written (about "
                           f"{human_bytes(need)}), more than the {human_bytes(available)} available: write a frame "

@@ -268,8 +268,8 @@ def _stopped(error: BaseException, output: Path, temporary: Path | None, inode: 
                 f"done are kept in {temporary.name} ({size}): rerun with resume=True to finish it (a run without "
                 "resume=True removes it)", interrupted=interrupted)
     atomic.remove_files([p for p in (temporary, partial_record_path(output)) if p is not None])
-    return IncompleteOutput(f"{stopped}: {output} was not written ({left}); rerun to write it",
-                            interrupted=interrupted)
+    advice = "make room for it and rerun" if space.is_disk_full(error) else "rerun to write it"
+    return IncompleteOutput(f"{stopped}: {output} was not written ({left}); {advice}", interrupted=interrupted)
 
 
 def _holds_file(path: Path, inode: int | None) -> bool:

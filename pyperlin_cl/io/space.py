@@ -1,4 +1,5 @@
-"""Disk space: reserving it before a long write, and telling a full disk from other failures.
+"""Room for an output: reserving disk space before a long write, telling a full disk from other
+failures, and the memory a write that must hold its output whole can count on.
 
 A file written a block at a time fails where the disk fills, after the work before it was
 done. :func:`reserve` asks the file system for all of a file's blocks at once
@@ -14,7 +15,7 @@ from __future__ import annotations
 import errno
 import os
 
-__all__ = ["reserve", "write_at", "is_disk_full", "DISK_FULL"]
+__all__ = ["reserve", "write_at", "is_disk_full", "available_memory", "DISK_FULL"]
 
 #: errno values that mean "no room for this file": a full disk, a quota, a file-size limit.
 DISK_FULL = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG})
@@ -57,3 +58,18 @@ def write_at(handle: int, data, offset: int) -> None:
 def is_disk_full(error: BaseException) -> bool:
     """Whether ``error`` says there is no room for the file (:data:`DISK_FULL`)."""
     return isinstance(error, OSError) and error.errno in DISK_FULL
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation (Linux's MemAvailable; else free pages), or None."""
+    try:
+        with open("/proc/meminfo") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None

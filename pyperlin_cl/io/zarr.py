@@ -83,6 +83,7 @@ class ZarrWrite:
 class _Tally:
     """Chunks done so far, by outcome, and the seconds the tasks took."""
 
+    started: bool = False       # the store exists and chunk tasks are being handed out
     stored: int = 0
     repaired: int = 0
     kept: int = 0
@@ -166,6 +167,7 @@ def _write_store(noise: Noise, path: Path, grid: GridSpec, chunks, compressor, s
         counts = chunk_counts(grid.shape, chunks)
         total = math.prod(counts) if all(grid.shape) else 0
         job = ChunkJob(NoiseSource(noise), grid, str(path), chunks, run, verify=resuming)
+        tally.started = True
         start = time.perf_counter()
         with progress_bar(total, "chunk", quiet=not progress, description="chunks") as bar:
             def done(result) -> None:
@@ -203,6 +205,12 @@ def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, 
         raise IncompleteOutput(f"interrupted before {path} was complete ({tally.stored} chunks stored this run; "
                                "the chunks stored are whole and kept, its 'complete' attribute stays false); "
                                "rerun with resume=True to write the missing chunks", interrupted=True) from error
+    except OSError as error:
+        if not tally.started:      # before the store was there to write into: the error as it is
+            raise
+        raise IncompleteOutput(f"failed ({error}) before {path} was complete ({tally.stored} chunks stored this "
+                               "run; the chunks stored are whole and kept, its 'complete' attribute stays false); "
+                               "rerun with resume=True to write the missing chunks", interrupted=False) from error
     dims = "x".join(map(str, result.shape))
     repaired = f", {result.chunks_repaired} of them replacing damaged chunks" if result.chunks_repaired else ""
     description = (f"{result.path} ({dims} {result.dtype.name}, {noise.variant.name}, chunks "
