@@ -1,6 +1,7 @@
 """Fault injection for the tests, in one place: driver errors, failing kernel launches and
-buffer allocations, a full disk, an interrupt at a chosen point, and a signal delivered at a
-kill point of a running process.
+buffer allocations, a full disk (a file-size limit, an injected ENOSPC, a file system that
+cannot reserve space, a real small file system where it can be mounted), an interrupt at a
+chosen point, and a signal delivered at a kill point of a running process.
 
 Faults are simulated where the real one cannot be had on demand (a full device, a driver
 status); the error types and the code paths they take are the real ones.
@@ -8,6 +9,8 @@ status); the error types and the code paths they take are the real ones.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import os
 import resource
 import signal
@@ -77,6 +80,82 @@ def file_size_limit(limit: int) -> Callable[[], None]:
     """For ``preexec_fn``: no file larger than ``limit`` bytes (Python ignores SIGXFSZ, so writes
     beyond it fail with EFBIG, as on a full disk)."""
     return lambda: resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+
+def full_disk(monkeypatch, room: int | None = None) -> None:
+    """A full disk (ENOSPC), simulated: reserving space fails, and so does any ``os.pwrite`` beyond
+    ``room`` bytes from now on (None: writes are not limited, only reservations fail)."""
+    def no_room(handle, offset, length):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(os, "posix_fallocate", no_room)
+    if room is not None:
+        _limit_writes(monkeypatch, room)
+
+
+def no_fallocate(monkeypatch, room: int | None = None) -> None:
+    """A file system that cannot reserve space (``posix_fallocate`` answers EOPNOTSUPP, as on some
+    network and FUSE file systems); with ``room``, writes beyond that many bytes fail with ENOSPC."""
+    def unsupported(handle, offset, length):
+        raise OSError(errno.EOPNOTSUPP, os.strerror(errno.EOPNOTSUPP))
+
+    monkeypatch.setattr(os, "posix_fallocate", unsupported)
+    if room is not None:
+        _limit_writes(monkeypatch, room)
+
+
+def _limit_writes(monkeypatch, room: int) -> None:
+    real = os.pwrite
+    written = [0]
+
+    def pwrite(handle, data, offset):
+        size = memoryview(data).nbytes
+        if written[0] + size > room:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        written[0] += size
+        return real(handle, data, offset)
+
+    monkeypatch.setattr(os, "pwrite", pwrite)
+
+
+@contextlib.contextmanager
+def small_filesystem(folder, size: str = "20m"):
+    """A real tmpfs of ``size`` mounted on ``folder`` (which must exist) for the block; skips the
+    test where mounting is not allowed (not root, or a container without the capability)."""
+    import pytest
+
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(folder)],
+                             capture_output=True, text=True) if os.geteuid() == 0 else None
+    if mounted is None or mounted.returncode != 0:
+        pytest.skip("cannot mount a small file system here (needs root and the capability)")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", "-l", str(folder)], capture_output=True)
+
+
+@contextlib.contextmanager
+def read_only_folder(folder):
+    """``folder`` (which must exist and be empty) made unwritable for the block: its permissions
+    for an ordinary user; for root, whom permissions do not stop, a read-only tmpfs mounted on it
+    (the test is skipped where that is not allowed)."""
+    import pytest
+
+    if os.geteuid() != 0:
+        os.chmod(folder, 0o555)
+        try:
+            yield folder
+        finally:
+            os.chmod(folder, 0o755)
+        return
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=1m", "tmpfs", str(folder)],
+                             capture_output=True, text=True)
+    if mounted.returncode != 0:
+        pytest.skip("cannot make a folder read-only for root here (mounting is not allowed)")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", "-l", str(folder)], capture_output=True)
 
 
 def interrupted_folder_sync(monkeypatch, at: int) -> None:

@@ -5,6 +5,8 @@ Also: far-away coordinates give the documented result (see pyperlin_cl.lattice),
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pyopencl.array as cl_array
 import pytest
@@ -51,8 +53,10 @@ NOISE_CASES = [
     ("period", "shape", np.array([[1, 2]])), ("period", "dtype", [1.5]),
     ("dtype", "value", "float16"), ("dtype", "value", "int32"), ("dtype", "type", 5), ("dtype", "type", "nope"),
     ("dtype", "type", None), ("dtype", "value", np.complex64), ("dtype", "value", object),
+    ("dtype", "dtype", np.dtype(np.float32).newbyteorder("S")),          # '>f4' here: not the kernels' byte order
+    ("dtype", "dtype", np.dtype(np.float64).newbyteorder("S").str),
     ("device", "type", 5), ("device", "value", "no-such-device"), ("device", "nan/inf", NAN),
-    ("device", "type", ["cpu"]),
+    ("device", "type", ["cpu"]), ("device", "value", ""), ("device", "value", "   "),    # "" matched Oclgrind
     ("max_tile_bytes", "zero", 0), ("max_tile_bytes", "negative", -1), ("max_tile_bytes", "dtype", 1.5),
     ("max_tile_bytes", "type", "1"), ("max_tile_bytes", "nan/inf", NAN), ("max_tile_bytes", "nan/inf", INF),
     ("max_tile_bytes", "type", True),
@@ -69,9 +73,11 @@ GRID_CASES = [
     ("shape", "negative", -1), ("shape", "negative", (2, -3)), ("shape", "dtype", 2.5), ("shape", "type", "5"),
     ("shape", "shape", (1, 2, 3, 4)), ("shape", "shape", ()), ("shape", "nan/inf", (2, NAN)),
     ("shape", "type", True), ("shape", "type", None), ("shape", "dtype", (2.0, 3)),
+    ("shape", "huge", 10**20), ("shape", "huge", (2, 2**63 - 1)), ("shape", "huge", (2**30, 2**30, 2**30)),
+    ("shape", "shape", np.zeros((2, 2), int)), ("shape", "dtype", np.array(2.5)),
     ("origin", "nan/inf", NAN), ("origin", "nan/inf", (0.0, INF)), ("origin", "shape", (1, 2, 3)),
     ("origin", "type", "a"), ("origin", "type", None), ("origin", "type", True),
-    ("origin", "shape", np.zeros((2, 2))), ("origin", "huge", 1e308),
+    ("origin", "shape", np.zeros((2, 2))), ("origin", "huge", 1e308), ("origin", "type", np.array("a")),
     ("step", "nan/inf", NAN), ("step", "nan/inf", [INF, 1.0]), ("step", "shape", (1.0,)), ("step", "type", "x"),
     ("step", "type", None), ("step", "huge", 1e308), ("step", "dtype", [1j, 1.0]),
     ("out", "shape", np.zeros((2, 4), np.float32)), ("out", "dtype", np.zeros(GRID, np.float64)),
@@ -128,6 +134,41 @@ def test_grid_parameter(queue, param, kind, value):
     kwargs = {"shape": GRID} if param != "shape" else {}
     kwargs[param] = value
     check_error(lambda: noise.grid(**kwargs), param)
+
+
+def test_zero_dimensional_arrays_are_the_scalars_they_hold(queue):
+    """``np.array(5)`` is 5 for a shape, an origin, a step and a period (they used to fail with
+    "iteration over a 0-d array", naming nothing)."""
+    noise = pn.Noise(octaves=2, device=queue)
+    np.testing.assert_array_equal(noise.grid(np.array(5), origin=np.array(0.5), step=np.array(0.25)),
+                                  noise.grid(5, origin=0.5, step=0.25))
+    periodic = pn.Noise(period=np.array(4), device=queue)
+    assert periodic.period == (4, 4, 4)
+
+
+def test_out_with_on_device_names_both(queue):
+    noise = pn.Noise(device=queue)
+    for out in (np.zeros(GRID, np.float32), [[0.0] * 3] * 2):
+        with pytest.raises(TypeError, match=r"^out must be a pyopencl.array.Array with on_device=True"):
+            noise.grid(GRID, out=out, on_device=True)
+
+
+@pytest.mark.parametrize("chunks", [0, (2, 0), -2, ((2, 0), 3)])
+def test_to_dask_chunk_sizes_must_be_positive(queue, chunks):
+    check_error(lambda: pn.Noise(device=queue).to_dask((4, 6), chunks=chunks), "chunks")
+
+
+def test_another_byte_order_is_named_as_such(queue):
+    """'>f4' was refused as "got float32", as if float32 were wrong."""
+    other = np.dtype(np.float32).newbyteorder("S")
+    with pytest.raises(ValueError, match=rf"in this machine's byte order .*got {re.escape(other.str)} "
+                                         rf"\((big|little)-endian float32\)"):
+        pn.Noise(dtype=other.str, device=queue)
+
+
+def test_native_byte_order_is_accepted(queue):
+    native = np.dtype(np.float32).newbyteorder("=")
+    assert pn.Noise(dtype=native.str, device=queue).dtype == np.float32
 
 
 class OneBad(dict):
