@@ -84,7 +84,7 @@ examples:
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
 
---output picks the format: .npy (memory-mapped, any size), an .exr name with #### or %04d
+--output picks the format: .npy (written slab by slab, any size), an .exr name with #### or %04d
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
 (one part per slice), or .zarr (a chunked Zarr v3 store written through Dask, resumable;
 needs pip install 'pyperlin-cl[scale]'). EXR headers and Zarr attributes record every
@@ -104,11 +104,11 @@ def add_generate_parser(commands) -> None:
                        help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, or vol.zarr")
     group.add_argument("--force", action="store_true", help="overwrite existing files")
     group.add_argument("--resume", action="store_true",
-                       help="finish an interrupted export: EXR sequences and Zarr stores get only the frames or "
-                       "chunks that are missing; a .npy (only ever complete under its name) is kept if its "
-                       "header has this shape and dtype and its corner and centre samples, recomputed, equal "
-                       "this run's bit for bit (no record of the parameters is kept beside it), and written "
-                       "otherwise; temporary files of a killed run are removed")
+                       help="finish an interrupted export, keeping only what verifies: EXR sequences and Zarr "
+                       "stores get the frames or chunks that are missing or damaged (checksums); a .npy (only "
+                       "ever complete under its name) is kept if its record (NAME.json) holds this run's "
+                       "parameters and its data the recorded checksums, and an interrupted run's temporary file "
+                       "is finished; temporary files of a killed run are removed")
     group.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
     ex = parser.add_argument_group("EXR")
     ex.add_argument("--axis", choices=AXES, help="slice axis (default: z, the slowest)")

@@ -3,16 +3,21 @@
 One module per output, each with keyword arguments that name what they check:
 
 * :mod:`.npy` -- ``npy.write(path, noise, shape, origin, step, resume=, overwrite=)``: one
-  ``.npy`` file through a memory map, z slab by z slab, atomic, resumable.
+  ``.npy`` file written slab by slab into reserved space (:mod:`.space`), atomic, with a record
+  of its parameters and slab checksums beside it (:mod:`.npy_records`), resumable.
 * :mod:`.exr` -- ``exr.write_slices(path, noise, shape, ..., axis=, half=, multipart=)``:
-  an EXR frame sequence, one multi-part file, or one image, with the recipe in the headers.
+  an EXR frame sequence (:mod:`.exr_sequence`), one multi-part file, or one image, with the
+  recipe in the headers (:mod:`.exr_headers`).
 * :mod:`.zarr` -- ``zarr.write(...)`` / ``zarr.to_zarr(...)``: a chunked Zarr v3 store
-  through Dask (:mod:`.dask`); needs the ``scale`` extra.
+  through Dask (:mod:`.dask`), chunk tasks handed out a bounded number at a time
+  (:mod:`.task_window`, :mod:`.zarr_chunks`, :mod:`.zarr_store`); needs the ``scale`` extra.
 * :mod:`.volumes` -- volumes read back (or generated) slice by slice, for previews.
 
 Writers return a :class:`~.summary.Written` and raise ``ValueError``, ``TypeError``,
-``FileExistsError``, ... naming the Python parameter at fault, or
-:class:`~.errors.IncompleteOutput` when a run stops before its output is complete. Every
-file appears under its final name only when complete (:mod:`.atomic`). The submodules are
+``FileExistsError``, ... naming the Python parameter at fault,
+:class:`~.errors.OutputBusy` when another run is writing the same output (each writer holds
+its output's lock, :mod:`.locks`, for the whole run), or :class:`~.errors.IncompleteOutput`
+when a run stops before its output is complete. Every file appears under its final name only
+when complete (:mod:`.atomic`). The submodules are
 imported on demand, so that importing this package loads neither OpenEXR nor Dask.
 """
