@@ -24,7 +24,7 @@ from pyperlin_cl import cli
 when = os.environ["SIGNAL_WHEN"]
 how = getattr(signal, os.environ["SIGNAL"])
 if when == "last-exit-handler":          # registered first: runs after pyperlin-cl's own exit handler
-    atexit.register(lambda: (os.kill(os.getpid(), how), time.sleep(2)))
+    atexit.register(lambda: (os.kill(os.getpid(), how), time.sleep(0.3)))
 status = cli.main()
 if when == "exit-handler":               # registered last: runs first, while Python is shutting down
     atexit.register(lambda: (os.kill(os.getpid(), how), time.sleep(2)))

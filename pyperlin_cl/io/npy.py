@@ -191,8 +191,8 @@ def _write_file(output: Path, noise: Noise, origin, step, record: Record, header
         computed = _fill(handle, noise, origin, step, record, values, output, progress)
         os.fsync(handle)
         write_record(partial_record_path(output), record)     # complete: what recovers a stop after the rename
-        os.close(handle)
-        handle = None
+        closing, handle = handle, None
+        os.close(closing)
         os.replace(temporary, output)
         done = Record(record.grid, layout, record.checksums)
         write_record(final_record_path(output), done, durable=True)
