@@ -230,7 +230,7 @@ class Noise:
         value depends only on its own coordinates, so the result does not depend on tiling.
         """
         shape, origin, step = self._grid_arguments(shape, origin, step)
-        on_device = checks.boolean("on_device", on_device)
+        on_device = checks.grid_output(out, on_device)
         self._check_grid_range(shape, origin, step)
         if on_device or isinstance(out, cl_array.Array):
             return self.engine.grid_on_device(shape, origin, step, out)

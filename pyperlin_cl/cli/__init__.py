@@ -9,17 +9,27 @@ where the library names parameters.
 from __future__ import annotations
 
 import argparse
+import atexit
+import contextlib
+import os
 import signal
 import sys
 import threading
 
 import pyopencl as cl
 
-from ..io.errors import IncompleteOutput
+from ..io.errors import IncompleteOutput, OutputBusy
 from .errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_USAGE, UsageError, option_message
 from .parsing import build_parser
 
-__all__ = ["main", "build_parser", "UsageError", "EXIT_USAGE", "EXIT_FAILURE", "EXIT_INTERRUPTED"]
+__all__ = ["main", "build_parser", "UsageError", "EXIT_USAGE", "EXIT_FAILURE", "EXIT_INTERRUPTED", "INTERRUPTED_LINE",
+           "INTERRUPTED_AFTER_LINE"]
+
+
+#: The line for an interrupt no writer reported (before any file was touched, or after the last).
+INTERRUPTED_LINE = "pyperlin-cl: interrupted; files under their final names are complete"
+#: The line for a signal after the command finished.
+INTERRUPTED_AFTER_LINE = "pyperlin-cl: interrupted after the command had finished; its output is complete"
 
 
 class _Terminated(KeyboardInterrupt):
@@ -28,6 +38,44 @@ class _Terminated(KeyboardInterrupt):
 
 def _on_sigterm(signum, frame):
     raise _Terminated()
+
+
+class _ProcessSignals:
+    """SIGINT and SIGTERM for a process that is this command (``main()`` run as ``pyperlin-cl``).
+
+    While the command runs, both raise an interrupt, which the writers turn into a clean stop.
+    Once it has finished (:meth:`finished`), the output is what the summary or error line said,
+    and a signal ends the process at once: with one line and status 130 after a success (the
+    output is complete), silently with the command's own status after a failure. Python's exit
+    (joining threads, exit handlers) then never sees an interrupt it would print a traceback
+    for. The last exit handler ignores both signals, so that none lands after Python stopped
+    handling them.
+    """
+
+    def __init__(self) -> None:
+        self.status: int | None = None
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, self._handle)
+        atexit.register(self._ignore)
+
+    def finished(self, status: int) -> None:
+        self.status = status
+
+    def _handle(self, signum, frame):
+        status = self.status
+        if status is None:
+            raise _Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+        if status == 0:
+            status = EXIT_INTERRUPTED
+            with contextlib.suppress(Exception):
+                sys.stdout.flush()
+                print(INTERRUPTED_AFTER_LINE, file=sys.stderr, flush=True)
+        os._exit(status)
+
+    @staticmethod
+    def _ignore() -> None:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, signal.SIG_IGN)
 
 
 def _fail(message: str, status: int) -> int:
@@ -42,7 +90,7 @@ def _run_command(args: argparse.Namespace) -> int:
         return args.run(args)
     except IncompleteOutput as error:
         return _fail(str(error), EXIT_INTERRUPTED if error.interrupted else EXIT_FAILURE)
-    except (UsageError, ValueError, TypeError, IndexError, FileExistsError, FileNotFoundError,
+    except (UsageError, OutputBusy, ValueError, TypeError, IndexError, FileExistsError, FileNotFoundError,
             IsADirectoryError, NotADirectoryError, PermissionError) as error:
         return _fail(str(error), EXIT_USAGE)
     except (MemoryError, RuntimeError, OSError, cl.Error) as error:
@@ -50,9 +98,17 @@ def _run_command(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``pyperlin-cl`` with ``argv`` (default: the process's arguments); returns the exit status.
+
+    Called without ``argv`` in the main thread, it is the process's command, and also handles
+    signals that come after the command finished (:class:`_ProcessSignals`). Called with
+    ``argv`` (from Python), it leaves the signal handlers as they were once it returns.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     in_main_thread = threading.current_thread() is threading.main_thread()
+    if argv is None and in_main_thread:
+        return _run_as_process(args, _ProcessSignals())
     try:
         previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
         try:
@@ -64,5 +120,30 @@ def main(argv: list[str] | None = None) -> int:
         # Ctrl-C or SIGTERM anywhere: in the command, while the SIGTERM handler is set or
         # restored, or while an error line is printed. Files under final names are complete
         # all the same (each writer renames only complete files).
-        print("pyperlin-cl: interrupted", file=sys.stderr)
+        print(INTERRUPTED_LINE, file=sys.stderr)
         return EXIT_INTERRUPTED
+
+
+def _run_as_process(args: argparse.Namespace, signals: "_ProcessSignals") -> int:
+    """The command, then the hand-over to :meth:`_ProcessSignals.finished`, which an interrupt can
+    land anywhere around: each one is caught here until the hand-over is done (from then on a
+    signal no longer raises)."""
+    status = None
+    told = False
+    while signals.status is None:
+        try:
+            if status is None:
+                try:
+                    status = _run_command(args)
+                except KeyboardInterrupt:
+                    status = EXIT_INTERRUPTED
+                    print(INTERRUPTED_LINE, file=sys.stderr)
+                    told = True
+            signals.finished(status)
+        except KeyboardInterrupt:
+            if status is None:
+                status = EXIT_INTERRUPTED
+            if status == EXIT_INTERRUPTED and not told:
+                told = True
+                print(INTERRUPTED_LINE, file=sys.stderr)
+    return signals.status
