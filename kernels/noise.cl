@@ -14,17 +14,19 @@
  *                             one per run of samples along x (grid1_runs/2_runs/3_runs, runs.cl)
  *   -D RUN_CHUNK=n            samples along x of one work-item of the runs kernels
  *   -D HAS_FP64=0|1           the device does float64: build grid1_split (1D grids split into
- *                             cells and fractions in the kernel, split.cl)
+ *                             cells and fractions in the kernel, split.cl) and the point-set
+ *                             kernels that split their points themselves (points_split.cl)
  *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
  *                             work-items (0: in private memory)
  *
- * Coordinates arrive already split on the host (in float64): per axis and octave, a packed
+ * Grid coordinates arrive already split on the host (in float64): per axis and octave, a packed
  * lattice cell (common.cl) and the fraction f in [0, 1] inside the cell. The kernels
  * therefore never hold a large coordinate, and periodicity costs nothing here.
  * weights[o] = gain^o / sum(gain^k), the fractal weights.
  *
  * Files: common.cl (shared arithmetic and hashing), direct.cl, runs.cl (with runs_rows.cl
- * and runs_planes.cl), points.cl (point sets, both implementations), split.cl.
+ * and runs_planes.cl), points.cl (point sets, both implementations), split.cl and
+ * points_split.cl (coordinates split in the kernel, float64 devices).
  */
 
 #include "common.cl"
@@ -36,4 +38,5 @@
 #include "points.cl"
 #if HAS_FP64
 #include "split.cl"
+#include "points_split.cl"
 #endif

@@ -27,20 +27,28 @@ INLINE double floor_small(double c)
     return t > c ? t - 1.0 : t;
 }
 
-/* The packed cell and the fraction of sample `index` in the octave of frequency f and modulus m,
- * with no contraction (the host's rounding, operation for operation). */
-INLINE int split_sample(double origin, double step, double index, int octave, double f, double m, double *fraction)
+/* The packed cell and the fraction of the scaled coordinate c (an octave's frequency times the
+ * coordinate) for modulus m, with no contraction (the host's rounding, operation for operation:
+ * pyperlin_cl/engine/lattice.py). For |c| < 2^51 only. A zero keeps its sign in the cell, as
+ * numpy's floor does, so that a zero fraction has the host's sign too. */
+INLINE int split_scaled(double c, double m, double *fraction)
 {
 #pragma OPENCL FP_CONTRACT OFF
-    const double base = origin + index * step;
-    const double c = octave == 0 ? base : f * base;
-    const double cell = floor_small(c);
+    const double cell = c == 0.0 ? c : floor_small(c);
     /* cell mod m in [0, m): for |cell| < 2^51 the quotient never rounds across an integer
      * (its ulp is below 1/(2m)), and the product and difference are exact integers. */
     const double x0 = cell - floor_small(cell / m) * m;
     const double x1 = x0 + 1.0 == m ? 0.0 : x0 + 1.0;
     *fraction = c - cell;
     return ((int)x0 & 255) | (((int)x1 & 255) << 8);
+}
+
+/* The packed cell and the fraction of 1D grid sample `index` (origin + index * step). */
+INLINE int split_sample(double origin, double step, double index, int octave, double f, double m, double *fraction)
+{
+#pragma OPENCL FP_CONTRACT OFF
+    const double base = origin + index * step;
+    return split_scaled(octave == 0 ? base : f * base, m, fraction);
 }
 
 __kernel void grid1_split(__global real *out, const long nx, const long start, const double origin,

@@ -19,6 +19,7 @@ import pyopencl.array as cl_array
 from . import checks
 from .engine import GRID_IMPLS, Engine, NoiseSpec, engine_for
 from .engine.device import DeviceLike, resolve_queue, supports_fp64
+from .engine.points import check_points
 from .engine.program import NoiseProgram
 from .regions import Region
 from .tables import Tables
@@ -214,11 +215,17 @@ class Noise:
     # --- evaluation -----------------------------------------------------------------------
 
     @_device_failures("computing noise at points")
-    def at(self, points) -> np.ndarray:
-        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,)."""
-        pts = checks.points(points)
-        self._check_range(np.abs(pts).max(initial=0.0), "points")
-        return self.engine.at(pts)
+    def at(self, points, *, out=None):
+        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,).
+
+        ``points`` may be a numpy array (float32 and float64 are read as they are, in any strided
+        layout; other real dtypes are converted) or a ``pyopencl.array.Array`` of float32 or
+        float64 in this Noise's context: then the result is a device array, and nothing leaves
+        the device. ``out`` may be a numpy or a device array of shape (N,) and this dtype.
+        Values equal :meth:`grid`'s at the same coordinates bit for bit, whatever the input's
+        dtype, layout or residence.
+        """
+        return self.engine.at(check_points(points), out)
 
     @_device_failures("computing the grid")
     def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):

@@ -44,7 +44,7 @@ def test_every_kernel_has_a_signature_of_its_argument_count(queue, build):
         assert kernel.num_args == len(program.signatures[name].args), name
     expected = {f"grid{d}" + ("_runs" if noise.impl == "runs" else "") for d in (1, 2, 3)} | {"points"}
     if supports_fp64(queue.device):
-        expected.add("grid1_split")
+        expected |= {"grid1_split"} | {f"points{d}_split_{t}" for d in (1, 2, 3) for t in ("f32", "f64")}
     assert set(program.kernel_names) == expected
 
 

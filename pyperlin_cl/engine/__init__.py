@@ -3,7 +3,8 @@
 :data:`ENGINES` maps each ``impl`` name to its engine class (:mod:`.direct`, :mod:`.runs`);
 :func:`engine_for` picks one for a device. The modules beside them choose the device
 (:mod:`.device`), build the program (:mod:`.program`, with the kernels' argument lists of
-:mod:`.signature`) and split coordinates into lattice tables (:mod:`.lattice`).
+:mod:`.signature`), split coordinates into lattice tables (:mod:`.lattice`) and evaluate point
+sets, split in the kernel or on the host (:mod:`.points`).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ An engine evaluates one :class:`NoiseSpec` on one command queue with one impleme
 the grid kernels. This base class does what all implementations share: it builds the
 program with the engine's kernel signatures and macros, uploads the tables once per
 dimension, splits grids into device tiles (:func:`pyperlin_cl.regions.tiles`), fills host or
-device outputs, evaluates point sets (``points``) and 1D grids split in the kernel
+device outputs, evaluates point sets (:mod:`.points`) and 1D grids split in the kernel
 (``grid1_split``), and hands every kernel event to :meth:`Engine.record_events` blocks.
 A subclass (:mod:`.direct`, :mod:`.runs`) declares its grid kernels, its device tables and
 how it launches a grid tile.
@@ -27,16 +27,10 @@ from ..regions import Region, block_shape
 from ..tables import TABLE_SIZE, Tables
 from ..variants import Variant
 from .device import POCL_PLATFORM, supports_fp64
-from .lattice import axis_tables, point_tables
+from .lattice import axis_tables
+from .points import POINT_TABLES, POINTS, SPLIT_POINTS, PointSets
 from .program import BuildOptions, get_program
-from .signature import KernelSignature, buffer, buffers, scalar, scalars
-
-#: The tables every point-set and split-1D kernel reads (what they are depends on the engine).
-POINT_TABLES = buffers("perm", "grad", "cube")
-
-POINTS = KernelSignature("points", (
-    buffer("out"), scalar("n", np.int64), scalar("dim", np.int32), *buffers("cells", "fracs"),
-    *POINT_TABLES, buffer("weights")))
+from .signature import KernelSignature, buffer, buffers, scalars
 
 #: Only in programs for devices with float64 (1D grids split into cells in the kernel).
 GRID1_SPLIT = KernelSignature("grid1_split", (
@@ -112,6 +106,8 @@ class Engine:
         # the lists of open record_events blocks; replaced (never changed) under the lock
         self._recorders: tuple[list, ...] = ()
         self._recorders_lock = threading.Lock()
+        #: point-set evaluation (:mod:`.points`)
+        self.point_sets = PointSets(self)
 
     # --- what a subclass declares -----------------------------------------------------------
 
@@ -139,8 +135,9 @@ class Engine:
 
     @classmethod
     def kernels(cls, fp64: bool) -> tuple[KernelSignature, ...]:
-        """Every kernel of this engine's program (``grid1_split`` only on float64 devices)."""
-        return (*cls.GRID_KERNELS, POINTS) + ((GRID1_SPLIT,) if fp64 else ())
+        """Every kernel of this engine's program (``grid1_split`` and the point-set kernels that
+        split their points only on float64 devices)."""
+        return (*cls.GRID_KERNELS, POINTS) + ((GRID1_SPLIT, *SPLIT_POINTS) if fp64 else ())
 
     def launch(self, name: str, global_size, local_size=None, /, **args) -> cl.Event:
         """Enqueue kernel ``name`` with its arguments by name; open :meth:`record_events` blocks get the event."""
@@ -226,27 +223,10 @@ class Engine:
 
     # --- evaluation -------------------------------------------------------------------------
 
-    def at(self, points: np.ndarray) -> np.ndarray:
-        """Noise at a checked (N, d) float64 point array; shape (N,)."""
-        n, dim = points.shape
-        itemsize = self.dtype.itemsize
-        result = np.empty(n, dtype=self.dtype)
-        if n == 0:
-            return result
-        perm, grad, cube = self.tables_for(dim)
-        periods = self.spec.axis_periods(dim)
-        per_point = itemsize + self.octaves * dim * (4 + itemsize)
-        chunk = max(1, self.max_tile_bytes // per_point)
-        out = cl.Buffer(self.context, cl.mem_flags.WRITE_ONLY, min(n, chunk) * itemsize)
-        for start in range(0, n, chunk):
-            stop = min(n, start + chunk)
-            cells, fractions = point_tables(points[start:stop], self.octaves, self.spec.lacunarity, periods,
-                                            self.dtype)
-            cells = self.point_cells(cells, dim)
-            self.launch("points", (stop - start,), out=out, n=stop - start, dim=dim, cells=self.upload(cells),
-                        fracs=self.upload(fractions), perm=perm, grad=grad, cube=cube, weights=self.weights)
-            cl.enqueue_copy(self.queue, result[start:stop], out)
-        return result
+    def at(self, points, out=None):
+        """Noise at checked points (:func:`.points.check_points`), shape (N,): a device array for
+        device points; ``out`` may be a numpy or a device array."""
+        return self.point_sets.evaluate(points, out)
 
     def grid_on_host(self, region: Region, origin, step, out=None) -> np.ndarray:
         """``region`` of the grid into ``out`` (a numpy array of its shape) or a new array."""

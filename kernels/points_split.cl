@@ -1,0 +1,98 @@
+/*
+ * Point sets split into cells and fractions in the kernel (-D HAS_FP64=1).
+ *
+ * The points arrive as the caller holds them, float32 or float64, at element
+ * pts[first + p * stride_p + axis * stride_a] (any strided (N, d) layout). Per octave o and
+ * axis a the kernel forms c = frequency[o] * coordinate (the coordinate itself at o = 0) and
+ * splits it in float64 with the host's operations (split.cl), modulus[o * dim + a] being the
+ * axis's period in that octave, or 256. The values are therefore bitwise those of the host
+ * split (pyperlin_cl/engine/lattice.py) and of the grids. A point with a non-finite
+ * coordinate, or one whose scaled coordinate reaches 2^51 (where this split stops being
+ * exact), sets flags[0]; the host then evaluates that chunk with its own split (and refuses
+ * what it refuses).
+ *
+ * Kernels points{1,2,3}_split_{f32,f64}: dimension and input type known at build time.
+ */
+
+#ifndef PYPERLIN_POINTS_SPLIT_CL
+#define PYPERLIN_POINTS_SPLIT_CL
+
+#include "split.cl"
+
+#define SPLIT_BOUND 0x1p51
+
+/* The x cell as the point functions read it: hashed once in 2D and 3D for the runs kernels
+ * (perm[i] = P[i] | P[i + 1] << 16 there), as pyperlin_cl/engine/runs_tables.py does on the host. */
+INLINE int point_x_cell(const int dim, int packed, __global const PERM_T *perm)
+{
+#if GRID_RUNS
+    if (dim > 1)
+        return (perm[cell_lo(packed)] & 0xFFFF) | ((perm[cell_hi(packed)] & 0xFFFF) << 8);
+#endif
+    return packed;
+}
+
+/* The fractal sum at (x[, y[, z]]); *far is set where the split would not be exact. */
+INLINE real split_point(const int dim, double x, double y, double z, __global const double *frequency,
+                        __global const double *modulus, __global const PERM_T *perm,
+                        __global const GRAD_T *grad, __global const int *cube, __global const real *weights,
+                        int *far)
+{
+    real acc = (real)0;
+#pragma unroll
+    for (int o = 0; o < OCTAVES; ++o) {
+        const double f = frequency[o];
+        __global const double *m = modulus + o * dim;
+        const double cx = o == 0 ? x : f * x;
+        const double cy = o == 0 ? y : f * y;
+        const double cz = o == 0 ? z : f * z;
+        double fx, fy, fz;
+        const int px = split_scaled(cx, m[0], &fx);
+        real value;
+        if (dim == 1) {
+            *far |= !(fabs(cx) < SPLIT_BOUND);
+            value = point1(px, (real)fx, perm, grad, cube);
+        } else if (dim == 2) {
+            *far |= !(fabs(cx) < SPLIT_BOUND) | !(fabs(cy) < SPLIT_BOUND);
+            const int py = split_scaled(cy, m[1], &fy);
+            value = point2(point_x_cell(dim, px, perm), py, (real)fx, (real)fy, perm, grad, cube);
+        } else {
+            *far |= !(fabs(cx) < SPLIT_BOUND) | !(fabs(cy) < SPLIT_BOUND) | !(fabs(cz) < SPLIT_BOUND);
+            const int py = split_scaled(cy, m[1], &fy);
+            const int pz = split_scaled(cz, m[2], &fz);
+            value = point3(point_x_cell(dim, px, perm), py, pz, (real)fx, (real)fy, (real)fz, perm, grad, cube);
+        }
+        acc += weights[o] * octave_value(value);
+    }
+    return acc;
+}
+
+#define POINTS_SPLIT_KERNEL(DIM, SUFFIX, IN_T)                                                            \
+__kernel void points##DIM##_split_##SUFFIX(                                                                \
+    __global real *out, const long out_first, const long n, __global const IN_T *pts, const long first,    \
+    const long stride_p, const long stride_a, __global const double *frequency,                            \
+    __global const double *modulus, __global const PERM_T *perm, __global const GRAD_T *grad,              \
+    __global const int *cube, __global const real *weights, __global int *flags)                           \
+{                                                                                                          \
+    const long p = get_global_id(0);                                                                       \
+    if (p >= n)                                                                                            \
+        return;                                                                                            \
+    __global const IN_T *q = pts + first + p * stride_p;                                                   \
+    const double x = (double)q[0];                                                                         \
+    const double y = DIM > 1 ? (double)q[stride_a] : 0.0;                                                  \
+    const double z = DIM > 2 ? (double)q[2 * stride_a] : 0.0;                                              \
+    int far = 0;                                                                                           \
+    const real value = split_point(DIM, x, y, z, frequency, modulus, perm, grad, cube, weights, &far);     \
+    if (far)                                                                                               \
+        flags[0] = 1;                                                                                      \
+    out[out_first + p] = value;                                                                            \
+}
+
+POINTS_SPLIT_KERNEL(1, f32, float)
+POINTS_SPLIT_KERNEL(2, f32, float)
+POINTS_SPLIT_KERNEL(3, f32, float)
+POINTS_SPLIT_KERNEL(1, f64, double)
+POINTS_SPLIT_KERNEL(2, f64, double)
+POINTS_SPLIT_KERNEL(3, f64, double)
+
+#endif /* PYPERLIN_POINTS_SPLIT_CL */

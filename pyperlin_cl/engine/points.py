@@ -1,0 +1,283 @@
+"""Noise at point sets: the points go to the kernel as they are, which splits them itself.
+
+On devices with float64 the ``points{d}_split_{f32,f64}`` kernels (the kernels' points_split
+part) read the caller's float32 or float64 points through element strides, so a numpy array of
+any strided layout goes to the device without a host copy where the layout allows (on PoCL's
+CPU device, a ``USE_HOST_PTR`` buffer over the caller's memory) and a ``pyopencl.array.Array``
+never leaves the device. They split each coordinate per octave with the host's operations, so
+the values are bitwise those of the host split (:mod:`.lattice`, the ``points`` kernel) and of
+the grids.
+
+The host split stays as the fallback: on devices without float64, and for any chunk the kernel
+flags (a non-finite coordinate, or a scaled one beyond 2**51, where the kernel's split would no
+longer be exact). Host point sets are evaluated in chunks of at most ``max_tile_bytes`` of
+device memory; a chunk's values do not depend on the chunk size.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import weakref
+
+import numpy as np
+import pyopencl as cl
+import pyopencl.array as cl_array
+
+from ..reference import octave_period
+from ..tables import TABLE_SIZE
+from .lattice import point_tables
+from .signature import KernelSignature, buffer, buffers, scalar, scalars
+
+#: The tables every point-set kernel reads (what they are depends on the engine).
+POINT_TABLES = buffers("perm", "grad", "cube")
+
+POINTS = KernelSignature("points", (
+    buffer("out"), scalar("n", np.int64), scalar("dim", np.int32), *buffers("cells", "fracs"),
+    *POINT_TABLES, buffer("weights")))
+
+#: The input dtypes the split kernels read, by kernel suffix.
+SPLIT_INPUTS = {np.dtype(np.float32): "f32", np.dtype(np.float64): "f64"}
+
+
+def split_signature(dim: int, suffix: str) -> KernelSignature:
+    """``points{dim}_split_{suffix}(out, out_first, n, pts, first, stride_p, stride_a, frequency,
+    modulus, perm, grad, cube, weights, flags)``."""
+    return KernelSignature(f"points{dim}_split_{suffix}", (
+        buffer("out"), *scalars(np.int64, "out_first", "n"), buffer("pts"),
+        *scalars(np.int64, "first", "stride_p", "stride_a"), *buffers("frequency", "modulus"),
+        *POINT_TABLES, *buffers("weights", "flags")))
+
+
+#: Only in programs for devices with float64.
+SPLIT_POINTS = tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3))
+
+
+def check_points(points):
+    """``points`` as an (N, d) numpy array of float32 or float64 (other real dtypes converted to
+    float64), or a checked ``pyopencl.array.Array``; raises naming ``points``."""
+    if isinstance(points, cl_array.Array):
+        if points.dtype not in SPLIT_INPUTS:
+            raise TypeError(f"points on the device must be float32 or float64, got dtype {points.dtype}")
+        array = points
+    else:
+        try:
+            array = np.asarray(points)
+        except (TypeError, ValueError) as error:
+            raise TypeError(f"points must be an (N, d) array of numbers: {error}") from None
+        if array.dtype.kind not in "iuf":
+            raise TypeError(f"points must hold real numbers, got dtype {array.dtype}")
+        if array.dtype not in SPLIT_INPUTS:
+            array = array.astype(np.float64)
+    if array.ndim != 2 or not 1 <= array.shape[1] <= 3:
+        raise ValueError(f"points must have shape (N, d) with d in 1..3 (one row per point, "
+                         f"columns x[, y[, z]]), got shape {array.shape}")
+    return array
+
+
+def finite_points(points: np.ndarray, first: int = 0) -> np.ndarray:
+    """``points`` as float64, refused (naming the row, counted from ``first``) if not all finite."""
+    array = np.asarray(points, dtype=np.float64)
+    finite = np.isfinite(array).all(axis=1)
+    if not finite.all():
+        bad = int(np.argmin(finite))
+        raise ValueError(f"points must be finite: row {first + bad} is {array[bad].tolist()}")
+    return array
+
+
+class PointSets:
+    """Point-set evaluation for one engine (its program, queue, tables and spec)."""
+
+    def __init__(self, engine) -> None:
+        # a proxy, not a reference: no cycle, so an engine (and its context) is freed as soon as
+        # it is dropped, not at the next garbage collection
+        self.engine = weakref.proxy(engine)
+        spec = engine.spec
+        self.dtype = spec.dtype
+        #: whether points are split in the kernel (float64 devices); False forces the host split
+        self.in_kernel = SPLIT_POINTS[0].name in engine.program.kernels
+        self._constants: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
+        frequencies = [1.0] + [spec.lacunarity**o for o in range(1, spec.octaves)]
+        self.top_frequency = max(frequencies)
+
+    def constants(self, dim: int) -> tuple[cl.Buffer, cl.Buffer]:
+        """Per octave the frequency, and per octave and axis the modulus (period or 256)."""
+        if dim not in self._constants:
+            spec = self.engine.spec
+            periods = spec.axis_periods(dim)
+            frequency = [1.0] + [spec.lacunarity**o for o in range(1, spec.octaves)]
+            modulus = [float(octave_period(p, spec.lacunarity, o) or TABLE_SIZE)
+                       for o in range(spec.octaves) for p in periods]
+            self._constants[dim] = (self.engine.upload(np.array(frequency, dtype=np.float64)),
+                                    self.engine.upload(np.array(modulus, dtype=np.float64)))
+        return self._constants[dim]
+
+    # --- the chunk size -----------------------------------------------------------------------
+
+    def chunk(self, dim: int, in_itemsize: int) -> int:
+        """Points per chunk: the device buffers of a chunk (input, output, host tables on the
+        host path) stay within ``max_tile_bytes``."""
+        itemsize = self.dtype.itemsize
+        per_point = itemsize + max(dim * in_itemsize, self.engine.octaves * dim * (4 + itemsize))
+        return max(1, self.engine.max_tile_bytes // per_point)
+
+    # --- host point sets ----------------------------------------------------------------------
+
+    def evaluate(self, points, out=None):
+        """Noise at checked ``points`` (:func:`check_points`) into ``out`` or a new array: a device
+        array for device points, a numpy array for host points (``out`` may be either)."""
+        engine = self.engine
+        n = points.shape[0]
+        if isinstance(points, cl_array.Array) and points.context != engine.context:
+            raise ValueError("points live in another OpenCL context than this Noise")
+        if isinstance(out, cl_array.Array) or (out is None and isinstance(points, cl_array.Array)):
+            out = engine.device_output((n,), out)
+            if isinstance(points, cl_array.Array):
+                return self.on_device(points, out)
+            return self.on_host(points, out)
+        out = engine.host_output((n,), out)
+        if isinstance(points, cl_array.Array):
+            if n:
+                out[...] = self.on_device(points, engine.device_output((n,), None)).get()
+            return out
+        return self.on_host(points, out)
+
+    def on_host(self, points: np.ndarray, out):
+        """Noise at host ``points`` into ``out`` (a host or device array of shape (N,))."""
+        n, dim = points.shape
+        chunk = self.chunk(dim, points.dtype.itemsize)
+        if isinstance(out, cl_array.Array):
+            first = out.offset // self.dtype.itemsize
+            for start in range(0, n, chunk):
+                self.chunk_on_host(points[start:start + chunk], out.base_data, start, first + start)
+            return out
+        device_out = None
+        for start in range(0, n, chunk):
+            stop = min(n, start + chunk)
+            view = out[start:stop]
+            in_place = self.engine.writes_in_place and view.flags.c_contiguous
+            if in_place:
+                target = cl.Buffer(self.engine.context, cl.mem_flags.WRITE_ONLY | cl.mem_flags.USE_HOST_PTR,
+                                   hostbuf=view)
+            else:
+                if device_out is None:
+                    device_out = cl.Buffer(self.engine.context, cl.mem_flags.WRITE_ONLY,
+                                           min(n, chunk) * self.dtype.itemsize)
+                target = device_out
+            try:
+                self.chunk_on_host(points[start:stop], target, start)
+                if in_place:
+                    mapped, _ = cl.enqueue_map_buffer(self.engine.queue, target, cl.map_flags.READ, 0, view.shape,
+                                                      self.dtype, is_blocking=True)
+                    mapped.base.release(self.engine.queue)
+                elif view.flags.c_contiguous:
+                    cl.enqueue_copy(self.engine.queue, view, target)
+                else:
+                    staging = np.empty(view.shape, dtype=self.dtype)
+                    cl.enqueue_copy(self.engine.queue, staging, target)
+                    view[...] = staging
+            except BaseException:
+                self.engine.queue.finish()  # never leave a kernel writing into the caller's memory
+                raise
+            finally:
+                if in_place:
+                    target.release()
+        return out
+
+    def chunk_on_host(self, view: np.ndarray, target: cl.Buffer, first: int, out_first: int = 0) -> None:
+        """One chunk of host points (rows from ``first`` on) into device buffer ``target`` from
+        element ``out_first`` on (waits for the kernel)."""
+        if self.in_kernel:
+            source, strides = self.input_buffer(view)
+            if self.split(view.shape, view.dtype, source, 0, strides, target, out_first) == 0:
+                return
+        self.host_split(finite_points(view, first), target, out_first)
+
+    def input_buffer(self, view: np.ndarray) -> tuple[cl.Buffer, tuple[int, int]]:
+        """A device buffer holding ``view`` and its element strides: the caller's memory itself
+        on PoCL's CPU device (non-negative strides), a copy of the chunk's span or of the chunk
+        elsewhere."""
+        itemsize = view.dtype.itemsize
+        strides = view.strides
+        n, dim = view.shape
+        aligned = all(s >= 0 and s % itemsize == 0 for s in strides)
+        span = (n - 1) * strides[0] + (dim - 1) * strides[1] + itemsize if aligned else 0
+        if aligned and span <= 2 * view.nbytes:
+            memory = np.ctypeslib.as_array((ctypes.c_uint8 * span).from_address(view.__array_interface__["data"][0]))
+            flags = cl.mem_flags.READ_ONLY | (cl.mem_flags.USE_HOST_PTR if self.engine.writes_in_place
+                                              else cl.mem_flags.COPY_HOST_PTR)
+            return (cl.Buffer(self.engine.context, flags, hostbuf=memory),
+                    (strides[0] // itemsize, strides[1] // itemsize))
+        return self.engine.upload(np.ascontiguousarray(view)), (dim, 1)
+
+    def split(self, shape, dtype, source: cl.Buffer, first: int, strides, target: cl.Buffer, out_first: int) -> int:
+        """Run the split kernel over ``shape`` points of ``source``; returns its flag (0: all exact)."""
+        n, dim = shape
+        frequency, modulus = self.constants(dim)
+        perm, grad, cube = self.engine.tables_for(dim)
+        flags = np.zeros(1, dtype=np.int32)
+        flag_buffer = cl.Buffer(self.engine.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
+                                hostbuf=flags)
+        self.engine.launch(f"points{dim}_split_{SPLIT_INPUTS[np.dtype(dtype)]}", (n,), out=target,
+                           out_first=out_first, n=n, pts=source, first=first, stride_p=strides[0],
+                           stride_a=strides[1], frequency=frequency, modulus=modulus, perm=perm, grad=grad,
+                           cube=cube, weights=self.engine.weights, flags=flag_buffer)
+        cl.enqueue_copy(self.engine.queue, flags, flag_buffer)
+        return int(flags[0])
+
+    def host_split(self, points: np.ndarray, target: cl.Buffer, out_first: int = 0) -> None:
+        """Finite float64 ``points`` split on the host, evaluated by the ``points`` kernel into
+        ``target`` from element ``out_first`` on (waits)."""
+        n, dim = points.shape
+        self.check_range(points)
+        engine = self.engine
+        perm, grad, cube = engine.tables_for(dim)
+        result = target if out_first == 0 else cl.Buffer(engine.context, cl.mem_flags.READ_WRITE,
+                                                         n * self.dtype.itemsize)
+        cells, fractions = point_tables(points, engine.octaves, engine.spec.lacunarity, engine.spec.axis_periods(dim),
+                                        self.dtype)
+        engine.launch("points", (n,), out=result, n=n, dim=dim, cells=engine.upload(engine.point_cells(cells, dim)),
+                      fracs=engine.upload(fractions), perm=perm, grad=grad, cube=cube, weights=engine.weights)
+        if out_first:
+            cl.enqueue_copy(engine.queue, target, result, dst_offset=out_first * self.dtype.itemsize,
+                            byte_count=n * self.dtype.itemsize)
+        engine.queue.finish()
+
+    def check_range(self, points: np.ndarray) -> None:
+        """Coordinates times the top octave's frequency must stay finite in float64."""
+        largest = float(np.abs(points).max(initial=0.0))
+        if not math.isfinite(largest * self.top_frequency):
+            spec = self.engine.spec
+            raise ValueError(f"points reach coordinates too large for {spec.octaves} octaves at lacunarity "
+                             f"{spec.lacunarity} (float64 overflow)")
+
+    # --- device point sets --------------------------------------------------------------------
+
+    def on_device(self, points: cl_array.Array, out: cl_array.Array) -> cl_array.Array:
+        """Noise at device ``points`` (checked, this context) into device array ``out`` (shape (N,))."""
+        n, dim = points.shape
+        itemsize = points.dtype.itemsize
+        if n == 0:
+            return out
+        if points.offset % itemsize or any(s < 0 or s % itemsize for s in points.strides):
+            raise ValueError(f"points on the device must have non-negative strides and offset in whole "
+                             f"elements, got strides {points.strides} and offset {points.offset}")
+        first = points.offset // itemsize
+        strides = (points.strides[0] // itemsize, points.strides[1] // itemsize)
+        out_first = out.offset // self.dtype.itemsize
+        if self.in_kernel and self.split(points.shape, points.dtype, points.base_data, first, strides,
+                                         out.base_data, out_first) == 0:
+            return out
+        host = finite_points(device_to_host(points))
+        self.host_split(host, out.base_data, out_first)
+        return out
+
+
+def device_to_host(points: cl_array.Array) -> np.ndarray:
+    """A host copy of a (possibly strided) 2D device array (non-negative strides in whole elements)."""
+    itemsize = points.dtype.itemsize
+    n, dim = points.shape
+    span = ((n - 1) * points.strides[0] + (dim - 1) * points.strides[1]) // itemsize + 1
+    raw = np.empty(span, dtype=points.dtype)
+    cl.enqueue_copy(points.queue, raw, points.base_data, src_offset=points.offset)
+    return np.lib.stride_tricks.as_strided(raw, shape=(n, dim), strides=points.strides).copy()
