@@ -1,0 +1,196 @@
+"""Point sets split in the kernel: the same bits as the grids and as the host split, whatever the
+input's dtype, layout, residence or chunking; refusals that name the parameter."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyopencl as cl
+import pyopencl.array as cl_array
+import pytest
+
+import pyperlin_cl as pn
+from pyperlin_cl.engine import GRID_IMPLS
+from pyperlin_cl.variants import ALL_VARIANTS
+
+OCTAVES = {"single": dict(octaves=1), "fbm3": dict(octaves=3, lacunarity=2.0, gain=0.5)}
+# dyadic origins and steps: every grid coordinate is exact in float32 too
+GRIDS = {
+    1: dict(shape=(70,), origin=(-9.375,), step=(0.28125,)),
+    2: dict(shape=(6, 11), origin=(1.5, -2.25), step=(0.40625, 0.65625)),
+    3: dict(shape=(3, 4, 9), origin=(0.25, -1.75, 2.125), step=(0.53125, 0.84375, 0.71875)),
+}
+PERIODS = [None, (4, 3, 5)]
+
+
+def make(queue, impl="direct", variant="improved", dtype="float32", octaves="single", **kwargs) -> pn.Noise:
+    if dtype == "float64" and not pn.describe(queue.device).fp64:
+        pytest.fail("this device has no fp64; select one with PYOPENCL_CTX")
+    return pn.Noise(variant, dtype=dtype, impl=impl, device=queue, **OCTAVES[octaves], **kwargs)
+
+
+def bits(values) -> np.ndarray:
+    values = values.get() if isinstance(values, cl_array.Array) else np.asarray(values)
+    return values.view(np.uint32 if values.dtype == np.float32 else np.uint64)
+
+
+def host_split(noise: pn.Noise, points) -> np.ndarray:
+    """``noise.at(points)`` through the host split (as on a device without float64)."""
+    noise.engine.point_sets.in_kernel = False
+    try:
+        return noise.at(points)
+    finally:
+        noise.engine.point_sets.in_kernel = True
+
+
+def grid_points(dim: int) -> np.ndarray:
+    grid = GRIDS[dim]
+    axes = [o + s * np.arange(n) for o, s, n in zip(grid["origin"], grid["step"], reversed(grid["shape"]))]
+    mesh = np.meshgrid(*reversed(axes), indexing="ij")  # [z][y][x]
+    return np.stack([m.ravel() for m in reversed(mesh)], axis=1)
+
+
+@pytest.mark.parametrize("octaves", sorted(OCTAVES))
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+@pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_at_equals_grid_bitwise(queue, impl, variant, dtype, octaves):
+    for period in PERIODS:
+        noise = make(queue, impl, variant, dtype, octaves, period=period)
+        assert noise.engine.point_sets.in_kernel, "PoCL's CPU device has float64: points split in the kernel"
+        for dim in (1, 2, 3):
+            expected = bits(noise.grid(**GRIDS[dim]).ravel())
+            points = grid_points(dim)
+            for inputs in (points, points.astype(np.float32)):
+                assert np.array_equal(bits(noise.at(inputs)), expected), (period, dim, inputs.dtype)
+                assert np.array_equal(bits(host_split(noise, inputs)), expected), (period, dim, inputs.dtype)
+
+
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_kernel_split_equals_host_split_far_and_near(queue, impl):
+    """Random points at every scale: float32 keeps its precision far out (the split is in
+    float64), and past 2**51 the host evaluates the chunk the kernel flags."""
+    rng = np.random.default_rng(5)
+    noise = make(queue, impl, octaves="fbm3")
+    for dim in (1, 2, 3):
+        scale = 10.0 ** rng.uniform(-2, 15, size=(300, dim))
+        points = rng.uniform(-1, 1, size=(300, dim)) * scale
+        points[7] = -0.0
+        points[11, 0] = 2.0**52 + 2.0
+        for inputs in (points, points.astype(np.float32)):
+            assert np.array_equal(bits(noise.at(inputs)), bits(host_split(noise, inputs)))
+
+
+def strided_layouts(points: np.ndarray):
+    """The same points in layouts numpy gives: Fortran order, a row step, columns of a wider
+    array, float32, a broadcast row."""
+    n, dim = points.shape
+    yield "fortran", np.asfortranarray(points), points
+    wide = np.zeros((2 * n, dim + 2))
+    wide[::2, 1:dim + 1] = points
+    yield "row step and columns", wide[::2, 1:dim + 1], points
+    yield "float32 transposed", points.astype(np.float32).T.copy().T, points.astype(np.float32)
+    yield "broadcast", np.broadcast_to(points[:1], points.shape), np.repeat(points[:1], n, axis=0)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_strided_inputs(queue, dim):
+    noise = make(queue, octaves="fbm3")
+    points = np.random.default_rng(2).uniform(-50, 50, size=(200, dim))
+    for name, layout, contiguous in strided_layouts(points):
+        assert not layout.flags.c_contiguous or name == "broadcast" or dim == 1
+        assert np.array_equal(bits(noise.at(layout)), bits(noise.at(np.ascontiguousarray(contiguous)))), name
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+def test_device_inputs_and_outputs(queue, dtype):
+    noise = make(queue, dtype=dtype, octaves="fbm3")
+    points = np.random.default_rng(4).uniform(-30, 30, size=(257, 3))
+    expected = bits(noise.at(points))
+    for in_dtype in (np.float32, np.float64):
+        host = points.astype(in_dtype)
+        expected_in = bits(noise.at(host))
+        device = cl_array.to_device(queue, host)
+        result = noise.at(device)
+        assert isinstance(result, cl_array.Array) and result.dtype == noise.dtype
+        assert np.array_equal(bits(result), expected_in)
+        # a strided device view: the first 3 of 5 columns
+        wide = np.zeros((len(host), 5), dtype=in_dtype)
+        wide[:, 1:4] = host
+        view = cl_array.to_device(queue, wide)[:, 1:4]
+        assert not view.flags.c_contiguous
+        assert np.array_equal(bits(noise.at(view)), expected_in)
+        # out= numpy and out= device (with an offset inside a larger array)
+        host_out = np.empty(len(host), dtype=noise.dtype)
+        assert noise.at(device, out=host_out) is host_out and np.array_equal(bits(host_out), expected_in)
+        block = cl_array.zeros(queue, (2, len(host)), noise.dtype)
+        assert noise.at(host, out=block[1]).offset == block[1].offset
+        assert np.array_equal(bits(block.get()[1]), expected_in)
+    assert np.array_equal(bits(noise.at(points)), expected)
+
+
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_chunking_is_invisible(queue, impl):
+    rng = np.random.default_rng(9)
+    points = rng.uniform(-40, 40, size=(301, 3))
+    points[150] = (3e15, 1.0, 2.0)  # one chunk falls back to the host split
+    whole = make(queue, impl, octaves="fbm3")
+    expected = bits(whole.at(points))
+    for tile in (40, 136, 1000):
+        tiny = make(queue, impl, octaves="fbm3", max_tile_bytes=tile)
+        assert tiny.engine.point_sets.chunk(3, 8) < len(points)
+        assert np.array_equal(bits(tiny.at(points)), expected), tile
+        assert np.array_equal(bits(tiny.at(points.astype(np.float32))), bits(whole.at(points.astype(np.float32))))
+        assert np.array_equal(bits(host_split(tiny, points)), expected), tile
+        out = cl_array.empty(queue, len(points), np.float32)
+        assert np.array_equal(bits(tiny.at(points, out=out)), expected), tile
+
+
+def test_particles_advected_on_the_device_match_the_host_loop(queue):
+    """Positions (3, N) on the device, read by at() as the (N, 3) transposed view; velocities
+    written by at() straight into rows of a device array: nothing leaves the device."""
+    fields = [make(queue, seed=s, octaves="fbm3") for s in (1, 2, 3)]
+    start = np.random.default_rng(0).uniform(-5, 5, size=(3, 10_000)).astype(np.float32)
+    dt = np.float32(0.05)
+    host = start.copy()
+    velocity = np.empty_like(host)
+    device = cl_array.to_device(queue, start)
+    device_velocity = cl_array.empty_like(device)
+    for _ in range(20):
+        for axis, field in enumerate(fields):
+            field.at(host.T, out=velocity[axis])
+            field.at(device.T, out=device_velocity[axis])
+        velocity *= dt
+        host += velocity
+        device_velocity *= dt
+        device += device_velocity
+    assert np.abs(host - start).max() > 0.1, "the particles moved"
+    assert np.array_equal(bits(device), bits(host))
+
+
+def check_error(call, name: str, kind=(ValueError, TypeError)):
+    with pytest.raises(kind) as caught:
+        call()
+    assert name in str(caught.value), f"error does not name {name!r}: {caught.value}"
+
+
+def test_bad_points_and_out(queue):
+    noise = make(queue, octaves="fbm3")
+    good = np.zeros((4, 3))
+    check_error(lambda: noise.at(np.zeros((4, 4))), "points")
+    check_error(lambda: noise.at(np.zeros(4)), "points")
+    check_error(lambda: noise.at(np.array([["a", "b"]])), "points")
+    for bad in (np.nan, np.inf, -np.inf):
+        points = good.copy()
+        points[2, 1] = bad
+        check_error(lambda: noise.at(points), "row 2")
+        check_error(lambda: noise.at(points.astype(np.float32)), "points")
+        check_error(lambda: noise.at(cl_array.to_device(queue, points)), "points")
+    check_error(lambda: noise.at([[1e308, 0.0, 0.0]]), "points")
+    check_error(lambda: noise.at(good, out=np.empty(4, dtype=np.float64)), "out")
+    check_error(lambda: noise.at(good, out=np.empty(5, dtype=np.float32)), "out")
+    check_error(lambda: noise.at(good, out=cl_array.empty(queue, 3, np.float32)), "out")
+    check_error(lambda: noise.at(good, out=[0.0] * 4), "out")
+    check_error(lambda: noise.at(cl_array.to_device(queue, good.astype(np.int32))), "points")
+    other = cl.CommandQueue(cl.Context([queue.device]))
+    check_error(lambda: noise.at(cl_array.to_device(other, good)), "points")
+    check_error(lambda: noise.at(good, out=cl_array.empty(other, 4, np.float32)), "out")
