@@ -21,6 +21,10 @@
 
 #define SPLIT_BOUND 0x1p51
 
+/* Whether c is outside (-2^51, 2^51) or NaN; in comparisons, as fabs() for double is a call
+ * here, which would keep the loop over work-items from being vectorised. */
+INLINE int beyond_split(double c) { return !(c < SPLIT_BOUND && c > -SPLIT_BOUND); }
+
 /* The x cell as the point functions read it: hashed once in 2D and 3D for the runs kernels
  * (perm[i] = P[i] | P[i + 1] << 16 there), as pyperlin_cl/engine/runs_tables.py does on the host. */
 INLINE int point_x_cell(const int dim, int packed, __global const PERM_T *perm)
@@ -50,14 +54,14 @@ INLINE real split_point(const int dim, double x, double y, double z, __global co
         const int px = split_scaled(cx, m[0], &fx);
         real value;
         if (dim == 1) {
-            *far |= !(fabs(cx) < SPLIT_BOUND);
+            *far |= beyond_split(cx);
             value = point1(px, (real)fx, perm, grad, cube);
         } else if (dim == 2) {
-            *far |= !(fabs(cx) < SPLIT_BOUND) | !(fabs(cy) < SPLIT_BOUND);
+            *far |= beyond_split(cx) | beyond_split(cy);
             const int py = split_scaled(cy, m[1], &fy);
             value = point2(point_x_cell(dim, px, perm), py, (real)fx, (real)fy, perm, grad, cube);
         } else {
-            *far |= !(fabs(cx) < SPLIT_BOUND) | !(fabs(cy) < SPLIT_BOUND) | !(fabs(cz) < SPLIT_BOUND);
+            *far |= beyond_split(cx) | beyond_split(cy) | beyond_split(cz);
             const int py = split_scaled(cy, m[1], &fy);
             const int pz = split_scaled(cz, m[2], &fz);
             value = point3(point_x_cell(dim, px, perm), py, pz, (real)fx, (real)fy, (real)fz, perm, grad, cube);

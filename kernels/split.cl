@@ -19,11 +19,14 @@
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 
-/* floor(c) for |c| < 2^52, through an integer conversion (floor() is a library call here,
- * which would keep the loop over work-items from being vectorised). */
+/* floor(c) for |c| < 2^51, exactly, in plain float64 additions: adding and subtracting
+ * 1.5 * 2^52 rounds c to an integer (to nearest), then one step down where that rounded up.
+ * (floor() is a library call here, and a conversion to a 64-bit integer is slow in vectors:
+ * either would keep the loop over work-items from being vectorised well.) */
 INLINE double floor_small(double c)
 {
-    const double t = (double)(long)c;
+#pragma OPENCL FP_CONTRACT OFF
+    const double t = (c + 0x1.8p52) - 0x1.8p52;
     return t > c ? t - 1.0 : t;
 }
 
