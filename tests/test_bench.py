@@ -1,10 +1,13 @@
 """The benchmark harness runs end to end on a tiny case set and reports what it promises."""
 
 import json
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from pyperlin_cl import bench
+from pyperlin_cl.bench.points import FastNoise2
 from pyperlin_cl.cli import main as cli_main
 
 
@@ -12,7 +15,7 @@ def test_bench_tiny_run(tmp_path, capsys):
     report_path = tmp_path / "bench.json"
     status = bench.main(["--dims", "3", "2", "--shape-3d", "8", "8", "12", "--shape-2d", "16", "20",
                          "--octaves", "1", "3", "--variants", "improved", "--dtypes", "float32",
-                         "--periodic", "no", "--repeat", "1", "--no-peers", "--json", str(report_path),
+                         "--periodic", "no", "--repeat", "1", "--no-peers", "--points", "4096", "--json", str(report_path),
                          "--plot", str(tmp_path / "bench.png")])
     assert status == 0
     assert (tmp_path / "bench.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -48,7 +51,16 @@ def test_bench_tiny_run(tmp_path, capsys):
             assert 0 < r["min"] <= r["median"] <= r["max"] and r["slower_than_improved_float32"] > 0
     limits = report["limits"]["float32"]
     assert limits["store_kernel_gs"] > 0 and limits["fma_rate_g"] > 0
+    points = report["points"]
+    assert [(r["dim"], r["octaves"], r["input"]) for r in points] == [
+        (3, 1, "float32"), (3, 1, "float64"), (2, 1, "float32"), (2, 1, "float64")]
+    for r in points:
+        assert r["points"] == 4096
+        for key in ("at", "at_kernel", "direct_grid_kernel"):
+            assert 0 < r[key]["min"] <= r[key]["median"] <= r[key]["max"]
+        assert r["fastnoise2_points"] is None and r["pyfastnoiselite"] is None  # --no-peers, no --fastnoise2
     table = capsys.readouterr().out
+    assert "## Point sets" in table and table.count("1oct float32 in") == 2
     assert table.count("| 3D improved float32") == 4 and table.count("| 2D improved float32") == 4
     assert "the compiler's floor, a one-line kernel: build" in table
     assert "Side by side (3D" in table and "original float32" in table
@@ -58,8 +70,23 @@ def test_bench_tiny_run(tmp_path, capsys):
     (["--repeat", "0"], "--repeat"),
     (["--octaves", "0"], "--octaves"),
     (["--shape-1d", "1"], "--shape-1d"),
+    (["--points", "0"], "--points"),
+    (["--fastnoise2", "/nonexistent/libFastNoise.so"], "--fastnoise2"),
 ])
 def test_bench_bad_options(argv, message, capsys):
     assert cli_main(["bench", *argv]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
+
+
+FASTNOISE2 = Path("/work/shared/peers/fastnoise2/libFastNoise.so")
+
+
+@pytest.mark.skipif(not FASTNOISE2.is_file(), reason="no FastNoise2 build here (an optional peer)")
+def test_fastnoise2_peer(queue):
+    peer = FastNoise2(str(FASTNOISE2))
+    points = np.random.default_rng(0).uniform(-100, 100, size=(4096, 3))
+    assert peer.points(points, 1)["median"] > 0
+    assert peer.points(points[:, :2], 1)["median"] > 0
+    assert peer.points(points[:, :1], 1) is None
+    assert peer.grid3(4096, 1)["median"] > 0

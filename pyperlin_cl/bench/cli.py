@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..engine import GRID_IMPLS
 from .cases import CASE_PRESETS, FULL_SHAPES, OCTAVE_CHOICES, QUICK_OPTIONS
+from .points import FULL_POINTS, QUICK_POINTS
 from .report import markdown, plot, write_json
 from .run import run_benchmark
 
@@ -43,6 +44,11 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--shape-1d", type=int, nargs=1, default=list(FULL_SHAPES[1]), metavar="N")
     parser.add_argument("--repeat", type=int, default=5, help="timed runs per measurement (after one warm-up)")
     parser.add_argument("--no-peers", action="store_true", help="skip the peer libraries")
+    parser.add_argument("--points", type=int, default=FULL_POINTS, metavar="N",
+                        help="random points per point-set case (Noise.at; --quick: 2^20)")
+    parser.add_argument("--no-points", action="store_true", help="skip the point-set cases")
+    parser.add_argument("--fastnoise2", metavar="PATH",
+                        help="FastNoise2's libFastNoise.so: time its Perlin grids and point sets too (speed only)")
     parser.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring")
     parser.add_argument("--json", default="bench.json", help="where to write the JSON report")
     parser.add_argument("--plot", default="bench.png", help="where to write the PNG plot ('' for none)")
@@ -63,8 +69,14 @@ def check_options(args) -> None:
         for key, value in QUICK_OPTIONS.items():
             if getattr(args, key) == defaults[key]:
                 setattr(args, key, value)
+        if args.points == defaults["points"]:
+            args.points = QUICK_POINTS
     if args.repeat < 1:
         raise ValueError(f"--repeat must be at least 1, got {args.repeat}")
+    if args.points < 1:
+        raise ValueError(f"--points must be at least 1, got {args.points}")
+    if args.fastnoise2 is not None and not Path(args.fastnoise2).is_file():
+        raise ValueError(f"--fastnoise2: no such file {args.fastnoise2}")
     if any(o < 1 for o in args.octaves):
         raise ValueError(f"--octaves must be positive, got {args.octaves}")
     for name in ("shape_3d", "shape_2d", "shape_1d"):

@@ -9,6 +9,7 @@ import numpy as np
 
 from .cases import Case
 from .peers import PEERS
+from .points import points_markdown
 
 
 def compare(cases: list[Case], limits: dict, peers: dict) -> None:
@@ -93,6 +94,8 @@ def markdown(report: dict) -> str:
             f"{e['median']:.0f} [{e['min']:.0f}–{e['max']:.0f}] | {f['median']:.0f} | "
             f"{r['build_cold_s']:.2f} / {r['build_cached_s']:.4f} | {r['binding_limit']} "
             f"({100 * r['fraction_of_limit']:.0f}%) | " + " | ".join(ratios) + " |")
+    if report.get("points"):
+        lines.append(points_markdown(report["points"]))
     return "\n".join(lines)
 
 

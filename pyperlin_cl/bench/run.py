@@ -11,6 +11,7 @@ from .cases import CASE_PRESETS, CELLS_PER_AXIS, select_cases
 from .measuring import (machine_info, measure_case, measure_first_build, measure_limits, measure_overhead,
                         measure_side_by_side, profiling_queue)
 from .peers import measure_peers
+from .points import POINT_OCTAVES, measure_points
 from .report import compare
 
 
@@ -39,7 +40,10 @@ def run_benchmark(args) -> dict:
     shape_3d = next((c.shape for c in cases if c.dim == 3), None)
     side_by_side = {} if shape_3d is None else measure_side_by_side(queue, shape_3d, octave_counts, args.repeat)
     peers = {} if args.no_peers else measure_peers(cases, args.repeat)
+    point_octaves = [o for o in octave_counts if o in POINT_OCTAVES] or [min(octave_counts)]
+    points = [] if args.no_points else measure_points(queue, args.dims, point_octaves, args.points, args.repeat,
+                                                      args.fastnoise2, peers=not args.no_peers)
     compare(cases, limits, peers)
     return {"machine": info, "cells_per_axis": CELLS_PER_AXIS, "repeats": args.repeat, "limits": limits,
             "overhead_32cubed": overhead, "first_build": first_build, "side_by_side_3d": side_by_side,
-            "peers": peers, "cases": [asdict(c) | {"label": c.label} for c in cases]}
+            "peers": peers, "points": points, "cases": [asdict(c) | {"label": c.label} for c in cases]}
