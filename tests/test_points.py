@@ -194,3 +194,31 @@ def test_bad_points_and_out(queue):
     other = cl.CommandQueue(cl.Context([queue.device]))
     check_error(lambda: noise.at(cl_array.to_device(other, good)), "points")
     check_error(lambda: noise.at(good, out=cl_array.empty(other, 4, np.float32)), "out")
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_host_memory_is_input_output_and_a_bounded_chunk(queue, dtype):
+    """No per-octave host tables and no copy of the points: a call's host allocations are its
+    output and a few bytes (numpy's allocations are traced)."""
+    import tracemalloc
+
+    noise = make(queue, octaves="fbm3")
+    points = np.random.default_rng(1).uniform(-50, 50, size=(1 << 19, 3)).astype(dtype)
+    noise.at(points[:10])
+    tracemalloc.start()
+    try:
+        values = noise.at(points)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < values.nbytes + (256 << 10), f"peak {peak} bytes for an output of {values.nbytes}"
+    # the host split (devices without float64) builds its tables per chunk only
+    small = make(queue, octaves="fbm3", max_tile_bytes=1 << 20)
+    small.engine.point_sets.in_kernel = False
+    tracemalloc.start()
+    try:
+        small.at(points)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < values.nbytes + 4 * small.max_tile_bytes, peak  # a float64 copy of the points: 12 MiB
