@@ -184,21 +184,3 @@ def grid_output(out, on_device) -> bool:
         raise TypeError("out must be a pyopencl.array.Array with on_device=True (a device-resident grid), got "
                         f"{type(out).__module__}.{type(out).__name__}{hint}")
     return on_device
-
-
-def points(value) -> np.ndarray:
-    """An (N, d) array of finite coordinates, d in 1..3, as float64."""
-    try:
-        array = np.asarray(value)
-    except (TypeError, ValueError) as error:
-        raise TypeError(f"points must be an (N, d) array of numbers: {error}") from None
-    if array.dtype.kind not in "iuf":
-        raise TypeError(f"points must hold real numbers, got dtype {array.dtype}")
-    if array.ndim != 2 or not 1 <= array.shape[1] <= 3:
-        raise ValueError(f"points must have shape (N, d) with d in 1..3 (one row per point, "
-                         f"columns x[, y[, z]]), got shape {array.shape}")
-    array = array.astype(np.float64, copy=False)
-    if not np.all(np.isfinite(array)):
-        bad = int(np.argmax(~np.isfinite(array).all(axis=1)))
-        raise ValueError(f"points must be finite: row {bad} is {array[bad].tolist()}")
-    return array
