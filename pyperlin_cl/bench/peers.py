@@ -51,17 +51,13 @@ def peer_noise(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict 
     return {"samples": samples, **Timing(repeat(run, repeats), samples).rates()}
 
 
-def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict | None:
-    """``pyfastnoiselite`` Perlin (one thread), bulk ``gen_from_coords`` over the same spacing."""
-    if dim == 1:
-        return None  # FastNoise Lite has 2D and 3D noise only
+def fastnoiselite_perlin(octaves: int):
+    """A FastNoise Lite Perlin generator in lattice units (frequency 1; fBm at lacunarity 2 and
+    gain 0.5 over ``octaves``), or None where ``pyfastnoiselite`` is not installed."""
     try:
         from pyfastnoiselite.pyfastnoiselite import FastNoiseLite, FractalType, NoiseType
     except ImportError:
         return None
-    axes, samples = peer_coordinates(shape, limit)
-    mesh = np.meshgrid(*reversed(axes), indexing="ij")  # C order [z][y]x
-    coords = np.ascontiguousarray(np.stack([m.ravel() for m in reversed(mesh)]).astype(np.float32))
     generator = FastNoiseLite()
     generator.noise_type = NoiseType.NoiseType_Perlin
     generator.frequency = 1.0
@@ -70,6 +66,19 @@ def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int, repeats: int
         generator.fractal_octaves = octaves
         generator.fractal_lacunarity = 2.0
         generator.fractal_gain = 0.5
+    return generator
+
+
+def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict | None:
+    """``pyfastnoiselite`` Perlin (one thread), bulk ``gen_from_coords`` over the same spacing."""
+    if dim == 1:
+        return None  # FastNoise Lite has 2D and 3D noise only
+    generator = fastnoiselite_perlin(octaves)
+    if generator is None:
+        return None
+    axes, samples = peer_coordinates(shape, limit)
+    mesh = np.meshgrid(*reversed(axes), indexing="ij")  # C order [z][y]x
+    coords = np.ascontiguousarray(np.stack([m.ravel() for m in reversed(mesh)]).astype(np.float32))
     return {"samples": samples, **Timing(repeat(lambda: wall(lambda: generator.gen_from_coords(coords)), repeats),
                                          samples).rates()}
 

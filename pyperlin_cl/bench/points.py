@@ -17,6 +17,7 @@ import numpy as np
 
 from ..noise import Noise
 from .measuring import Timing, repeat, wall
+from .peers import fastnoiselite_perlin
 
 #: Points per case (--quick: 2^20)
 FULL_POINTS = 2**24
@@ -52,19 +53,10 @@ def pyfastnoiselite_rate(points: np.ndarray, octaves: int, repeats: int) -> dict
     """``gen_from_coords`` (one thread) on the leading points, float32 (d, N)."""
     if points.shape[1] == 1:
         return None  # FastNoise Lite has 2D and 3D noise only
-    try:
-        from pyfastnoiselite.pyfastnoiselite import FastNoiseLite, FractalType, NoiseType
-    except ImportError:
+    generator = fastnoiselite_perlin(octaves)
+    if generator is None:
         return None
     coords = np.ascontiguousarray(points[:PYFASTNOISELITE_LIMIT].T.astype(np.float32))
-    generator = FastNoiseLite()
-    generator.noise_type = NoiseType.NoiseType_Perlin
-    generator.frequency = 1.0
-    if octaves > 1:
-        generator.fractal_type = FractalType.FractalType_FBm
-        generator.fractal_octaves = octaves
-        generator.fractal_lacunarity = 2.0
-        generator.fractal_gain = 0.5
     return Timing(repeat(lambda: wall(lambda: generator.gen_from_coords(coords)), repeats), coords.shape[1]).rates()
 
 

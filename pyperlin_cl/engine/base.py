@@ -12,6 +12,7 @@ how it launches a grid tile.
 
 from __future__ import annotations
 
+import abc
 import contextlib
 import os
 import threading
@@ -69,7 +70,7 @@ def host_memory_bytes() -> int | None:
         return None
 
 
-class Engine:
+class Engine(abc.ABC):
     """One implementation of the noise kernels, bound to a queue (see the module docstring).
 
     A subclass sets :attr:`name` and :attr:`GRID_KERNELS` and defines :meth:`macros`,
@@ -111,17 +112,17 @@ class Engine:
 
     # --- what a subclass declares -----------------------------------------------------------
 
+    @abc.abstractmethod
     def macros(self) -> tuple[tuple[str, int], ...]:
         """This engine's ``-D`` macros (:attr:`BuildOptions.macros`)."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def device_tables(self, dim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The (perm, grad, cube) arrays the kernels of ``dim`` dimensions read."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def launch_grid(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
         """Launch the grid kernel for ``region`` (sample indices of the whole grid) into ``buffer``."""
-        raise NotImplementedError
 
     def point_cells(self, cells: np.ndarray, dim: int) -> np.ndarray:
         """The packed cells of a point set as the ``points`` kernel reads them ([octave][axis][point])."""
