@@ -44,7 +44,10 @@ def run(case: dict, out_path: str) -> dict:
                                on_device=work.get("on_device", False))
             results[f"w{index}"] = value.get() if work.get("on_device") else value
         else:
-            results[f"w{index}"] = noise.at(np.array(work["points"], dtype=np.float64))
+            if work["input"] == "host":
+                noise.engine.point_sets.in_kernel = False   # split on the host: the points kernel
+            dtype = np.float32 if work["input"] == "float32" else np.float64
+            results[f"w{index}"] = noise.at(np.array(work["points"], dtype=dtype))
     np.savez(out_path, **results)
     return {"program_kernels": sorted(program_kernels), "launched": sorted(launched)}
 

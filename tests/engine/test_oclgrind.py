@@ -62,8 +62,11 @@ def workloads(dtype: str, octaves: int) -> list[dict]:
         points = rng.uniform(-40, 40, size=(13, dim)).tolist()
         per_point = itemsize + octaves * dim * (4 + itemsize)
         for chunk in (None, 5):
-            work.append(dict(kind="points", points=points,
+            work.append(dict(kind="points", points=points, input="float64",
                              max_tile_bytes=None if chunk is None else chunk * per_point))
+        # float32 input (its own split kernels), and the host split (the points kernel)
+        work.append(dict(kind="points", points=points, input="float32"))
+        work.append(dict(kind="points", points=points, input="host"))
     return work
 
 
@@ -103,7 +106,8 @@ def test_kernels_clean_under_oclgrind(queue, variant, dtype, fractal, options, t
             expected = reference_grid(noise, item["shape"], item["origin"], item["step"])
             dim = len(item["shape"])
         else:
-            expected = reference_points(noise, item["points"])
+            coordinates = np.array(item["points"], dtype=np.float32 if item["input"] == "float32" else np.float64)
+            expected = reference_points(noise, coordinates.astype(np.float64).tolist())
             dim = len(item["points"][0])
         assert got.dtype == np.dtype(dtype) and got.shape == expected.shape
         np.testing.assert_allclose(got, expected, rtol=0, atol=noise_tolerance(noise, dim), err_msg=str(item))
