@@ -18,6 +18,8 @@ def command_figures(args: argparse.Namespace) -> int:
 
     if args.size < MIN_SIZE:
         raise UsageError(f"--size must be at least {MIN_SIZE} pixels, got {args.size}")
+    if args.tables < 2:
+        raise UsageError(f"--tables must be at least 2 (error bars need two), got {args.tables}")
     folder = Path(args.output)
     if folder.exists() and not folder.is_dir():
         raise UsageError(f"--output {folder} is a file; figures go into a folder")
@@ -25,7 +27,8 @@ def command_figures(args: argparse.Namespace) -> int:
         raise UsageError(f"folder {folder.parent} does not exist")
     folder.mkdir(exist_ok=True)
     start = time.perf_counter()
-    written = write_figures(folder, size=args.size, device=args.device, force=args.force)
+    written = write_figures(folder, size=args.size, device=args.device, force=args.force,
+                            tables=args.tables)
     say(args, f"wrote {len(written)} files to {folder}: {', '.join(p.name for p in written)} "
               f"({time.perf_counter() - start:.1f} s)")
     return 0

@@ -163,11 +163,11 @@ def add_preview_parser(commands) -> None:
 FIGURES_EXAMPLES = """\
 examples:
   pyperlin-cl figures --output figures/
-  pyperlin-cl figures --output small/ --size 128      # quicker, coarser images
+  pyperlin-cl figures --output small/ --size 128 --tables 4   # quicker, coarser
 
 Writes the four comparisons (fade 1.1 vs 1.2, random vs edge gradients), the second
-derivative along a line crossing cell faces, value histograms, and figures.md with the
-measured numbers. The same options give the same files."""
+derivative along a line crossing cell faces, value histograms, the gradient claim measured
+on --tables tables (gradient-claim.png), and figures.md with the measured numbers. The same options give the same files."""
 
 
 def add_figures_parser(commands) -> None:
@@ -177,6 +177,9 @@ def add_figures_parser(commands) -> None:
                                  epilog=FIGURES_EXAMPLES, formatter_class=_Formatter)
     parser.add_argument("--output", required=True, metavar="DIR", help="folder for the images and figures.md")
     parser.add_argument("--size", type=int, default=384, help="pixels per side of the rendered slices (default: 384)")
+    parser.add_argument("--tables", type=int, default=16, metavar="N",
+                        help="gradient tables the gradient claim is measured on: Perlin's and seeds 1..N-1 "
+                        "(default: 16; a few seconds each)")
     parser.add_argument("--device", help="OpenCL device (as for generate)")
     parser.add_argument("--force", action="store_true", help="overwrite existing files in DIR")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")

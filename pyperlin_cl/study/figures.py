@@ -12,7 +12,9 @@ shown alone, the other part of the variant held fixed:
   contours at 2.5) where clumps of high values show.
 
 plus the second derivative along a line crossing cell faces, value histograms of both
-gradient sets, and ``figures.md`` with the measured numbers (:mod:`pyperlin_cl.study.artefacts`).
+gradient sets, the gradient claim measured on several tables (``gradient-claim.png``,
+:mod:`.gradient_claim_noise`), and ``figures.md`` with the measured numbers
+(:mod:`pyperlin_cl.study.artefacts`, :mod:`.gradient_claim_report`).
 The output depends only on the options and the device's arithmetic: same inputs, same bytes.
 """
 
@@ -30,6 +32,9 @@ from ..noise import Noise
 from ..variants import Variant
 from .artefacts import (LINE_Y, LINE_Z, JumpMeasurement, ValueStatistics, line_values, measurement_dtype,
                         second_derivative, second_derivative_jumps, value_statistics)
+from .gradient_claim_figure import gradient_claim_figure
+from .gradient_claim_noise import measure_gradient_claim
+from .gradient_claim_report import gradient_claim_markdown
 from .preview import save_png
 
 #: The variants compared: each change alone. Fade figures 1.1 / 1.2: CUBIC_EDGES vs
@@ -51,6 +56,7 @@ FILES = {
     "gradients_edges": "figure-1.4-edge-gradients.png",
     "second_derivative": "second-derivative.png",
     "histograms": "value-histograms.png",
+    "gradient_claim": "gradient-claim.png",
     "markdown": "figures.md",
 }
 
@@ -172,11 +178,11 @@ class Measurements:
     stats: list[ValueStatistics]
 
 
-def _markdown(m: Measurements, size: int) -> str:
+def _markdown(m: Measurements, size: int, tables: int) -> str:
     lines = [
         "# Perlin's 2002 changes, regenerated and measured",
         "",
-        f"Written by `pyperlin-cl figures --size {size}` (pyperlin-cl {__version__}, {m.dtype} arithmetic; "
+        f"Written by `pyperlin-cl figures --size {size} --tables {tables}` (pyperlin-cl {__version__}, {m.dtype} arithmetic; "
         "the same command writes the same files). Each change is shown alone: the fade comparison uses "
         "the 16 edge gradients for both, the gradient comparison the quintic fade for both.",
         "",
@@ -255,13 +261,23 @@ def measure(device=None) -> tuple[Measurements, dict[str, Noise]]:
     return Measurements(dtype, probe.device.name.strip(), jumps, jumps_half, stats), noises
 
 
-def write_figures(folder: "str | Path", size: int = 384, device=None, force: bool = False) -> list[Path]:
-    """Write the images and figures.md into ``folder``; returns the paths written."""
+#: Tables the gradient claim is measured on by default (Perlin's and seeds 1..15).
+CLAIM_TABLES = 16
+
+
+def write_figures(folder: "str | Path", size: int = 384, device=None, force: bool = False,
+                  tables: int = CLAIM_TABLES) -> list[Path]:
+    """Write the images and figures.md into ``folder``; returns the paths written.
+
+    ``tables``: how many gradient tables the gradient claim is measured on (the error bars
+    shrink as 1/sqrt(tables); each takes a few seconds on a CPU device).
+    """
     folder = Path(folder)
     paths = {key: folder / name for key, name in FILES.items()}
     for path in paths.values():
         check_writable(path, force, "force")
     m, noises = measure(device)
+    claim = measure_gradient_claim(tables, device=device)
     save_png(_fade_figure(noises["fade_cubic"], "(1.1) cubic fade", size), paths["fade_cubic"])
     save_png(_fade_figure(noises["fade_quintic"], "(1.2) quintic fade", size), paths["fade_quintic"])
     save_png(_gradient_figure(noises["gradients_random"], "(1.3) random gradients", m.stats[0], size),
@@ -271,6 +287,8 @@ def write_figures(folder: "str | Path", size: int = 384, device=None, force: boo
     save_png(_second_derivative_figure([noises["fade_cubic"], noises["fade_quintic"]], m.jumps),
              paths["second_derivative"])
     save_png(_histogram_figure(m.stats), paths["histograms"])
+    save_png(gradient_claim_figure(claim), paths["gradient_claim"])
+    text = _markdown(m, size, tables) + "\n" + gradient_claim_markdown(claim, FILES["gradient_claim"])
     with atomic_path(paths["markdown"]) as temporary:
-        temporary.write_text(_markdown(m, size), encoding="utf-8")
+        temporary.write_text(text, encoding="utf-8")
     return list(paths.values())

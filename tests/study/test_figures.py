@@ -99,7 +99,7 @@ def test_value_statistics_agree_with_a_direct_computation(variant):
 @pytest.fixture(scope="module")
 def figure_folder(tmp_path_factory):
     folder = tmp_path_factory.mktemp("figures")
-    assert main(["figures", "--output", str(folder), "--size", "64", "--quiet"]) == 0
+    assert main(["figures", "--output", str(folder), "--size", "64", "--tables", "2", "--quiet"]) == 0
     return folder
 
 
@@ -128,12 +128,12 @@ def test_figures_markdown_reports_the_measured_numbers(figure_folder):
 
 
 def test_figures_are_deterministic(figure_folder, tmp_path):
-    assert main(["figures", "--output", str(tmp_path), "--size", "64", "--quiet"]) == 0
+    assert main(["figures", "--output", str(tmp_path), "--size", "64", "--tables", "2", "--quiet"]) == 0
     for name in FILES.values():
         assert (tmp_path / name).read_bytes() == (figure_folder / name).read_bytes(), name
 
 
 def test_figures_refuses_to_overwrite_without_force(figure_folder, capsys):
-    assert main(["figures", "--output", str(figure_folder), "--size", "64"]) == 2
+    assert main(["figures", "--output", str(figure_folder), "--size", "64", "--tables", "2"]) == 2
     error = capsys.readouterr().err
     assert "exists (use --force" in error and error.count("\n") == 1
