@@ -93,7 +93,7 @@ def _alignment_panel(ax, claim: GradientClaim) -> None:
 
 
 def _tail_panel(ax, claim: GradientClaim) -> None:
-    shown = TAIL_SD <= 4.0
+    shown = TAIL_SD <= 3.6
     for dim, style in ((3, "-"), (2, "--")):
         ms = claim.measurements[dim]
         for which in ("recipe", "edges"):
@@ -107,6 +107,7 @@ def _tail_panel(ax, claim: GradientClaim) -> None:
     ax.axhline(1.0, color=COLOURS["uniform"], linewidth=1.0, label="uniform table (reference)")
     ax.axvline(THRESHOLD_SD, color="0.5", linewidth=0.6, linestyle=":")
     ax.set_yscale("log")
+    ax.set_ylim(0.3, 30)
     ax.set_xlabel("threshold t (standard deviations of each noise)", fontsize=8)
     ax.set_ylabel("P(|n| > t sd) / same for the uniform table", fontsize=8)
     s3 = claim.summaries[3]
@@ -127,11 +128,11 @@ def gradient_claim_figure(claim: GradientClaim) -> Figure:
     for ax in (a, b, c, d):
         ax.tick_params(labelsize=7)
     s3 = claim.summaries[3]
-    figure.suptitle(f"noise.c's gradient table ({len(claim.measurements[3])} tables, 3D): directions within "
-                    f"{CONE_DEGREES:g}° of the diagonals ×{s3['recipe diagonals density'].format(3)} the uniform "
-                    f"density, of the axes ×{s3['recipe axes density'].format(3)}\nneighbours within "
-                    f"{ALIGNMENT_DEGREES[0]:g}° ×{s3['ratio aligned 15'].format(2)} as often as with a uniform "
-                    f"table; the noise: sd ×{s3['ratio sd'].format(3)}, 99.9th percentile of |n| "
-                    f"×{s3['ratio p999'].format(3)}, samples beyond {THRESHOLD_SD:g} sd "
-                    f"×{s3['ratio beyond_threshold'].format(2)}", fontsize=11)
+    figure.suptitle(f"noise.c's gradient recipe, {len(claim.measurements[3])} tables (3D): within {CONE_DEGREES:g}° of "
+                    f"the diagonals ×{s3['recipe diagonals density'].format(3)} the uniform density, of the axes "
+                    f"×{s3['recipe axes density'].format(3)}\nneighbouring gradients within {ALIGNMENT_DEGREES[0]:g}° "
+                    f"×{s3['ratio aligned 15'].format(2)} as often as with a uniform table of the same permutation\n"
+                    f"the noise: sd ×{s3['ratio sd'].format(3)}, 99.9th percentile of |n| ×{s3['ratio p999'].format(3)}, "
+                    f"samples beyond {THRESHOLD_SD:g} sd ×{s3['ratio beyond_threshold'].format(2)} "
+                    "(± standard errors over tables)", fontsize=10.5)
     return figure

@@ -183,27 +183,32 @@ class Estimate:
         return cls(float(values.mean()), error)
 
     def format(self, digits: int = 3) -> str:
-        if math.isnan(self.error):
+        """``mean ± error`` with the error to two significant figures (``digits`` significant without one)."""
+        if math.isnan(self.error) or self.error <= 0 or math.isnan(self.mean):
             return f"{self.mean:.{digits}g}"
-        return f"{self.mean:.{digits}g} ± {self.error:.2g}"
+        decimals = max(0, 1 - math.floor(math.log10(self.error)))
+        return f"{self.mean:.{decimals}f} ± {self.error:.{decimals}f}"
 
 
 def paired_ratio(recipe, uniform) -> Estimate:
     """recipe / uniform over tables as 1 + mean(recipe - uniform) / mean(uniform), with the paired error.
 
     The difference of each table's pair is averaged first, so a ratio of two small, noisy
-    numbers (a tail fraction) is not averaged table by table.
+    numbers (a tail fraction) is not averaged table by table. nan where uniform's mean is 0.
     """
     recipe, uniform = np.asarray(list(recipe), dtype=np.float64), np.asarray(list(uniform), dtype=np.float64)
     difference = Estimate.of(recipe - uniform)
     scale = float(uniform.mean())
+    if scale == 0.0:
+        return Estimate(float("nan"), float("nan"))
     return Estimate(1.0 + difference.mean / scale, difference.error / abs(scale))
 
 
 def summary(measurements: list[TableMeasurement]) -> dict[str, Estimate]:
     """Means over tables (with standard errors) of the quantities figures.md reports, by name.
 
-    ``"ratio <quantity>"`` is the recipe table's value over the uniform table's (:func:`paired_ratio`).
+    ``"ratio <quantity>"`` is the recipe table's value over the uniform table's (:func:`paired_ratio`),
+    ``"edges ratio <quantity>"`` the edge gradients' over the uniform table's.
     """
     out: dict[str, Estimate] = {}
     for cls in measurements[0].recipe_directions.classes:
@@ -220,8 +225,10 @@ def summary(measurements: list[TableMeasurement]) -> dict[str, Estimate]:
                      "excess_kurtosis"):
         for name in SETS:
             out[f"{name} {quantity}"] = Estimate.of(getattr(m.extremes[name], quantity) for m in measurements)
-        out[f"ratio {quantity}"] = paired_ratio((getattr(m.extremes["recipe"], quantity) for m in measurements),
-                                                (getattr(m.extremes["uniform"], quantity) for m in measurements))
+        for name in ("recipe", "edges"):
+            prefix = "ratio" if name == "recipe" else "edges ratio"
+            out[f"{prefix} {quantity}"] = paired_ratio((getattr(m.extremes[name], quantity) for m in measurements),
+                                                       (getattr(m.extremes["uniform"], quantity) for m in measurements))
     for name in SETS:
         out[f"{name} anisotropy"] = Estimate.of(m.anisotropy[name] for m in measurements)
     out["ratio anisotropy"] = paired_ratio((m.anisotropy["recipe"] for m in measurements),

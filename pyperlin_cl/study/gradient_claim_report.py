@@ -136,39 +136,48 @@ def _noise(claim: GradientClaim) -> list[str]:
 
 def _findings(claim: GradientClaim) -> list[str]:
     s3, s2 = claim.summaries[3], claim.summaries[2]
+    a3, a2 = ([claim.recipe_alignment[dim][d][0] / cap_fraction(d, dim) for d in ALIGNMENT_DEGREES] for dim in (3, 2))
+    p999 = s3["ratio p999"]
+    perlin = claim.measurements[3][0].recipe_directions.classes
+    diagonal, axes = (perlin[name].recipe_expected / perlin[name].uniform_expected for name in ("diagonals", "axes"))
 
     def verdict(estimate: Estimate) -> str:
         sigmas = sigmas_from_one(estimate)
         if math.isnan(sigmas):
             return "(one table: no error bar)"
-        return f"({sigmas:.1f} σ from 1: {'beyond' if sigmas > 3 else 'within'} the sampling error)"
+        words = "beyond the sampling error" if sigmas > 3 else "marginal" if sigmas > 2 else "within the sampling error"
+        return f"({sigmas:.1f} σ from 1: {words})"
 
     return [
         "",
         "### What the numbers say",
         "",
-        f"- The directions do crowd: within {CONE_DEGREES:g}° of the diagonals the recipe's tables hold "
+        f"- The directions' density: within {CONE_DEGREES:g}° of the diagonals the recipe's tables hold "
         f"{s3['recipe diagonals density'].format()}× the uniform density (3D; 2D "
         f"{s2['recipe diagonals density'].format()}×), near the axes {s3['recipe axes density'].format()}× "
-        f"(2D {s2['recipe axes density'].format()}×), as the analytic density predicts.",
-        f"- Neighbouring gradients barely align more often: within {ALIGNMENT_DEGREES[0]:g}° "
-        f"×{s3['ratio aligned 15'].format()} {verdict(s3['ratio aligned 15'])} in 3D, within "
-        f"{ALIGNMENT_DEGREES[1]:g}° ×{s3['ratio aligned 30'].format()} {verdict(s3['ratio aligned 30'])}; "
-        f"2D ×{s2['ratio aligned 15'].format()} and ×{s2['ratio aligned 30'].format()}. The 16 edge gradients "
-        f"give identical neighbours far more often ({s3['edges aligned 15'].format()} of 3D pairs) "
-        "than either random table.",
-        f"- The noise's spread is unchanged (sd ×{s3['ratio sd'].format()} in 3D, ×{s2['ratio sd'].format()} in 2D: "
-        "E[g gᵀ] is I/d for both tables) and so is its spectrum's anisotropy "
-        f"(×{s3['ratio anisotropy'].format()} {verdict(s3['ratio anisotropy'])} in 3D, "
-        f"×{s2['ratio anisotropy'].format()} in 2D).",
-        f"- The extremes move a little: the 99.9th percentile of |n| ×{s3['ratio p999'].format()} "
+        f"(2D {s2['recipe axes density'].format()}×); the analytic density predicts {diagonal:.2f}× and {axes:.2f}× (3D).",
+        f"- Neighbouring gradients: for independent pairs the recipe is within "
+        f"{ALIGNMENT_DEGREES[0]:g}° ×{a3[0]:.3f} as often as uniform directions and within {ALIGNMENT_DEGREES[1]:g}° "
+        f"×{a3[1]:.3f} (3D; 2D ×{a2[0]:.3f} and ×{a2[1]:.3f}; Monte-Carlo, errors below 0.01); over the lattice "
+        f"neighbours of the tables, recipe / uniform table is ×{s3['ratio aligned 15'].format()} "
+        f"{verdict(s3['ratio aligned 15'])} and ×{s3['ratio aligned 30'].format()} {verdict(s3['ratio aligned 30'])}; "
+        f"the 16 edge gradients give identical neighbours in {s3['edges aligned 15'].format()} of 3D pairs.",
+        f"- The noise's spread: sd ×{s3['ratio sd'].format()} {verdict(s3['ratio sd'])} in 3D, "
+        f"×{s2['ratio sd'].format()} in 2D (E[g gᵀ] is I/d for both tables, so no change is expected); the "
+        f"spectrum's anisotropy ×{s3['ratio anisotropy'].format()} {verdict(s3['ratio anisotropy'])} in 3D, "
+        f"×{s2['ratio anisotropy'].format()} {verdict(s2['ratio anisotropy'])} in 2D.",
+        f"- The extremes: the 99.9th percentile of |n| ×{s3['ratio p999'].format()} "
         f"{verdict(s3['ratio p999'])} in 3D (2D ×{s2['ratio p999'].format()} {verdict(s2['ratio p999'])}); "
         f"samples beyond {THRESHOLD_SD:g} sd ×{s3['ratio beyond_threshold'].format()} "
         f"{verdict(s3['ratio beyond_threshold'])} in 3D (2D ×{s2['ratio beyond_threshold'].format()} "
         f"{verdict(s2['ratio beyond_threshold'])}); the 99th percentile of local-extremum heights "
-        f"×{s3['ratio peak_p99'].format()} (3D). A gradient along a diagonal points from its corner at the "
-        "cell's centre, so the recipe's diagonal excess lifts the far tail; it is a change of a few per cent "
-        "in the value reached, not the anomalously high values the document's wording suggests.",
+        f"×{s3['ratio peak_p99'].format()} (3D). A gradient along a diagonal points from its corner straight at the "
+        "cell's centre, so the recipe's excess of diagonal directions lifts the far tail; the value the noise "
+        f"reaches (99.9th percentile) moves by {100 * (p999.mean - 1):+.1f} ± {100 * p999.error:.1f} %.",
+        f"- The 16 edge gradients, relative to their own spread: beyond {THRESHOLD_SD:g} sd "
+        f"×{s3['edges ratio beyond_threshold'].format()} the uniform table's in 3D and "
+        f"×{s2['edges ratio beyond_threshold'].format()} in 2D (in 2D the set's first two components mix lengths "
+        "1 and √2).",
     ]
 
 

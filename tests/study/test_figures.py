@@ -11,6 +11,8 @@ from pyperlin_cl.study.artefacts import (LINE_SAMPLES_PER_CELL, LINE_Y, LINE_Y_S
                                          second_derivative_jumps, value_statistics)
 from pyperlin_cl.cli import main
 from pyperlin_cl.study.figures import FILES
+from pyperlin_cl.study.gradient_claim import direction_counts
+from pyperlin_cl.tables import Tables
 from pyperlin_cl.variants import Variant
 
 GRADIENT_SETS = ("random", "edges")
@@ -125,6 +127,15 @@ def test_figures_markdown_reports_the_measured_numbers(figure_folder):
     for variant in (Variant("quintic", "random"), Variant("quintic", "edges")):
         stats = value_statistics(pn.Noise(variant, dtype="float64"))
         assert f"| {variant.name} | {stats.samples} | {stats.minimum:.4f} | {stats.maximum:.4f} |" in text
+
+
+def test_figures_markdown_reports_the_gradient_claim(figure_folder):
+    assert (figure_folder / FILES["gradient_claim"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    text = (figure_folder / FILES["markdown"]).read_text()
+    assert "## The gradient claim, measured" in text and "--tables 2" in text
+    perlin = direction_counts(np.array(Tables.noise_c().g3)).classes["diagonals"]
+    assert f"| 3 | diagonals | {perlin.uniform_expected:.1f} ± {perlin.uniform_spread:.1f} |" in text
+    assert f"| {perlin.observed} ({perlin.z:+.1f}) |" in text
 
 
 def test_figures_are_deterministic(figure_folder, tmp_path):

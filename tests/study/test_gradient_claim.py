@@ -1,4 +1,4 @@
-"""The gradient-claim measurements on cases with known answers, and the figures command's new output."""
+"""The gradient-claim measurements on cases with known answers, and the figures command's --tables."""
 
 from __future__ import annotations
 
@@ -248,25 +248,7 @@ def test_measure_table_on_perlins_2d_table(queue):
     assert not measurement.uniform_directions.departs_from_uniform(threshold=4.0)
 
 
-# --- the figures command ---------------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def claim_folder(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("claim")
-    assert main(["figures", "--output", str(folder), "--size", "32", "--tables", "2", "--quiet"]) == 0
-    return folder
-
-
-def test_figures_writes_the_gradient_claim_figure_and_numbers(claim_folder):
-    png = claim_folder / "gradient-claim.png"
-    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    text = (claim_folder / "figures.md").read_text()
-    assert "## The gradient claim, measured" in text and "](gradient-claim.png)" in text
-    assert "--tables 2" in text
-    perlin = direction_counts(np.array(Tables.noise_c().g3)).classes["diagonals"]
-    assert f"| 3 | diagonals | {perlin.uniform_expected:.1f} ± {perlin.uniform_spread:.1f} |" in text
-    assert f"| {perlin.observed} ({perlin.z:+.1f}) |" in text
-
+# --- the figures command (its written numbers are checked in test_figures.py, on its folder) ------
 
 def test_figures_refuses_a_single_table(tmp_path, capsys):
     assert main(["figures", "--output", str(tmp_path / "out"), "--tables", "1"]) == 2
