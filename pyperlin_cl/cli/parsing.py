@@ -167,7 +167,8 @@ examples:
 
 Writes the four comparisons (fade 1.1 vs 1.2, random vs edge gradients), the second
 derivative along a line crossing cell faces, value histograms, the gradient claim measured
-on --tables tables (gradient-claim.png), and figures.md with the measured numbers. The same options give the same files."""
+on --tables tables (gradient-claim.png), and figures.md with the measured numbers. The
+same options give the same files."""
 
 
 def add_figures_parser(commands) -> None:
