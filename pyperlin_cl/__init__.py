@@ -5,6 +5,7 @@
 """
 
 from . import reference
+from .checks import DEFAULT_STEP
 from .engine.device import default_device, describe, resolve_queue
 from .engine.program import clear_program_cache
 from .noise import Noise
@@ -15,5 +16,5 @@ from .version import __version__
 
 __all__ = [
     "Noise", "Variant", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "PERLIN_PERMUTATION",
-    "reference", "default_device", "describe", "resolve_queue", "clear_program_cache", "__version__",
+    "DEFAULT_STEP", "reference", "default_device", "describe", "resolve_queue", "clear_program_cache", "__version__",
 ]

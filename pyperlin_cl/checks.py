@@ -16,6 +16,10 @@ MAX_OCTAVES = 64
 MAX_PERIOD = 2**31 - 1
 #: Most samples a grid may have: numpy's largest array of float64 (2**63 bytes) is 2**60 samples.
 MAX_SAMPLES = 2**60
+#: The sample spacing (lattice cells) of every grid whose ``step`` is not given: 32 samples a
+#: cell, so that the noise shows its structure. A step of one cell would sample lattice points
+#: only, where Perlin noise is zero.
+DEFAULT_STEP = 1 / 32
 
 
 def _scalar(value):

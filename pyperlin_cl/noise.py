@@ -2,7 +2,10 @@
 
 Memory layout of :meth:`Noise.grid`: a C-ordered array of shape ``([nz,] [ny,] nx)``, x
 fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz)``, with
-``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order.
+``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order. Every grid
+method's ``step`` defaults to :data:`~pyperlin_cl.checks.DEFAULT_STEP` (1/32 cell: 32 samples a
+cell), the CLI's default too; a step of whole cells samples only lattice points, where the
+noise is zero.
 """
 
 from __future__ import annotations
@@ -204,7 +207,7 @@ class Noise:
         this Noise launches inside it (read kernel times from them on a profiling queue)."""
         return self.engine.record_events()
 
-    def check_grid(self, shape, origin=0.0, step=1.0
+    def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP
                    ) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
         """``(shape, origin, step)`` checked and normalised as :meth:`grid` takes them (tuples;
         origin and step per axis in x, y, z order); raises what :meth:`grid` raises for them."""
@@ -228,7 +231,7 @@ class Noise:
         return self.engine.at(check_points(points), out)
 
     @_device_failures("computing the grid")
-    def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
+    def grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None, on_device: bool = False):
         """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
 
         ``out`` may be a numpy array (a ``numpy.memmap`` included) or a ``pyopencl.array.Array``
@@ -244,7 +247,7 @@ class Noise:
         return self.engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out)
 
     @_device_failures("computing a grid region")
-    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
+    def grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *, out=None) -> np.ndarray:
         """The part ``region`` of ``grid(shape, origin, step)``, computed alone, bitwise equal to it.
 
         ``region`` is a tuple of one slice per axis (C order, step 1, within ``shape``). Samples
@@ -261,7 +264,7 @@ class Noise:
         self._check_grid_range(shape, origin, step)
         return self.engine.grid_on_host(Region.from_slices(region), origin, step, out)
 
-    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
+    def to_dask(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None):
         """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
 
         Needs the ``scale`` extra; see :func:`pyperlin_cl.io.dask.to_dask`.
@@ -270,7 +273,7 @@ class Noise:
 
         return dask.to_dask(self, shape, origin, step, chunks=chunks)
 
-    def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
+    def to_zarr(self, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
                 scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True):
         """Write :meth:`grid` to a chunked Zarr v3 store with bounded memory; resumable.
 

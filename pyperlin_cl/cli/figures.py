@@ -6,6 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
+from ..io.atomic import check_folder_writable, make_folders
 from .arguments import say
 from .errors import UsageError
 
@@ -21,9 +22,8 @@ def command_figures(args: argparse.Namespace) -> int:
     folder = Path(args.output)
     if folder.exists() and not folder.is_dir():
         raise UsageError(f"--output {folder} is a file; figures go into a folder")
-    if not folder.parent.is_dir():
-        raise UsageError(f"folder {folder.parent} does not exist")
-    folder.mkdir(exist_ok=True)
+    check_folder_writable(folder)
+    make_folders(folder)
     start = time.perf_counter()
     written = write_figures(folder, size=args.size, device=args.device, force=args.force)
     say(args, f"wrote {len(written)} files to {folder}: {', '.join(p.name for p in written)} "

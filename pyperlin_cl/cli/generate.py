@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 from types import ModuleType
 from typing import Callable, Mapping
 
+import pyopencl as cl
+
 from .arguments import grid_from_args, noise_from_args, say
 from .errors import UsageError
 
@@ -92,9 +94,25 @@ def command_generate(args: argparse.Namespace) -> int:
     options = fmt.keywords(args)
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)
+    build_start = time.perf_counter()
     noise = noise_from_args(args)
+    build_seconds = time.perf_counter() - build_start
     start = time.perf_counter()
-    written = getattr(writer, fmt.writer)(args.output, noise, shape, origin, step, progress=not args.quiet,
-                                          **options)
-    say(args, written.line(time.perf_counter() - start, noise.device.name.strip()))
+    with noise.record_events() as events:
+        written = getattr(writer, fmt.writer)(args.output, noise, shape, origin, step, progress=not args.quiet,
+                                              **options)
+    seconds = time.perf_counter() - start
+    say(args, written.line(seconds, noise.device.name.strip(), build_seconds=build_seconds,
+                           kernel_seconds=kernel_seconds(events)))
     return 0
+
+
+def kernel_seconds(events: list) -> float | None:
+    """Device time of the kernels behind ``events`` (None: none recorded, as for writers whose
+    workers build their own Noise, or a queue without profiling)."""
+    if not events:
+        return None
+    try:
+        return sum((event.profile.end - event.profile.start) * 1e-9 for event in events)
+    except cl.Error:
+        return None

@@ -68,8 +68,10 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
                        help="samples per axis, slowest first: NZ NY NX, NY NX or NX")
     group.add_argument("--origin", type=fraction, nargs="+", default=[0.0], metavar="X",
                        help="coordinate of sample 0 in lattice cells: one value, or x y [z] (default: 0)")
-    group.add_argument("--step", type=fraction, nargs="+", default=[1 / 32], metavar="D",
-                       help="spacing of samples in cells: one value, or x y [z] (default: 1/32, 32 samples a cell)")
+    group.add_argument("--step", type=fraction, nargs="+", default=[checks.DEFAULT_STEP], metavar="D",
+                       help="spacing of samples in cells: one value, or x y [z] (default: "
+                       f"1/{round(1 / checks.DEFAULT_STEP)}, {round(1 / checks.DEFAULT_STEP)} samples a cell, "
+                       "as in the Python API)")
 
 
 # --- generate ----------------------------------------------------------------------------------

@@ -16,7 +16,7 @@ from typing import Iterator
 
 
 def check_writable(path: Path, overwrite: bool, parameter: str = "overwrite") -> None:
-    """Refuse an existing ``path`` unless ``overwrite``, and a folder that does not exist.
+    """Refuse an existing ``path`` unless ``overwrite``, and a folder that cannot be written or made.
 
     ``parameter`` is the caller's name for ``overwrite``, as the message names it.
     """
@@ -28,11 +28,28 @@ def check_writable(path: Path, overwrite: bool, parameter: str = "overwrite") ->
 
 
 def check_folder_writable(folder: Path) -> None:
-    """Refuse a folder that does not exist or that this process cannot write into."""
-    if not folder.is_dir():
-        raise FileNotFoundError(f"folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise PermissionError(f"folder {folder} is not writable")
+    """Refuse a folder this process cannot write into, or, where it is missing, cannot create.
+
+    A missing folder is fine when its nearest existing ancestor is a writable folder:
+    :func:`make_folders` creates it (and the folders between) when the write begins.
+    """
+    folder = Path(folder)
+    if folder.is_dir():
+        if not os.access(folder, os.W_OK):
+            raise PermissionError(f"folder {folder} is not writable")
+        return
+    ancestor = folder
+    while not ancestor.exists() and ancestor.parent != ancestor:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise NotADirectoryError(f"cannot create folder {folder}: {ancestor} is a file")
+    if not os.access(ancestor, os.W_OK):
+        raise PermissionError(f"cannot create folder {folder}: folder {ancestor} is not writable")
+
+
+def make_folders(folder: "str | os.PathLike") -> None:
+    """Create ``folder`` and any missing folders above it (as ``mkdir -p``); an existing one is kept."""
+    Path(folder).mkdir(parents=True, exist_ok=True)
 
 
 #: The name :func:`temporary_name` gives; group 1 is the final name.
@@ -68,6 +85,7 @@ def fsync_folder(folder: Path) -> None:
 def atomic_path(path: "str | os.PathLike") -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it to ``path`` when the block succeeds."""
     final = Path(path)
+    make_folders(final.parent)
     # The name is chosen before the file exists and the file is created inside the try: an
     # interruption (SIGINT, or SIGTERM turned into an exception) landing just after the
     # creation still removes it.

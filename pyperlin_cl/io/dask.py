@@ -183,7 +183,7 @@ def _check_chunk_sizes(chunks) -> None:
         raise ValueError(f"chunks must be positive sizes (or -1 for a whole axis), got {chunks}")
 
 
-def to_dask(noise: Noise, shape, origin=0.0, step=1.0, chunks=None) -> "da.Array":
+def to_dask(noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, chunks=None) -> "da.Array":
     """A lazy Dask array of ``noise.grid(shape, origin, step)``, generated block by block.
 
     ``chunks`` is anything Dask accepts (an int, one size per axis, explicit block sizes per

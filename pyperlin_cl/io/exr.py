@@ -116,7 +116,7 @@ def _example_pattern(path) -> str:
 
 # --- writing ------------------------------------------------------------------------------------
 
-def write_slices(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, *, axis: str | None = None,
+def write_slices(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, axis: str | None = None,
                  first_frame: int = 1, multipart: bool = False, half: bool = False,
                  compression: str = DEFAULT_COMPRESSION, channel: str = DEFAULT_CHANNEL, resume: bool = False,
                  overwrite: bool = False, progress: bool = True) -> Written:

@@ -20,6 +20,7 @@ import os
 from pathlib import Path
 from typing import Iterator
 
+from .atomic import make_folders
 from .errors import OutputBusy
 
 try:
@@ -81,6 +82,7 @@ def hold(output: "str | os.PathLike", shown: str | None = None) -> Iterator[Path
     """
     path = lock_path(output)
     shown = str(output) if shown is None else shown
+    make_folders(path.parent)     # the output's missing parent folders are made when its write begins
     if fcntl is None:  # pragma: no cover
         yield path
         return

@@ -62,7 +62,7 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, resume: bool = F
         check_writable(output, overwrite)
 
 
-def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, *, resume: bool = False,
+def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, resume: bool = False,
           overwrite: bool = False, progress: bool = True) -> Written:
     """Write ``noise.grid(shape, origin, step)`` to the ``.npy`` file ``path``, bitwise equal to it.
 

@@ -43,12 +43,33 @@ class Written:
     samples: int
     values: ValueRange | None = field(default_factory=ValueRange)  # None: not tracked (chunked stores)
 
-    def line(self, seconds: float, device: str = "") -> str:
-        """``wrote <what>: <size>, range [lo, hi], <s> s (<rate> Msamples/s) on <device>``."""
+    def line(self, seconds: float, device: str = "", build_seconds: float | None = None,
+             kernel_seconds: float | None = None) -> str:
+        """``wrote <what>: <size>, range [lo, hi]; <s> s generating and writing (<rate> Msamples/s), of which
+        kernels <k> s (<rate>), after <b> s building the program, on <device>``.
+
+        ``seconds`` is the write's wall time (kernels, transfers, files; on PoCL a kernel's first
+        launch also compiles it); ``kernel_seconds`` the device time of its kernels, the speed of
+        the noise itself; ``build_seconds`` the time spent before, building the program. The
+        parts left out (None) are not printed.
+        """
         if self.samples == 0:
             return f"nothing to write: {self.description}"
-        where = f" on {device}" if device else ""
-        rate = self.samples / seconds / 1e6 if seconds > 0 else math.inf
         values = "" if self.values is None else f", {self.values}"
-        return (f"wrote {self.description}: {human_bytes(self.nbytes)}{values}, "
-                f"{seconds:.2f} s ({rate:.1f} Msamples/s){where}")
+        parts = [f"{seconds:.2f} s generating and writing ({_rate(self.samples, seconds)})"]
+        if kernel_seconds is not None and kernel_seconds > 0:
+            parts.append(f"of which kernels {_seconds(kernel_seconds)} ({_rate(self.samples, kernel_seconds)})")
+        if build_seconds is not None:
+            parts.append(f"after {build_seconds:.2f} s building the program")
+        where = f", on {device}" if device else ""
+        return f"wrote {self.description}: {human_bytes(self.nbytes)}{values}; {', '.join(parts)}{where}"
+
+
+def _rate(samples: int, seconds: float) -> str:
+    rate = samples / seconds / 1e6 if seconds > 0 else math.inf
+    return f"{rate:.1f} Msamples/s"
+
+
+def _seconds(value: float) -> str:
+    """Seconds with three significant digits (kernel times are often milliseconds)."""
+    return f"{value:.3g} s"

@@ -117,7 +117,7 @@ def check(store: "str | os.PathLike", shape, dtype="float32", *, chunks=None, co
     prepare_store(path, resume=checks.boolean("resume", resume), overwrite=checks.boolean("overwrite", overwrite))
 
 
-def to_zarr(noise: Noise, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
+def to_zarr(noise: Noise, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
             scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True) -> ZarrWrite:
     """Write ``noise.grid(shape, origin, step)`` to a Zarr v3 store at path ``store``, chunk by chunk.
 
@@ -195,7 +195,7 @@ def _write_store(noise: Noise, path: Path, grid: GridSpec, chunks, compressor, s
                      tally.seconds)
 
 
-def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
+def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
           scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True) -> Written:
     """:func:`to_zarr` with the writers' argument order, reporting what it wrote as a ``Written``.
 

@@ -91,7 +91,7 @@ def test_progress_bar_on_a_terminal(tmp_path):
     summary, _ = process.communicate(timeout=300)
     os.close(leader)
     assert process.returncode == 0
-    seconds = float(re.search(r", ([0-9.]+) s \(", summary).group(1))
+    seconds = float(re.search(r"; ([0-9.]+) s generating and writing \(", summary).group(1))
     text = screen.decode(errors="replace")
     shown = "slice/s" in text and f"/{frames} [" in text and "<" in text   # rate, total, time left
     if seconds > 1.5:
@@ -134,10 +134,10 @@ def _bad_inputs(tmp: Path):
         (g + ["--device", "no-such-device", "--output", "v.npy"], "matches no OpenCL device"),
         (g + ["--output", "v.txt"], "expected vol.npy"),
         (g + ["--output", "exists.npy"], "exists (use --force"),
-        (g + ["--output", "missing/v.npy"], "does not exist"),
-        (g + ["--output", "a-file/v.npy"], "does not exist"),
+        (g + ["--output", "a-file/v.npy"], "cannot create folder a-file: a-file is a file"),
+        (g + ["--output", "a-file/deeper/v.zarr"], "cannot create folder a-file/deeper: a-file is a file"),
         (g + ["--output", "frames"], "expected vol.npy"),
-        (g + ["--output", "missing/f.####.exr"], "does not exist"),
+        (g + ["--output", "a-file/f.####.exr"], "a-file is a file"),
         (g + ["--output", "v.exr"], "no frame field (#### or %04d) for a 4-slice export"),
         (["generate", "--shape", "3", "5", "--axis", "y", "--output", "v.exr"], "for a 3-slice export along y"),
         (g + ["--output", "f.##.%04d.exr"], "2 frame fields"),
