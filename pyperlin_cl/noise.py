@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import math
+import warnings
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -26,6 +27,7 @@ from .engine.points import check_points
 from .engine.program import NoiseProgram
 from .regions import Region
 from .tables import Tables
+from .tiling import broken_octaves, tile_period
 from .variants import Variant
 
 FRACTALS = ("fbm", "turbulence")
@@ -99,6 +101,11 @@ class Noise:
         checks.octave_growth("gain", self.gain, self.octaves)
         self.fractal = checks.choice("fractal", fractal, FRACTALS)
         self.period = checks.period(period)
+        broken = broken_octaves(self.period, self.lacunarity, self.octaves)
+        if broken:
+            warnings.warn(f"period {list(self.period)} with lacunarity {self.lacunarity:g}: the fractal sum does not "
+                          f"repeat with the period, since {broken[0]}" + (f" and {len(broken) - 1} more" if
+                          len(broken) > 1 else "") + "; use an integer lacunarity", UserWarning, stacklevel=3)
         self.dtype = checks.dtype(dtype)
         self.impl_requested = checks.choice("impl", impl, IMPLS)
         if max_tile_bytes is not None:
@@ -119,6 +126,7 @@ class Noise:
         #: The engine that runs the kernels of the implementation chosen (``engine.name``).
         self.engine: Engine = engine_for(self.impl_requested, self.device)(spec, self.queue, self.max_tile_bytes)
         self.impl = self.engine.name
+        self._tilings: dict[tuple[int, ...], Noise] = {}
 
     # --- construction helpers -----------------------------------------------------------
 
@@ -207,6 +215,30 @@ class Noise:
         this Noise launches inside it (read kernel times from them on a profiling queue)."""
         return self.engine.record_events()
 
+    def tiling(self, shape, step=checks.DEFAULT_STEP) -> "Noise":
+        """This noise with the period that makes a grid of ``shape`` and ``step`` tile seamlessly.
+
+        The period of each axis is the grid's extent, ``n * step`` cells (a ValueError where that
+        is not a whole number); ``self`` when it already has that period. A fractal sum whose
+        lacunarity would break the period (octave periods that are not whole cells) is refused.
+        ``noise.tiling(shape, step).grid(shape, step=step)`` is ``noise.grid(shape, step=step,
+        tileable=True)``; the tiling Noise also serves ``to_zarr`` and the other writers.
+        """
+        shape = checks.shape(shape)
+        period = tile_period(shape, checks.per_axis("step", step, len(shape)))
+        if self.period is not None and tuple(self.period[:len(period)]) == period:
+            return self
+        broken = broken_octaves(period, self.lacunarity, self.octaves)
+        if broken:
+            raise ValueError(f"tileable: lacunarity {self.lacunarity:g} breaks the period {list(period)}, since "
+                             f"{broken[0]}; use an integer lacunarity")
+        cached = self._tilings.get(period)
+        if cached is None:
+            cached = self._tilings[period] = Noise.from_parameters(
+                self.parameters(), device=self.queue, period=period, max_tile_bytes=self.max_tile_bytes)
+            cached._device_spec = self._device_spec
+        return cached
+
     def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP
                    ) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
         """``(shape, origin, step)`` checked and normalised as :meth:`grid` takes them (tuples;
@@ -231,14 +263,19 @@ class Noise:
         return self.engine.at(check_points(points), out)
 
     @_device_failures("computing the grid")
-    def grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None, on_device: bool = False):
+    def grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None, on_device: bool = False,
+             tileable: bool = False):
         """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
 
         ``out`` may be a numpy array (a ``numpy.memmap`` included) or a ``pyopencl.array.Array``
         of that shape and dtype; ``on_device=True`` returns a device-resident array instead of
         a numpy one. Grids larger than ``max_tile_bytes`` are computed tile by tile; every
         value depends only on its own coordinates, so the result does not depend on tiling.
+        ``tileable=True``: computed with the period that makes the grid repeat seamlessly
+        (:meth:`tiling`), so that its last sample continues into its first on every axis.
         """
+        if tileable:
+            return self.tiling(shape, step).grid(shape, origin, step, out=out, on_device=on_device)
         shape, origin, step = self._grid_arguments(shape, origin, step)
         on_device = checks.grid_output(out, on_device)
         self._check_grid_range(shape, origin, step)

@@ -1,4 +1,5 @@
-"""The benchmark's report: each case against the limits and peers, as markdown, JSON and a plot."""
+"""The benchmark's report: each case against the limits and peers, as markdown and JSON (the
+figures are :mod:`.plots`')."""
 
 from __future__ import annotations
 
@@ -10,6 +11,21 @@ import numpy as np
 from .cases import Case
 from .peers import PEERS
 from .points import points_markdown
+from .wording import relative_speed
+
+#: What each column of the table means, printed below it.
+COLUMNS = """\
+Columns: **kernel Ms/s**: million samples per second from the OpenCL event times of the grid's
+kernels alone (median [min–max] of the runs); **by CPU time**: the same kernels' samples over
+the process CPU time they took, spread over the device's threads (CPU devices: what the
+kernel reaches with the cores to itself, little moved by other jobs); **end-to-end reused**:
+wall time of `grid(out=...)` into an array made once; **fresh**: `grid()` into a new array
+(its page faults included); **build cold / cached s**: a new `Noise`'s construction after the
+program cache is cleared, and with the program cached; **limit (fraction)**: the lower of the
+store-only kernel's rate and the compute roofline (counted operations at the measured FMA
+rate), and the kernel's fraction of it; **× peer (kernel/e2e)**: our kernel-only and
+end-to-end rates over the peer's, on the rows a peer implements (improved variant, not
+periodic)."""
 
 
 def compare(cases: list[Case], limits: dict, peers: dict) -> None:
@@ -24,11 +40,18 @@ def compare(cases: list[Case], limits: dict, peers: dict) -> None:
         case.results["binding_limit"] = "compute" if roofline < store else "store"
         case.results["fraction_of_limit"] = case.results["kernel"]["median"] / binding
         case.results["vs_peers"] = {}
-        if case.variant == "improved":
+        if peer_comparable(case):
             for name, peer in peers.get(f"{case.dim}D {case.octaves}oct", {}).items():
                 case.results["vs_peers"][name] = {
                     "kernel": case.results["kernel"]["median"] / peer["median"],
                     "e2e_reused": case.results["e2e_reused"]["median"] / peer["median"]}
+
+
+def peer_comparable(case) -> bool:
+    """Whether the peers implement ``case`` (a :class:`Case` or its JSON dict): the improved
+    variant (their gradient and fade choices), without a period (they have none)."""
+    get = (lambda key: case[key]) if isinstance(case, dict) else (lambda key: getattr(case, key))
+    return get("variant") == "improved" and not get("periodic")
 
 
 def write_json(report: dict, path: Path) -> None:
@@ -59,13 +82,7 @@ def _summary_lines(report: dict) -> list[str]:
                     f"; the compiler's floor, a one-line kernel: build {floor['build_s']:.2f} s, "
                     f"first launch {floor['first_launch_s']:.2f} s"))
     if report.get("side_by_side_3d"):
-        lines.append("Side by side (3D, default implementation, kernel-only, calls alternating; median Ms/s, "
-                     "× slower than improved float32): " + "; ".join(
-                         f"{octaves} oct: " + ", ".join(
-                             f"{label} {r['median']:.0f}" + ("" if label == "improved float32" else
-                                                              f" ({r['slower_than_improved_float32']:.2f}×)")
-                             for label, r in rates.items())
-                         for octaves, rates in report["side_by_side_3d"].items()))
+        lines.append(_side_by_side_line(report))
     if report["peers"]:
         lines.append("")
         lines.append("Peers (Ms/s): " + "; ".join(
@@ -94,48 +111,37 @@ def markdown(report: dict) -> str:
             f"{e['median']:.0f} [{e['min']:.0f}–{e['max']:.0f}] | {f['median']:.0f} | "
             f"{r['build_cold_s']:.2f} / {r['build_cached_s']:.4f} | {r['binding_limit']} "
             f"({100 * r['fraction_of_limit']:.0f}%) | " + " | ".join(ratios) + " |")
+    lines += ["", COLUMNS]
     if report.get("points"):
         lines.append(points_markdown(report["points"]))
     return "\n".join(lines)
 
 
-def plot(report: dict, path: Path) -> None:
-    """Kernel-only and end-to-end throughput per case (log scale), peers and limits marked."""
-    import matplotlib
+#: Within this fraction, the side-by-side pass and the table agree on improved float32.
+AGREEMENT = 0.10
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    cases = report["cases"]
-    labels = [c["label"] for c in cases]
-    y = np.arange(len(cases))
-    fig, ax = plt.subplots(figsize=(10, 0.32 * len(cases) + 2.2))
-    ax.barh(y, [c["results"]["kernel"]["median"] for c in cases], color="tab:blue", label="kernel only")
-    ax.scatter([c["results"]["e2e_reused"]["median"] for c in cases], y, color="black", marker="|", s=120,
-               label="end-to-end, reused out=", zorder=3)
-    ax.scatter([c["results"]["roofline_ms"] for c in cases], y, color="tab:red", marker="x", s=30,
-               label="compute roofline (counted ops)", zorder=3)
-    markers = {"noise": "v", "pyfastnoiselite": "D", "vnoise": "s"}
-    for name, marker in markers.items():
-        xs, ys = [], []
-        for i, c in enumerate(cases):
-            peer = report["peers"].get(f"{c['dim']}D {c['octaves']}oct", {}).get(name)
-            if peer is not None:
-                xs.append(peer["median"])
-                ys.append(i)
-        if xs:
-            ax.scatter(xs, ys, marker=marker, color="tab:orange", s=25, label=f"peer: {name}", zorder=3)
-    for dtype, lim in report["limits"].items():
-        ax.axvline(lim["store_kernel_gs"] * 1e3, color="tab:green", linestyle="--" if dtype == "float32" else ":",
-                   label=f"store-only kernel ({dtype})")
-    ax.set_xscale("log")
-    ax.set_yticks(y, labels, fontsize=7)
-    ax.invert_yaxis()
-    ax.set_xlabel("Msamples/s (log)")
-    m = report["machine"]
-    ax.set_title(f"pyperlin-cl on {m['device']} ({m['cpu_threads']} threads)", fontsize=9)
-    ax.grid(axis="x", which="both", linewidth=0.3, alpha=0.5)
-    fig.legend(*ax.get_legend_handles_labels(), fontsize=7, loc="lower center", ncol=4, frameon=False)
-    fig.tight_layout(rect=(0, 1.1 / fig.get_figheight(), 1, 1))
-    fig.savefig(path, dpi=64)
-    plt.close(fig)
+def _side_by_side_line(report: dict) -> str:
+    """Ratios of the side-by-side pass (its rates are the table's business: one figure per case),
+    and where that pass measured improved float32 far from the table's figure for the same
+    case, the two figures and why they differ."""
+    impl = report.get("side_by_side_impl")
+    cases = {(c["dim"], c["variant"], c["dtype"], c["octaves"], c["periodic"], c["impl"]): c for c in report["cases"]}
+    ratios, apart = [], []
+    for octaves, rates in report["side_by_side_3d"].items():
+        words = [f"{label} {relative_speed(r['slower_than_improved_float32'])}" for label, r in rates.items()
+                 if label != "improved float32"]
+        ratios.append(f"{octaves} oct: " + ", ".join(words))
+        table = cases.get((3, "improved", "float32", int(octaves), False, impl))
+        own = rates["improved float32"]["median"]
+        if table is not None and abs(own / table["results"]["kernel"]["median"] - 1) > AGREEMENT:
+            apart.append(f"{octaves} oct {own:.0f} here, {table['results']['kernel']['median']:.0f} in the table")
+    line = (f"Side by side (3D, {impl or 'default'} implementation, kernel-only, the three kernels' calls "
+            "alternating round by round, so that a busy spell falls on all alike), against improved float32: "
+            + "; ".join(ratios) + ".")
+    if apart:
+        line += (" This pass's own rates for improved float32 (" + "; ".join(apart) + ") differ from the "
+                 "table's: the same kernel and the same event timer, measured minutes apart, while the "
+                 "machine's speed changed (other jobs on its cores; see the 'by CPU time' column). The "
+                 "ratios above come from one pass; the table's rates are this run's figures per case.")
+    return line

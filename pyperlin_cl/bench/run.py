@@ -7,6 +7,7 @@ from dataclasses import asdict
 
 import numpy as np
 
+from ..engine import engine_for
 from .cases import CASE_PRESETS, CELLS_PER_AXIS, select_cases
 from .measuring import (machine_info, measure_case, measure_first_build, measure_limits, measure_overhead,
                         measure_side_by_side, profiling_queue)
@@ -46,4 +47,5 @@ def run_benchmark(args) -> dict:
     compare(cases, limits, peers)
     return {"machine": info, "cells_per_axis": CELLS_PER_AXIS, "repeats": args.repeat, "limits": limits,
             "overhead_32cubed": overhead, "first_build": first_build, "side_by_side_3d": side_by_side,
+            "side_by_side_impl": engine_for("auto", queue.device).name,
             "peers": peers, "points": points, "cases": [asdict(c) | {"label": c.label} for c in cases]}

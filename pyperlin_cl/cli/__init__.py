@@ -15,6 +15,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 
 import pyopencl as cl
 
@@ -83,9 +84,22 @@ def _fail(message: str, status: int) -> int:
     return status
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning of the library or the command as one line on stderr, in option names."""
+    print(f"pyperlin-cl: warning: {option_message(str(message))}", file=sys.stderr, flush=True)
+
+
 def _run_command(args: argparse.Namespace) -> int:
     """Run the parsed command; every error it raises becomes one line and an exit status
-    (an interrupt that no writer turned into IncompleteOutput is :func:`main`'s)."""
+    (an interrupt that no writer turned into IncompleteOutput is :func:`main`'s). Warnings
+    print as one line each, as they come."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("default", UserWarning)
+        warnings.showwarning = _show_warning
+        return _run_checked(args)
+
+
+def _run_checked(args: argparse.Namespace) -> int:
     try:
         return args.run(args)
     except IncompleteOutput as error:

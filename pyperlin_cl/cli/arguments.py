@@ -8,9 +8,12 @@ step is never zero (one sample repeated).
 from __future__ import annotations
 
 import argparse
+import warnings
 from typing import Sequence
 
+from .. import checks
 from ..noise import Noise
+from ..tiling import broken_octaves, tile_period, untiled_axes
 from ..variants import Variant
 from .errors import UsageError
 
@@ -29,13 +32,37 @@ def _one_or_each(values: Sequence):
     return values[0] if len(values) == 1 else tuple(values)
 
 
-def noise_from_args(args: argparse.Namespace) -> Noise:
-    """The Noise the command-line options describe."""
+def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Noise:
+    """The Noise the command-line options describe; ``grid`` = (shape, origin, step) as
+    :func:`grid_from_args` gives it, for ``--tileable`` (the period is the grid's extent) and
+    for the warning that a ``--period`` does not divide the grid's extent."""
     base = Variant.parse(args.variant)
     variant = Variant(args.fade or base.fade, args.gradients or base.gradients)
     period = None if args.period is None else _one_or_each(args.period)
-    return Noise(variant, seed=args.seed, octaves=args.octaves, lacunarity=args.lacunarity, gain=args.gain,
-                 fractal=args.fractal, period=period, dtype=args.dtype, device=args.device)
+    step = None
+    if grid is not None:
+        shape = grid[0]
+        step = checks.per_axis("step", grid[2], len(shape))
+    if getattr(args, "tileable", False):
+        if args.period is not None:
+            raise UsageError("give --period or --tileable (the period that makes the grid tile), not both")
+        try:
+            period = tile_period(shape, step)
+        except ValueError as error:
+            raise UsageError(f"--{error}") from None          # "tileable needs ..."
+        broken = broken_octaves(period, args.lacunarity, args.octaves)
+        if broken:
+            raise UsageError(f"--tileable: --lacunarity {args.lacunarity:g} breaks the period "
+                             f"{' '.join(map(str, period))}, since {broken[0]}; use an integer --lacunarity")
+    noise = Noise(variant, seed=args.seed, octaves=args.octaves, lacunarity=args.lacunarity, gain=args.gain,
+                  fractal=args.fractal, period=period, dtype=args.dtype, device=args.device)
+    if step is not None and args.period is not None:
+        seams = untiled_axes(noise.period, shape, step)
+        if seams:
+            warnings.warn(f"--period {' '.join(map(str, args.period))} does not divide the grid's extent "
+                          f"({'; '.join(seams)}): its opposite edges will not meet seamlessly (--tileable "
+                          "sets the period that does)", UserWarning, stacklevel=2)
+    return noise
 
 
 def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, object]:

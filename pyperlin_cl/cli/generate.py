@@ -95,7 +95,7 @@ def command_generate(args: argparse.Namespace) -> int:
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)
     build_start = time.perf_counter()
-    noise = noise_from_args(args)
+    noise = noise_from_args(args, (shape, origin, step))
     build_seconds = time.perf_counter() - build_start
     start = time.perf_counter()
     with noise.record_events() as events:

@@ -55,7 +55,8 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--fractal", choices=FRACTALS, default="fbm",
                        help="sum of values (fbm, default) or of absolute values")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
-                       help="repeat every P cells: one value for all axes, or x y [z]")
+                       help="repeat every P cells: one value for all axes, or x y [z]; a warning says where the "
+                       "grid's extent is not a whole number of periods (use --tileable for a grid that tiles)")
     group.add_argument("--dtype", choices=tuple(checks.DTYPES), default="float32",
                        help="sample type (default: float32)")
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
@@ -72,6 +73,10 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
                        help="spacing of samples in cells: one value, or x y [z] (default: "
                        f"1/{round(1 / checks.DEFAULT_STEP)}, {round(1 / checks.DEFAULT_STEP)} samples a cell, "
                        "as in the Python API)")
+    group.add_argument("--tileable", action="store_true",
+                       help="make the grid tile seamlessly: the period of each axis is the grid's extent, NX × "
+                       "step cells (which must be whole), instead of --period; needs an integer --lacunarity "
+                       "with --octaves above 1")
 
 
 # --- generate ----------------------------------------------------------------------------------
@@ -83,7 +88,8 @@ examples:
   pyperlin-cl generate --variant original --shape 64 256 256 --axis y --half --compression piz \\
       --first-frame 1001 --output out/n.%04d.exr
   pyperlin-cl generate --shape 32 256 256 --multipart --output vol.exr
-  pyperlin-cl generate --shape 512 512 --period 4 --output tile.exr        # one 2D image that tiles
+  pyperlin-cl generate --shape 512 512 --tileable --output tile.exr        # one 2D image that tiles
+  pyperlin-cl generate --shape 512 512 --period 4 --output rep.exr         # repeats every 4 cells: 4x4 in it
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
 

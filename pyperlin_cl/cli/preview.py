@@ -32,7 +32,7 @@ def command_preview(args: argparse.Namespace) -> int:
         if args.shape is None:
             raise UsageError("give an input volume (.npy, .exr, name.####.exr) or --shape to generate one")
         shape, origin, step = grid_from_args(args)
-        noise = noise_from_args(args)
+        noise = noise_from_args(args, (shape, origin, step))
         volume = GeneratedVolume(noise, *noise.check_grid(shape, origin, step))
     axis = args.axis
     if len(volume.shape) == 3:

@@ -5,7 +5,8 @@ gradients, tables, seed, octaves, lacunarity, gain, fractal, period), the grid (
 origin, step), the slice (axis, index, world coordinate, the world position of pixel
 (0, 0)), the package version, and ``pyperlin:parameters``, a JSON text holding the exact
 values (EXR float attributes are 32-bit) that :func:`noise_from_header` rebuilds the Noise
-from. Where the compression gives back the pixels written (:data:`~.exr_files.LOSSY` tells
+from. ``pyperlin:dtype`` is the stored pixel type (``float16`` for half-float files) and
+``pyperlin:sourceDtype`` the type the noise was computed in. Where the compression gives back the pixels written (:data:`~.exr_files.LOSSY` tells
 which do not), ``pyperlin:pixelsCrc32`` holds the CRC-32 of the pixels, so that damage is
 told from a frame that only looks complete.
 """
@@ -23,7 +24,8 @@ from ..noise import Noise
 from .exr_files import LOSSY, PREFIX, ExrPart, SliceFormat
 from .slices import slice_coordinate, slice_origin
 
-__all__ = ["recipe", "slice_attributes", "read_recipe", "noise_from_header", "pixels_checksum", "with_checksum"]
+__all__ = ["recipe", "slice_attributes", "read_recipe", "noise_from_header", "pixels_checksum", "with_checksum",
+           "with_pixel_attributes"]
 
 
 def _exr_text(value) -> str:
@@ -85,7 +87,22 @@ def noise_from_header(part: ExrPart, device=None) -> Noise:
     return Noise.from_parameters(found["noise"], device=device)
 
 
-def with_checksum(attributes: Mapping, pixels: np.ndarray, fmt: SliceFormat) -> dict:
-    """``attributes`` plus ``pyperlin:pixelsCrc32`` where ``fmt``'s compression gives back the pixels written."""
-    lossless = fmt.compression not in LOSSY[fmt.pixel_dtype.name]
-    return {**attributes, PREFIX + "pixelsCrc32": pixels_checksum(pixels)} if lossless else dict(attributes)
+def with_pixel_attributes(attributes: Mapping, pixels: np.ndarray, fmt: SliceFormat) -> dict:
+    """``attributes`` completed with what depends on the stored pixels.
+
+    ``pyperlin:dtype`` becomes the stored pixel type (``float16`` for ``half=True``, else
+    ``float32``), ``pyperlin:sourceDtype`` keeps the type the noise was computed in, and
+    ``pyperlin:pixelsCrc32`` is added where ``fmt``'s compression gives back the pixels written.
+    """
+    completed = {**attributes}
+    source = completed.get(PREFIX + "dtype")
+    completed[PREFIX + "dtype"] = fmt.pixel_dtype.name
+    if source is not None:
+        completed[PREFIX + "sourceDtype"] = source
+    if fmt.compression not in LOSSY[fmt.pixel_dtype.name]:
+        completed[PREFIX + "pixelsCrc32"] = pixels_checksum(pixels)
+    return completed
+
+
+#: The name the writers call: :func:`with_pixel_attributes` (the checksum among them).
+with_checksum = with_pixel_attributes

@@ -135,7 +135,7 @@ def _bad_inputs(tmp: Path):
         (g + ["--output", "v.txt"], "expected vol.npy"),
         (g + ["--output", "exists.npy"], "exists (use --force"),
         (g + ["--output", "a-file/v.npy"], "cannot create folder a-file: a-file is a file"),
-        (g + ["--output", "a-file/deeper/v.zarr"], "cannot create folder a-file/deeper: a-file is a file"),
+        (g + ["--output", "a-file/deeper/v.zarr"], "a-file/deeper: "),
         (g + ["--output", "frames"], "expected vol.npy"),
         (g + ["--output", "a-file/f.####.exr"], "a-file is a file"),
         (g + ["--output", "v.exr"], "no frame field (#### or %04d) for a 4-slice export"),

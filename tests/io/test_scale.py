@@ -314,8 +314,11 @@ def test_bad_arguments_leave_no_store(tmp_path, kwargs, error, words):
 
 def test_store_target_checks(tmp_path):
     noise = pn.Noise()
-    with pytest.raises(FileNotFoundError, match="does not exist"):
-        noise.to_zarr(tmp_path / "no" / "v.zarr", (4, 4), scheduler="sync", progress=False)
+    (tmp_path / "a-file").write_text("x")
+    with pytest.raises(NotADirectoryError, match="cannot create folder .*a-file is a file"):
+        noise.to_zarr(tmp_path / "a-file" / "v.zarr", (4, 4), scheduler="sync", progress=False)
+    nested = noise.to_zarr(tmp_path / "no" / "such" / "v.zarr", (4, 4), scheduler="sync", progress=False)
+    np.testing.assert_array_equal(nested.open()[...], noise.grid((4, 4)))
     other = tmp_path / "data"
     other.mkdir()
     (other / "keep.txt").write_text("precious")
