@@ -25,6 +25,7 @@ from .engine import GRID_IMPLS, Engine, NoiseSpec, engine_for
 from .engine.device import DeviceLike, resolve_queue, supports_fp64
 from .engine.points import check_points
 from .engine.program import NoiseProgram
+from . import remap as remapping
 from .regions import Region
 from .tables import Tables
 from .tiling import broken_octaves, tile_period
@@ -79,6 +80,9 @@ class Noise:
         ``"auto"`` (default): ``runs`` on CPU devices, ``direct`` on others. All agree with
         :mod:`pyperlin_cl.reference` to the same tolerance; they may differ in the last bits.
         ``at`` uses the same arithmetic as the grids, so both agree bitwise.
+    remap : ``(lo, hi)``, e.g. ``(0, 1)``: every value mapped by the fixed affine map that sends
+        the variant's bound ``[-B, B]`` (turbulence: ``[0, B]``) onto ``[lo, hi]``; exact and
+        reversible (:mod:`pyperlin_cl.remap`). Default None: the signed noise.
 
     Coordinates of any finite size are accepted; see :mod:`pyperlin_cl.engine.lattice` for how
     precise the result is far from the origin. A device failure (out of memory included)
@@ -90,7 +94,8 @@ class Noise:
                  perm: Sequence[int] | None = None, gradients: Mapping[int, object] | None = None,
                  octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
                  period: "int | Sequence[int] | None" = None, dtype="float32",
-                 device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto") -> None:
+                 device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto",
+                 remap: "tuple[float, float] | None" = None) -> None:
         self.variant = Variant.parse(variant)
         self.tables = self._make_tables(self.variant, seed, perm, gradients)
         self.seed = None if seed is None else int(seed)
@@ -108,6 +113,7 @@ class Noise:
                           len(broken) > 1 else "") + "; use an integer lacunarity", UserWarning, stacklevel=3)
         self.dtype = checks.dtype(dtype)
         self.impl_requested = checks.choice("impl", impl, IMPLS)
+        self.remap = remapping.Remap.parse(remap)
         if max_tile_bytes is not None:
             max_tile_bytes = checks.positive_int("max_tile_bytes", max_tile_bytes)
 
@@ -158,6 +164,8 @@ class Noise:
             "fractal": self.fractal, "period": list(self.period) if self.period else None,
             "dtype": self.dtype.name, "tables": self.tables.source, "impl": self.impl_requested,
         }
+        if self.remap is not None:
+            params["remap"] = self.remap.as_list()
         if self.tables.source == "user":
             params["perm"] = list(self.tables.perm)
             params["gradient_tables"] = {1: list(self.tables.g1), 2: [list(g) for g in self.tables.g2],
@@ -176,7 +184,7 @@ class Noise:
             variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
             octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
             fractal=params["fractal"], period=params.get("period"), dtype=params["dtype"], device=device,
-            impl=params.get("impl", "auto"),
+            impl=params.get("impl", "auto"), remap=params.get("remap"),
         )
         if "perm" in params:
             kwargs["perm"] = params["perm"]
@@ -194,8 +202,9 @@ class Noise:
                                               f"gain={self.gain}, fractal={self.fractal!r}")
         period = f", period={self.period}" if self.period else ""
         impl = "" if self.impl_requested == "auto" else f", impl={self.impl!r}"
+        remap = "" if self.remap is None else f", remap=({self.remap.lo:g}, {self.remap.hi:g})"
         return (f"Noise({self.variant.name!r}, tables={self.tables.source!r}{extra}{period}, "
-                f"dtype={self.dtype.name!r}{impl}, device={self.device.name.strip()!r})")
+                f"dtype={self.dtype.name!r}{impl}{remap}, device={self.device.name.strip()!r})")
 
     # --- the engine's public face -----------------------------------------------------------
 
@@ -260,7 +269,8 @@ class Noise:
         Values equal :meth:`grid`'s at the same coordinates bit for bit, whatever the input's
         dtype, layout or residence.
         """
-        return self.engine.at(check_points(points), out)
+        points = check_points(points)
+        return self._remapped(self.engine.at(points, out), points.shape[1])
 
     @_device_failures("computing the grid")
     def grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None, on_device: bool = False,
@@ -280,8 +290,9 @@ class Noise:
         on_device = checks.grid_output(out, on_device)
         self._check_grid_range(shape, origin, step)
         if on_device or isinstance(out, cl_array.Array):
-            return self.engine.grid_on_device(shape, origin, step, out)
-        return self.engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out)
+            return self._remapped(self.engine.grid_on_device(shape, origin, step, out), len(shape))
+        return self._remapped(self.engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out),
+                              len(shape))
 
     @_device_failures("computing a grid region")
     def grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *, out=None) -> np.ndarray:
@@ -299,7 +310,7 @@ class Noise:
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
         self._check_grid_range(shape, origin, step)
-        return self.engine.grid_on_host(Region.from_slices(region), origin, step, out)
+        return self._remapped(self.engine.grid_on_host(Region.from_slices(region), origin, step, out), dim)
 
     def to_dask(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None):
         """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
@@ -320,6 +331,9 @@ class Noise:
 
         return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+
+    def _remapped(self, values, dim: int):
+        return values if self.remap is None else remapping.apply(self, values, dim)
 
     # --- checks ---------------------------------------------------------------------------
 

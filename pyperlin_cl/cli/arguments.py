@@ -27,6 +27,17 @@ def fraction(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number or a fraction such as 1/32, got {text!r}") from None
 
 
+def value_range(text: str) -> tuple[float, float]:
+    """``LO..HI`` such as ``0..1`` or ``-1..1`` (an argparse type)."""
+    low, dots, high = text.partition("..")
+    try:
+        if not dots:
+            raise ValueError
+        return float(low), float(high)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a range LO..HI such as 0..1, got {text!r}") from None
+
+
 def _one_or_each(values: Sequence):
     """One value as a scalar (the library applies it to every axis), several as a tuple."""
     return values[0] if len(values) == 1 else tuple(values)
@@ -55,7 +66,8 @@ def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Nois
             raise UsageError(f"--tileable: --lacunarity {args.lacunarity:g} breaks the period "
                              f"{' '.join(map(str, period))}, since {broken[0]}; use an integer --lacunarity")
     noise = Noise(variant, seed=args.seed, octaves=args.octaves, lacunarity=args.lacunarity, gain=args.gain,
-                  fractal=args.fractal, period=period, dtype=args.dtype, device=args.device)
+                  fractal=args.fractal, period=period, dtype=args.dtype, device=args.device,
+                  remap=getattr(args, "remap", None))
     if step is not None and args.period is not None:
         seams = untiled_axes(noise.period, shape, step)
         if seams:

@@ -32,6 +32,7 @@ class UsageError(Exception):
 PARAMETER_OPTIONS = {
     "variant": "--variant", "seed": "--seed", "octaves": "--octaves", "lacunarity": "--lacunarity",
     "gain": "--gain", "fractal": "--fractal", "period": "--period", "dtype": "--dtype", "device": "--device",
+    "remap": "--remap", "tileable": "--tileable",
     "shape": "--shape", "origin": "--origin", "step": "--step",
     "path": "--output", "pattern": "--output", "store": "--output",
     "overwrite": "--force", "force": "--force", "resume": "--resume",

@@ -18,7 +18,7 @@ from ..io.exr_files import COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
 from ..io.slices import AXES
 from ..noise import FRACTALS
 from ..variants import FADES, GRADIENTS, PRESETS
-from .arguments import fraction
+from .arguments import fraction, value_range
 from .devices import command_devices
 from .errors import EXIT_STATUS_HELP, EXIT_USAGE
 from .figures import command_figures
@@ -61,6 +61,10 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
                        help="sample type (default: float32)")
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
                        "(default: a GPU, else PoCL's CPU device)")
+    group.add_argument("--remap", type=value_range, metavar="LO..HI",
+                       help="map values to LO..HI (e.g. 0..1) by the fixed affine map that sends the variant's "
+                       "bound [-B, B] (turbulence: [0, B]) onto it: exact, reversible, no clipping; recorded "
+                       "in the headers (default: signed values)")
 
 
 def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:

@@ -1,7 +1,8 @@
 """The recipe EXR headers carry: what regenerates a slice, and a checksum of its pixels.
 
 Every header records, under the ``pyperlin:`` prefix, the noise parameters (variant, fade,
-gradients, tables, seed, octaves, lacunarity, gain, fractal, period), the grid (shape,
+gradients, tables, seed, octaves, lacunarity, gain, fractal, period, and ``remap`` "lo hi" for
+remapped values), the grid (shape,
 origin, step), the slice (axis, index, world coordinate, the world position of pixel
 (0, 0)), the package version, and ``pyperlin:parameters``, a JSON text holding the exact
 values (EXR float attributes are 32-bit) that :func:`noise_from_header` rebuilds the Noise
@@ -58,6 +59,9 @@ def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence
         "sliceOrigin": vector(slice_origin(origin, step, axis, index)),
         "parameters": json.dumps(recipe(parameters, shape, origin, step), sort_keys=True),
     }
+    if parameters.get("remap") is not None:
+        # the fixed map of pyperlin_cl.remap: its range, and the bound it maps from
+        attributes["remap"] = _exr_text(parameters["remap"])
     if frame is not None:
         attributes["frame"] = int(frame)
     return {PREFIX + key: value for key, value in attributes.items()}
