@@ -150,20 +150,24 @@ examples:
   pyperlin-cl preview vol.npy --output vol.png                    # the middle z slice
   pyperlin-cl preview 'slices/noise.####.exr' --montage 9 --output montage.png
   pyperlin-cl preview vol.exr --axis y --index 10 --output y10.png
+  pyperlin-cl preview vol.zarr --montage 4 --output vol.png       # a Zarr store, read slice by slice
   pyperlin-cl preview --variant original --shape 3 256 256 --step 1/32 --montage 3 --output look.png"""
 
 
 def add_preview_parser(commands) -> None:
     parser = commands.add_parser("preview", help="a PNG of a slice or a montage of slices, with a colour bar",
                                  description="Draw a slice (or a montage of slices) of a volume as a PNG with "
-                                 "a colour bar: read from .npy / .exr / an EXR frame pattern, or generated "
+                                 "a colour bar, panels titled by their coordinate in lattice cells (and EXR frame): read from "
+                                 ".npy / .exr / an EXR frame pattern / a Zarr store, or generated "
                                  "from the noise and grid options.",
                                  epilog=PREVIEW_EXAMPLES, formatter_class=_Formatter)
-    parser.add_argument("input", nargs="?", help="vol.npy, vol.exr or 'slices.####.exr' (omit to generate)")
+    parser.add_argument("input", nargs="?",
+                        help="vol.npy, vol.exr, 'slices.####.exr' or vol.zarr (omit to generate)")
     parser.add_argument("--output", required=True, metavar="PNG", help="the image to write")
     parser.add_argument("--axis", choices=AXES, default="z", help="slice axis of a 3D volume (default: z)")
     parser.add_argument("--index", type=int, help="slice to draw (default: the middle one)")
     parser.add_argument("--montage", type=int, metavar="N", help="draw N slices spread over the volume")
+    parser.add_argument("--w", type=int, metavar="INDEX", help="w index of 4D data (default: the middle one)")
     parser.add_argument("--cmap", default="gray", help="matplotlib colour map (default: gray)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing image")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")

@@ -14,7 +14,7 @@ from .errors import UsageError
 def command_preview(args: argparse.Namespace) -> int:
     # matplotlib (the drawing) and the readers load only for this command
     from ..io.volumes import GeneratedVolume, open_volume
-    from ..study.preview import montage_indices, render_preview
+    from ..study.preview import montage_indices, panel_title, render_preview
 
     if args.index is not None and args.montage is not None:
         raise UsageError("give --index or --montage, not both")
@@ -35,13 +35,18 @@ def command_preview(args: argparse.Namespace) -> int:
         noise = noise_from_args(args, (shape, origin, step))
         volume = GeneratedVolume(noise, *noise.check_grid(shape, origin, step))
     axis = args.axis
-    if len(volume.shape) == 3:
-        count = volume.shape[array_axis(axis, 3)]
+    dim = len(volume.shape)
+    if args.w is not None and dim != 4:
+        raise UsageError(f"--w picks the w index of 4D data; {volume.label} is {dim}D")
+    if dim >= 3:
+        count = volume.shape[array_axis(axis, 3) + dim - 3]
         indices = montage_indices(count, args.montage) if args.montage else [
             count // 2 if args.index is None else args.index]
     else:
         indices = [0]
-    drawn = render_preview(volume, output, axis=axis, indices=indices, cmap=args.cmap)
-    what = f"slices {', '.join(map(str, drawn))} along {axis}" if len(volume.shape) == 3 else "the grid"
+    w = (volume.shape[0] // 2 if args.w is None else args.w) if dim == 4 else None
+    drawn = render_preview(volume, output, axis=axis, indices=indices, cmap=args.cmap, w=w)
+    what = ("slice" + ("s " if len(drawn) > 1 else " ") + "; ".join(panel_title(volume, axis, i, w) for i in drawn)
+            if dim >= 3 else "the grid")
     say(args, f"wrote {output}: {what} of {volume.label}")
     return 0

@@ -1,13 +1,18 @@
-"""Volumes to look at: generated on the fly, or read back from .npy files and EXR slices.
+"""Volumes to look at: generated on the fly, or read back from .npy files, EXR slices and Zarr stores.
 
-A volume answers ``shape`` (C order, [z,] [y,] x) and ``slice(axis, index)``; generated
-volumes compute only the slices asked for, ``.npy`` files are memory-mapped, EXR slice
-sequences and multi-part files are stacked back in the layout they were written from
-(their ``pyperlin:`` attributes say which axis; images without them are taken as z slices).
+A volume answers ``shape`` (C order, [w,] [z,] [y,] x), ``slice(axis, index, w)`` (a 2D image,
+or the line or image of a 1D or 2D volume), ``coordinates(axis)`` (the lattice coordinate of
+every sample along an axis, where the file records its grid) and ``frames`` (EXR frame
+numbers of the z slices of a frame sequence). Generated volumes compute only the slices asked
+for; ``.npy`` files are memory-mapped and Zarr stores read slice by slice; EXR slice sequences
+and multi-part files are stacked back in the layout they were written from (their
+``pyperlin:`` attributes say which axis; images without them are taken as z slices). A 4D
+volume (a w axis before z) is sliced at one ``w`` index.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Sequence
 
@@ -15,10 +20,44 @@ import numpy as np
 
 from . import exr
 from .frames import FramePattern, describe_frames
+from .npy_records import final_record_path, read_record
 from .slices import AXES, array_axis, slice_grid
 
+#: Axis names in x, y, z, w order (the order of origin and step).
+AXES_4D = AXES + ("w",)
 
-class GeneratedVolume:
+
+class Volume:
+    """What a preview needs of a volume; subclasses give ``values`` or override :meth:`slice`."""
+
+    label: str
+    shape: tuple[int, ...]
+    origin: tuple[float, ...] | None = None      # x, y, z[, w] order, where the source records it
+    step: tuple[float, ...] | None = None
+    frames: list[int] | None = None              # EXR frame number of each slice along ``frame_axis``
+    frame_axis: str | None = None
+
+    def coordinates(self, axis: str) -> np.ndarray | None:
+        """The lattice coordinate of each sample along ``axis`` (None: the grid is not recorded)."""
+        index = AXES_4D.index(axis)
+        if self.origin is None or self.step is None or index >= len(self.shape) or index >= len(self.origin):
+            return None
+        count = self.shape[len(self.shape) - 1 - index]
+        return self.origin[index] + self.step[index] * np.arange(count)
+
+    def frame(self, axis: str, index: int) -> int | None:
+        """The EXR frame number of slice ``index`` along ``axis`` (None: not a frame sequence)."""
+        if self.frames is None or axis != self.frame_axis or not 0 <= index < len(self.frames):
+            return None
+        return self.frames[index]
+
+
+def _check_index(shape: Sequence[int], numpy_axis: int, index: int, name: str) -> None:
+    if not 0 <= index < shape[numpy_axis]:
+        raise ValueError(f"{name} {index} is outside 0..{shape[numpy_axis] - 1}")
+
+
+class GeneratedVolume(Volume):
     """The grid a Noise would produce, computed slice by slice."""
 
     def __init__(self, noise, shape: Sequence[int], origin: Sequence[float], step: Sequence[float]) -> None:
@@ -26,27 +65,35 @@ class GeneratedVolume:
         octaves = f", {noise.octaves} octaves {noise.fractal}" if noise.octaves > 1 else ""
         self.label = f"{noise.variant.name} noise{octaves}, {'x'.join(map(str, shape))}"
 
-    def slice(self, axis: str, index: int) -> np.ndarray:
+    def slice(self, axis: str, index: int, w: int | None = None) -> np.ndarray:
         if len(self.shape) < 3:
             return self.noise.grid(self.shape, origin=self.origin, step=self.step)
         return slice_grid(self.noise, self.shape, self.origin, self.step, axis, index)
 
 
-class ArrayVolume:
-    """A numpy array (a memory map of a ``.npy`` file included) in [z,] [y,] x layout."""
+class ArrayVolume(Volume):
+    """An array-like (numpy, a memory map of a ``.npy`` file, a Zarr array) in [w,] [z,] [y,] x layout."""
 
-    def __init__(self, values: np.ndarray, label: str) -> None:
-        if values.ndim not in (1, 2, 3):
-            raise ValueError(f"{label}: expected a 1D, 2D or 3D array, got {values.ndim}D")
-        self.values, self.shape, self.label = values, values.shape, label
+    def __init__(self, values, label: str, origin=None, step=None) -> None:
+        if len(values.shape) not in (1, 2, 3, 4):
+            raise ValueError(f"{label}: expected a 1D to 4D array, got {len(values.shape)}D")
+        self.values, self.shape, self.label = values, tuple(values.shape), label
+        self.origin = None if origin is None else tuple(float(v) for v in origin)
+        self.step = None if step is None else tuple(float(v) for v in step)
 
-    def slice(self, axis: str, index: int) -> np.ndarray:
-        if self.values.ndim < 3:
-            return np.asarray(self.values)
-        numpy_axis = array_axis(axis, 3)
-        if not 0 <= index < self.shape[numpy_axis]:
-            raise ValueError(f"slice {index} is outside 0..{self.shape[numpy_axis] - 1} along {axis}")
-        return np.asarray(np.take(self.values, index, axis=numpy_axis))
+    def slice(self, axis: str, index: int, w: int | None = None) -> np.ndarray:
+        dim = len(self.shape)
+        if dim < 3:
+            return np.asarray(self.values[...])
+        key: list = [slice(None)] * dim
+        if dim == 4:
+            w = self.shape[0] // 2 if w is None else w
+            _check_index(self.shape, 0, w, "w index")
+            key[0] = w
+        numpy_axis = array_axis(axis, 3) + dim - 3
+        _check_index(self.shape, numpy_axis, index, f"slice along {axis}:")
+        key[numpy_axis] = index
+        return np.asarray(self.values[tuple(key)])
 
 
 def _stack(parts: list[exr.ExrPart]) -> np.ndarray:
@@ -67,8 +114,44 @@ def _stack(parts: list[exr.ExrPart]) -> np.ndarray:
     return np.stack(images, axis=numpy_axis)
 
 
+def _exr_volume(parts: list[exr.ExrPart], label: str, frames: list[int] | None = None) -> ArrayVolume:
+    recipe = exr.read_recipe(parts[0])
+    grid = recipe if recipe is not None and len(recipe.get("shape", ())) >= 2 else {}
+    volume = ArrayVolume(_stack(parts), label, grid.get("origin"), grid.get("step"))
+    if frames is not None:
+        volume.frames, volume.frame_axis = frames, parts[0].attribute("sliceAxis") or "z"
+    return volume
+
+
+def _zarr_volume(path: Path) -> ArrayVolume:
+    """A Zarr store written by this package (a bare array, or a group holding the data array and
+    coordinate arrays) or by anything else: the array with the most samples."""
+    try:
+        import zarr
+    except ImportError:
+        raise ValueError(f"{path}: reading Zarr stores needs pip install 'pyperlin-cl[scale]'") from None
+    try:
+        found = zarr.open(str(path), mode="r")
+    except Exception as error:       # zarr raises several kinds for a folder that is no store
+        raise ValueError(f"{path} is not a readable Zarr store: {error}") from None
+    if hasattr(found, "shape"):
+        array, grid = found, dict(found.attrs).get("pyperlin_cl", {})
+    else:
+        arrays = [a for _, a in found.arrays()] if hasattr(found, "arrays") else []
+        if not arrays:
+            raise ValueError(f"{path}: the Zarr group holds no array")
+        array = max(arrays, key=lambda a: int(np.prod(a.shape)))
+        grid = dict(array.attrs).get("pyperlin_cl") or dict(found.attrs).get("pyperlin_cl", {})
+    if isinstance(grid, str):
+        grid = json.loads(grid)
+    if array.dtype.kind != "f":
+        raise ValueError(f"{path}: expected floating-point values, got {array.dtype}")
+    return ArrayVolume(array, path.name, grid.get("origin"), grid.get("step"))
+
+
 def open_volume(path: "str | Path") -> ArrayVolume:
-    """The volume stored at ``path``: ``.npy``, an EXR image or multi-part file, or an EXR frame pattern."""
+    """The volume stored at ``path``: ``.npy``, an EXR image or multi-part file, an EXR frame
+    pattern, or a Zarr store (a folder)."""
     text = str(path)
     pattern = FramePattern.parse(text)
     if pattern is not None:
@@ -79,18 +162,22 @@ def open_volume(path: "str | Path") -> ArrayVolume:
         if gaps:
             raise ValueError(f"{pattern} is missing frames {describe_frames(gaps)}")
         parts = [exr.read_parts(pattern.path(frame))[0] for frame in frames]
-        return ArrayVolume(_stack(parts), f"{pattern} [{frames[0]}-{frames[-1]}]")
+        return _exr_volume(parts, f"{pattern} [{frames[0]}-{frames[-1]}]", frames)
     file = Path(text)
-    if not file.is_file():
+    if file.is_dir() and (file.suffix == ".zarr" or (file / "zarr.json").is_file() or (file / ".zarray").is_file()):
+        return _zarr_volume(file)
+    if not file.exists():
         raise FileNotFoundError(f"{file} does not exist")
-    if file.suffix == ".npy":
+    if file.suffix == ".npy" and file.is_file():
         try:
             values = np.load(file, mmap_mode="r")
         except ValueError as error:
             raise ValueError(f"{file} is not a readable .npy file: {error}") from None
         if values.dtype.kind != "f":
             raise ValueError(f"{file}: expected floating-point values, got {values.dtype}")
-        return ArrayVolume(values, file.name)
-    if file.suffix.lower() == ".exr":
-        return ArrayVolume(_stack(exr.read_parts(file)), file.name)
-    raise ValueError(f"{file}: can read .npy, .exr and EXR frame patterns (name.####.exr)")
+        record = read_record(final_record_path(file))
+        grid = record.grid if record is not None else {}
+        return ArrayVolume(values, file.name, grid.get("origin"), grid.get("step"))
+    if file.suffix.lower() == ".exr" and file.is_file():
+        return _exr_volume(exr.read_parts(file), file.name)
+    raise ValueError(f"{file}: can read .npy, .exr, EXR frame patterns (name.####.exr) and Zarr stores (name.zarr)")

@@ -37,6 +37,41 @@ def _axis_labels(axis: str, dim: int) -> tuple[str, str]:
     return others[0], others[1]
 
 
+#: Inches per panel side: one slice large enough to read, montage panels no smaller than this.
+SINGLE_PANEL_INCHES = 5.0
+MONTAGE_PANEL_INCHES = 3.4
+#: Resolution of preview images (dots per inch).
+PREVIEW_DPI = 110
+
+
+def _format(value: float) -> str:
+    return f"{value:.4g}"
+
+
+def panel_title(volume, axis: str, index: int, w: int | None = None) -> str:
+    """``z = 0.5312 (frame 1017)``: the slice's coordinate in lattice cells (its index where the
+    volume does not record its grid) and EXR frame number; ``w = ...`` too for 4D volumes."""
+    coordinates = volume.coordinates(axis)
+    title = f"{axis} = {_format(coordinates[index])}" if coordinates is not None else f"{axis} index {index}"
+    frame = volume.frame(axis, index)
+    if frame is not None:
+        title += f" (frame {frame})"
+    if w is not None:
+        w_coordinates = volume.coordinates("w")
+        title += f", w = {_format(w_coordinates[w])}" if w_coordinates is not None else f", w index {w}"
+    return title
+
+
+def _extent(volume, column: str, row: str):
+    """imshow's extent in lattice coordinates (pixel edges), or None where the grid is unknown."""
+    xs, ys = volume.coordinates(column), volume.coordinates(row)
+    if xs is None or ys is None or len(xs) < 1 or len(ys) < 1:
+        return None
+    dx = (xs[1] - xs[0]) if len(xs) > 1 else 1.0
+    dy = (ys[1] - ys[0]) if len(ys) > 1 else 1.0
+    return (xs[0] - dx / 2, xs[-1] + dx / 2, ys[-1] + dy / 2, ys[0] - dy / 2)
+
+
 def save_png(figure: Figure, path: "str | Path", dpi: int = 100) -> None:
     """Write ``figure`` to ``path`` as PNG, atomically and without a version stamp."""
     FigureCanvasAgg(figure)
@@ -45,52 +80,68 @@ def save_png(figure: Figure, path: "str | Path", dpi: int = 100) -> None:
 
 
 def render_preview(volume, path: "str | Path", axis: str = "z", indices: Sequence[int] | None = None,
-                   cmap: str = "gray", title: str | None = None, dpi: int = 100) -> list[int]:
+                   cmap: str = "gray", title: str | None = None, dpi: int = PREVIEW_DPI,
+                   w: int | None = None) -> list[int]:
     """Draw slices ``indices`` along ``axis`` of ``volume`` (1D: a line plot; 2D: the image) into ``path``.
 
-    Returns the slice indices drawn. All panels share one colour scale and one colour bar.
+    Returns the slice indices drawn. All panels share one colour scale and one colour bar;
+    each is titled by its coordinate (and EXR frame), its axes in lattice cells where the
+    volume records its grid. A 4D volume is drawn at w index ``w`` (default: the middle).
     """
     dim = len(volume.shape)
     title = title or volume.label
-    figure = Figure(figsize=(6, 5), layout="constrained")
+    figure = Figure(figsize=(7, 4.5), layout="constrained")
     if dim == 1:
         values = volume.slice(axis, 0)
         ax = figure.add_subplot()
-        ax.plot(np.arange(values.size), values, linewidth=0.8)
-        ax.set_xlabel("x index")
-        ax.set_ylabel("value")
-        ax.set_title(title)
+        xs = volume.coordinates("x")
+        ax.plot(np.arange(values.size) if xs is None else xs, values, linewidth=1.0)
+        ax.set_xlabel("x index" if xs is None else "x (lattice cells)", fontsize=11)
+        ax.set_ylabel("value", fontsize=11)
+        ax.set_title(title, fontsize=11)
         save_png(figure, path, dpi)
         return [0]
+    if dim == 4:
+        w = volume.shape[0] // 2 if w is None else w
+        if not 0 <= w < volume.shape[0]:
+            raise ValueError(f"--w {w} is outside 0..{volume.shape[0] - 1}")
+    else:
+        w = None
     if dim == 2:
         indices, axis = [0], "z"
         column, row = "x", "y"
     else:
-        count = volume.shape[array_axis(axis, 3)]
+        count = volume.shape[array_axis(axis, 3) + dim - 3]
         indices = list(indices) if indices is not None else [count // 2]
         for index in indices:
             if not 0 <= index < count:
                 raise ValueError(f"--index {index} is outside 0..{count - 1} along {axis}")
         column, row = _axis_labels(axis, 3)
-    images = [volume.slice(axis, index) for index in indices]
+    images = [volume.slice(axis, index, w) for index in indices]
     low = min(float(np.min(image)) for image in images)
     high = max(float(np.max(image)) for image in images)
     columns = math.ceil(math.sqrt(len(images)))
     rows = math.ceil(len(images) / columns)
-    figure.set_size_inches(2.6 * columns + 1.2, 2.6 * rows + 0.6)
+    side = SINGLE_PANEL_INCHES if len(images) == 1 else MONTAGE_PANEL_INCHES
+    figure.set_size_inches(side * columns + 1.4, side * rows + 0.8)
     axes = figure.subplots(rows, columns, squeeze=False)
+    extent = _extent(volume, column, row)
+    unit = "index" if extent is None else "(lattice cells)"
     picture = None
     for n, ax in enumerate(axes.flat):
         if n >= len(images):
             ax.set_axis_off()
             continue
-        picture = ax.imshow(images[n], cmap=cmap, vmin=low, vmax=high, origin="upper", interpolation="nearest")
-        if dim == 3:
-            ax.set_title(f"{axis} = {indices[n]}", fontsize=9)
-        ax.set_xlabel(f"{column} index", fontsize=8)
-        ax.set_ylabel(f"{row} index", fontsize=8)
-        ax.tick_params(labelsize=7)
-    figure.colorbar(picture, ax=axes, shrink=0.85, label="noise value")
-    figure.suptitle(title, fontsize=10)
+        picture = ax.imshow(images[n], cmap=cmap, vmin=low, vmax=high, origin="upper", interpolation="nearest",
+                            extent=extent)
+        if dim >= 3:
+            ax.set_title(panel_title(volume, axis, indices[n], w), fontsize=11)
+        ax.set_xlabel(f"{column} {unit}", fontsize=10)
+        ax.set_ylabel(f"{row} {unit}", fontsize=10)
+        ax.tick_params(labelsize=9)
+    bar = figure.colorbar(picture, ax=axes, shrink=0.85)
+    bar.set_label("noise value", fontsize=10)
+    bar.ax.tick_params(labelsize=9)
+    figure.suptitle(title, fontsize=12)
     save_png(figure, path, dpi)
     return indices
