@@ -113,6 +113,8 @@ def test_compression_channel_and_attributes_as_requested(tmp_path, compression, 
         assert tuple(attributes["pyperlin:origin"]) == ORIGIN
         assert tuple(attributes["pyperlin:step"]) == STEP
         assert attributes["pyperlin:shape"] == "3 20 24"
+        assert attributes["pyperlin:dtype"] == kind                 # the stored pixel type
+        assert attributes["pyperlin:sourceDtype"] == "float32"      # the type the noise was computed in
         assert attributes["pyperlin:sliceAxis"] == "z"
         assert attributes["pyperlin:sliceIndex"] == index
         assert attributes["pyperlin:frame"] == 1001 + index
