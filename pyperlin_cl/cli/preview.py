@@ -47,6 +47,7 @@ def command_preview(args: argparse.Namespace) -> int:
     w = (volume.shape[0] // 2 if args.w is None else args.w) if dim == 4 else None
     drawn = render_preview(volume, output, axis=axis, indices=indices, cmap=args.cmap, w=w)
     what = ("slice" + ("s " if len(drawn) > 1 else " ") + "; ".join(panel_title(volume, axis, i, w) for i in drawn)
+            + f" (ind{'ices' if len(drawn) > 1 else 'ex'} {', '.join(map(str, drawn))} along {axis})"
             if dim >= 3 else "the grid")
     say(args, f"wrote {output}: {what} of {volume.label}")
     return 0

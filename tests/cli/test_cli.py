@@ -282,7 +282,7 @@ def test_preview_writes_a_png(tmp_path, source):
     assert width > 100 and height > 100
     if source not in ("2D", "1D"):
         done = run("preview", *inputs, "--montage", "4", "--axis", "y", "--output", tmp_path / "many.png")
-        assert "slices 0, 5, 10, 15 along y" in done.stdout
+        assert "(indices 0, 5, 10, 15 along y)" in done.stdout
         assert _png_size(tmp_path / "many.png")[0] > width
 
 

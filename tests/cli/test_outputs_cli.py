@@ -107,14 +107,14 @@ def test_preview_reads_zarr_and_4d(tmp_path):
     run("generate", "--shape", 8, 32, 48, "--origin", 0, 0, 2, "--quiet", "--chunks", 4, "--output",
         tmp_path / "v.zarr")
     done = run("preview", tmp_path / "v.zarr", "--montage", 2, "--output", tmp_path / "z.png")
-    assert "slices z = 2; z = 2.219 of v.zarr" in done.stdout         # coordinates, not indices
+    assert "slices z = 2; z = 2.219 (indices 0, 7 along z) of v.zarr" in done.stdout   # coordinates
     assert (tmp_path / "z.png").read_bytes()[:8] == PNG_MAGIC
     run("generate", "--shape", 4, 16, 16, "--first-frame", 1001, "--quiet", "--output", tmp_path / "f.####.exr")
     done = run("preview", tmp_path / "f.####.exr", "--output", tmp_path / "f.png")
-    assert "slice z = 0.0625 (frame 1003)" in done.stdout
+    assert "slice z = 0.0625 (frame 1003) (index 2 along z)" in done.stdout
     np.save(tmp_path / "w.npy", np.random.default_rng(0).normal(size=(5, 3, 8, 8)).astype(np.float32))
     done = run("preview", tmp_path / "w.npy", "--w", 4, "--output", tmp_path / "w.png")
-    assert "slice z index 1, w index 4 of w.npy" in done.stdout
+    assert "slice z index 1, w index 4 (index 1 along z) of w.npy" in done.stdout
     bad = run("preview", tmp_path / "w.npy", "--w", 5, "--output", tmp_path / "x.png", check_status=2)
     assert "--w 5 is outside 0..4" in bad.stderr
     from PIL import Image
