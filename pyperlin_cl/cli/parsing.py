@@ -79,8 +79,8 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
                        "as in the Python API)")
     group.add_argument("--tileable", action="store_true",
                        help="make the grid tile seamlessly: the period of each axis is the grid's extent, NX × "
-                       "step cells (which must be whole), instead of --period; needs an integer --lacunarity "
-                       "with --octaves above 1")
+                       "step cells (which must be whole), instead of --period; refused where --lacunarity makes an "
+                       "octave's period a fraction of a cell (an integer lacunarity never does)")
 
 
 # --- generate ----------------------------------------------------------------------------------
