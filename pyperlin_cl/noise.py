@@ -2,7 +2,10 @@
 
 Memory layout of :meth:`Noise.grid`: a C-ordered array of shape ``([nz,] [ny,] nx)``, x
 fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz)``, with
-``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order.
+``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order. Every grid
+method's ``step`` defaults to :data:`~pyperlin_cl.checks.DEFAULT_STEP` (1/32 cell: 32 samples a
+cell), the CLI's default too; a step of whole cells samples only lattice points, where the
+noise is zero.
 """
 
 from __future__ import annotations
@@ -10,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import math
+import warnings
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -21,8 +25,10 @@ from .engine import GRID_IMPLS, Engine, NoiseSpec, engine_for
 from .engine.device import DeviceLike, resolve_queue, supports_fp64
 from .engine.points import check_points
 from .engine.program import NoiseProgram
+from . import remap as remapping
 from .regions import Region
 from .tables import Tables
+from .tiling import broken_octaves, tile_period
 from .variants import Variant
 
 FRACTALS = ("fbm", "turbulence")
@@ -74,6 +80,9 @@ class Noise:
         ``"auto"`` (default): ``runs`` on CPU devices, ``direct`` on others. All agree with
         :mod:`pyperlin_cl.reference` to the same tolerance; they may differ in the last bits.
         ``at`` uses the same arithmetic as the grids, so both agree bitwise.
+    remap : ``(lo, hi)``, e.g. ``(0, 1)``: every value mapped by the fixed affine map that sends
+        the variant's bound ``[-B, B]`` (turbulence: ``[0, B]``) onto ``[lo, hi]``; exact and
+        reversible (:mod:`pyperlin_cl.remap`). Default None: the signed noise.
 
     Coordinates of any finite size are accepted; see :mod:`pyperlin_cl.engine.lattice` for how
     precise the result is far from the origin. A device failure (out of memory included)
@@ -85,7 +94,8 @@ class Noise:
                  perm: Sequence[int] | None = None, gradients: Mapping[int, object] | None = None,
                  octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
                  period: "int | Sequence[int] | None" = None, dtype="float32",
-                 device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto") -> None:
+                 device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto",
+                 remap: "tuple[float, float] | None" = None) -> None:
         self.variant = Variant.parse(variant)
         self.tables = self._make_tables(self.variant, seed, perm, gradients)
         self.seed = None if seed is None else int(seed)
@@ -96,8 +106,14 @@ class Noise:
         checks.octave_growth("gain", self.gain, self.octaves)
         self.fractal = checks.choice("fractal", fractal, FRACTALS)
         self.period = checks.period(period)
+        broken = broken_octaves(self.period, self.lacunarity, self.octaves)
+        if broken:
+            warnings.warn(f"period {list(self.period)} with lacunarity {self.lacunarity:g}: the fractal sum does not "
+                          f"repeat with the period, since {broken[0]}" + (f" and {len(broken) - 1} more" if
+                          len(broken) > 1 else "") + "; use an integer lacunarity", UserWarning, stacklevel=3)
         self.dtype = checks.dtype(dtype)
         self.impl_requested = checks.choice("impl", impl, IMPLS)
+        self.remap = remapping.Remap.parse(remap)
         if max_tile_bytes is not None:
             max_tile_bytes = checks.positive_int("max_tile_bytes", max_tile_bytes)
 
@@ -116,6 +132,7 @@ class Noise:
         #: The engine that runs the kernels of the implementation chosen (``engine.name``).
         self.engine: Engine = engine_for(self.impl_requested, self.device)(spec, self.queue, self.max_tile_bytes)
         self.impl = self.engine.name
+        self._tilings: dict[tuple[int, ...], Noise] = {}
 
     # --- construction helpers -----------------------------------------------------------
 
@@ -147,6 +164,8 @@ class Noise:
             "fractal": self.fractal, "period": list(self.period) if self.period else None,
             "dtype": self.dtype.name, "tables": self.tables.source, "impl": self.impl_requested,
         }
+        if self.remap is not None:
+            params["remap"] = self.remap.as_list()
         if self.tables.source == "user":
             params["perm"] = list(self.tables.perm)
             params["gradient_tables"] = {1: list(self.tables.g1), 2: [list(g) for g in self.tables.g2],
@@ -165,7 +184,7 @@ class Noise:
             variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
             octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
             fractal=params["fractal"], period=params.get("period"), dtype=params["dtype"], device=device,
-            impl=params.get("impl", "auto"),
+            impl=params.get("impl", "auto"), remap=params.get("remap"),
         )
         if "perm" in params:
             kwargs["perm"] = params["perm"]
@@ -183,8 +202,9 @@ class Noise:
                                               f"gain={self.gain}, fractal={self.fractal!r}")
         period = f", period={self.period}" if self.period else ""
         impl = "" if self.impl_requested == "auto" else f", impl={self.impl!r}"
+        remap = "" if self.remap is None else f", remap=({self.remap.lo:g}, {self.remap.hi:g})"
         return (f"Noise({self.variant.name!r}, tables={self.tables.source!r}{extra}{period}, "
-                f"dtype={self.dtype.name!r}{impl}, device={self.device.name.strip()!r})")
+                f"dtype={self.dtype.name!r}{impl}{remap}, device={self.device.name.strip()!r})")
 
     # --- the engine's public face -----------------------------------------------------------
 
@@ -204,7 +224,31 @@ class Noise:
         this Noise launches inside it (read kernel times from them on a profiling queue)."""
         return self.engine.record_events()
 
-    def check_grid(self, shape, origin=0.0, step=1.0
+    def tiling(self, shape, step=checks.DEFAULT_STEP) -> "Noise":
+        """This noise with the period that makes a grid of ``shape`` and ``step`` tile seamlessly.
+
+        The period of each axis is the grid's extent, ``n * step`` cells (a ValueError where that
+        is not a whole number); ``self`` when it already has that period. A fractal sum whose
+        lacunarity would break the period (octave periods that are not whole cells) is refused.
+        ``noise.tiling(shape, step).grid(shape, step=step)`` is ``noise.grid(shape, step=step,
+        tileable=True)``; the tiling Noise also serves ``to_zarr`` and the other writers.
+        """
+        shape = checks.shape(shape)
+        period = tile_period(shape, checks.per_axis("step", step, len(shape)))
+        if self.period is not None and tuple(self.period[:len(period)]) == period:
+            return self
+        broken = broken_octaves(period, self.lacunarity, self.octaves)
+        if broken:
+            raise ValueError(f"tileable: lacunarity {self.lacunarity:g} breaks the period {list(period)}, since "
+                             f"{broken[0]}; use an integer lacunarity")
+        cached = self._tilings.get(period)
+        if cached is None:
+            cached = self._tilings[period] = Noise.from_parameters(
+                self.parameters(), device=self.queue, period=period, max_tile_bytes=self.max_tile_bytes)
+            cached._device_spec = self._device_spec
+        return cached
+
+    def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP
                    ) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
         """``(shape, origin, step)`` checked and normalised as :meth:`grid` takes them (tuples;
         origin and step per axis in x, y, z order); raises what :meth:`grid` raises for them."""
@@ -225,26 +269,33 @@ class Noise:
         Values equal :meth:`grid`'s at the same coordinates bit for bit, whatever the input's
         dtype, layout or residence.
         """
-        return self.engine.at(check_points(points), out)
+        points = check_points(points)
+        return self._remapped(self.engine.at(points, out), points.shape[1])
 
     @_device_failures("computing the grid")
-    def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
+    def grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None, on_device: bool = False,
+             tileable: bool = False):
         """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
 
         ``out`` may be a numpy array (a ``numpy.memmap`` included) or a ``pyopencl.array.Array``
         of that shape and dtype; ``on_device=True`` returns a device-resident array instead of
         a numpy one. Grids larger than ``max_tile_bytes`` are computed tile by tile; every
         value depends only on its own coordinates, so the result does not depend on tiling.
+        ``tileable=True``: computed with the period that makes the grid repeat seamlessly
+        (:meth:`tiling`), so that its last sample continues into its first on every axis.
         """
+        if tileable:
+            return self.tiling(shape, step).grid(shape, origin, step, out=out, on_device=on_device)
         shape, origin, step = self._grid_arguments(shape, origin, step)
         on_device = checks.grid_output(out, on_device)
         self._check_grid_range(shape, origin, step)
         if on_device or isinstance(out, cl_array.Array):
-            return self.engine.grid_on_device(shape, origin, step, out)
-        return self.engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out)
+            return self._remapped(self.engine.grid_on_device(shape, origin, step, out), len(shape))
+        return self._remapped(self.engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out),
+                              len(shape))
 
     @_device_failures("computing a grid region")
-    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
+    def grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *, out=None) -> np.ndarray:
         """The part ``region`` of ``grid(shape, origin, step)``, computed alone, bitwise equal to it.
 
         ``region`` is a tuple of one slice per axis (C order, step 1, within ``shape``). Samples
@@ -259,9 +310,9 @@ class Noise:
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
         self._check_grid_range(shape, origin, step)
-        return self.engine.grid_on_host(Region.from_slices(region), origin, step, out)
+        return self._remapped(self.engine.grid_on_host(Region.from_slices(region), origin, step, out), dim)
 
-    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
+    def to_dask(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None):
         """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
 
         Needs the ``scale`` extra; see :func:`pyperlin_cl.io.dask.to_dask`.
@@ -270,7 +321,7 @@ class Noise:
 
         return dask.to_dask(self, shape, origin, step, chunks=chunks)
 
-    def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
+    def to_zarr(self, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
                 scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True):
         """Write :meth:`grid` to a chunked Zarr v3 store with bounded memory; resumable.
 
@@ -280,6 +331,9 @@ class Noise:
 
         return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+
+    def _remapped(self, values, dim: int):
+        return values if self.remap is None else remapping.apply(self, values, dim)
 
     # --- checks ---------------------------------------------------------------------------
 

@@ -18,7 +18,7 @@ from ..io.exr_files import COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
 from ..io.slices import AXES
 from ..noise import FRACTALS
 from ..variants import FADES, GRADIENTS, PRESETS
-from .arguments import fraction
+from .arguments import fraction, value_range
 from .devices import command_devices
 from .errors import EXIT_STATUS_HELP, EXIT_USAGE
 from .figures import command_figures
@@ -55,11 +55,16 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--fractal", choices=FRACTALS, default="fbm",
                        help="sum of values (fbm, default) or of absolute values")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
-                       help="repeat every P cells: one value for all axes, or x y [z]")
+                       help="repeat every P cells: one value for all axes, or x y [z]; a warning says where the "
+                       "grid's extent is not a whole number of periods (use --tileable for a grid that tiles)")
     group.add_argument("--dtype", choices=tuple(checks.DTYPES), default="float32",
                        help="sample type (default: float32)")
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
                        "(default: a GPU, else PoCL's CPU device)")
+    group.add_argument("--remap", type=value_range, metavar="LO..HI",
+                       help="map values to LO..HI (e.g. 0..1) by the fixed affine map that sends the variant's "
+                       "bound [-B, B] (turbulence: [0, B]) onto it: exact, reversible, no clipping; recorded "
+                       "in the headers (default: signed values)")
 
 
 def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
@@ -68,8 +73,14 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
                        help="samples per axis, slowest first: NZ NY NX, NY NX or NX")
     group.add_argument("--origin", type=fraction, nargs="+", default=[0.0], metavar="X",
                        help="coordinate of sample 0 in lattice cells: one value, or x y [z] (default: 0)")
-    group.add_argument("--step", type=fraction, nargs="+", default=[1 / 32], metavar="D",
-                       help="spacing of samples in cells: one value, or x y [z] (default: 1/32, 32 samples a cell)")
+    group.add_argument("--step", type=fraction, nargs="+", default=[checks.DEFAULT_STEP], metavar="D",
+                       help="spacing of samples in cells: one value, or x y [z] (default: "
+                       f"1/{round(1 / checks.DEFAULT_STEP)}, {round(1 / checks.DEFAULT_STEP)} samples a cell, "
+                       "as in the Python API)")
+    group.add_argument("--tileable", action="store_true",
+                       help="make the grid tile seamlessly: the period of each axis is the grid's extent, NX × "
+                       "step cells (which must be whole), instead of --period; refused where --lacunarity makes an "
+                       "octave's period a fraction of a cell (an integer lacunarity never does)")
 
 
 # --- generate ----------------------------------------------------------------------------------
@@ -81,7 +92,8 @@ examples:
   pyperlin-cl generate --variant original --shape 64 256 256 --axis y --half --compression piz \\
       --first-frame 1001 --output out/n.%04d.exr
   pyperlin-cl generate --shape 32 256 256 --multipart --output vol.exr
-  pyperlin-cl generate --shape 512 512 --period 4 --output tile.exr        # one 2D image that tiles
+  pyperlin-cl generate --shape 512 512 --tileable --output tile.exr        # one 2D image that tiles
+  pyperlin-cl generate --shape 512 512 --period 4 --output rep.exr         # repeats every 4 cells: 4x4 in it
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
 
@@ -138,20 +150,24 @@ examples:
   pyperlin-cl preview vol.npy --output vol.png                    # the middle z slice
   pyperlin-cl preview 'slices/noise.####.exr' --montage 9 --output montage.png
   pyperlin-cl preview vol.exr --axis y --index 10 --output y10.png
+  pyperlin-cl preview vol.zarr --montage 4 --output vol.png       # a Zarr store, read slice by slice
   pyperlin-cl preview --variant original --shape 3 256 256 --step 1/32 --montage 3 --output look.png"""
 
 
 def add_preview_parser(commands) -> None:
     parser = commands.add_parser("preview", help="a PNG of a slice or a montage of slices, with a colour bar",
                                  description="Draw a slice (or a montage of slices) of a volume as a PNG with "
-                                 "a colour bar: read from .npy / .exr / an EXR frame pattern, or generated "
+                                 "a colour bar, panels titled by their coordinate in lattice cells (and EXR frame): read from "
+                                 ".npy / .exr / an EXR frame pattern / a Zarr store, or generated "
                                  "from the noise and grid options.",
                                  epilog=PREVIEW_EXAMPLES, formatter_class=_Formatter)
-    parser.add_argument("input", nargs="?", help="vol.npy, vol.exr or 'slices.####.exr' (omit to generate)")
+    parser.add_argument("input", nargs="?",
+                        help="vol.npy, vol.exr, 'slices.####.exr' or vol.zarr (omit to generate)")
     parser.add_argument("--output", required=True, metavar="PNG", help="the image to write")
     parser.add_argument("--axis", choices=AXES, default="z", help="slice axis of a 3D volume (default: z)")
     parser.add_argument("--index", type=int, help="slice to draw (default: the middle one)")
     parser.add_argument("--montage", type=int, metavar="N", help="draw N slices spread over the volume")
+    parser.add_argument("--w", type=int, metavar="INDEX", help="w index of 4D data (default: the middle one)")
     parser.add_argument("--cmap", default="gray", help="matplotlib colour map (default: gray)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing image")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
