@@ -53,7 +53,7 @@ class OutputFormat:
 
 
 #: Options that only some formats read (their ``dest``); a format lists those it accepts.
-FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "half", "compression", "channel", "resume",
+FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "atlas", "half", "compression", "channel", "resume",
                   "chunks", "compressor", "scheduler")
 
 _EVERY_FORMAT = {"force": "overwrite", "resume": "resume"}
@@ -69,8 +69,18 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
 )
 
 
-def output_format(path: str) -> OutputFormat:
-    """The format ``--output path`` asks for."""
+#: ``--atlas`` with an .exr name: the z slices tiled in one image (:mod:`pyperlin_cl.io.atlas`).
+ATLAS_FORMAT = OutputFormat("atlas", lambda path: path.lower().endswith(".exr"), "atlas", "write_atlas",
+                            {"force": "overwrite", "atlas": "tiles", "half": "half", "compression": "compression",
+                             "channel": "channel"})
+
+
+def output_format(path: str, atlas: bool = False) -> OutputFormat:
+    """The format ``--output path`` asks for (``atlas``: ``--atlas`` was given)."""
+    if atlas:
+        if not ATLAS_FORMAT.matches(path):
+            raise UsageError(f"--atlas writes one .exr image, got --output {path}")
+        return ATLAS_FORMAT
     for fmt in OUTPUT_FORMATS:
         if fmt.matches(path):
             return fmt
@@ -86,7 +96,7 @@ def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:
 
 
 def command_generate(args: argparse.Namespace) -> int:
-    fmt = output_format(str(args.output))
+    fmt = output_format(str(args.output), atlas=getattr(args, "atlas", None) is not None)
     _check_format_options(fmt, args)
     shape, origin, step = grid_from_args(args)
     options = fmt.keywords(args)

@@ -14,7 +14,7 @@ from typing import Callable
 from .. import checks
 from ..version import __version__
 from ..bench import add_parser as add_bench_parser
-from ..io.exr_files import COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
+from ..io.exr_files import CHANNEL_PRESETS, COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
 from ..io.slices import AXES
 from ..noise import FRACTALS
 from ..variants import FADES, GRADIENTS, PRESETS
@@ -115,11 +115,17 @@ def add_generate_parser(commands) -> None:
     ex.add_argument("--axis", choices=AXES, help="slice axis (default: z, the slowest)")
     ex.add_argument("--first-frame", type=int, help="frame number of slice 0 (default: 1)")
     ex.add_argument("--multipart", action="store_true", help="all slices as parts of one .exr file")
+    ex.add_argument("--atlas", nargs="?", const="auto", metavar="COLSxROWS",
+                    help="all z slices tiled row-major in one .exr image, for game engines (Unreal pseudo-volume, "
+                    "Unity flipbook): near-square without a value, or a layout such as 16x8; tiles beyond the "
+                    "last slice hold 0; the header records the layout")
     ex.add_argument("--half", action="store_true", help="16-bit float pixels (default: 32-bit float)")
     ex.add_argument("--compression", choices=sorted(COMPRESSIONS),
                     help=f"EXR compression (default: {DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
                     "change float32 values, b44/b44a half values")
-    ex.add_argument("--channel", help=f"channel name (default: {DEFAULT_CHANNEL})")
+    ex.add_argument("--channel", metavar="NAME",
+                    help=f"channel name (default: {DEFAULT_CHANNEL}); presets: " +
+                    "; ".join(f"{name}: {use}" for name, use in CHANNEL_PRESETS.items()) + "; or any other name")
     chunked = parser.add_argument_group("Zarr (needs pip install 'pyperlin-cl[scale]')")
     chunked.add_argument("--chunks", type=int, nargs="+", metavar="N",
                          help="chunk shape, NZ NY NX or one size for all axes (default: 128 per axis in 3D)")

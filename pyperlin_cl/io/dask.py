@@ -38,6 +38,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 
 from .. import checks
 from ..regions import Region
+from .zarr_layout import noise_array_of
 
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
     from ..noise import Noise
@@ -269,7 +270,8 @@ def iter_slices(volume, axis: int = 0, *, max_bytes: int = DEFAULT_SLAB_BYTES,
                 scheduler=None) -> Iterator[tuple[int, np.ndarray]]:
     """Yield ``(index, plane)`` for every 2D slice of a 3D volume along ``axis``, in order.
 
-    ``volume`` is a Dask array (:func:`to_dask`, ``dask.array.from_zarr``) or a zarr array.
+    ``volume`` is a Dask array (:func:`to_dask`, ``dask.array.from_zarr``), a zarr array, or the
+    zarr group of a store :func:`~.zarr.to_zarr` wrote (its ``noise`` array is read).
     Slices are computed a slab at a time: the slice-axis extent of one chunk, or fewer slices
     when a slab would exceed ``max_bytes`` (then each chunk is computed once per slab; give
     :func:`to_dask` thin chunks along ``axis`` to avoid that). Memory stays at one slab plus
@@ -277,10 +279,12 @@ def iter_slices(volume, axis: int = 0, *, max_bytes: int = DEFAULT_SLAB_BYTES,
     (The EXR writer computes its slices from the noise itself; this serves volumes that
     exist only as a store or a Dask graph.)
     """
+    if isinstance(volume, zarr.Group):          # a store of this package: its samples' array
+        volume = noise_array_of(volume)
     if isinstance(volume, zarr.Array):
         volume = da.from_zarr(volume)
     if not isinstance(volume, da.Array):
-        raise TypeError(f"volume must be a dask or zarr array, got {type(volume).__name__}")
+        raise TypeError(f"volume must be a dask or zarr array (or a pyperlin-cl zarr group), got {type(volume).__name__}")
     if volume.ndim != 3:
         raise ValueError(f"slices need a 3D volume, got {volume.ndim} dimensions (shape {volume.shape})")
     axis = int(axis)

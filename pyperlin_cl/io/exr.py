@@ -20,8 +20,9 @@ from .. import checks
 from ..noise import Noise
 from . import locks, space
 from .atomic import check_folder_writable, check_writable, remove_files, remove_partial_files, temporaries_matching
-from .exr_files import (COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION, EXR_MAGIC, LOSSY, PREFIX, ExrPart,
-                        SliceFormat, compression_name, part_name, read_parts, write_image, write_multipart)
+from .exr_files import (CHANNEL_PRESETS, COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION, EXR_MAGIC, LOSSY, PREFIX,
+                        ExrPart, SliceFormat, check_channels, component_channels, compression_name, part_name,
+                        read_parts, write_channels, write_image, write_multipart)
 from .exr_headers import (noise_from_header, pixels_checksum, read_recipe, recipe, slice_attributes,
                           with_checksum)
 from .exr_sequence import SlicePlan, write_sequence
@@ -33,10 +34,11 @@ from .summary import ValueRange, Written, human_bytes
 #: EXR int attributes (``pyperlin:frame``) are 32-bit: the frame numbers a sequence can have.
 FRAME_RANGE = (-2**31, 2**31 - 1)
 
-__all__ = ["write_slices", "check", "SlicePlan", "recipe", "slice_attributes", "read_recipe", "noise_from_header",
+__all__ = ["write_slices", "write_components", "check", "SlicePlan", "CHANNEL_PRESETS", "component_channels", "recipe", "slice_attributes", "read_recipe", "noise_from_header",
            "pixels_checksum", "FRAME_RANGE",
            "COMPRESSIONS", "DEFAULT_CHANNEL", "DEFAULT_COMPRESSION", "EXR_MAGIC", "LOSSY", "PREFIX", "ExrPart",
-           "SliceFormat", "compression_name", "part_name", "read_parts", "write_image", "write_multipart"]
+           "SliceFormat", "compression_name", "part_name", "read_parts", "write_image", "write_multipart",
+           "write_channels"]
 
 
 # --- what a write asks for --------------------------------------------------------------------
@@ -192,3 +194,48 @@ def _write_multipart(output: Path, plan: SlicePlan, noise: Noise, shape, origin,
                    f"{fmt.compression}, {noise.variant.name})", output.stat().st_size, int(np.prod(shape)), found)
 
 
+
+
+# --- several components a sample ----------------------------------------------------------------
+
+def write_components(path: "str | os.PathLike", stack: np.ndarray, channels, noise: Noise | None = None,
+                     origin=0.0, step=1.0, *, first_frame: int = 1, half: bool = False,
+                     compression: str = DEFAULT_COMPRESSION, overwrite: bool = False) -> Written:
+    """Write a stack of components (a vector field, or a value and its derivatives) as EXR channels.
+
+    ``stack`` has shape (C,) + grid shape: (C, ny, nx) is one image at ``path``; (C, nz, ny, nx)
+    is one image per z slice, ``path`` a frame pattern (``v.####.exr``), frames from
+    ``first_frame``. ``channels``: C names, such as :func:`component_channels` gives
+    (``R, G, B`` or ``layer.X, layer.Y, layer.Z``). ``noise`` (with ``origin`` and ``step`` of
+    the grid the stack was sampled on) adds its recipe to the headers. Every file is atomic.
+    """
+    stack = np.asarray(stack)
+    if stack.ndim not in (3, 4):
+        raise ValueError(f"stack must have shape (components, ny, nx) or (components, nz, ny, nx), got {stack.shape}")
+    channels = check_channels(stack.reshape(stack.shape[0], -1, stack.shape[-1]), channels)
+    fmt = SliceFormat(half=checks.boolean("half", half), compression=compression)
+    overwrite = checks.boolean("overwrite", overwrite)
+    shape = stack.shape[1:]
+    grid = None if noise is None else noise.check_grid(shape, origin, step)
+    pattern = FramePattern.parse(str(path))
+    if (stack.ndim == 4) != (pattern is not None):
+        raise ValueError(f"path={str(path)!r}: a (C, nz, ny, nx) stack needs a frame pattern (#### or %04d), and a "
+                         "(C, ny, nx) stack a plain .exr name")
+    if not checks.is_int(first_frame):
+        raise TypeError(f"first_frame must be an int, got {first_frame!r}")
+    targets = ([(Path(path), None, 0)] if pattern is None else
+               [(pattern.path(first_frame + k), first_frame + k, k) for k in range(shape[0])])
+    for target, _, _ in targets:
+        check_writable(target, overwrite)
+    found, nbytes = ValueRange(), 0
+    for target, frame, index in targets:
+        values = stack if pattern is None else stack[:, index]
+        attributes = {PREFIX + "components": " ".join(channels)}
+        if grid is not None:
+            attributes.update(slice_attributes(noise.parameters(), *grid, AXES[len(shape) - 1], index, frame))
+        write_channels(target, values, channels, fmt, attributes)
+        found.update(fmt.pixels(values.reshape(-1, values.shape[-1])))
+        nbytes += target.stat().st_size
+    where = str(path) if pattern is None else f"{pattern} [{first_frame}..{first_frame + shape[0] - 1}]"
+    return Written(f"{where} ({len(channels)} channels {', '.join(channels)}, {fmt.pixel_dtype.name} "
+                   f"{fmt.compression})", nbytes, int(np.prod(shape)), found)

@@ -1,7 +1,9 @@
 """OpenEXR files: pixel format and compression, images and multi-part files written atomically, parts read back.
 
-Each image has one channel (default ``Y``) of 32-bit float or, with ``half``, 16-bit float
-pixels. What the headers record about the noise is :mod:`pyperlin_cl.io.exr`'s concern;
+A slice image has one channel (default ``Y``; :data:`CHANNEL_PRESETS` lists the names readers
+look for) of 32-bit float or, with ``half``, 16-bit float pixels. :func:`write_channels` writes
+an image of several channels (the components of a vector field: ``R``, ``G``, ``B`` or
+``layer.X``, ``layer.Y``, ``layer.Z``; :func:`component_channels`). What the headers record about the noise is :mod:`pyperlin_cl.io.exr`'s concern;
 here a header is a mapping of attributes passed through.
 """
 
@@ -23,6 +25,16 @@ from .atomic import atomic_path
 #: Attribute names this package writes start with this prefix.
 PREFIX = "pyperlin:"
 DEFAULT_CHANNEL = "Y"
+#: Channel names for one value a sample, by the readers that look for them (any other name is taken too).
+CHANNEL_PRESETS = {
+    "Y": "luminance, the default: a greyscale image in Nuke, OpenImageIO, DJV, Photoshop",
+    "R": "red: for readers that take only colour channels (game engines' texture import, Substance, "
+         "Unity, Unreal)",
+    "density": "the name volume tools give a scalar field (Houdini, Blender, EmberGen, VDB converters)",
+}
+#: Channel name suffixes of a vector's components in a layer (``layer.X``, ...), and the colour channels.
+LAYER_COMPONENTS = ("X", "Y", "Z", "W")
+COLOUR_COMPONENTS = ("R", "G", "B", "A")
 DEFAULT_COMPRESSION = "zip"
 
 
@@ -82,6 +94,43 @@ def _header(fmt: SliceFormat, attributes: Mapping) -> dict:
 def write_image(path: "str | os.PathLike", values: np.ndarray, fmt: SliceFormat, attributes: Mapping) -> None:
     """One single-part EXR image of ``values``, written atomically to ``path``."""
     image = OpenEXR.File(_header(fmt, attributes), {fmt.channel: fmt.pixels(values)})
+    with atomic_path(path) as temporary:
+        image.write(str(temporary))
+
+
+def component_channels(count: int, layer: str | None = None) -> tuple[str, ...]:
+    """Channel names for ``count`` components (1 to 4): ``R, G, B, A`` without ``layer``, else
+    ``layer.X, layer.Y, layer.Z, layer.W`` (the EXR convention for a named layer)."""
+    if not isinstance(count, int) or isinstance(count, bool) or not 1 <= count <= 4:
+        raise ValueError(f"count must be 1 to 4 components for named channels, got {count!r}")
+    if layer is None:
+        return COLOUR_COMPONENTS[:count]
+    if not isinstance(layer, str) or not layer.strip() or "\0" in layer or layer.endswith("."):
+        raise ValueError(f"layer must be a non-empty name such as 'velocity', got {layer!r}")
+    return tuple(f"{layer}.{c}" for c in LAYER_COMPONENTS[:count])
+
+
+def check_channels(stack: np.ndarray, channels: Sequence[str]) -> tuple[str, ...]:
+    """``channels`` checked against a (C, height, width) ``stack``: C distinct non-empty names."""
+    if not isinstance(stack, np.ndarray) or stack.ndim != 3:
+        raise ValueError(f"stack must be a (components, height, width) array, got "
+                         f"{getattr(stack, 'shape', type(stack).__name__)}")
+    if isinstance(channels, str) or not all(isinstance(c, str) and c.strip() and "\0" not in c for c in channels):
+        raise TypeError(f"channels must be a sequence of channel names, got {channels!r}")
+    channels = tuple(channels)
+    if len(channels) != stack.shape[0]:
+        raise ValueError(f"channels must name each of the {stack.shape[0]} components, got {len(channels)} names")
+    if len(set(channels)) != len(channels):
+        raise ValueError(f"channels must be distinct names, got {channels}")
+    return channels
+
+
+def write_channels(path: "str | os.PathLike", stack: np.ndarray, channels: Sequence[str], fmt: SliceFormat,
+                   attributes: Mapping) -> None:
+    """One single-part EXR image whose channel ``channels[c]`` holds ``stack[c]`` (a (C, height,
+    width) stack), written atomically to ``path``; ``fmt.channel`` is not used."""
+    channels = check_channels(stack, channels)
+    image = OpenEXR.File(_header(fmt, attributes), {name: fmt.pixels(stack[c]) for c, name in enumerate(channels)})
     with atomic_path(path) as temporary:
         image.write(str(temporary))
 

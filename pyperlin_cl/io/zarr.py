@@ -1,9 +1,11 @@
 """Volumes beyond one machine's memory: noise written chunk by chunk to a Zarr v3 store, through Dask.
 
-* :func:`to_zarr` -- a Zarr v3 store, one task per chunk (compute, then store that chunk),
+* :func:`to_zarr` -- a Zarr v3 store (a group that ``xarray.open_zarr`` and OME-Zarr readers
+  open: the ``noise`` array, coordinate arrays x, y, z and OME-NGFF metadata;
+  :mod:`.zarr_layout`), one task per chunk (compute, then store that chunk),
   handed to the scheduler a bounded number at a time (:mod:`.task_window`), so memory,
   and the time before the first chunk is stored, stay the same whatever the volume size.
-  The array's attributes record every noise parameter, the grid's origin, step and shape.
+  The data array's attributes record every noise parameter, the grid's origin, step and shape.
   It returns a :class:`ZarrWrite`; :func:`write` is the same write reporting a
   :class:`~pyperlin_cl.io.summary.Written`, as the other writers do.
 * Resuming: every chunk ends with a CRC-32C checksum, and the local store writes each
@@ -21,9 +23,9 @@ bit for bit at any chunk shape.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
-import os
 import secrets
 import time
 from dataclasses import dataclass
@@ -48,23 +50,26 @@ from .progress import progress_bar
 from .summary import Written
 from .task_window import run_windowed
 from .zarr_chunks import ATTRIBUTE_KEY, KEPT, REPAIRED, ChunkJob, store_chunk
-from .zarr_store import (COMPRESSORS, DEFAULT_COMPRESSOR, check_resumable, chunk_shape, compressor_codecs,
-                         create_store, missing_chunks, prepare_store, store_attributes)
+from .zarr_layout import DATA_ARRAY, StoreTarget, noise_array_of, open_noise_array, write_coordinates
+from .zarr_store import (COMPRESSORS, DEFAULT_COMPRESSOR, check_resumable, chunk_key, chunk_shape,
+                         compressor_codecs, create_store, missing_chunks, prepare_store, store_attributes)
 
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
     from ..noise import Noise
 
 __all__ = ["write", "check", "to_zarr", "ZarrWrite", "missing_chunks", "chunk_shape", "compressor_codecs",
-           "prepare_store", "COMPRESSORS", "DEFAULT_COMPRESSOR", "DEFAULT_CHUNKS", "ATTRIBUTE_KEY"]
+           "prepare_store", "open_noise_array", "noise_array_of", "chunk_key", "COMPRESSORS", "DEFAULT_COMPRESSOR",
+           "DEFAULT_CHUNKS", "ATTRIBUTE_KEY", "DATA_ARRAY"]
 
 
 @dataclass(frozen=True)
 class ZarrWrite:
     """What :func:`to_zarr` did. ``chunks_written`` counts the chunks stored this run, of which
     ``chunks_repaired`` replaced damaged ones; ``chunk_seconds`` is the sum of the chunk tasks'
-    own times (reading back, computing, storing), against which ``seconds`` shows the overhead."""
+    own times (reading back, computing, storing), against which ``seconds`` shows the overhead.
+    ``path`` is the local folder (None for a store object that is not one); ``store`` what was written to."""
 
-    path: Path
+    path: Path | None
     shape: tuple[int, ...]
     chunks: tuple[int, ...]
     dtype: np.dtype
@@ -73,14 +78,15 @@ class ZarrWrite:
     seconds: float
     chunks_repaired: int = 0
     chunk_seconds: float = 0.0
+    store: object = None
 
     def stored_bytes(self) -> int:
-        """Bytes the store takes on disk now."""
-        return sum(p.stat().st_size for p in self.path.rglob("*") if p.is_file())
+        """Bytes the store takes now."""
+        return StoreTarget.of(self.store if self.store is not None else self.path).stored_bytes()
 
     def open(self) -> "zarr.Array":
-        """The written array, read-only."""
-        return zarr.open_array(str(self.path), mode="r")
+        """The written samples' array, read-only."""
+        return open_noise_array(self.store if self.store is not None else self.path)
 
 
 @dataclass
@@ -94,32 +100,41 @@ class _Tally:
     seconds: float = 0.0
 
 
-def _remove_partial_files(path: Path) -> None:
-    """Delete the temporary files a killed writer can leave (never a chunk key); the lock is ours."""
-    for stale in path.rglob("*.partial"):
-        stale.unlink(missing_ok=True)
+def _remove_partial_files(target: StoreTarget) -> None:
+    """Delete the temporary files a killed writer can leave in a local store (never a chunk key);
+    the lock is ours."""
+    if target.folder is not None:
+        for stale in target.folder.rglob("*.partial"):
+            stale.unlink(missing_ok=True)
 
 
-def _store_path(store) -> Path:
-    if not isinstance(store, (str, os.PathLike)):
-        raise TypeError(f"store must be a path to a folder (.zarr), got {type(store).__name__}")
-    return Path(store).absolute()
+def _lock(target: StoreTarget):
+    """The store's lock for a local folder; a store object that is no local folder has none."""
+    return locks.hold(target.folder) if target.folder is not None else contextlib.nullcontext()
 
 
-def check(store: "str | os.PathLike", shape, dtype="float32", *, chunks=None, compressor=None, scheduler=None,
+def check(store, shape, dtype="float32", *, chunks=None, compressor=None, scheduler=None,
           resume: bool = False, overwrite: bool = False) -> None:
     """The errors :func:`to_zarr` raises for its target and options, found before any noise is computed."""
-    path = _store_path(store)
+    target = StoreTarget.of(store)
     shape = checks.shape(shape)
     chunk_shape(chunks, shape, checks.dtype(dtype))
     compressor_codecs(compressor)
     check_scheduler(scheduler)
-    prepare_store(path, resume=checks.boolean("resume", resume), overwrite=checks.boolean("overwrite", overwrite))
+    prepare_store(target, resume=checks.boolean("resume", resume), overwrite=checks.boolean("overwrite", overwrite))
 
 
 def to_zarr(noise: Noise, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
             scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True) -> ZarrWrite:
-    """Write ``noise.grid(shape, origin, step)`` to a Zarr v3 store at path ``store``, chunk by chunk.
+    """Write ``noise.grid(shape, origin, step)`` to a Zarr v3 store, chunk by chunk.
+
+    ``store``: a folder path (``vol.zarr``) or a zarr store object (``zarr.storage.LocalStore``,
+    ``FsspecStore``, ``MemoryStore``; only a local folder is locked against a second writer, and
+    the workers of a cluster must reach the store: a ``MemoryStore`` serves local threads only).
+    The store is a group (:mod:`.zarr_layout`): the ``noise`` array, coordinate arrays ``x``,
+    ``y``, ``z`` (lattice units) and OME-NGFF metadata, so ``xarray.open_zarr(path,
+    consolidated=False)``, napari and OME-Zarr readers open it; :func:`open_noise_array` gives
+    the samples' array.
 
     ``chunks``: one size per axis (an int for all; cut to the grid, at most 1 GiB a chunk);
     None: :data:`DEFAULT_CHUNKS`, or the stored chunks when resuming. ``compressor``: a name
@@ -129,8 +144,8 @@ def to_zarr(noise: Noise, store, shape, origin=0.0, step=1.0, *, chunks=None, co
     an interrupted write of the same noise and grid, keeping the stored chunks that read back
     whole and computing the others; ``overwrite``: replace an existing store. ``progress``: a
     tqdm bar of chunks (stderr). The store's ``pyperlin_cl`` attribute records the noise
-    parameters, shape, origin and step, and ``complete`` (False until every chunk is stored).
-    Chunks not written read as NaN. The path must be on a filesystem every worker sees.
+    parameters, shape, origin and step (on the ``noise`` array), and ``complete`` (False until every chunk is stored).
+    Chunks not written read as NaN. A path must be on a filesystem every worker sees.
     Another run writing the same store raises :class:`~.errors.OutputBusy`.
     """
     return _locked_write(noise, store, shape, origin, step, chunks, compressor, scheduler, resume, overwrite,
@@ -139,38 +154,40 @@ def to_zarr(noise: Noise, store, shape, origin=0.0, step=1.0, *, chunks=None, co
 
 def _locked_write(noise: Noise, store, shape, origin, step, chunks, compressor, scheduler, resume: bool,
                   overwrite: bool, progress: bool, tally: _Tally) -> ZarrWrite:
-    path = _store_path(store)
+    target = StoreTarget.of(store)
     options = dict(chunks=chunks, compressor=compressor, scheduler=scheduler, resume=resume, overwrite=overwrite)
-    check(path, shape, noise.dtype, **options)
+    check(target.store, shape, noise.dtype, **options)
     grid = GridSpec.make(noise, shape, origin, step)
-    with locks.hold(path):
-        check(path, shape, noise.dtype, **options)      # again, now that no one else writes
-        return _write_store(noise, path, grid, chunks, compressor, scheduler, resume, overwrite, progress, tally)
+    with _lock(target):
+        check(target.store, shape, noise.dtype, **options)      # again, now that no one else writes
+        return _write_store(noise, target, grid, chunks, compressor, scheduler, resume, overwrite, progress, tally)
 
 
-def _write_store(noise: Noise, path: Path, grid: GridSpec, chunks, compressor, scheduler, resume: bool,
+def _write_store(noise: Noise, target: StoreTarget, grid: GridSpec, chunks, compressor, scheduler, resume: bool,
                  overwrite: bool, progress: bool, tally: _Tally) -> ZarrWrite:
     wanted_chunks = None if chunks is None else chunk_shape(chunks, grid.shape, noise.dtype)
     codecs = None if compressor is None else compressor_codecs(compressor)
     expected = store_attributes(noise, grid)
-    resuming = prepare_store(path, resume=resume, overwrite=overwrite)
+    resuming = prepare_store(target, resume=resume, overwrite=overwrite)
     run = secrets.token_hex(8)
     chosen = resolve_scheduler(scheduler)         # connects to a cluster before the store is touched
     try:
         if resuming:
-            array = zarr.open_array(str(path), mode="r+")
-            check_resumable(path, array, expected, wanted_chunks, codecs, noise.dtype)
-            _remove_partial_files(path)
+            group = zarr.open_group(store=target.store, mode="r+")
+            array = noise_array_of(group)
+            check_resumable(target.label, array, expected, wanted_chunks, codecs, noise.dtype)
+            _remove_partial_files(target)
+            write_coordinates(group, grid)
             array.update_attributes({ATTRIBUTE_KEY: {**dict(array.attrs)[ATTRIBUTE_KEY], "complete": False,
                                                      "run": run}})
         else:
             attributes = {**expected, "complete": False, "writer": f"pyperlin-cl {__version__}", "run": run}
-            array = create_store(path, grid, wanted_chunks or chunk_shape(None, grid.shape), noise.dtype,
+            array = create_store(target, grid, wanted_chunks or chunk_shape(None, grid.shape), noise.dtype,
                                  codecs if codecs is not None else compressor_codecs(None), attributes, overwrite)
         chunks = tuple(array.chunks)
         counts = chunk_counts(grid.shape, chunks)
         total = math.prod(counts) if all(grid.shape) else 0
-        job = ChunkJob(NoiseSource(noise), grid, str(path), chunks, run, verify=resuming)
+        job = ChunkJob(NoiseSource(noise), grid, target.store, chunks, run, verify=resuming)
         tally.started = True
         start = time.perf_counter()
         with progress_bar(total, "chunk", quiet=not progress, description="chunks") as bar:
@@ -191,11 +208,11 @@ def _write_store(noise: Noise, path: Path, grid: GridSpec, chunks, compressor, s
         chosen.close()
     final = {key: value for key, value in dict(array.attrs)[ATTRIBUTE_KEY].items() if key != "run"}
     array.update_attributes({ATTRIBUTE_KEY: {**final, "complete": True}})
-    return ZarrWrite(path, grid.shape, chunks, noise.dtype, total, tally.stored, seconds, tally.repaired,
-                     tally.seconds)
+    return ZarrWrite(target.folder, grid.shape, chunks, noise.dtype, total, tally.stored, seconds, tally.repaired,
+                     tally.seconds, target.store)
 
 
-def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
+def write(path, noise: Noise, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
           scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True) -> Written:
     """:func:`to_zarr` with the writers' argument order, reporting what it wrote as a ``Written``.
 
@@ -217,7 +234,7 @@ def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, 
                                "rerun with resume=True to write the missing chunks", interrupted=False) from error
     dims = "x".join(map(str, result.shape))
     repaired = f", {result.chunks_repaired} of them replacing damaged chunks" if result.chunks_repaired else ""
-    description = (f"{result.path} ({dims} {result.dtype.name}, {noise.variant.name}, chunks "
+    description = (f"{StoreTarget.of(result.store).label} ({dims} {result.dtype.name}, {noise.variant.name}, chunks "
                    f"{'x'.join(map(str, result.chunks))}, {result.chunks_written} of {result.chunks_total} "
                    f"chunks this run{repaired})")
     samples = math.prod(result.shape) * result.chunks_written // max(result.chunks_total, 1)

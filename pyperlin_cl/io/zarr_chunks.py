@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from pathlib import Path
+from typing import Any
 
 import zarr
 
 from ..regions import chunk_region
 from .dask import GridSpec, NoiseSource
+from .zarr_layout import DATA_ARRAY, StoreTarget
 
 __all__ = ["ChunkJob", "store_chunk", "StoreReplaced", "ATTRIBUTE_KEY", "KEPT", "WRITTEN", "REPAIRED"]
 
@@ -33,12 +34,13 @@ class StoreReplaced(RuntimeError):
 
 @dataclass(frozen=True)
 class ChunkJob:
-    """What the chunk tasks of one write share. ``verify``: existing chunks are read back first
-    (a resumed write); without it every chunk is computed (a new store has none)."""
+    """What the chunk tasks of one write share. ``store``: a local folder's path, or a zarr store
+    object (it travels to the workers: one they can reach). ``verify``: existing chunks are read
+    back first (a resumed write); without it every chunk is computed (a new store has none)."""
 
     source: NoiseSource
     grid: GridSpec
-    path: str
+    store: Any
     chunks: tuple[int, ...]
     run: str
     verify: bool
@@ -55,17 +57,17 @@ def store_chunk(job: ChunkJob, coords: tuple[int, ...]) -> tuple[str, float]:
     region = chunk_region(coords, job.grid.shape, job.chunks)
     outcome = WRITTEN
     if job.verify:
-        array = zarr.open_array(job.path, mode="r")
-        if (Path(job.path) / array.metadata.encode_chunk_key(coords)).is_file():
+        array = zarr.open_array(store=job.store, path=DATA_ARRAY, mode="r")
+        if StoreTarget.of(job.store).exists(f"{DATA_ARRAY}/{array.metadata.encode_chunk_key(coords)}"):
             try:
                 array[region.slices]          # decoding checks the chunk's checksum and size
                 return KEPT, time.perf_counter() - start
             except Exception:                 # truncated, damaged or unreadable: compute it again
                 outcome = REPAIRED
     values = job.source.block(job.grid, region)
-    array = zarr.open_array(job.path, mode="r+")
+    array = zarr.open_array(store=job.store, path=DATA_ARRAY, mode="r+")
     if run_token(array) != job.run:
-        raise StoreReplaced(f"{job.path} was replaced by another write while chunk {coords} was computed; "
+        raise StoreReplaced(f"{StoreTarget.of(job.store).label} was replaced by another write while chunk {coords} was computed; "
                             "it was not stored")
     array.with_config({"write_empty_chunks": True})[region.slices] = values
     return outcome, time.perf_counter() - start

@@ -12,7 +12,6 @@ import json
 import math
 import os
 import shutil
-from pathlib import Path
 from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
@@ -29,20 +28,20 @@ from ..regions import chunk_counts
 from .atomic import check_folder_writable
 from .dask import GridSpec, default_chunks
 from .zarr_chunks import ATTRIBUTE_KEY
+from .zarr_layout import AXIS_NAMES, DATA_ARRAY, StoreTarget, create_layout, open_noise_array
 
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
     from ..noise import Noise
 
 __all__ = ["chunk_shape", "compressor_codecs", "store_codecs", "store_attributes", "prepare_store",
            "check_resumable", "missing_chunks", "create_store", "COMPRESSORS", "DEFAULT_COMPRESSOR",
-           "MAX_CHUNK_BYTES", "AXIS_NAMES"]
+           "MAX_CHUNK_BYTES", "AXIS_NAMES", "chunk_key"]
 
 #: Compressor names accepted by :func:`~.zarr.to_zarr` (a zarr codec object is accepted too).
 COMPRESSORS = ("blosc", "zstd", "gzip", "none")
 DEFAULT_COMPRESSOR = "blosc"
 #: Largest chunk (bytes): every chunk is held in memory whole, and compressed as one buffer.
 MAX_CHUNK_BYTES = 2**30
-AXIS_NAMES = ("z", "y", "x")
 
 
 def chunk_shape(chunks, shape: tuple[int, ...], dtype="float32") -> tuple[int, ...]:
@@ -112,35 +111,38 @@ def store_attributes(noise: Noise, grid: GridSpec) -> dict:
     }))
 
 
-def _is_zarr_array(path: Path) -> bool:
-    try:
-        return json.loads((path / "zarr.json").read_text()).get("node_type") == "array"
-    except (OSError, ValueError, AttributeError):
-        return False
-
-
-def prepare_store(path: Path, *, resume: bool, overwrite: bool) -> bool:
-    """Check what is at ``path``; True when an existing store is to be resumed."""
+def prepare_store(target: StoreTarget, *, resume: bool, overwrite: bool) -> bool:
+    """Check what is at ``target``; True when an existing store is to be resumed."""
     if resume and overwrite:
         raise ValueError("give either resume=True or overwrite=True, not both")
-    check_folder_writable(path.parent)
-    if not path.exists() or (path.is_dir() and not any(path.iterdir())):
-        if path.is_dir() and not os.access(path, os.W_OK):
+    path = target.folder
+    if path is not None:
+        check_folder_writable(path.parent)
+    if target.is_empty():
+        if path is not None and path.is_dir() and not os.access(path, os.W_OK):
             raise PermissionError(f"folder {path} is not writable")
         return False
-    if not _is_zarr_array(path):
-        raise FileExistsError(f"{path} exists and is not a Zarr array: refusing to write into or replace it")
-    if not os.access(path, os.W_OK):
+    kind = target.node_type()
+    if kind is None:
+        raise FileExistsError(f"{target.label} exists and is not a Zarr store: refusing to write into or replace it")
+    if path is not None and not os.access(path, os.W_OK):
         raise PermissionError(f"folder {path} is not writable")
     if resume:
+        if kind == "array":
+            raise ValueError(f"cannot resume {target.label}: it is a bare Zarr array (the layout of earlier "
+                             "versions, before stores were groups); it can still be read (pyperlin_cl.io.zarr."
+                             "open_noise_array); use overwrite=True to write it again as a group")
+        if target.node_type(DATA_ARRAY) != "array":
+            raise ValueError(f"cannot resume {target.label}: it is a Zarr group without a '{DATA_ARRAY}' array "
+                             "(not written by pyperlin-cl)")
         return True
     if not overwrite:
-        raise FileExistsError(f"{path} exists (use overwrite=True to replace it, or resume=True "
+        raise FileExistsError(f"{target.label} exists (use overwrite=True to replace it, or resume=True "
                               "to finish an interrupted write)")
     return False
 
 
-def check_resumable(path: Path, array: "zarr.Array", expected: dict, chunks, compressors, dtype) -> None:
+def check_resumable(path, array: "zarr.Array", expected: dict, chunks, compressors, dtype) -> None:
     """A ValueError naming what differs when the store at ``path`` is not the volume this write makes."""
     stored = dict(array.attrs).get(ATTRIBUTE_KEY)
     if not isinstance(stored, Mapping):
@@ -170,30 +172,35 @@ def check_resumable(path: Path, array: "zarr.Array", expected: dict, chunks, com
                              f"this write asks for {wanted_names or 'nothing'}")
 
 
-def create_store(path: Path, grid: GridSpec, chunks: tuple[int, ...], dtype: np.dtype, compressors: tuple,
-                 attributes: dict, overwrite: bool) -> "zarr.Array":
-    """A new array at ``path``; a failure leaves no store behind (where there was none)."""
-    existed = path.exists()
+def create_store(target: StoreTarget, grid: GridSpec, chunks: tuple[int, ...], dtype: np.dtype,
+                 compressors: tuple, attributes: dict, overwrite: bool) -> "zarr.Array":
+    """A new store at ``target`` (:func:`~.zarr_layout.create_layout`); a failure leaves no store behind
+    (where there was none)."""
+    existed = not target.is_empty()
     try:
-        return zarr.create_array(store=str(path), shape=grid.shape, chunks=chunks, dtype=dtype,
-                                 compressors=store_codecs(compressors), fill_value=np.nan,
-                                 dimension_names=AXIS_NAMES[-len(grid.shape):], overwrite=overwrite,
-                                 attributes={ATTRIBUTE_KEY: attributes})
+        return create_layout(target, grid, chunks, dtype, store_codecs(compressors), attributes, overwrite)
     except BaseException:
-        if not existed:
-            shutil.rmtree(path, ignore_errors=True)
+        if not existed and target.folder is not None:
+            shutil.rmtree(target.folder, ignore_errors=True)
         raise
 
 
-def missing_chunks(path, array: "zarr.Array | None" = None) -> list[tuple[int, ...]]:
-    """Chunk coordinates of the array at ``path`` whose keys are not stored, in C order.
+def missing_chunks(store, array: "zarr.Array | None" = None) -> list[tuple[int, ...]]:
+    """Chunk coordinates of the samples' array of ``store`` (a path or a zarr store object) whose
+    keys are not stored, in C order.
 
     It lists every chunk of the array: for tests and small stores (a resumed write reads
     each stored chunk back instead, in its chunk tasks). The local store writes each chunk
     to a temporary file renamed over its key, so a key holds a whole chunk unless the file
     was damaged afterwards (which its checksum tells).
     """
-    path = Path(path)
-    array = zarr.open_array(str(path), mode="r") if array is None else array
+    target = StoreTarget.of(store)
+    array = open_noise_array(target.store) if array is None else array
     return [coords for coords in np.ndindex(*chunk_counts(array.shape, array.chunks))
-            if not (path / array.metadata.encode_chunk_key(coords)).is_file()]
+            if not target.exists(chunk_key(array, coords))]
+
+
+def chunk_key(array: "zarr.Array", coords: tuple[int, ...]) -> str:
+    """The store key of chunk ``coords`` of ``array`` (its path in the group, then the chunk's key)."""
+    key = array.metadata.encode_chunk_key(coords)
+    return f"{array.path}/{key}" if array.path else key

@@ -161,7 +161,7 @@ class ZarrStore(ExrSequence):
     resumed = "{todo} of {units} chunks this run"
 
     def _keys(self) -> list[Path]:
-        chunks = self.output / "c"
+        chunks = self.output / "noise" / "c"
         return [p for p in chunks.rglob("*") if p.is_file() and p.suffix != ".partial"] if chunks.is_dir() else []
 
     def kept(self) -> int:
@@ -174,8 +174,7 @@ class ZarrStore(ExrSequence):
         return list(self.output.rglob("*.partial"))
 
     def _array(self):
-        import zarr
-        return zarr.open_array(str(self.output), mode="r")
+        return zarr_io.open_noise_array(self.output, mode="r")
 
     def check(self, expected: np.ndarray) -> None:
         array = self._array()

@@ -19,6 +19,7 @@ import pyperlin_cl as pn
 from pyperlin_cl import cli
 from pyperlin_cl.io import exr, locks
 from pyperlin_cl.io.frames import FramePattern
+from pyperlin_cl.io.zarr import open_noise_array
 
 from cli_process import start
 from faults import signal_when
@@ -62,7 +63,7 @@ def _holder(lock) -> str:
 def _reader(kind, tmp_path, expected):
     """Whether the output on disk is exactly ``expected`` (the noise of one run)."""
     if kind == "zarr":
-        array = zarr.open_array(str(tmp_path / "v.zarr"), mode="r")
+        array = open_noise_array(tmp_path / "v.zarr", mode="r")
         return array.attrs["pyperlin_cl"]["complete"] and np.array_equal(array[...], expected)
     if kind == "npy":
         return np.array_equal(np.load(tmp_path / "v.npy"), expected)

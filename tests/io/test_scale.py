@@ -21,6 +21,7 @@ import pyperlin_cl as pn
 from pyperlin_cl import cli
 from pyperlin_cl.io import dask as dask_io
 from pyperlin_cl.io import zarr as zarr_io
+from pyperlin_cl.io.zarr import open_noise_array
 from pyperlin_cl.variants import ALL_VARIANTS
 
 # Origins and steps whose float64 sums round differently when a block's origin is shifted.
@@ -47,7 +48,7 @@ def _worker_builds(client) -> dict:
 
 def _chunk_files(path):
     return {p.relative_to(path): (p.stat().st_ino, p.stat().st_mtime_ns)
-            for p in (path / "c").rglob("*") if p.is_file()}
+            for p in (path / "noise" / "c").rglob("*") if p.is_file()}
 
 
 # --- blocks are computed by global index -------------------------------------------------
@@ -176,7 +177,7 @@ def test_to_zarr_on_cluster_reads_back_equal(client, tmp_path, shape, chunks):
     before = _worker_builds(client)
     result = noise.to_zarr(path, shape, origin, step, chunks=chunks, progress=False)   # the active client
     assert sum(_worker_builds(client).values()) >= sum(before.values())
-    array = zarr.open_array(str(path), mode="r")
+    array = open_noise_array(path, mode="r")
     assert json.loads((path / "zarr.json").read_text())["zarr_format"] == 3
     assert array.chunks == chunks and result.chunks_written == result.chunks_total == int(
         np.prod([-(-n // c) for n, c in zip(shape, chunks)]))
@@ -208,7 +209,7 @@ def test_resume_on_cluster_writes_only_missing_chunks(client, tmp_path):
     for key in removed:                                    # the state of an interrupted write
         (path / key).unlink()
     (path / removed[0]).with_suffix(".0123abcd.partial").write_bytes(b"torn")
-    array = zarr.open_array(str(path), mode="r+")
+    array = open_noise_array(path, mode="r+")
     array.update_attributes({"pyperlin_cl": {**array.attrs["pyperlin_cl"], "complete": False}})
     assert np.isnan(array[...]).any()                      # unwritten chunks read as NaN
 
@@ -222,7 +223,7 @@ def test_resume_on_cluster_writes_only_missing_chunks(client, tmp_path):
         else:
             assert now[key] == stamp, f"chunk {key} was rewritten"
     assert not list(path.rglob("*.partial"))
-    array = zarr.open_array(str(path), mode="r")
+    array = open_noise_array(path, mode="r")
     assert array.attrs["pyperlin_cl"]["complete"] is True
     np.testing.assert_array_equal(array[...], noise.grid(shape, ORIGIN, STEP))
 
@@ -232,7 +233,7 @@ def test_cli_writes_zarr_on_cluster_address(client, tmp_path, capsys):
     argv = ["generate", "--shape", "9", "10", "11", "--seed", "3", "--output", str(path), "--chunks", "4",
             "--scheduler", client.scheduler.address]
     assert cli.main(argv) == 0
-    np.testing.assert_array_equal(zarr.open_array(str(path), mode="r")[...],
+    np.testing.assert_array_equal(open_noise_array(path, mode="r")[...],
                                   pn.Noise(seed=3).grid((9, 10, 11), step=1 / 32))
     assert "27 of 27 chunks" in capsys.readouterr().out
 
@@ -256,7 +257,7 @@ def test_resume_after_failure_computes_only_missing_chunks(tmp_path, monkeypatch
     with pytest.raises(RuntimeError, match="device lost"):
         noise.to_zarr(path, shape, ORIGIN, STEP, chunks=chunks, scheduler="sync", progress=False)
     assert len(zarr_io.missing_chunks(path)) == 24 - 5
-    assert zarr.open_array(str(path), mode="r").attrs["pyperlin_cl"]["complete"] is False
+    assert open_noise_array(path, mode="r").attrs["pyperlin_cl"]["complete"] is False
     with pytest.raises(FileExistsError, match="resume"):
         noise.to_zarr(path, shape, ORIGIN, STEP, chunks=chunks, scheduler="sync", progress=False)
 
@@ -320,7 +321,7 @@ def test_store_target_checks(tmp_path):
     other.mkdir()
     (other / "keep.txt").write_text("precious")
     for flags in (dict(overwrite=True), dict(resume=True), {}):
-        with pytest.raises(FileExistsError, match="not a Zarr array"):
+        with pytest.raises(FileExistsError, match="not a Zarr store"):
             noise.to_zarr(other, (4, 4), scheduler="sync", progress=False, **flags)
     assert (other / "keep.txt").read_text() == "precious"
     with pytest.raises(TypeError, match="store must be a path"):
@@ -411,7 +412,7 @@ def test_cli_zarr_resume_and_errors(tmp_path, capsys):
             "--scheduler", "sync"]
     assert cli.main(argv) == 0
     expected = pn.Noise(octaves=2).grid((8, 9, 10), step=1 / 32)
-    np.testing.assert_array_equal(zarr.open_array(str(path), mode="r")[...], expected)
+    np.testing.assert_array_equal(open_noise_array(path, mode="r")[...], expected)
     capsys.readouterr()
     assert cli.main(argv) == 2
     err = capsys.readouterr().err
@@ -423,4 +424,4 @@ def test_cli_zarr_resume_and_errors(tmp_path, capsys):
     assert "either --resume or --force" in capsys.readouterr().err
     assert cli.main(argv[:-6] + ["--chunks", "3", "4", "--scheduler", "sync", "--force"]) == 2
     assert "--chunks must have 3 entries" in capsys.readouterr().err
-    np.testing.assert_array_equal(zarr.open_array(str(path), mode="r")[...], expected)
+    np.testing.assert_array_equal(open_noise_array(path, mode="r")[...], expected)

@@ -21,6 +21,7 @@ import zarr
 import pyperlin_cl as pn
 from pyperlin_cl import cli
 from pyperlin_cl.io.dask import GridSpec, NoiseSource
+from pyperlin_cl.io.zarr import chunk_key, open_noise_array
 from pyperlin_cl.io.zarr_chunks import ChunkJob, StoreReplaced, store_chunk
 
 from cli_process import run
@@ -34,8 +35,8 @@ def _argv(path, *extra):
 
 
 def _chunk_file(path, coords):
-    array = zarr.open_array(str(path), mode="r")
-    return path / array.metadata.encode_chunk_key(coords)
+    array = open_noise_array(path, mode="r")
+    return path / chunk_key(array, coords)
 
 
 def test_resume_recomputes_damaged_chunks_and_counts_them(tmp_path, capsys):
@@ -48,7 +49,7 @@ def test_resume_recomputes_damaged_chunks_and_counts_them(tmp_path, capsys):
     argv = ["generate", "--shape", "8", "8", "8", "--chunks", "2", "--resume", "--output", str(path)]
     assert cli.main(argv) == 0
     assert "2 of 64 chunks this run, 2 of them replacing damaged chunks" in capsys.readouterr().out
-    array = zarr.open_array(str(path), mode="r")
+    array = open_noise_array(path, mode="r")
     assert array.attrs["pyperlin_cl"]["complete"] is True
     np.testing.assert_array_equal(array[...], noise.grid((8, 8, 8), step=STEP))
     assert cli.main(argv) == 0
@@ -58,9 +59,9 @@ def test_resume_recomputes_damaged_chunks_and_counts_them(tmp_path, capsys):
 def test_resume_refuses_a_store_whose_chunks_cannot_be_verified(tmp_path):
     path = tmp_path / "v.zarr"
     pn.Noise().to_zarr(path, (4, 4, 4), chunks=2, scheduler="sync", progress=False)
-    metadata = json.loads((path / "zarr.json").read_text())
+    metadata = json.loads((path / "noise" / "zarr.json").read_text())
     metadata["codecs"] = [c for c in metadata["codecs"] if c["name"] != "crc32c"]
-    (path / "zarr.json").write_text(json.dumps(metadata))
+    (path / "noise" / "zarr.json").write_text(json.dumps(metadata))
     with pytest.raises(ValueError, match="its chunks have no checksums"):
         pn.Noise().to_zarr(path, (4, 4, 4), chunks=2, resume=True, scheduler="sync", progress=False)
 
@@ -85,7 +86,7 @@ def test_chunks_and_shapes_are_checked_before_the_store_is_created(tmp_path, cap
     path = tmp_path / "v.zarr"
     status = cli.main(["generate", *argv, "--scheduler", "sync", "--quiet", "--output", str(path)])
     if words is None:
-        assert status == 0 and zarr.open_array(str(path), mode="r").chunks == (4, 4, 4)
+        assert status == 0 and open_noise_array(path, mode="r").chunks == (4, 4, 4)
         return
     assert status == cli.EXIT_USAGE
     (line,) = capsys.readouterr().err.splitlines()
@@ -129,4 +130,4 @@ def test_a_huge_store_writes_its_first_chunks_at_once_in_bounded_memory(tmp_path
     finally:
         tracemalloc.stop()
     assert seconds < 10 and peak < 64 * 2**20, (seconds, peak / 2**20)
-    assert sum(1 for p in (path / "c").rglob("*") if p.is_file()) == 3
+    assert sum(1 for p in (path / "noise" / "c").rglob("*") if p.is_file()) == 3

@@ -1,0 +1,192 @@
+"""What a Zarr store of noise holds, and where: a group that xarray, napari and OME-Zarr readers open.
+
+A store written by :func:`~.zarr.to_zarr` is a Zarr v3 group::
+
+    vol.zarr/zarr.json      group: OME-NGFF 0.5 "ome" metadata (2D and 3D grids)
+    vol.zarr/noise/         the samples, C order, dimension names ("z",) "y", "x"; attribute "pyperlin_cl"
+    vol.zarr/x, y, z        coordinate arrays: the lattice coordinate of every sample along each axis
+
+so ``xarray.open_zarr`` gives a Dataset whose ``noise`` variable has the coordinates x, y, z
+(in lattice units, ``origin + i * step`` in float64, the sum the kernels form), and OME-Zarr
+readers (``ome-zarr``, napari's plugin) find one scale level with the grid's step as its
+scale and its origin as its translation. Stores written before this layout (one bare array
+at the root) are still read by :func:`open_noise_array`; they cannot be resumed.
+
+:class:`StoreTarget` is where a write goes: a local folder (locked, cleaned of temporary
+files) or any zarr store object (``zarr.storage.LocalStore``, ``FsspecStore``, ``MemoryStore``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+try:
+    import zarr
+    import zarr.storage
+    from zarr.abc.store import Store
+    from zarr.core.buffer import default_buffer_prototype
+    from zarr.core.sync import sync
+except ImportError as error:  # pragma: no cover - exercised only without the extra
+    raise ImportError(f"pyperlin_cl.io.zarr needs dask and zarr ({error}): "
+                      "pip install 'pyperlin-cl[scale]'") from error
+
+if TYPE_CHECKING:
+    from .dask import GridSpec
+
+__all__ = ["StoreTarget", "open_noise_array", "noise_array_of", "create_layout", "write_coordinates",
+           "coordinates", "ome_metadata", "DATA_ARRAY", "AXIS_NAMES", "OME_VERSION", "COORDINATE_UNITS"]
+
+#: The name of the samples' array in the store's group (the variable xarray shows).
+DATA_ARRAY = "noise"
+#: Dimension names of a 3D grid's axes, C order; a 2D grid has the last two, a 1D grid "x".
+AXIS_NAMES = ("z", "y", "x")
+#: The OME-NGFF version the group metadata follows (the one for Zarr v3).
+OME_VERSION = "0.5"
+#: What the coordinates count: lattice cells (the noise has one gradient per integer point).
+COORDINATE_UNITS = "lattice cells"
+#: Coordinates are written this many values at a time (bounded memory for long axes).
+_COORDINATE_BLOCK = 2**22
+
+
+@dataclass(frozen=True)
+class StoreTarget:
+    """Where a write goes: ``store`` is what zarr opens (a path text or a zarr store object);
+    ``folder`` is the local folder (None for stores that are not local folders)."""
+
+    store: Any
+    folder: Path | None
+    label: str
+
+    @classmethod
+    def of(cls, store) -> "StoreTarget":
+        """The target of ``store``: a path (str or os.PathLike) or a zarr store object."""
+        if isinstance(store, (str, os.PathLike)):
+            folder = Path(store).absolute()
+            return cls(str(folder), folder, str(folder))
+        if isinstance(store, zarr.storage.LocalStore):
+            folder = Path(store.root).absolute()
+            return cls(store, folder, str(folder))
+        if isinstance(store, Store):
+            return cls(store, None, f"{type(store).__name__} {store}")
+        raise TypeError(f"store must be a path to a folder (.zarr) or a zarr store object "
+                        f"(zarr.storage.LocalStore, FsspecStore, MemoryStore ...), got {type(store).__name__}")
+
+    def _zarr_store(self) -> "Store":
+        return self.store if isinstance(self.store, Store) else zarr.storage.LocalStore(self.store)
+
+    def exists(self, key: str) -> bool:
+        """Whether the store holds ``key`` (a chunk key or a metadata document)."""
+        if self.folder is not None:
+            return (self.folder / key).is_file()
+        return bool(sync(self._zarr_store().exists(key)))
+
+    def is_empty(self) -> bool:
+        """Nothing there yet (a missing or empty folder, an empty store)."""
+        if self.folder is not None:
+            return not self.folder.exists() or (self.folder.is_dir() and not any(self.folder.iterdir()))
+        return bool(sync(self._zarr_store().is_empty("")))
+
+    def node_type(self, key: str = "") -> str | None:
+        """"group" or "array" for the Zarr node at ``key`` (the root by default), None when there is none."""
+        name = f"{key}/zarr.json" if key else "zarr.json"
+        try:
+            if self.folder is not None:
+                text = (self.folder / name).read_text()
+            else:
+                found = sync(self._zarr_store().get(name, prototype=default_buffer_prototype()))
+                if found is None:
+                    return None
+                text = found.to_bytes().decode()
+            return json.loads(text).get("node_type")
+        except (OSError, ValueError, AttributeError):
+            return None
+
+    def stored_bytes(self) -> int:
+        """Bytes the store takes now."""
+        if self.folder is not None:
+            return sum(p.stat().st_size for p in self.folder.rglob("*") if p.is_file())
+        return int(sync(self._zarr_store().getsize_prefix("")))
+
+
+def noise_array_of(node: "zarr.Group | zarr.Array") -> "zarr.Array":
+    """The samples' array of an opened store: its ``noise`` array, or the store itself when it is a
+    bare array (the layout of earlier versions)."""
+    if isinstance(node, zarr.Array):
+        return node
+    if isinstance(node, zarr.Group):
+        found = node.get(DATA_ARRAY)
+        if isinstance(found, zarr.Array):
+            return found
+        raise ValueError(f"the Zarr group {node.store_path} has no '{DATA_ARRAY}' array: not a pyperlin-cl store")
+    raise TypeError(f"expected a zarr group or array, got {type(node).__name__}")
+
+
+def open_noise_array(store, mode: str = "r") -> "zarr.Array":
+    """The samples' array of the store at ``store`` (a path or a zarr store object), in either layout:
+    the group of this version (its ``noise`` array) or the bare array of earlier versions."""
+    target = StoreTarget.of(store)
+    kind = target.node_type()
+    if kind is None:
+        raise FileNotFoundError(f"{target.label} is not a Zarr store (no zarr.json)")
+    if kind == "array":
+        return zarr.open_array(store=target.store, mode=mode)
+    return noise_array_of(zarr.open_group(store=target.store, mode=mode))
+
+
+def coordinates(grid: "GridSpec", axis: int, start: int = 0, stop: int | None = None) -> np.ndarray:
+    """The lattice coordinates of samples ``start:stop`` along C-order ``axis``: ``origin + i * step``
+    in float64, the sum the kernels form for sample ``i``."""
+    dim = len(grid.shape)
+    stop = grid.shape[axis] if stop is None else stop
+    xyz = dim - 1 - axis
+    return grid.origin[xyz] + np.arange(start, stop, dtype=np.float64) * grid.step[xyz]
+
+
+def ome_metadata(grid: "GridSpec") -> dict | None:
+    """The OME-NGFF 0.5 ``ome`` group attribute of a 2D or 3D grid (one scale level: the grid's step
+    as scale, its origin as translation, axes of type space); None for 1D (NGFF needs 2 to 5 axes)."""
+    dim = len(grid.shape)
+    if dim < 2:
+        return None
+    names = AXIS_NAMES[-dim:]
+    scale = [float(grid.step[dim - 1 - a]) for a in range(dim)]
+    translation = [float(grid.origin[dim - 1 - a]) for a in range(dim)]
+    return {"version": OME_VERSION, "multiscales": [{
+        "name": DATA_ARRAY,
+        "axes": [{"name": name, "type": "space"} for name in names],
+        "datasets": [{"path": DATA_ARRAY, "coordinateTransformations": [
+            {"type": "scale", "scale": scale}, {"type": "translation", "translation": translation}]}],
+    }]}
+
+
+def create_layout(target: StoreTarget, grid: "GridSpec", chunks: tuple[int, ...], dtype: np.dtype,
+                  codecs: tuple, attributes: dict, overwrite: bool) -> "zarr.Array":
+    """A new group at ``target`` with the (empty) samples' array and the coordinate arrays, written."""
+    dim = len(grid.shape)
+    ome = ome_metadata(grid)
+    group = zarr.create_group(store=target.store, overwrite=overwrite, attributes={} if ome is None else {"ome": ome})
+    array = group.create_array(DATA_ARRAY, shape=grid.shape, chunks=chunks, dtype=dtype, compressors=codecs,
+                               fill_value=np.nan, dimension_names=AXIS_NAMES[-dim:],
+                               attributes={"pyperlin_cl": attributes})
+    for axis, name in enumerate(AXIS_NAMES[-dim:]):
+        group.create_array(name, shape=(grid.shape[axis],), chunks=(min(grid.shape[axis], _COORDINATE_BLOCK),),
+                           dtype=np.float64, fill_value=np.nan, dimension_names=(name,),
+                           attributes={"units": COORDINATE_UNITS, "long_name": f"{name} (lattice coordinate)"})
+    write_coordinates(group, grid)
+    return array
+
+
+def write_coordinates(group: "zarr.Group", grid: "GridSpec") -> None:
+    """Store the coordinate arrays' values (again, when resuming: cheap, and repairs a cut-off first write)."""
+    dim = len(grid.shape)
+    for axis, name in enumerate(AXIS_NAMES[-dim:]):
+        coordinate = group[name]
+        for start in range(0, grid.shape[axis], _COORDINATE_BLOCK):
+            stop = min(grid.shape[axis], start + _COORDINATE_BLOCK)
+            coordinate[start:stop] = coordinates(grid, axis, start, stop)
