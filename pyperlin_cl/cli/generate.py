@@ -37,7 +37,7 @@ class OutputFormat:
     def load(self) -> ModuleType:
         try:
             return importlib.import_module(f"..io.{self.module}", __package__)
-        except ImportError as error:        # the 'scale' extra is missing
+        except ImportError as error:        # the 'scale' or 'vtk' extra is missing
             raise UsageError(str(error)) from None
 
     def keywords(self, args: argparse.Namespace) -> dict:
@@ -66,6 +66,8 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
                                                               "compression", "channel")}}),
     OutputFormat("zarr", lambda path: path.rstrip("/").endswith(".zarr"), "zarr", "write",
                  {**_EVERY_FORMAT, "chunks": "chunks", "compressor": "compressor", "scheduler": "scheduler"}),
+    OutputFormat("vti", lambda path: path.lower().endswith(".vti"), "vti", "write",
+                 {"force": "overwrite", "channel": "channel"}),
 )
 
 
@@ -85,7 +87,7 @@ def output_format(path: str, atlas: bool = False) -> OutputFormat:
         if fmt.matches(path):
             return fmt
     raise UsageError(f"--output {path}: expected vol.npy, slices.####.exr (or %04d), vol.exr "
-                     "(one image, or all slices with --multipart), or vol.zarr")
+                     "(one image, all slices with --multipart, or tiled with --atlas), vol.zarr, or vol.vti")
 
 
 def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:

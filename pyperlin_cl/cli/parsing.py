@@ -84,12 +84,17 @@ examples:
   pyperlin-cl generate --shape 512 512 --period 4 --output tile.exr        # one 2D image that tiles
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
+  pyperlin-cl generate --shape 64 128 128 --atlas 8x8 --channel R --output atlas.exr  # game engines
+  pyperlin-cl generate --shape 128 128 128 --output vol.vti                # ParaView (pip install 'pyperlin-cl[vtk]')
 
 --output picks the format: .npy (written slab by slab, any size), an .exr name with #### or %04d
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
 (one part per slice), or .zarr (a chunked Zarr v3 store written through Dask, resumable;
-needs pip install 'pyperlin-cl[scale]'). EXR headers and Zarr attributes record every
-parameter needed to regenerate the data.
+needs pip install 'pyperlin-cl[scale]'; a group with x, y, z coordinates and OME-NGFF metadata that
+xarray and napari open), or .vti (VTK image data for ParaView; spacing = --step, origin = --origin).
+--atlas tiles the z slices row-major in one .exr image. EXR headers, Zarr attributes and VTK field
+data record every parameter needed to regenerate the data. docs/tools.md: opening them in Nuke,
+Houdini, Blender, Unreal, Unity, ParaView, napari and xarray.
 
 """ + EXIT_STATUS_HELP
 
@@ -102,7 +107,7 @@ def add_generate_parser(commands) -> None:
     _add_grid_options(parser, required=True)
     group = parser.add_argument_group("output")
     group.add_argument("--output", required=True, metavar="PATH",
-                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, or vol.zarr")
+                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, vol.zarr, or vol.vti")
     group.add_argument("--force", action="store_true", help="overwrite existing files")
     group.add_argument("--resume", action="store_true",
                        help="finish an interrupted export, keeping only what verifies: EXR sequences and Zarr "

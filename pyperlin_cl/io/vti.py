@@ -1,0 +1,131 @@
+"""Noise grids as VTK ImageData (``.vti``), the uniform grids ParaView and VisIt open, written by VTK itself.
+
+:func:`write` stores ``noise.grid(shape, origin, step)`` as the point data array ``noise`` (or
+the name given) of a ``vtkImageData`` with spacing = ``step`` and origin = ``origin`` (x, y, z,
+lattice units), so the grid sits where the samples are: point (i, j, k) at ``origin + (i, j, k) *
+step``. The file is VTK's XML format (appended raw binary, zlib-compressed, 64-bit headers so
+volumes over 4 GiB work), written by ``vtkXMLImageDataWriter`` from the ``vtk`` wheel (the
+``vtk`` extra; Kitware's own build of VTK, the library ParaView is made of). The field data
+``pyperlin_parameters`` holds the recipe (JSON) that regenerates the grid. The volume is held in
+memory while it is written (VTK writes from one array), computed a slab at a time, and the file
+appears under its name only complete.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+try:
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    from vtkmodules.vtkCommonCore import vtkStringArray
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+except ImportError as error:  # pragma: no cover - exercised only without the extra
+    raise ImportError(f"pyperlin_cl.io.vti needs VTK ({error}): pip install 'pyperlin-cl[vtk]'") from error
+
+from .. import checks
+from ..noise import Noise
+from ..regions import slabs
+from . import locks, space
+from .atomic import atomic_path, check_writable, remove_partial_files
+from .exr_headers import recipe
+from .progress import progress_bar
+from .summary import ValueRange, Written, human_bytes
+
+__all__ = ["check", "write", "DEFAULT_ARRAY", "RECIPE_FIELD"]
+
+#: The point data array's name unless one is given.
+DEFAULT_ARRAY = "noise"
+#: The field data string array holding the recipe (JSON).
+RECIPE_FIELD = "pyperlin_parameters"
+#: Samples computed at once while the volume is filled (a slab of z slices).
+_SLAB_SAMPLES = 2**24
+
+
+def _array_name(channel) -> str:
+    name = DEFAULT_ARRAY if channel is None else channel
+    if not isinstance(name, str) or not name.strip() or "\0" in name:
+        raise ValueError(f"channel must be a non-empty name for the VTK point data array, got {name!r}")
+    return name
+
+
+def check(path: "str | os.PathLike", shape, dtype="float32", *, channel: str | None = None,
+          overwrite: bool = False) -> None:
+    """The errors :func:`write` raises for these arguments, found before any noise is computed."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a file name, got {type(path).__name__}")
+    if not str(path).lower().endswith(".vti"):
+        raise ValueError(f"path must name a .vti file, got {str(path)!r}")
+    shape = checks.shape(shape)
+    if 0 in shape:
+        raise ValueError(f"shape must have positive sizes for VTK image data, got {shape}")
+    _array_name(channel)
+    check_writable(Path(path), checks.boolean("overwrite", overwrite))
+    need = 2 * int(np.prod(shape, dtype=object)) * checks.dtype(dtype).itemsize   # the volume, and the compressed copy
+    available = space.available_memory()
+    if available is not None and need > available:
+        raise MemoryError(f"a .vti file is written from the whole volume in memory (about {human_bytes(need)}), "
+                          f"more than the {human_bytes(available)} available: write a Zarr store or .npy instead")
+
+
+def _image(values: np.ndarray, origin, step, name: str, text: str) -> "vtkImageData":
+    """``values`` (C order, [z,] [y,] x) as VTK image data: x varies fastest, as in VTK's point order."""
+    dim = values.ndim
+    sizes = list(reversed(values.shape)) + [1] * (3 - dim)
+    image = vtkImageData()
+    image.SetDimensions(*sizes)
+    image.SetSpacing(*(list(step) + [1.0] * (3 - dim)))
+    image.SetOrigin(*(list(origin) + [0.0] * (3 - dim)))
+    points = numpy_to_vtk(values.reshape(-1), deep=False)
+    points.SetName(name)
+    image.GetPointData().AddArray(points)
+    image.GetPointData().SetActiveScalars(name)
+    field = vtkStringArray()
+    field.SetName(RECIPE_FIELD)
+    field.InsertNextValue(text)
+    image.GetFieldData().AddArray(field)
+    return image
+
+
+def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, *, channel: str | None = None,
+          overwrite: bool = False, progress: bool = True) -> Written:
+    """Write ``noise.grid(shape, origin, step)`` to a ``.vti`` file (VTK ImageData, spacing = step,
+    origin = origin), its point data array named ``channel`` (default ``noise``).
+
+    The values read back equal :meth:`Noise.grid` bit for bit (zlib is lossless; float64 grids
+    stay float64).
+    """
+    check(path, shape, noise.dtype, channel=channel, overwrite=overwrite)
+    shape, origin, step = noise.check_grid(shape, origin, step)
+    output, name = Path(path), _array_name(channel)
+    with locks.hold(output):
+        check(path, shape, noise.dtype, channel=channel, overwrite=overwrite)   # again, now that no one else writes
+        remove_partial_files(output)
+        values = np.empty(shape, dtype=noise.dtype)
+        thickness = max(1, _SLAB_SAMPLES // max(1, int(np.prod(shape[1:]))))
+        regions = list(slabs(shape, 0, thickness))
+        with progress_bar(len(regions), "slab", not progress, output.name) as bar:
+            for region in regions:
+                noise.grid_region(shape, region.slices, origin, step, out=values[region.slices])
+                bar.update(1)
+        text = json.dumps(recipe(noise.parameters(), shape, origin, step), sort_keys=True)
+        image = _image(values, origin, step, name, text)
+        writer = vtkXMLImageDataWriter()
+        writer.SetInputData(image)
+        writer.SetDataModeToAppended()
+        writer.EncodeAppendedDataOff()
+        writer.SetHeaderTypeToUInt64()
+        writer.SetCompressorTypeToZLib()
+        with atomic_path(output) as temporary:
+            writer.SetFileName(str(temporary))
+            if writer.Write() != 1:
+                raise OSError(f"VTK could not write {output} (error code {writer.GetErrorCode()})")
+    found = ValueRange()
+    found.update(values)
+    dims = "x".join(map(str, shape))
+    return Written(f"{output} (VTK image data {dims} {np.dtype(noise.dtype).name}, array {name!r}, "
+                   f"{noise.variant.name})", output.stat().st_size, int(np.prod(shape)), found)
