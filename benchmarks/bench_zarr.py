@@ -71,7 +71,7 @@ def _baseline(noise: pn.Noise, shape: tuple[int, int, int], step: float) -> floa
 
 
 def _spot_check(noise: pn.Noise, path: Path, shape, step: float, chunks) -> int:
-    array = zarr.open_array(str(path), mode="r")
+    array = zarr_io.open_noise_array(path)
     counts = chunk_counts(shape, chunks)
     rng = np.random.default_rng(0)
     picks = {tuple(int(rng.integers(n)) for n in counts) for _ in range(3)} | {tuple(n - 1 for n in counts)}
@@ -99,7 +99,7 @@ def _status_bytes(pid: int, field: str) -> int:
 
 
 def _chunks_on_disk(store: Path) -> int:
-    return sum(1 for _, _, files in os.walk(store / "c") for f in files if not f.endswith(".partial"))
+    return sum(1 for _, _, files in os.walk(store / zarr_io.DATA_ARRAY / "c") for f in files if not f.endswith(".partial"))
 
 
 def _command() -> list[str]:
@@ -120,10 +120,10 @@ def _startup(folder: Path, size: int, seconds: float, octaves: int, chunks: int,
     first, curve, peak, next_sample = None, [], 0, launched + 1
     while time.monotonic() - launched < seconds and process.poll() is None:
         peak = max(peak, _status_bytes(process.pid, "VmHWM"))
-        if first is None and (store / "c").is_dir() and _chunks_on_disk(store):
+        if first is None and (store / zarr_io.DATA_ARRAY / "c").is_dir() and _chunks_on_disk(store):
             first = time.monotonic() - launched
         if time.monotonic() >= next_sample:
-            curve.append(_chunks_on_disk(store) if (store / "c").is_dir() else 0)
+            curve.append(_chunks_on_disk(store) if (store / zarr_io.DATA_ARRAY / "c").is_dir() else 0)
             next_sample += 1
         time.sleep(0.01)
     peak = max(peak, _status_bytes(process.pid, "VmHWM"))

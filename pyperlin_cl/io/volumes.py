@@ -3,7 +3,9 @@
 A volume answers ``shape`` (C order, [z,] [y,] x) and ``slice(axis, index)``; generated
 volumes compute only the slices asked for, ``.npy`` files are memory-mapped, EXR slice
 sequences and multi-part files are stacked back in the layout they were written from
-(their ``pyperlin:`` attributes say which axis; images without them are taken as z slices).
+(their ``pyperlin:`` attributes say which axis; images without them are taken as z slices),
+and Zarr stores are read a slice at a time (their ``noise`` array, or the bare array of
+stores from earlier versions; needs the ``scale`` extra).
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ class GeneratedVolume:
 
 
 class ArrayVolume:
-    """A numpy array (a memory map of a ``.npy`` file included) in [z,] [y,] x layout."""
+    """A numpy array (a memory map of a ``.npy`` file included), or a zarr array, in [z,] [y,] x layout."""
 
     def __init__(self, values: np.ndarray, label: str) -> None:
         if values.ndim not in (1, 2, 3):
@@ -46,7 +48,9 @@ class ArrayVolume:
         numpy_axis = array_axis(axis, 3)
         if not 0 <= index < self.shape[numpy_axis]:
             raise ValueError(f"slice {index} is outside 0..{self.shape[numpy_axis] - 1} along {axis}")
-        return np.asarray(np.take(self.values, index, axis=numpy_axis))
+        where = [slice(None)] * 3
+        where[numpy_axis] = index
+        return np.asarray(self.values[tuple(where)])       # reads only this slice of a zarr array
 
 
 def _stack(parts: list[exr.ExrPart]) -> np.ndarray:
@@ -81,6 +85,9 @@ def open_volume(path: "str | Path") -> ArrayVolume:
         parts = [exr.read_parts(pattern.path(frame))[0] for frame in frames]
         return ArrayVolume(_stack(parts), f"{pattern} [{frames[0]}-{frames[-1]}]")
     file = Path(text)
+    if file.suffix == ".zarr" and file.is_dir():
+        from .zarr_layout import open_noise_array      # needs the scale extra
+        return ArrayVolume(open_noise_array(file), file.name)
     if not file.is_file():
         raise FileNotFoundError(f"{file} does not exist")
     if file.suffix == ".npy":

@@ -154,3 +154,15 @@ def test_a_group_without_the_noise_array_is_not_resumed_or_read(tmp_path):
         pn.Noise().to_zarr(path, (2,), resume=True, scheduler="sync", progress=False)
     with pytest.raises(ValueError, match="no 'noise' array"):
         zarr_io.open_noise_array(path)
+
+
+def test_volumes_for_previews_read_both_layouts_a_slice_at_a_time(tmp_path):
+    from pyperlin_cl.io.volumes import open_volume
+
+    path, old = tmp_path / "v.zarr", tmp_path / "old.zarr"
+    expected = _write(pn.Noise(), path, 3)
+    for store, values in ((path, expected), (old, _bare_array_store(old, pn.Noise(), (4, 4, 4)))):
+        volume = open_volume(store)
+        assert volume.shape == values.shape
+        np.testing.assert_array_equal(volume.slice("z", 2), values[2])
+        np.testing.assert_array_equal(volume.slice("x", 1), values[:, :, 1])
