@@ -27,10 +27,9 @@ PREFIX = "pyperlin:"
 DEFAULT_CHANNEL = "Y"
 #: Channel names for one value a sample, by the readers that look for them (any other name is taken too).
 CHANNEL_PRESETS = {
-    "Y": "luminance, the default: a greyscale image in Nuke, OpenImageIO, DJV, Photoshop",
-    "R": "red: for readers that take only colour channels (game engines' texture import, Substance, "
-         "Unity, Unreal)",
-    "density": "the name volume tools give a scalar field (Houdini, Blender, EmberGen, VDB converters)",
+    "Y": "luminance (the default), greyscale in EXR viewers",
+    "R": "red, for readers that take only colour channels (game engines' texture import)",
+    "density": "the name volume tools give a scalar field (Houdini, Blender)",
 }
 #: Channel name suffixes of a vector's components in a layer (``layer.X``, ...), and the colour channels.
 LAYER_COMPONENTS = ("X", "Y", "Z", "W")

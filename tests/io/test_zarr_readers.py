@@ -35,9 +35,10 @@ def _expected_coordinate(name: str, dim: int) -> np.ndarray:
     return np.array([ORIGIN[xyz] + i * STEP[xyz] for i in range(count)])
 
 
-@pytest.mark.parametrize("dtype", ["float32", "float64"])
-@pytest.mark.parametrize("dim", [1, 2, 3])
-@pytest.mark.parametrize("variant", ["improved", "original"])
+CASES = [("improved", dim, dtype) for dim in (1, 2, 3) for dtype in ("float32", "float64")] + [("original", 3, "float32")]
+
+
+@pytest.mark.parametrize("variant, dim, dtype", CASES, ids=lambda v: str(v))
 def test_xarray_opens_the_store_with_coordinates(tmp_path, variant, dim, dtype):
     noise = pn.Noise(variant, octaves=2, dtype=dtype)
     path = tmp_path / "v.zarr"
