@@ -129,7 +129,8 @@ def add_generate_parser(commands) -> None:
                     help=f"EXR compression (default: {DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
                     "change float32 values, b44/b44a half values")
     ex.add_argument("--channel", metavar="NAME",
-                    help=f"EXR channel name (default: {DEFAULT_CHANNEL}) or .vti array name (default: noise); presets: " +
+                    help=f"EXR channel name (default: {DEFAULT_CHANNEL}) or .vti array name (default: noise); "
+                    "presets: " +
                     "; ".join(f"{name}: {use}" for name, use in CHANNEL_PRESETS.items()) + "; or any other name")
     chunked = parser.add_argument_group("Zarr (needs pip install 'pyperlin-cl[scale]')")
     chunked.add_argument("--chunks", type=int, nargs="+", metavar="N",

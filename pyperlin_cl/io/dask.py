@@ -284,7 +284,8 @@ def iter_slices(volume, axis: int = 0, *, max_bytes: int = DEFAULT_SLAB_BYTES,
     if isinstance(volume, zarr.Array):
         volume = da.from_zarr(volume)
     if not isinstance(volume, da.Array):
-        raise TypeError(f"volume must be a dask or zarr array (or a pyperlin-cl zarr group), got {type(volume).__name__}")
+        raise TypeError(f"volume must be a dask or zarr array (or a pyperlin-cl zarr group), "
+                        f"got {type(volume).__name__}")
     if volume.ndim != 3:
         raise ValueError(f"slices need a 3D volume, got {volume.ndim} dimensions (shape {volume.shape})")
     axis = int(axis)

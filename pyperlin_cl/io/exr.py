@@ -34,7 +34,8 @@ from .summary import ValueRange, Written, human_bytes
 #: EXR int attributes (``pyperlin:frame``) are 32-bit: the frame numbers a sequence can have.
 FRAME_RANGE = (-2**31, 2**31 - 1)
 
-__all__ = ["write_slices", "write_components", "check", "SlicePlan", "CHANNEL_PRESETS", "component_channels", "recipe", "slice_attributes", "read_recipe", "noise_from_header",
+__all__ = ["write_slices", "write_components", "check", "SlicePlan", "CHANNEL_PRESETS", "component_channels",
+           "recipe", "slice_attributes", "read_recipe", "noise_from_header",
            "pixels_checksum", "FRAME_RANGE",
            "COMPRESSIONS", "DEFAULT_CHANNEL", "DEFAULT_COMPRESSION", "EXR_MAGIC", "LOSSY", "PREFIX", "ExrPart",
            "SliceFormat", "compression_name", "part_name", "read_parts", "write_image", "write_multipart",

@@ -3,8 +3,9 @@
 A slice image has one channel (default ``Y``; :data:`CHANNEL_PRESETS` lists the names readers
 look for) of 32-bit float or, with ``half``, 16-bit float pixels. :func:`write_channels` writes
 an image of several channels (the components of a vector field: ``R``, ``G``, ``B`` or
-``layer.X``, ``layer.Y``, ``layer.Z``; :func:`component_channels`). What the headers record about the noise is :mod:`pyperlin_cl.io.exr`'s concern;
-here a header is a mapping of attributes passed through.
+``layer.X``, ``layer.Y``, ``layer.Z``; :func:`component_channels`). What the headers record
+about the noise is :mod:`pyperlin_cl.io.exr`'s concern; here a header is a mapping of
+attributes passed through.
 """
 
 from __future__ import annotations

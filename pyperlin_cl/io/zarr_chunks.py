@@ -67,7 +67,7 @@ def store_chunk(job: ChunkJob, coords: tuple[int, ...]) -> tuple[str, float]:
     values = job.source.block(job.grid, region)
     array = zarr.open_array(store=job.store, path=DATA_ARRAY, mode="r+")
     if run_token(array) != job.run:
-        raise StoreReplaced(f"{StoreTarget.of(job.store).label} was replaced by another write while chunk {coords} was computed; "
-                            "it was not stored")
+        raise StoreReplaced(f"{StoreTarget.of(job.store).label} was replaced by another write while chunk {coords} "
+                            "was computed; it was not stored")
     array.with_config({"write_empty_chunks": True})[region.slices] = values
     return outcome, time.perf_counter() - start
