@@ -14,7 +14,7 @@ from typing import Callable
 from .. import checks
 from ..version import __version__
 from ..bench import add_parser as add_bench_parser
-from ..io.exr_files import COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
+from ..io.exr_files import CHANNEL_PRESETS, COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
 from ..io.slices import AXES
 from ..noise import FRACTALS
 from ..variants import FADES, GRADIENTS, PRESETS
@@ -96,12 +96,17 @@ examples:
   pyperlin-cl generate --shape 512 512 --period 4 --output rep.exr         # repeats every 4 cells: 4x4 in it
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
+  pyperlin-cl generate --shape 64 128 128 --atlas 8x8 --channel R --output atlas.exr  # game engines
+  pyperlin-cl generate --shape 128 128 128 --output vol.vti                # ParaView (pip install 'pyperlin-cl[vtk]')
 
 --output picks the format: .npy (written slab by slab, any size), an .exr name with #### or %04d
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
 (one part per slice), or .zarr (a chunked Zarr v3 store written through Dask, resumable;
-needs pip install 'pyperlin-cl[scale]'). EXR headers and Zarr attributes record every
-parameter needed to regenerate the data.
+needs pip install 'pyperlin-cl[scale]'; a group with x, y, z coordinates and OME-NGFF metadata that
+xarray and napari open), or .vti (VTK image data for ParaView; spacing = --step, origin = --origin).
+--atlas tiles the z slices row-major in one .exr image. EXR headers, Zarr attributes and VTK field
+data record every parameter needed to regenerate the data. docs/tools.md: opening them in Nuke,
+Houdini, Blender, Unreal, Unity, ParaView, napari and xarray.
 
 """ + EXIT_STATUS_HELP
 
@@ -114,7 +119,7 @@ def add_generate_parser(commands) -> None:
     _add_grid_options(parser, required=True)
     group = parser.add_argument_group("output")
     group.add_argument("--output", required=True, metavar="PATH",
-                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, or vol.zarr")
+                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, vol.zarr, or vol.vti")
     group.add_argument("--force", action="store_true", help="overwrite existing files")
     group.add_argument("--resume", action="store_true",
                        help="finish an interrupted export, keeping only what verifies: EXR sequences and Zarr "
@@ -127,11 +132,18 @@ def add_generate_parser(commands) -> None:
     ex.add_argument("--axis", choices=AXES, help="slice axis (default: z, the slowest)")
     ex.add_argument("--first-frame", type=int, help="frame number of slice 0 (default: 1)")
     ex.add_argument("--multipart", action="store_true", help="all slices as parts of one .exr file")
+    ex.add_argument("--atlas", nargs="?", const="auto", metavar="COLSxROWS",
+                    help="all z slices tiled row-major in one .exr image, for game engines (Unreal pseudo-volume, "
+                    "Unity flipbook): near-square without a value, or a layout such as 16x8; tiles beyond the "
+                    "last slice hold 0; the header records the layout")
     ex.add_argument("--half", action="store_true", help="16-bit float pixels (default: 32-bit float)")
     ex.add_argument("--compression", choices=sorted(COMPRESSIONS),
                     help=f"EXR compression (default: {DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
                     "change float32 values, b44/b44a half values")
-    ex.add_argument("--channel", help=f"channel name (default: {DEFAULT_CHANNEL})")
+    ex.add_argument("--channel", metavar="NAME",
+                    help=f"EXR channel name (default: {DEFAULT_CHANNEL}) or .vti array name (default: noise); "
+                    "presets: " +
+                    "; ".join(f"{name}: {use}" for name, use in CHANNEL_PRESETS.items()) + "; or any other name")
     chunked = parser.add_argument_group("Zarr (needs pip install 'pyperlin-cl[scale]')")
     chunked.add_argument("--chunks", type=int, nargs="+", metavar="N",
                          help="chunk shape, NZ NY NX or one size for all axes (default: 128 per axis in 3D)")
