@@ -223,3 +223,121 @@ def bound(variant: Variant, tables: Tables, dim: int) -> float:
         table = tables.gradient_table(dim)
         longest = max(abs(g) if dim == 1 else math.sqrt(sum(c * c for c in g)) for g in table)
     return longest * math.sqrt(dim) / 2.0
+
+
+# --- analytic derivatives -----------------------------------------------------------------
+#
+# Noise is a product of fade weights and corner dot products, blended by lerps; its derivatives
+# follow from the product rule, lerp by lerp. With s = fade(f) along the lerp's axis a,
+#     lerp(s, A, B) = A + s (B - A)
+#     d_i  = A_i  + s (B_i  - A_i)  + [i = a] s' (B - A)
+#     d_ij = A_ij + s (B_ij - A_ij) + [i = a] s' (B_j - A_j) + [j = a] s' (B_i - A_i)
+#            + [i = j = a] s'' (B - A)
+# and a corner's contribution g . (p - corner) has gradient g and no curvature. Derivatives are
+# with respect to the coordinates in lattice units; octave o at frequency l**o contributes its
+# first derivatives times l**o and its second times l**(2o).
+
+#: Component names by dimension and derivative order: the value, the gradient, then the Hessian.
+HESSIAN_PAIRS = {1: ((0, 0),), 2: ((0, 0), (1, 1), (0, 1)), 3: ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))}
+
+
+def component_names(dim: int, order: int) -> tuple[str, ...]:
+    """``("value", "dx", ...)``: the components of derivative ``order`` (0, 1, 2) in ``dim`` dimensions."""
+    axes = "xyz"[:dim]
+    names = ("value",) + tuple(f"d{a}" for a in axes) * (order >= 1)
+    return names + tuple(f"d{axes[i]}{axes[j]}" for i, j in HESSIAN_PAIRS[dim]) * (order >= 2)
+
+
+def fade_slope(t: float, kind: str) -> float:
+    """s'(t): cubic 6t(1 - t); quintic 30t^2 (t - 1)^2 (zero at both ends)."""
+    if kind == "cubic":
+        return 6.0 * t * (1.0 - t)
+    return 30.0 * t * t * (t - 1.0) * (t - 1.0)
+
+
+def fade_curvature(t: float, kind: str) -> float:
+    """s''(t): cubic 6 - 12t (+-6 at the ends); quintic 60t (t - 1)(2t - 1) (zero at both ends)."""
+    if kind == "cubic":
+        return 6.0 - 12.0 * t
+    return 60.0 * t * (t - 1.0) * (2.0 * t - 1.0)
+
+
+class Jet:
+    """A function's value, gradient (per axis) and Hessian (in :data:`HESSIAN_PAIRS` order) at a point."""
+
+    def __init__(self, value: float, gradient: Sequence[float], hessian: Sequence[float]) -> None:
+        self.value, self.gradient, self.hessian = value, tuple(gradient), tuple(hessian)
+
+    def components(self, order: int) -> tuple[float, ...]:
+        """value[, gradient[, Hessian]] as one tuple."""
+        return (self.value,) + self.gradient * (order >= 1) + self.hessian * (order >= 2)
+
+
+def lerp_jet(axis: int, s: tuple[float, float, float], a: Jet, b: Jet) -> Jet:
+    """lerp(s, a, b) and its derivatives, where ``s = (fade, fade', fade'')`` varies along ``axis`` only."""
+    weight, slope, curvature = s
+    dim = len(a.gradient)
+    rise = b.value - a.value
+    gradient = [a.gradient[i] + weight * (b.gradient[i] - a.gradient[i]) + (slope * rise if i == axis else 0.0)
+                for i in range(dim)]
+    hessian = []
+    for (i, j), a_ij, b_ij in zip(HESSIAN_PAIRS[dim], a.hessian, b.hessian):
+        h = a_ij + weight * (b_ij - a_ij)
+        if i == axis:
+            h += slope * (b.gradient[j] - a.gradient[j])
+        if j == axis:
+            h += slope * (b.gradient[i] - a.gradient[i])
+        if i == j == axis:
+            h += curvature * rise
+        hessian.append(h)
+    return Jet(lerp(weight, a.value, b.value), gradient, hessian)
+
+
+def noise_jet(point: Sequence[float], variant: Variant, tables: Tables, period=None) -> Jet:
+    """:func:`noise` at ``point`` with its gradient and Hessian (the value is :func:`noise`'s, bit for bit)."""
+    dim = len(point)
+    periods = _periods(period, dim)
+    cells, fractions = zip(*(split(float(c)) for c in point))
+    fades = [(fade(f, variant.fade), fade_slope(f, variant.fade), fade_curvature(f, variant.fade))
+             for f in fractions]
+    flat = [0.0] * len(HESSIAN_PAIRS[dim])
+    jets = []
+    for bits in range(1 << dim):
+        offsets = [(bits >> a) & 1 for a in range(dim)]
+        corner = [wrap(cells[a] + offsets[a], periods[a]) for a in range(dim)]
+        gradient = corner_gradient(variant, tables, corner)
+        jets.append(Jet(dot(gradient, [fractions[a] - offsets[a] for a in range(dim)]), gradient, flat))
+    for axis in range(dim):
+        jets = [lerp_jet(axis, fades[axis], jets[i], jets[i + 1]) for i in range(0, len(jets), 2)]
+    return jets[0]
+
+
+def sign(value: float) -> float:
+    """-1, 0 or 1: the derivative of |n| is sign(n) n' (taken as 0 where n = 0)."""
+    return (value > 0) - (value < 0)
+
+
+def fractal_derivatives(point: Sequence[float], variant: Variant, tables: Tables, octaves: int = 1,
+                        lacunarity: float = 2.0, gain: float = 0.5, mode: str = "fbm", period=None,
+                        order: int = 2) -> tuple[float, ...]:
+    """:func:`fractal` and its derivatives up to ``order``: the components of :func:`component_names`.
+
+    Term by term: d/dp sum w_o n(l^o p) = sum w_o l^o n'(l^o p), and l^(2o) for the Hessian;
+    turbulence differentiates |n| as sign(n) n'. The value is :func:`fractal`'s, bit for bit.
+    """
+    dim = len(point)
+    size = len(component_names(dim, order))
+    total = [0.0] * size
+    weight_sum = 0.0
+    for octave in range(octaves):
+        frequency = lacunarity**octave
+        weight = gain**octave
+        jet = noise_jet([frequency * c for c in point], variant, tables, octave_period(period, lacunarity, octave))
+        factor = sign(jet.value) if mode == "turbulence" else 1.0
+        value = abs(jet.value) if mode == "turbulence" else jet.value
+        total[0] += weight * value
+        scales = [frequency] * dim * (order >= 1) + [frequency * frequency] * len(jet.hessian) * (order >= 2)
+        for c, (derivative, scale) in enumerate(zip(jet.components(order)[1:], scales), start=1):
+            total[c] += weight * scale * factor * derivative
+        weight_sum += weight
+    return tuple(t / weight_sum for t in total)

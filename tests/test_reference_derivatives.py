@@ -1,0 +1,127 @@
+"""The reference's analytic derivatives against central differences of its own values (error ~ h^2),
+and the exact values at lattice points."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import pytest
+
+from pyperlin_cl import reference as R
+from pyperlin_cl.tables import Tables
+from pyperlin_cl.variants import ALL_VARIANTS
+
+FRACTALS = {  # name: fractal parameters
+    "single": dict(octaves=1),
+    "fbm3": dict(octaves=3, lacunarity=2.0, gain=0.5, mode="fbm"),
+    "turbulence3": dict(octaves=3, lacunarity=1.9, gain=0.6, mode="turbulence", period=5),
+}
+H = 1e-2  # the larger step; the error at H / 2 must be about a quarter of the error at H
+
+
+def tables_for(variant) -> Tables:
+    return Tables.noise_c() if variant.gradients == "random" else Tables.improved()
+
+
+def smooth_points(variant, tables, dim, params, count, margin, rng) -> list[tuple[float, ...]]:
+    """Random points whose every octave's fractions keep ``margin`` (in that octave's units) from
+    the cell faces, and, for turbulence, whose octaves keep clear of n = 0 (|n| has a kink there)."""
+    points = []
+    octaves, lacunarity = params.get("octaves", 1), params.get("lacunarity", 2.0)
+    while len(points) < count:
+        point = tuple(rng.uniform(-9.0, 9.0) for _ in range(dim))
+        ok = True
+        for o in range(octaves):
+            scaled = [lacunarity**o * c for c in point]
+            if any(min(c - math.floor(c), math.ceil(c) - c) < margin * lacunarity**o for c in scaled):
+                ok = False
+            period = R.octave_period(params.get("period"), lacunarity, o)
+            if params.get("mode") == "turbulence" and abs(R.noise(scaled, variant, tables, period)) < 0.05:
+                ok = False
+        if ok:
+            points.append(point)
+    return points
+
+
+def central_differences(f, point, h) -> tuple[float, ...]:
+    """Gradient (f(p + h e_i) - f(p - h e_i)) / 2h and Hessian by the second-order stencils."""
+    dim = len(point)
+
+    def at(*shifts):
+        p = list(point)
+        for axis, amount in shifts:
+            p[axis] += amount
+        return f(p)
+    centre = at()
+    gradient = [(at((i, h)) - at((i, -h))) / (2 * h) for i in range(dim)]
+    hessian = []
+    for i, j in R.HESSIAN_PAIRS[dim]:
+        if i == j:
+            hessian.append((at((i, h)) - 2 * centre + at((i, -h))) / (h * h))
+        else:
+            hessian.append((at((i, h), (j, h)) - at((i, h), (j, -h)) - at((i, -h), (j, h))
+                            + at((i, -h), (j, -h))) / (4 * h * h))
+    return (centre, *gradient, *hessian)
+
+
+@pytest.mark.parametrize("fractal", sorted(FRACTALS))
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
+def test_derivatives_match_central_differences_to_order_h_squared(variant, dim, fractal):
+    params = FRACTALS[fractal]
+    tables = tables_for(variant)
+    rng = random.Random(f"{variant.name}{dim}{fractal}")
+    points = smooth_points(variant, tables, dim, params, 6, 3 * H, rng)
+
+    def value(p):
+        return R.fractal(p, variant, tables, **params)
+    errors = {}
+    for h in (H, H / 2):
+        worst_gradient = worst_hessian = 0.0
+        for point in points:
+            exact = R.fractal_derivatives(point, variant, tables, **params, order=2)
+            estimate = central_differences(value, point, h)
+            assert exact[0] == estimate[0]  # the value is fractal()'s, bit for bit
+            worst_gradient = max(worst_gradient, *(abs(a - b) for a, b in zip(exact[1:1 + dim], estimate[1:1 + dim])))
+            worst_hessian = max(worst_hessian, *(abs(a - b) for a, b in zip(exact[1 + dim:], estimate[1 + dim:])))
+        errors[h] = (worst_gradient, worst_hessian)
+    for part in (0, 1):
+        coarse, fine = errors[H][part], errors[H / 2][part]
+        assert coarse < 0.2, errors  # the analytic values are the limit the stencils approach
+        assert 3.5 < coarse / fine < 4.5, (part, errors)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
+def test_at_a_lattice_point_the_gradient_is_the_corners_and_the_value_zero(variant, dim):
+    tables = tables_for(variant)
+    rng = random.Random(dim)
+    for _ in range(20):
+        corner = [rng.randrange(-300, 300) for _ in range(dim)]
+        jet = R.noise_jet([float(c) for c in corner], variant, tables)
+        assert jet.value == 0.0
+        expected = R.corner_gradient(variant, tables, [c % 256 for c in corner])
+        assert jet.gradient == pytest.approx(expected, abs=0.0)  # exactly: every other weight is 0
+
+
+def test_component_names_follow_the_layout():
+    assert R.component_names(3, 2) == ("value", "dx", "dy", "dz", "dxx", "dyy", "dzz", "dxy", "dxz", "dyz")
+    assert R.component_names(2, 2) == ("value", "dx", "dy", "dxx", "dyy", "dxy")
+    assert R.component_names(1, 2) == ("value", "dx", "dxx")
+    assert R.component_names(2, 1) == ("value", "dx", "dy")
+    assert R.component_names(3, 0) == ("value",)
+
+
+@pytest.mark.parametrize("kind", ["cubic", "quintic"])
+def test_fade_slope_and_curvature_are_the_fades_derivatives(kind):
+    h = 1e-4
+    for i in range(1, 20):
+        t = i / 20
+        slope = (R.fade(t + h, kind) - R.fade(t - h, kind)) / (2 * h)
+        curvature = (R.fade(t + h, kind) - 2 * R.fade(t, kind) + R.fade(t - h, kind)) / h**2
+        assert R.fade_slope(t, kind) == pytest.approx(slope, abs=1e-7)
+        assert R.fade_curvature(t, kind) == pytest.approx(curvature, abs=1e-5)
+    assert R.fade_slope(0.0, kind) == R.fade_slope(1.0, kind) == 0.0
+    expected_ends = (6.0, -6.0) if kind == "cubic" else (0.0, 0.0)
+    assert (R.fade_curvature(0.0, kind), R.fade_curvature(1.0, kind)) == expected_ends
