@@ -138,4 +138,249 @@ INLINE real octave_value(real n)
 #endif
 }
 
+#ifndef DERIVATIVES
+#define DERIVATIVES 0
+#endif
+
+#if DERIVATIVES
+/* --- Analytic derivatives (-D DERIVATIVES=1: the gradient; 2: and the Hessian) ----------------
+ *
+ * The noise is a blend of corner contributions g . r by lerps whose weights are fades of one
+ * coordinate each, so its derivatives follow from the product rule, lerp by lerp
+ * (pyperlin_cl/reference.py, lerp_jet). The value is computed with the very expressions of
+ * noise1/2/3, so it keeps their bits. Derivatives are per lattice unit of the octave. */
+
+/* s'(t) and s''(t) of the fade curve. */
+INLINE real fade_slope(real t)
+{
+#if FADE_QUINTIC
+    const real tm = t - (real)1;
+    return (real)30 * t * t * tm * tm;
+#else
+    return (real)6 * t * ((real)1 - t);
+#endif
+}
+
+INLINE real fade_curvature(real t)
+{
+#if FADE_QUINTIC
+    return (real)60 * t * (t - (real)1) * ((real)2 * t - (real)1);
+#else
+    return (real)6 - (real)12 * t;
+#endif
+}
+
+/* A field's value, gradient and Hessian at one point (unused axes stay 0). */
+typedef struct {
+    real v, dx, dy, dz, dxx, dyy, dzz, dxy, dxz, dyz;
+} jet;
+
+INLINE jet jet_zero(void)
+{
+    jet j = {(real)0, (real)0, (real)0, (real)0, (real)0, (real)0, (real)0, (real)0, (real)0, (real)0};
+    return j;
+}
+
+/* lerp(u, a, b) along x of two corner contributions a = ga . r and b = gb . (r - e_x), which are
+ * linear: gradients ga, gb, no curvature; u1, u2 are the fade's derivatives. */
+INLINE jet lerp_corners(real u, real u1, real u2, real a, real b, const real *ga, const real *gb)
+{
+    const real rise = b - a;
+    const real sx = gb[0] - ga[0], sy = gb[1] - ga[1], sz = gb[2] - ga[2];
+    jet r = jet_zero();
+    r.v = lerp(u, a, b);
+    r.dx = ga[0] + u * sx + u1 * rise;
+    r.dy = ga[1] + u * sy;
+    r.dz = ga[2] + u * sz;
+    r.dxx = (real)2 * u1 * sx + u2 * rise;
+    r.dxy = u1 * sy;
+    r.dxz = u1 * sz;
+    return r;
+}
+
+/* lerp(t, a, b) of two jets, t a fade of coordinate `axis` (1: y, 2: z), t1 and t2 its derivatives. */
+INLINE jet lerp_jet(int axis, real t, real t1, real t2, jet a, jet b)
+{
+    const real rise = b.v - a.v;
+    const real ex = b.dx - a.dx, ey = b.dy - a.dy, ez = b.dz - a.dz;
+    jet r;
+    r.v = lerp(t, a.v, b.v);
+    r.dx = a.dx + t * ex;
+    r.dy = a.dy + t * ey;
+    r.dz = a.dz + t * ez;
+    r.dxx = a.dxx + t * (b.dxx - a.dxx);
+    r.dyy = a.dyy + t * (b.dyy - a.dyy);
+    r.dzz = a.dzz + t * (b.dzz - a.dzz);
+    r.dxy = a.dxy + t * (b.dxy - a.dxy);
+    r.dxz = a.dxz + t * (b.dxz - a.dxz);
+    r.dyz = a.dyz + t * (b.dyz - a.dyz);
+    if (axis == 1) {
+        r.dy += t1 * rise;
+        r.dyy += (real)2 * t1 * ey + t2 * rise;
+        r.dxy += t1 * ex;
+        r.dyz += t1 * ez;
+    } else {
+        r.dz += t1 * rise;
+        r.dzz += (real)2 * t1 * ez + t2 * rise;
+        r.dxz += t1 * ex;
+        r.dyz += t1 * ey;
+    }
+    return r;
+}
+
+/* The gradient vector g of a corner, the derivative of its contribution: the edge vector
+ * (edge_dot at the unit vectors) or the table's entry, as contribution1/2/3 pick them. */
+INLINE void corner_gradient3(int idx, __global const uchar *perm, __global const real *grad, real *g)
+{
+#if GRADIENTS_EDGES
+    const int h = perm[idx];
+    g[0] = edge_dot(h, (real)1, (real)0, (real)0);
+    g[1] = edge_dot(h, (real)0, (real)1, (real)0);
+    g[2] = edge_dot(h, (real)0, (real)0, (real)1);
+#else
+    g[0] = grad[3 * idx];
+    g[1] = grad[3 * idx + 1];
+    g[2] = grad[3 * idx + 2];
+#endif
+}
+
+INLINE void corner_gradient2(int idx, __global const uchar *perm, __global const real *grad, real *g)
+{
+#if GRADIENTS_EDGES
+    const int h = perm[perm[idx]];
+    g[0] = edge_dot(h, (real)1, (real)0, (real)0);
+    g[1] = edge_dot(h, (real)0, (real)1, (real)0);
+#else
+    g[0] = grad[2 * perm[idx]];
+    g[1] = grad[2 * perm[idx] + 1];
+#endif
+    g[2] = (real)0;
+}
+
+INLINE void corner_gradient1(int X, __global const uchar *perm, __global const real *grad, real *g)
+{
+#if GRADIENTS_EDGES
+    g[0] = edge_dot(perm[perm[perm[X]]], (real)1, (real)0, (real)0);
+#else
+    g[0] = grad[perm[X]];
+#endif
+    g[1] = g[2] = (real)0;
+}
+
+/* The x lerp of the 3D corners with partial hashes ia (low x) and ib (high x). */
+INLINE jet corners3(int ia, int ib, real u, real u1, real u2, real x, real xm, real y, real z,
+                    __global const uchar *perm, __global const real *grad)
+{
+    real ga[3], gb[3];
+    corner_gradient3(ia, perm, grad, ga);
+    corner_gradient3(ib, perm, grad, gb);
+    return lerp_corners(u, u1, u2, contribution3(ia, x, y, z, perm, grad),
+                        contribution3(ib, xm, y, z, perm, grad), ga, gb);
+}
+
+INLINE jet noise3_d(int cx, int cy, int cz, real x, real y, real z,
+                    __global const uchar *perm, __global const real *grad)
+{
+    const int a0 = perm[cell_lo(cx)], a1 = perm[cell_hi(cx)];
+    const int y0 = cell_lo(cy), y1 = cell_hi(cy), z0 = cell_lo(cz), z1 = cell_hi(cz);
+    const int b00 = perm[a0 + y0], b10 = perm[a1 + y0], b01 = perm[a0 + y1], b11 = perm[a1 + y1];
+    const real xm = x - (real)1, ym = y - (real)1, zm = z - (real)1;
+    const real u = fade(x), v = fade(y), w = fade(z);
+    const real u1 = fade_slope(x), v1 = fade_slope(y), w1 = fade_slope(z);
+    const real u2 = fade_curvature(x), v2 = fade_curvature(y), w2 = fade_curvature(z);
+    const jet c00 = corners3(b00 + z0, b10 + z0, u, u1, u2, x, xm, y, z, perm, grad);
+    const jet c10 = corners3(b01 + z0, b11 + z0, u, u1, u2, x, xm, ym, z, perm, grad);
+    const jet c01 = corners3(b00 + z1, b10 + z1, u, u1, u2, x, xm, y, zm, perm, grad);
+    const jet c11 = corners3(b01 + z1, b11 + z1, u, u1, u2, x, xm, ym, zm, perm, grad);
+    return lerp_jet(2, w, w1, w2, lerp_jet(1, v, v1, v2, c00, c10), lerp_jet(1, v, v1, v2, c01, c11));
+}
+
+INLINE jet corners2(int ia, int ib, real u, real u1, real u2, real x, real xm, real y,
+                    __global const uchar *perm, __global const real *grad)
+{
+    real ga[3], gb[3];
+    corner_gradient2(ia, perm, grad, ga);
+    corner_gradient2(ib, perm, grad, gb);
+    return lerp_corners(u, u1, u2, contribution2(ia, x, y, perm, grad), contribution2(ib, xm, y, perm, grad), ga, gb);
+}
+
+INLINE jet noise2_d(int cx, int cy, real x, real y, __global const uchar *perm, __global const real *grad)
+{
+    const int a0 = perm[cell_lo(cx)], a1 = perm[cell_hi(cx)];
+    const int y0 = cell_lo(cy), y1 = cell_hi(cy);
+    const real xm = x - (real)1, ym = y - (real)1;
+    const real u = fade(x), v = fade(y);
+    const real u1 = fade_slope(x), v1 = fade_slope(y), u2 = fade_curvature(x), v2 = fade_curvature(y);
+    const jet c0 = corners2(a0 + y0, a1 + y0, u, u1, u2, x, xm, y, perm, grad);
+    const jet c1 = corners2(a0 + y1, a1 + y1, u, u1, u2, x, xm, ym, perm, grad);
+    return lerp_jet(1, v, v1, v2, c0, c1);
+}
+
+INLINE jet noise1_d(int cx, real x, __global const uchar *perm, __global const real *grad)
+{
+    real ga[3], gb[3];
+    corner_gradient1(cell_lo(cx), perm, grad, ga);
+    corner_gradient1(cell_hi(cx), perm, grad, gb);
+    return lerp_corners(fade(x), fade_slope(x), fade_curvature(x), contribution1(cell_lo(cx), x, perm, grad),
+                        contribution1(cell_hi(cx), x - (real)1, perm, grad), ga, gb);
+}
+
+/* Add octave o's jet n to the fractal sum: the value as the value kernels add it, the gradient
+ * weighted by weights[OCTAVES + o] = weights[o] lacunarity^o and the Hessian by
+ * weights[2 OCTAVES + o] = weights[o] lacunarity^(2o); turbulence takes sign(n) n' (0 at n = 0). */
+INLINE void add_octave_jet(jet *acc, const jet n, __global const real *weights, const int o)
+{
+    acc->v += weights[o] * octave_value(n.v);
+#if TURBULENCE
+    const real sign = n.v > (real)0 ? (real)1 : (n.v < (real)0 ? (real)-1 : (real)0);
+    const real w1 = sign * weights[OCTAVES + o];
+#else
+    const real w1 = weights[OCTAVES + o];
+#endif
+    acc->dx += w1 * n.dx;
+    acc->dy += w1 * n.dy;
+    acc->dz += w1 * n.dz;
+#if DERIVATIVES > 1
+#if TURBULENCE
+    const real w2 = sign * weights[2 * OCTAVES + o];
+#else
+    const real w2 = weights[2 * OCTAVES + o];
+#endif
+    acc->dxx += w2 * n.dxx;
+    acc->dyy += w2 * n.dyy;
+    acc->dzz += w2 * n.dzz;
+    acc->dxy += w2 * n.dxy;
+    acc->dxz += w2 * n.dxz;
+    acc->dyz += w2 * n.dyz;
+#endif
+}
+
+/* Write sample s of a launch of `count` samples, component-major: component c at out[c * count + s].
+ * Components: value, the dim first derivatives, then (DERIVATIVES=2) xx[, yy[, zz], xy[, xz, yz]]. */
+INLINE void store_jet(__global real *out, const long count, const long s, const int dim, const jet j)
+{
+    __global real *o = out + s;
+    o[0] = j.v;
+    o[count] = j.dx;
+    if (dim > 1)
+        o[2 * count] = j.dy;
+    if (dim > 2)
+        o[3 * count] = j.dz;
+#if DERIVATIVES > 1
+    __global real *h = o + (long)(1 + dim) * count;
+    h[0] = j.dxx;
+    if (dim == 2) {
+        h[count] = j.dyy;
+        h[2 * count] = j.dxy;
+    } else if (dim == 3) {
+        h[count] = j.dyy;
+        h[2 * count] = j.dzz;
+        h[3 * count] = j.dxy;
+        h[4 * count] = j.dxz;
+        h[5 * count] = j.dyz;
+    }
+#endif
+}
+#endif /* DERIVATIVES */
+
 #endif /* PYPERLIN_COMMON_CL */

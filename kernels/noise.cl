@@ -18,6 +18,19 @@
  *                             kernels that split their points themselves (points_split.cl)
  *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
  *                             work-items (0: in private memory)
+ *   -D DERIVATIVES=0|1|2      what each sample holds: the value (0, the default), the value and
+ *                             the gradient (1), or also the Hessian (2), with respect to the
+ *                             coordinates in lattice units. The kernels keep their names and
+ *                             arguments; the output holds the components component-major:
+ *                             component c of the launch's sample s at out[c * count + s], count
+ *                             being the launch's samples (nx*ny*nz of its grid or tile, or n
+ *                             points). Components: 1D value, dx, dxx; 2D value, dx, dy, dxx, dyy,
+ *                             dxy; 3D value, dx, dy, dz, dxx, dyy, dzz, dxy, dxz, dyz (DERIVATIVES=1
+ *                             writes the first 1 + d). weights then holds OCTAVES * (1 + DERIVATIVES)
+ *                             entries: weights[o], weights[o] * lacunarity^o at OCTAVES + o and
+ *                             weights[o] * lacunarity^(2o) at 2 * OCTAVES + o. Turbulence gives
+ *                             |n|, sign(n) grad n and sign(n) H(n) (sign(0) = 0). The value
+ *                             component has the bits of the DERIVATIVES=0 value.
  *
  * Grid coordinates arrive already split on the host (in float64): per axis and octave, a packed
  * lattice cell (common.cl) and the fraction f in [0, 1] inside the cell. The kernels

@@ -52,6 +52,46 @@ INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
 {
     return noise3(cx, cy, cz, x, y, z, perm, grad);
 }
+
+#if DERIVATIVES
+/* The same points with their derivatives (common.cl's jets); the value is point1/2/3's. */
+INLINE jet point1_d(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
+{
+    return noise1_d(cx, x, perm, grad);
+}
+
+INLINE jet point2_d(int cx, int cy, real x, real y,
+                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
+{
+    return noise2_d(cx, cy, x, y, perm, grad);
+}
+
+INLINE jet point3_d(int cx, int cy, int cz, real x, real y, real z,
+                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
+{
+    return noise3_d(cx, cy, cz, x, y, z, perm, grad);
+}
+#endif
+#endif
+
+/* The fractal sum a point kernel accumulates: a value, or (-D DERIVATIVES=1|2) a jet whose
+ * components it stores component-major over the launch's n points (common.cl, store_jet). */
+#if DERIVATIVES
+#define POINT_SUM jet
+#define POINT_SUM_ZERO jet_zero()
+#define POINT1 point1_d
+#define POINT2 point2_d
+#define POINT3 point3_d
+#define ADD_OCTAVE(sum, value, o) add_octave_jet(&(sum), (value), weights, (o))
+#define STORE_POINT(out, n, p, dim, sum) store_jet((out), (n), (p), (dim), (sum))
+#else
+#define POINT_SUM real
+#define POINT_SUM_ZERO ((real)0)
+#define POINT1 point1
+#define POINT2 point2
+#define POINT3 point3
+#define ADD_OCTAVE(sum, value, o) ((sum) += weights[o] * octave_value(value))
+#define STORE_POINT(out, n, p, dim, sum) ((out)[p] = (sum))
 #endif
 
 __kernel void points(__global real *out, const long n, const int dim,
@@ -62,20 +102,20 @@ __kernel void points(__global real *out, const long n, const int dim,
     const long p = get_global_id(0);
     if (p >= n)
         return;
-    real acc = (real)0;
+    POINT_SUM acc = POINT_SUM_ZERO;
     for (int o = 0; o < OCTAVES; ++o) {
         const long base = (long)o * dim * n + p;
-        real value;
+        POINT_SUM value;
         if (dim == 1)
-            value = point1(cells[base], fracs[base], perm, grad, cube);
+            value = POINT1(cells[base], fracs[base], perm, grad, cube);
         else if (dim == 2)
-            value = point2(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad, cube);
+            value = POINT2(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad, cube);
         else
-            value = point3(cells[base], cells[base + n], cells[base + 2 * n],
+            value = POINT3(cells[base], cells[base + n], cells[base + 2 * n],
                            fracs[base], fracs[base + n], fracs[base + 2 * n], perm, grad, cube);
-        acc += weights[o] * octave_value(value);
+        ADD_OCTAVE(acc, value, o);
     }
-    out[p] = acc;
+    STORE_POINT(out, n, p, dim, acc);
 }
 
 #endif /* PYPERLIN_POINTS_CL */

@@ -37,12 +37,12 @@ INLINE int point_x_cell(const int dim, int packed, __global const PERM_T *perm)
 }
 
 /* The fractal sum at (x[, y[, z]]); *far is set where the split would not be exact. */
-INLINE real split_point(const int dim, double x, double y, double z, __global const double *frequency,
+INLINE POINT_SUM split_point(const int dim, double x, double y, double z, __global const double *frequency,
                         __global const double *modulus, __global const PERM_T *perm,
                         __global const GRAD_T *grad, __global const int *cube, __global const real *weights,
                         int *far)
 {
-    real acc = (real)0;
+    POINT_SUM acc = POINT_SUM_ZERO;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         const double f = frequency[o];
@@ -52,21 +52,21 @@ INLINE real split_point(const int dim, double x, double y, double z, __global co
         const double cz = o == 0 ? z : f * z;
         double fx, fy, fz;
         const int px = split_scaled(cx, m[0], &fx);
-        real value;
+        POINT_SUM value;
         if (dim == 1) {
             *far |= beyond_split(cx);
-            value = point1(px, (real)fx, perm, grad, cube);
+            value = POINT1(px, (real)fx, perm, grad, cube);
         } else if (dim == 2) {
             *far |= beyond_split(cx) | beyond_split(cy);
             const int py = split_scaled(cy, m[1], &fy);
-            value = point2(point_x_cell(dim, px, perm), py, (real)fx, (real)fy, perm, grad, cube);
+            value = POINT2(point_x_cell(dim, px, perm), py, (real)fx, (real)fy, perm, grad, cube);
         } else {
             *far |= beyond_split(cx) | beyond_split(cy) | beyond_split(cz);
             const int py = split_scaled(cy, m[1], &fy);
             const int pz = split_scaled(cz, m[2], &fz);
-            value = point3(point_x_cell(dim, px, perm), py, pz, (real)fx, (real)fy, (real)fz, perm, grad, cube);
+            value = POINT3(point_x_cell(dim, px, perm), py, pz, (real)fx, (real)fy, (real)fz, perm, grad, cube);
         }
-        acc += weights[o] * octave_value(value);
+        ADD_OCTAVE(acc, value, o);
     }
     return acc;
 }
@@ -86,10 +86,10 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
     const double y = DIM > 1 ? (double)q[stride_a] : 0.0;                                                  \
     const double z = DIM > 2 ? (double)q[2 * stride_a] : 0.0;                                              \
     int far = 0;                                                                                           \
-    const real value = split_point(DIM, x, y, z, frequency, modulus, perm, grad, cube, weights, &far);     \
+    const POINT_SUM value = split_point(DIM, x, y, z, frequency, modulus, perm, grad, cube, weights, &far);\
     if (far)                                                                                               \
         flags[0] = 1;                                                                                      \
-    out[out_first + p] = value;                                                                            \
+    STORE_POINT(out + out_first, n, p, DIM, value);                                                        \
 }
 
 POINTS_SPLIT_KERNEL(1, f32, float)

@@ -63,14 +63,14 @@ __kernel void grid1_split(__global real *out, const long nx, const long start, c
     if (i >= nx)
         return;
     const double index = (double)(start + i);
-    real acc = (real)0;
+    POINT_SUM acc = POINT_SUM_ZERO;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         double fraction;
         const int packed = split_sample(origin, step, index, o, frequency[o], modulus[o], &fraction);
-        acc += weights[o] * octave_value(point1(packed, (real)fraction, perm, grad, cube));
+        ADD_OCTAVE(acc, POINT1(packed, (real)fraction, perm, grad, cube), o);
     }
-    out[i] = acc;
+    STORE_POINT(out, nx, i, 1, acc);
 }
 
 #endif /* PYPERLIN_SPLIT_CL */

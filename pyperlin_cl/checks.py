@@ -184,3 +184,27 @@ def grid_output(out, on_device) -> bool:
         raise TypeError("out must be a pyopencl.array.Array with on_device=True (a device-resident grid), got "
                         f"{type(out).__module__}.{type(out).__name__}{hint}")
     return on_device
+
+
+#: The derivative orders ``derivatives=`` takes: 0 the value, 1 and the gradient, 2 and the Hessian.
+DERIVATIVE_ORDERS = (0, 1, 2)
+
+
+def derivatives(value) -> int:
+    """0, 1 or 2: what each sample holds (the value; and the gradient; and the Hessian)."""
+    value = _scalar(value)
+    if not is_int(value):
+        raise TypeError(f"derivatives must be 0, 1 or 2 (an int), got {value!r} ({type(value).__name__})")
+    if value not in DERIVATIVE_ORDERS:
+        raise ValueError(f"derivatives must be 0 (the value), 1 (and the gradient) or 2 (and the Hessian), got {value}")
+    return int(value)
+
+
+def dimension(value) -> int:
+    """1, 2 or 3 (an int)."""
+    value = _scalar(value)
+    if not is_int(value):
+        raise TypeError(f"dim must be 1, 2 or 3, got {value!r} ({type(value).__name__})")
+    if value not in (1, 2, 3):
+        raise ValueError(f"dim must be 1, 2 or 3, got {value}")
+    return int(value)

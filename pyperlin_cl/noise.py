@@ -3,6 +3,10 @@
 Memory layout of :meth:`Noise.grid`: a C-ordered array of shape ``([nz,] [ny,] nx)``, x
 fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz)``, with
 ``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order.
+
+With ``derivatives=1`` or ``2`` the components of every sample come first: shape
+``(components,) + shape`` (``(components, N)`` for points), each component a contiguous volume,
+in the order of :meth:`Noise.components` (docs/fields.md).
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from .engine import GRID_IMPLS, Engine, NoiseSpec, engine_for
 from .engine.device import DeviceLike, resolve_queue, supports_fp64
 from .engine.points import check_points
 from .engine.program import NoiseProgram
+from .reference import component_names
 from .regions import Region
 from .tables import Tables
 from .variants import Variant
@@ -204,6 +209,17 @@ class Noise:
         this Noise launches inside it (read kernel times from them on a profiling queue)."""
         return self.engine.record_events()
 
+    def components(self, derivatives: int = 1, dim: int = 3) -> tuple[str, ...]:
+        """The names of the components ``derivatives=`` gives in ``dim`` dimensions, in their order:
+        ``("value", "dx", "dy", "dz")`` for 1 in 3D; 2 adds ``"dxx", "dyy", "dzz", "dxy", "dxz", "dyz"``
+        (2D: value, dx, dy, dxx, dyy, dxy; 1D: value, dx, dxx). Derivatives are per lattice unit."""
+        return component_names(checks.dimension(dim), checks.derivatives(derivatives))
+
+    def _engine_for(self, derivatives) -> Engine:
+        """The engine computing ``derivatives`` (checked); NotImplementedError where this
+        implementation's kernels lack them."""
+        return self.engine.at_order(checks.derivatives(derivatives))
+
     def check_grid(self, shape, origin=0.0, step=1.0
                    ) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
         """``(shape, origin, step)`` checked and normalised as :meth:`grid` takes them (tuples;
@@ -215,8 +231,9 @@ class Noise:
     # --- evaluation -----------------------------------------------------------------------
 
     @_device_failures("computing noise at points")
-    def at(self, points, *, out=None):
-        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,).
+    def at(self, points, *, out=None, derivatives: int = 0):
+        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,),
+        or ``(components, N)`` with ``derivatives=1`` (the gradient) or ``2`` (and the Hessian).
 
         ``points`` may be a numpy array (float32 and float64 are read as they are, in any strided
         layout; other real dtypes are converted) or a ``pyopencl.array.Array`` of float32 or
@@ -225,11 +242,16 @@ class Noise:
         Values equal :meth:`grid`'s at the same coordinates bit for bit, whatever the input's
         dtype, layout or residence.
         """
-        return self.engine.at(check_points(points), out)
+        engine = self._engine_for(derivatives)
+        return engine.at(check_points(points), out)
 
     @_device_failures("computing the grid")
-    def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
+    def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False, derivatives: int = 0):
         """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
+
+        ``derivatives=1`` adds the gradient, ``2`` also the Hessian, with respect to the
+        coordinates in lattice units: the result then has shape ``(components,) + shape``
+        (:meth:`components`), and ``out`` must have that shape.
 
         ``out`` may be a numpy array (a ``numpy.memmap`` included) or a ``pyopencl.array.Array``
         of that shape and dtype; ``on_device=True`` returns a device-resident array instead of
@@ -238,37 +260,43 @@ class Noise:
         """
         shape, origin, step = self._grid_arguments(shape, origin, step)
         on_device = checks.grid_output(out, on_device)
+        engine = self._engine_for(derivatives)
         self._check_grid_range(shape, origin, step)
         if on_device or isinstance(out, cl_array.Array):
-            return self.engine.grid_on_device(shape, origin, step, out)
-        return self.engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out)
+            return engine.grid_on_device(shape, origin, step, out)
+        return engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out)
 
     @_device_failures("computing a grid region")
-    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
+    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None, derivatives: int = 0) -> np.ndarray:
         """The part ``region`` of ``grid(shape, origin, step)``, computed alone, bitwise equal to it.
 
         ``region`` is a tuple of one slice per axis (C order, step 1, within ``shape``). Samples
         are placed by their global indices (``origin + i * step`` with ``i`` counted from the
         grid's first sample), so a block computed here is identical to the same block of the
         whole grid; shifting ``origin`` to the block's corner instead would round differently.
-        This is what chunked writers (:mod:`pyperlin_cl.io.zarr`) call for each chunk.
+        This is what chunked writers (:mod:`pyperlin_cl.io.zarr`) call for each chunk. With
+        ``derivatives`` (as :meth:`grid`) the components come first: ``(components,) + region shape``.
         """
         shape = checks.shape(shape)
         dim = len(shape)
         region = checks.region(region, shape)
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
+        engine = self._engine_for(derivatives)
         self._check_grid_range(shape, origin, step)
-        return self.engine.grid_on_host(Region.from_slices(region), origin, step, out)
+        return engine.grid_on_host(Region.from_slices(region), origin, step, out)
 
-    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
+    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None, derivatives: int = 0):
         """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
+
+        With ``derivatives=1`` or ``2`` the array has a leading component axis (:meth:`components`)
+        chunked one component per chunk; each block is the component of ``grid(..., derivatives=)``.
 
         Needs the ``scale`` extra; see :func:`pyperlin_cl.io.dask.to_dask`.
         """
         from .io import dask
 
-        return dask.to_dask(self, shape, origin, step, chunks=chunks)
+        return dask.to_dask(self, shape, origin, step, chunks=chunks, derivatives=derivatives)
 
     def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
                 scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True):

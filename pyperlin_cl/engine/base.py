@@ -16,6 +16,7 @@ import abc
 import contextlib
 import os
 import threading
+import weakref
 from dataclasses import dataclass
 from typing import ClassVar, Iterator
 
@@ -23,12 +24,13 @@ import numpy as np
 import pyopencl as cl
 import pyopencl.array as cl_array
 
-from ..reference import octave_period
+from ..reference import component_names, octave_period
 from ..regions import Region, block_shape
 from ..tables import TABLE_SIZE, Tables
 from ..variants import Variant
 from .device import POCL_PLATFORM, supports_fp64
 from .lattice import axis_tables
+from .orders import EventHooks, at_derivative_order, fractal_weights
 from .points import POINT_TABLES, POINTS, SPLIT_POINTS, PointSets
 from .program import BuildOptions, get_program
 from .signature import KernelSignature, buffer, buffers, scalars
@@ -40,6 +42,7 @@ GRID1_SPLIT = KernelSignature("grid1_split", (
 
 #: Grid kernels' size arguments, x first.
 SIZE_NAMES = ("nx", "ny", "nz")
+
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,8 @@ class Engine(abc.ABC):
     GRID_KERNELS: ClassVar[tuple[KernelSignature, ...]] = ()
     #: the grid kernels read their output back (they accumulate octaves in it)
     READS_OUTPUT: ClassVar[bool] = False
+    #: the derivative orders this engine's kernels compute (``-D DERIVATIVES``; 0: the value)
+    DERIVATIVE_ORDERS: ClassVar[tuple[int, ...]] = (0,)
 
     def __init__(self, spec: NoiseSpec, queue: cl.CommandQueue, max_tile_bytes: int) -> None:
         self.spec = spec
@@ -94,19 +99,20 @@ class Engine(abc.ABC):
         self.device = queue.device
         self.max_tile_bytes = max_tile_bytes
         fp64 = supports_fp64(self.device)
-        options = BuildOptions(spec.variant, spec.dtype == np.float64, spec.octaves, spec.turbulence,
-                               fp64=fp64, macros=self.macros())
-        self.program = get_program(self.context, options, self.kernels(fp64))
+        self.options = BuildOptions(spec.variant, spec.dtype == np.float64, spec.octaves, spec.turbulence,
+                                    fp64=fp64, macros=self.macros())
+        self.program = get_program(self.context, self.options, self.kernels(fp64))
         # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
         self.writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
             POCL_PLATFORM in self.device.platform.name.lower()
-        weights = np.array([spec.gain**o for o in range(spec.octaves)], dtype=np.float64)
-        self.weights = self.upload((weights / weights.sum()).astype(spec.dtype))
+        self.weights = self.upload(fractal_weights(spec, 0).astype(spec.dtype))
         self._tables: dict[int, tuple[cl.Buffer, cl.Buffer, cl.Buffer]] = {}
         self._split_buffers: tuple[cl.Buffer, cl.Buffer] | None = None
-        # the lists of open record_events blocks; replaced (never changed) under the lock
-        self._recorders: tuple[list, ...] = ()
-        self._recorders_lock = threading.Lock()
+        self._hooks = EventHooks()
+        #: what each sample holds (0: the value; 1, 2: and derivatives, see :meth:`at_order`)
+        self.derivatives = 0
+        self._orders: dict[int, Engine] = {}
+        self._orders_lock = threading.Lock()
         #: point-set evaluation (:mod:`.points`)
         self.point_sets = PointSets(self)
 
@@ -132,6 +138,41 @@ class Engine(abc.ABC):
         """Bytes per sample and octave of a 1D tile's host-built tables (cells, fractions)."""
         return 4 + self.dtype.itemsize
 
+    # --- derivative orders ------------------------------------------------------------------
+
+    def at_order(self, derivatives: int) -> "Engine":
+        """This engine computing ``derivatives`` (0, 1, 2) per sample: itself for 0, else a copy
+        sharing its queue, tables and event hooks, with the program built with
+        ``-D DERIVATIVES`` (on first use, memoized like every program) and the longer weights.
+
+        Raises NotImplementedError where this implementation's kernels lack that order.
+        """
+        if derivatives == self.derivatives:
+            return self
+        if self.derivatives:
+            return self._base.at_order(derivatives)
+        if derivatives not in self.DERIVATIVE_ORDERS:
+            raise NotImplementedError(f"impl={self.name!r} does not compute derivatives yet; pass impl='direct' "
+                                      "to the Noise for derivatives=1 or 2")
+        with self._orders_lock:
+            engine = self._orders.get(derivatives)
+            if engine is None:
+                engine = self._orders[derivatives] = at_derivative_order(self, derivatives)
+                engine._base = weakref.proxy(self)  # no cycle: this engine holds its orders
+                engine._orders = {}
+        return engine
+
+    def components(self, dim: int) -> tuple[str, ...]:
+        """The names of what each sample holds in ``dim`` dimensions (:func:`component_names`)."""
+        return component_names(dim, self.derivatives)
+
+    def output_shape(self, shape: tuple[int, ...], dim: int | None = None) -> tuple[int, ...]:
+        """The array for samples of ``shape`` (a grid's, or ``(N,)`` points of ``dim`` axes):
+        ``shape`` itself for the value alone, else the components first."""
+        if not self.derivatives:
+            return tuple(shape)
+        return (len(self.components(len(shape) if dim is None else dim)), *shape)
+
     # --- program and launches ---------------------------------------------------------------
 
     @classmethod
@@ -143,7 +184,7 @@ class Engine(abc.ABC):
     def launch(self, name: str, global_size, local_size=None, /, **args) -> cl.Event:
         """Enqueue kernel ``name`` with its arguments by name; open :meth:`record_events` blocks get the event."""
         event = self.program.launch(self.queue, name, global_size, local_size, **args)
-        for events in self._recorders:
+        for events in self._hooks.recorders:
             events.append(event)
         return event
 
@@ -151,13 +192,14 @@ class Engine(abc.ABC):
     def record_events(self) -> Iterator[list[cl.Event]]:
         """A block whose list receives the event of every kernel this engine launches meanwhile."""
         events: list[cl.Event] = []
-        with self._recorders_lock:
-            self._recorders = (*self._recorders, events)
+        hooks = self._hooks
+        with hooks.lock:
+            hooks.recorders = (*hooks.recorders, events)
         try:
             yield events
         finally:
-            with self._recorders_lock:
-                self._recorders = tuple(r for r in self._recorders if r is not events)
+            with hooks.lock:
+                hooks.recorders = tuple(r for r in hooks.recorders if r is not events)
 
     def upload(self, array: np.ndarray) -> cl.Buffer:
         """A read-only device copy of ``array``."""
@@ -231,7 +273,7 @@ class Engine(abc.ABC):
 
     def grid_on_host(self, region: Region, origin, step, out=None) -> np.ndarray:
         """``region`` of the grid into ``out`` (a numpy array of its shape) or a new array."""
-        result = self.host_output(region.shape, out)
+        result = self.host_output(self.output_shape(region.shape), out)
         if result.size:
             self.fill_host(result, region, origin, step)
         return result
@@ -242,43 +284,47 @@ class Engine(abc.ABC):
         The kernel's event is added to the array, as pyopencl's own operations do, so
         ``out.finish()`` waits for it and later operations on the array are ordered after it.
         """
-        out = self.device_output(shape, out)
+        out = self.device_output(self.output_shape(shape), out)
         if out.size:
             out.add_event(self.run_region(out.base_data, Region((0,) * len(shape), shape), origin, step))
         return out
 
     def fill_host(self, result: np.ndarray, region: Region, origin, step) -> None:
-        """Fill host array ``result``, which holds ``region`` of the grid, tile by tile.
+        """Fill host array ``result``, which holds ``region`` of the grid (components first with
+        derivatives), tile by tile.
 
         On PoCL's CPU device a C-contiguous tile is written in place: a ``USE_HOST_PTR``
         buffer over the tile, mapped once the kernel is done, is the very same memory on PoCL
         (no copy). Other tiles (and other devices) go through one device buffer and a copy.
         """
         itemsize = self.dtype.itemsize
+        # the components of a sample on a leading axis (one for the value alone)
+        stack = result if self.derivatives else result[np.newaxis]
+        count = stack.shape[0]
         # 1D tiles split on the host also hold per-sample lattice tables
         tables_per_sample = len(region.shape) == 1 and \
             not self.splits_in_kernel(origin[0], step[0], region.start[0], region.shape[0])
-        per_sample = itemsize + (self.octaves * self.host_table_bytes() if tables_per_sample else 0)
+        per_sample = count * itemsize + (self.octaves * self.host_table_bytes() if tables_per_sample else 0)
         block = block_shape(region.shape, self.max_tile_bytes // per_sample)
         access = cl.mem_flags.READ_WRITE if self.READS_OUTPUT else cl.mem_flags.WRITE_ONLY
         device_buf = None
         staging = None
         # one tile (the common case) is the whole region: no need to split it
-        parts = [(region, result)] if block == region.shape else \
-            ((tile, result[tile.within(region)]) for tile in region.split(block))
+        parts = [(region, stack)] if block == region.shape else \
+            ((tile, stack[(slice(None), *tile.within(region))]) for tile in region.split(block))
         for tile, view in parts:
             if self.writes_in_place and view.flags.c_contiguous:
                 self._fill_in_place(view, tile, origin, step, access)
                 continue
             if device_buf is None:
-                device_buf = cl.Buffer(self.context, access, int(np.prod(block)) * itemsize)
+                device_buf = cl.Buffer(self.context, access, count * int(np.prod(block)) * itemsize)
             self.run_region(device_buf, tile, origin, step)
             if view.flags.c_contiguous:
                 cl.enqueue_copy(self.queue, view, device_buf)
             else:
                 if staging is None:
-                    staging = np.empty(int(np.prod(block)), dtype=self.dtype)
-                host_tile = staging[: tile.size].reshape(tile.shape)
+                    staging = np.empty(count * int(np.prod(block)), dtype=self.dtype)
+                host_tile = staging[: count * tile.size].reshape((count, *tile.shape))
                 cl.enqueue_copy(self.queue, host_tile, device_buf)
                 view[...] = host_tile
 
@@ -312,7 +358,7 @@ class Engine(abc.ABC):
         if not isinstance(out, np.ndarray):
             raise TypeError(f"out must be a numpy array or a pyopencl.array.Array, got {type(out).__name__}")
         if out.shape != shape or out.dtype != self.dtype:
-            raise ValueError(f"out must have shape {shape} and dtype {self.dtype.name}, "
+            raise ValueError(f"out must have shape {shape}{self._component_note()} and dtype {self.dtype.name}, "
                              f"got shape {out.shape} and dtype {out.dtype}")
         if not out.flags.writeable:
             raise ValueError("out must be writeable")
@@ -329,8 +375,11 @@ class Engine(abc.ABC):
         if out is None:
             return cl_array.empty(self.queue, shape, self.dtype)
         if out.shape != shape or out.dtype != self.dtype or not out.flags.c_contiguous:
-            raise ValueError(f"out must be a C-contiguous device array of shape {shape} and dtype "
-                             f"{self.dtype.name}, got shape {out.shape} and dtype {out.dtype}")
+            raise ValueError(f"out must be a C-contiguous device array of shape {shape}{self._component_note()} "
+                             f"and dtype {self.dtype.name}, got shape {out.shape} and dtype {out.dtype}")
         if out.context != self.context:
             raise ValueError("out lives in another OpenCL context than this Noise")
         return out
+
+    def _component_note(self) -> str:
+        return f" (the components first: derivatives={self.derivatives})" if self.derivatives else ""

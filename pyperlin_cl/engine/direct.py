@@ -26,6 +26,7 @@ class DirectEngine(Engine):
 
     name = "direct"
     GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3))
+    DERIVATIVE_ORDERS = (0, 1, 2)
 
     def macros(self) -> tuple[tuple[str, int], ...]:
         return (("GRID_RUNS", 0),)

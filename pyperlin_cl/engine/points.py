@@ -118,7 +118,7 @@ class PointSets:
         """Points per chunk: the device buffers of a chunk (input, output, host tables on the
         host path) stay within ``max_tile_bytes``."""
         itemsize = self.dtype.itemsize
-        per_point = itemsize + max(dim * in_itemsize, self.engine.octaves * dim * (4 + itemsize))
+        per_point = itemsize * len(self.engine.components(dim)) + max(dim * in_itemsize, self.engine.octaves * dim * (4 + itemsize))
         return max(1, self.engine.max_tile_bytes // per_point)
 
     # --- host point sets ----------------------------------------------------------------------
@@ -127,34 +127,41 @@ class PointSets:
         """Noise at checked ``points`` (:func:`check_points`) into ``out`` or a new array: a device
         array for device points, a numpy array for host points (``out`` may be either)."""
         engine = self.engine
-        n = points.shape[0]
+        n, dim = points.shape
+        shape = engine.output_shape((n,), dim)  # components first with derivatives
         if isinstance(points, cl_array.Array) and points.context != engine.context:
             raise ValueError("points live in another OpenCL context than this Noise")
         if isinstance(out, cl_array.Array) or (out is None and isinstance(points, cl_array.Array)):
-            out = engine.device_output((n,), out)
+            out = engine.device_output(shape, out)
             if isinstance(points, cl_array.Array):
                 return self.on_device(points, out)
             return self.on_host(points, out)
-        out = engine.host_output((n,), out)
+        out = engine.host_output(shape, out)
         if isinstance(points, cl_array.Array):
             if n:
-                out[...] = self.on_device(points, engine.device_output((n,), None)).get()
+                out[...] = self.on_device(points, engine.device_output(shape, None)).get()
             return out
         return self.on_host(points, out)
 
     def on_host(self, points: np.ndarray, out):
-        """Noise at host ``points`` into ``out`` (a host or device array of shape (N,))."""
+        """Noise at host ``points`` into ``out`` (a host or device array of shape (N,), or
+        (components, N) with derivatives)."""
         n, dim = points.shape
         chunk = self.chunk(dim, points.dtype.itemsize)
+        count = len(self.engine.components(dim))
         if isinstance(out, cl_array.Array):
             first = out.offset // self.dtype.itemsize
+            if count > 1 and n > chunk:
+                self.chunks_into_rows(points, out.base_data, first, chunk)
+                return out
             for start in range(0, n, chunk):
                 self.chunk_on_host(points[start:start + chunk], out.base_data, start, first + start)
             return out
+        stack = out if self.engine.derivatives else out[np.newaxis]  # components first
         device_out = None
         for start in range(0, n, chunk):
             stop = min(n, start + chunk)
-            view = out[start:stop]
+            view = stack[:, start:stop]
             in_place = self.engine.writes_in_place and view.flags.c_contiguous
             if in_place:
                 target = cl.Buffer(self.engine.context, cl.mem_flags.WRITE_ONLY | cl.mem_flags.USE_HOST_PTR,
@@ -162,7 +169,7 @@ class PointSets:
             else:
                 if device_out is None:
                     device_out = cl.Buffer(self.engine.context, cl.mem_flags.WRITE_ONLY,
-                                           min(n, chunk) * self.dtype.itemsize)
+                                           count * min(n, chunk) * self.dtype.itemsize)
                 target = device_out
             try:
                 self.chunk_on_host(points[start:stop], target, start)
@@ -183,6 +190,21 @@ class PointSets:
                 if in_place:
                     target.release()
         return out
+
+    def chunks_into_rows(self, points: np.ndarray, target: cl.Buffer, first: int, chunk: int) -> None:
+        """Host ``points`` in chunks into the (components, N) device array at element ``first`` of
+        ``target``: each chunk's components (contiguous per launch) are copied to their rows."""
+        n, dim = points.shape
+        itemsize = self.dtype.itemsize
+        scratch = cl.Buffer(self.engine.context, cl.mem_flags.READ_WRITE,
+                            len(self.engine.components(dim)) * chunk * itemsize)
+        for start in range(0, n, chunk):
+            size = min(n, start + chunk) - start
+            self.chunk_on_host(points[start:start + size], scratch, start)
+            for c in range(len(self.engine.components(dim))):
+                cl.enqueue_copy(self.engine.queue, target, scratch, src_offset=c * size * itemsize,
+                                dst_offset=(first + c * n + start) * itemsize, byte_count=size * itemsize)
+        self.engine.queue.finish()
 
     def chunk_on_host(self, view: np.ndarray, target: cl.Buffer, first: int, out_first: int = 0) -> None:
         """One chunk of host points (rows from ``first`` on) into device buffer ``target`` from
@@ -232,15 +254,15 @@ class PointSets:
         self.check_range(points)
         engine = self.engine
         perm, grad, cube = engine.tables_for(dim)
-        result = target if out_first == 0 else cl.Buffer(engine.context, cl.mem_flags.READ_WRITE,
-                                                         n * self.dtype.itemsize)
+        size = n * len(engine.components(dim)) * self.dtype.itemsize  # every component
+        result = target if out_first == 0 else cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, size)
         cells, fractions = point_tables(points, engine.octaves, engine.spec.lacunarity, engine.spec.axis_periods(dim),
                                         self.dtype)
         engine.launch("points", (n,), out=result, n=n, dim=dim, cells=engine.upload(engine.point_cells(cells, dim)),
                       fracs=engine.upload(fractions), perm=perm, grad=grad, cube=cube, weights=engine.weights)
         if out_first:
             cl.enqueue_copy(engine.queue, target, result, dst_offset=out_first * self.dtype.itemsize,
-                            byte_count=n * self.dtype.itemsize)
+                            byte_count=size)
         engine.queue.finish()
 
     def check_range(self, points: np.ndarray) -> None:
@@ -254,7 +276,8 @@ class PointSets:
     # --- device point sets --------------------------------------------------------------------
 
     def on_device(self, points: cl_array.Array, out: cl_array.Array) -> cl_array.Array:
-        """Noise at device ``points`` (checked, this context) into device array ``out`` (shape (N,))."""
+        """Noise at device ``points`` (checked, this context) into device array ``out`` (shape (N,),
+        or (components, N) with derivatives: one launch writes that layout)."""
         n, dim = points.shape
         itemsize = points.dtype.itemsize
         if n == 0:

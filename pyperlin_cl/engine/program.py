@@ -50,6 +50,8 @@ class BuildOptions:
     fp64: bool = False
     #: the engine's own ``-D`` macros as (name, value) pairs; ``GRID_RUNS`` selects its grid kernels
     macros: tuple[tuple[str, int], ...] = ()
+    #: what each sample holds: 0 the value, 1 and its gradient, 2 and its Hessian (``-D DERIVATIVES``)
+    derivatives: int = 0
 
     def defines(self) -> list[str]:
         """The ``-D`` options for the OpenCL compiler."""
@@ -60,6 +62,7 @@ class BuildOptions:
             f"-DOCTAVES={self.octaves}",
             f"-DTURBULENCE={int(self.turbulence)}",
             f"-DHAS_FP64={int(self.fp64)}",
+            f"-DDERIVATIVES={int(self.derivatives)}",
         ] + [f"-D{name}={int(value)}" for name, value in self.macros]
 
 

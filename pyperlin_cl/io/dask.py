@@ -137,9 +137,10 @@ class NoiseSource:
     def noise(self) -> Noise:
         return self._local if self._local is not None else WORKER_NOISE.get(self.parameters, self.device, kind=self.kind)
 
-    def block(self, grid: GridSpec, region: Region) -> np.ndarray:
-        """The samples of ``region`` of ``grid``, placed by their global index."""
-        return self.noise().grid_region(grid.shape, region.slices, grid.origin, grid.step)
+    def block(self, grid: GridSpec, region: Region, derivatives: int = 0) -> np.ndarray:
+        """The samples of ``region`` of ``grid``, placed by their global index (with
+        ``derivatives``, every component: shape (components,) + region shape)."""
+        return self.noise().grid_region(grid.shape, region.slices, grid.origin, grid.step, derivatives=derivatives)
 
     def __reduce__(self):
         return (_source_from_parameters, (self.parameters, self.device, self.kind))
@@ -161,9 +162,10 @@ def default_chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
 
 # --- a lazy array -----------------------------------------------------------------------------
 
-def _dask_block(source: NoiseSource, grid: GridSpec, block_info=None) -> np.ndarray:
-    location = block_info[None]["array-location"]
-    return source.block(grid, Region(tuple(a for a, _ in location), tuple(b - a for a, b in location)))
+def _dask_block(source: NoiseSource, grid: GridSpec, derivatives: int = 0, block_info=None) -> np.ndarray:
+    location = block_info[None]["array-location"][1 if derivatives else 0:]  # past the component axis
+    region = Region(tuple(a for a, _ in location), tuple(b - a for a, b in location))
+    return source.block(grid, region, derivatives)
 
 
 def _check_chunk_sizes(chunks) -> None:
@@ -183,14 +185,20 @@ def _check_chunk_sizes(chunks) -> None:
         raise ValueError(f"chunks must be positive sizes (or -1 for a whole axis), got {chunks}")
 
 
-def to_dask(noise: Noise, shape, origin=0.0, step=1.0, chunks=None) -> "da.Array":
-    """A lazy Dask array of ``noise.grid(shape, origin, step)``, generated block by block.
+def to_dask(noise: Noise, shape, origin=0.0, step=1.0, chunks=None, derivatives: int = 0) -> "da.Array":
+    """A lazy Dask array of ``noise.grid(shape, origin, step, derivatives=derivatives)``, generated
+    block by block.
 
     ``chunks`` is anything Dask accepts (an int, one size per axis, explicit block sizes per
-    axis, ``"auto"``); None gives :data:`DEFAULT_CHUNKS`. Every block is bitwise equal to the
-    same region of :meth:`Noise.grid`.
+    axis, ``"auto"``) for the grid's axes; None gives :data:`DEFAULT_CHUNKS`. Every block is
+    bitwise equal to the same region of :meth:`Noise.grid`. With ``derivatives`` 1 or 2 a
+    leading component axis comes first (``noise.components(derivatives, dim)``), chunked one
+    component per chunk; a task computes every component of its region once, and the
+    component chunks are slices of it.
     """
+    derivatives = checks.derivatives(derivatives)
     grid = GridSpec.make(noise, shape, origin, step)
+    components = noise.components(derivatives, len(grid.shape)) if derivatives else ()
     if chunks is None:
         chunks = default_chunks(grid.shape)
     _check_chunk_sizes(chunks)
@@ -199,9 +207,15 @@ def to_dask(noise: Noise, shape, origin=0.0, step=1.0, chunks=None) -> "da.Array
     except (ValueError, TypeError, ZeroDivisionError, OverflowError) as error:
         raise ValueError(f"chunks {chunks!r} do not fit a grid of shape {grid.shape}: {error}") from None
     source = NoiseSource(noise)
-    name = "pyperlin-noise-" + tokenize(source, grid, blocks)
-    meta = np.empty((0,) * len(grid.shape), dtype=noise.dtype)
-    return da.map_blocks(_dask_block, source, grid, chunks=blocks, dtype=noise.dtype, meta=meta, name=name)
+    if not derivatives:
+        name = "pyperlin-noise-" + tokenize(source, grid, blocks)
+        meta = np.empty((0,) * len(grid.shape), dtype=noise.dtype)
+        return da.map_blocks(_dask_block, source, grid, chunks=blocks, dtype=noise.dtype, meta=meta, name=name)
+    name = "pyperlin-fields-" + tokenize(source, grid, blocks, derivatives)
+    meta = np.empty((0,) * (len(grid.shape) + 1), dtype=noise.dtype)
+    fields = da.map_blocks(_dask_block, source, grid, derivatives, chunks=((len(components),), *blocks),
+                           dtype=noise.dtype, meta=meta, name=name)
+    return fields.rechunk((1, *blocks))
 
 
 # --- schedulers -------------------------------------------------------------------------------

@@ -1,0 +1,55 @@
+"""An engine at another derivative order: the same tables, queue and event hooks, another program.
+
+``Engine.at_order(k)`` (:mod:`.base`) returns a copy of the engine whose program is built with
+``-D DERIVATIVES=k`` (lazily, on first use of that order; memoized per context and options like
+every program) and whose ``weights`` hold the octaves' derivative factors. Subclass state (the
+runs engine's work-group size, say) is copied as it is, so an implementation's launch code runs
+unchanged at every order: only its kernels have to write the components.
+"""
+
+from __future__ import annotations
+
+import copy
+import threading
+from dataclasses import replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .points import PointSets
+from .program import get_program
+
+if TYPE_CHECKING:
+    from .base import Engine, NoiseSpec
+
+#: The derivative orders there are: 0 the value, 1 and the gradient, 2 and the Hessian.
+DERIVATIVE_ORDERS = (0, 1, 2)
+
+
+def fractal_weights(spec: "NoiseSpec", derivatives: int) -> np.ndarray:
+    """The kernels' ``weights`` for derivative order ``derivatives``, in float64: per octave
+    w_o = gain^o / sum(gain^k), then (order >= 1) w_o lacunarity^o, then (order 2) w_o lacunarity^(2o)."""
+    gains = np.array([spec.gain**o for o in range(spec.octaves)], dtype=np.float64)
+    weights = gains / gains.sum()
+    frequencies = np.array([spec.lacunarity**o for o in range(spec.octaves)], dtype=np.float64)
+    return np.concatenate([weights * frequencies**k for k in range(derivatives + 1)])
+
+
+class EventHooks:
+    """The open :meth:`Engine.record_events` lists, shared by an engine and its derivative orders."""
+
+    def __init__(self) -> None:
+        # replaced (never changed) under the lock, so launches read it without locking
+        self.recorders: tuple[list, ...] = ()
+        self.lock = threading.Lock()
+
+
+def at_derivative_order(engine: "Engine", derivatives: int) -> "Engine":
+    """A copy of ``engine`` (at order 0) computing ``derivatives`` per sample (see the module docstring)."""
+    ordered = copy.copy(engine)
+    ordered.derivatives = derivatives
+    ordered.program = get_program(engine.context, replace(engine.options, derivatives=derivatives),
+                                  engine.kernels("grid1_split" in engine.program.kernels))
+    ordered.weights = engine.upload(fractal_weights(engine.spec, derivatives).astype(engine.dtype))
+    ordered.point_sets = PointSets(ordered)
+    return ordered
