@@ -73,3 +73,50 @@ def max_error(got, expected) -> float:
     """The largest absolute difference between ``got`` and ``expected`` (0.0 for no samples)."""
     difference = np.asarray(got, dtype=np.float64) - np.asarray(expected, dtype=np.float64)
     return float(np.max(np.abs(difference), initial=0.0))
+
+
+# --- derivatives ----------------------------------------------------------------------------
+#
+# The gradient and the Hessian (``derivatives=1, 2``) are held to a tolerance relative to the
+# scale of their order: the largest magnitude of any gradient (resp. Hessian) component of the
+# reference over the samples compared (:func:`derivative_tolerances`). The value component keeps
+# :func:`tolerance`.
+#
+# float64: the kernels do the reference's operations in another order, with contraction: a
+# few units in the last place of terms of the component's scale. Measured worst case on PoCL
+# (CPU), every variant, 1-3D, 1 octave, 3-octave fbm and periodic turbulence, 300 points of
+# +-40 each: 1.5e-15 of the scale. The figure, 1e-12, is the promise made to users.
+#
+# float32: two sources, both of relative size 2**-24 = 6e-8.
+# * The fraction is rounded to float32 (by at most 2**-24, the split being exact in float64).
+#   A component of order k then moves by 2**-24 times the derivative of order k + 1 in the
+#   octave's units. The fades' derivatives grow by at most a factor 10 per order (s'' peaks
+#   at 6, s''' at 60 for the quintic), the corners' contributions are linear: the next order
+#   is at most ~10 times the scale of this one, so this gives ~10 * 2**-24 = 6e-7 of the scale.
+# * The arithmetic: the Hessian's longest chain is 7 lerps of ~4 operations (~30 roundings)
+#   of terms up to ~6 times the result (u'' times the rise against 2 u' times the slope); as a
+#   random walk sqrt(30) * 6 * 2**-24 = 2e-6, linearly 30 * 6 * 2**-24 = 1.1e-5.
+# DERIVATIVE_TOLERANCE ``float32`` = 4e-6 of the scale lies between the random-walk estimate of
+# both and the linear worst case. Measured worst case (same matrix as above): 7.7e-7 for the
+# gradient, 8.9e-7 for the Hessian: a margin of 4.5.
+#
+# Turbulence's derivatives change sign with n: a sample whose octave noise lies within the value
+# tolerance of 0 may take the other sign in float32; comparisons leave such samples out.
+
+#: Tolerance on the gradient and Hessian components relative to the scale of their order.
+DERIVATIVE_TOLERANCE: dict[str, float] = {"float32": 4e-6, "float64": 1e-12}
+
+
+def derivative_tolerances(dtype, expected, dim: int, bound: float) -> np.ndarray:
+    """Per component of ``expected`` (the reference's components x samples, as ``derivatives=``
+    orders them in ``dim`` dimensions), the absolute tolerance of a ``dtype`` kernel: the value's
+    :func:`tolerance`, then :data:`DERIVATIVE_TOLERANCE` times the largest magnitude over the
+    samples of the gradient's components, and likewise for the Hessian's."""
+    expected = np.abs(np.asarray(expected, dtype=np.float64)).reshape(len(expected), -1)
+    relative = DERIVATIVE_TOLERANCE[np.dtype(dtype).name]
+    result = np.empty(len(expected))
+    result[0] = tolerance(dtype, bound)
+    for part in (slice(1, 1 + dim), slice(1 + dim, len(expected))):
+        if expected[part].size:
+            result[part] = relative * expected[part].max()
+    return result
