@@ -7,6 +7,7 @@
 from . import reference
 from .engine.device import default_device, describe, resolve_queue
 from .engine.program import clear_program_cache
+from .curl import CurlNoise
 from .noise import Noise
 from .tables import EDGE_GRADIENTS, PERLIN_PERMUTATION, Tables
 from .variants import ALL_VARIANTS, PRESETS, Variant
@@ -14,6 +15,6 @@ from .variants import ALL_VARIANTS, PRESETS, Variant
 from .version import __version__
 
 __all__ = [
-    "Noise", "Variant", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "PERLIN_PERMUTATION",
+    "Noise", "CurlNoise", "Variant", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "PERLIN_PERMUTATION",
     "reference", "default_device", "describe", "resolve_queue", "clear_program_cache", "__version__",
 ]
