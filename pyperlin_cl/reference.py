@@ -295,9 +295,16 @@ def lerp_jet(axis: int, s: tuple[float, float, float], a: Jet, b: Jet) -> Jet:
 
 def noise_jet(point: Sequence[float], variant: Variant, tables: Tables, period=None) -> Jet:
     """:func:`noise` at ``point`` with its gradient and Hessian (the value is :func:`noise`'s, bit for bit)."""
-    dim = len(point)
-    periods = _periods(period, dim)
     cells, fractions = zip(*(split(float(c)) for c in point))
+    return noise_jet_in_cell(cells, fractions, variant, tables, period)
+
+
+def noise_jet_in_cell(cells: Sequence[int], fractions: Sequence[float], variant: Variant, tables: Tables,
+                      period=None) -> Jet:
+    """The noise jet of cell ``cells`` at ``fractions`` in [0, 1] (1 included: the limit from inside
+    the cell, as on a face's lower side, which :func:`split` never gives)."""
+    dim = len(cells)
+    periods = _periods(period, dim)
     fades = [(fade(f, variant.fade), fade_slope(f, variant.fade), fade_curvature(f, variant.fade))
              for f in fractions]
     flat = [0.0] * len(HESSIAN_PAIRS[dim])

@@ -28,6 +28,7 @@ from ..version import __version__
 from ..io.atomic import atomic_path, check_writable
 from ..noise import Noise
 from ..variants import Variant
+from . import fade_jump
 from .artefacts import (LINE_Y, LINE_Z, JumpMeasurement, ValueStatistics, line_values, measurement_dtype,
                         second_derivative, second_derivative_jumps, value_statistics)
 from .preview import save_png
@@ -272,5 +273,7 @@ def write_figures(folder: "str | Path", size: int = 384, device=None, force: boo
              paths["second_derivative"])
     save_png(_histogram_figure(m.stats), paths["histograms"])
     with atomic_path(paths["markdown"]) as temporary:
-        temporary.write_text(_markdown(m, size), encoding="utf-8")
+        # the exact one-sided second derivatives at faces beside the estimates (fade_jump.py)
+        exact = fade_jump.markdown([noises["fade_cubic"], noises["fade_quintic"]])
+        temporary.write_text(_markdown(m, size) + exact, encoding="utf-8")
     return list(paths.values())
