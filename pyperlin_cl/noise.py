@@ -6,6 +6,11 @@ fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz
 method's ``step`` defaults to :data:`~pyperlin_cl.checks.DEFAULT_STEP` (1/32 cell: 32 samples a
 cell), the CLI's default too; a step of whole cells samples only lattice points, where the
 noise is zero.
+
+
+With ``derivatives=1`` or ``2`` the components of every sample come first: shape
+``(components,) + shape`` (``(components, N)`` for points), each component a contiguous volume,
+in the order of :meth:`Noise.components` (docs/fields.md).
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from .engine.device import DeviceLike, resolve_queue, supports_fp64
 from .engine.points import check_points
 from .engine.program import NoiseProgram
 from . import remap as remapping
+from .reference import component_names
 from .regions import Region
 from .tables import Tables
 from .tiling import broken_octaves, tile_period
@@ -248,6 +254,17 @@ class Noise:
             cached._device_spec = self._device_spec
         return cached
 
+    def components(self, derivatives: int = 1, dim: int = 3) -> tuple[str, ...]:
+        """The names of the components ``derivatives=`` gives in ``dim`` dimensions, in their order:
+        ``("value", "dx", "dy", "dz")`` for 1 in 3D; 2 adds ``"dxx", "dyy", "dzz", "dxy", "dxz", "dyz"``
+        (2D: value, dx, dy, dxx, dyy, dxy; 1D: value, dx, dxx). Derivatives are per lattice unit."""
+        return component_names(checks.dimension(dim), checks.derivatives(derivatives))
+
+    def _engine_for(self, derivatives) -> Engine:
+        """The engine computing ``derivatives`` (checked); NotImplementedError where this
+        implementation's kernels lack them."""
+        return self.engine.at_order(checks.derivatives(derivatives))
+
     def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP
                    ) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
         """``(shape, origin, step)`` checked and normalised as :meth:`grid` takes them (tuples;
@@ -259,8 +276,9 @@ class Noise:
     # --- evaluation -----------------------------------------------------------------------
 
     @_device_failures("computing noise at points")
-    def at(self, points, *, out=None):
-        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,).
+    def at(self, points, *, out=None, derivatives: int = 0):
+        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,),
+        or ``(components, N)`` with ``derivatives=1`` (the gradient) or ``2`` (and the Hessian).
 
         ``points`` may be a numpy array (float32 and float64 are read as they are, in any strided
         layout; other real dtypes are converted) or a ``pyopencl.array.Array`` of float32 or
@@ -270,12 +288,17 @@ class Noise:
         dtype, layout or residence.
         """
         points = check_points(points)
-        return self._remapped(self.engine.at(points, out), points.shape[1])
+        engine = self._engine_for(derivatives)
+        return self._remapped(engine.at(points, out), points.shape[1], derivatives)
 
     @_device_failures("computing the grid")
     def grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None, on_device: bool = False,
-             tileable: bool = False):
+             tileable: bool = False, derivatives: int = 0):
         """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
+
+        ``derivatives=1`` adds the gradient, ``2`` also the Hessian, with respect to the
+        coordinates in lattice units: the result then has shape ``(components,) + shape``
+        (:meth:`components`), and ``out`` must have that shape.
 
         ``out`` may be a numpy array (a ``numpy.memmap`` included) or a ``pyopencl.array.Array``
         of that shape and dtype; ``on_device=True`` returns a device-resident array instead of
@@ -285,41 +308,49 @@ class Noise:
         (:meth:`tiling`), so that its last sample continues into its first on every axis.
         """
         if tileable:
-            return self.tiling(shape, step).grid(shape, origin, step, out=out, on_device=on_device)
+            return self.tiling(shape, step).grid(shape, origin, step, out=out, on_device=on_device,
+                                                 derivatives=derivatives)
         shape, origin, step = self._grid_arguments(shape, origin, step)
         on_device = checks.grid_output(out, on_device)
+        engine = self._engine_for(derivatives)
         self._check_grid_range(shape, origin, step)
         if on_device or isinstance(out, cl_array.Array):
-            return self._remapped(self.engine.grid_on_device(shape, origin, step, out), len(shape))
-        return self._remapped(self.engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out),
-                              len(shape))
+            return self._remapped(engine.grid_on_device(shape, origin, step, out), len(shape), derivatives)
+        return self._remapped(engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out),
+                              len(shape), derivatives)
 
     @_device_failures("computing a grid region")
-    def grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *, out=None) -> np.ndarray:
+    def grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *, out=None,
+                    derivatives: int = 0) -> np.ndarray:
         """The part ``region`` of ``grid(shape, origin, step)``, computed alone, bitwise equal to it.
 
         ``region`` is a tuple of one slice per axis (C order, step 1, within ``shape``). Samples
         are placed by their global indices (``origin + i * step`` with ``i`` counted from the
         grid's first sample), so a block computed here is identical to the same block of the
         whole grid; shifting ``origin`` to the block's corner instead would round differently.
-        This is what chunked writers (:mod:`pyperlin_cl.io.zarr`) call for each chunk.
+        This is what chunked writers (:mod:`pyperlin_cl.io.zarr`) call for each chunk. With
+        ``derivatives`` (as :meth:`grid`) the components come first: ``(components,) + region shape``.
         """
         shape = checks.shape(shape)
         dim = len(shape)
         region = checks.region(region, shape)
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
+        engine = self._engine_for(derivatives)
         self._check_grid_range(shape, origin, step)
-        return self._remapped(self.engine.grid_on_host(Region.from_slices(region), origin, step, out), dim)
+        return self._remapped(engine.grid_on_host(Region.from_slices(region), origin, step, out), dim, derivatives)
 
-    def to_dask(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None):
+    def to_dask(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, derivatives: int = 0):
         """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
+
+        With ``derivatives=1`` or ``2`` the array has a leading component axis (:meth:`components`)
+        chunked one component per chunk; each block is the component of ``grid(..., derivatives=)``.
 
         Needs the ``scale`` extra; see :func:`pyperlin_cl.io.dask.to_dask`.
         """
         from .io import dask
 
-        return dask.to_dask(self, shape, origin, step, chunks=chunks)
+        return dask.to_dask(self, shape, origin, step, chunks=chunks, derivatives=derivatives)
 
     def to_zarr(self, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
                 scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True):
@@ -332,8 +363,8 @@ class Noise:
         return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
 
-    def _remapped(self, values, dim: int):
-        return values if self.remap is None else remapping.apply(self, values, dim)
+    def _remapped(self, values, dim: int, derivatives: int = 0):
+        return values if self.remap is None else remapping.apply(self, values, dim, derivatives)
 
     # --- checks ---------------------------------------------------------------------------
 

@@ -30,6 +30,7 @@ from ..version import __version__
 from ..io.atomic import atomic_path, check_writable
 from ..noise import Noise
 from ..variants import Variant
+from . import fade_jump
 from .artefacts import (LINE_Y, LINE_Z, JumpMeasurement, ValueStatistics, line_values, measurement_dtype,
                         second_derivative, second_derivative_jumps, value_statistics)
 from .gradient_claim_figure import gradient_claim_figure
@@ -290,5 +291,8 @@ def write_figures(folder: "str | Path", size: int = 384, device=None, force: boo
     save_png(gradient_claim_figure(claim), paths["gradient_claim"])
     text = _markdown(m, size, tables) + "\n" + gradient_claim_markdown(claim, FILES["gradient_claim"])
     with atomic_path(paths["markdown"]) as temporary:
-        temporary.write_text(text, encoding="utf-8")
+        # the exact one-sided second derivatives at faces beside the estimates (fade_jump.py)
+        exact = fade_jump.markdown([noises["fade_cubic"], noises["fade_quintic"]])
+        temporary.write_text(_markdown(m, size, tables) + exact + "\n" + gradient_claim_markdown(claim, FILES["gradient_claim"]),
+                             encoding="utf-8")
     return list(paths.values())
