@@ -39,6 +39,20 @@ def reference_curl(curl: pn.CurlNoise, points: np.ndarray) -> np.ndarray:
     return np.stack([g3[1] - g2[2], g1[2] - g3[0], g2[0] - g1[1]])
 
 
+def clear_of_turbulence_zeros(curl: pn.CurlNoise, points: np.ndarray) -> np.ndarray:
+    """Points where every octave of every potential used keeps |n| above 1e-4 (all, for fBm)."""
+    keep = np.ones(len(points), dtype=bool)
+    used = curl.potentials if points.shape[1] == 3 else curl.potentials[-1:]
+    for noise in used:
+        if noise.fractal != "turbulence":
+            continue
+        for i, p in enumerate(points.tolist()):
+            keep[i] &= all(abs(R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
+                                       R.octave_period(noise.period, noise.lacunarity, o))) > 1e-4
+                           for o in range(noise.octaves))
+    return keep
+
+
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("setting", list(SETTINGS))
 @pytest.mark.parametrize("impl", IMPLS)
@@ -53,11 +67,9 @@ def test_the_field_is_the_curl_of_the_reference_potentials(queue, impl, setting,
         assert got.shape == (dim, len(points))
         # each component is a difference of two gradient components: twice their tolerance
         limit = 2 * accuracy.DERIVATIVE_TOLERANCE[dtype] * np.abs(expected).max()
-        if params.get("fractal") == "turbulence":  # where an octave is near 0, the sign may flip (accuracy.py)
-            keep = np.abs(got - expected).max(axis=0) <= limit
-            assert keep.mean() > 0.97
-        else:
-            assert np.abs(got - expected).max() <= limit
+        keep = clear_of_turbulence_zeros(curl, points)  # where an octave is near 0 the sign may flip (accuracy.py)
+        assert keep.mean() > 0.9
+        assert np.abs(got - expected)[:, keep].max() <= limit
         shape = (4, 5, 6)[3 - dim:]
         grid = curl.grid(shape, origin=0.3, step=0.7)
         assert grid.shape == (dim, *shape)

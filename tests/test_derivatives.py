@@ -8,7 +8,6 @@ raise NotImplementedError (strict: they fail once its kernels land, to be switch
 from __future__ import annotations
 
 import functools
-import math
 
 import numpy as np
 import pyopencl.array as cl_array
