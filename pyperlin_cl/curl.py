@@ -74,6 +74,8 @@ class CurlNoise:
             queue = resolve_queue(device)  # one device for all three
             self._potentials = tuple(Noise(variant, seed=s, device=queue, **parameters)
                                      for s in potential_seeds(seed))
+        for p in self._potentials:
+            p.engine.at_order(1)  # NotImplementedError now, not at the first grid, where the kernels lack derivatives
         self.seed = None if potentials is not None else int(seed)
         self.dtype = self._potentials[0].dtype
         self.queue = self._potentials[0].queue

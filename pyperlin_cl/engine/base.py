@@ -153,7 +153,7 @@ class Engine(abc.ABC):
             return self._base.at_order(derivatives)
         if derivatives not in self.DERIVATIVE_ORDERS:
             raise NotImplementedError(f"impl={self.name!r} does not compute derivatives yet; pass impl='direct' "
-                                      "to the Noise for derivatives=1 or 2")
+                                      "(to Noise or CurlNoise) for derivatives=1 or 2 and curl noise")
         with self._orders_lock:
             engine = self._orders.get(derivatives)
             if engine is None:
