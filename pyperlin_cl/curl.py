@@ -171,7 +171,10 @@ class CurlNoise:
             out[1] = -fields[0][1]
             return
         for i, (plus, plus_axis, minus, minus_axis) in enumerate(CURL_TERMS):
-            out[i] = fields[plus][1 + plus_axis] - fields[minus][1 + minus_axis]
+            if isinstance(out, np.ndarray):  # no temporary on the host
+                np.subtract(fields[plus][1 + plus_axis], fields[minus][1 + minus_axis], out=out[i])
+            else:
+                out[i] = fields[plus][1 + plus_axis] - fields[minus][1 + minus_axis]
 
     def _host_out(self, shape, out) -> np.ndarray:
         if out is None:
