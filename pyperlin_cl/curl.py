@@ -74,6 +74,8 @@ class CurlNoise:
             queue = resolve_queue(device)  # one device for all three
             self._potentials = tuple(Noise(variant, seed=s, device=queue, **parameters)
                                      for s in potential_seeds(seed))
+        for p in self._potentials:
+            p.engine.at_order(1)  # NotImplementedError now, not at the first grid, where the kernels lack derivatives
         self.seed = None if potentials is not None else int(seed)
         self.dtype = self._potentials[0].dtype
         self.queue = self._potentials[0].queue
@@ -169,7 +171,10 @@ class CurlNoise:
             out[1] = -fields[0][1]
             return
         for i, (plus, plus_axis, minus, minus_axis) in enumerate(CURL_TERMS):
-            out[i] = fields[plus][1 + plus_axis] - fields[minus][1 + minus_axis]
+            if isinstance(out, np.ndarray):  # no temporary on the host
+                np.subtract(fields[plus][1 + plus_axis], fields[minus][1 + minus_axis], out=out[i])
+            else:
+                out[i] = fields[plus][1 + plus_axis] - fields[minus][1 + minus_axis]
 
     def _host_out(self, shape, out) -> np.ndarray:
         if out is None:
