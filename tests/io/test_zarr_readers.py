@@ -167,3 +167,12 @@ def test_volumes_for_previews_read_both_layouts_a_slice_at_a_time(tmp_path):
         assert volume.shape == values.shape
         np.testing.assert_array_equal(volume.slice("z", 2), values[2])
         np.testing.assert_array_equal(volume.slice("x", 1), values[:, :, 1])
+
+
+def test_preview_draws_a_slice_of_a_store(tmp_path):
+    from pyperlin_cl.cli import main
+
+    path = tmp_path / "v.zarr"
+    _write(pn.Noise(), path, 3)
+    assert main(["preview", str(path), "--quiet", "--output", str(tmp_path / "v.png")]) == 0
+    assert (tmp_path / "v.png").stat().st_size > 0
