@@ -10,7 +10,12 @@ One module per output, each with keyword arguments that name what they check:
   recipe in the headers (:mod:`.exr_headers`).
 * :mod:`.zarr` -- ``zarr.write(...)`` / ``zarr.to_zarr(...)``: a chunked Zarr v3 store
   through Dask (:mod:`.dask`), chunk tasks handed out a bounded number at a time
-  (:mod:`.task_window`, :mod:`.zarr_chunks`, :mod:`.zarr_store`); needs the ``scale`` extra.
+  (:mod:`.task_window`, :mod:`.zarr_chunks`, :mod:`.zarr_store`), a group that xarray and
+  OME-Zarr readers open (:mod:`.zarr_layout`); needs the ``scale`` extra.
+* :mod:`.atlas` -- ``atlas.write_atlas(path, noise, shape, ..., tiles=)``: the z slices tiled
+  row-major in one EXR image (game engines' flipbook / pseudo-volume textures).
+* :mod:`.vti` -- ``vti.write(path, noise, shape, ...)``: VTK image data for ParaView (the ``vtk``
+  extra).
 * :mod:`.volumes` -- volumes read back (or generated) slice by slice, for previews.
 
 Writers return a :class:`~.summary.Written` and raise ``ValueError``, ``TypeError``,
@@ -19,5 +24,5 @@ Writers return a :class:`~.summary.Written` and raise ``ValueError``, ``TypeErro
 its output's lock, :mod:`.locks`, for the whole run), or :class:`~.errors.IncompleteOutput`
 when a run stops before its output is complete. Every file appears under its final name only
 when complete (:mod:`.atomic`). The submodules are
-imported on demand, so that importing this package loads neither OpenEXR nor Dask.
+imported on demand, so that importing this package loads neither OpenEXR, Dask nor VTK.
 """
