@@ -272,6 +272,10 @@ def write_figures(folder: "str | Path", size: int = 384, device=None, force: boo
     ``tables``: how many gradient tables the gradient claim is measured on (the error bars
     shrink as 1/sqrt(tables); each takes a few seconds on a CPU device).
     """
+    if isinstance(tables, bool) or not isinstance(tables, int):
+        raise TypeError(f"tables must be an int (gradient tables measured), got {type(tables).__name__}")
+    if tables < 1:
+        raise ValueError(f"tables must be at least 1 (gradient tables measured), got {tables}")
     folder = Path(folder)
     paths = {key: folder / name for key, name in FILES.items()}
     for path in paths.values():

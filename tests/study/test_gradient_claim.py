@@ -9,6 +9,7 @@ import pytest
 
 from pyperlin_cl import reference
 from pyperlin_cl.cli import main
+from pyperlin_cl.study.figures import write_figures
 from pyperlin_cl.study.gradient_claim import (CONE_DEGREES, alignment_fractions, cap_fraction, class_directions,
                                               class_probability, corner_table_indices, cube_recipe_density,
                                               direction_counts, edge_table, neighbour_pair_counts,
@@ -249,6 +250,14 @@ def test_measure_table_on_perlins_2d_table(queue):
 
 
 # --- the figures command (its written numbers are checked in test_figures.py, on its folder) ------
+
+@pytest.mark.parametrize("tables, error, message", [(0, ValueError, "at least 1"), (-3, ValueError, "at least 1"),
+                                                    (2.5, TypeError, "an int"), (True, TypeError, "an int")])
+def test_write_figures_names_a_bad_tables_count(tmp_path, tables, error, message):
+    with pytest.raises(error, match=f"tables must be {message}"):
+        write_figures(tmp_path, size=32, tables=tables)
+    assert not list(tmp_path.iterdir())
+
 
 def test_figures_refuses_a_single_table(tmp_path, capsys):
     assert main(["figures", "--output", str(tmp_path / "out"), "--tables", "1"]) == 2
