@@ -72,6 +72,7 @@ def test_bench_tiny_run(tmp_path, capsys):
     (["--shape-1d", "1"], "--shape-1d"),
     (["--points", "0"], "--points"),
     (["--fastnoise2", "/nonexistent/libFastNoise.so"], "--fastnoise2"),
+    (["--compare", "/nonexistent/old.json"], "--compare /nonexistent/old.json: not a readable bench JSON report"),
 ])
 def test_bench_bad_options(argv, message, capsys):
     assert cli_main(["bench", *argv]) == 2
