@@ -71,17 +71,23 @@ def _coefficients(noise: "Noise", dim: int) -> tuple[float, float]:
     return noise.remap.coefficients(bound, noise.fractal == "turbulence")
 
 
-def apply(noise: "Noise", values, dim: int):
+def apply(noise: "Noise", values, dim: int, derivatives: int = 0):
     """Remap ``values`` (a numpy or device array of ``noise``'s dtype, ``dim``-dimensional
-    noise) in place, as ``noise.remap`` says; returns ``values``."""
+    noise) in place, as ``noise.remap`` says; returns ``values``.
+
+    With ``derivatives`` 1 or 2, ``values`` holds components (value first): the value takes the
+    affine map, every derivative the same scale (the derivative of the map), so the components
+    stay the derivatives of the remapped value."""
     scale, offset = _coefficients(noise, dim)
     kind = noise.dtype.type
     if isinstance(values, cl_array.Array):
         values *= kind(scale)
-        values += kind(offset)
+        value = values[0] if derivatives else values
+        value += kind(offset)
     else:
         np.multiply(values, kind(scale), out=values)
-        np.add(values, kind(offset), out=values)
+        value = values[0] if derivatives else values
+        np.add(value, kind(offset), out=value)
     return values
 
 

@@ -39,7 +39,7 @@ class OutputFormat:
     def load(self) -> ModuleType:
         try:
             return importlib.import_module(f"..io.{self.module}", __package__)
-        except ImportError as error:        # the 'scale' extra is missing
+        except ImportError as error:        # the 'scale' or 'vtk' extra is missing
             raise UsageError(str(error)) from None
 
     def keywords(self, args: argparse.Namespace) -> dict:
@@ -55,7 +55,7 @@ class OutputFormat:
 
 
 #: Options that only some formats read (their ``dest``); a format lists those it accepts.
-FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "half", "compression", "channel", "resume",
+FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "atlas", "half", "compression", "channel", "resume",
                   "chunks", "compressor", "scheduler")
 
 _EVERY_FORMAT = {"force": "overwrite", "resume": "resume"}
@@ -68,16 +68,28 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
                                                               "compression", "channel")}}),
     OutputFormat("zarr", lambda path: path.rstrip("/").endswith(".zarr"), "zarr", "write",
                  {**_EVERY_FORMAT, "chunks": "chunks", "compressor": "compressor", "scheduler": "scheduler"}),
+    OutputFormat("vti", lambda path: path.lower().endswith(".vti"), "vti", "write",
+                 {"force": "overwrite", "channel": "channel"}),
 )
 
 
-def output_format(path: str) -> OutputFormat:
-    """The format ``--output path`` asks for."""
+#: ``--atlas`` with an .exr name: the z slices tiled in one image (:mod:`pyperlin_cl.io.atlas`).
+ATLAS_FORMAT = OutputFormat("atlas", lambda path: path.lower().endswith(".exr"), "atlas", "write_atlas",
+                            {"force": "overwrite", "atlas": "tiles", "half": "half", "compression": "compression",
+                             "channel": "channel"})
+
+
+def output_format(path: str, atlas: bool = False) -> OutputFormat:
+    """The format ``--output path`` asks for (``atlas``: ``--atlas`` was given)."""
+    if atlas:
+        if not ATLAS_FORMAT.matches(path):
+            raise UsageError(f"--atlas writes one .exr image, got --output {path}")
+        return ATLAS_FORMAT
     for fmt in OUTPUT_FORMATS:
         if fmt.matches(path):
             return fmt
     raise UsageError(f"--output {path}: expected vol.npy, slices.####.exr (or %04d), vol.exr "
-                     "(one image, or all slices with --multipart), or vol.zarr")
+                     "(one image, all slices with --multipart, or tiled with --atlas), vol.zarr, or vol.vti")
 
 
 def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:
@@ -88,7 +100,7 @@ def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:
 
 
 def command_generate(args: argparse.Namespace) -> int:
-    fmt = output_format(str(args.output))
+    fmt = output_format(str(args.output), atlas=getattr(args, "atlas", None) is not None)
     _check_format_options(fmt, args)
     shape, origin, step = grid_from_args(args)
     options = fmt.keywords(args)
