@@ -33,7 +33,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 #: The wall time of ``bench --quick``, measured on the machine of docs/benchmarks.md (2 threads of
 #: a Xeon, PoCL, compiler caches warm); the one place the figure is stated for --help.
-QUICK_RUNTIME = "about 30 s on a 2-thread CPU with PoCL (its compiler caches warm; a first run also compiles every kernel)"
+QUICK_RUNTIME = ("about 30 s on a 2-thread CPU with PoCL (a first run, compiling every kernel, takes "
+                 "about a tenth longer)")
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
