@@ -150,7 +150,7 @@ class Noise:
         if self.tables.source == "user":
             params["perm"] = list(self.tables.perm)
             params["gradient_tables"] = {1: list(self.tables.g1), 2: [list(g) for g in self.tables.g2],
-                                         3: [list(g) for g in self.tables.g3]}
+                                         3: [list(g) for g in self.tables.g3], 4: [list(g) for g in self.tables.g4]}
         return params
 
     @classmethod

@@ -6,7 +6,8 @@ not to be fast: one scalar function per step of the published algorithms (Perlin
 
 Conventions shared with the kernels:
 
-* A point has 1, 2 or 3 coordinates ``(x[, y[, z]])`` in lattice units.
+* A point has 1 to 4 coordinates ``(x[, y[, z[, w]]])`` in lattice units; the 4D hash and
+  gradients are in :mod:`pyperlin_cl.reference_4d`.
 * The corner ``(X, Y, Z)`` of a cell is hashed through the permutation ``P`` with every index
   taken modulo 256 (the doubled tables of the originals do exactly this).
 * ``random`` gradients: 1D ``G1[P[X]]``, 2D ``G2[P[P[X]+Y]]``, 3D ``G3[P[P[X]+Y]+Z]`` (noise.c).
@@ -25,7 +26,8 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from .tables import EDGE_GRADIENTS, TABLE_SIZE, Tables
+from .reference_4d import corner_value_4d
+from .tables import EDGE_GRADIENTS, EDGE_GRADIENTS_4D, TABLE_SIZE, Tables
 from .variants import Variant
 
 # --- step 1: the fade curves --------------------------------------------------------------
@@ -120,9 +122,10 @@ def _periods(period, dim: int) -> list[int | None]:
 
 
 def noise(point: Sequence[float], variant: Variant, tables: Tables, period=None) -> float:
-    """Perlin noise at ``point`` (1 to 3 coordinates): gradients at the cell corners, blended.
+    """Perlin noise at ``point`` (1 to 4 coordinates): gradients at the cell corners, blended.
 
-    The blend interpolates along x first, then y, then z, as noise.c and ImprovedNoise.java do.
+    The blend interpolates along x first, then y, then z (then w), as noise.c,
+    ImprovedNoise.java and ImprovedNoise4D do.
     """
     dim = len(point)
     periods = _periods(period, dim)
@@ -134,8 +137,11 @@ def noise(point: Sequence[float], variant: Variant, tables: Tables, period=None)
     for bits in range(1 << dim):
         offsets = [(bits >> a) & 1 for a in range(dim)]
         corner = [wrap(cells[a] + offsets[a], periods[a]) for a in range(dim)]
-        gradient = corner_gradient(variant, tables, corner)
-        values.append(dot(gradient, [fractions[a] - offsets[a] for a in range(dim)]))
+        offset = [fractions[a] - offsets[a] for a in range(dim)]
+        if dim == 4:
+            values.append(corner_value_4d(variant.gradients, tables, corner, offset))
+        else:
+            values.append(dot(corner_gradient(variant, tables, corner), offset))
 
     # Collapse one axis at a time: x pairs first, then y, then z.
     for axis in range(dim):
@@ -218,7 +224,8 @@ def bound(variant: Variant, tables: Tables, dim: int) -> float:
     (see :func:`fade_blend_peak`). Fractal sums are normalised, so the bound holds for them too.
     """
     if variant.gradients == "edges":
-        longest = max(math.sqrt(sum(c * c for c in g[:dim])) for g in EDGE_GRADIENTS)
+        edges = EDGE_GRADIENTS_4D if dim == 4 else EDGE_GRADIENTS
+        longest = max(math.sqrt(sum(c * c for c in g[:dim])) for g in edges)
     else:
         table = tables.gradient_table(dim)
         longest = max(abs(g) if dim == 1 else math.sqrt(sum(c * c for c in g)) for g in table)

@@ -8,6 +8,9 @@ Three sources, one result type (:class:`Tables`):
 * ``Tables.from_seed(seed)`` -- a permutation and ``noise.c``-style gradient tables drawn from
   SplitMix64 seeded with ``seed`` (documented below; stable across machines and versions).
 
+Each source draws its 4D gradient table last (:func:`draw_4d`), so the 1D, 2D and 3D tables
+and the permutation of every source are unchanged by it.
+
 Tables hold plain Python values (ints, floats) so the pure-Python reference can use them as
 they are; :meth:`Tables.device_arrays` gives the doubled numpy arrays the kernels read.
 """
@@ -53,6 +56,20 @@ EDGE_GRADIENTS: tuple[tuple[int, int, int], ...] = (
     (0, 1, 1), (0, -1, 1), (0, 1, -1), (0, -1, -1),
     (1, 1, 0), (0, -1, 1), (-1, 1, 0), (0, -1, -1),
 )
+
+
+def _edge_4d(h: int) -> tuple[int, int, int, int]:
+    """Edge ``h`` of the 4D hypercube: ``h >> 3`` picks the zero component (0: w, 1: z, 2: y,
+    3: x) and bits 2, 1, 0 the signs of the other three, taken in the order (a, b, c) of
+    Perlin's ImprovedNoise4D ``grad`` (a set bit: +1): (x, y, z), (w, x, y), (z, w, x), (y, z, w)."""
+    sa, sb, sc = (1 if h & 4 else -1), (1 if h & 2 else -1), (1 if h & 1 else -1)
+    return ((sa, sb, sc, 0), (sb, sc, 0, sa), (sc, 0, sa, sb), (0, sa, sb, sc))[h >> 3]
+
+
+#: The 32 edges of the 4D hypercube (one zero component, +-1 in the others), in the order
+#: ``hash & 31`` selects them (ImprovedNoise4D as intended; its posted ``grad`` gives group 0
+#: the vectors of group 3, so none has a zero w: see :mod:`pyperlin_cl.reference_4d`).
+EDGE_GRADIENTS_4D: tuple[tuple[int, int, int, int], ...] = tuple(_edge_4d(h) for h in range(32))
 
 
 class GlibcRandom:
@@ -131,12 +148,31 @@ def _noise_c_draw(draw) -> float:
     return (draw() % 512 - 256) / 256
 
 
+def draw_4d(draw) -> tuple[tuple[float, float, float, float], ...]:
+    """256 unit 4-vectors by noise.c's recipe: four draws ``(draw % 512 - 256) / 256`` per
+    vector, normalised like normalize3 (length in double, rounded to float, components divided
+    in float). An all-zero vector is drawn again. A source draws these after all its other
+    tables, from the same generator, so its 1D to 3D tables keep every bit."""
+    table = []
+    for _ in range(TABLE_SIZE):
+        while True:
+            vector = [_noise_c_draw(draw) for _ in range(4)]
+            if any(vector):
+                break
+        table.append(_normalised_float32(vector))
+    return tuple(table)
+
+
 @dataclass(frozen=True)
 class Tables:
-    """A permutation of 0..255 and gradient tables for 1D (256 scalars), 2D (256x2), 3D (256x3).
+    """A permutation of 0..255 and gradient tables for 1D (256 scalars), 2D (256x2), 3D (256x3)
+    and 4D (256x4).
 
     ``gradients`` are only read by the ``random`` gradient set; ``edges`` uses the fixed 16
-    cube-edge vectors selected through the permutation.
+    cube-edge vectors (32 hypercube edges in 4D) selected through the permutation.
+
+    The 4D table is drawn after everything else of a source (:func:`draw_4d`), so the 1D to
+    3D tables and the permutation are those the source gave before 4D existed.
     """
 
     perm: tuple[int, ...]
@@ -144,6 +180,7 @@ class Tables:
     g2: tuple[tuple[float, float], ...]
     g3: tuple[tuple[float, float, float], ...]
     source: str
+    g4: tuple[tuple[float, float, float, float], ...] = ()
 
     @classmethod
     def noise_c(cls) -> "Tables":
@@ -156,7 +193,8 @@ class Tables:
 
         Draw order per index i = 0..255: one value for g1, two for g2, three for g3, each
         ``(draw % 512 - 256) / 256``; a 2D/3D vector that comes out all zero is drawn again.
-        Then for i = 255..1, j = below(i + 1) and p[i], p[j] are swapped.
+        Then for i = 255..1, j = below(i + 1) and p[i], p[j] are swapped. Last, the 4D table
+        (:func:`draw_4d`) from the same generator.
         """
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
             raise TypeError(f"seed must be an int in [0, 2**64), got {type(seed).__name__}")
@@ -181,13 +219,13 @@ class Tables:
         for i in range(TABLE_SIZE - 1, 0, -1):  # noise.c: while (--i) { swap p[i], p[random() % B] }
             j = shuffle(rnd, i)
             perm[i], perm[j] = perm[j], perm[i]
-        return cls(tuple(perm), tuple(g1), tuple(g2), tuple(g3), source)
+        return cls(tuple(perm), tuple(g1), tuple(g2), tuple(g3), source, draw_4d(rnd))
 
     @classmethod
     def improved(cls) -> "Tables":
         """Perlin's 2002 permutation; gradient tables are those of noise.c (unused by ``edges``)."""
         base = cls.noise_c()
-        return cls(PERLIN_PERMUTATION, base.g1, base.g2, base.g3, "ImprovedNoise.java")
+        return cls(PERLIN_PERMUTATION, base.g1, base.g2, base.g3, "ImprovedNoise.java", base.g4)
 
     @classmethod
     def from_arrays(cls, perm, gradients: Mapping[int, object] | None = None,
@@ -204,10 +242,10 @@ class Tables:
         if sorted(perm_array.tolist()) != list(range(TABLE_SIZE)):
             raise ValueError("perm must be a permutation of 0..255 (each value exactly once)")
         base = fallback or cls.noise_c()
-        tables = {1: base.g1, 2: base.g2, 3: base.g3}
+        tables = {1: base.g1, 2: base.g2, 3: base.g3, 4: base.g4}
         for dim, table in (gradients or {}).items():
-            if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or dim not in (1, 2, 3):
-                raise ValueError(f"gradients keys must be dimensions 1, 2 or 3, got {dim!r}")
+            if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or dim not in (1, 2, 3, 4):
+                raise ValueError(f"gradients keys must be dimensions 1, 2, 3 or 4, got {dim!r}")
             expected = (TABLE_SIZE,) if dim == 1 else (TABLE_SIZE, dim)
             array = np.asarray(table)
             if array.shape != expected:
@@ -222,11 +260,11 @@ class Tables:
             array = array.astype(np.float64)
             dim = int(dim)
             tables[dim] = tuple(array.tolist()) if dim == 1 else tuple(tuple(row) for row in array.tolist())
-        return cls(tuple(int(v) for v in perm_array), tables[1], tables[2], tables[3], "user")
+        return cls(tuple(int(v) for v in perm_array), tables[1], tables[2], tables[3], "user", tables[4])
 
     def gradient_table(self, dim: int):
-        """The random-gradient table of dimension ``dim`` (1D scalars or 2D/3D tuples)."""
-        return {1: self.g1, 2: self.g2, 3: self.g3}[dim]
+        """The random-gradient table of dimension ``dim`` (1D scalars or 2D to 4D tuples)."""
+        return {1: self.g1, 2: self.g2, 3: self.g3, 4: self.g4}[dim]
 
     def device_arrays(self, dim: int, dtype) -> tuple[np.ndarray, np.ndarray]:
         """Doubled tables for the kernels: perm as uint8[512], gradients as dtype[512 * dim]."""

@@ -89,7 +89,8 @@ def test_user_tables_round_trip():
     (np.arange(256.0), None, "integers"),
     (list(range(256)), {3: np.zeros((256, 2))}, r"gradients\[3\] must have shape"),
     (list(range(256)), {2: np.full((256, 2), np.nan)}, "finite"),
-    (list(range(256)), {4: np.zeros((256, 4))}, "dimensions 1, 2 or 3"),
+    (list(range(256)), {5: np.zeros((256, 5))}, "dimensions 1, 2, 3 or 4"),
+    (list(range(256)), {4: np.zeros((256, 3))}, r"gradients\[4\] must have shape"),
 ])
 def test_bad_user_tables(perm, gradients, match):
     with pytest.raises((ValueError, TypeError), match=match):
