@@ -26,7 +26,9 @@
  *
  * Files: common.cl (shared arithmetic and hashing), direct.cl, runs.cl (with runs_rows.cl
  * and runs_planes.cl), points.cl (point sets, both implementations), split.cl and
- * points_split.cl (coordinates split in the kernel, float64 devices).
+ * points_split.cl (coordinates split in the kernel, float64 devices). 4D: noise4.cl (one
+ * sample's arithmetic), direct4.cl, runs4.cl (with runs4_planes.cl) and points4.cl
+ * (grid4, grid4_runs, points4, points4_split_*; pyperlin_cl/reference_4d.py).
  */
 
 #include "common.cl"
@@ -40,3 +42,9 @@
 #include "split.cl"
 #include "points_split.cl"
 #endif
+#if GRID_RUNS
+#include "runs4.cl"
+#else
+#include "direct4.cl"
+#endif
+#include "points4.cl"

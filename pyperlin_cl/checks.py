@@ -104,31 +104,32 @@ def choice(name: str, value, options: Sequence[str]) -> str:
 
 
 def period(value) -> tuple[int, ...] | None:
-    """None, one positive int for every axis, or one per axis in x, y, z order (1 to 3 values)."""
+    """None, one positive int for every axis, or one per axis in x, y, z, w order (1 to 4 values;
+    axes beyond those given are not periodic)."""
     if value is None:
         return None
     value = _scalar(value)
     if is_int(value):
         p = positive_int("period", value, MAX_PERIOD)
-        return (p, p, p)
+        return (p, p, p, p)
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
-        raise TypeError(f"period must be a positive integer or a sequence of 1 to 3 of them, got {value!r}")
+        raise TypeError(f"period must be a positive integer or a sequence of 1 to 4 of them, got {value!r}")
     values = list(value)
-    if not 1 <= len(values) <= 3:
-        raise ValueError(f"period must have 1 to 3 values (x, y, z), got {len(values)}")
+    if not 1 <= len(values) <= 4:
+        raise ValueError(f"period must have 1 to 4 values (x, y, z, w), got {len(values)}")
     return tuple(positive_int(f"period[{i}]", v, MAX_PERIOD) for i, v in enumerate(values))
 
 
 def shape(value) -> tuple[int, ...]:
-    """A grid shape ([nz,] [ny,] nx) of 1 to 3 non-negative ints, at most :data:`MAX_SAMPLES` samples in all."""
+    """A grid shape ([[nw,] nz,] [ny,] nx) of 1 to 4 non-negative ints, at most :data:`MAX_SAMPLES` samples in all."""
     value = _scalar(value)
     if is_int(value):
         value = (value,)
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
-        raise TypeError(f"shape must be an int or a tuple of 1 to 3 ints ([nz,] [ny,] nx), got {value!r}")
+        raise TypeError(f"shape must be an int or a tuple of 1 to 4 ints ([[nw,] nz,] [ny,] nx), got {value!r}")
     values = list(value)
-    if not 1 <= len(values) <= 3:
-        raise ValueError(f"shape must have 1 to 3 entries ([nz,] [ny,] nx), got {len(values)}")
+    if not 1 <= len(values) <= 4:
+        raise ValueError(f"shape must have 1 to 4 entries ([[nw,] nz,] [ny,] nx), got {len(values)}")
     for i, n in enumerate(values):
         if not is_int(n):
             raise TypeError(f"shape[{i}] must be an int, got {n!r} ({type(n).__name__})")
@@ -164,15 +165,15 @@ def region(value, grid_shape: tuple[int, ...]) -> tuple[slice, ...]:
 
 
 def per_axis(name: str, value, dim: int) -> tuple[float, ...]:
-    """A scalar (same on every axis) or ``dim`` finite reals in x, y, z order."""
+    """A scalar (same on every axis) or ``dim`` finite reals in x, y, z[, w] order."""
     value = _scalar(value)
     if _is_real(value):
         return (finite_real(name, value),) * dim
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
-        raise TypeError(f"{name} must be a number or a sequence of {dim} numbers (x, y, z order), got {value!r}")
+        raise TypeError(f"{name} must be a number or a sequence of {dim} numbers (x, y, z, w order), got {value!r}")
     values = list(value)
     if len(values) != dim:
-        raise ValueError(f"{name} must have {dim} values (x, y, z order) for a {dim}D grid, got {len(values)}")
+        raise ValueError(f"{name} must have {dim} values (x, y, z, w order) for a {dim}D grid, got {len(values)}")
     return tuple(finite_real(f"{name}[{i}]", v) for i, v in enumerate(values))
 
 

@@ -29,7 +29,7 @@ from ..tables import TABLE_SIZE, Tables
 from ..variants import Variant
 from .device import POCL_PLATFORM, supports_fp64
 from .lattice import axis_tables
-from .points import POINT_TABLES, POINTS, SPLIT_POINTS, PointSets
+from .points import POINT_TABLES, POINTS, POINTS4, SPLIT_POINTS, PointSets
 from .program import BuildOptions, get_program
 from .signature import KernelSignature, buffer, buffers, scalars
 
@@ -39,7 +39,7 @@ GRID1_SPLIT = KernelSignature("grid1_split", (
     *buffers("frequency", "modulus"), *POINT_TABLES, buffer("weights")))
 
 #: Grid kernels' size arguments, x first.
-SIZE_NAMES = ("nx", "ny", "nz")
+SIZE_NAMES = ("nx", "ny", "nz", "nw")
 
 
 @dataclass(frozen=True)
@@ -138,7 +138,7 @@ class Engine(abc.ABC):
     def kernels(cls, fp64: bool) -> tuple[KernelSignature, ...]:
         """Every kernel of this engine's program (``grid1_split`` and the point-set kernels that
         split their points only on float64 devices)."""
-        return (*cls.GRID_KERNELS, POINTS) + ((GRID1_SPLIT, *SPLIT_POINTS) if fp64 else ())
+        return (*cls.GRID_KERNELS, POINTS, POINTS4) + ((GRID1_SPLIT, *SPLIT_POINTS) if fp64 else ())
 
     def launch(self, name: str, global_size, local_size=None, /, **args) -> cl.Event:
         """Enqueue kernel ``name`` with its arguments by name; open :meth:`record_events` blocks get the event."""
@@ -182,7 +182,7 @@ class Engine(abc.ABC):
     def axis_buffers(self, tables: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, cl.Buffer]:
         """``cell_x``, ``frac_x``, ... uploaded (the grid kernels' axis arguments)."""
         args = {}
-        for axis, (cells, fractions) in zip("xyz", tables):
+        for axis, (cells, fractions) in zip("xyzw", tables):
             args[f"cell_{axis}"] = self.upload(cells)
             args[f"frac_{axis}"] = self.upload(fractions)
         return args

@@ -16,7 +16,7 @@ from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
 
 
 def grid_signature(dim: int) -> KernelSignature:
-    """``grid{dim}(out, nx[, ny[, nz]], cell_x, frac_x, ..., perm, grad, weights)``."""
+    """``grid{dim}(out, nx[, ny[, nz[, nw]]], cell_x, frac_x, ..., perm, grad, weights)``."""
     return KernelSignature(f"grid{dim}", (buffer("out"), *scalars(np.int32, *SIZE_NAMES[:dim]), *axis_tables(dim),
                                           *buffers("perm", "grad", "weights")))
 
@@ -25,7 +25,7 @@ class DirectEngine(Engine):
     """One work-item per sample (the default on GPUs)."""
 
     name = "direct"
-    GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3))
+    GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3, 4))
 
     def macros(self) -> tuple[tuple[str, int], ...]:
         return (("GRID_RUNS", 0),)
@@ -38,6 +38,8 @@ class DirectEngine(Engine):
         dim = len(region.shape)
         sizes = region.shape[::-1]
         perm, grad, _ = self.tables_for(dim)
-        return self.launch(f"grid{dim}", sizes, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
+        # 4D: OpenCL has three launch dimensions; z and w share the third (grid4 splits it)
+        global_size = sizes if dim < 4 else (sizes[0], sizes[1], sizes[2] * sizes[3])
+        return self.launch(f"grid{dim}", global_size, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
                            **self.axis_buffers(self.axis_tables(region, origin, step)),
                            perm=perm, grad=grad, weights=self.weights)

@@ -36,6 +36,10 @@ POINTS = KernelSignature("points", (
     buffer("out"), scalar("n", np.int64), scalar("dim", np.int32), *buffers("cells", "fracs"),
     *POINT_TABLES, buffer("weights")))
 
+#: 4D point sets split on the host (the dimension is the kernel's own).
+POINTS4 = KernelSignature("points4", (
+    buffer("out"), scalar("n", np.int64), *buffers("cells", "fracs"), *POINT_TABLES, buffer("weights")))
+
 #: The input dtypes the split kernels read, by kernel suffix.
 SPLIT_INPUTS = {np.dtype(np.float32): "f32", np.dtype(np.float64): "f64"}
 
@@ -50,7 +54,7 @@ def split_signature(dim: int, suffix: str) -> KernelSignature:
 
 
 #: Only in programs for devices with float64.
-SPLIT_POINTS = tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3))
+SPLIT_POINTS = tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3, 4))
 
 
 def check_points(points):
@@ -69,9 +73,9 @@ def check_points(points):
             raise TypeError(f"points must hold real numbers, got dtype {array.dtype}")
         if array.dtype not in SPLIT_INPUTS:
             array = array.astype(np.float64)
-    if array.ndim != 2 or not 1 <= array.shape[1] <= 3:
-        raise ValueError(f"points must have shape (N, d) with d in 1..3 (one row per point, "
-                         f"columns x[, y[, z]]), got shape {array.shape}")
+    if array.ndim != 2 or not 1 <= array.shape[1] <= 4:
+        raise ValueError(f"points must have shape (N, d) with d in 1..4 (one row per point, "
+                         f"columns x[, y[, z[, w]]]), got shape {array.shape}")
     return array
 
 
@@ -236,8 +240,10 @@ class PointSets:
                                                          n * self.dtype.itemsize)
         cells, fractions = point_tables(points, engine.octaves, engine.spec.lacunarity, engine.spec.axis_periods(dim),
                                         self.dtype)
-        engine.launch("points", (n,), out=result, n=n, dim=dim, cells=engine.upload(engine.point_cells(cells, dim)),
-                      fracs=engine.upload(fractions), perm=perm, grad=grad, cube=cube, weights=engine.weights)
+        kernel = {"name": "points4"} if dim == 4 else {"name": "points", "dim": dim}
+        engine.launch(kernel.pop("name"), (n,), out=result, n=n, **kernel,
+                      cells=engine.upload(engine.point_cells(cells, dim)), fracs=engine.upload(fractions),
+                      perm=perm, grad=grad, cube=cube, weights=engine.weights)
         if out_first:
             cl.enqueue_copy(engine.queue, target, result, dst_offset=out_first * self.dtype.itemsize,
                             byte_count=n * self.dtype.itemsize)

@@ -17,11 +17,12 @@ from .base import SIZE_NAMES, Engine, NoiseSpec
 from .runs_tables import (RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
                           folded_gradients, hashed_cells, launch_sizes, local_group, long_run_octaves, paired_perm,
                           segments)
+from .runs_tables_4d import folded_gradients_4d
 from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
 
 
 def grid_signature(dim: int) -> KernelSignature:
-    """``grid{dim}_runs(out, nx[, ny[, nz]], nchunks, coherent, long_runs, chunk_first, seg_start,
+    """``grid{dim}_runs(out, nx[, ny[, nz[, nw]]], nchunks, coherent, long_runs, chunk_first, seg_start,
     seg_of, cell_x, frac_x, ..., perm, grad[, cube], weights)`` (``cube`` in 3D only)."""
     cube = (buffer("cube"),) if dim == 3 else ()
     return KernelSignature(f"grid{dim}_runs", (
@@ -34,7 +35,7 @@ class RunsEngine(Engine):
     """One work-item per ``RUN_CHUNK`` samples of a row (the default on CPUs)."""
 
     name = "runs"
-    GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3))
+    GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3, 4))
     READS_OUTPUT = True
 
     def __init__(self, spec: NoiseSpec, queue: cl.CommandQueue, max_tile_bytes: int) -> None:
@@ -54,6 +55,8 @@ class RunsEngine(Engine):
         corner codes of every plane (a placeholder elsewhere)."""
         gradients = self.spec.variant.gradients
         perm, grad = self.spec.tables.device_arrays(dim, self.dtype)
+        if dim == 4:  # 4D (kernels/runs4_planes.cl): no cube table
+            return paired_perm(perm), folded_gradients_4d(perm, gradients, grad, self.dtype), np.zeros(1, np.int32)
         cube = cube_codes(perm, gradients) if dim == 3 else np.zeros(1, dtype=np.int32)
         return paired_perm(perm), folded_gradients(perm, gradients, dim, grad, self.dtype), cube
 
@@ -78,7 +81,8 @@ class RunsEngine(Engine):
         perm, grad, cube = self.tables_for(dim)
         cube_arg = {"cube": cube} if dim == 3 else {}
         # groups of whole chunks and rows; the kernels skip the work-items past the grid
-        global_size, local_size = launch_sizes((nchunks, *sizes[1:]), self.local_group or RUN_GROUP)
+        rows = sizes[1:] if dim < 4 else (sizes[1], sizes[2] * sizes[3])  # 4D: z and w share a launch axis
+        global_size, local_size = launch_sizes((nchunks, *rows), self.local_group or RUN_GROUP)
         return self.launch(f"grid{dim}_runs", global_size, local_size, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
                            nchunks=nchunks, coherent=coherent_octaves(step[0], lacunarity, self.octaves),
                            long_runs=long_run_octaves(step[0], lacunarity, self.octaves),

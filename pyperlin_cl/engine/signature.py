@@ -47,8 +47,8 @@ def scalars(dtype, *names: str) -> tuple[Arg, ...]:
 
 
 def axis_tables(dim: int) -> tuple[Arg, ...]:
-    """The per-axis lattice tables of a grid kernel: ``cell_x, frac_x[, cell_y, frac_y[, ...]]``."""
-    return buffers(*(f"{kind}_{axis}" for axis in "xyz"[:dim] for kind in ("cell", "frac")))
+    """The per-axis lattice tables of a grid kernel: ``cell_x, frac_x[, cell_y, frac_y[, ...]]`` (axes x, y, z, w)."""
+    return buffers(*(f"{kind}_{axis}" for axis in "xyzw"[:dim] for kind in ("cell", "frac")))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,31 @@
+/*
+ * 4D grids, one work-item per sample (-D GRID_RUNS=0). The launch is 3D: (x, y, z and w
+ * together as k = l * nz + z), OpenCL having no fourth dimension. Lattice tables per axis
+ * as in direct.cl.
+ */
+
+#ifndef PYPERLIN_DIRECT4_CL
+#define PYPERLIN_DIRECT4_CL
+
+#include "noise4.cl"
+
+__kernel void grid4(__global real *out, const int nx, const int ny, const int nz, const int nw,
+                    __global const int *cell_x, __global const real *frac_x,
+                    __global const int *cell_y, __global const real *frac_y,
+                    __global const int *cell_z, __global const real *frac_z,
+                    __global const int *cell_w, __global const real *frac_w,
+                    __global const uchar *perm, __global const real *grad, __global const real *weights)
+{
+    const int i = get_global_id(0), j = get_global_id(1), kl = get_global_id(2);
+    const int k = kl % nz, l = kl / nz;
+    real acc = (real)0;
+#pragma unroll
+    for (int o = 0; o < OCTAVES; ++o)
+        acc += weights[o] * octave_value(noise4(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+                                                cell_z[(long)o * nz + k], cell_w[(long)o * nw + l],
+                                                frac_x[(long)o * nx + i], frac_y[(long)o * ny + j],
+                                                frac_z[(long)o * nz + k], frac_w[(long)o * nw + l], perm, grad));
+    out[(((long)l * nz + k) * ny + j) * nx + i] = acc;
+}
+
+#endif /* PYPERLIN_DIRECT4_CL */
