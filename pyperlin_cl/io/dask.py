@@ -43,7 +43,7 @@ if TYPE_CHECKING:                   # io builds on noise; noise reaches io only 
     from ..noise import Noise
 
 #: Chunk shape used when none is given (clipped to the volume): 8 MiB of float32 in 3D.
-DEFAULT_CHUNKS = {1: (2**21,), 2: (1024, 1024), 3: (128, 128, 128)}
+DEFAULT_CHUNKS = {1: (2**21,), 2: (1024, 1024), 3: (128, 128, 128), 4: (8, 64, 64, 64)}
 #: Local Dask scheduler names; any other string is taken as a distributed scheduler address.
 LOCAL_SCHEDULERS = ("threads", "threading", "sync", "synchronous", "single-threaded", "processes",
                     "multiprocessing")

@@ -42,7 +42,7 @@ COMPRESSORS = ("blosc", "zstd", "gzip", "none")
 DEFAULT_COMPRESSOR = "blosc"
 #: Largest chunk (bytes): every chunk is held in memory whole, and compressed as one buffer.
 MAX_CHUNK_BYTES = 2**30
-AXIS_NAMES = ("z", "y", "x")
+AXIS_NAMES = ("w", "z", "y", "x")
 
 
 def chunk_shape(chunks, shape: tuple[int, ...], dtype="float32") -> tuple[int, ...]:
