@@ -47,7 +47,7 @@ NOISE_CASES = [
     ("gain", "type", "0.5"), ("gain", "type", None), ("gain", "shape", [0.5]), ("gain", "huge", 1e200),
     ("fractal", "value", "brownian"), ("fractal", "value", "FBM"), ("fractal", "type", 1), ("fractal", "type", None),
     ("period", "zero", 0), ("period", "negative", -1), ("period", "negative", [4, -3]), ("period", "dtype", 2.5),
-    ("period", "type", "4"), ("period", "shape", [1, 2, 3, 4]), ("period", "shape", []),
+    ("period", "type", "4"), ("period", "shape", [1, 2, 3, 4, 5]), ("period", "shape", []),
     ("period", "nan/inf", NAN), ("period", "nan/inf", INF), ("period", "zero", [0, 1, 1]),
     ("period", "huge", 2**70), ("period", "huge", [8, 2**31]), ("period", "type", True),
     ("period", "shape", np.array([[1, 2]])), ("period", "dtype", [1.5]),
@@ -63,7 +63,7 @@ NOISE_CASES = [
 ]
 
 POINTS_CASES = [
-    ("type", 5), ("type", "a"), ("type", None), ("shape", np.zeros(5)), ("shape", np.zeros((3, 4))),
+    ("type", 5), ("type", "a"), ("type", None), ("shape", np.zeros(5)), ("shape", np.zeros((3, 5))),
     ("shape", np.zeros((3, 0))), ("shape", np.zeros((1, 2, 3))), ("shape", [[1, 2], [3]]),
     ("nan/inf", np.full((2, 2), NAN)), ("nan/inf", [[0.0, INF]]), ("dtype", np.zeros((2, 2), complex)),
     ("dtype", np.array([["a", "b"]])), ("dtype", np.zeros((2, 2), bool)), ("huge", [[1e308, 0.0]]),
@@ -71,7 +71,7 @@ POINTS_CASES = [
 
 GRID_CASES = [
     ("shape", "negative", -1), ("shape", "negative", (2, -3)), ("shape", "dtype", 2.5), ("shape", "type", "5"),
-    ("shape", "shape", (1, 2, 3, 4)), ("shape", "shape", ()), ("shape", "nan/inf", (2, NAN)),
+    ("shape", "shape", (1, 2, 3, 4, 5)), ("shape", "shape", ()), ("shape", "nan/inf", (2, NAN)),
     ("shape", "type", True), ("shape", "type", None), ("shape", "dtype", (2.0, 3)),
     ("shape", "huge", 10**20), ("shape", "huge", (2, 2**63 - 1)), ("shape", "huge", (2**30, 2**30, 2**30)),
     ("shape", "shape", np.zeros((2, 2), int)), ("shape", "dtype", np.array(2.5)),
@@ -143,7 +143,7 @@ def test_zero_dimensional_arrays_are_the_scalars_they_hold(queue):
     np.testing.assert_array_equal(noise.grid(np.array(5), origin=np.array(0.5), step=np.array(0.25)),
                                   noise.grid(5, origin=0.5, step=0.25))
     periodic = pn.Noise(period=np.array(4), device=queue)
-    assert periodic.period == (4, 4, 4)
+    assert periodic.period == (4, 4, 4, 4)
 
 
 def test_out_with_on_device_names_both(queue):
