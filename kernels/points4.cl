@@ -23,7 +23,7 @@ INLINE real point4(int cx, int cy, int cz, int cw, real x, real y, real z, real 
                    __global const PERM_T *perm, __global const GRAD_T *grad)
 {
 #if GRID_RUNS
-    const cell_t k = cell_constants4(row4(cy, y, cz, z, cw, w), cx, perm, grad);
+    const cell_t k = cell_constants4(row4(cy, y, cz, z, cw, w), 0, cx, perm, grad);
     return along_x(x, k.A1, k.A0, k.D1, k.D0);
 #else
     return noise4(cx, cy, cz, cw, x, y, z, w, perm, grad);

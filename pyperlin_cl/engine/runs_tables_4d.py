@@ -4,7 +4,8 @@ The 4D runs kernels read one entry per lattice corner, indexed by the partial ha
 ``P[P[P[X]+Y]+Z]+W`` (0..511, the doubled range), the last lookup folded in:
 
 * ``edges``: the code ``gx | gy << 2 | gz << 4 | gw << 6`` (2-bit two's complement fields) of
-  edge ``P[idx] & 31`` of :data:`pyperlin_cl.tables.EDGE_GRADIENTS_4D` (int32);
+  edge ``P[idx] & 31`` of :data:`pyperlin_cl.tables.EDGE_GRADIENTS_4D`, with the next entry's
+  code in bits 8..15 (int32);
 * ``random``: ``G4[idx]``, the table's own values in ``dtype``.
 """
 
@@ -23,7 +24,9 @@ def edge_codes_4d(perm: np.ndarray) -> np.ndarray:
 
 
 def folded_gradients_4d(perm: np.ndarray, gradients: str, table: np.ndarray, dtype) -> np.ndarray:
-    """The 4D runs kernels' ``grad``: codes for ``edges``, the doubled table (512 x 4) for ``random``."""
+    """The 4D runs kernels' ``grad``: for ``edges`` the codes paired as ``code[i] | code[i + 1] << 8``
+    (the w0 and w1 corners of paired rows in one load), the doubled table (512 x 4) for ``random``."""
     if gradients == "edges":
-        return edge_codes_4d(perm)
+        codes = edge_codes_4d(perm)
+        return (codes | (np.roll(codes, -1) << 8)).astype(np.int32)
     return np.asarray(table, dtype=np.float64).reshape(2 * 256, 4).astype(dtype).ravel()
