@@ -40,10 +40,10 @@ def noise_from_args(args: argparse.Namespace) -> Noise:
 
 def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, object]:
     """(shape, origin, step) from ``--shape``, ``--origin`` and ``--step``; origin and step in
-    x, y, z order, one value or one per axis, as :meth:`Noise.check_grid` takes them."""
+    x, y, z, w order, one value or one per axis, as :meth:`Noise.check_grid` takes them."""
     shape = tuple(args.shape)
     if any(n < 1 for n in shape):
-        raise UsageError(f"--shape takes 1 to 3 positive sizes (NZ NY NX, NY NX or NX), got "
+        raise UsageError(f"--shape takes 1 to 4 positive sizes (NW NZ NY NX, NZ NY NX, NY NX or NX), got "
                          f"{' '.join(map(str, shape))}")
     if any(s == 0 for s in args.step):
         raise UsageError(f"--step takes non-zero numbers (a zero step repeats one sample), got "

@@ -55,7 +55,7 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--fractal", choices=FRACTALS, default="fbm",
                        help="sum of values (fbm, default) or of absolute values")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
-                       help="repeat every P cells: one value for all axes, or x y [z]")
+                       help="repeat every P cells: one value for all axes, or x y [z [w]]")
     group.add_argument("--dtype", choices=tuple(checks.DTYPES), default="float32",
                        help="sample type (default: float32)")
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
@@ -65,11 +65,11 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
 def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
     group = parser.add_argument_group("grid")
     group.add_argument("--shape", type=int, nargs="+", required=required, metavar="N",
-                       help="samples per axis, slowest first: NZ NY NX, NY NX or NX")
+                       help="samples per axis, slowest first: NW NZ NY NX (4D: w is time), NZ NY NX, NY NX or NX")
     group.add_argument("--origin", type=fraction, nargs="+", default=[0.0], metavar="X",
-                       help="coordinate of sample 0 in lattice cells: one value, or x y [z] (default: 0)")
+                       help="coordinate of sample 0 in lattice cells: one value, or x y [z [w]] (default: 0)")
     group.add_argument("--step", type=fraction, nargs="+", default=[1 / 32], metavar="D",
-                       help="spacing of samples in cells: one value, or x y [z] (default: 1/32, 32 samples a cell)")
+                       help="spacing of samples in cells: one value, or x y [z [w]] (default: 1/32, 32 samples a cell)")
 
 
 # --- generate ----------------------------------------------------------------------------------
@@ -84,11 +84,14 @@ examples:
   pyperlin-cl generate --shape 512 512 --period 4 --output tile.exr        # one 2D image that tiles
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
+  pyperlin-cl generate --shape 24 64 128 128 --step 1/16 --output anim.####.exr   # 4D: a file per time step
 
 --output picks the format: .npy (written slab by slab, any size), an .exr name with #### or %04d
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
 (one part per slice), or .zarr (a chunked Zarr v3 store written through Dask, resumable;
-needs pip install 'pyperlin-cl[scale]'). EXR headers and Zarr attributes record every
+needs pip install 'pyperlin-cl[scale]'). A 4D --shape NW NZ NY NX (w: time) goes to .npy,
+.zarr (dimensions w, z, y, x) or an .exr pattern: one multi-part file of z slices per time
+step, the frame number counting time steps. EXR headers and Zarr attributes record every
 parameter needed to regenerate the data.
 
 """ + EXIT_STATUS_HELP

@@ -3,7 +3,8 @@
 :func:`write_slices` writes the slices of a grid along one axis as a frame sequence
 (``noise.####.exr`` or ``noise.%04d.exr``: one image per slice, resumable;
 :mod:`.exr_sequence`), as one multi-part file (``multipart=True``: a part per slice), or a
-1D/2D grid (or a single slice) as one image. What the headers record is
+1D/2D grid (or a single slice) as one image. A 4D grid is one multi-part file of z slices per
+time step (:mod:`.exr_4d`; the frame number counts time steps). What the headers record is
 :mod:`.exr_headers`; the file layer (pixel types, compression, reading parts) is
 :mod:`.exr_files`. Their public names are re-exported here. The output's lock
 (:mod:`.locks`) is held for the run, and the temporary files of killed runs are removed.
@@ -18,7 +19,7 @@ import numpy as np
 
 from .. import checks
 from ..noise import Noise
-from . import locks, space
+from . import exr_4d, locks, space
 from .atomic import check_folder_writable, check_writable, remove_files, remove_partial_files, temporaries_matching
 from .exr_files import (COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION, EXR_MAGIC, LOSSY, PREFIX, ExrPart,
                         SliceFormat, compression_name, part_name, read_parts, write_image, write_multipart)
@@ -49,6 +50,12 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, axis: str | None
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file name or a frame pattern, got {type(path).__name__}")
     shape = checks.shape(shape)
+    if len(shape) == 4:  # one multi-part file of z slices per time step (exr_4d)
+        _check_4d_options(axis, resume)
+        exr_4d.check(path, shape, dtype, first_frame=first_frame, half=half, compression=compression,
+                     channel=channel, overwrite=overwrite)
+        return SlicePlan("time", SliceFormat(half=half, compression=compression, channel=channel), "z",
+                         FramePattern.parse(str(path)), int(first_frame))
     if 0 in shape:
         raise ValueError(f"shape must have positive sizes for EXR images, got {shape}")
     if checks.dtype(dtype) != np.float32:
@@ -98,6 +105,14 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, axis: str | None
     return SlicePlan("single", fmt, axis, None, int(first_frame))
 
 
+def _check_4d_options(axis, resume) -> None:
+    if axis not in (None, "z"):
+        raise ValueError(f"axis={axis!r}: a 4D grid is written as one file per time step, each holding the z slices "
+                         "of that step (axis='z')")
+    if checks.boolean("resume", resume):
+        raise ValueError("resume=True is not available for 4D grids: write again with overwrite=True")
+
+
 def _check_multipart_memory(shape, axis: str, fmt: SliceFormat) -> None:
     """A multi-part file is written at once, from every slice held in memory: refuse one that cannot fit."""
     count = slice_count(shape, axis)
@@ -136,6 +151,9 @@ def write_slices(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, ste
     options = dict(axis=axis, first_frame=first_frame, multipart=multipart, half=half, compression=compression,
                    channel=channel, resume=resume, overwrite=overwrite)
     plan = check(path, shape, noise.dtype, **options)
+    if plan.kind == "time":
+        return exr_4d.write_volumes(path, noise, shape, origin, step, first_frame=first_frame, half=half,
+                                    compression=compression, channel=channel, overwrite=overwrite, progress=progress)
     shape, origin, step = noise.check_grid(shape, origin, step)
     target = Path(str(plan.pattern)) if plan.kind == "sequence" else Path(path)   # #### and %04d alike
     with locks.hold(target):

@@ -31,7 +31,8 @@ __all__ = ["SlicePlan", "write_sequence"]
 
 @dataclass(frozen=True)
 class SlicePlan:
-    """A checked EXR output: ``kind`` is "sequence", "multipart" or "single"; ``axis`` is None
+    """A checked EXR output: ``kind`` is "sequence", "multipart", "single" or "time" (a 4D grid:
+    one multi-part file per time step, :mod:`.exr_4d`); ``axis`` is None
     for a 1D or 2D grid written whole."""
 
     kind: str

@@ -125,7 +125,7 @@ def _bad_inputs(tmp: Path):
         (g + ["--step", "0.1", "0.2", "--output", "v.npy"], "--step must have 3 values"),
         (g + ["--origin", "inf", "--output", "v.npy"], "--origin must be finite"),
         (g + ["--period", "0", "--output", "v.npy"], "--period must be a positive integer"),
-        (g + ["--period", "1", "2", "3", "4", "--output", "v.npy"], "--period must have 1 to 3 values"),
+        (g + ["--period", "1", "2", "3", "4", "5", "--output", "v.npy"], "--period must have 1 to 4 values"),
         (g + ["--variant", "bogus", "--output", "v.npy"], "--variant"),
         (g + ["--fade", "linear", "--output", "v.npy"], "--fade"),
         (g + ["--octaves", "0", "--output", "v.npy"], "--octaves"),
