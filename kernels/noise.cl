@@ -18,6 +18,9 @@
  *                             kernels that split their points themselves (points_split.cl)
  *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
  *                             work-items (0: in private memory)
+ *   -D WITH_4D=0|1            also build the 4D kernels (grid4 or grid4_runs, points4, and
+ *                             points4_split_* with HAS_FP64): a program of its own, built on a
+ *                             Noise's first 4D call, so that 1D-3D programs compile as fast as before
  *
  * Grid coordinates arrive already split on the host (in float64): per axis and octave, a packed
  * lattice cell (common.cl) and the fraction f in [0, 1] inside the cell. The kernels
@@ -42,9 +45,11 @@
 #include "split.cl"
 #include "points_split.cl"
 #endif
+#if WITH_4D
 #if GRID_RUNS
 #include "runs4.cl"
 #else
 #include "direct4.cl"
 #endif
 #include "points4.cl"
+#endif

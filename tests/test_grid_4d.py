@@ -171,3 +171,15 @@ def test_bad_4d_points_and_period(queue):
         pn.Noise(period=(2, 3, 4, 5, 6), device=queue)
     with pytest.raises(ValueError, match=r"gradients keys must be dimensions 1, 2, 3 or 4"):
         pn.Noise("original", gradients={5: np.zeros((256, 5))}, device=queue)
+
+
+@variants
+@pytest.mark.parametrize("step_x", [1 / 32, 0.31, -0.23, 0.7, 2.3],
+                         ids=["long-runs", "segments", "descending", "row-table", "sparse"])
+def test_runs_4d_paths_match_reference(queue, variant, step_x):
+    """Every path of the 4D runs kernel (long runs, segments with shared planes or not, the
+    row table), on paired rows and a period's wrap rows, against the reference."""
+    noise = pn.Noise(variant, dtype="float64", impl="runs", octaves=2, period=(7, 3, 2, 3), device=queue)
+    shape = (2, 3, 3, 70)
+    origin, step = (-1.3, 0.45, 1.2, -0.8), (step_x, 0.8, 0.7, 0.9)
+    _check_close(noise, noise.grid(shape, origin, step), reference_grid(noise, shape, origin, step))

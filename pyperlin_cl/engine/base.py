@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import abc
 import contextlib
+import dataclasses
 import os
 import threading
 from dataclasses import dataclass
@@ -29,8 +30,8 @@ from ..tables import TABLE_SIZE, Tables
 from ..variants import Variant
 from .device import POCL_PLATFORM, supports_fp64
 from .lattice import axis_tables
-from .points import POINT_TABLES, POINTS, POINTS4, SPLIT_POINTS, PointSets
-from .program import BuildOptions, get_program
+from .points import POINT_TABLES, POINTS, POINTS4, SPLIT_POINTS, SPLIT_POINTS4, PointSets
+from .program import BuildOptions, NoiseProgram, get_program
 from .signature import KernelSignature, buffer, buffers, scalars
 
 #: Only in programs for devices with float64 (1D grids split into cells in the kernel).
@@ -82,6 +83,8 @@ class Engine(abc.ABC):
     name: ClassVar[str]
     #: this engine's grid kernels (besides :data:`POINTS` and :data:`GRID1_SPLIT`)
     GRID_KERNELS: ClassVar[tuple[KernelSignature, ...]] = ()
+    #: its 4D grid kernel, in the 4D program (``-D WITH_4D=1``, built on first 4D use)
+    GRID4_KERNELS: ClassVar[tuple[KernelSignature, ...]] = ()
     #: the grid kernels read their output back (they accumulate octaves in it)
     READS_OUTPUT: ClassVar[bool] = False
 
@@ -95,8 +98,10 @@ class Engine(abc.ABC):
         self.max_tile_bytes = max_tile_bytes
         fp64 = supports_fp64(self.device)
         options = BuildOptions(spec.variant, spec.dtype == np.float64, spec.octaves, spec.turbulence,
-                               fp64=fp64, macros=self.macros())
+                               fp64=fp64, macros=self.macros() + (("WITH_4D", 0),))
         self.program = get_program(self.context, options, self.kernels(fp64))
+        self._fp64 = fp64
+        self._program4 = None
         # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
         self.writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
             POCL_PLATFORM in self.device.platform.name.lower()
@@ -138,11 +143,25 @@ class Engine(abc.ABC):
     def kernels(cls, fp64: bool) -> tuple[KernelSignature, ...]:
         """Every kernel of this engine's program (``grid1_split`` and the point-set kernels that
         split their points only on float64 devices)."""
-        return (*cls.GRID_KERNELS, POINTS, POINTS4) + ((GRID1_SPLIT, *SPLIT_POINTS) if fp64 else ())
+        return (*cls.GRID_KERNELS, POINTS) + ((GRID1_SPLIT, *SPLIT_POINTS) if fp64 else ())
+
+    @classmethod
+    def kernels4(cls, fp64: bool) -> tuple[KernelSignature, ...]:
+        """The 4D kernels, which the 4D program has besides :meth:`kernels`."""
+        return (*cls.GRID4_KERNELS, POINTS4) + (SPLIT_POINTS4 if fp64 else ())
+
+    def program4(self) -> NoiseProgram:
+        """The program with the 4D kernels too (``-D WITH_4D=1``), built on first use: 1D-3D
+        programs do not pay for compiling them."""
+        if self._program4 is None:
+            options = dataclasses.replace(self.program.options, macros=self.macros() + (("WITH_4D", 1),))
+            self._program4 = get_program(self.context, options, self.kernels(self._fp64) + self.kernels4(self._fp64))
+        return self._program4
 
     def launch(self, name: str, global_size, local_size=None, /, **args) -> cl.Event:
         """Enqueue kernel ``name`` with its arguments by name; open :meth:`record_events` blocks get the event."""
-        event = self.program.launch(self.queue, name, global_size, local_size, **args)
+        program = self.program if name in self.program.kernels else self.program4()
+        event = program.launch(self.queue, name, global_size, local_size, **args)
         for events in self._recorders:
             events.append(event)
         return event

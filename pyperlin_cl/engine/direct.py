@@ -25,7 +25,8 @@ class DirectEngine(Engine):
     """One work-item per sample (the default on GPUs)."""
 
     name = "direct"
-    GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3, 4))
+    GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3))
+    GRID4_KERNELS = (grid_signature(4),)
 
     def macros(self) -> tuple[tuple[str, int], ...]:
         return (("GRID_RUNS", 0),)

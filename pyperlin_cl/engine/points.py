@@ -54,7 +54,9 @@ def split_signature(dim: int, suffix: str) -> KernelSignature:
 
 
 #: Only in programs for devices with float64.
-SPLIT_POINTS = tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3, 4))
+SPLIT_POINTS = tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3))
+#: The same for 4D (in 4D programs only).
+SPLIT_POINTS4 = tuple(split_signature(4, suffix) for suffix in SPLIT_INPUTS.values())
 
 
 def check_points(points):

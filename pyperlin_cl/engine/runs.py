@@ -35,7 +35,8 @@ class RunsEngine(Engine):
     """One work-item per ``RUN_CHUNK`` samples of a row (the default on CPUs)."""
 
     name = "runs"
-    GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3, 4))
+    GRID_KERNELS = tuple(grid_signature(dim) for dim in (1, 2, 3))
+    GRID4_KERNELS = (grid_signature(4),)
     READS_OUTPUT = True
 
     def __init__(self, spec: NoiseSpec, queue: cl.CommandQueue, max_tile_bytes: int) -> None:
