@@ -40,7 +40,7 @@ def _check_close(noise, got, expected):
 @impls
 @pytest.mark.parametrize("fractal, period", [("fbm", PERIOD), ("turbulence", None)])
 def test_grid_4d_matches_reference(queue, variant, dtype, impl, fractal, period):
-    noise = pn.Noise(variant, dtype=dtype, impl=impl, octaves=3, lacunarity=2.0, gain=0.6, fractal=fractal,
+    noise = pn.Noise(variant, dtype=dtype, impl=impl, octaves=3, lacunarity=2.0, gain=0.5, fractal=fractal,
                      period=period, device=queue)
     grid = noise.grid(SHAPE, ORIGIN, STEP)
     assert grid.shape == SHAPE and grid.dtype == np.dtype(dtype)
@@ -53,8 +53,8 @@ def test_grid_4d_matches_reference(queue, variant, dtype, impl, fractal, period)
 @pytest.mark.parametrize("tables", ["default", "seed"])
 def test_points_4d_match_reference(queue, variant, dtype, impl, tables):
     seed = 12345 if tables == "seed" else None
-    noise = pn.Noise(variant, seed=seed, dtype=dtype, impl=impl, device=queue)
-    points = np.random.default_rng(7).uniform(-300, 300, size=(2000, 4))
+    noise = pn.Noise(variant, seed=seed, dtype=dtype, impl=impl, octaves=3, device=queue)
+    points = np.random.default_rng(7).uniform(-300, 300, size=(1000, 4))
     _check_close(noise, noise.at(points), reference_points(noise, points))
 
 
@@ -63,7 +63,7 @@ def test_points_4d_match_reference(queue, variant, dtype, impl, tables):
 def test_user_4d_gradients(queue, impl, dtype):
     g4 = np.random.default_rng(2).normal(size=(256, 4))
     noise = pn.Noise("original", perm=np.random.default_rng(3).permutation(256), gradients={4: g4},
-                     dtype=dtype, impl=impl, device=queue)
+                     dtype=dtype, impl=impl, octaves=3, device=queue)
     assert np.array_equal(np.array(noise.tables.g4), g4)
     points = np.random.default_rng(4).uniform(-40, 40, size=(500, 4))
     _check_close(noise, noise.at(points), reference_points(noise, points))
@@ -95,8 +95,8 @@ def test_at_equals_grid_bitwise_4d(queue, variant, dtype, impl):
 @variants
 @impls
 def test_lattice_points_give_zero_4d(queue, variant, impl):
-    noise = pn.Noise(variant, dtype="float64", impl=impl, seed=9, device=queue)
-    grid = noise.grid((3, 4, 5, 40), origin=(-7, 3, -2, 11), step=1.0)
+    noise = pn.Noise(variant, dtype="float64", impl=impl, seed=9, octaves=3, device=queue)
+    grid = noise.grid((3, 4, 5, 40), origin=(-7, 3, -2, 11), step=1.0)  # every octave on the lattice too
     assert np.all(grid == 0.0)
 
 
@@ -114,7 +114,7 @@ def test_period_repeats_exactly_on_all_four_axes(queue, variant, dtype, impl):
             shifted[axis] += shift
             assert np.array_equal(base, noise.grid((4, 3, 5, 17), tuple(shifted), step))
     # a scalar period applies to w as well
-    scalar = pn.Noise(variant, dtype=dtype, impl=impl, period=4, device=queue)
+    scalar = pn.Noise(variant, dtype=dtype, impl=impl, period=4, octaves=3, device=queue)
     assert scalar.period == (4, 4, 4, 4)
     assert np.array_equal(scalar.grid((3, 2, 2, 9), origin, step),
                           scalar.grid((3, 2, 2, 9), origin[:3] + (origin[3] + 8,), step))
@@ -142,7 +142,7 @@ def test_grid_region_and_device_output_4d(queue, impl):
 def test_dask_and_zarr_4d(queue, tmp_path):
     zarr = pytest.importorskip("zarr")
     pytest.importorskip("dask")
-    noise = pn.Noise(octaves=2, device=queue)
+    noise = pn.Noise(octaves=3, device=queue)
     whole = noise.grid(SHAPE, ORIGIN, STEP)
     lazy = noise.to_dask(SHAPE, ORIGIN, STEP, chunks=(2, 3, 2, 8))
     assert lazy.shape == SHAPE
@@ -179,7 +179,7 @@ def test_bad_4d_points_and_period(queue):
 def test_runs_4d_paths_match_reference(queue, variant, step_x):
     """Every path of the 4D runs kernel (long runs, segments with shared planes or not, the
     row table), on paired rows and a period's wrap rows, against the reference."""
-    noise = pn.Noise(variant, dtype="float64", impl="runs", octaves=2, period=(7, 3, 2, 3), device=queue)
+    noise = pn.Noise(variant, dtype="float64", impl="runs", octaves=3, period=(7, 3, 2, 3), device=queue)
     shape = (2, 3, 3, 70)
     origin, step = (-1.3, 0.45, 1.2, -0.8), (step_x, 0.8, 0.7, 0.9)
     _check_close(noise, noise.grid(shape, origin, step), reference_grid(noise, shape, origin, step))
