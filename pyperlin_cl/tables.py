@@ -264,6 +264,9 @@ class Tables:
 
     def gradient_table(self, dim: int):
         """The random-gradient table of dimension ``dim`` (1D scalars or 2D to 4D tuples)."""
+        if dim == 4 and len(self.g4) != TABLE_SIZE:
+            raise ValueError("these tables have no 4D gradient table (g4): build them with Tables.noise_c(), "
+                             "from_seed() or from_arrays(perm, {4: ...})")
         return {1: self.g1, 2: self.g2, 3: self.g3, 4: self.g4}[dim]
 
     def device_arrays(self, dim: int, dtype) -> tuple[np.ndarray, np.ndarray]:

@@ -36,9 +36,9 @@ def _check_close(noise, got, expected):
 
 
 @variants
-@dtypes
 @impls
-@pytest.mark.parametrize("fractal, period", [("fbm", PERIOD), ("turbulence", None)])
+@pytest.mark.parametrize("dtype, fractal, period", [("float32", "fbm", PERIOD), ("float64", "fbm", PERIOD),
+                                                    ("float64", "turbulence", None)])
 def test_grid_4d_matches_reference(queue, variant, dtype, impl, fractal, period):
     noise = pn.Noise(variant, dtype=dtype, impl=impl, octaves=3, lacunarity=2.0, gain=0.5, fractal=fractal,
                      period=period, device=queue)

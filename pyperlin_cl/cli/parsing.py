@@ -125,7 +125,8 @@ def add_generate_parser(commands) -> None:
     ex.add_argument("--channel", help=f"channel name (default: {DEFAULT_CHANNEL})")
     chunked = parser.add_argument_group("Zarr (needs pip install 'pyperlin-cl[scale]')")
     chunked.add_argument("--chunks", type=int, nargs="+", metavar="N",
-                         help="chunk shape, NZ NY NX or one size for all axes (default: 128 per axis in 3D)")
+                         help="chunk shape, [NW] NZ NY NX or one size for all axes (default: 128 per axis in "
+                         "3D, 8 64 64 64 in 4D)")
     chunked.add_argument("--compressor", metavar="NAME",
                          help="chunk compressor: blosc (default, LZ4 with byte shuffle), zstd, gzip or none")
     chunked.add_argument("--scheduler", metavar="ADDRESS",

@@ -57,7 +57,7 @@ def chunk_shape(chunks, shape: tuple[int, ...], dtype="float32") -> tuple[int, .
     if checks.is_int(chunks):
         chunks = (chunks,) * dim
     if isinstance(chunks, (str, bytes)) or not isinstance(chunks, (Sequence, np.ndarray)):
-        raise TypeError(f"chunks must be an int or a tuple of {dim} ints ([z,] [y,] x), got {chunks!r}")
+        raise TypeError(f"chunks must be an int or a tuple of {dim} ints ([[w,] z,] [y,] x), got {chunks!r}")
     chunks = list(chunks)
     if len(chunks) != dim:
         raise ValueError(f"chunks must have {dim} entries for a grid of shape {shape}, got {len(chunks)}")
