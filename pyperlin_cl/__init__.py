@@ -7,13 +7,15 @@
 from . import reference
 from .engine.device import default_device, describe, resolve_queue
 from .engine.program import clear_program_cache
+from .loops import loop_period
 from .noise import Noise
-from .tables import EDGE_GRADIENTS, PERLIN_PERMUTATION, Tables
+from .tables import EDGE_GRADIENTS, EDGE_GRADIENTS_4D, PERLIN_PERMUTATION, Tables
 from .variants import ALL_VARIANTS, PRESETS, Variant
 
 from .version import __version__
 
 __all__ = [
-    "Noise", "Variant", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "PERLIN_PERMUTATION",
+    "Noise", "Variant", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "EDGE_GRADIENTS_4D",
+    "PERLIN_PERMUTATION", "loop_period",
     "reference", "default_device", "describe", "resolve_queue", "clear_program_cache", "__version__",
 ]

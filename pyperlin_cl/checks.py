@@ -104,8 +104,8 @@ def choice(name: str, value, options: Sequence[str]) -> str:
 
 
 def period(value) -> tuple[int, ...] | None:
-    """None, one positive int for every axis, or one per axis in x, y, z, w order (1 to 4 values;
-    axes beyond those given are not periodic)."""
+    """None, one positive int for every axis, or one per axis in x, y, z, w order (1 to 4 values,
+    each a positive int or None: that axis is not periodic; axes beyond those given are not)."""
     if value is None:
         return None
     value = _scalar(value)
@@ -117,7 +117,7 @@ def period(value) -> tuple[int, ...] | None:
     values = list(value)
     if not 1 <= len(values) <= 4:
         raise ValueError(f"period must have 1 to 4 values (x, y, z, w), got {len(values)}")
-    return tuple(positive_int(f"period[{i}]", v, MAX_PERIOD) for i, v in enumerate(values))
+    return tuple(None if v is None else positive_int(f"period[{i}]", v, MAX_PERIOD) for i, v in enumerate(values))
 
 
 def shape(value) -> tuple[int, ...]:

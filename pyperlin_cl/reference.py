@@ -118,7 +118,7 @@ def _periods(period, dim: int) -> list[int | None]:
         return [None] * dim
     if isinstance(period, int):
         return [period] * dim
-    return list(period)[:dim]
+    return (list(period) + [None] * dim)[:dim]
 
 
 def noise(point: Sequence[float], variant: Variant, tables: Tables, period=None) -> float:
@@ -158,7 +158,7 @@ def octave_period(period, lacunarity: float, octave: int):
         return None
     if isinstance(period, int):
         return max(1, round(period * lacunarity**octave))
-    return tuple(max(1, round(p * lacunarity**octave)) for p in period)
+    return tuple(None if p is None else max(1, round(p * lacunarity**octave)) for p in period)
 
 
 def fractal(point: Sequence[float], variant: Variant, tables: Tables, octaves: int = 1,

@@ -32,7 +32,7 @@ class UsageError(Exception):
 PARAMETER_OPTIONS = {
     "variant": "--variant", "seed": "--seed", "octaves": "--octaves", "lacunarity": "--lacunarity",
     "gain": "--gain", "fractal": "--fractal", "period": "--period", "dtype": "--dtype", "device": "--device",
-    "shape": "--shape", "origin": "--origin", "step": "--step",
+    "shape": "--shape", "origin": "--origin", "step": "--step", "loop": "--loop",
     "path": "--output", "pattern": "--output", "store": "--output",
     "overwrite": "--force", "force": "--force", "resume": "--resume",
     "axis": "--axis", "first_frame": "--first-frame", "multipart": "--multipart", "half": "--half",

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from types import ModuleType
 from typing import Callable, Mapping
 
-from .arguments import grid_from_args, noise_from_args, say
+from .arguments import grid_from_args, loop_from_args, noise_from_args, say
 from .errors import UsageError
 
 
@@ -92,7 +92,7 @@ def command_generate(args: argparse.Namespace) -> int:
     options = fmt.keywords(args)
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)
-    noise = noise_from_args(args)
+    noise = noise_from_args(args, loop_from_args(args, shape, origin, step))
     start = time.perf_counter()
     written = getattr(writer, fmt.writer)(args.output, noise, shape, origin, step, progress=not args.quiet,
                                           **options)

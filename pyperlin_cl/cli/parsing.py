@@ -103,6 +103,10 @@ def add_generate_parser(commands) -> None:
                                  epilog=GENERATE_EXAMPLES, formatter_class=_Formatter)
     _add_noise_options(parser)
     _add_grid_options(parser, required=True)
+    parser.add_argument("--loop", type=int, metavar="N",
+                        help="seamless loop: the slowest axis (w of a 4D grid, z of a 3D one: time) repeats every "
+                             "N frames, frame N equal to frame 0 bit for bit (N x step whole cells; integer "
+                             "lacunarity); --period then gives the other axes")
     group = parser.add_argument_group("output")
     group.add_argument("--output", required=True, metavar="PATH",
                        help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, or vol.zarr")

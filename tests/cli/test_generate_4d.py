@@ -69,3 +69,24 @@ def test_generate_4d_bad_input(tmp_path, extra, message):
     done = run("generate", *extra, cwd=tmp_path, check_status=2)
     assert message in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("shape", [(9, 2, 3, 10), (9, 3, 10)], ids=("4D", "3D"))
+def test_generate_loop_frame_n_equals_frame_0(tmp_path, shape):
+    run("generate", "--shape", *shape, "--step", "1/4", "--octaves", "2", "--loop", "8", "--period", "5",
+        "--output", tmp_path / "loop.npy")
+    volume = np.load(tmp_path / "loop.npy")
+    assert np.array_equal(volume[8], volume[0])
+    expected = pn.Noise(octaves=2, period=(5,) * (len(shape) - 1) + (2,)).grid(shape, step=0.25)
+    assert np.array_equal(volume, expected)
+
+
+@pytest.mark.parametrize("extra, message", [
+    (("--shape", "9", "10", "--loop", "8"), "--loop makes the slowest axis of a 3D or 4D grid loop"),
+    (("--shape", "9", "2", "10", "--step", "0.1", "--loop", "24"), "frames * step a whole number"),
+    (("--shape", "9", "2", "10", "--step", "0.25", "--loop", "8", "--period", "2", "3", "4"),
+     "--period with --loop takes one value or 2"),
+])
+def test_generate_loop_bad_input(tmp_path, extra, message):
+    done = run("generate", *extra, "--output", "v.npy", cwd=tmp_path, check_status=2)
+    assert message in done.stderr
