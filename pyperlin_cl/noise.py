@@ -1,8 +1,9 @@
 """The public ``Noise`` object: a variant, its tables and fractal settings, bound to a device.
 
-Memory layout of :meth:`Noise.grid`: a C-ordered array of shape ``([nz,] [ny,] nx)``, x
+Memory layout of :meth:`Noise.grid`: a C-ordered array of shape ``([[nw,] nz,] [ny,] nx)``, x
 fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz)``, with
-``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order.
+``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order; in 4D, sample
+``[l, k, j, i]`` adds ``w0 + l*dw`` (time, say; ``docs/time.md``).
 """
 
 from __future__ import annotations
@@ -63,7 +64,9 @@ class Noise:
     seed : draw the tables from this seed (:meth:`Tables.from_seed`); default: Perlin's tables.
     perm, gradients : user tables, a permutation of 0..255 and ``{dim: table}`` for ``random``.
     octaves, lacunarity, gain, fractal : the fractal sum (``"fbm"`` or ``"turbulence"``).
-    period : cells per axis after which the noise repeats exactly (int or per axis, x y z).
+    period : cells per axis after which the noise repeats exactly (int, or per axis in x y z w
+        order, None for an axis that does not repeat; :func:`pyperlin_cl.loop_period` gives the
+        time axis's period of a seamless loop).
     dtype : ``"float32"`` (default) or ``"float64"`` (needs a device with fp64).
     device : None (default device, or ``PYOPENCL_CTX``), a string, or a pyopencl
         Device / Context / CommandQueue.
@@ -216,7 +219,7 @@ class Noise:
 
     @_device_failures("computing noise at points")
     def at(self, points, *, out=None):
-        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,).
+        """Noise at an (N, d) array of points (columns x[, y[, z[, w]]], d in 1..4); returns shape (N,).
 
         ``points`` may be a numpy array (float32 and float64 are read as they are, in any strided
         layout; other real dtypes are converted) or a ``pyopencl.array.Array`` of float32 or
@@ -229,7 +232,7 @@ class Noise:
 
     @_device_failures("computing the grid")
     def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
-        """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
+        """Noise over a grid of ``shape`` = ([[nw,] nz,] [ny,] nx); see the module docstring for the layout.
 
         ``out`` may be a numpy array (a ``numpy.memmap`` included) or a ``pyopencl.array.Array``
         of that shape and dtype; ``on_device=True`` returns a device-resident array instead of
