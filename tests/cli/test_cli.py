@@ -115,8 +115,8 @@ def _bad_inputs(tmp: Path):
     g = ["generate", "--shape", "4", "4", "4"]
     return [
         (g[:1] + ["--output", "v.npy"], "--shape"),
-        (["generate", "--shape", "0", "4", "4", "--output", "v.npy"], "--shape takes 1 to 3 positive sizes"),
-        (["generate", "--shape", "1", "2", "3", "4", "--output", "v.npy"], "--shape must have 1 to 3 entries"),
+        (["generate", "--shape", "0", "4", "4", "--output", "v.npy"], "--shape takes 1 to 4 positive sizes"),
+        (["generate", "--shape", "1", "2", "3", "4", "5", "--output", "v.npy"], "--shape must have 1 to 4 entries"),
         (["generate", "--shape", "-4", "--output", "v.npy"], "--shape"),
         (["generate", "--shape", "4", "x", "--output", "v.npy"], "invalid int value"),
         (g + ["--step", "0", "--output", "v.npy"], "--step takes non-zero numbers"),

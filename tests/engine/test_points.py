@@ -176,7 +176,7 @@ def check_error(call, name: str, kind=(ValueError, TypeError)):
 def test_bad_points_and_out(queue):
     noise = make(queue, octaves="fbm3")
     good = np.zeros((4, 3))
-    check_error(lambda: noise.at(np.zeros((4, 4))), "points")
+    check_error(lambda: noise.at(np.zeros((4, 5))), "points")
     check_error(lambda: noise.at(np.zeros(4)), "points")
     check_error(lambda: noise.at(np.array([["a", "b"]])), "points")
     for bad in (np.nan, np.inf, -np.inf):
