@@ -183,3 +183,37 @@ def test_runs_4d_paths_match_reference(queue, variant, step_x):
     shape = (2, 3, 3, 70)
     origin, step = (-1.3, 0.45, 1.2, -0.8), (step_x, 0.8, 0.7, 0.9)
     _check_close(noise, noise.grid(shape, origin, step), reference_grid(noise, shape, origin, step))
+
+
+@impls
+@pytest.mark.parametrize("variant", ["improved", "original"])
+def test_4d_program_kernels_and_signatures(queue, impl, variant):
+    """The 4D program has the 1D-3D kernels and the 4D ones, each declared with the names and
+    address spaces its kernel takes (checked against a build with argument info)."""
+    import pyopencl as cl
+
+    from pyperlin_cl.engine.device import supports_fp64
+    from pyperlin_cl.engine.program import kernel_source_dir, program_source
+
+    noise = pn.Noise(variant, impl=impl, octaves=3, device=queue)
+    program = noise.engine.program4()
+    fp64 = supports_fp64(queue.device)
+    four = {"grid4" + ("_runs" if impl == "runs" else ""), "points4"} | (
+        {"points4_split_f32", "points4_split_f64"} if fp64 else set())
+    assert set(program.kernel_names) == set(noise.program.kernel_names) | four
+    assert not four & set(noise.program.kernel_names)  # the 1D-3D program builds no 4D kernel
+    source, includes = program_source(kernel_source_dir())
+    built = cl.Program(noise.context, source).build(options=program.options.defines() + includes
+                                                    + ["-cl-kernel-arg-info"])
+    for name in four:
+        kernel, signature = cl.Kernel(built, name), program.signatures[name]
+        try:
+            names = [kernel.get_arg_info(i, cl.kernel_arg_info.NAME) for i in range(kernel.num_args)]
+        except cl.Error:
+            pytest.skip("this device keeps no kernel argument info")
+        assert [n.removeprefix("_cl_") for n in names] == list(signature.names), name
+        for index, arg in enumerate(signature.args):
+            qualifier = kernel.get_arg_info(index, cl.kernel_arg_info.ADDRESS_QUALIFIER)
+            expected = cl.kernel_arg_address_qualifier.GLOBAL if arg.is_buffer else \
+                cl.kernel_arg_address_qualifier.PRIVATE
+            assert qualifier == expected, (name, arg)
