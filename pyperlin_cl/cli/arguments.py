@@ -12,6 +12,7 @@ import warnings
 from typing import Sequence
 
 from .. import checks
+from ..loops import loop_period
 from ..noise import Noise
 from ..tiling import broken_octaves, tile_period, untiled_axes
 from ..variants import Variant
@@ -43,18 +44,23 @@ def _one_or_each(values: Sequence):
     return values[0] if len(values) == 1 else tuple(values)
 
 
-def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Noise:
+def noise_from_args(args: argparse.Namespace, grid: tuple | None = None, period="options") -> Noise:
     """The Noise the command-line options describe; ``grid`` = (shape, origin, step) as
     :func:`grid_from_args` gives it, for ``--tileable`` (the period is the grid's extent) and
-    for the warning that a ``--period`` does not divide the grid's extent."""
+    for the warning that a ``--period`` does not divide the grid's extent; ``period``: that of
+    :func:`loop_from_args` instead of ``--period``."""
+    looping = period != "options"
     base = Variant.parse(args.variant)
     variant = Variant(args.fade or base.fade, args.gradients or base.gradients)
-    period = None if args.period is None else _one_or_each(args.period)
+    if not looping:
+        period = None if args.period is None else _one_or_each(args.period)
     step = None
     if grid is not None:
         shape = grid[0]
         step = checks.per_axis("step", grid[2], len(shape))
     if getattr(args, "tileable", False):
+        if looping:
+            raise UsageError("give --loop or --tileable, not both (--loop sets the time axis's period)")
         if args.period is not None:
             raise UsageError("give --period or --tileable (the period that makes the grid tile), not both")
         try:
@@ -68,7 +74,7 @@ def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Nois
     noise = Noise(variant, seed=args.seed, octaves=args.octaves, lacunarity=args.lacunarity, gain=args.gain,
                   fractal=args.fractal, period=period, dtype=args.dtype, device=args.device,
                   remap=getattr(args, "remap", None))
-    if step is not None and args.period is not None:
+    if step is not None and args.period is not None and not looping:
         seams = untiled_axes(noise.period, shape, step)
         if seams:
             warnings.warn(f"--period {' '.join(map(str, args.period))} does not divide the grid's extent "
@@ -79,15 +85,40 @@ def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Nois
 
 def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, object]:
     """(shape, origin, step) from ``--shape``, ``--origin`` and ``--step``; origin and step in
-    x, y, z order, one value or one per axis, as :meth:`Noise.check_grid` takes them."""
+    x, y, z, w order, one value or one per axis, as :meth:`Noise.check_grid` takes them."""
     shape = tuple(args.shape)
     if any(n < 1 for n in shape):
-        raise UsageError(f"--shape takes 1 to 3 positive sizes (NZ NY NX, NY NX or NX), got "
+        raise UsageError(f"--shape takes 1 to 4 positive sizes (NW NZ NY NX, NZ NY NX, NY NX or NX), got "
                          f"{' '.join(map(str, shape))}")
     if any(s == 0 for s in args.step):
         raise UsageError(f"--step takes non-zero numbers (a zero step repeats one sample), got "
                          f"{' '.join(map(str, args.step))}")
     return shape, _one_or_each(args.origin), _one_or_each(args.step)
+
+
+def loop_from_args(args: argparse.Namespace, shape: tuple[int, ...], origin, step):
+    """``--loop N``: the periods (x first) that make the slowest axis (w of a 4D grid, z of a 3D
+    one) loop every N frames, the other axes periodic as ``--period`` says (one value, or one per
+    other axis); "options" without ``--loop``."""
+    if getattr(args, "loop", None) is None:
+        return "options"
+    dim = len(shape)
+    if dim < 3:
+        raise UsageError(f"--loop makes the slowest axis of a 3D or 4D grid loop (z or w as time); "
+                         f"--shape has {dim} entries")
+    time_step = checks.per_axis("step", step, dim)[dim - 1]
+    time_origin = checks.per_axis("origin", origin, dim)[dim - 1]
+    if args.period is None:
+        others = [None] * (dim - 1)
+    elif len(args.period) == 1:
+        others = list(args.period) * (dim - 1)
+    elif len(args.period) == dim - 1:
+        others = list(args.period)
+    else:
+        raise UsageError(f"--period with --loop takes one value or {dim - 1} (the axes other than time), got "
+                         f"{len(args.period)}")
+    return (*others, loop_period(args.loop, time_step, time_origin, octaves=args.octaves,
+                                 lacunarity=args.lacunarity))
 
 
 def say(args: argparse.Namespace, text: str) -> None:

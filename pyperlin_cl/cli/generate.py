@@ -16,7 +16,7 @@ from typing import Callable, Mapping
 
 import pyopencl as cl
 
-from .arguments import grid_from_args, noise_from_args, say
+from .arguments import grid_from_args, loop_from_args, noise_from_args, say
 from .errors import UsageError
 
 
@@ -107,7 +107,7 @@ def command_generate(args: argparse.Namespace) -> int:
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)
     build_start = time.perf_counter()
-    noise = noise_from_args(args, (shape, origin, step))
+    noise = noise_from_args(args, (shape, origin, step), loop_from_args(args, shape, origin, step))
     build_seconds = time.perf_counter() - build_start
     start = time.perf_counter()
     with noise.record_events() as events:

@@ -55,7 +55,7 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--fractal", choices=FRACTALS, default="fbm",
                        help="sum of values (fbm, default) or of absolute values")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
-                       help="repeat every P cells: one value for all axes, or x y [z]; a warning says where the "
+                       help="repeat every P cells: one value for all axes, or x y [z [w]]; a warning says where the "
                        "grid's extent is not a whole number of periods (use --tileable for a grid that tiles)")
     group.add_argument("--dtype", choices=tuple(checks.DTYPES), default="float32",
                        help="sample type (default: float32)")
@@ -70,11 +70,11 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
 def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
     group = parser.add_argument_group("grid")
     group.add_argument("--shape", type=int, nargs="+", required=required, metavar="N",
-                       help="samples per axis, slowest first: NZ NY NX, NY NX or NX")
+                       help="samples per axis, slowest first: NW NZ NY NX (4D: w is time), NZ NY NX, NY NX or NX")
     group.add_argument("--origin", type=fraction, nargs="+", default=[0.0], metavar="X",
-                       help="coordinate of sample 0 in lattice cells: one value, or x y [z] (default: 0)")
+                       help="coordinate of sample 0 in lattice cells: one value, or x y [z [w]] (default: 0)")
     group.add_argument("--step", type=fraction, nargs="+", default=[checks.DEFAULT_STEP], metavar="D",
-                       help="spacing of samples in cells: one value, or x y [z] (default: "
+                       help="spacing of samples in cells: one value, or x y [z [w]] (default: "
                        f"1/{round(1 / checks.DEFAULT_STEP)}, {round(1 / checks.DEFAULT_STEP)} samples a cell, "
                        "as in the Python API)")
     group.add_argument("--tileable", action="store_true",
@@ -98,12 +98,15 @@ examples:
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
   pyperlin-cl generate --shape 64 128 128 --atlas 8x8 --channel R --output atlas.exr  # game engines
   pyperlin-cl generate --shape 128 128 128 --output vol.vti                # ParaView (pip install 'pyperlin-cl[vtk]')
+  pyperlin-cl generate --shape 24 64 128 128 --step 1/16 --output anim.####.exr   # 4D: a file per time step
 
 --output picks the format: .npy (written slab by slab, any size), an .exr name with #### or %04d
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
 (one part per slice), or .zarr (a chunked Zarr v3 store written through Dask, resumable;
-needs pip install 'pyperlin-cl[scale]'; a group with x, y, z coordinates and OME-NGFF metadata that
+needs pip install 'pyperlin-cl[scale]'; a group with x, y, z (and w) coordinates and OME-NGFF metadata that
 xarray and napari open), or .vti (VTK image data for ParaView; spacing = --step, origin = --origin).
+A 4D --shape NW NZ NY NX (w: time) goes to .npy, .zarr (dimensions w, z, y, x) or an .exr
+pattern: one multi-part file of z slices per time step, the frame number counting time steps.
 --atlas tiles the z slices row-major in one .exr image. EXR headers, Zarr attributes and VTK field
 data record every parameter needed to regenerate the data. docs/tools.md: opening them in Nuke,
 Houdini, Blender, Unreal, Unity, ParaView, napari and xarray.
@@ -117,6 +120,10 @@ def add_generate_parser(commands) -> None:
                                  epilog=GENERATE_EXAMPLES, formatter_class=_Formatter)
     _add_noise_options(parser)
     _add_grid_options(parser, required=True)
+    parser.add_argument("--loop", type=int, metavar="N",
+                        help="seamless loop: the slowest axis (w of a 4D grid, z of a 3D one: time) repeats every "
+                             "N frames, frame N equal to frame 0 bit for bit (N x step whole cells; integer "
+                             "lacunarity); --period then gives the other axes")
     group = parser.add_argument_group("output")
     group.add_argument("--output", required=True, metavar="PATH",
                        help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, vol.zarr, or vol.vti")
@@ -146,7 +153,8 @@ def add_generate_parser(commands) -> None:
                     "; ".join(f"{name}: {use}" for name, use in CHANNEL_PRESETS.items()) + "; or any other name")
     chunked = parser.add_argument_group("Zarr (needs pip install 'pyperlin-cl[scale]')")
     chunked.add_argument("--chunks", type=int, nargs="+", metavar="N",
-                         help="chunk shape, NZ NY NX or one size for all axes (default: 128 per axis in 3D)")
+                         help="chunk shape, [NW] NZ NY NX or one size for all axes (default: 128 per axis in "
+                         "3D, 8 64 64 64 in 4D)")
     chunked.add_argument("--compressor", metavar="NAME",
                          help="chunk compressor: blosc (default, LZ4 with byte shuffle), zstd, gzip or none")
     chunked.add_argument("--scheduler", metavar="ADDRESS",
