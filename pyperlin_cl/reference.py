@@ -249,7 +249,10 @@ HESSIAN_PAIRS = {1: ((0, 0),), 2: ((0, 0), (1, 1), (0, 1)), 3: ((0, 0), (1, 1), 
 
 
 def component_names(dim: int, order: int) -> tuple[str, ...]:
-    """``("value", "dx", ...)``: the components of derivative ``order`` (0, 1, 2) in ``dim`` dimensions."""
+    """``("value", "dx", ...)``: the components of derivative ``order`` (0, 1, 2) in ``dim`` dimensions
+    (derivatives in 1 to 3; order 0, the value alone, in 4D too)."""
+    if order == 0:
+        return ("value",)
     axes = "xyz"[:dim]
     names = ("value",) + tuple(f"d{a}" for a in axes) * (order >= 1)
     return names + tuple(f"d{axes[i]}{axes[j]}" for i, j in HESSIAN_PAIRS[dim]) * (order >= 2)
