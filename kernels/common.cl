@@ -127,15 +127,40 @@ INLINE real noise1(int cx, real x, __global const uchar *perm, __global const re
                 contribution1(cell_hi(cx), x - (real)1, perm, grad));
 }
 
-/* One octave's noise as the fractal sum adds it: as it is (fBm), or its magnitude (turbulence).
- * The sum weights octave o by weights[o] = gain^o / sum(gain^k). */
-INLINE real octave_value(real n)
+#ifndef DERIVATIVES
+#define DERIVATIVES 0
+#endif
+#ifndef RIDGED
+#define RIDGED 0
+#endif
+
+/* The ridged multifractal's two constants, after every fractal weight in weights[]. */
+#define RIDGE_OFFSET_INDEX (OCTAVES * (1 + DERIVATIVES))
+#define RIDGE_GAIN_INDEX (RIDGE_OFFSET_INDEX + 1)
+
+/* Octave o's signal, which the fractal sum adds with weight weights[o] = gain^o / sum(gain^k):
+ * the noise n itself (fBm), its magnitude (turbulence), or Musgrave's ridged signal
+ * s_o = (offset - |n|)^2, times clamp(s_{o-1} * ridge_gain, 0, 1) from octave 1 on, where
+ * `previous` is s_{o-1} (read by the ridged sum only). */
+INLINE real octave_value(real n, real previous, int o, __global const real *weights)
 {
-#if TURBULENCE
+#if RIDGED
+    const real ridge = weights[RIDGE_OFFSET_INDEX] - fabs(n);
+    const real signal = ridge * ridge;
+    return o == 0 ? signal : signal * clamp(previous * weights[RIDGE_GAIN_INDEX], (real)0, (real)1);
+#elif TURBULENCE
     return fabs(n);
 #else
     return n;
 #endif
+}
+
+/* Adds octave o of noise n to the fractal sum *acc; *signal is the previous octave's signal
+ * on entry (any value at o = 0) and this octave's on return. */
+INLINE void accumulate(real *acc, real *signal, int o, real n, __global const real *weights)
+{
+    *signal = octave_value(n, *signal, o, weights);
+    *acc += weights[o] * *signal;
 }
 
 #endif /* PYPERLIN_COMMON_CL */

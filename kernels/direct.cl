@@ -15,10 +15,11 @@ __kernel void grid1(__global real *out, const int nx,
                     __global const uchar *perm, __global const real *grad, __global const real *weights)
 {
     const int i = get_global_id(0);
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        acc += weights[o] * octave_value(noise1(cell_x[(long)o * nx + i], frac_x[(long)o * nx + i], perm, grad));
+        accumulate(&acc, &signal, o, noise1(cell_x[(long)o * nx + i], frac_x[(long)o * nx + i], perm, grad),
+                   weights);
     out[i] = acc;
 }
 
@@ -28,11 +29,12 @@ __kernel void grid2(__global real *out, const int nx, const int ny,
                     __global const uchar *perm, __global const real *grad, __global const real *weights)
 {
     const int i = get_global_id(0), j = get_global_id(1);
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        acc += weights[o] * octave_value(noise2(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
-                                                frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], perm, grad));
+        accumulate(&acc, &signal, o, noise2(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+                                            frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], perm, grad),
+                   weights);
     out[(long)j * nx + i] = acc;
 }
 
@@ -43,12 +45,13 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
                     __global const uchar *perm, __global const real *grad, __global const real *weights)
 {
     const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        acc += weights[o] * octave_value(noise3(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
-                                                cell_z[(long)o * nz + k], frac_x[(long)o * nx + i],
-                                                frac_y[(long)o * ny + j], frac_z[(long)o * nz + k], perm, grad));
+        accumulate(&acc, &signal, o, noise3(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+                                            cell_z[(long)o * nz + k], frac_x[(long)o * nx + i],
+                                            frac_y[(long)o * ny + j], frac_z[(long)o * nz + k], perm, grad),
+                   weights);
     out[((long)k * ny + j) * nx + i] = acc;
 }
 

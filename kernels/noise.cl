@@ -10,6 +10,8 @@
  *                             cube-edge gradients picked by hash & 15 (ImprovedNoise.java)
  *   -D OCTAVES=n              octaves of the fractal sum (known at build time)
  *   -D TURBULENCE=0|1         sum noise (fBm) or |noise| (turbulence)
+ *   -D RIDGED=0|1             Musgrave's ridged multifractal instead (common.cl: octave_value);
+ *                             its offset and ridge gain follow the per-octave weights in weights[]
  *   -D GRID_RUNS=0|1          grid kernels: one work-item per sample (grid1/2/3, direct.cl) or
  *                             one per run of samples along x (grid1_runs/2_runs/3_runs, runs.cl)
  *   -D RUN_CHUNK=n            samples along x of one work-item of the runs kernels
@@ -22,7 +24,8 @@
  * Grid coordinates arrive already split on the host (in float64): per axis and octave, a packed
  * lattice cell (common.cl) and the fraction f in [0, 1] inside the cell. The kernels
  * therefore never hold a large coordinate, and periodicity costs nothing here.
- * weights[o] = gain^o / sum(gain^k), the fractal weights.
+ * weights[o] = gain^o / sum(gain^k), the fractal weights; with RIDGED=1, then the offset and the
+ * ridge gain (weights[RIDGE_OFFSET_INDEX], weights[RIDGE_GAIN_INDEX]: after every per-octave entry).
  *
  * Files: common.cl (shared arithmetic and hashing), direct.cl, runs.cl (with runs_rows.cl
  * and runs_planes.cl), points.cl (point sets, both implementations), split.cl and

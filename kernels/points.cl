@@ -62,7 +62,7 @@ __kernel void points(__global real *out, const long n, const int dim,
     const long p = get_global_id(0);
     if (p >= n)
         return;
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
     for (int o = 0; o < OCTAVES; ++o) {
         const long base = (long)o * dim * n + p;
         real value;
@@ -73,7 +73,7 @@ __kernel void points(__global real *out, const long n, const int dim,
         else
             value = point3(cells[base], cells[base + n], cells[base + 2 * n],
                            fracs[base], fracs[base + n], fracs[base + 2 * n], perm, grad, cube);
-        acc += weights[o] * octave_value(value);
+        accumulate(&acc, &signal, o, value, weights);
     }
     out[p] = acc;
 }

@@ -42,7 +42,7 @@ INLINE real split_point(const int dim, double x, double y, double z, __global co
                         __global const GRAD_T *grad, __global const int *cube, __global const real *weights,
                         int *far)
 {
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         const double f = frequency[o];
@@ -66,7 +66,7 @@ INLINE real split_point(const int dim, double x, double y, double z, __global co
             const int pz = split_scaled(cz, m[2], &fz);
             value = point3(point_x_cell(dim, px, perm), py, pz, (real)fx, (real)fy, (real)fz, perm, grad, cube);
         }
-        acc += weights[o] * octave_value(value);
+        accumulate(&acc, &signal, o, value, weights);
     }
     return acc;
 }

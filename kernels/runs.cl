@@ -35,14 +35,19 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
     CHUNK_ARRAY(cA0, slice);
     CHUNK_ARRAY(cD1, slice);
     CHUNK_ARRAY(cD0, slice);
+#if RIDGED
+    CHUNK_ARRAY(cS, slice);
+    const chunk_t chunk = {cA1, cA0, cD1, cD0, cS};
+#else
     const chunk_t chunk = {cA1, cA0, cD1, cD0};
+#endif
     const planes_t planes = planes1(grad);
 #pragma clang loop unroll(disable)
     for (int o = 0; o < OCTAVES; ++o) {
         const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
                                                weights);
         if ((long_runs >> o) & 1)
-            per_long_segment(row, oc, planes);
+            per_long_segment(row, oc, planes, chunk);
         else if ((coherent >> o) & 1)
             per_segment(row, oc, planes, chunk);
         else
@@ -68,7 +73,12 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
     CHUNK_ARRAY(cA0, slice);
     CHUNK_ARRAY(cD1, slice);
     CHUNK_ARRAY(cD0, slice);
+#if RIDGED
+    CHUNK_ARRAY(cS, slice);
+    const chunk_t chunk = {cA1, cA0, cD1, cD0, cS};
+#else
     const chunk_t chunk = {cA1, cA0, cD1, cD0};
+#endif
     if (rows_paired2(cell_y + j, ny)) {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
@@ -76,7 +86,7 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
                                                    weights);
             const planes_t planes = planes2(row2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j]), 1, grad);
             if ((long_runs >> o) & 1)
-                per_long_segment(row, oc, planes);
+                per_long_segment(row, oc, planes, chunk);
             else if ((coherent >> o) & 1)
                 per_segment(row, oc, planes, chunk);
             else
@@ -119,7 +129,12 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     CHUNK_ARRAY(cE1, slice);
     CHUNK_ARRAY(cE0, slice);
 #endif
+#if RIDGED
+    CHUNK_ARRAY(cS, slice);
+    const chunk_t chunk = {cA1, cA0, cD1, cD0, cS};
+#else
     const chunk_t chunk = {cA1, cA0, cD1, cD0};
+#endif
     if (rows_paired3(cell_y + j, ny, cell_z + k, nz)) {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
@@ -129,7 +144,7 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
                                   cell_z[(long)o * nz + k], frac_z[(long)o * nz + k]);
             const planes_t planes = planes3(r, 1, perm, grad, cube);
             if ((long_runs >> o) & 1)
-                per_long_segment(row, oc, planes);
+                per_long_segment(row, oc, planes, chunk);
             else if ((coherent >> o) & 1)
                 per_segment(row, oc, planes, chunk);
             else

@@ -58,16 +58,24 @@ INLINE int chunk_slice(void)
 #endif
 }
 
+/* The chunk arrays; with the ridged sum, S holds each sample's signal of the previous octave
+ * (a fifth array, sample i of the chunk at S[i - its first sample]). */
 typedef struct {
     CHUNK_SPACE real *A1, *A0, *D1, *D0;
+#if RIDGED
+    CHUNK_SPACE real *S;
+#endif
 } chunk_t;
 
 /* One chunk's share of octave o: the octave's weight, whether it is the first (which stores
  * rather than adds), the row's x cells, fractions and segment numbers in this octave, and
- * the chunk's segments [s_begin, s_end) of seg_start. */
+ * the chunk's segments [s_begin, s_end) of seg_start; the octave, the weights buffer and the
+ * chunk's first sample, for octave_value(). */
 typedef struct {
     real weight;
     int first;
+    int octave, sample0;
+    __global const real *weights;
     __global const int *cells;
     __global const real *fracs;
     __global const int *segs;
@@ -83,6 +91,9 @@ INLINE chunk_octave_t chunk_octave(int o, int c, int nx, int nchunks, __global c
     chunk_octave_t oc;
     oc.weight = weights[o];
     oc.first = o == 0;
+    oc.octave = o;
+    oc.sample0 = c * RUN_CHUNK;
+    oc.weights = weights;
     oc.cells = cell_x + (long)o * nx;
     oc.fracs = frac_x + (long)o * nx;
     oc.segs = seg_of + (long)o * nx;
@@ -115,17 +126,30 @@ INLINE int rows_paired3(__global const int *cy, int y_stride, __global const int
     return paired;
 }
 
+/* Octave oc's signal at sample i from its noise n (octave_value); the ridged sum reads the
+ * sample's previous signal from the chunk array S and leaves this one there. */
+INLINE real chunk_signal(const int i, const real n, const chunk_octave_t oc, const chunk_t chunk)
+{
+#if RIDGED
+    CHUNK_SPACE real *s = chunk.S + (i - oc.sample0);
+    *s = octave_value(n, *s, oc.octave, oc.weights);
+    return *s;
+#else
+    return octave_value(n, (real)0, oc.octave, oc.weights);
+#endif
+}
+
 /* Samples [first, last) of a long segment, from its cell's constants; the first octave
  * stores, the others add. */
 INLINE void samples_from_cell(__global real *row, const int first, const int last, const chunk_octave_t oc,
-                              const cell_t k)
+                              const cell_t k, const chunk_t chunk)
 {
     if (oc.first) {
         for (int i = first; i < last; ++i)
-            row[i] = (real)0 + oc.weight * octave_value(along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0));
+            row[i] = (real)0 + oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc, chunk);
     } else {
         for (int i = first; i < last; ++i)
-            row[i] += oc.weight * octave_value(along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0));
+            row[i] += oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc, chunk);
     }
 }
 
@@ -142,10 +166,10 @@ INLINE void samples_from_segments(__global real *row, const chunk_octave_t oc, c
     const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
     if (oc.first) {
         for (int i = first; i < last; ++i)
-            row[i] = (real)0 + oc.weight * octave_value(segment_sample(i, oc, chunk));
+            row[i] = (real)0 + oc.weight * chunk_signal(i, segment_sample(i, oc, chunk), oc, chunk);
     } else {
         for (int i = first; i < last; ++i)
-            row[i] += oc.weight * octave_value(segment_sample(i, oc, chunk));
+            row[i] += oc.weight * chunk_signal(i, segment_sample(i, oc, chunk), oc, chunk);
     }
 }
 
@@ -164,20 +188,20 @@ INLINE void samples_from_row_table(__global real *row, const chunk_octave_t oc, 
     const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
     if (oc.first) {
         for (int i = first; i < last; ++i)
-            row[i] = (real)0 + oc.weight * octave_value(row_table_sample(i, oc, chunk));
+            row[i] = (real)0 + oc.weight * chunk_signal(i, row_table_sample(i, oc, chunk), oc, chunk);
     } else {
         for (int i = first; i < last; ++i)
-            row[i] += oc.weight * octave_value(row_table_sample(i, oc, chunk));
+            row[i] += oc.weight * chunk_signal(i, row_table_sample(i, oc, chunk), oc, chunk);
     }
 }
 
 /* Long segments (many samples a cell), one by one: the cell constants once, then a plain
  * loop over the segment's samples, which the compiler vectorises. */
-INLINE void per_long_segment(__global real *row, const chunk_octave_t oc, const planes_t planes)
+INLINE void per_long_segment(__global real *row, const chunk_octave_t oc, const planes_t planes, const chunk_t chunk)
 {
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
-        samples_from_cell(row, start, stop, oc, cell_constants(planes, oc.cells[start]));
+        samples_from_cell(row, start, stop, oc, cell_constants(planes, oc.cells[start]), chunk);
     }
 }
 

@@ -63,12 +63,12 @@ __kernel void grid1_split(__global real *out, const long nx, const long start, c
     if (i >= nx)
         return;
     const double index = (double)(start + i);
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         double fraction;
         const int packed = split_sample(origin, step, index, o, frequency[o], modulus[o], &fraction);
-        acc += weights[o] * octave_value(point1(packed, (real)fraction, perm, grad, cube));
+        accumulate(&acc, &signal, o, point1(packed, (real)fraction, perm, grad, cube), weights);
     }
     out[i] = acc;
 }

@@ -7,6 +7,7 @@
 from . import reference
 from .engine.device import default_device, describe, resolve_queue
 from .engine.program import clear_program_cache
+from .loop import animation_period, check_loop, loop_period
 from .noise import Noise
 from .tables import EDGE_GRADIENTS, PERLIN_PERMUTATION, Tables
 from .variants import ALL_VARIANTS, PRESETS, Variant
@@ -16,4 +17,5 @@ from .version import __version__
 __all__ = [
     "Noise", "Variant", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "PERLIN_PERMUTATION",
     "reference", "default_device", "describe", "resolve_queue", "clear_program_cache", "__version__",
+    "loop_period", "animation_period", "check_loop",
 ]

@@ -63,6 +63,26 @@ def noise_tolerance(noise: "Noise", dim: int) -> float:
     return tolerance(noise.dtype, reference.bound(noise.variant, noise.tables, dim))
 
 
+def ridged_tolerance(dtype, bound: float, offset: float, ridge_gain: float, octaves: int) -> float:
+    """:func:`tolerance` carried through the ridged multifractal's signals (derived, not measured).
+
+    With each octave's noise within e = ``tolerance(dtype, bound)`` and R = max(|offset|,
+    |offset - bound|) the largest |offset - |n||, the first signal (offset - |n|)**2 is within
+    d0 = 2 R e, plus rounding of the square, taken as TOLERANCE * max(1, R**2). A later signal is
+    the square times clamp(s_prev * ridge_gain, 0, 1): the clamp passes at most ridge_gain times
+    the previous signal's error, scaled by the square (at most R**2), so
+    d_o = d0 + R**2 * ridge_gain * d_(o-1). The normalised sum is a mean of the signals, so
+    d_(octaves-1) bounds its error too.
+    """
+    unit = TOLERANCE[np.dtype(dtype).name]
+    reach = max(abs(offset), abs(offset - bound))
+    first = 2.0 * reach * tolerance(dtype, bound) + unit * max(1.0, reach * reach)
+    error = first
+    for _ in range(1, octaves):
+        error = first + reach * reach * ridge_gain * error
+    return error
+
+
 def agreement(dtype, bound: float) -> float:
     """How far two kernel results for the same samples (two implementations, say) may be
     apart: each lies within :func:`tolerance` of the reference, so twice that."""

@@ -74,6 +74,27 @@ def octave_growth(name: str, base: float, octaves: int) -> None:
                          "finite float64): use a smaller value or fewer octaves")
 
 
+#: The ridged multifractal's defaults (Musgrave's usual choices): offset 1, ridge gain 2.
+RIDGE_DEFAULTS = {"offset": 1.0, "ridge_gain": 2.0}
+
+
+def ridge(fractal: str, offset, ridge_gain) -> tuple[float, float] | None:
+    """``(offset, ridge_gain)`` for ``fractal='ridged'`` (None taking the defaults), None for the
+    other sums, which read neither: giving one there is refused rather than ignored."""
+    if fractal != "ridged":
+        for name, value in (("offset", offset), ("ridge_gain", ridge_gain)):
+            if value is not None:
+                raise ValueError(f"{name} must be left out unless fractal='ridged' (a constant of the ridged "
+                                 f"multifractal only), got {name}={value!r} with fractal={fractal!r}")
+        return None
+    offset = RIDGE_DEFAULTS["offset"] if offset is None else finite_real("offset", offset)
+    ridge_gain = RIDGE_DEFAULTS["ridge_gain"] if ridge_gain is None else finite_real("ridge_gain", ridge_gain)
+    if ridge_gain < 0:
+        raise ValueError(f"ridge_gain must be >= 0 (it scales the previous octave's signal into a weight "
+                         f"clamped to [0, 1]), got {ridge_gain}")
+    return offset, ridge_gain
+
+
 def dtype(value) -> np.dtype:
     """float32 or float64 in this machine's byte order, from a name or a numpy dtype-like.
 

@@ -25,7 +25,7 @@ from .regions import Region
 from .tables import Tables
 from .variants import Variant
 
-FRACTALS = ("fbm", "turbulence")
+FRACTALS = ("fbm", "turbulence", "ridged")
 IMPLS = ("auto",) + GRID_IMPLS
 _REQUIRED_PARAMETERS = ("fade", "gradients_set", "octaves", "lacunarity", "gain", "fractal", "dtype")
 DEFAULT_TILE_BYTES = 256 * 2**20
@@ -62,7 +62,10 @@ class Noise:
     variant : ``"improved"`` (default), ``"original"``, ``"fade+gradients"`` or a :class:`Variant`.
     seed : draw the tables from this seed (:meth:`Tables.from_seed`); default: Perlin's tables.
     perm, gradients : user tables, a permutation of 0..255 and ``{dim: table}`` for ``random``.
-    octaves, lacunarity, gain, fractal : the fractal sum (``"fbm"`` or ``"turbulence"``).
+    octaves, lacunarity, gain, fractal : the fractal sum: ``"fbm"`` (default), ``"turbulence"`` or
+        ``"ridged"`` (Musgrave's ridged multifractal, :func:`pyperlin_cl.reference.ridged_signal`).
+    offset, ridge_gain : the ridged sum's constants, default 1.0 and 2.0 (ridge_gain >= 0); given
+        with another ``fractal``, a ValueError.
     period : cells per axis after which the noise repeats exactly (int or per axis, x y z).
     dtype : ``"float32"`` (default) or ``"float64"`` (needs a device with fp64).
     device : None (default device, or ``PYOPENCL_CTX``), a string, or a pyopencl
@@ -84,6 +87,7 @@ class Noise:
     def __init__(self, variant: "str | Variant" = "improved", *, seed: int | None = None,
                  perm: Sequence[int] | None = None, gradients: Mapping[int, object] | None = None,
                  octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
+                 offset: float | None = None, ridge_gain: float | None = None,
                  period: "int | Sequence[int] | None" = None, dtype="float32",
                  device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto") -> None:
         self.variant = Variant.parse(variant)
@@ -95,6 +99,8 @@ class Noise:
         checks.octave_growth("lacunarity", self.lacunarity, self.octaves)
         checks.octave_growth("gain", self.gain, self.octaves)
         self.fractal = checks.choice("fractal", fractal, FRACTALS)
+        #: the ridged sum's (offset, ridge_gain); None for fBm and turbulence
+        self.ridge = checks.ridge(self.fractal, offset, ridge_gain)
         self.period = checks.period(period)
         self.dtype = checks.dtype(dtype)
         self.impl_requested = checks.choice("impl", impl, IMPLS)
@@ -112,7 +118,7 @@ class Noise:
         self.max_tile_bytes = min(max_tile_bytes or DEFAULT_TILE_BYTES, limit)
 
         spec = NoiseSpec(self.variant, self.tables, self.dtype, self.octaves, self.lacunarity, self.gain,
-                         self.fractal == "turbulence", self.period)
+                         self.fractal == "turbulence", self.period, self.ridge)
         #: The engine that runs the kernels of the implementation chosen (``engine.name``).
         self.engine: Engine = engine_for(self.impl_requested, self.device)(spec, self.queue, self.max_tile_bytes)
         self.impl = self.engine.name
@@ -147,6 +153,8 @@ class Noise:
             "fractal": self.fractal, "period": list(self.period) if self.period else None,
             "dtype": self.dtype.name, "tables": self.tables.source, "impl": self.impl_requested,
         }
+        if self.ridge is not None:
+            params["offset"], params["ridge_gain"] = self.ridge
         if self.tables.source == "user":
             params["perm"] = list(self.tables.perm)
             params["gradient_tables"] = {1: list(self.tables.g1), 2: [list(g) for g in self.tables.g2],
@@ -165,7 +173,7 @@ class Noise:
             variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
             octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
             fractal=params["fractal"], period=params.get("period"), dtype=params["dtype"], device=device,
-            impl=params.get("impl", "auto"),
+            impl=params.get("impl", "auto"), offset=params.get("offset"), ridge_gain=params.get("ridge_gain"),
         )
         if "perm" in params:
             kwargs["perm"] = params["perm"]
@@ -181,6 +189,9 @@ class Noise:
     def __repr__(self) -> str:
         extra = "" if self.octaves == 1 else (f", octaves={self.octaves}, lacunarity={self.lacunarity}, "
                                               f"gain={self.gain}, fractal={self.fractal!r}")
+        if self.ridge is not None:
+            fractal = ", fractal='ridged'" if self.octaves == 1 else ""
+            extra += f"{fractal}, offset={self.ridge[0]}, ridge_gain={self.ridge[1]}"
         period = f", period={self.period}" if self.period else ""
         impl = "" if self.impl_requested == "auto" else f", impl={self.impl!r}"
         return (f"Noise({self.variant.name!r}, tables={self.tables.source!r}{extra}{period}, "

@@ -17,7 +17,8 @@ Conventions shared with the kernels:
   noise(p). Without a period, the noise repeats every 256 cells (the table size).
 * Fractal sums: octave o samples ``noise(lacunarity**o * p)`` with weight ``gain**o`` and period
   ``octave_period(period, lacunarity, o)``; ``fbm`` sums the values, ``turbulence`` their absolute
-  values, and both divide by the sum of the weights.
+  values, ``ridged`` Musgrave's ridged signals (:func:`ridged_signal`), and all three divide by the
+  sum of the weights.
 """
 
 from __future__ import annotations
@@ -155,11 +156,34 @@ def octave_period(period, lacunarity: float, octave: int):
     return tuple(max(1, round(p * lacunarity**octave)) for p in period)
 
 
+def ridged_signal(value: float, previous: float | None, offset: float, ridge_gain: float) -> float:
+    """One octave's term of Musgrave's RidgedMultifractal (Ebert et al., *Texturing & Modeling*, 3rd ed., 2003).
+
+    The ridge is ``(offset - |value|)**2``: largest where the noise crosses zero. From the second
+    octave on (``previous`` is the signal of the octave before, None for the first) it is weighted
+    by ``clamp(previous * ridge_gain, 0, 1)``, so fine detail grows only on the ridges of the
+    coarser octaves.
+    """
+    ridge = offset - abs(value)
+    signal = ridge * ridge
+    if previous is None:
+        return signal
+    return signal * min(max(previous * ridge_gain, 0.0), 1.0)
+
+
 def fractal(point: Sequence[float], variant: Variant, tables: Tables, octaves: int = 1,
-            lacunarity: float = 2.0, gain: float = 0.5, mode: str = "fbm", period=None) -> float:
-    """fBm (sum of gain**o * noise) or turbulence (sum of gain**o * |noise|), normalised by the weights."""
+            lacunarity: float = 2.0, gain: float = 0.5, mode: str = "fbm", period=None,
+            offset: float = 1.0, ridge_gain: float = 2.0) -> float:
+    """The fractal sum of ``mode``, normalised by the weights gain**o:
+
+    * ``fbm``: sum of gain**o * noise;
+    * ``turbulence``: sum of gain**o * |noise|;
+    * ``ridged``: sum of gain**o * s_o, with s_o the ridged signal of octave o
+      (:func:`ridged_signal`, reading ``offset`` and ``ridge_gain``; the other modes ignore them).
+    """
     total = 0.0
     weight_sum = 0.0
+    previous = None
     for octave in range(octaves):
         frequency = lacunarity**octave
         weight = gain**octave
@@ -167,9 +191,26 @@ def fractal(point: Sequence[float], variant: Variant, tables: Tables, octaves: i
                       octave_period(period, lacunarity, octave))
         if mode == "turbulence":
             value = abs(value)
+        elif mode == "ridged":
+            value = previous = ridged_signal(value, previous, offset, ridge_gain)
         total += weight * value
         weight_sum += weight
     return total / weight_sum
+
+
+def ridged_bounds(noise_bound: float, offset: float, octaves: int, gain: float) -> tuple[float, float]:
+    """The interval holding the ridged sum when every octave's |noise| is at most ``noise_bound`` (B).
+
+    ``offset - |n|`` lies in [offset - B, offset], so the first signal s_0 = (offset - |n|)**2 lies in
+    [low, high] with high = max(offset**2, (offset - B)**2) and low = 0 where the interval holds 0
+    (0 <= offset <= B), else min(offset**2, (offset - B)**2). The weights clamp(., 0, 1) put every
+    later signal in [0, high]. The normalised sum therefore lies in [low / sum(gain**o), high]
+    (only s_0 is sure to reach its lower end).
+    """
+    ends = (offset * offset, (offset - noise_bound) ** 2)
+    low = 0.0 if 0.0 <= offset <= noise_bound else min(ends)
+    weight_sum = sum(gain**o for o in range(octaves))
+    return low / weight_sum, max(ends)
 
 
 # --- grids and bounds -------------------------------------------------------------------

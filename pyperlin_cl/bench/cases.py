@@ -24,6 +24,9 @@ RUNS_SAMPLE_OPS = 9                          # fade (5), two linear parts and th
 RUNS_PLANE_OPS = {1: 1, 2: 8, 3: 24}         # per lattice plane of a row: gradient conversions and products
 RUNS_CELL_OPS = 2                            # per cell, from its two planes: two differences
 SPLIT_OPS_1D = 10                            # 1D grids: the float64 split of a sample (grid1_split)
+RIDGED_OPS = 5                               # ridged: offset - |n|, its square, the weight, its clamp, the product
+#: Fractal sums the benchmark can time (``--fractals``); ridged cases time Musgrave's ridged multifractal.
+BENCH_FRACTALS = ("fbm", "ridged")
 
 
 @dataclass
@@ -37,12 +40,14 @@ class Case:
     periodic: bool
     impl: str
     shape: tuple[int, ...] = ()
+    fractal: str = "fbm"
     results: dict = field(default_factory=dict)
 
     @property
     def label(self) -> str:
         period = " periodic" if self.periodic else ""
-        return f"{self.dim}D {self.variant} {self.dtype} {self.octaves}oct{period} {self.impl}"
+        fractal = "" if self.fractal == "fbm" else f" {self.fractal}"
+        return f"{self.dim}D {self.variant} {self.dtype} {self.octaves}oct{fractal}{period} {self.impl}"
 
 
 def grid_spacing(shape: tuple[int, ...]) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -56,6 +61,11 @@ def grid_spacing(shape: tuple[int, ...]) -> tuple[tuple[float, ...], tuple[float
 
 def counted_ops(case: Case, step_x: float) -> float:
     """Counted FMA-unit operations per sample of ``case`` (see the constants above)."""
+    ridged = RIDGED_OPS * case.octaves if case.fractal == "ridged" else 0
+    return ridged + _noise_ops(case, step_x)
+
+
+def _noise_ops(case: Case, step_x: float) -> float:
     plane = RUNS_PLANE_OPS[case.dim]
     if case.dim == 1:  # grid1_split: the float64 split and each sample's cell from its two planes
         per_sample = DIRECT_OPS[1] if case.impl == "direct" else RUNS_SAMPLE_OPS + 2 * plane + RUNS_CELL_OPS
@@ -75,7 +85,8 @@ def counted_ops(case: Case, step_x: float) -> float:
 
 
 def select_cases(args) -> list[Case]:
-    """Every combination of the options ``--dims`` ... ``--impls`` (before a preset filters them)."""
+    """Every combination of the options ``--dims`` ... ``--impls`` and ``--fractals`` (before a
+    preset filters them)."""
     cases = []
     variants = [Variant.parse(v).name for v in args.variants] if args.variants else [v.name for v in ALL_VARIANTS]
     for dim in args.dims:
@@ -85,7 +96,9 @@ def select_cases(args) -> list[Case]:
                 for dtype in args.dtypes:
                     for periodic in args.periodic:
                         for impl in args.impls:
-                            cases.append(Case(dim, octaves, variant, dtype, periodic == "yes", impl, shape))
+                            for fractal in args.fractals:
+                                cases.append(Case(dim, octaves, variant, dtype, periodic == "yes", impl, shape,
+                                                  fractal))
     return cases
 
 
@@ -95,7 +108,10 @@ QUICK_OPTIONS = dict(dims=[3], octaves=[1, 4], variants=["improved", "original"]
 
 
 def quick_filter(case: Case) -> bool:
-    """--quick: improved float32 everywhere, the others at 1 octave with the runs kernels."""
+    """--quick: improved float32 everywhere, the others at 1 octave with the runs kernels; ridged
+    for improved float32 at 4 octaves."""
+    if case.fractal == "ridged":
+        return case.variant == "improved" and case.dtype == "float32" and case.octaves == 4
     if case.variant == "improved" and case.dtype == "float32":
         return True
     return case.octaves == 1 and case.impl == "runs" and (case.variant == "improved" or case.dtype == "float32")
@@ -103,7 +119,12 @@ def quick_filter(case: Case) -> bool:
 
 def standard_filter(case: Case) -> bool:
     """The default set: every 3D variant and dtype (not periodic); periodic, 2D and 1D cases
-    for improved float32 (1D at 1 octave: its end-to-end time is the host's lattice split)."""
+    for improved float32 (1D at 1 octave: its end-to-end time is the host's lattice split);
+    ridged for improved float32 in 3D and 2D over several octaves, not periodic, beside the same
+    fBm cases."""
+    if case.fractal == "ridged":
+        return (case.variant == "improved" and case.dtype == "float32" and case.dim > 1 and case.octaves > 1
+                and not case.periodic)
     if case.dim == 3 and not case.periodic:
         return True
     if case.variant != "improved" or case.dtype != "float32":

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..engine import GRID_IMPLS
-from .cases import CASE_PRESETS, FULL_SHAPES, OCTAVE_CHOICES, QUICK_OPTIONS
+from .cases import BENCH_FRACTALS, CASE_PRESETS, FULL_SHAPES, OCTAVE_CHOICES, QUICK_OPTIONS
 from .points import FULL_POINTS, QUICK_POINTS
 from .report import markdown, plot, write_json
 from .run import run_benchmark
@@ -39,6 +39,9 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dtypes", nargs="+", choices=("float32", "float64"), default=["float32", "float64"])
     parser.add_argument("--periodic", nargs="+", choices=("no", "yes"), default=["no", "yes"])
     parser.add_argument("--impls", nargs="+", choices=GRID_IMPLS, default=list(GRID_IMPLS))
+    parser.add_argument("--fractals", nargs="+", choices=BENCH_FRACTALS, default=list(BENCH_FRACTALS),
+                        help="fractal sums to time: fbm, and ridged (the presets time ridged for improved "
+                             "float32 only)")
     parser.add_argument("--shape-3d", type=int, nargs=3, default=list(FULL_SHAPES[3]), metavar="N")
     parser.add_argument("--shape-2d", type=int, nargs=2, default=list(FULL_SHAPES[2]), metavar="N")
     parser.add_argument("--shape-1d", type=int, nargs=1, default=list(FULL_SHAPES[1]), metavar="N")

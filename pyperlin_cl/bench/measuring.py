@@ -169,7 +169,7 @@ def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
     shape = case.shape
     samples = int(np.prod(shape))
     origin, step = grid_spacing(shape)
-    kwargs = dict(octaves=case.octaves, dtype=case.dtype, impl=case.impl, device=queue,
+    kwargs = dict(octaves=case.octaves, dtype=case.dtype, impl=case.impl, device=queue, fractal=case.fractal,
                   period=PERIOD_CELLS if case.periodic else None)
     clear_program_cache()
     build_cold = wall(lambda: Noise(case.variant, **kwargs))

@@ -24,7 +24,7 @@ def compare(cases: list[Case], limits: dict, peers: dict) -> None:
         case.results["binding_limit"] = "compute" if roofline < store else "store"
         case.results["fraction_of_limit"] = case.results["kernel"]["median"] / binding
         case.results["vs_peers"] = {}
-        if case.variant == "improved":
+        if case.variant == "improved" and case.fractal == "fbm":   # the peers time fBm
             for name, peer in peers.get(f"{case.dim}D {case.octaves}oct", {}).items():
                 case.results["vs_peers"][name] = {
                     "kernel": case.results["kernel"]["median"] / peer["median"],

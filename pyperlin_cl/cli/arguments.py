@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 from typing import Sequence
 
+from ..loop import animation_period
 from ..noise import Noise
 from ..variants import Variant
 from .errors import UsageError
@@ -35,7 +36,8 @@ def noise_from_args(args: argparse.Namespace) -> Noise:
     variant = Variant(args.fade or base.fade, args.gradients or base.gradients)
     period = None if args.period is None else _one_or_each(args.period)
     return Noise(variant, seed=args.seed, octaves=args.octaves, lacunarity=args.lacunarity, gain=args.gain,
-                 fractal=args.fractal, period=period, dtype=args.dtype, device=args.device)
+                 fractal=args.fractal, offset=args.offset, ridge_gain=args.ridge_gain, period=period,
+                 dtype=args.dtype, device=args.device)
 
 
 def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, object]:
@@ -49,6 +51,20 @@ def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, o
         raise UsageError(f"--step takes non-zero numbers (a zero step repeats one sample), got "
                          f"{' '.join(map(str, args.step))}")
     return shape, _one_or_each(args.origin), _one_or_each(args.step)
+
+
+def loop_period_from_args(args: argparse.Namespace, shape: tuple[int, ...], step) -> None:
+    """With ``--loop N``: set ``args.period`` to the period that makes the last axis (time; the
+    first entry of ``--shape``) repeat after N frames, the space axes taking ``--period`` (one
+    value, or one per space axis) or 256, the tables' own repeat."""
+    if args.loop is None:
+        return
+    if len(shape) < 2:
+        raise UsageError(f"--loop needs a time axis besides the space axes: --shape T NX, T NY NX or T NZ NY NX "
+                         f"(time first), got {' '.join(map(str, shape))}")
+    time_step = step[-1] if isinstance(step, tuple) else step
+    space = None if args.period is None else _one_or_each(args.period)
+    args.period = list(animation_period(len(shape), args.loop, time_step, args.lacunarity, space))
 
 
 def say(args: argparse.Namespace, text: str) -> None:

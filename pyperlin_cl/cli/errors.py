@@ -31,8 +31,8 @@ class UsageError(Exception):
 #: Python parameter name (of Noise, the grid and the writers) -> the option that sets it.
 PARAMETER_OPTIONS = {
     "variant": "--variant", "seed": "--seed", "octaves": "--octaves", "lacunarity": "--lacunarity",
-    "gain": "--gain", "fractal": "--fractal", "period": "--period", "dtype": "--dtype", "device": "--device",
-    "shape": "--shape", "origin": "--origin", "step": "--step",
+    "gain": "--gain", "fractal": "--fractal", "offset": "--offset", "ridge_gain": "--ridge-gain", "period": "--period", "dtype": "--dtype", "device": "--device",
+    "shape": "--shape", "origin": "--origin", "step": "--step", "frames": "--loop", "space": "--period",
     "path": "--output", "pattern": "--output", "store": "--output",
     "overwrite": "--force", "force": "--force", "resume": "--resume",
     "axis": "--axis", "first_frame": "--first-frame", "multipart": "--multipart", "half": "--half",

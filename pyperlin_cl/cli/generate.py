@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from types import ModuleType
 from typing import Callable, Mapping
 
-from .arguments import grid_from_args, noise_from_args, say
+from ..loop import check_loop
+from .arguments import grid_from_args, loop_period_from_args, noise_from_args, say
 from .errors import UsageError
 
 
@@ -89,10 +90,13 @@ def command_generate(args: argparse.Namespace) -> int:
     fmt = output_format(str(args.output))
     _check_format_options(fmt, args)
     shape, origin, step = grid_from_args(args)
+    loop_period_from_args(args, shape, step)
     options = fmt.keywords(args)
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)
     noise = noise_from_args(args)
+    if args.loop is not None:
+        check_loop(noise, shape, origin, step, args.loop)
     start = time.perf_counter()
     written = getattr(writer, fmt.writer)(args.output, noise, shape, origin, step, progress=not args.quiet,
                                           **options)

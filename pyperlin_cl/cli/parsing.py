@@ -53,7 +53,14 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--lacunarity", type=float, default=2.0, help="frequency ratio between octaves (default: 2)")
     group.add_argument("--gain", type=float, default=0.5, help="amplitude ratio between octaves (default: 0.5)")
     group.add_argument("--fractal", choices=FRACTALS, default="fbm",
-                       help="sum of values (fbm, default) or of absolute values")
+                       help="sum of values (fbm, default), of absolute values (turbulence), or Musgrave's "
+                       "ridged multifractal (ridged)")
+    group.add_argument("--offset", type=float,
+                       help="ridged only: the ridge height, each octave's signal being (offset - |noise|)^2 "
+                       "(default: 1)")
+    group.add_argument("--ridge-gain", type=float,
+                       help="ridged only: the weight of octave o+1 is clamp(signal_o * ridge_gain, 0, 1) "
+                       "(default: 2)")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
                        help="repeat every P cells: one value for all axes, or x y [z]")
     group.add_argument("--dtype", choices=tuple(checks.DTYPES), default="float32",
@@ -82,6 +89,9 @@ examples:
       --first-frame 1001 --output out/n.%04d.exr
   pyperlin-cl generate --shape 32 256 256 --multipart --output vol.exr
   pyperlin-cl generate --shape 512 512 --period 4 --output tile.exr        # one 2D image that tiles
+  pyperlin-cl generate --shape 64 256 256 --step 1/32 1/32 1/16 --loop 64 --octaves 4 \
+      --output loop/frame.####.exr                                     # 64 frames (z is time) that loop
+  pyperlin-cl generate --shape 256 256 --fractal ridged --octaves 6 --output ridges.npy
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
 
@@ -111,6 +121,10 @@ def add_generate_parser(commands) -> None:
                        "parameters and its data the recorded checksums, and an interrupted run's temporary file "
                        "is finished; temporary files of a killed run are removed")
     group.add_argument("--quiet", action="store_true", help="no progress bar or summary line")
+    group.add_argument("--loop", type=int, metavar="N",
+                       help="a seamless loop: the last axis (time: --shape's first entry) repeats after N frames, "
+                       "frame N equal to frame 0 bit for bit; N times the time step must be whole cells, the "
+                       "lacunarity whole; --period then gives the space axes' periods (default: none)")
     ex = parser.add_argument_group("EXR")
     ex.add_argument("--axis", choices=AXES, help="slice axis (default: z, the slowest)")
     ex.add_argument("--first-frame", type=int, help="frame number of slice 0 (default: 1)")

@@ -54,12 +54,25 @@ class NoiseSpec:
     gain: float
     turbulence: bool
     period: tuple[int, ...] | None
+    #: the ridged multifractal's (offset, ridge_gain), or None for fBm and turbulence
+    ridge: tuple[float, float] | None = None
 
     def axis_periods(self, dim: int) -> list[int | None]:
         """The period of each of the first ``dim`` axes (x first; None: not periodic)."""
         if self.period is None:
             return [None] * dim
         return list(self.period[:dim]) + [None] * (dim - len(self.period))
+
+
+def fractal_weights(spec: NoiseSpec) -> np.ndarray:
+    """The kernels' ``weights`` buffer: gain**o / sum(gain**k) per octave, then, for the ridged
+    sum, its offset and ridge gain (at indices RIDGE_OFFSET_INDEX and RIDGE_GAIN_INDEX of
+    kernels/common.cl: after every per-octave entry)."""
+    weights = np.array([spec.gain**o for o in range(spec.octaves)], dtype=np.float64)
+    weights /= weights.sum()
+    if spec.ridge is not None:
+        weights = np.concatenate([weights, np.array(spec.ridge, dtype=np.float64)])
+    return weights.astype(spec.dtype)
 
 
 def host_memory_bytes() -> int | None:
@@ -95,13 +108,12 @@ class Engine(abc.ABC):
         self.max_tile_bytes = max_tile_bytes
         fp64 = supports_fp64(self.device)
         options = BuildOptions(spec.variant, spec.dtype == np.float64, spec.octaves, spec.turbulence,
-                               fp64=fp64, macros=self.macros())
+                               fp64=fp64, macros=self.macros(), ridged=spec.ridge is not None)
         self.program = get_program(self.context, options, self.kernels(fp64))
         # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
         self.writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
             POCL_PLATFORM in self.device.platform.name.lower()
-        weights = np.array([spec.gain**o for o in range(spec.octaves)], dtype=np.float64)
-        self.weights = self.upload((weights / weights.sum()).astype(spec.dtype))
+        self.weights = self.upload(fractal_weights(spec))
         self._tables: dict[int, tuple[cl.Buffer, cl.Buffer, cl.Buffer]] = {}
         self._split_buffers: tuple[cl.Buffer, cl.Buffer] | None = None
         # the lists of open record_events blocks; replaced (never changed) under the lock

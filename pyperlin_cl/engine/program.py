@@ -50,6 +50,8 @@ class BuildOptions:
     fp64: bool = False
     #: the engine's own ``-D`` macros as (name, value) pairs; ``GRID_RUNS`` selects its grid kernels
     macros: tuple[tuple[str, int], ...] = ()
+    #: Musgrave's ridged multifractal (its offset and ridge gain follow the weights in ``weights``)
+    ridged: bool = False
 
     def defines(self) -> list[str]:
         """The ``-D`` options for the OpenCL compiler."""
@@ -59,6 +61,7 @@ class BuildOptions:
             f"-DGRADIENTS_EDGES={int(self.variant.gradients == 'edges')}",
             f"-DOCTAVES={self.octaves}",
             f"-DTURBULENCE={int(self.turbulence)}",
+            f"-DRIDGED={int(self.ridged)}",
             f"-DHAS_FP64={int(self.fp64)}",
         ] + [f"-D{name}={int(value)}" for name, value in self.macros]
 

@@ -1,8 +1,8 @@
 """The recipe EXR headers carry: what regenerates a slice, and a checksum of its pixels.
 
 Every header records, under the ``pyperlin:`` prefix, the noise parameters (variant, fade,
-gradients, tables, seed, octaves, lacunarity, gain, fractal, period), the grid (shape,
-origin, step), the slice (axis, index, world coordinate, the world position of pixel
+gradients, tables, seed, octaves, lacunarity, gain, fractal, period; offset and ridgeGain for
+the ridged sum), the grid (shape, origin, step), the slice (axis, index, world coordinate, the world position of pixel
 (0, 0)), the package version, and ``pyperlin:parameters``, a JSON text holding the exact
 values (EXR float attributes are 32-bit) that :func:`noise_from_header` rebuilds the Noise
 from. Where the compression gives back the pixels written (:data:`~.exr_files.LOSSY` tells
@@ -56,6 +56,8 @@ def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence
         "sliceOrigin": vector(slice_origin(origin, step, axis, index)),
         "parameters": json.dumps(recipe(parameters, shape, origin, step), sort_keys=True),
     }
+    if "offset" in parameters:      # the ridged multifractal's constants
+        attributes["offset"], attributes["ridgeGain"] = float(parameters["offset"]), float(parameters["ridge_gain"])
     if frame is not None:
         attributes["frame"] = int(frame)
     return {PREFIX + key: value for key, value in attributes.items()}

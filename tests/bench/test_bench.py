@@ -21,8 +21,12 @@ def test_bench_tiny_run(tmp_path, capsys):
     assert (tmp_path / "bench.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     report = json.loads(report_path.read_text())
     assert {"device", "platform_version", "cpu_model", "cpu_threads"} <= set(report["machine"])
-    assert [c["impl"] for c in report["cases"]].count("runs") == 4
-    assert len(report["cases"]) == 8
+    assert [c["impl"] for c in report["cases"]].count("runs") == 6
+    assert len(report["cases"]) == 12       # fBm, and ridged at 3 octaves (the standard preset)
+    ridged = [c for c in report["cases"] if c["fractal"] == "ridged"]
+    assert sorted((c["dim"], c["octaves"], c["impl"]) for c in ridged) == [
+        (2, 3, "direct"), (2, 3, "runs"), (3, 3, "direct"), (3, 3, "runs")]
+    assert all(c["label"].endswith(f"3oct ridged {c['impl']}") for c in ridged)
     for case in report["cases"]:
         r = case["results"]
         for key in ("kernel", "e2e_reused", "e2e_fresh"):
@@ -61,7 +65,7 @@ def test_bench_tiny_run(tmp_path, capsys):
         assert r["fastnoise2_points"] is None and r["pyfastnoiselite"] is None  # --no-peers, no --fastnoise2
     table = capsys.readouterr().out
     assert "## Point sets" in table and table.count("1oct float32 in") == 2
-    assert table.count("| 3D improved float32") == 4 and table.count("| 2D improved float32") == 4
+    assert table.count("| 3D improved float32") == 6 and table.count("| 2D improved float32") == 6
     assert "the compiler's floor, a one-line kernel: build" in table
     assert "Side by side (3D" in table and "original float32" in table
 
