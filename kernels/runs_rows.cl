@@ -127,12 +127,13 @@ INLINE int rows_paired3(__global const int *cy, int y_stride, __global const int
 }
 
 /* Octave oc's signal at sample i from its noise n (octave_value); the ridged sum reads the
- * sample's previous signal from the chunk array S and leaves this one there. */
+ * sample's previous signal from the chunk array S (from the second octave on: the first finds
+ * it unset) and leaves this one there. */
 INLINE real chunk_signal(const int i, const real n, const chunk_octave_t oc, const chunk_t chunk)
 {
 #if RIDGED
     CHUNK_SPACE real *s = chunk.S + (i - oc.sample0);
-    *s = octave_value(n, *s, oc.octave, oc.weights);
+    *s = octave_value(n, oc.first ? (real)0 : *s, oc.octave, oc.weights);
     return *s;
 #else
     return octave_value(n, (real)0, oc.octave, oc.weights);

@@ -11,8 +11,11 @@ import numpy as np
 from pyperlin_cl import reference
 
 def fractal_params(noise) -> dict:
-    return dict(octaves=noise.octaves, lacunarity=noise.lacunarity, gain=noise.gain,
-                mode=noise.fractal, period=noise.period)
+    params = dict(octaves=noise.octaves, lacunarity=noise.lacunarity, gain=noise.gain,
+                  mode=noise.fractal, period=noise.period)
+    if noise.ridge is not None:
+        params["offset"], params["ridge_gain"] = noise.ridge
+    return params
 
 
 def reference_grid(noise, shape, origin, step) -> np.ndarray:

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.accuracy import noise_tolerance
+from pyperlin_cl.accuracy import noise_tolerance, ridged_tolerance
 from pyperlin_cl.engine.device import all_devices, default_device, is_simulator, resolve_queue
 from reference_values import reference_grid, reference_points
 
@@ -36,6 +36,10 @@ FRACTALS = {
     "turbulence3-periodic": dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="turbulence",
                                  period=(4, 3, 5), seed=11),
 }
+#: The ridged sum (RIDGED=1: the runs kernels' fifth chunk array), for one variant of each
+#: gradient set (the runs kernels' two chunk-array layouts).
+RIDGED = dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="ridged", offset=0.9, ridge_gain=1.7, period=(4, 3, 5))
+RIDGED_VARIANTS = ["improved", "original"]
 
 #: Further Noise options each case runs under (e.g. a choice of kernel implementation): one entry each.
 NOISE_OPTIONS = {"default": {}, "direct": {"impl": "direct"}}
@@ -87,8 +91,21 @@ def oclgrind_reports(stderr: str) -> str:
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("variant", pn.ALL_VARIANTS, ids=lambda v: v.name)
 def test_kernels_clean_under_oclgrind(queue, variant, dtype, fractal, options, tmp_path):
-    noise_args = dict(variant=variant.name, dtype=dtype, **FRACTALS[fractal], **NOISE_OPTIONS[options])
-    work = workloads(dtype, noise_args.get("octaves", 1))
+    check_under_oclgrind(queue, dict(variant=variant.name, dtype=dtype, **FRACTALS[fractal],
+                                     **NOISE_OPTIONS[options]), tmp_path)
+
+
+@pytest.mark.parametrize("options", list(NOISE_OPTIONS))
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+@pytest.mark.parametrize("variant", RIDGED_VARIANTS)
+def test_ridged_kernels_clean_under_oclgrind(queue, variant, dtype, options, tmp_path):
+    check_under_oclgrind(queue, dict(variant=variant, dtype=dtype, **RIDGED, **NOISE_OPTIONS[options]), tmp_path)
+
+
+def check_under_oclgrind(queue, noise_args: dict, tmp_path: Path) -> None:
+    """Run every workload under Oclgrind for a Noise of ``noise_args``: no report, every kernel
+    launched, values within the reference's tolerance."""
+    work = workloads(noise_args["dtype"], noise_args.get("octaves", 1))
     (tmp_path / "case.json").write_text(json.dumps({"noise": noise_args, "workloads": work}))
     child = run_worker(["case.json", "out.npz"], tmp_path)
 
@@ -109,8 +126,16 @@ def test_kernels_clean_under_oclgrind(queue, variant, dtype, fractal, options, t
             coordinates = np.array(item["points"], dtype=np.float32 if item["input"] == "float32" else np.float64)
             expected = reference_points(noise, coordinates.astype(np.float64).tolist())
             dim = len(item["points"][0])
-        assert got.dtype == np.dtype(dtype) and got.shape == expected.shape
-        np.testing.assert_allclose(got, expected, rtol=0, atol=noise_tolerance(noise, dim), err_msg=str(item))
+        assert got.dtype == noise.dtype and got.shape == expected.shape
+        np.testing.assert_allclose(got, expected, rtol=0, atol=case_tolerance(noise, dim), err_msg=str(item))
+
+
+def case_tolerance(noise, dim: int) -> float:
+    """The tolerance of ``noise``'s values in ``dim`` dimensions (ridged: carried through its signals)."""
+    if noise.ridge is None:
+        return noise_tolerance(noise, dim)
+    bound = pn.reference.bound(noise.variant, noise.tables, dim)
+    return ridged_tolerance(noise.dtype, bound, *noise.ridge, noise.octaves)
 
 
 @pytest.mark.parametrize("fault", ["out_of_bounds", "uninitialized", "data_race"])
