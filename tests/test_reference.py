@@ -108,3 +108,47 @@ def test_reference_periodicity_and_lattice_zeros(variant, dim):
         assert R.noise(point, variant, tables, period=(7, 5, 3)) == R.noise(shifted, variant, tables, period=(7, 5, 3))
         lattice = [float(rng.randint(-300, 300)) for _ in range(dim)]
         assert R.noise(lattice, variant, tables) == 0.0
+
+
+# --- the ridged multifractal (Musgrave's RidgedMultifractal, Texturing & Modeling, 3rd ed.) --------
+
+
+def test_ridged_signal_by_hand():
+    assert R.ridged_signal(0.3, None, 1.0, 2.0) == pytest.approx(0.49, abs=1e-15)            # (1 - 0.3)^2
+    assert R.ridged_signal(-0.3, 0.49, 1.0, 2.0) == pytest.approx(0.49 * 0.98, abs=1e-15)     # weight 0.98
+    assert R.ridged_signal(0.5, 0.1, 0.9, 2.0) == pytest.approx(0.16 * 0.2, abs=1e-15)        # (0.4)^2 * 0.2
+    assert R.ridged_signal(0.0, 0.9, 1.0, 2.0) == 1.0                                          # weight clamped to 1
+    assert R.ridged_signal(0.7, 0.5, 1.0, 0.0) == 0.0                                          # ridge gain 0
+
+
+@pytest.mark.parametrize("variant", [IMPROVED, ORIGINAL], ids=lambda v: v.name)
+def test_ridged_sum_is_musgraves_recurrence(variant):
+    """fractal(mode='ridged') against the recurrence written out over the reference's noise()."""
+    tables = Tables.improved() if variant is IMPROVED else Tables.noise_c()
+    point, octaves, lacunarity, gain, offset, ridge_gain = (1.37, -4.2, 0.61), 4, 2.1, 0.6, 0.9, 1.7
+    signals = []
+    for o in range(octaves):
+        n = R.noise([lacunarity**o * c for c in point], variant, tables)
+        s = (offset - abs(n)) ** 2
+        if o:
+            s *= min(1.0, max(0.0, signals[-1] * ridge_gain))
+        signals.append(s)
+    expected = sum(gain**o * s for o, s in enumerate(signals)) / sum(gain**o for o in range(octaves))
+    got = R.fractal(point, variant, tables, octaves=octaves, lacunarity=lacunarity, gain=gain, mode="ridged",
+                    offset=offset, ridge_gain=ridge_gain)
+    assert got == pytest.approx(expected, rel=1e-14)
+    assert 0.0 < got < 1.0
+
+
+def test_ridged_is_one_on_the_lattice_with_the_defaults():
+    """Every octave's noise is 0 at a lattice point (lacunarity 2): each signal is 1, each weight 1."""
+    for point in [(0.0, 0.0, 0.0), (3.0, -7.0, 12.0), (255.0, 1.0, -1.0)]:
+        assert R.fractal(point, IMPROVED, Tables.improved(), octaves=6, mode="ridged") == 1.0
+
+
+def test_ridged_bounds_by_hand():
+    assert R.ridged_bounds(1.2, 1.0, 3, 0.5) == (0.0, 1.0)                       # 0 <= offset <= B
+    low, high = R.ridged_bounds(1.2, 2.0, 3, 0.5)                               # offset > B: (2 - 1.2)^2
+    assert low == pytest.approx(0.64 / 1.75) and high == 4.0
+    low, high = R.ridged_bounds(1.2, -0.5, 2, 1.0)                              # offset < 0
+    assert low == pytest.approx(0.25 / 2) and high == pytest.approx(1.7**2)
