@@ -138,18 +138,23 @@ INLINE real noise1(int cx, real x, __global const uchar *perm, __global const re
 #define RIDGE_OFFSET_INDEX (OCTAVES * (1 + DERIVATIVES))
 #define RIDGE_GAIN_INDEX (RIDGE_OFFSET_INDEX + 1)
 
+/* |n|, by a comparison: fabs() is a library call on PoCL's CPU device, and a call keeps the
+ * loops over work-items and samples from being vectorised. (-0 stays -0: the same sums.) */
+INLINE real magnitude(real n) { return n < (real)0 ? -n : n; }
+
 /* Octave o's signal, which the fractal sum adds with weight weights[o] = gain^o / sum(gain^k):
  * the noise n itself (fBm), its magnitude (turbulence), or Musgrave's ridged signal
- * s_o = (offset - |n|)^2, times clamp(s_{o-1} * ridge_gain, 0, 1) from octave 1 on, where
- * `previous` is s_{o-1} (read by the ridged sum only). */
-INLINE real octave_value(real n, real previous, int o, __global const real *weights)
+ * s_o = (offset - |n|)^2, times clamp(s_{o-1} * ridge_gain, 0, 1) from octave 1 on (`first`
+ * is o == 0), where `previous` is s_{o-1} (read by the ridged sum only). */
+INLINE real octave_value(real n, real previous, int first, __global const real *weights)
 {
 #if RIDGED
-    const real ridge = weights[RIDGE_OFFSET_INDEX] - fabs(n);
+    const real ridge = weights[RIDGE_OFFSET_INDEX] - magnitude(n);
     const real signal = ridge * ridge;
-    return o == 0 ? signal : signal * clamp(previous * weights[RIDGE_GAIN_INDEX], (real)0, (real)1);
+    const real weight = previous * weights[RIDGE_GAIN_INDEX];
+    return first ? signal : signal * (weight > (real)1 ? (real)1 : weight < (real)0 ? (real)0 : weight);
 #elif TURBULENCE
-    return fabs(n);
+    return magnitude(n);
 #else
     return n;
 #endif
@@ -159,7 +164,7 @@ INLINE real octave_value(real n, real previous, int o, __global const real *weig
  * on entry (any value at o = 0) and this octave's on return. */
 INLINE void accumulate(real *acc, real *signal, int o, real n, __global const real *weights)
 {
-    *signal = octave_value(n, *signal, o, weights);
+    *signal = octave_value(n, *signal, o == 0, weights);
     *acc += weights[o] * *signal;
 }
 

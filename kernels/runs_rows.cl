@@ -69,12 +69,12 @@ typedef struct {
 
 /* One chunk's share of octave o: the octave's weight, whether it is the first (which stores
  * rather than adds), the row's x cells, fractions and segment numbers in this octave, and
- * the chunk's segments [s_begin, s_end) of seg_start; the octave, the weights buffer and the
- * chunk's first sample, for octave_value(). */
+ * the chunk's segments [s_begin, s_end) of seg_start; the weights buffer and the chunk's
+ * first sample, for chunk_signal(). */
 typedef struct {
     real weight;
     int first;
-    int octave, sample0;
+    int sample0;
     __global const real *weights;
     __global const int *cells;
     __global const real *fracs;
@@ -91,7 +91,6 @@ INLINE chunk_octave_t chunk_octave(int o, int c, int nx, int nchunks, __global c
     chunk_octave_t oc;
     oc.weight = weights[o];
     oc.first = o == 0;
-    oc.octave = o;
     oc.sample0 = c * RUN_CHUNK;
     oc.weights = weights;
     oc.cells = cell_x + (long)o * nx;
@@ -126,17 +125,17 @@ INLINE int rows_paired3(__global const int *cy, int y_stride, __global const int
     return paired;
 }
 
-/* Octave oc's signal at sample i from its noise n (octave_value); the ridged sum reads the
- * sample's previous signal from the chunk array S (from the second octave on: the first finds
- * it unset) and leaves this one there. */
-INLINE real chunk_signal(const int i, const real n, const chunk_octave_t oc, const chunk_t chunk)
+/* Octave oc's signal at sample i from its noise n (octave_value; `first`, a constant at each
+ * call, is oc.first); the ridged sum reads the sample's previous signal from the chunk array S
+ * (from the second octave on: the first finds it unset) and leaves this one there. */
+INLINE real chunk_signal(const int i, const real n, const chunk_octave_t oc, const chunk_t chunk, const int first)
 {
 #if RIDGED
     CHUNK_SPACE real *s = chunk.S + (i - oc.sample0);
-    *s = octave_value(n, oc.first ? (real)0 : *s, oc.octave, oc.weights);
+    *s = octave_value(n, first ? (real)0 : *s, first, oc.weights);
     return *s;
 #else
-    return octave_value(n, (real)0, oc.octave, oc.weights);
+    return octave_value(n, (real)0, first, oc.weights);
 #endif
 }
 
@@ -147,10 +146,11 @@ INLINE void samples_from_cell(__global real *row, const int first, const int las
 {
     if (oc.first) {
         for (int i = first; i < last; ++i)
-            row[i] = (real)0 + oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc, chunk);
+            row[i] = (real)0 + oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc,
+                                                         chunk, 1);
     } else {
         for (int i = first; i < last; ++i)
-            row[i] += oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc, chunk);
+            row[i] += oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc, chunk, 0);
     }
 }
 
@@ -167,10 +167,10 @@ INLINE void samples_from_segments(__global real *row, const chunk_octave_t oc, c
     const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
     if (oc.first) {
         for (int i = first; i < last; ++i)
-            row[i] = (real)0 + oc.weight * chunk_signal(i, segment_sample(i, oc, chunk), oc, chunk);
+            row[i] = (real)0 + oc.weight * chunk_signal(i, segment_sample(i, oc, chunk), oc, chunk, 1);
     } else {
         for (int i = first; i < last; ++i)
-            row[i] += oc.weight * chunk_signal(i, segment_sample(i, oc, chunk), oc, chunk);
+            row[i] += oc.weight * chunk_signal(i, segment_sample(i, oc, chunk), oc, chunk, 0);
     }
 }
 
@@ -189,10 +189,10 @@ INLINE void samples_from_row_table(__global real *row, const chunk_octave_t oc, 
     const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
     if (oc.first) {
         for (int i = first; i < last; ++i)
-            row[i] = (real)0 + oc.weight * chunk_signal(i, row_table_sample(i, oc, chunk), oc, chunk);
+            row[i] = (real)0 + oc.weight * chunk_signal(i, row_table_sample(i, oc, chunk), oc, chunk, 1);
     } else {
         for (int i = first; i < last; ++i)
-            row[i] += oc.weight * chunk_signal(i, row_table_sample(i, oc, chunk), oc, chunk);
+            row[i] += oc.weight * chunk_signal(i, row_table_sample(i, oc, chunk), oc, chunk, 0);
     }
 }
 

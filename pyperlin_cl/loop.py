@@ -64,7 +64,8 @@ def loop_period(frames: int, step: float, lacunarity: float = 2.0) -> int:
         raise ValueError(f"step must make frames * step a whole number of cells for a seamless loop, got "
                          f"{frames} * {step!r} = {span!r} cells: use a step of k / {frames} cells (k a whole number)")
     if span > checks.MAX_PERIOD:
-        raise ValueError(f"frames * step must be at most {checks.MAX_PERIOD} cells (the largest period), got {span:.0f}")
+        raise ValueError(f"frames * step must be at most {checks.MAX_PERIOD} cells (the largest period), "
+                         f"got {span:.0f}")
     return int(span)
 
 

@@ -31,7 +31,8 @@ class UsageError(Exception):
 #: Python parameter name (of Noise, the grid and the writers) -> the option that sets it.
 PARAMETER_OPTIONS = {
     "variant": "--variant", "seed": "--seed", "octaves": "--octaves", "lacunarity": "--lacunarity",
-    "gain": "--gain", "fractal": "--fractal", "offset": "--offset", "ridge_gain": "--ridge-gain", "period": "--period", "dtype": "--dtype", "device": "--device",
+    "gain": "--gain", "fractal": "--fractal", "period": "--period", "dtype": "--dtype", "device": "--device",
+    "offset": "--offset", "ridge_gain": "--ridge-gain",
     "shape": "--shape", "origin": "--origin", "step": "--step", "frames": "--loop", "space": "--period",
     "path": "--output", "pattern": "--output", "store": "--output",
     "overwrite": "--force", "force": "--force", "resume": "--resume",

@@ -91,6 +91,17 @@ def test_ridged_agrees_with_reference(queue, fp64, variant, dim, dtype, impl, fr
 
 
 @pytest.mark.parametrize("impl", GRID_IMPLS)
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_tiling_never_changes_a_ridged_value(queue, impl, dim):
+    """Tiles of 100 samples (rows cut inside the runs kernels' 256-sample chunks) give the whole grid's bits."""
+    shape = {1: (700,), 2: (3, 700), 3: (2, 2, 700)}[dim]
+    args = dict(shape=shape, origin=(0.3, -1.2, 2.1)[:dim], step=(0.07, 0.9, 0.4)[:dim])
+    whole = pn.Noise(octaves=4, fractal="ridged", impl=impl, device=queue).grid(**args)
+    tiled = pn.Noise(octaves=4, fractal="ridged", impl=impl, device=queue, max_tile_bytes=400).grid(**args)
+    assert np.array_equal(whole, tiled)
+
+
+@pytest.mark.parametrize("impl", GRID_IMPLS)
 @pytest.mark.parametrize("dtype", DTYPES)
 @pytest.mark.parametrize("offset", [1.0, 2.0, 0.5, -0.5])
 def test_ridged_stays_within_its_bounds(queue, impl, dtype, offset):
