@@ -36,7 +36,7 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
     CHUNK_ARRAY(cD1, slice);
     CHUNK_ARRAY(cD0, slice);
 #if RIDGED
-    CHUNK_ARRAY(cS, slice);
+    real cS[RUN_CHUNK];
     const chunk_t chunk = {cA1, cA0, cD1, cD0, cS};
 #else
     const chunk_t chunk = {cA1, cA0, cD1, cD0};
@@ -74,7 +74,7 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
     CHUNK_ARRAY(cD1, slice);
     CHUNK_ARRAY(cD0, slice);
 #if RIDGED
-    CHUNK_ARRAY(cS, slice);
+    real cS[RUN_CHUNK];
     const chunk_t chunk = {cA1, cA0, cD1, cD0, cS};
 #else
     const chunk_t chunk = {cA1, cA0, cD1, cD0};
@@ -130,7 +130,7 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     CHUNK_ARRAY(cE0, slice);
 #endif
 #if RIDGED
-    CHUNK_ARRAY(cS, slice);
+    real cS[RUN_CHUNK];
     const chunk_t chunk = {cA1, cA0, cD1, cD0, cS};
 #else
     const chunk_t chunk = {cA1, cA0, cD1, cD0};

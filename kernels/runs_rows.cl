@@ -59,11 +59,12 @@ INLINE int chunk_slice(void)
 }
 
 /* The chunk arrays; with the ridged sum, S holds each sample's signal of the previous octave
- * (a fifth array, sample i of the chunk at S[i - its first sample]). */
+ * (sample i of the chunk at S[i - its first sample]). S is always private: beside chunk arrays
+ * in local memory, its stores cannot alias their gathers, so the sample loops still vectorise. */
 typedef struct {
     CHUNK_SPACE real *A1, *A0, *D1, *D0;
 #if RIDGED
-    CHUNK_SPACE real *S;
+    __private real *S;
 #endif
 } chunk_t;
 
@@ -131,7 +132,7 @@ INLINE int rows_paired3(__global const int *cy, int y_stride, __global const int
 INLINE real chunk_signal(const int i, const real n, const chunk_octave_t oc, const chunk_t chunk, const int first)
 {
 #if RIDGED
-    CHUNK_SPACE real *s = chunk.S + (i - oc.sample0);
+    __private real *s = chunk.S + (i - oc.sample0);
     *s = octave_value(n, first ? (real)0 : *s, first, oc.weights);
     return *s;
 #else

@@ -40,7 +40,7 @@ class RunsEngine(Engine):
     def __init__(self, spec: NoiseSpec, queue: cl.CommandQueue, max_tile_bytes: int) -> None:
         #: work-items per group with their chunk arrays in local memory (0: in private memory)
         self.local_group = local_group(int(queue.device.local_mem_size), spec.dtype.itemsize,
-                                       chunk_arrays(spec.variant.gradients, spec.ridge is not None))
+                                       chunk_arrays(spec.variant.gradients))
         super().__init__(spec, queue, max_tile_bytes)
 
     def macros(self) -> tuple[tuple[str, int], ...]:

@@ -30,11 +30,11 @@ RUN_CHUNK = 256
 RUN_GROUP = 64
 
 
-def chunk_arrays(gradients: str, ridged: bool = False) -> int:
-    """Chunk arrays per work-item of the runs kernels: four, two more for the random gradient
-    set's 3D row tables, and one more for the ridged sum's previous signals (as the kernels
-    declare them: kernels/runs.cl)."""
-    return (4 if gradients == "edges" else 6) + int(ridged)
+def chunk_arrays(gradients: str) -> int:
+    """Chunk arrays per work-item of the runs kernels: four, and two more for the random
+    gradient set's 3D row tables (as the kernels declare them: kernels/runs.cl; the ridged
+    sum's array of previous signals is always private)."""
+    return 4 if gradients == "edges" else 6
 
 
 def local_group(local_mem_bytes: int, itemsize: int, arrays: int = 4) -> int:
