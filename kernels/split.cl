@@ -63,14 +63,15 @@ __kernel void grid1_split(__global real *out, const long nx, const long start, c
     if (i >= nx)
         return;
     const double index = (double)(start + i);
-    real acc = (real)0, signal = (real)0;
+    POINT_SUM acc = POINT_SUM_ZERO;
+    real signal = (real)0;  /* the ridged sum's previous octave (ADD_OCTAVE) */
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         double fraction;
         const int packed = split_sample(origin, step, index, o, frequency[o], modulus[o], &fraction);
-        accumulate(&acc, &signal, o, point1(packed, (real)fraction, perm, grad, cube), weights);
+        ADD_OCTAVE(acc, POINT1(packed, (real)fraction, perm, grad, cube), o);
     }
-    out[i] = acc;
+    STORE_POINT(out, nx, i, 1, acc);
 }
 
 #endif /* PYPERLIN_SPLIT_CL */

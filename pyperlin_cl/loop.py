@@ -94,7 +94,7 @@ def animation_period(dim: int, frames: int, step: float, lacunarity: float = 2.0
     return (*spatial, time)
 
 
-def check_loop(noise: "Noise", shape, origin=0.0, step=1.0, frames: int | None = None) -> int:
+def check_loop(noise: "Noise", shape, origin=0.0, step=checks.DEFAULT_STEP, frames: int | None = None) -> int:
     """Check that ``noise.grid(shape, origin, step)`` loops: frame ``frames`` (default: the time
     axis's length, ``shape[0]``) equals frame 0 bit for bit. Returns the frame count.
 

@@ -2,7 +2,15 @@
 
 Memory layout of :meth:`Noise.grid`: a C-ordered array of shape ``([nz,] [ny,] nx)``, x
 fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz)``, with
-``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order.
+``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order. Every grid
+method's ``step`` defaults to :data:`~pyperlin_cl.checks.DEFAULT_STEP` (1/32 cell: 32 samples a
+cell), the CLI's default too; a step of whole cells samples only lattice points, where the
+noise is zero.
+
+
+With ``derivatives=1`` or ``2`` the components of every sample come first: shape
+``(components,) + shape`` (``(components, N)`` for points), each component a contiguous volume,
+in the order of :meth:`Noise.components` (docs/fields.md).
 """
 
 from __future__ import annotations
@@ -10,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import math
+import warnings
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -21,8 +30,11 @@ from .engine import GRID_IMPLS, Engine, NoiseSpec, engine_for
 from .engine.device import DeviceLike, resolve_queue, supports_fp64
 from .engine.points import check_points
 from .engine.program import NoiseProgram
+from . import remap as remapping
+from .reference import component_names
 from .regions import Region
 from .tables import Tables
+from .tiling import broken_octaves, tile_period
 from .variants import Variant
 
 FRACTALS = ("fbm", "turbulence", "ridged")
@@ -77,6 +89,9 @@ class Noise:
         ``"auto"`` (default): ``runs`` on CPU devices, ``direct`` on others. All agree with
         :mod:`pyperlin_cl.reference` to the same tolerance; they may differ in the last bits.
         ``at`` uses the same arithmetic as the grids, so both agree bitwise.
+    remap : ``(lo, hi)``, e.g. ``(0, 1)``: every value mapped by the fixed affine map that sends
+        the variant's bound ``[-B, B]`` (turbulence: ``[0, B]``) onto ``[lo, hi]``; exact and
+        reversible (:mod:`pyperlin_cl.remap`). Default None: the signed noise.
 
     Coordinates of any finite size are accepted; see :mod:`pyperlin_cl.engine.lattice` for how
     precise the result is far from the origin. A device failure (out of memory included)
@@ -89,7 +104,8 @@ class Noise:
                  octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
                  offset: float | None = None, ridge_gain: float | None = None,
                  period: "int | Sequence[int] | None" = None, dtype="float32",
-                 device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto") -> None:
+                 device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto",
+                 remap: "tuple[float, float] | None" = None) -> None:
         self.variant = Variant.parse(variant)
         self.tables = self._make_tables(self.variant, seed, perm, gradients)
         self.seed = None if seed is None else int(seed)
@@ -99,11 +115,16 @@ class Noise:
         checks.octave_growth("lacunarity", self.lacunarity, self.octaves)
         checks.octave_growth("gain", self.gain, self.octaves)
         self.fractal = checks.choice("fractal", fractal, FRACTALS)
-        #: the ridged sum's (offset, ridge_gain); None for fBm and turbulence
         self.ridge = checks.ridge(self.fractal, offset, ridge_gain)
         self.period = checks.period(period)
+        broken = broken_octaves(self.period, self.lacunarity, self.octaves)
+        if broken:
+            warnings.warn(f"period {list(self.period)} with lacunarity {self.lacunarity:g}: the fractal sum does not "
+                          f"repeat with the period, since {broken[0]}" + (f" and {len(broken) - 1} more" if
+                          len(broken) > 1 else "") + "; use an integer lacunarity", UserWarning, stacklevel=3)
         self.dtype = checks.dtype(dtype)
         self.impl_requested = checks.choice("impl", impl, IMPLS)
+        self.remap = remapping.Remap.parse(remap)
         if max_tile_bytes is not None:
             max_tile_bytes = checks.positive_int("max_tile_bytes", max_tile_bytes)
 
@@ -122,6 +143,7 @@ class Noise:
         #: The engine that runs the kernels of the implementation chosen (``engine.name``).
         self.engine: Engine = engine_for(self.impl_requested, self.device)(spec, self.queue, self.max_tile_bytes)
         self.impl = self.engine.name
+        self._tilings: dict[tuple[int, ...], Noise] = {}
 
     # --- construction helpers -----------------------------------------------------------
 
@@ -155,6 +177,8 @@ class Noise:
         }
         if self.ridge is not None:
             params["offset"], params["ridge_gain"] = self.ridge
+        if self.remap is not None:
+            params["remap"] = self.remap.as_list()
         if self.tables.source == "user":
             params["perm"] = list(self.tables.perm)
             params["gradient_tables"] = {1: list(self.tables.g1), 2: [list(g) for g in self.tables.g2],
@@ -173,7 +197,8 @@ class Noise:
             variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
             octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
             fractal=params["fractal"], period=params.get("period"), dtype=params["dtype"], device=device,
-            impl=params.get("impl", "auto"), offset=params.get("offset"), ridge_gain=params.get("ridge_gain"),
+            impl=params.get("impl", "auto"), remap=params.get("remap"), offset=params.get("offset"),
+            ridge_gain=params.get("ridge_gain"),
         )
         if "perm" in params:
             kwargs["perm"] = params["perm"]
@@ -190,12 +215,12 @@ class Noise:
         extra = "" if self.octaves == 1 else (f", octaves={self.octaves}, lacunarity={self.lacunarity}, "
                                               f"gain={self.gain}, fractal={self.fractal!r}")
         if self.ridge is not None:
-            fractal = ", fractal='ridged'" if self.octaves == 1 else ""
-            extra += f"{fractal}, offset={self.ridge[0]}, ridge_gain={self.ridge[1]}"
+            extra += (", fractal='ridged'" if self.octaves == 1 else "") + ", offset=%r, ridge_gain=%r" % self.ridge
         period = f", period={self.period}" if self.period else ""
         impl = "" if self.impl_requested == "auto" else f", impl={self.impl!r}"
+        remap = "" if self.remap is None else f", remap=({self.remap.lo:g}, {self.remap.hi:g})"
         return (f"Noise({self.variant.name!r}, tables={self.tables.source!r}{extra}{period}, "
-                f"dtype={self.dtype.name!r}{impl}, device={self.device.name.strip()!r})")
+                f"dtype={self.dtype.name!r}{impl}{remap}, device={self.device.name.strip()!r})")
 
     # --- the engine's public face -----------------------------------------------------------
 
@@ -215,7 +240,42 @@ class Noise:
         this Noise launches inside it (read kernel times from them on a profiling queue)."""
         return self.engine.record_events()
 
-    def check_grid(self, shape, origin=0.0, step=1.0
+    def tiling(self, shape, step=checks.DEFAULT_STEP) -> "Noise":
+        """This noise with the period that makes a grid of ``shape`` and ``step`` tile seamlessly.
+
+        The period of each axis is the grid's extent, ``n * step`` cells (a ValueError where that
+        is not a whole number); ``self`` when it already has that period. A fractal sum whose
+        lacunarity would break the period (octave periods that are not whole cells) is refused.
+        ``noise.tiling(shape, step).grid(shape, step=step)`` is ``noise.grid(shape, step=step,
+        tileable=True)``; the tiling Noise also serves ``to_zarr`` and the other writers.
+        """
+        shape = checks.shape(shape)
+        period = tile_period(shape, checks.per_axis("step", step, len(shape)))
+        if self.period is not None and tuple(self.period[:len(period)]) == period:
+            return self
+        broken = broken_octaves(period, self.lacunarity, self.octaves)
+        if broken:
+            raise ValueError(f"tileable: lacunarity {self.lacunarity:g} breaks the period {list(period)}, since "
+                             f"{broken[0]}; use an integer lacunarity")
+        cached = self._tilings.get(period)
+        if cached is None:
+            cached = self._tilings[period] = Noise.from_parameters(
+                self.parameters(), device=self.queue, period=period, max_tile_bytes=self.max_tile_bytes)
+            cached._device_spec = self._device_spec
+        return cached
+
+    def components(self, derivatives: int = 1, dim: int = 3) -> tuple[str, ...]:
+        """The names of the components ``derivatives=`` gives in ``dim`` dimensions, in their order:
+        ``("value", "dx", "dy", "dz")`` for 1 in 3D; 2 adds ``"dxx", "dyy", "dzz", "dxy", "dxz", "dyz"``
+        (2D: value, dx, dy, dxx, dyy, dxy; 1D: value, dx, dxx). Derivatives are per lattice unit."""
+        return component_names(checks.dimension(dim), checks.derivatives(derivatives))
+
+    def _engine_for(self, derivatives) -> Engine:
+        """The engine computing ``derivatives`` (checked); NotImplementedError where this
+        implementation's kernels lack them, or for the ridged sum."""
+        return self.engine.at_order(checks.derivatives(derivatives))
+
+    def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP
                    ) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
         """``(shape, origin, step)`` checked and normalised as :meth:`grid` takes them (tuples;
         origin and step per axis in x, y, z order); raises what :meth:`grid` raises for them."""
@@ -226,8 +286,9 @@ class Noise:
     # --- evaluation -----------------------------------------------------------------------
 
     @_device_failures("computing noise at points")
-    def at(self, points, *, out=None):
-        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,).
+    def at(self, points, *, out=None, derivatives: int = 0):
+        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,),
+        or ``(components, N)`` with ``derivatives=1`` (the gradient) or ``2`` (and the Hessian).
 
         ``points`` may be a numpy array (float32 and float64 are read as they are, in any strided
         layout; other real dtypes are converted) or a ``pyopencl.array.Array`` of float32 or
@@ -236,52 +297,72 @@ class Noise:
         Values equal :meth:`grid`'s at the same coordinates bit for bit, whatever the input's
         dtype, layout or residence.
         """
-        return self.engine.at(check_points(points), out)
+        points = check_points(points)
+        engine = self._engine_for(derivatives)
+        return self._remapped(engine.at(points, out), points.shape[1], derivatives)
 
     @_device_failures("computing the grid")
-    def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
+    def grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None, on_device: bool = False,
+             tileable: bool = False, derivatives: int = 0):
         """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
+
+        ``derivatives=1`` adds the gradient, ``2`` also the Hessian, with respect to the
+        coordinates in lattice units: the result then has shape ``(components,) + shape``
+        (:meth:`components`), and ``out`` must have that shape.
 
         ``out`` may be a numpy array (a ``numpy.memmap`` included) or a ``pyopencl.array.Array``
         of that shape and dtype; ``on_device=True`` returns a device-resident array instead of
         a numpy one. Grids larger than ``max_tile_bytes`` are computed tile by tile; every
         value depends only on its own coordinates, so the result does not depend on tiling.
+        ``tileable=True``: computed with the period that makes the grid repeat seamlessly
+        (:meth:`tiling`), so that its last sample continues into its first on every axis.
         """
+        if tileable:
+            return self.tiling(shape, step).grid(shape, origin, step, out=out, on_device=on_device,
+                                                 derivatives=derivatives)
         shape, origin, step = self._grid_arguments(shape, origin, step)
         on_device = checks.grid_output(out, on_device)
+        engine = self._engine_for(derivatives)
         self._check_grid_range(shape, origin, step)
         if on_device or isinstance(out, cl_array.Array):
-            return self.engine.grid_on_device(shape, origin, step, out)
-        return self.engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out)
+            return self._remapped(engine.grid_on_device(shape, origin, step, out), len(shape), derivatives)
+        return self._remapped(engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out),
+                              len(shape), derivatives)
 
     @_device_failures("computing a grid region")
-    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
+    def grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *, out=None,
+                    derivatives: int = 0) -> np.ndarray:
         """The part ``region`` of ``grid(shape, origin, step)``, computed alone, bitwise equal to it.
 
         ``region`` is a tuple of one slice per axis (C order, step 1, within ``shape``). Samples
         are placed by their global indices (``origin + i * step`` with ``i`` counted from the
         grid's first sample), so a block computed here is identical to the same block of the
         whole grid; shifting ``origin`` to the block's corner instead would round differently.
-        This is what chunked writers (:mod:`pyperlin_cl.io.zarr`) call for each chunk.
+        This is what chunked writers (:mod:`pyperlin_cl.io.zarr`) call for each chunk. With
+        ``derivatives`` (as :meth:`grid`) the components come first: ``(components,) + region shape``.
         """
         shape = checks.shape(shape)
         dim = len(shape)
         region = checks.region(region, shape)
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
+        engine = self._engine_for(derivatives)
         self._check_grid_range(shape, origin, step)
-        return self.engine.grid_on_host(Region.from_slices(region), origin, step, out)
+        return self._remapped(engine.grid_on_host(Region.from_slices(region), origin, step, out), dim, derivatives)
 
-    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
+    def to_dask(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, derivatives: int = 0):
         """A lazy ``dask.array.Array`` of :meth:`grid`, computed chunk by chunk on any Dask scheduler.
+
+        With ``derivatives=1`` or ``2`` the array has a leading component axis (:meth:`components`)
+        chunked one component per chunk; each block is the component of ``grid(..., derivatives=)``.
 
         Needs the ``scale`` extra; see :func:`pyperlin_cl.io.dask.to_dask`.
         """
         from .io import dask
 
-        return dask.to_dask(self, shape, origin, step, chunks=chunks)
+        return dask.to_dask(self, shape, origin, step, chunks=chunks, derivatives=derivatives)
 
-    def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None,
+    def to_zarr(self, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
                 scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True):
         """Write :meth:`grid` to a chunked Zarr v3 store with bounded memory; resumable.
 
@@ -291,6 +372,9 @@ class Noise:
 
         return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+
+    def _remapped(self, values, dim: int, derivatives: int = 0):
+        return values if self.remap is None else remapping.apply(self, values, dim, derivatives)
 
     # --- checks ---------------------------------------------------------------------------
 

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 from types import ModuleType
 from typing import Callable, Mapping
 
+import pyopencl as cl
+
 from ..loop import check_loop
 from .arguments import grid_from_args, loop_period_from_args, noise_from_args, say
 from .errors import UsageError
@@ -38,7 +40,7 @@ class OutputFormat:
     def load(self) -> ModuleType:
         try:
             return importlib.import_module(f"..io.{self.module}", __package__)
-        except ImportError as error:        # the 'scale' extra is missing
+        except ImportError as error:        # the 'scale' or 'vtk' extra is missing
             raise UsageError(str(error)) from None
 
     def keywords(self, args: argparse.Namespace) -> dict:
@@ -54,7 +56,7 @@ class OutputFormat:
 
 
 #: Options that only some formats read (their ``dest``); a format lists those it accepts.
-FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "half", "compression", "channel", "resume",
+FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "atlas", "half", "compression", "channel", "resume",
                   "chunks", "compressor", "scheduler")
 
 _EVERY_FORMAT = {"force": "overwrite", "resume": "resume"}
@@ -67,16 +69,28 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
                                                               "compression", "channel")}}),
     OutputFormat("zarr", lambda path: path.rstrip("/").endswith(".zarr"), "zarr", "write",
                  {**_EVERY_FORMAT, "chunks": "chunks", "compressor": "compressor", "scheduler": "scheduler"}),
+    OutputFormat("vti", lambda path: path.lower().endswith(".vti"), "vti", "write",
+                 {"force": "overwrite", "channel": "channel"}),
 )
 
 
-def output_format(path: str) -> OutputFormat:
-    """The format ``--output path`` asks for."""
+#: ``--atlas`` with an .exr name: the z slices tiled in one image (:mod:`pyperlin_cl.io.atlas`).
+ATLAS_FORMAT = OutputFormat("atlas", lambda path: path.lower().endswith(".exr"), "atlas", "write_atlas",
+                            {"force": "overwrite", "atlas": "tiles", "half": "half", "compression": "compression",
+                             "channel": "channel"})
+
+
+def output_format(path: str, atlas: bool = False) -> OutputFormat:
+    """The format ``--output path`` asks for (``atlas``: ``--atlas`` was given)."""
+    if atlas:
+        if not ATLAS_FORMAT.matches(path):
+            raise UsageError(f"--atlas writes one .exr image, got --output {path}")
+        return ATLAS_FORMAT
     for fmt in OUTPUT_FORMATS:
         if fmt.matches(path):
             return fmt
     raise UsageError(f"--output {path}: expected vol.npy, slices.####.exr (or %04d), vol.exr "
-                     "(one image, or all slices with --multipart), or vol.zarr")
+                     "(one image, all slices with --multipart, or tiled with --atlas), vol.zarr, or vol.vti")
 
 
 def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:
@@ -87,18 +101,34 @@ def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:
 
 
 def command_generate(args: argparse.Namespace) -> int:
-    fmt = output_format(str(args.output))
+    fmt = output_format(str(args.output), atlas=getattr(args, "atlas", None) is not None)
     _check_format_options(fmt, args)
     shape, origin, step = grid_from_args(args)
     loop_period_from_args(args, shape, step)
     options = fmt.keywords(args)
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)
-    noise = noise_from_args(args)
+    build_start = time.perf_counter()
+    noise = noise_from_args(args, (shape, origin, step))
+    build_seconds = time.perf_counter() - build_start
     if args.loop is not None:
         check_loop(noise, shape, origin, step, args.loop)
     start = time.perf_counter()
-    written = getattr(writer, fmt.writer)(args.output, noise, shape, origin, step, progress=not args.quiet,
-                                          **options)
-    say(args, written.line(time.perf_counter() - start, noise.device.name.strip()))
+    with noise.record_events() as events:
+        written = getattr(writer, fmt.writer)(args.output, noise, shape, origin, step, progress=not args.quiet,
+                                              **options)
+    seconds = time.perf_counter() - start
+    say(args, written.line(seconds, noise.device.name.strip(), build_seconds=build_seconds,
+                           kernel_seconds=kernel_seconds(events)))
     return 0
+
+
+def kernel_seconds(events: list) -> float | None:
+    """Device time of the kernels behind ``events`` (None: none recorded, as for writers whose
+    workers build their own Noise, or a queue without profiling)."""
+    if not events:
+        return None
+    try:
+        return sum((event.profile.end - event.profile.start) * 1e-9 for event in events)
+    except cl.Error:
+        return None

@@ -38,6 +38,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 
 from .. import checks
 from ..regions import Region
+from .zarr_layout import noise_array_of
 
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
     from ..noise import Noise
@@ -137,9 +138,10 @@ class NoiseSource:
     def noise(self) -> Noise:
         return self._local if self._local is not None else WORKER_NOISE.get(self.parameters, self.device, kind=self.kind)
 
-    def block(self, grid: GridSpec, region: Region) -> np.ndarray:
-        """The samples of ``region`` of ``grid``, placed by their global index."""
-        return self.noise().grid_region(grid.shape, region.slices, grid.origin, grid.step)
+    def block(self, grid: GridSpec, region: Region, derivatives: int = 0) -> np.ndarray:
+        """The samples of ``region`` of ``grid``, placed by their global index (with
+        ``derivatives``, every component: shape (components,) + region shape)."""
+        return self.noise().grid_region(grid.shape, region.slices, grid.origin, grid.step, derivatives=derivatives)
 
     def __reduce__(self):
         return (_source_from_parameters, (self.parameters, self.device, self.kind))
@@ -161,9 +163,10 @@ def default_chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
 
 # --- a lazy array -----------------------------------------------------------------------------
 
-def _dask_block(source: NoiseSource, grid: GridSpec, block_info=None) -> np.ndarray:
-    location = block_info[None]["array-location"]
-    return source.block(grid, Region(tuple(a for a, _ in location), tuple(b - a for a, b in location)))
+def _dask_block(source: NoiseSource, grid: GridSpec, derivatives: int = 0, block_info=None) -> np.ndarray:
+    location = block_info[None]["array-location"][1 if derivatives else 0:]  # past the component axis
+    region = Region(tuple(a for a, _ in location), tuple(b - a for a, b in location))
+    return source.block(grid, region, derivatives)
 
 
 def _check_chunk_sizes(chunks) -> None:
@@ -183,14 +186,20 @@ def _check_chunk_sizes(chunks) -> None:
         raise ValueError(f"chunks must be positive sizes (or -1 for a whole axis), got {chunks}")
 
 
-def to_dask(noise: Noise, shape, origin=0.0, step=1.0, chunks=None) -> "da.Array":
-    """A lazy Dask array of ``noise.grid(shape, origin, step)``, generated block by block.
+def to_dask(noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, chunks=None, derivatives: int = 0) -> "da.Array":
+    """A lazy Dask array of ``noise.grid(shape, origin, step, derivatives=derivatives)``, generated
+    block by block.
 
     ``chunks`` is anything Dask accepts (an int, one size per axis, explicit block sizes per
-    axis, ``"auto"``); None gives :data:`DEFAULT_CHUNKS`. Every block is bitwise equal to the
-    same region of :meth:`Noise.grid`.
+    axis, ``"auto"``) for the grid's axes; None gives :data:`DEFAULT_CHUNKS`. Every block is
+    bitwise equal to the same region of :meth:`Noise.grid`. With ``derivatives`` 1 or 2 a
+    leading component axis comes first (``noise.components(derivatives, dim)``), chunked one
+    component per chunk; a task computes every component of its region once, and the
+    component chunks are slices of it.
     """
+    derivatives = checks.derivatives(derivatives)
     grid = GridSpec.make(noise, shape, origin, step)
+    components = noise.components(derivatives, len(grid.shape)) if derivatives else ()
     if chunks is None:
         chunks = default_chunks(grid.shape)
     _check_chunk_sizes(chunks)
@@ -199,9 +208,15 @@ def to_dask(noise: Noise, shape, origin=0.0, step=1.0, chunks=None) -> "da.Array
     except (ValueError, TypeError, ZeroDivisionError, OverflowError) as error:
         raise ValueError(f"chunks {chunks!r} do not fit a grid of shape {grid.shape}: {error}") from None
     source = NoiseSource(noise)
-    name = "pyperlin-noise-" + tokenize(source, grid, blocks)
-    meta = np.empty((0,) * len(grid.shape), dtype=noise.dtype)
-    return da.map_blocks(_dask_block, source, grid, chunks=blocks, dtype=noise.dtype, meta=meta, name=name)
+    if not derivatives:
+        name = "pyperlin-noise-" + tokenize(source, grid, blocks)
+        meta = np.empty((0,) * len(grid.shape), dtype=noise.dtype)
+        return da.map_blocks(_dask_block, source, grid, chunks=blocks, dtype=noise.dtype, meta=meta, name=name)
+    name = "pyperlin-fields-" + tokenize(source, grid, blocks, derivatives)
+    meta = np.empty((0,) * (len(grid.shape) + 1), dtype=noise.dtype)
+    fields = da.map_blocks(_dask_block, source, grid, derivatives, chunks=((len(components),), *blocks),
+                           dtype=noise.dtype, meta=meta, name=name)
+    return fields.rechunk((1, *blocks))
 
 
 # --- schedulers -------------------------------------------------------------------------------
@@ -269,7 +284,8 @@ def iter_slices(volume, axis: int = 0, *, max_bytes: int = DEFAULT_SLAB_BYTES,
                 scheduler=None) -> Iterator[tuple[int, np.ndarray]]:
     """Yield ``(index, plane)`` for every 2D slice of a 3D volume along ``axis``, in order.
 
-    ``volume`` is a Dask array (:func:`to_dask`, ``dask.array.from_zarr``) or a zarr array.
+    ``volume`` is a Dask array (:func:`to_dask`, ``dask.array.from_zarr``), a zarr array, or the
+    zarr group of a store :func:`~.zarr.to_zarr` wrote (its ``noise`` array is read).
     Slices are computed a slab at a time: the slice-axis extent of one chunk, or fewer slices
     when a slab would exceed ``max_bytes`` (then each chunk is computed once per slab; give
     :func:`to_dask` thin chunks along ``axis`` to avoid that). Memory stays at one slab plus
@@ -277,10 +293,13 @@ def iter_slices(volume, axis: int = 0, *, max_bytes: int = DEFAULT_SLAB_BYTES,
     (The EXR writer computes its slices from the noise itself; this serves volumes that
     exist only as a store or a Dask graph.)
     """
+    if isinstance(volume, zarr.Group):          # a store of this package: its samples' array
+        volume = noise_array_of(volume)
     if isinstance(volume, zarr.Array):
         volume = da.from_zarr(volume)
     if not isinstance(volume, da.Array):
-        raise TypeError(f"volume must be a dask or zarr array, got {type(volume).__name__}")
+        raise TypeError(f"volume must be a dask or zarr array (or a pyperlin-cl zarr group), "
+                        f"got {type(volume).__name__}")
     if volume.ndim != 3:
         raise ValueError(f"slices need a 3D volume, got {volume.ndim} dimensions (shape {volume.shape})")
     axis = int(axis)

@@ -36,7 +36,7 @@ FRACTALS = {
     "turbulence3-periodic": dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="turbulence",
                                  period=(4, 3, 5), seed=11),
 }
-#: The ridged sum (RIDGED=1: the runs kernels' fifth chunk array), for one variant of each
+#: The ridged sum (RIDGED=1: the runs kernels' private array of previous signals), for one variant of each
 #: gradient set (the runs kernels' two chunk-array layouts).
 RIDGED = dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="ridged", offset=0.9, ridge_gain=1.7, period=(4, 3, 5))
 RIDGED_VARIANTS = ["improved", "original"]

@@ -126,7 +126,7 @@ def test_lattice_points_reach_offset_squared(queue, impl, dtype):
     """Where every octave's noise is 0 (lattice points, lacunarity 2) each signal is offset**2 and
     its weight clamp(offset**2 * ridge_gain, 0, 1): with offset 1 and ridge gain 2, the sum is 1."""
     noise = pn.Noise("improved", octaves=5, fractal="ridged", dtype=dtype, impl=impl, device=queue)
-    values = noise.grid((3, 4, 5), origin=(-2.0, 3.0, 7.0))
+    values = noise.grid((3, 4, 5), origin=(-2.0, 3.0, 7.0), step=1.0)
     tol = ridged_tolerance(dtype, R.bound(noise.variant, noise.tables, 3), 1.0, 2.0, 5)
     np.testing.assert_allclose(values, 1.0, rtol=0, atol=tol)
 
@@ -170,3 +170,12 @@ def test_ridge_constants_refused_without_ridged(queue, fractal, name):
 def test_bad_ridge_constants(queue, name, value, error, message):
     with pytest.raises(error, match=f"^{message}"):
         pn.Noise(fractal="ridged", device=queue, **{name: value})
+
+
+@pytest.mark.parametrize("derivatives", [1, 2])
+def test_ridged_derivatives_are_refused_not_guessed(queue, derivatives):
+    noise = pn.Noise(octaves=2, fractal="ridged", impl="direct", device=queue)
+    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged' are not computed yet"):
+        noise.grid((4, 4), derivatives=derivatives)
+    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged'"):
+        noise.at(np.zeros((3, 2)), derivatives=derivatives)
