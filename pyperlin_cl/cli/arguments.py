@@ -98,6 +98,8 @@ def loop_period_from_args(args: argparse.Namespace, shape: tuple[int, ...], step
     value, or one per space axis) or 256, the tables' own repeat."""
     if args.loop is None:
         return
+    if getattr(args, "tileable", False):
+        raise UsageError("give --loop or --tileable, not both (with --loop, --period sets the space axes' periods)")
     if len(shape) < 2:
         raise UsageError(f"--loop needs a time axis besides the space axes: --shape T NX, T NY NX or T NZ NY NX "
                          f"(time first), got {' '.join(map(str, shape))}")

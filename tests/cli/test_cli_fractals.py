@@ -59,6 +59,7 @@ BAD = [
     (["--loop", "0"], "--loop must be a positive integer"),
     (["--loop", "4", "--octaves", "3", "--lacunarity", "2.5"], "--lacunarity must be a whole number"),
     (["--loop", "4", "--step", "1/4", "--period", "2", "2", "2"], "--period must have 2 periods (x, y)"),
+    (["--loop", "4", "--step", "1/4", "--tileable"], "give --loop or --tileable, not both"),
     (["--loop", "10", "--octaves", "2", "--dtype", "float64", "--origin", "0", "0", "0.3", "--step", "0.1"],
      "--origin must let frame 10 land exactly one loop after frame 0"),
 ]
