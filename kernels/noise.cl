@@ -33,6 +33,9 @@
  *                             weights[o] * lacunarity^(2o) at 2 * OCTAVES + o. Turbulence gives
  *                             |n|, sign(n) grad n and sign(n) H(n) (sign(0) = 0). The value
  *                             component has the bits of the DERIVATIVES=0 value.
+ *   -D WITH_4D=0|1            also build the 4D kernels (grid4 or grid4_runs, points4, and
+ *                             points4_split_* with HAS_FP64): a program of its own, built on a
+ *                             Noise's first 4D call, so that 1D-3D programs compile as fast as before
  *
  * Grid coordinates arrive already split on the host (in float64): per axis and octave, a packed
  * lattice cell (common.cl) and the fraction f in [0, 1] inside the cell. The kernels
@@ -42,7 +45,9 @@
  *
  * Files: common.cl (shared arithmetic and hashing), direct.cl, runs.cl (with runs_rows.cl
  * and runs_planes.cl), points.cl (point sets, both implementations), split.cl and
- * points_split.cl (coordinates split in the kernel, float64 devices).
+ * points_split.cl (coordinates split in the kernel, float64 devices). 4D: noise4.cl (one
+ * sample's arithmetic), direct4.cl, runs4.cl (with runs4_planes.cl) and points4.cl
+ * (grid4, grid4_runs, points4, points4_split_*; pyperlin_cl/reference_4d.py).
  */
 
 #include "common.cl"
@@ -55,4 +60,12 @@
 #if HAS_FP64
 #include "split.cl"
 #include "points_split.cl"
+#endif
+#if WITH_4D
+#if GRID_RUNS
+#include "runs4.cl"
+#else
+#include "direct4.cl"
+#endif
+#include "points4.cl"
 #endif

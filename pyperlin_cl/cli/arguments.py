@@ -12,7 +12,7 @@ import warnings
 from typing import Sequence
 
 from .. import checks
-from ..loop import animation_period
+from ..loops import loop_period
 from ..noise import Noise
 from ..tiling import broken_octaves, tile_period, untiled_axes
 from ..variants import Variant
@@ -44,18 +44,23 @@ def _one_or_each(values: Sequence):
     return values[0] if len(values) == 1 else tuple(values)
 
 
-def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Noise:
+def noise_from_args(args: argparse.Namespace, grid: tuple | None = None, period="options") -> Noise:
     """The Noise the command-line options describe; ``grid`` = (shape, origin, step) as
     :func:`grid_from_args` gives it, for ``--tileable`` (the period is the grid's extent) and
-    for the warning that a ``--period`` does not divide the grid's extent."""
+    for the warning that a ``--period`` does not divide the grid's extent; ``period``: that of
+    :func:`loop_from_args` instead of ``--period``."""
+    looping = period != "options"
     base = Variant.parse(args.variant)
     variant = Variant(args.fade or base.fade, args.gradients or base.gradients)
-    period = None if args.period is None else _one_or_each(args.period)
+    if not looping:
+        period = None if args.period is None else _one_or_each(args.period)
     step = None
     if grid is not None:
         shape = grid[0]
         step = checks.per_axis("step", grid[2], len(shape))
     if getattr(args, "tileable", False):
+        if looping:
+            raise UsageError("give --loop or --tileable, not both (--loop sets the time axis's period)")
         if args.period is not None:
             raise UsageError("give --period or --tileable (the period that makes the grid tile), not both")
         try:
@@ -70,7 +75,7 @@ def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Nois
                   fractal=args.fractal, offset=args.offset, ridge_gain=args.ridge_gain, period=period,
                   dtype=args.dtype, device=args.device,
                   remap=getattr(args, "remap", None))
-    if step is not None and args.period is not None and getattr(args, "loop", None) is None:
+    if step is not None and args.period is not None and not looping:
         seams = untiled_axes(noise.period, shape, step)
         if seams:
             warnings.warn(f"--period {' '.join(map(str, args.period))} does not divide the grid's extent "
@@ -81,10 +86,10 @@ def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Nois
 
 def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, object]:
     """(shape, origin, step) from ``--shape``, ``--origin`` and ``--step``; origin and step in
-    x, y, z order, one value or one per axis, as :meth:`Noise.check_grid` takes them."""
+    x, y, z, w order, one value or one per axis, as :meth:`Noise.check_grid` takes them."""
     shape = tuple(args.shape)
     if any(n < 1 for n in shape):
-        raise UsageError(f"--shape takes 1 to 3 positive sizes (NZ NY NX, NY NX or NX), got "
+        raise UsageError(f"--shape takes 1 to 4 positive sizes (NW NZ NY NX, NZ NY NX, NY NX or NX), got "
                          f"{' '.join(map(str, shape))}")
     if any(s == 0 for s in args.step):
         raise UsageError(f"--step takes non-zero numbers (a zero step repeats one sample), got "
@@ -92,20 +97,29 @@ def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, o
     return shape, _one_or_each(args.origin), _one_or_each(args.step)
 
 
-def loop_period_from_args(args: argparse.Namespace, shape: tuple[int, ...], step) -> None:
-    """With ``--loop N``: set ``args.period`` to the period that makes the last axis (time; the
-    first entry of ``--shape``) repeat after N frames, the space axes taking ``--period`` (one
-    value, or one per space axis) or 256, the tables' own repeat."""
-    if args.loop is None:
-        return
-    if getattr(args, "tileable", False):
-        raise UsageError("give --loop or --tileable, not both (with --loop, --period sets the space axes' periods)")
-    if len(shape) < 2:
-        raise UsageError(f"--loop needs a time axis besides the space axes: --shape T NX, T NY NX or T NZ NY NX "
-                         f"(time first), got {' '.join(map(str, shape))}")
-    time_step = step[-1] if isinstance(step, tuple) else step
-    space = None if args.period is None else _one_or_each(args.period)
-    args.period = list(animation_period(len(shape), args.loop, time_step, args.lacunarity, space))
+def loop_from_args(args: argparse.Namespace, shape: tuple[int, ...], origin, step):
+    """``--loop N``: the periods (x first) that make the slowest axis (w of a 4D grid, z of a 3D
+    one) loop every N frames, the other axes periodic as ``--period`` says (one value, or one per
+    other axis); "options" without ``--loop``."""
+    if getattr(args, "loop", None) is None:
+        return "options"
+    dim = len(shape)
+    if dim < 3:
+        raise UsageError(f"--loop makes the slowest axis of a 3D or 4D grid loop (z or w as time); "
+                         f"--shape has {dim} entries")
+    time_step = checks.per_axis("step", step, dim)[dim - 1]
+    time_origin = checks.per_axis("origin", origin, dim)[dim - 1]
+    if args.period is None:
+        others = [None] * (dim - 1)
+    elif len(args.period) == 1:
+        others = list(args.period) * (dim - 1)
+    elif len(args.period) == dim - 1:
+        others = list(args.period)
+    else:
+        raise UsageError(f"--period with --loop takes one value or {dim - 1} (the axes other than time), got "
+                         f"{len(args.period)}")
+    return (*others, loop_period(args.loop, time_step, time_origin, octaves=args.octaves,
+                                 lacunarity=args.lacunarity))
 
 
 def say(args: argparse.Namespace, text: str) -> None:

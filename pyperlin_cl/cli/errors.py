@@ -33,7 +33,7 @@ PARAMETER_OPTIONS = {
     "variant": "--variant", "seed": "--seed", "octaves": "--octaves", "lacunarity": "--lacunarity",
     "gain": "--gain", "fractal": "--fractal", "period": "--period", "dtype": "--dtype", "device": "--device",
     "offset": "--offset", "ridge_gain": "--ridge-gain", "remap": "--remap", "tileable": "--tileable",
-    "shape": "--shape", "origin": "--origin", "step": "--step", "frames": "--loop", "space": "--period",
+    "loop": "--loop", "shape": "--shape", "origin": "--origin", "step": "--step",
     "path": "--output", "pattern": "--output", "store": "--output",
     "overwrite": "--force", "force": "--force", "resume": "--resume",
     "axis": "--axis", "first_frame": "--first-frame", "multipart": "--multipart", "half": "--half",

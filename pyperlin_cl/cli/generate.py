@@ -16,8 +16,7 @@ from typing import Callable, Mapping
 
 import pyopencl as cl
 
-from ..loop import check_loop
-from .arguments import grid_from_args, loop_period_from_args, noise_from_args, say
+from .arguments import grid_from_args, loop_from_args, noise_from_args, say
 from .errors import UsageError
 
 
@@ -104,15 +103,12 @@ def command_generate(args: argparse.Namespace) -> int:
     fmt = output_format(str(args.output), atlas=getattr(args, "atlas", None) is not None)
     _check_format_options(fmt, args)
     shape, origin, step = grid_from_args(args)
-    loop_period_from_args(args, shape, step)
     options = fmt.keywords(args)
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)
     build_start = time.perf_counter()
-    noise = noise_from_args(args, (shape, origin, step))
+    noise = noise_from_args(args, (shape, origin, step), loop_from_args(args, shape, origin, step))
     build_seconds = time.perf_counter() - build_start
-    if args.loop is not None:
-        check_loop(noise, shape, origin, step, args.loop)
     start = time.perf_counter()
     with noise.record_events() as events:
         written = getattr(writer, fmt.writer)(args.output, noise, shape, origin, step, progress=not args.quiet,

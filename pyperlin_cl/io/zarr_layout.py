@@ -45,7 +45,7 @@ __all__ = ["StoreTarget", "open_noise_array", "noise_array_of", "create_layout",
 #: The name of the samples' array in the store's group (the variable xarray shows).
 DATA_ARRAY = "noise"
 #: Dimension names of a 3D grid's axes, C order; a 2D grid has the last two, a 1D grid "x".
-AXIS_NAMES = ("z", "y", "x")
+AXIS_NAMES = ("w", "z", "y", "x")
 #: The OME-NGFF version the group metadata follows (the one for Zarr v3).
 OME_VERSION = "0.5"
 #: What the coordinates count: lattice cells (the noise has one gradient per integer point).
@@ -149,8 +149,9 @@ def coordinates(grid: "GridSpec", axis: int, start: int = 0, stop: int | None = 
 
 
 def ome_metadata(grid: "GridSpec") -> dict | None:
-    """The OME-NGFF 0.5 ``ome`` group attribute of a 2D or 3D grid (one scale level: the grid's step
-    as scale, its origin as translation, axes of type space); None for 1D (NGFF needs 2 to 5 axes)."""
+    """The OME-NGFF 0.5 ``ome`` group attribute of a 2D to 4D grid (one scale level: the grid's step
+    as scale, its origin as translation; axes of type space, and w, the time axis of 4D noise, of type
+    time, which NGFF places first as w is); None for 1D (NGFF needs 2 to 5 axes)."""
     dim = len(grid.shape)
     if dim < 2:
         return None
@@ -159,7 +160,7 @@ def ome_metadata(grid: "GridSpec") -> dict | None:
     translation = [float(grid.origin[dim - 1 - a]) for a in range(dim)]
     return {"version": OME_VERSION, "multiscales": [{
         "name": DATA_ARRAY,
-        "axes": [{"name": name, "type": "space"} for name in names],
+        "axes": [{"name": name, "type": "time" if name == "w" else "space"} for name in names],
         "datasets": [{"path": DATA_ARRAY, "coordinateTransformations": [
             {"type": "scale", "scale": scale}, {"type": "translation", "translation": translation}]}],
     }]}

@@ -179,3 +179,29 @@ def test_ridged_derivatives_are_refused_not_guessed(queue, derivatives):
         noise.grid((4, 4), derivatives=derivatives)
     with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged'"):
         noise.at(np.zeros((3, 2)), derivatives=derivatives)
+
+
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("lacunarity", [2.0, 3.0])
+def test_ridged_loop_frame_n_equals_frame_0(queue, impl, dtype, lacunarity):
+    """A 2D ridged animation (z is time) over pn.loop_period's period: frame N is frame 0 bit for
+    bit (every octave's signal and weight included), computed in the grid and alone."""
+    frames, time_step, time_origin = 12, 0.25, 0.625
+    period = pn.loop_period(frames, time_step, time_origin, octaves=3, lacunarity=lacunarity)
+    noise = pn.Noise(octaves=3, lacunarity=lacunarity, fractal="ridged", offset=0.9, ridge_gain=1.7,
+                     period=(None, None, period), dtype=dtype, impl=impl, device=queue)
+    shape, origin, step = (frames + 1, 5, 300), (-3.125, 0.75, time_origin), (0.0625, 0.3, time_step)
+    clip = noise.grid(shape, origin=origin, step=step)
+    assert np.array_equal(clip[frames], clip[0])
+    assert not np.array_equal(clip[1], clip[0]) and not np.array_equal(clip[frames - 1], clip[0])
+    alone = noise.grid((1, 5, 300), origin=origin[:2] + (time_origin + frames * time_step,), step=step)
+    assert np.array_equal(alone[0], clip[0])
+
+
+def test_ridged_4d_is_refused_not_guessed(queue):
+    noise = pn.Noise(octaves=2, fractal="ridged", device=queue)
+    with pytest.raises(NotImplementedError, match="fractal='ridged' is available for 1D to 3D noise"):
+        noise.grid((2, 2, 2, 2))
+    with pytest.raises(NotImplementedError, match="fractal='ridged' is available for 1D to 3D noise"):
+        noise.at(np.zeros((3, 4)))
