@@ -127,19 +127,49 @@ INLINE real noise1(int cx, real x, __global const uchar *perm, __global const re
                 contribution1(cell_hi(cx), x - (real)1, perm, grad));
 }
 
-/* One octave's noise as the fractal sum adds it: as it is (fBm), or its magnitude (turbulence).
- * The sum weights octave o by weights[o] = gain^o / sum(gain^k). */
-INLINE real octave_value(real n)
+#ifndef DERIVATIVES
+#define DERIVATIVES 0
+#endif
+#ifndef RIDGED
+#define RIDGED 0
+#endif
+
+/* The ridged multifractal's two constants, after every fractal weight in weights[]. */
+#define RIDGE_OFFSET_INDEX (OCTAVES * (1 + DERIVATIVES))
+#define RIDGE_GAIN_INDEX (RIDGE_OFFSET_INDEX + 1)
+
+/* |n|, by a comparison: fabs() is a library call on PoCL's CPU device, and a call keeps the
+ * loops over work-items and samples from being vectorised. (-0 stays -0: the same sums.) */
+INLINE real magnitude(real n) { return n < (real)0 ? -n : n; }
+
+/* Octave o's signal, which the fractal sum adds with weight weights[o] = gain^o / sum(gain^k):
+ * the noise n itself (fBm), its magnitude (turbulence), or Musgrave's ridged signal
+ * s_o = (offset - |n|)^2, times clamp(s_{o-1} * ridge_gain, 0, 1) from octave 1 on (`first`
+ * is o == 0), where `previous` is s_{o-1} (read by the ridged sum only). */
+INLINE real octave_value(real n, real previous, int first, __global const real *weights)
 {
-#if TURBULENCE
-    return fabs(n);
+#if RIDGED
+    const real ridge = weights[RIDGE_OFFSET_INDEX] - magnitude(n);
+    const real signal = ridge * ridge;
+    const real weight = previous * weights[RIDGE_GAIN_INDEX];
+    return first ? signal : signal * (weight > (real)1 ? (real)1 : weight < (real)0 ? (real)0 : weight);
+#elif TURBULENCE
+    return magnitude(n);
 #else
     return n;
 #endif
 }
 
-#ifndef DERIVATIVES
-#define DERIVATIVES 0
+/* Adds octave o of noise n to the fractal sum *acc; *signal is the previous octave's signal
+ * on entry (any value at o = 0) and this octave's on return. */
+INLINE void accumulate(real *acc, real *signal, int o, real n, __global const real *weights)
+{
+    *signal = octave_value(n, *signal, o == 0, weights);
+    *acc += weights[o] * *signal;
+}
+
+#if DERIVATIVES && RIDGED
+#error "the ridged sum has no derivative kernels (pyperlin_cl/checks.py refuses the combination)"
 #endif
 
 #if DERIVATIVES
@@ -330,7 +360,7 @@ INLINE jet noise1_d(int cx, real x, __global const uchar *perm, __global const r
  * weights[2 OCTAVES + o] = weights[o] lacunarity^(2o); turbulence takes sign(n) n' (0 at n = 0). */
 INLINE void add_octave_jet(jet *acc, const jet n, __global const real *weights, const int o)
 {
-    acc->v += weights[o] * octave_value(n.v);
+    acc->v += weights[o] * octave_value(n.v, (real)0, o == 0, weights);
 #if TURBULENCE
     const real sign = n.v > (real)0 ? (real)1 : (n.v < (real)0 ? (real)-1 : (real)0);
     const real w1 = sign * weights[OCTAVES + o];

@@ -24,10 +24,11 @@ __kernel void grid1(__global real *out, const int nx,
         add_octave_jet(&sum, noise1_d(cell_x[(long)o * nx + i], frac_x[(long)o * nx + i], perm, grad), weights, o);
     store_jet(out, nx, i, 1, sum);
 #else
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        acc += weights[o] * octave_value(noise1(cell_x[(long)o * nx + i], frac_x[(long)o * nx + i], perm, grad));
+        accumulate(&acc, &signal, o, noise1(cell_x[(long)o * nx + i], frac_x[(long)o * nx + i], perm, grad),
+                   weights);
     out[i] = acc;
 #endif
 }
@@ -46,11 +47,12 @@ __kernel void grid2(__global real *out, const int nx, const int ny,
                                       frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], perm, grad), weights, o);
     store_jet(out, (long)nx * ny, (long)j * nx + i, 2, sum);
 #else
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        acc += weights[o] * octave_value(noise2(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
-                                                frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], perm, grad));
+        accumulate(&acc, &signal, o, noise2(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+                                            frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], perm, grad),
+                   weights);
     out[(long)j * nx + i] = acc;
 #endif
 }
@@ -71,12 +73,13 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
                                       perm, grad), weights, o);
     store_jet(out, (long)nx * ny * nz, ((long)k * ny + j) * nx + i, 3, sum);
 #else
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        acc += weights[o] * octave_value(noise3(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
-                                                cell_z[(long)o * nz + k], frac_x[(long)o * nx + i],
-                                                frac_y[(long)o * ny + j], frac_z[(long)o * nz + k], perm, grad));
+        accumulate(&acc, &signal, o, noise3(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+                                            cell_z[(long)o * nz + k], frac_x[(long)o * nx + i],
+                                            frac_y[(long)o * ny + j], frac_z[(long)o * nz + k], perm, grad),
+                   weights);
     out[((long)k * ny + j) * nx + i] = acc;
 #endif
 }

@@ -18,13 +18,14 @@ __kernel void grid4(__global real *out, const int nx, const int ny, const int nz
 {
     const int i = get_global_id(0), j = get_global_id(1), kl = get_global_id(2);
     const int k = kl % nz, l = kl / nz;
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        acc += weights[o] * octave_value(noise4(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
-                                                cell_z[(long)o * nz + k], cell_w[(long)o * nw + l],
-                                                frac_x[(long)o * nx + i], frac_y[(long)o * ny + j],
-                                                frac_z[(long)o * nz + k], frac_w[(long)o * nw + l], perm, grad));
+        accumulate(&acc, &signal, o, noise4(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+                                            cell_z[(long)o * nz + k], cell_w[(long)o * nw + l],
+                                            frac_x[(long)o * nx + i], frac_y[(long)o * ny + j],
+                                            frac_z[(long)o * nz + k], frac_w[(long)o * nw + l], perm, grad),
+                   weights);
     out[(((long)l * nz + k) * ny + j) * nx + i] = acc;
 }
 

@@ -90,7 +90,7 @@ INLINE jet point3_d(int cx, int cy, int cz, real x, real y, real z,
 #define POINT1 point1
 #define POINT2 point2
 #define POINT3 point3
-#define ADD_OCTAVE(sum, value, o) ((sum) += weights[o] * octave_value(value))
+#define ADD_OCTAVE(sum, value, o) accumulate(&(sum), &signal, (o), (value), weights)
 #define STORE_POINT(out, n, p, dim, sum) ((out)[p] = (sum))
 #endif
 
@@ -103,6 +103,7 @@ __kernel void points(__global real *out, const long n, const int dim,
     if (p >= n)
         return;
     POINT_SUM acc = POINT_SUM_ZERO;
+    real signal = (real)0;  /* the ridged sum's previous octave (ADD_OCTAVE) */
     for (int o = 0; o < OCTAVES; ++o) {
         const long base = (long)o * dim * n + p;
         POINT_SUM value;

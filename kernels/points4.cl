@@ -37,12 +37,12 @@ __kernel void points4(__global real *out, const long n, __global const int *cell
     const long p = get_global_id(0);
     if (p >= n)
         return;
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
     for (int o = 0; o < OCTAVES; ++o) {
         const long base = (long)o * 4 * n + p;
-        acc += weights[o] * octave_value(point4(cells[base], cells[base + n], cells[base + 2 * n], cells[base + 3 * n],
-                                                fracs[base], fracs[base + n], fracs[base + 2 * n],
-                                                fracs[base + 3 * n], perm, grad));
+        accumulate(&acc, &signal, o, point4(cells[base], cells[base + n], cells[base + 2 * n], cells[base + 3 * n],
+                                            fracs[base], fracs[base + n], fracs[base + 2 * n],
+                                            fracs[base + 3 * n], perm, grad), weights);
     }
     out[p] = acc;
 }
@@ -55,7 +55,7 @@ INLINE real split_point4(double x, double y, double z, double w, __global const 
                          __global const double *modulus, __global const PERM_T *perm,
                          __global const GRAD_T *grad, __global const real *weights, int *far)
 {
-    real acc = (real)0;
+    real acc = (real)0, signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         const double f = frequency[o];
@@ -66,8 +66,8 @@ INLINE real split_point4(double x, double y, double z, double w, __global const 
         double fx, fy, fz, fw;
         const int px = split_scaled(cx, m[0], &fx), py = split_scaled(cy, m[1], &fy);
         const int pz = split_scaled(cz, m[2], &fz), pw = split_scaled(cw, m[3], &fw);
-        acc += weights[o] * octave_value(point4(point_x_cell(4, px, perm), py, pz, pw, (real)fx, (real)fy, (real)fz,
-                                                (real)fw, perm, grad));
+        accumulate(&acc, &signal, o, point4(point_x_cell(4, px, perm), py, pz, pw, (real)fx, (real)fy, (real)fz,
+                                            (real)fw, perm, grad), weights);
     }
     return acc;
 }

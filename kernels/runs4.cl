@@ -17,12 +17,17 @@
 #include "runs_rows.cl"
 #include "runs4_planes.cl"
 
+#if RIDGED
+#error "the 4D runs kernels have no ridged sum yet (pyperlin_cl/noise.py refuses 4D ridged noise)"
+#endif
+
 INLINE void per_long_segment4(__global real *row, const chunk_octave_t oc, const row4_t r, const int paired,
                               __global const int *perm, __global const GRAD_T *grad)
 {
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
-        samples_from_cell(row, start, stop, oc, cell_constants4(r, paired, oc.cells[start], perm, grad));
+        samples_from_cell(row, start, stop, oc, cell_constants4(r, paired, oc.cells[start], perm, grad),
+                          (chunk_t){0});
     }
 }
 

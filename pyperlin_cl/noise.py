@@ -32,11 +32,11 @@ from .engine.program import NoiseProgram
 from . import remap as remapping
 from .reference import component_names
 from .regions import Region
-from .tables import Tables
+from .tables import Tables, noise_tables
 from .tiling import broken_octaves, tile_period
 from .variants import Variant
 
-FRACTALS = ("fbm", "turbulence")
+FRACTALS = ("fbm", "turbulence", "ridged")
 IMPLS = ("auto",) + GRID_IMPLS
 _REQUIRED_PARAMETERS = ("fade", "gradients_set", "octaves", "lacunarity", "gain", "fractal", "dtype")
 DEFAULT_TILE_BYTES = 256 * 2**20
@@ -73,7 +73,10 @@ class Noise:
     variant : ``"improved"`` (default), ``"original"``, ``"fade+gradients"`` or a :class:`Variant`.
     seed : draw the tables from this seed (:meth:`Tables.from_seed`); default: Perlin's tables.
     perm, gradients : user tables, a permutation of 0..255 and ``{dim: table}`` for ``random``.
-    octaves, lacunarity, gain, fractal : the fractal sum (``"fbm"`` or ``"turbulence"``).
+    octaves, lacunarity, gain, fractal : the fractal sum: ``"fbm"`` (default), ``"turbulence"`` or
+        ``"ridged"`` (Musgrave's ridged multifractal, :func:`pyperlin_cl.reference.ridged_signal`).
+    offset, ridge_gain : the ridged sum's constants, default 1.0 and 2.0 (ridge_gain >= 0); given
+        with another ``fractal``, a ValueError.
     period : cells per axis after which the noise repeats exactly (int, or per axis in x y z w
         order, None for an axis that does not repeat; :func:`pyperlin_cl.loop_period` gives the
         time axis's period of a seamless loop).
@@ -100,11 +103,12 @@ class Noise:
     def __init__(self, variant: "str | Variant" = "improved", *, seed: int | None = None,
                  perm: Sequence[int] | None = None, gradients: Mapping[int, object] | None = None,
                  octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
+                 offset: float | None = None, ridge_gain: float | None = None,
                  period: "int | Sequence[int] | None" = None, dtype="float32",
                  device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto",
                  remap: "tuple[float, float] | None" = None) -> None:
         self.variant = Variant.parse(variant)
-        self.tables = self._make_tables(self.variant, seed, perm, gradients)
+        self.tables = noise_tables(self.variant, seed, perm, gradients)
         self.seed = None if seed is None else int(seed)
         self.octaves = checks.positive_int("octaves", octaves, checks.MAX_OCTAVES)
         self.lacunarity = checks.finite_real("lacunarity", lacunarity, positive=True)
@@ -112,6 +116,7 @@ class Noise:
         checks.octave_growth("lacunarity", self.lacunarity, self.octaves)
         checks.octave_growth("gain", self.gain, self.octaves)
         self.fractal = checks.choice("fractal", fractal, FRACTALS)
+        self.ridge = checks.ridge(self.fractal, offset, ridge_gain)
         self.period = checks.period(period)
         broken = broken_octaves(self.period, self.lacunarity, self.octaves)
         if broken:
@@ -135,33 +140,13 @@ class Noise:
         self.max_tile_bytes = min(max_tile_bytes or DEFAULT_TILE_BYTES, limit)
 
         spec = NoiseSpec(self.variant, self.tables, self.dtype, self.octaves, self.lacunarity, self.gain,
-                         self.fractal == "turbulence", self.period)
+                         self.fractal == "turbulence", self.period, self.ridge)
         #: The engine that runs the kernels of the implementation chosen (``engine.name``).
         self.engine: Engine = engine_for(self.impl_requested, self.device)(spec, self.queue, self.max_tile_bytes)
         self.impl = self.engine.name
         self._tilings: dict[tuple[int, ...], Noise] = {}
 
     # --- construction helpers -----------------------------------------------------------
-
-    @staticmethod
-    def _make_tables(variant: Variant, seed, perm, gradients) -> Tables:
-        if seed is not None and perm is not None:
-            raise ValueError("give either seed or perm, not both")
-        if gradients is not None:
-            if variant.gradients != "random":
-                raise ValueError("gradients tables are read only by the 'random' gradient set; "
-                                 f"variant {variant.name!r} uses the 16 edge gradients")
-            if not isinstance(gradients, Mapping):
-                raise TypeError("gradients must be a mapping {dim: table} with dim in 1, 2, 3")
-        if seed is not None:
-            tables = Tables.from_seed(seed)
-        elif variant.gradients == "random":
-            tables = Tables.noise_c()
-        else:
-            tables = Tables.improved()
-        if perm is not None or gradients is not None:
-            tables = Tables.from_arrays(tables.perm if perm is None else perm, gradients, fallback=tables)
-        return tables
 
     def parameters(self) -> dict:
         """Everything that determines the values (not the device): enough to rebuild this noise."""
@@ -171,6 +156,8 @@ class Noise:
             "fractal": self.fractal, "period": list(self.period) if self.period else None,
             "dtype": self.dtype.name, "tables": self.tables.source, "impl": self.impl_requested,
         }
+        if self.ridge is not None:
+            params["offset"], params["ridge_gain"] = self.ridge
         if self.remap is not None:
             params["remap"] = self.remap.as_list()
         if self.tables.source == "user":
@@ -191,7 +178,8 @@ class Noise:
             variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
             octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
             fractal=params["fractal"], period=params.get("period"), dtype=params["dtype"], device=device,
-            impl=params.get("impl", "auto"), remap=params.get("remap"),
+            impl=params.get("impl", "auto"), remap=params.get("remap"), offset=params.get("offset"),
+            ridge_gain=params.get("ridge_gain"),
         )
         if "perm" in params:
             kwargs["perm"] = params["perm"]
@@ -207,6 +195,8 @@ class Noise:
     def __repr__(self) -> str:
         extra = "" if self.octaves == 1 else (f", octaves={self.octaves}, lacunarity={self.lacunarity}, "
                                               f"gain={self.gain}, fractal={self.fractal!r}")
+        if self.ridge is not None:
+            extra += (", fractal='ridged'" if self.octaves == 1 else "") + ", offset=%r, ridge_gain=%r" % self.ridge
         period = f", period={self.period}" if self.period else ""
         impl = "" if self.impl_requested == "auto" else f", impl={self.impl!r}"
         remap = "" if self.remap is None else f", remap=({self.remap.lo:g}, {self.remap.hi:g})"
@@ -268,6 +258,10 @@ class Noise:
         if derivatives and dim == 4:
             raise NotImplementedError("derivatives=1 or 2 is available for 1D to 3D noise; 4D noise gives "
                                       "values only (derivatives=0)")
+        if self.ridge is not None and (dim == 4 or derivatives):
+            raise NotImplementedError("fractal='ridged' is available for 1D to 3D noise (no 4D kernel has it yet)"
+                                      if dim == 4 else "derivatives of fractal='ridged' are not computed yet: pass "
+                                      "derivatives=0, or fractal='fbm' or 'turbulence'")
         return self.engine.at_order(derivatives)
 
     def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP

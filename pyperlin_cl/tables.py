@@ -275,3 +275,26 @@ class Tables:
         grads = np.asarray(self.gradient_table(dim), dtype=np.float64).reshape(TABLE_SIZE, -1)
         grads = np.concatenate([grads, grads]).astype(dtype).ravel()
         return perm, grads
+
+
+def noise_tables(variant, seed, perm, gradients) -> Tables:
+    """The tables of a Noise of ``variant`` (a :class:`~pyperlin_cl.variants.Variant`): drawn from
+    ``seed``, the variant's published ones, or the user's ``perm`` and ``gradients`` (checked;
+    each error names the parameter)."""
+    if seed is not None and perm is not None:
+        raise ValueError("give either seed or perm, not both")
+    if gradients is not None:
+        if variant.gradients != "random":
+            raise ValueError("gradients tables are read only by the 'random' gradient set; "
+                             f"variant {variant.name!r} uses the 16 edge gradients")
+        if not isinstance(gradients, Mapping):
+            raise TypeError("gradients must be a mapping {dim: table} with dim in 1, 2, 3")
+    if seed is not None:
+        tables = Tables.from_seed(seed)
+    elif variant.gradients == "random":
+        tables = Tables.noise_c()
+    else:
+        tables = Tables.improved()
+    if perm is not None or gradients is not None:
+        tables = Tables.from_arrays(tables.perm if perm is None else perm, gradients, fallback=tables)
+    return tables

@@ -55,7 +55,8 @@ def broken_octaves(period: Sequence[int] | None, lacunarity: float, octaves: int
         return []
     axes_of: dict[int, list[str]] = {}
     for axis, p in enumerate(period):
-        axes_of.setdefault(p, []).append(AXIS_NAMES[axis])
+        if p is not None:           # an axis that does not repeat has nothing to break
+            axes_of.setdefault(p, []).append(AXIS_NAMES[axis])
     found = []
     for octave in range(1, octaves):
         for p, axes in axes_of.items():

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from ..engine import GRID_IMPLS
-from .cases import CASE_PRESETS, FULL_SHAPES, OCTAVE_CHOICES, QUICK_OPTIONS
+from .cases import BENCH_FRACTALS, CASE_PRESETS, FULL_SHAPES, OCTAVE_CHOICES, QUICK_OPTIONS
 from .points import FULL_POINTS, QUICK_POINTS
 from .compare import ab_markdown, load_report
 from .plots import octave_plot_path, plot, plot_octaves
@@ -58,6 +58,9 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
                         help="without and/or with a period (32 cells)")
     parser.add_argument("--impls", nargs="+", choices=GRID_IMPLS, default=list(GRID_IMPLS),
                         help="grid kernel implementations (see Noise's impl)")
+    parser.add_argument("--fractals", nargs="+", choices=BENCH_FRACTALS, default=list(BENCH_FRACTALS),
+                        help="fractal sums to time: fbm, and ridged (the presets time ridged for improved "
+                             "float32 only)")
     parser.add_argument("--shape-3d", type=int, nargs=3, default=list(FULL_SHAPES[3]), metavar="N",
                         help="samples per axis of the 3D grid (NZ NY NX); every grid spans 32 cells per axis")
     parser.add_argument("--shape-2d", type=int, nargs=2, default=list(FULL_SHAPES[2]), metavar="N",

@@ -49,9 +49,11 @@ def compare(cases: list[Case], limits: dict, peers: dict) -> None:
 
 def peer_comparable(case) -> bool:
     """Whether the peers implement ``case`` (a :class:`Case` or its JSON dict): the improved
-    variant (their gradient and fade choices), without a period (they have none)."""
+    variant (their gradient and fade choices), without a period (they have none), fBm (the sum
+    they are timed with)."""
     get = (lambda key: case[key]) if isinstance(case, dict) else (lambda key: getattr(case, key))
-    return get("variant") == "improved" and not get("periodic")
+    fractal = case.get("fractal", "fbm") if isinstance(case, dict) else case.fractal
+    return get("variant") == "improved" and not get("periodic") and fractal == "fbm"
 
 
 def write_json(report: dict, path: Path) -> None:

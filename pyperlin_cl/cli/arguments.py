@@ -72,7 +72,8 @@ def noise_from_args(args: argparse.Namespace, grid: tuple | None = None, period=
             raise UsageError(f"--tileable: --lacunarity {args.lacunarity:g} breaks the period "
                              f"{' '.join(map(str, period))}, since {broken[0]}; use an integer --lacunarity")
     noise = Noise(variant, seed=args.seed, octaves=args.octaves, lacunarity=args.lacunarity, gain=args.gain,
-                  fractal=args.fractal, period=period, dtype=args.dtype, device=args.device,
+                  fractal=args.fractal, offset=args.offset, ridge_gain=args.ridge_gain, period=period,
+                  dtype=args.dtype, device=args.device,
                   remap=getattr(args, "remap", None))
     if step is not None and args.period is not None and not looping:
         seams = untiled_axes(noise.period, shape, step)

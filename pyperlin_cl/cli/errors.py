@@ -32,8 +32,8 @@ class UsageError(Exception):
 PARAMETER_OPTIONS = {
     "variant": "--variant", "seed": "--seed", "octaves": "--octaves", "lacunarity": "--lacunarity",
     "gain": "--gain", "fractal": "--fractal", "period": "--period", "dtype": "--dtype", "device": "--device",
-    "remap": "--remap", "tileable": "--tileable", "loop": "--loop",
-    "shape": "--shape", "origin": "--origin", "step": "--step",
+    "offset": "--offset", "ridge_gain": "--ridge-gain", "remap": "--remap", "tileable": "--tileable",
+    "loop": "--loop", "shape": "--shape", "origin": "--origin", "step": "--step",
     "path": "--output", "pattern": "--output", "store": "--output",
     "overwrite": "--force", "force": "--force", "resume": "--resume",
     "axis": "--axis", "first_frame": "--first-frame", "multipart": "--multipart", "half": "--half",

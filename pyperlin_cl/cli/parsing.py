@@ -53,7 +53,14 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--lacunarity", type=float, default=2.0, help="frequency ratio between octaves (default: 2)")
     group.add_argument("--gain", type=float, default=0.5, help="amplitude ratio between octaves (default: 0.5)")
     group.add_argument("--fractal", choices=FRACTALS, default="fbm",
-                       help="sum of values (fbm, default) or of absolute values")
+                       help="sum of values (fbm, default), of absolute values (turbulence), or Musgrave's "
+                       "ridged multifractal (ridged)")
+    group.add_argument("--offset", type=float,
+                       help="ridged only: the ridge height, each octave's signal being (offset - |noise|)^2 "
+                       "(default: 1)")
+    group.add_argument("--ridge-gain", type=float,
+                       help="ridged only: the weight of octave o+1 is clamp(signal_o * ridge_gain, 0, 1) "
+                       "(default: 2)")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
                        help="repeat every P cells: one value for all axes, or x y [z [w]]; a warning says where the "
                        "grid's extent is not a whole number of periods (use --tileable for a grid that tiles)")
@@ -94,6 +101,7 @@ examples:
   pyperlin-cl generate --shape 32 256 256 --multipart --output vol.exr
   pyperlin-cl generate --shape 512 512 --tileable --output tile.exr        # one 2D image that tiles
   pyperlin-cl generate --shape 512 512 --period 4 --output rep.exr         # repeats every 4 cells: 4x4 in it
+  pyperlin-cl generate --shape 256 256 --fractal ridged --octaves 6 --output ridges.npy
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
   pyperlin-cl generate --shape 64 128 128 --atlas 8x8 --channel R --output atlas.exr  # game engines

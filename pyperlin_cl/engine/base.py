@@ -15,7 +15,6 @@ from __future__ import annotations
 import abc
 import contextlib
 import dataclasses
-import os
 import threading
 import weakref
 from dataclasses import dataclass
@@ -29,7 +28,7 @@ from ..reference import component_names, octave_period
 from ..regions import Region, block_shape
 from ..tables import TABLE_SIZE, Tables
 from ..variants import Variant
-from .device import POCL_PLATFORM, supports_fp64
+from .device import POCL_PLATFORM, host_memory_bytes, supports_fp64
 from .lattice import axis_tables
 from .orders import EventHooks, at_derivative_order, fractal_weights
 from .points import POINT_TABLES, POINTS, POINTS4, SPLIT_POINTS, SPLIT_POINTS4, PointSets
@@ -58,20 +57,14 @@ class NoiseSpec:
     gain: float
     turbulence: bool
     period: tuple[int, ...] | None
+    #: the ridged multifractal's (offset, ridge_gain), or None for fBm and turbulence
+    ridge: tuple[float, float] | None = None
 
     def axis_periods(self, dim: int) -> list[int | None]:
         """The period of each of the first ``dim`` axes (x first; None: not periodic)."""
         if self.period is None:
             return [None] * dim
         return list(self.period[:dim]) + [None] * (dim - len(self.period))
-
-
-def host_memory_bytes() -> int | None:
-    """This machine's physical memory, or None where the system does not say."""
-    try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        return None
 
 
 class Engine(abc.ABC):
@@ -103,7 +96,8 @@ class Engine(abc.ABC):
         self.max_tile_bytes = max_tile_bytes
         fp64 = supports_fp64(self.device)
         self.options = BuildOptions(spec.variant, spec.dtype == np.float64, spec.octaves, spec.turbulence,
-                                    fp64=fp64, macros=self.macros() + (("WITH_4D", 0),))
+                                    fp64=fp64, macros=self.macros() + (("WITH_4D", 0),),
+                                    ridged=spec.ridge is not None)
         self.program = get_program(self.context, self.options, self.kernels(fp64))
         self._fp64 = fp64
         self._program4 = None

@@ -28,11 +28,14 @@ DERIVATIVE_ORDERS = (0, 1, 2)
 
 def fractal_weights(spec: "NoiseSpec", derivatives: int) -> np.ndarray:
     """The kernels' ``weights`` for derivative order ``derivatives``, in float64: per octave
-    w_o = gain^o / sum(gain^k), then (order >= 1) w_o lacunarity^o, then (order 2) w_o lacunarity^(2o)."""
+    w_o = gain^o / sum(gain^k), then (order >= 1) w_o lacunarity^o, then (order 2) w_o lacunarity^(2o);
+    then, for the ridged sum, its offset and ridge gain (RIDGE_OFFSET_INDEX and RIDGE_GAIN_INDEX
+    of kernels/common.cl: after every per-octave entry)."""
     gains = np.array([spec.gain**o for o in range(spec.octaves)], dtype=np.float64)
     weights = gains / gains.sum()
     frequencies = np.array([spec.lacunarity**o for o in range(spec.octaves)], dtype=np.float64)
-    return np.concatenate([weights * frequencies**k for k in range(derivatives + 1)])
+    ridge = [np.array(spec.ridge, dtype=np.float64)] if spec.ridge is not None else []
+    return np.concatenate([weights * frequencies**k for k in range(derivatives + 1)] + ridge)
 
 
 class EventHooks:

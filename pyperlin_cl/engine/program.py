@@ -52,6 +52,8 @@ class BuildOptions:
     macros: tuple[tuple[str, int], ...] = ()
     #: what each sample holds: 0 the value, 1 and its gradient, 2 and its Hessian (``-D DERIVATIVES``)
     derivatives: int = 0
+    #: Musgrave's ridged multifractal (its offset and ridge gain follow the weights in ``weights``)
+    ridged: bool = False
 
     def defines(self) -> list[str]:
         """The ``-D`` options for the OpenCL compiler."""
@@ -61,6 +63,7 @@ class BuildOptions:
             f"-DGRADIENTS_EDGES={int(self.variant.gradients == 'edges')}",
             f"-DOCTAVES={self.octaves}",
             f"-DTURBULENCE={int(self.turbulence)}",
+            f"-DRIDGED={int(self.ridged)}",
             f"-DHAS_FP64={int(self.fp64)}",
             f"-DDERIVATIVES={int(self.derivatives)}",
         ] + [f"-D{name}={int(value)}" for name, value in self.macros]
