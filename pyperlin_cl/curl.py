@@ -142,6 +142,19 @@ class CurlNoise:
             self._combine(fields, out[:, start:start + region.shape[0]])
         return out
 
+    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
+        """The part ``region`` (one slice per axis, as :meth:`Noise.grid_region` takes it) of
+        ``grid(shape, origin, step)``, computed alone and bitwise equal to it: shape (d,) + region
+        shape. Chunked and slab-by-slab writers call this for each block."""
+        first = self._potentials[0]
+        shape, origin, step = first.check_grid(shape, origin, step)
+        dim = self._dimension(len(shape), "shape")
+        box = Region.from_slices(checks.region(region, shape))
+        out = self._host_out((dim, *box.shape), out)
+        fields = [p.grid_region(shape, box.slices, origin, step, derivatives=1) for p in self._used(dim)]
+        self._combine(fields, out)
+        return out
+
     def at(self, points, *, out=None):
         """The field at an (N, d) array of points (d = 2 or 3; as :meth:`Noise.at` takes them):
         shape (d, N), a device array for device points; ``out`` may be a numpy or a device array."""

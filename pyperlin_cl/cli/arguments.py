@@ -12,6 +12,9 @@ import warnings
 from typing import Sequence
 
 from .. import checks
+from ..curl import CurlNoise
+from ..engine import engine_for
+from ..engine.device import resolve_queue
 from ..noise import Noise
 from ..tiling import broken_octaves, tile_period, untiled_axes
 from ..variants import Variant
@@ -43,10 +46,21 @@ def _one_or_each(values: Sequence):
     return values[0] if len(values) == 1 else tuple(values)
 
 
-def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Noise:
+def noise_from_args(args: argparse.Namespace, grid: tuple | None = None, *, impl: str = "auto",
+                    device=None) -> Noise:
     """The Noise the command-line options describe; ``grid`` = (shape, origin, step) as
     :func:`grid_from_args` gives it, for ``--tileable`` (the period is the grid's extent) and
-    for the warning that a ``--period`` does not divide the grid's extent."""
+    for the warning that a ``--period`` does not divide the grid's extent. ``impl`` and
+    ``device`` (a resolved queue) override the defaults (``--device``)."""
+    variant, keywords = _noise_keywords(args, grid)
+    noise = Noise(variant, impl=impl, device=args.device if device is None else device,
+                  remap=getattr(args, "remap", None), **keywords)
+    _warn_seams(args, grid, noise.period)
+    return noise
+
+
+def _noise_keywords(args: argparse.Namespace, grid: tuple | None) -> tuple[Variant, dict]:
+    """The variant and the keywords of Noise (but device, impl and remap) the options give."""
     base = Variant.parse(args.variant)
     variant = Variant(args.fade or base.fade, args.gradients or base.gradients)
     period = None if args.period is None else _one_or_each(args.period)
@@ -65,16 +79,50 @@ def noise_from_args(args: argparse.Namespace, grid: tuple | None = None) -> Nois
         if broken:
             raise UsageError(f"--tileable: --lacunarity {args.lacunarity:g} breaks the period "
                              f"{' '.join(map(str, period))}, since {broken[0]}; use an integer --lacunarity")
-    noise = Noise(variant, seed=args.seed, octaves=args.octaves, lacunarity=args.lacunarity, gain=args.gain,
-                  fractal=args.fractal, period=period, dtype=args.dtype, device=args.device,
-                  remap=getattr(args, "remap", None))
-    if step is not None and args.period is not None:
-        seams = untiled_axes(noise.period, shape, step)
+    return variant, dict(seed=args.seed, octaves=args.octaves, lacunarity=args.lacunarity, gain=args.gain,
+                         fractal=args.fractal, period=period, dtype=args.dtype)
+
+
+def _warn_seams(args: argparse.Namespace, grid: tuple | None, period) -> None:
+    if grid is not None and args.period is not None:
+        shape = grid[0]
+        step = checks.per_axis("step", grid[2], len(shape))
+        seams = untiled_axes(period, shape, step)
         if seams:
             warnings.warn(f"--period {' '.join(map(str, args.period))} does not divide the grid's extent "
                           f"({'; '.join(seams)}): its opposite edges will not meet seamlessly (--tileable "
-                          "sets the period that does)", UserWarning, stacklevel=2)
-    return noise
+                          "sets the period that does)", UserWarning, stacklevel=3)
+
+
+def field_source_from_args(args: argparse.Namespace, grid: tuple) -> "tuple[Noise | CurlNoise, int]":
+    """What ``generate`` samples, and the derivative order its writer is given: a Noise (order 0,
+    or ``--derivatives``), or a CurlNoise for ``--curl`` (order 0: its field is the velocity).
+
+    Components need kernels that compute derivatives: where the default implementation of
+    the chosen device lacks the order asked for (its engine says which orders it has), the
+    noise is built with ``impl="direct"``, which has every order; the record says so.
+    """
+    derivatives = 0 if args.derivatives is None else checks.derivatives(args.derivatives)
+    if args.curl and args.derivatives is not None:
+        raise UsageError("give --curl or --derivatives, not both (--curl writes the velocity, itself made of first "
+                         "derivatives of its potentials)")
+    if args.curl and len(grid[0]) == 1:
+        raise UsageError("--curl needs a 2D or 3D --shape (NY NX or NZ NY NX): a curl field has 2 or 3 "
+                         f"components, got the 1D shape {grid[0][0]}")
+    if not (args.curl or derivatives):
+        return noise_from_args(args, grid), 0
+    if args.curl and getattr(args, "remap", None) is not None:
+        raise UsageError("--remap maps values, not velocities: drop it with --curl")
+    queue = resolve_queue(args.device)
+    order = 1 if args.curl else derivatives
+    impl = "auto" if order in engine_for("auto", queue.device).DERIVATIVE_ORDERS else "direct"
+    if not args.curl:
+        return noise_from_args(args, grid, impl=impl, device=queue), derivatives
+    variant, keywords = _noise_keywords(args, grid)
+    seed = keywords.pop("seed")
+    curl = CurlNoise(variant, seed=0 if seed is None else seed, device=queue, impl=impl, **keywords)
+    _warn_seams(args, grid, curl.potentials[0].period)
+    return curl, 0
 
 
 def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, object]:

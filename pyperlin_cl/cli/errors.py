@@ -39,6 +39,7 @@ PARAMETER_OPTIONS = {
     "axis": "--axis", "first_frame": "--first-frame", "multipart": "--multipart", "half": "--half",
     "compression": "--compression", "channel": "--channel",
     "chunks": "--chunks", "compressor": "--compressor", "scheduler": "--scheduler",
+    "derivatives": "--derivatives", "vector_channels": "--vector-channels",
 }
 
 _NAMES = "|".join(sorted(PARAMETER_OPTIONS, key=len, reverse=True))

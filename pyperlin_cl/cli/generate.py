@@ -8,6 +8,7 @@ before the noise is built, so bad usage costs no OpenCL work.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import time
 from dataclasses import dataclass, field
@@ -16,7 +17,7 @@ from typing import Callable, Mapping
 
 import pyopencl as cl
 
-from .arguments import grid_from_args, noise_from_args, say
+from .arguments import field_source_from_args, grid_from_args, say
 from .errors import UsageError
 
 
@@ -56,20 +57,24 @@ class OutputFormat:
 
 #: Options that only some formats read (their ``dest``); a format lists those it accepts.
 FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "atlas", "half", "compression", "channel", "resume",
-                  "chunks", "compressor", "scheduler")
+                  "chunks", "compressor", "scheduler", "derivatives", "vector_channels")
 
 _EVERY_FORMAT = {"force": "overwrite", "resume": "resume"}
+#: Formats that store components (``--derivatives``; ``--curl`` hands them a CurlNoise).
+_FIELDS = {"derivatives": "derivatives"}
 
 #: ``--output`` forms, tried in order. A new format adds an entry here.
 OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
-    OutputFormat("npy", lambda path: path.endswith(".npy"), "npy", "write", _EVERY_FORMAT),
+    OutputFormat("npy", lambda path: path.endswith(".npy"), "npy", "write", {**_EVERY_FORMAT, **_FIELDS}),
     OutputFormat("exr", lambda path: path.lower().endswith(".exr"), "exr", "write_slices",
-                 {**_EVERY_FORMAT, **{dest: dest for dest in ("axis", "first_frame", "multipart", "half",
-                                                              "compression", "channel")}}),
+                 {**_EVERY_FORMAT, **_FIELDS, **{dest: dest for dest in ("axis", "first_frame", "multipart", "half",
+                                                                         "compression", "channel",
+                                                                         "vector_channels")}}),
     OutputFormat("zarr", lambda path: path.rstrip("/").endswith(".zarr"), "zarr", "write",
-                 {**_EVERY_FORMAT, "chunks": "chunks", "compressor": "compressor", "scheduler": "scheduler"}),
+                 {**_EVERY_FORMAT, **_FIELDS, "chunks": "chunks", "compressor": "compressor",
+                  "scheduler": "scheduler"}),
     OutputFormat("vti", lambda path: path.lower().endswith(".vti"), "vti", "write",
-                 {"force": "overwrite", "channel": "channel"}),
+                 {"force": "overwrite", "channel": "channel", **_FIELDS}),
 )
 
 
@@ -101,21 +106,28 @@ def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:
 
 def command_generate(args: argparse.Namespace) -> int:
     fmt = output_format(str(args.output), atlas=getattr(args, "atlas", None) is not None)
+    if fmt is ATLAS_FORMAT and (args.curl or args.derivatives):
+        raise UsageError("--atlas tiles the slices of one component; for --derivatives or --curl write an EXR "
+                         "sequence (name.####.exr, a channel per component), .npy, .zarr or .vti")
     _check_format_options(fmt, args)
     shape, origin, step = grid_from_args(args)
     options = fmt.keywords(args)
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)
     build_start = time.perf_counter()
-    noise = noise_from_args(args, (shape, origin, step))
+    source, derivatives = field_source_from_args(args, (shape, origin, step))
+    if "derivatives" in options:
+        options["derivatives"] = derivatives
     build_seconds = time.perf_counter() - build_start
+    noises = getattr(source, "potentials", (source,))
     start = time.perf_counter()
-    with noise.record_events() as events:
-        written = getattr(writer, fmt.writer)(args.output, noise, shape, origin, step, progress=not args.quiet,
+    with contextlib.ExitStack() as stack:
+        recorded = [stack.enter_context(noise.record_events()) for noise in noises]
+        written = getattr(writer, fmt.writer)(args.output, source, shape, origin, step, progress=not args.quiet,
                                               **options)
     seconds = time.perf_counter() - start
-    say(args, written.line(seconds, noise.device.name.strip(), build_seconds=build_seconds,
-                           kernel_seconds=kernel_seconds(events)))
+    say(args, written.line(seconds, noises[0].device.name.strip(), build_seconds=build_seconds,
+                           kernel_seconds=kernel_seconds([event for events in recorded for event in events])))
     return 0
 
 

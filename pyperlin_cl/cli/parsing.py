@@ -14,6 +14,7 @@ from typing import Callable
 from .. import checks
 from ..version import __version__
 from ..bench import add_parser as add_bench_parser
+from ..io.fields import VECTOR_CHANNELS
 from ..io.exr_files import CHANNEL_PRESETS, COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
 from ..io.slices import AXES
 from ..noise import FRACTALS
@@ -83,6 +84,26 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
                        "octave's period a fraction of a cell (an integer lacunarity never does)")
 
 
+# --- fields: derivatives and curl noise ------------------------------------------------------------
+
+
+def _add_field_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group(
+        "fields (every component written, per lattice unit; docs/fields.md)",
+        "Components need derivative kernels: where the device's default implementation lacks the order, "
+        "impl=direct computes them (recorded in the headers).")
+    group.add_argument("--derivatives", type=int, metavar="K",
+                       help="1: the value and its gradient (value, dx, dy, dz); 2: and the Hessian (dxx, dyy, dzz, "
+                       "dxy, dxz, dyz); .npy and Zarr get a leading component axis, EXR a channel per component "
+                       "(value, gradient.X/Y/Z, hessian.XX/...), .vti named arrays (the gradient as a vector)")
+    group.add_argument("--curl", action="store_true",
+                       help="write curl noise instead: the divergence-free velocity (vx, vy[, vz]) of --seed's "
+                       "potentials, 2D or 3D (EXR channels velocity.X/Y/Z)")
+    group.add_argument("--vector-channels", choices=VECTOR_CHANNELS,
+                       help="EXR channels of the gradient or velocity: layers (gradient.X, velocity.X, ...; "
+                       "default) or rgb (R, G, B, for tools that read colour only)")
+
+
 # --- generate ----------------------------------------------------------------------------------
 
 GENERATE_EXAMPLES = """\
@@ -98,6 +119,8 @@ examples:
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
   pyperlin-cl generate --shape 64 128 128 --atlas 8x8 --channel R --output atlas.exr  # game engines
   pyperlin-cl generate --shape 128 128 128 --output vol.vti                # ParaView (pip install 'pyperlin-cl[vtk]')
+  pyperlin-cl generate --shape 64 64 64 --derivatives 1 --output grad.npy  # (4, 64, 64, 64): value, dx, dy, dz
+  pyperlin-cl generate --shape 64 128 128 --curl --seed 3 --output v.####.exr   # velocity.X/Y/Z channels
 
 --output picks the format: .npy (written slab by slab, any size), an .exr name with #### or %04d
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
@@ -144,6 +167,7 @@ def add_generate_parser(commands) -> None:
                     help=f"EXR channel name (default: {DEFAULT_CHANNEL}) or .vti array name (default: noise); "
                     "presets: " +
                     "; ".join(f"{name}: {use}" for name, use in CHANNEL_PRESETS.items()) + "; or any other name")
+    _add_field_options(parser)
     chunked = parser.add_argument_group("Zarr (needs pip install 'pyperlin-cl[scale]')")
     chunked.add_argument("--chunks", type=int, nargs="+", metavar="N",
                          help="chunk shape, NZ NY NX or one size for all axes (default: 128 per axis in 3D)")
@@ -180,6 +204,9 @@ def add_preview_parser(commands) -> None:
     parser.add_argument("--index", type=int, help="slice to draw (default: the middle one)")
     parser.add_argument("--montage", type=int, metavar="N", help="draw N slices spread over the volume")
     parser.add_argument("--w", type=int, metavar="INDEX", help="w index of 4D data (default: the middle one)")
+    parser.add_argument("--component", metavar="NAME",
+                        help="of a file of several components (--derivatives, --curl): the one to draw, such as "
+                        "dx or vz (default: value, or the first)")
     parser.add_argument("--cmap", default="gray", help="matplotlib colour map (default: gray)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing image")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")

@@ -20,18 +20,24 @@ import math
 import os
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .. import checks
-from ..noise import Noise
+from ..regions import Region
 from . import atomic, locks, space
 from .atomic import check_folder_writable, check_writable
 from .errors import IncompleteOutput
+from .fields import Field, field_of
 from .npy_records import (Layout, Record, crc, final_record_path, partial_record_path, read_record,
                           record_temporaries, verify, write_record)
 from .progress import progress_bar
 from .summary import ValueRange, Written, human_bytes
+
+if TYPE_CHECKING:
+    from ..curl import CurlNoise
+    from ..noise import Noise
 
 __all__ = ["write", "check", "RECORD_SECONDS"]
 
@@ -43,11 +49,12 @@ def _dims(shape) -> str:
     return "x".join(map(str, shape))
 
 
-def check(path: "str | os.PathLike", shape, dtype="float32", *, resume: bool = False,
+def check(path: "str | os.PathLike", shape, dtype="float32", *, derivatives: int = 0, resume: bool = False,
           overwrite: bool = False) -> None:
     """The errors :func:`write` raises for its target and options, found before any noise is computed."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file name, got {type(path).__name__}")
+    checks.derivatives(derivatives)
     checks.shape(shape)
     checks.dtype(dtype)
     resume, overwrite = checks.boolean("resume", resume), checks.boolean("overwrite", overwrite)
@@ -62,9 +69,15 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, resume: bool = F
         check_writable(output, overwrite)
 
 
-def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, resume: bool = False,
-          overwrite: bool = False, progress: bool = True) -> Written:
+def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAULT_STEP, *,
+          derivatives: int = 0, resume: bool = False, overwrite: bool = False, progress: bool = True) -> Written:
     """Write ``noise.grid(shape, origin, step)`` to the ``.npy`` file ``path``, bitwise equal to it.
+
+    ``derivatives`` 1 or 2, or a :class:`~pyperlin_cl.curl.CurlNoise` for ``noise``: every
+    component, the component axis first, as ``grid(..., derivatives=)`` / ``CurlNoise.grid``
+    return them (shape (components,) + shape); the record names the components. Each slab of
+    the grid is computed once for all its components, each component written where its
+    volume lies, so memory stays bounded as for the value alone.
 
     An existing file is refused unless ``overwrite`` (it stays until the new one is complete)
     or ``resume``: then a file there is kept if its record (``<name>.json``) holds this run's
@@ -74,18 +87,20 @@ def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=check
     raises :class:`~.errors.OutputBusy`; a run stopped by an interrupt or a failure raises
     :class:`IncompleteOutput` saying what is on disk.
     """
-    check(path, shape, noise.dtype, resume=resume, overwrite=overwrite)
-    shape, origin, step = noise.check_grid(shape, origin, step)
+    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    check(path, shape, field.dtype, resume=resume, overwrite=overwrite)
+    shape, origin, step = field.noise.check_grid(shape, origin, step)
     output = Path(path)
     with locks.hold(output):
-        check(path, shape, noise.dtype, resume=resume, overwrite=overwrite)   # again, now that no one else writes
-        header = _header(shape, noise.dtype)
-        record = Record.new(noise.parameters(), shape, origin, step, Layout.make(shape, noise.dtype, len(header)))
+        check(path, shape, field.dtype, resume=resume, overwrite=overwrite)   # again, now that no one else writes
+        header = _header(field.file_shape(shape), field.dtype)
+        layout = Layout.make(shape, field.dtype, len(header), field.components)
+        record = Record.new(field.parameters(), layout.shape, origin, step, layout)
         if resume and output.exists():
-            return _keep(output, record, noise)
+            return _keep(output, record, field)
         partial = _resumable(output, record) if resume else None
         _remove_stale(output, keep=partial)
-        return _write_file(output, noise, origin, step, record, header, partial, progress)
+        return _write_file(output, field, origin, step, record, header, partial, progress)
 
 
 def _header(shape, dtype: np.dtype) -> bytes:
@@ -106,7 +121,7 @@ def _remove_stale(output: Path, keep: Path | None) -> None:
     atomic.remove_files(stale)
 
 
-def _keep(output: Path, record: Record, noise: Noise) -> Written:
+def _keep(output: Path, record: Record, field: Field) -> Written:
     """Resume over a file that exists: it stays only if its record and checksums say it is this run's."""
     final = final_record_path(output)
     stored = read_record(final)
@@ -125,7 +140,7 @@ def _keep(output: Path, record: Record, noise: Noise) -> Written:
     elif not _recover_record(output, record):
         raise ValueError(f"resume=True: {output} {problem}; use overwrite=True to rewrite it")
     _remove_stale(output, keep=None)
-    return Written(f"{output} is complete ({_dims(record.layout.shape)} {noise.dtype.name}; {final.name} holds "
+    return Written(f"{output} is complete ({_dims(record.layout.shape)} {field.dtype.name}; {final.name} holds "
                    f"this run's parameters and the checksums of its {record.layout.count} slabs, which its data "
                    "matches)", 0, 0)
 
@@ -166,7 +181,7 @@ def _resumable(output: Path, record: Record) -> Path | None:
 
 # --- writing ------------------------------------------------------------------------------------
 
-def _write_file(output: Path, noise: Noise, origin, step, record: Record, header: bytes, partial: Path | None,
+def _write_file(output: Path, field: Field, origin, step, record: Record, header: bytes, partial: Path | None,
                 progress: bool) -> Written:
     layout = record.layout
     replaced = output.exists()           # when overwriting: the file there before stays until the rename
@@ -188,7 +203,7 @@ def _write_file(output: Path, noise: Noise, origin, step, record: Record, header
         record.data = temporary.name
         space.reserve(handle, 0, layout.offset + layout.nbytes)
         write_record(partial_record_path(output), record)
-        computed = _fill(handle, noise, origin, step, record, values, output, progress)
+        computed = _fill(handle, field, origin, step, record, values, output, progress)
         os.fsync(handle)
         write_record(partial_record_path(output), record)     # complete: what recovers a stop after the rename
         closing, handle = handle, None
@@ -204,7 +219,7 @@ def _write_file(output: Path, noise: Noise, origin, step, record: Record, header
         raise _stopped(error, output, temporary, inode, record, replaced) from error
     this_run = "" if not kept else (f", {layout.count - kept} of {layout.count} slabs this run, {kept} kept "
                                     "from an interrupted run")
-    return Written(f"{output} ({_dims(layout.shape)} {noise.dtype.name}, {noise.variant.name}{this_run})",
+    return Written(f"{output} ({_dims(layout.shape)} {field.dtype.name}, {field.describe()}{this_run})",
                    output.stat().st_size, computed, values)
 
 
@@ -219,25 +234,37 @@ def _values_of_kept(temporary: Path, record: Record, values: ValueRange) -> None
     del stored
 
 
-def _fill(handle: int, noise: Noise, origin, step, record: Record, values: ValueRange, output: Path,
+def _fill(handle: int, field: Field, origin, step, record: Record, values: ValueRange, output: Path,
           progress: bool) -> int:
     """Compute and write every slab ``record`` has no checksum for, recording them as they are done;
-    returns how many samples were computed."""
-    layout = record.layout
-    buffer = np.empty(math.prod(layout.block), dtype=layout.dtype)
-    unit = "slice" if len(layout.shape) == 3 and layout.block[1:] == layout.shape[1:] else "slab"
+    returns how many samples were computed. With components, each slab of the grid is computed
+    once and each component's part written into that component's volume."""
+    layout, count = record.layout, field.components
+    per = count or 1
+    grid_shape = layout.shape if count is None else layout.shape[1:]
+    block_shape = layout.block if count is None else layout.block[1:]
+    buffer = np.empty(per * math.prod(block_shape), dtype=layout.dtype)
+    per_component = layout.count // per
+    todo = [[c * per_component + s for c in range(per)] for s in range(per_component)]
+    todo = {s: indices for s, indices in enumerate(todo) if any(record.checksums[i] is None for i in indices)}
+    unit = "slice" if len(grid_shape) == 3 and block_shape[1:] == grid_shape[1:] else "slab"
     recorded, computed = time.monotonic(), 0
-    with progress_bar(layout.count - record.done, unit, not progress, output.name) as bar:
-        for index, slab in enumerate(layout.slabs()):
-            if record.checksums[index] is not None:
+    with progress_bar(len(todo), unit, not progress, output.name) as bar:
+        for s, slab in enumerate(layout.grid_slabs(count)):
+            if s not in todo:
                 continue
-            block = buffer[:slab.size].reshape(slab.shape)
-            noise.grid_region(layout.shape, slab.slices, origin, step, out=block)
-            checksum = crc(block)
-            space.write_at(handle, block, layout.byte_offset(slab))
-            record.checksums[index] = checksum
-            values.update(block)
-            computed += slab.size
+            block = buffer[:per * slab.size].reshape(field.file_shape(slab.shape))
+            field.region(grid_shape, slab.slices, origin, step, out=block)
+            pieces = [(slab, block)] if count is None else [
+                (Region((c, *slab.start), (1, *slab.shape)), block[c]) for c in range(count)]
+            for index, (where, piece) in zip(todo[s], pieces):
+                if record.checksums[index] is not None:
+                    continue
+                checksum = crc(piece)
+                space.write_at(handle, piece, layout.byte_offset(where))
+                record.checksums[index] = checksum
+                values.update(piece)
+                computed += piece.size
             bar.update(1)
             if time.monotonic() - recorded >= RECORD_SECONDS:
                 write_record(partial_record_path(output), record)

@@ -56,14 +56,26 @@ class Layout:
     block: tuple[int, ...]
 
     @classmethod
-    def make(cls, shape, dtype, offset: int) -> "Layout":
+    def make(cls, shape, dtype, offset: int, components: int | None = None) -> "Layout":
+        """The layout of a grid of ``shape``; ``components``: that many volumes one after the other
+        (a leading component axis), each cut into the same slabs, one component a slab, so that
+        all components of one slab of the grid take at most :data:`SLAB_BYTES` together."""
         shape, dtype = tuple(int(n) for n in shape), np.dtype(dtype)
-        samples = max(1, SLAB_BYTES // dtype.itemsize)
+        samples = max(1, SLAB_BYTES // (dtype.itemsize * (components or 1)))
         if len(shape) == 3 and math.prod(shape[1:]) <= samples:
             block = (1, *shape[1:])                      # whole z slices
         else:
             block = block_shape(shape, samples)          # contiguous: inner axes whole, or rows of a slice
+        if components is not None:
+            shape, block = (int(components), *shape), (1, *block)
         return cls(shape, dtype, int(offset), tuple(block))
+
+    def grid_slabs(self, components: int | None) -> Iterator[Region]:
+        """The slabs of the grid (without the component axis, when ``components``), in file order."""
+        if components is None:
+            yield from self.slabs()
+        elif all(self.shape):
+            yield from Region.whole(self.shape[1:]).split(self.block[1:])
 
     @property
     def nbytes(self) -> int:

@@ -1,0 +1,120 @@
+"""What a writer stores per sample: the value alone, the value and its derivatives, or a curl field.
+
+A :class:`Field` wraps a :class:`~pyperlin_cl.noise.Noise` (with a derivative order) or a
+:class:`~pyperlin_cl.curl.CurlNoise` behind one interface, so that every writer computes its
+blocks the same way: :meth:`Field.region` gives ``(components,) + region shape`` (or the
+region alone for the plain value, the layout of files written before components existed),
+:attr:`Field.names` the components in order, and :meth:`Field.parameters` what the headers
+record. Component names map to OpenEXR layer channels by :func:`exr_channels`.
+
+Derivatives and velocities are per lattice unit (the unit of origin and step): a writer that
+stores physical spacing must divide by it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Union
+
+import numpy as np
+
+from .. import checks
+
+if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
+    from ..curl import CurlNoise
+    from ..noise import Noise
+
+__all__ = ["Field", "field_of", "exr_channels", "VECTOR_CHANNELS", "UNITS"]
+
+#: How a vector (gradient, velocity) goes into EXR channels: OpenEXR layers, or the colour channels.
+VECTOR_CHANNELS = ("layers", "rgb")
+#: The units every derivative and velocity component is in.
+UNITS = "per lattice unit"
+
+_LAYER_OF = {"d": "gradient", "v": "velocity"}
+
+
+@dataclass(frozen=True)
+class Field:
+    """``source`` sampled as ``kind``: "value" (one component, no component axis), "derivatives"
+    (``Noise.grid(..., derivatives=order)``) or "curl" (``CurlNoise.grid``)."""
+
+    source: "Union[Noise, CurlNoise]"
+    kind: str
+    order: int
+    names: tuple[str, ...]
+
+    @property
+    def components(self) -> int | None:
+        """How many components lead each block (None: the plain value, no component axis)."""
+        return None if self.kind == "value" else len(self.names)
+
+    @property
+    def noise(self) -> "Noise":
+        """The Noise whose parameters describe the samples (curl: the first potential)."""
+        return self.source.potentials[0] if self.kind == "curl" else self.source
+
+    @property
+    def dtype(self) -> np.dtype:
+        return self.source.dtype
+
+    def file_shape(self, shape: tuple[int, ...]) -> tuple[int, ...]:
+        """The stored array's shape for a grid of ``shape``: the component axis first."""
+        return tuple(shape) if self.components is None else (self.components, *shape)
+
+    def region(self, shape, slices, origin, step, out=None) -> np.ndarray:
+        """Block ``slices`` of the grid, bitwise equal to the same block of the whole grid."""
+        if self.kind == "curl":
+            return self.source.grid_region(shape, slices, origin, step, out=out)
+        return self.source.grid_region(shape, slices, origin, step, out=out, derivatives=self.order)
+
+    def parameters(self) -> dict:
+        """The recipe: the noise parameters (curl: each potential's), and the components."""
+        if self.kind == "value":
+            return self.source.parameters()
+        described = {"components": list(self.names), "derivatives": self.order, "units": UNITS}
+        if self.kind == "curl":
+            return {"curl": {"seed": self.source.seed, "potentials": [p.parameters() for p in self.source.potentials]},
+                    **described}
+        return {**self.source.parameters(), **described}
+
+    def describe(self) -> str:
+        """A few words for the summary line."""
+        if self.kind == "value":
+            return self.noise.variant.name
+        what = "curl" if self.kind == "curl" else f"derivatives={self.order}"
+        return f"{self.noise.variant.name}, {what}: {', '.join(self.names)}"
+
+
+def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0) -> Field:
+    """The Field a writer stores for ``source`` over a ``dim``-dimensional grid: a CurlNoise gives
+    its velocity components; a Noise its value, or with ``derivatives`` 1 or 2 its components."""
+    derivatives = checks.derivatives(derivatives)
+    if hasattr(source, "potentials"):                  # a CurlNoise
+        if derivatives:
+            raise ValueError("derivatives must be 0 for a CurlNoise: its field is already a first derivative "
+                             "(the velocity)")
+        return Field(source, "curl", 1, tuple(source.components(dim)))
+    if not derivatives:
+        return Field(source, "value", 0, ("value",))
+    return Field(source, "derivatives", derivatives, tuple(source.components(derivatives, dim)))
+
+
+def exr_channels(names, vector_channels: str = "layers") -> tuple[str, ...]:
+    """OpenEXR channel names for components ``names``: ``value``; ``gradient.X/Y/Z``;
+    ``hessian.XX/YY/ZZ/XY/XZ/YZ``; ``velocity.X/Y/Z`` (vx, vy, vz). ``vector_channels="rgb"``
+    puts the vector (the gradient, or the velocity) into ``R``, ``G``, ``B`` instead."""
+    if vector_channels not in VECTOR_CHANNELS:
+        raise ValueError(f"vector_channels must be one of {', '.join(VECTOR_CHANNELS)}, got {vector_channels!r}")
+    channels = []
+    for name in names:
+        if name == "value":
+            channels.append("value")
+        elif len(name) == 2 and name[0] in _LAYER_OF:             # dx, vy: one vector component
+            axis = "XYZ".index(name[1].upper())
+            channels.append("RGB"[axis] if vector_channels == "rgb" else f"{_LAYER_OF[name[0]]}.{name[1].upper()}")
+        elif len(name) == 3 and name[0] == "d":                   # dxx, dxy: a Hessian entry
+            channels.append(f"hessian.{name[1:].upper()}")
+        else:
+            raise ValueError(f"no EXR channel for the component {name!r}")
+    return tuple(channels)
