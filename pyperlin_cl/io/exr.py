@@ -13,11 +13,15 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .. import checks
 from ..noise import Noise
+
+if TYPE_CHECKING:
+    from ..curl import CurlNoise
 from . import locks, space
 from .atomic import check_folder_writable, check_writable, remove_files, remove_partial_files, temporaries_matching
 from .exr_files import (CHANNEL_PRESETS, COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION, EXR_MAGIC, LOSSY, PREFIX,
@@ -25,7 +29,9 @@ from .exr_files import (CHANNEL_PRESETS, COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_
                         read_parts, write_channels, write_image, write_multipart)
 from .exr_headers import (noise_from_header, pixels_checksum, read_recipe, recipe, slice_attributes,
                           with_checksum)
+from .exr_fields import write_field
 from .exr_sequence import SlicePlan, write_sequence
+from .fields import exr_channels, field_of
 from .frames import FramePattern, describe_frames
 from .progress import progress_bar
 from .slices import AXES, slice_count, slice_grid
@@ -46,11 +52,21 @@ __all__ = ["write_slices", "write_components", "check", "SlicePlan", "CHANNEL_PR
 
 def check(path: "str | os.PathLike", shape, dtype="float32", *, axis: str | None = None, first_frame: int = 1,
           multipart: bool = False, half: bool = False, compression: str = DEFAULT_COMPRESSION,
-          channel: str = DEFAULT_CHANNEL, resume: bool = False, overwrite: bool = False) -> SlicePlan:
+          channel: str = DEFAULT_CHANNEL, resume: bool = False, overwrite: bool = False, derivatives: int = 0,
+          vector_channels: str = "layers", components: bool = False) -> SlicePlan:
     """What :func:`write_slices` with these arguments writes, checked against the file system
-    before any noise is computed (the same errors it raises)."""
+    before any noise is computed (the same errors it raises). ``components``: the noise is a
+    CurlNoise (its field has components whatever ``derivatives``)."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file name or a frame pattern, got {type(path).__name__}")
+    exr_channels((), vector_channels)
+    if checks.derivatives(derivatives) or components:
+        if channel != DEFAULT_CHANNEL:
+            raise ValueError(f"channel={channel!r} names the channel of one value; a field's channels are named by "
+                             "its components (vector_channels= picks layers or rgb for the vector)")
+        if resume:
+            raise ValueError("resume=True applies to sequences of one value a pixel; write a field's frames again "
+                             "with overwrite=True")
     shape = checks.shape(shape)
     if 0 in shape:
         raise ValueError(f"shape must have positive sizes for EXR images, got {shape}")
@@ -119,10 +135,11 @@ def _example_pattern(path) -> str:
 
 # --- writing ------------------------------------------------------------------------------------
 
-def write_slices(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, axis: str | None = None,
+def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAULT_STEP, *, axis: str | None = None,
                  first_frame: int = 1, multipart: bool = False, half: bool = False,
                  compression: str = DEFAULT_COMPRESSION, channel: str = DEFAULT_CHANNEL, resume: bool = False,
-                 overwrite: bool = False, progress: bool = True) -> Written:
+                 overwrite: bool = False, progress: bool = True, derivatives: int = 0,
+                 vector_channels: str = "layers") -> Written:
     """Write ``noise.grid(shape, origin, step)`` as EXR: slices along ``axis``, or one image.
 
     ``path`` with a frame field (``####`` or ``%04d``): one image per slice along ``axis``
@@ -135,14 +152,26 @@ def write_slices(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, ste
     Every slice equals the same slice of :meth:`Noise.grid` bit for bit (before ``half``
     rounding and lossy compression). An interrupted or failed sequence raises
     :class:`IncompleteOutput` naming the missing frames; frames on disk are complete.
+
+    ``derivatives`` 1 or 2, or a :class:`~pyperlin_cl.curl.CurlNoise` for ``noise``: every
+    image holds a channel per component (:mod:`.exr_fields`; ``vector_channels="rgb"`` puts the
+    gradient or velocity into R, G, B), and the headers list the components.
     """
+    field = field_of(noise, len(checks.shape(shape)), derivatives)
     options = dict(axis=axis, first_frame=first_frame, multipart=multipart, half=half, compression=compression,
-                   channel=channel, resume=resume, overwrite=overwrite)
-    plan = check(path, shape, noise.dtype, **options)
-    shape, origin, step = noise.check_grid(shape, origin, step)
+                   channel=channel, resume=resume, overwrite=overwrite, derivatives=derivatives,
+                   vector_channels=vector_channels, components=field.components is not None)
+    plan = check(path, shape, field.dtype, **options)
+    shape, origin, step = field.noise.check_grid(shape, origin, step)
     target = Path(str(plan.pattern)) if plan.kind == "sequence" else Path(path)   # #### and %04d alike
     with locks.hold(target):
-        plan = check(path, shape, noise.dtype, **options)        # again, now that no one else writes
+        plan = check(path, shape, field.dtype, **options)        # again, now that no one else writes
+        if field.components is not None:
+            if plan.kind == "sequence":
+                remove_files(temporaries_matching(plan.pattern.folder, plan.pattern.name_regex()))
+            else:
+                remove_partial_files(path)
+            return write_field(path, plan, field, shape, origin, step, vector_channels, progress)
         if plan.kind == "sequence":
             remove_files(temporaries_matching(plan.pattern.folder, plan.pattern.name_regex()))
             return write_sequence(plan, noise, shape, origin, step, resume, progress)

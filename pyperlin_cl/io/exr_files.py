@@ -150,6 +150,19 @@ def write_multipart(path: "str | os.PathLike", slices: Sequence[tuple[int, np.nd
         image.write(str(temporary))
 
 
+def write_multipart_channels(path: "str | os.PathLike", slices: Sequence[tuple[int, np.ndarray, Mapping]],
+                             channels: Sequence[str], fmt: SliceFormat) -> None:
+    """One multi-part EXR file with a part per ``(index, stack, attributes)``, each part holding
+    ``stack[c]`` (a (C, height, width) stack) in channel ``channels[c]``; written atomically."""
+    parts = [OpenEXR.Part(_header(fmt, attributes),
+                          {name: fmt.pixels(stack[c]) for c, name in enumerate(check_channels(stack, channels))},
+                          part_name(index))
+             for index, stack, attributes in slices]
+    image = OpenEXR.File(parts)
+    with atomic_path(path) as temporary:
+        image.write(str(temporary))
+
+
 @dataclass
 class ExrPart:
     """One part of an EXR file as read back: its pixels (by channel), header and name."""

@@ -1,0 +1,145 @@
+"""Fields of several components as EXR: one channel per component, in every EXR layout.
+
+:func:`write_field` is what :func:`pyperlin_cl.io.exr.write_slices` runs for a
+:class:`~.fields.Field` with components (``derivatives=1|2``, or a CurlNoise): a 2D grid is
+one image, a 3D grid a frame sequence or one multi-part file, as for the value alone, but
+every image has a channel per component, named by OpenEXR's layer convention
+(:func:`~.fields.exr_channels`: ``value``, ``gradient.X``, ``hessian.XY``, ``velocity.Z``;
+``vector_channels="rgb"``: the gradient or velocity in ``R``, ``G``, ``B``).
+
+Headers add to the usual recipe (:mod:`.exr_headers`, from the noise or, for curl noise,
+the first potential): ``pyperlin:field`` (derivatives or curl), ``pyperlin:components``
+(the names in order, such as ``value dx dy dz``), ``pyperlin:channels`` (their channels in
+the same order: OpenEXR itself lists channels alphabetically), ``pyperlin:derivatives``,
+``pyperlin:units`` (per lattice unit), and ``pyperlin:parameters`` holds the whole field's
+recipe (every potential's for curl noise). ``pyperlin:pixelsCrc32`` is the CRC-32 of the
+stored pixels of all channels, in component order. Every file appears under its name only
+when complete; an interrupted sequence says which frames are missing.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .errors import IncompleteOutput
+from .exr_files import PREFIX, SliceFormat, write_channels, write_multipart_channels
+from .exr_headers import recipe, slice_attributes, with_checksum
+from .exr_sequence import SlicePlan
+from .fields import UNITS, Field, exr_channels
+from .frames import describe_frames
+from .progress import progress_bar
+from .slices import AXES, array_axis, slice_count, slice_region
+from .summary import ValueRange, Written
+
+__all__ = ["write_field", "field_attributes", "field_slice"]
+
+
+def field_slice(field: Field, shape, origin, step, axis: str, index: int) -> np.ndarray:
+    """Slice ``index`` along ``axis`` of every component: a (C, height, width) stack (2D grids:
+    the grid itself, as (C, ny, nx); 1D: (C, 1, nx))."""
+    if axis is None:
+        values = field.region(tuple(shape), tuple(slice(0, n) for n in shape), tuple(origin), tuple(step))
+    else:
+        region = slice_region(shape, axis, index)
+        values = field.region(tuple(shape), region.slices, tuple(origin), tuple(step))
+        values = np.take(values, 0, axis=1 + array_axis(axis, len(shape)))
+    return values.reshape(values.shape[0], -1, values.shape[-1]) if values.ndim == 2 else values
+
+
+def field_attributes(field: Field, channels, shape, origin, step, axis: str, index: int,
+                     frame: int | None) -> dict:
+    """The header attributes of one image of ``field``: the slice's, the components', the recipe."""
+    attributes = slice_attributes(field.noise.parameters(), shape, origin, step, axis, index, frame)
+    attributes[PREFIX + "parameters"] = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
+    attributes[PREFIX + "field"] = field.kind
+    attributes[PREFIX + "components"] = " ".join(field.names)
+    attributes[PREFIX + "channels"] = " ".join(channels)
+    attributes[PREFIX + "derivatives"] = int(field.order)
+    attributes[PREFIX + "units"] = UNITS
+    if field.kind == "curl":
+        attributes[PREFIX + "seed"] = "none" if field.source.seed is None else str(field.source.seed)
+        attributes[PREFIX + "potentialSeeds"] = " ".join(str(p.parameters()["seed"]) for p in field.source.potentials)
+    return attributes
+
+
+def write_field(path, plan: SlicePlan, field: Field, shape, origin, step, vector_channels: str,
+                progress: bool) -> Written:
+    """Write ``field``'s components as the EXR output ``plan`` describes (checked beforehand)."""
+    channels = exr_channels(field.names, vector_channels)
+    fmt, axis = plan.fmt, plan.axis
+    found = ValueRange()
+    if plan.kind == "single":
+        index_axis = axis or AXES[len(shape) - 1]
+        stack = _pixels(fmt, field_slice(field, shape, origin, step, axis if len(shape) == 3 else None, 0)
+                        ).reshape(_stack_shape(field, shape, axis))
+        attributes = field_attributes(field, channels, shape, origin, step, index_axis, 0, None)
+        write_channels(path, stack, channels, fmt, with_checksum(attributes, stack, fmt))
+        found.update(stack)
+        return _written(Path(path), f"{_dims(stack)}", channels, fmt, field, found, int(np.prod(shape)))
+    count = slice_count(shape, axis)
+    if plan.kind == "multipart":
+        parts = []
+        with progress_bar(count, "slice", not progress, Path(path).name) as bar:
+            for index in range(count):
+                stack = _pixels(fmt, field_slice(field, shape, origin, step, axis, index))
+                found.update(stack)
+                attributes = field_attributes(field, channels, shape, origin, step, axis, index, None)
+                parts.append((index, stack, with_checksum(attributes, stack, fmt)))
+                bar.update(1)
+        write_multipart_channels(path, parts, channels, fmt)
+        return _written(Path(path), f"{count} parts along {axis}, {_dims(parts[0][1])}", channels, fmt, field,
+                        found, int(np.prod(shape)))
+    return _write_frames(plan, field, channels, shape, origin, step, progress)
+
+
+def _write_frames(plan: SlicePlan, field: Field, channels, shape, origin, step, progress: bool) -> Written:
+    fmt, axis, pattern, first = plan.fmt, plan.axis, plan.pattern, plan.first_frame
+    count = slice_count(shape, axis)
+    found, nbytes, done = ValueRange(), 0, []
+    try:
+        with progress_bar(count, "slice", not progress, Path(str(pattern)).name) as bar:
+            for index in range(count):
+                frame = first + index
+                stack = _pixels(fmt, field_slice(field, shape, origin, step, axis, index))
+                attributes = field_attributes(field, channels, shape, origin, step, axis, index, frame)
+                write_channels(pattern.path(frame), stack, channels, fmt, with_checksum(attributes, stack, fmt))
+                done.append(frame)
+                found.update(stack)
+                nbytes += pattern.path(frame).stat().st_size
+                bar.update(1)
+    except (KeyboardInterrupt, OSError, MemoryError, RuntimeError) as error:
+        interrupted = isinstance(error, KeyboardInterrupt)
+        stopped = "interrupted" if interrupted else f"failed ({error})"
+        missing = [first + index for index in range(count) if first + index not in done]
+        raise IncompleteOutput(f"{stopped} after writing {len(done)} of {count} frames; {pattern} is missing frames "
+                               f"{describe_frames(missing)} (the frames written are complete); rerun with "
+                               "overwrite=True to write them all", interrupted=interrupted) from error
+    size = _dims(np.empty(_stack_shape(field, shape, axis)[1:]))
+    return _written(Path(str(pattern)), f"{count} frames [{first}..{first + count - 1}], {axis} slices {size}",
+                    channels, fmt, field, found, int(np.prod(shape)), nbytes)
+
+
+def _pixels(fmt: SliceFormat, stack: np.ndarray) -> np.ndarray:
+    """The stored pixels of a (C, height, width) stack, C-contiguous in the pixel type."""
+    return np.ascontiguousarray(stack, dtype=fmt.pixel_dtype)
+
+
+def _stack_shape(field: Field, shape, axis) -> tuple[int, ...]:
+    dims = list(shape)
+    if len(shape) == 3:
+        del dims[array_axis(axis, 3)]
+    return (len(field.names), dims[0] if len(dims) == 2 else 1, dims[-1])
+
+
+def _dims(stack: np.ndarray) -> str:
+    return f"{stack.shape[-1]}x{stack.shape[-2]}" if stack.ndim >= 2 and stack.size else ""
+
+
+def _written(path: Path, layout: str, channels, fmt: SliceFormat, field: Field, found: ValueRange, samples: int,
+             nbytes: int | None = None) -> Written:
+    size = path.stat().st_size if nbytes is None else nbytes
+    return Written(f"{path} ({layout}, channels {', '.join(channels)}, {fmt.pixel_dtype.name} {fmt.compression}, "
+                   f"{field.describe()})", size, samples, found)
