@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,7 +29,13 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
     raise ImportError(f"pyperlin_cl.io.vti needs VTK ({error}): pip install 'pyperlin-cl[vtk]'") from error
 
 from .. import checks
-from ..noise import Noise
+from ..reference import component_names
+from .fields import field_of
+from .vti_fields import add_component_arrays
+
+if TYPE_CHECKING:
+    from ..curl import CurlNoise
+    from ..noise import Noise
 from ..regions import slabs
 from . import locks, space
 from .atomic import atomic_path, check_writable, remove_partial_files
@@ -54,7 +61,7 @@ def _array_name(channel) -> str:
 
 
 def check(path: "str | os.PathLike", shape, dtype="float32", *, channel: str | None = None,
-          overwrite: bool = False) -> None:
+          overwrite: bool = False, derivatives: int = 0, components: int = 1) -> None:
     """The errors :func:`write` raises for these arguments, found before any noise is computed."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file name, got {type(path).__name__}")
@@ -64,26 +71,33 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, channel: str | N
     if 0 in shape:
         raise ValueError(f"shape must have positive sizes for VTK image data, got {shape}")
     _array_name(channel)
+    if checks.derivatives(derivatives) and channel is not None:
+        raise ValueError(f"channel={channel!r} names the array of one value; a field's arrays are named by its "
+                         "components (value, gradient, dxx, ..., velocity)")
     check_writable(Path(path), checks.boolean("overwrite", overwrite))
-    need = 2 * int(np.prod(shape, dtype=object)) * checks.dtype(dtype).itemsize   # the volume, and the compressed copy
+    count = max(components, len(component_names(len(shape), checks.derivatives(derivatives))))
+    # the components, their interleaved vector copy, and the compressed copy
+    need = 3 * count * int(np.prod(shape, dtype=object)) * checks.dtype(dtype).itemsize
     available = space.available_memory()
     if available is not None and need > available:
         raise MemoryError(f"a .vti file is written from the whole volume in memory (about {human_bytes(need)}), "
                           f"more than the {human_bytes(available)} available: write a Zarr store or .npy instead")
 
 
-def _image(values: np.ndarray, origin, step, name: str, text: str) -> "vtkImageData":
-    """``values`` (C order, [z,] [y,] x) as VTK image data: x varies fastest, as in VTK's point order."""
+def _image(values: np.ndarray, origin, step, name: str | None, text: str) -> "vtkImageData":
+    """``values`` (C order, [z,] [y,] x) as VTK image data: x varies fastest, as in VTK's point order
+    (``name`` None: the image's grid only, no point data array)."""
     dim = values.ndim
     sizes = list(reversed(values.shape)) + [1] * (3 - dim)
     image = vtkImageData()
     image.SetDimensions(*sizes)
     image.SetSpacing(*(list(step) + [1.0] * (3 - dim)))
     image.SetOrigin(*(list(origin) + [0.0] * (3 - dim)))
-    points = numpy_to_vtk(values.reshape(-1), deep=False)
-    points.SetName(name)
-    image.GetPointData().AddArray(points)
-    image.GetPointData().SetActiveScalars(name)
+    if name is not None:
+        points = numpy_to_vtk(values.reshape(-1), deep=False)
+        points.SetName(name)
+        image.GetPointData().AddArray(points)
+        image.GetPointData().SetActiveScalars(name)
     field = vtkStringArray()
     field.SetName(RECIPE_FIELD)
     field.InsertNextValue(text)
@@ -91,29 +105,38 @@ def _image(values: np.ndarray, origin, step, name: str, text: str) -> "vtkImageD
     return image
 
 
-def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, channel: str | None = None,
-          overwrite: bool = False, progress: bool = True) -> Written:
+def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAULT_STEP, *,
+          channel: str | None = None, overwrite: bool = False, progress: bool = True, derivatives: int = 0) -> Written:
     """Write ``noise.grid(shape, origin, step)`` to a ``.vti`` file (VTK ImageData, spacing = step,
     origin = origin), its point data array named ``channel`` (default ``noise``).
 
     The values read back equal :meth:`Noise.grid` bit for bit (zlib is lossless; float64 grids
-    stay float64).
+    stay float64). ``derivatives`` 1 or 2, or a CurlNoise for ``noise``: the components as
+    named point data arrays (:mod:`.vti_fields`): the gradient or velocity as one 3-component
+    vector array (the active vectors, for ParaView's glyphs and stream tracer).
     """
-    check(path, shape, noise.dtype, channel=channel, overwrite=overwrite)
-    shape, origin, step = noise.check_grid(shape, origin, step)
+    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    options = dict(channel=channel, overwrite=overwrite, derivatives=derivatives, components=len(field.names))
+    check(path, shape, field.dtype, **options)
+    shape, origin, step = field.noise.check_grid(shape, origin, step)
     output, name = Path(path), _array_name(channel)
     with locks.hold(output):
-        check(path, shape, noise.dtype, channel=channel, overwrite=overwrite)   # again, now that no one else writes
+        check(path, shape, field.dtype, **options)   # again, now that no one else writes
         remove_partial_files(output)
-        values = np.empty(shape, dtype=noise.dtype)
-        thickness = max(1, _SLAB_SAMPLES // max(1, int(np.prod(shape[1:]))))
+        values = np.empty(field.file_shape(shape), dtype=field.dtype)
+        thickness = max(1, _SLAB_SAMPLES // max(1, int(np.prod(shape[1:])) * len(field.names)))
         regions = list(slabs(shape, 0, thickness))
         with progress_bar(len(regions), "slab", not progress, output.name) as bar:
             for region in regions:
-                noise.grid_region(shape, region.slices, origin, step, out=values[region.slices])
+                target = values[region.slices] if field.components is None else values[(slice(None), *region.slices)]
+                target[...] = field.region(shape, region.slices, origin, step)
                 bar.update(1)
-        text = json.dumps(recipe(noise.parameters(), shape, origin, step), sort_keys=True)
-        image = _image(values, origin, step, name, text)
+        text = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
+        if field.components is None:
+            image = _image(values, origin, step, name, text)
+        else:
+            image = _image(values[0], origin, step, None, text)
+            name = add_component_arrays(image, field, values)
         writer = vtkXMLImageDataWriter()
         writer.SetInputData(image)
         writer.SetDataModeToAppended()
@@ -127,5 +150,6 @@ def write(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=check
     found = ValueRange()
     found.update(values)
     dims = "x".join(map(str, shape))
-    return Written(f"{output} (VTK image data {dims} {np.dtype(noise.dtype).name}, array {name!r}, "
-                   f"{noise.variant.name})", output.stat().st_size, int(np.prod(shape)), found)
+    return Written(f"{output} (VTK image data {dims} {np.dtype(field.dtype).name}, array{'s' if field.components else ''} "
+                   f"{name if field.components else repr(name)}, {field.describe()})", output.stat().st_size,
+                   int(np.prod(shape)), found)
