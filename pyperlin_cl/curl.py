@@ -173,6 +173,24 @@ class CurlNoise:
         self._combine(fields, out)
         return out
 
+    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
+        """A lazy ``dask.array.Array`` of :meth:`grid`: the component axis first, one component a
+        chunk (``chunks`` for the grid's axes, as :meth:`Noise.to_dask`); each task computes its
+        box's components once. Needs the ``scale`` extra."""
+        from .io.field_source import curl_to_dask
+
+        return curl_to_dask(self, shape, origin, step, chunks=chunks)
+
+    def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None, scheduler=None,
+                resume: bool = False, overwrite: bool = False, progress: bool = True):
+        """Write :meth:`grid` to a chunked Zarr v3 store (the ``noise`` array with a leading
+        ``component`` axis of one component a chunk, attribute ``components``), resumable, as
+        :meth:`Noise.to_zarr`. Needs the ``scale`` extra; see :func:`pyperlin_cl.io.zarr.to_zarr`."""
+        from .io import zarr
+
+        return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
+                            scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+
     def _used(self, dim: int) -> tuple[Noise, ...]:
         return self._potentials if dim == 3 else self._potentials[-1:]
 

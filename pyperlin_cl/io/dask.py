@@ -169,18 +169,18 @@ def _dask_block(source: NoiseSource, grid: GridSpec, derivatives: int = 0, block
     return source.block(grid, region, derivatives)
 
 
-def _check_chunk_sizes(chunks) -> None:
+def check_chunk_sizes(chunks) -> None:
     """Every size in ``chunks`` (an int, or nested sequences of them) must be positive; -1 and
     None mean "the whole axis" and strings ("auto", "64 MiB") are Dask's to read."""
     if isinstance(chunks, (str, bytes)) or chunks is None:
         return
     if isinstance(chunks, (list, tuple)):
         for inner in chunks:
-            _check_chunk_sizes(inner)
+            check_chunk_sizes(inner)
         return
     if isinstance(chunks, Mapping):
         for inner in chunks.values():
-            _check_chunk_sizes(inner)
+            check_chunk_sizes(inner)
         return
     if checks.is_int(chunks) and chunks != -1 and chunks < 1:
         raise ValueError(f"chunks must be positive sizes (or -1 for a whole axis), got {chunks}")
@@ -202,7 +202,7 @@ def to_dask(noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, chunks=No
     components = noise.components(derivatives, len(grid.shape)) if derivatives else ()
     if chunks is None:
         chunks = default_chunks(grid.shape)
-    _check_chunk_sizes(chunks)
+    check_chunk_sizes(chunks)
     try:
         blocks = normalize_chunks(chunks, grid.shape, dtype=noise.dtype)
     except (ValueError, TypeError, ZeroDivisionError, OverflowError) as error:

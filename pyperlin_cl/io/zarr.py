@@ -44,7 +44,9 @@ from .. import checks
 from ..version import __version__
 from ..regions import chunk_counts
 from . import locks
-from .dask import DEFAULT_CHUNKS, GridSpec, NoiseSource, check_scheduler, resolve_scheduler
+from .dask import DEFAULT_CHUNKS, GridSpec, check_scheduler, resolve_scheduler
+from .field_source import FieldSource
+from .fields import Field, field_of
 from .errors import IncompleteOutput
 from .progress import progress_bar
 from .summary import Written
@@ -55,6 +57,7 @@ from .zarr_store import (COMPRESSORS, DEFAULT_COMPRESSOR, check_resumable, chunk
                          compressor_codecs, create_store, missing_chunks, prepare_store, store_attributes)
 
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
+    from ..curl import CurlNoise
     from ..noise import Noise
 
 __all__ = ["write", "check", "to_zarr", "ZarrWrite", "missing_chunks", "chunk_shape", "compressor_codecs",
@@ -114,8 +117,9 @@ def _lock(target: StoreTarget):
 
 
 def check(store, shape, dtype="float32", *, chunks=None, compressor=None, scheduler=None,
-          resume: bool = False, overwrite: bool = False) -> None:
+          resume: bool = False, overwrite: bool = False, derivatives: int = 0) -> None:
     """The errors :func:`to_zarr` raises for its target and options, found before any noise is computed."""
+    checks.derivatives(derivatives)
     target = StoreTarget.of(store)
     shape = checks.shape(shape)
     chunk_shape(chunks, shape, checks.dtype(dtype))
@@ -124,8 +128,9 @@ def check(store, shape, dtype="float32", *, chunks=None, compressor=None, schedu
     prepare_store(target, resume=checks.boolean("resume", resume), overwrite=checks.boolean("overwrite", overwrite))
 
 
-def to_zarr(noise: Noise, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
-            scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True) -> ZarrWrite:
+def to_zarr(noise: "Noise | CurlNoise", store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None,
+            compressor=None, scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True,
+            derivatives: int = 0) -> ZarrWrite:
     """Write ``noise.grid(shape, origin, step)`` to a Zarr v3 store, chunk by chunk.
 
     ``store``: a folder path (``vol.zarr``) or a zarr store object (``zarr.storage.LocalStore``,
@@ -147,27 +152,35 @@ def to_zarr(noise: Noise, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *,
     parameters, shape, origin and step (on the ``noise`` array), and ``complete`` (False until every chunk is stored).
     Chunks not written read as NaN. A path must be on a filesystem every worker sees.
     Another run writing the same store raises :class:`~.errors.OutputBusy`.
+
+    ``derivatives`` 1 or 2, or a :class:`~pyperlin_cl.curl.CurlNoise` for ``noise``: the
+    ``noise`` array gets a leading ``component`` axis (one component a chunk; ``chunks`` are
+    the grid's axes), its attribute ``components`` lists them, and the OME metadata calls that
+    axis a channel axis; a chunk task computes every component of its box once.
     """
     return _locked_write(noise, store, shape, origin, step, chunks, compressor, scheduler, resume, overwrite,
-                         progress, _Tally())
+                         progress, _Tally(), derivatives)
 
 
-def _locked_write(noise: Noise, store, shape, origin, step, chunks, compressor, scheduler, resume: bool,
-                  overwrite: bool, progress: bool, tally: _Tally) -> ZarrWrite:
+def _locked_write(noise: "Noise | CurlNoise", store, shape, origin, step, chunks, compressor, scheduler, resume: bool,
+                  overwrite: bool, progress: bool, tally: _Tally, derivatives: int = 0) -> ZarrWrite:
     target = StoreTarget.of(store)
+    field = field_of(noise, len(checks.shape(shape)), derivatives)
     options = dict(chunks=chunks, compressor=compressor, scheduler=scheduler, resume=resume, overwrite=overwrite)
-    check(target.store, shape, noise.dtype, **options)
-    grid = GridSpec.make(noise, shape, origin, step)
+    check(target.store, shape, field.dtype, **options)
+    grid = GridSpec.make(field.noise, shape, origin, step)
     with _lock(target):
-        check(target.store, shape, noise.dtype, **options)      # again, now that no one else writes
-        return _write_store(noise, target, grid, chunks, compressor, scheduler, resume, overwrite, progress, tally)
+        check(target.store, shape, field.dtype, **options)      # again, now that no one else writes
+        return _write_store(field, target, grid, chunks, compressor, scheduler, resume, overwrite, progress, tally)
 
 
-def _write_store(noise: Noise, target: StoreTarget, grid: GridSpec, chunks, compressor, scheduler, resume: bool,
+def _write_store(field: Field, target: StoreTarget, grid: GridSpec, chunks, compressor, scheduler, resume: bool,
                  overwrite: bool, progress: bool, tally: _Tally) -> ZarrWrite:
-    wanted_chunks = None if chunks is None else chunk_shape(chunks, grid.shape, noise.dtype)
+    names = () if field.components is None else field.names
+    leading = () if field.components is None else (1,)
+    wanted_chunks = None if chunks is None else chunk_shape(chunks, grid.shape, field.dtype)
     codecs = None if compressor is None else compressor_codecs(compressor)
-    expected = store_attributes(noise, grid)
+    expected = store_attributes(field.parameters(), grid, names)
     resuming = prepare_store(target, resume=resume, overwrite=overwrite)
     run = secrets.token_hex(8)
     chosen = resolve_scheduler(scheduler)         # connects to a cluster before the store is touched
@@ -175,19 +188,22 @@ def _write_store(noise: Noise, target: StoreTarget, grid: GridSpec, chunks, comp
         if resuming:
             group = zarr.open_group(store=target.store, mode="r+")
             array = noise_array_of(group)
-            check_resumable(target.label, array, expected, wanted_chunks, codecs, noise.dtype)
+            check_resumable(target.label, array, expected, None if wanted_chunks is None else (*leading, *wanted_chunks),
+                            codecs, field.dtype)
             _remove_partial_files(target)
             write_coordinates(group, grid)
             array.update_attributes({ATTRIBUTE_KEY: {**dict(array.attrs)[ATTRIBUTE_KEY], "complete": False,
                                                      "run": run}})
         else:
             attributes = {**expected, "complete": False, "writer": f"pyperlin-cl {__version__}", "run": run}
-            array = create_store(target, grid, wanted_chunks or chunk_shape(None, grid.shape), noise.dtype,
-                                 codecs if codecs is not None else compressor_codecs(None), attributes, overwrite)
-        chunks = tuple(array.chunks)
+            array = create_store(target, grid, wanted_chunks or chunk_shape(None, grid.shape), field.dtype,
+                                 codecs if codecs is not None else compressor_codecs(None), attributes, overwrite,
+                                 names)
+        chunks = tuple(array.chunks)[len(leading):]
         counts = chunk_counts(grid.shape, chunks)
         total = math.prod(counts) if all(grid.shape) else 0
-        job = ChunkJob(NoiseSource(noise), grid, target.store, chunks, run, verify=resuming)
+        job = ChunkJob(FieldSource(field.source, field.order if field.kind == "derivatives" else 0), grid,
+                       target.store, chunks, run, verify=resuming, components=field.components)
         tally.started = True
         start = time.perf_counter()
         with progress_bar(total, "chunk", quiet=not progress, description="chunks") as bar:
@@ -208,12 +224,13 @@ def _write_store(noise: Noise, target: StoreTarget, grid: GridSpec, chunks, comp
         chosen.close()
     final = {key: value for key, value in dict(array.attrs)[ATTRIBUTE_KEY].items() if key != "run"}
     array.update_attributes({ATTRIBUTE_KEY: {**final, "complete": True}})
-    return ZarrWrite(target.folder, grid.shape, chunks, noise.dtype, total, tally.stored, seconds, tally.repaired,
-                     tally.seconds, target.store)
+    return ZarrWrite(target.folder, field.file_shape(grid.shape), (*leading, *chunks), field.dtype, total,
+                     tally.stored, seconds, tally.repaired, tally.seconds, target.store)
 
 
-def write(path, noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
-          scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True) -> Written:
+def write(path, noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None,
+          compressor=None, scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True,
+          derivatives: int = 0) -> Written:
     """:func:`to_zarr` with the writers' argument order, reporting what it wrote as a ``Written``.
 
     An interrupt raises :class:`IncompleteOutput` (the chunks stored are whole and kept).
@@ -221,7 +238,7 @@ def write(path, noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, ch
     tally = _Tally()
     try:
         result = _locked_write(noise, path, shape, origin, step, chunks, compressor, scheduler, resume, overwrite,
-                               progress, tally)
+                               progress, tally, derivatives)
     except KeyboardInterrupt as error:
         raise IncompleteOutput(f"interrupted before {path} was complete ({tally.stored} chunks stored this run; "
                                "the chunks stored are whole and kept, its 'complete' attribute stays false); "
@@ -234,7 +251,8 @@ def write(path, noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, ch
                                "rerun with resume=True to write the missing chunks", interrupted=False) from error
     dims = "x".join(map(str, result.shape))
     repaired = f", {result.chunks_repaired} of them replacing damaged chunks" if result.chunks_repaired else ""
-    description = (f"{StoreTarget.of(result.store).label} ({dims} {result.dtype.name}, {noise.variant.name}, chunks "
+    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    description = (f"{StoreTarget.of(result.store).label} ({dims} {result.dtype.name}, {field.describe()}, chunks "
                    f"{'x'.join(map(str, result.chunks))}, {result.chunks_written} of {result.chunks_total} "
                    f"chunks this run{repaired})")
     samples = math.prod(result.shape) * result.chunks_written // max(result.chunks_total, 1)

@@ -44,6 +44,7 @@ class ChunkJob:
     chunks: tuple[int, ...]
     run: str
     verify: bool
+    components: int | None = None      # a leading component axis of that many (chunks of one component)
 
 
 def run_token(array: "zarr.Array") -> str | None:
@@ -56,11 +57,14 @@ def store_chunk(job: ChunkJob, coords: tuple[int, ...]) -> tuple[str, float]:
     start = time.perf_counter()
     region = chunk_region(coords, job.grid.shape, job.chunks)
     outcome = WRITTEN
+    where = region.slices if job.components is None else (slice(None), *region.slices)
+    keys = [coords] if job.components is None else [(c, *coords) for c in range(job.components)]
     if job.verify:
         array = zarr.open_array(store=job.store, path=DATA_ARRAY, mode="r")
-        if StoreTarget.of(job.store).exists(f"{DATA_ARRAY}/{array.metadata.encode_chunk_key(coords)}"):
+        target = StoreTarget.of(job.store)
+        if all(target.exists(f"{DATA_ARRAY}/{array.metadata.encode_chunk_key(key)}") for key in keys):
             try:
-                array[region.slices]          # decoding checks the chunk's checksum and size
+                array[where]                  # decoding checks the chunk's checksum and size
                 return KEPT, time.perf_counter() - start
             except Exception:                 # truncated, damaged or unreadable: compute it again
                 outcome = REPAIRED
@@ -69,5 +73,5 @@ def store_chunk(job: ChunkJob, coords: tuple[int, ...]) -> tuple[str, float]:
     if run_token(array) != job.run:
         raise StoreReplaced(f"{StoreTarget.of(job.store).label} was replaced by another write while chunk {coords} "
                             "was computed; it was not stored")
-    array.with_config({"write_empty_chunks": True})[region.slices] = values
+    array.with_config({"write_empty_chunks": True})[where] = values
     return outcome, time.perf_counter() - start

@@ -40,12 +40,14 @@ if TYPE_CHECKING:
     from .dask import GridSpec
 
 __all__ = ["StoreTarget", "open_noise_array", "noise_array_of", "create_layout", "write_coordinates",
-           "coordinates", "ome_metadata", "DATA_ARRAY", "AXIS_NAMES", "OME_VERSION", "COORDINATE_UNITS"]
+           "coordinates", "ome_metadata", "DATA_ARRAY", "AXIS_NAMES", "COMPONENT_AXIS", "OME_VERSION", "COORDINATE_UNITS"]
 
 #: The name of the samples' array in the store's group (the variable xarray shows).
 DATA_ARRAY = "noise"
 #: Dimension names of a 3D grid's axes, C order; a 2D grid has the last two, a 1D grid "x".
 AXIS_NAMES = ("z", "y", "x")
+#: The dimension name of the leading axis of a store of several components (derivatives, curl noise).
+COMPONENT_AXIS = "component"
 #: The OME-NGFF version the group metadata follows (the one for Zarr v3).
 OME_VERSION = "0.5"
 #: What the coordinates count: lattice cells (the noise has one gradient per integer point).
@@ -148,32 +150,42 @@ def coordinates(grid: "GridSpec", axis: int, start: int = 0, stop: int | None = 
     return grid.origin[xyz] + np.arange(start, stop, dtype=np.float64) * grid.step[xyz]
 
 
-def ome_metadata(grid: "GridSpec") -> dict | None:
+def ome_metadata(grid: "GridSpec", components: int = 0) -> dict | None:
     """The OME-NGFF 0.5 ``ome`` group attribute of a 2D or 3D grid (one scale level: the grid's step
-    as scale, its origin as translation, axes of type space); None for 1D (NGFF needs 2 to 5 axes)."""
+    as scale, its origin as translation, axes of type space); None for 1D (NGFF needs 2 to 5 axes).
+    ``components``: the leading component axis is NGFF's channel axis (``c``, scale 1, translation 0),
+    which NGFF places before the space axes, as the array does."""
     dim = len(grid.shape)
     if dim < 2:
         return None
     names = AXIS_NAMES[-dim:]
     scale = [float(grid.step[dim - 1 - a]) for a in range(dim)]
     translation = [float(grid.origin[dim - 1 - a]) for a in range(dim)]
+    axes = [{"name": name, "type": "space"} for name in names]
+    if components:
+        axes, scale, translation = [{"name": "c", "type": "channel"}, *axes], [1.0, *scale], [0.0, *translation]
     return {"version": OME_VERSION, "multiscales": [{
         "name": DATA_ARRAY,
-        "axes": [{"name": name, "type": "space"} for name in names],
+        "axes": axes,
         "datasets": [{"path": DATA_ARRAY, "coordinateTransformations": [
             {"type": "scale", "scale": scale}, {"type": "translation", "translation": translation}]}],
     }]}
 
 
 def create_layout(target: StoreTarget, grid: "GridSpec", chunks: tuple[int, ...], dtype: np.dtype,
-                  codecs: tuple, attributes: dict, overwrite: bool) -> "zarr.Array":
-    """A new group at ``target`` with the (empty) samples' array and the coordinate arrays, written."""
+                  codecs: tuple, attributes: dict, overwrite: bool, components: tuple[str, ...] = ()) -> "zarr.Array":
+    """A new group at ``target`` with the (empty) samples' array and the coordinate arrays, written.
+    ``components``: their names; the array gets a leading ``component`` axis, one component a chunk,
+    and the attribute ``components`` listing them (the coordinate arrays are the grid's, as without)."""
     dim = len(grid.shape)
-    ome = ome_metadata(grid)
+    ome = ome_metadata(grid, len(components))
     group = zarr.create_group(store=target.store, overwrite=overwrite, attributes={} if ome is None else {"ome": ome})
-    array = group.create_array(DATA_ARRAY, shape=grid.shape, chunks=chunks, dtype=dtype, compressors=codecs,
-                               fill_value=np.nan, dimension_names=AXIS_NAMES[-dim:],
-                               attributes={"pyperlin_cl": attributes})
+    leading = ((len(components),), (1,), (COMPONENT_AXIS,)) if components else ((), (), ())
+    described = {"components": list(components), "units": "per lattice unit"} if components else {}
+    array = group.create_array(DATA_ARRAY, shape=(*leading[0], *grid.shape), chunks=(*leading[1], *chunks),
+                               dtype=dtype, compressors=codecs, fill_value=np.nan,
+                               dimension_names=(*leading[2], *AXIS_NAMES[-dim:]),
+                               attributes={"pyperlin_cl": attributes, **described})
     for axis, name in enumerate(AXIS_NAMES[-dim:]):
         group.create_array(name, shape=(grid.shape[axis],), chunks=(min(grid.shape[axis], _COORDINATE_BLOCK),),
                            dtype=np.float64, fill_value=np.nan, dimension_names=(name,),

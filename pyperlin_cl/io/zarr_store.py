@@ -30,9 +30,6 @@ from .dask import GridSpec, default_chunks
 from .zarr_chunks import ATTRIBUTE_KEY
 from .zarr_layout import AXIS_NAMES, DATA_ARRAY, StoreTarget, create_layout, open_noise_array
 
-if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
-    from ..noise import Noise
-
 __all__ = ["chunk_shape", "compressor_codecs", "store_codecs", "store_attributes", "prepare_store",
            "check_resumable", "missing_chunks", "create_store", "COMPRESSORS", "DEFAULT_COMPRESSOR",
            "MAX_CHUNK_BYTES", "AXIS_NAMES", "chunk_key"]
@@ -101,13 +98,18 @@ def store_codecs(compressors: tuple) -> tuple:
     return (*compressors, zarr.codecs.Crc32cCodec())
 
 
-def store_attributes(noise: Noise, grid: GridSpec) -> dict:
-    """What the store's ``pyperlin_cl`` attribute records (JSON-ready)."""
+def store_attributes(parameters: Mapping, grid: GridSpec, components: tuple[str, ...] = ()) -> dict:
+    """What the store's ``pyperlin_cl`` attribute records (JSON-ready): the noise ``parameters``, the
+    grid, and the ``components`` along the leading axis (none for the value alone)."""
+    layout = ("C order [z, y, x]; sample [k, j, i] is the noise at (x0 + i*dx, y0 + j*dy, z0 + k*dz), "
+              "origin = (x0, y0, z0), step = (dx, dy, dz)")
+    described = {}
+    if components:
+        layout = f"C order [component, z, y, x], components {', '.join(components)}; " + layout.split("; ", 1)[1]
+        described = {"components": list(components), "units": "per lattice unit"}
     return json.loads(json.dumps({
-        "noise": noise.parameters(), "shape": list(grid.shape), "origin": list(grid.origin),
-        "step": list(grid.step),
-        "layout": "C order [z, y, x]; sample [k, j, i] is the noise at "
-                  "(x0 + i*dx, y0 + j*dy, z0 + k*dz), origin = (x0, y0, z0), step = (dx, dy, dz)",
+        "noise": dict(parameters), "shape": list(grid.shape), "origin": list(grid.origin),
+        "step": list(grid.step), "layout": layout, **described,
     }))
 
 
@@ -173,12 +175,13 @@ def check_resumable(path, array: "zarr.Array", expected: dict, chunks, compresso
 
 
 def create_store(target: StoreTarget, grid: GridSpec, chunks: tuple[int, ...], dtype: np.dtype,
-                 compressors: tuple, attributes: dict, overwrite: bool) -> "zarr.Array":
+                 compressors: tuple, attributes: dict, overwrite: bool, components: tuple[str, ...] = ()) -> "zarr.Array":
     """A new store at ``target`` (:func:`~.zarr_layout.create_layout`); a failure leaves no store behind
     (where there was none)."""
     existed = not target.is_empty()
     try:
-        return create_layout(target, grid, chunks, dtype, store_codecs(compressors), attributes, overwrite)
+        return create_layout(target, grid, chunks, dtype, store_codecs(compressors), attributes, overwrite,
+                             components)
     except BaseException:
         if not existed and target.folder is not None:
             shutil.rmtree(target.folder, ignore_errors=True)
