@@ -27,10 +27,12 @@ def command_preview(args: argparse.Namespace) -> int:
     if args.input is not None:
         if args.shape is not None:
             raise UsageError("give an input volume or --shape (to generate one), not both")
-        volume = open_volume(args.input)
+        volume = open_volume(args.input, args.component)
     else:
         if args.shape is None:
             raise UsageError("give an input volume (.npy, .exr, name.####.exr) or --shape to generate one")
+        if args.component is not None:
+            raise UsageError("--component picks a component of an input file; a generated preview draws the value")
         shape, origin, step = grid_from_args(args)
         noise = noise_from_args(args, (shape, origin, step))
         volume = GeneratedVolume(noise, *noise.check_grid(shape, origin, step))

@@ -114,7 +114,47 @@ def _stack(parts: list[exr.ExrPart]) -> np.ndarray:
     return np.stack(images, axis=numpy_axis)
 
 
-def _exr_volume(parts: list[exr.ExrPart], label: str, frames: list[int] | None = None) -> ArrayVolume:
+def _chosen(names: Sequence[str], component: str | None, label: str) -> int:
+    """The index of ``component`` among a file's ``names`` (None: the value, else the first)."""
+    if component is None:
+        return list(names).index("value") if "value" in names else 0
+    if component not in names:
+        raise ValueError(f"component={component!r}: {label} holds the components {', '.join(names)}")
+    return list(names).index(component)
+
+
+def _single(component: str | None, label: str) -> None:
+    if component is not None:
+        raise ValueError(f"component={component!r}: {label} holds one value a sample, not several components")
+
+
+class _ComponentArray:
+    """One component of an array whose leading axis is the components, read lazily (a Zarr array)."""
+
+    def __init__(self, array, index: int) -> None:
+        self.array, self.index = array, index
+        self.shape, self.dtype = tuple(array.shape[1:]), array.dtype
+
+    def __getitem__(self, key):
+        key = key if isinstance(key, tuple) else (key,)
+        return self.array[(self.index, *key)]
+
+
+def _exr_component(parts: list[exr.ExrPart], component: str | None, label: str) -> tuple[list[exr.ExrPart], str]:
+    """The parts with only the chosen component's channel (``pyperlin:components`` / ``channels``)."""
+    names = parts[0].attribute("components")
+    if names is None:
+        _single(component, label)
+        return parts, label
+    names, channels = names.split(), parts[0].attribute("channels").split()
+    index = _chosen(names, component, label)
+    chosen = [exr.ExrPart(part.name, {channels[index]: part.channels[channels[index]]}, part.header) for part in parts]
+    return chosen, f"{label} [{names[index]}]"
+
+
+def _exr_volume(parts: list[exr.ExrPart], label: str, frames: list[int] | None = None,
+                component: str | None = None) -> ArrayVolume:
+    parts, label = _exr_component(parts, component, label)
     recipe = exr.read_recipe(parts[0])
     grid = recipe if recipe is not None and len(recipe.get("shape", ())) >= 2 else {}
     volume = ArrayVolume(_stack(parts), label, grid.get("origin"), grid.get("step"))
@@ -123,7 +163,7 @@ def _exr_volume(parts: list[exr.ExrPart], label: str, frames: list[int] | None =
     return volume
 
 
-def _zarr_volume(path: Path) -> ArrayVolume:
+def _zarr_volume(path: Path, component: str | None = None) -> ArrayVolume:
     """A Zarr store written by this package (a bare array, or a group holding the data array and
     coordinate arrays) or by anything else: the array with the most samples."""
     try:
@@ -146,12 +186,20 @@ def _zarr_volume(path: Path) -> ArrayVolume:
         grid = json.loads(grid)
     if array.dtype.kind != "f":
         raise ValueError(f"{path}: expected floating-point values, got {array.dtype}")
-    return ArrayVolume(array, path.name, grid.get("origin"), grid.get("step"))
+    names = dict(array.attrs).get("components")
+    label = path.name
+    if names:
+        index = _chosen(names, component, path.name)
+        array, label = _ComponentArray(array, index), f"{path.name} [{names[index]}]"
+    else:
+        _single(component, path.name)
+    return ArrayVolume(array, label, grid.get("origin"), grid.get("step"))
 
 
-def open_volume(path: "str | Path") -> ArrayVolume:
+def open_volume(path: "str | Path", component: str | None = None) -> ArrayVolume:
     """The volume stored at ``path``: ``.npy``, an EXR image or multi-part file, an EXR frame
-    pattern, or a Zarr store (a folder)."""
+    pattern, or a Zarr store (a folder). Of a file of several components (derivatives, curl
+    noise), the one named ``component`` (default: the value, else the first)."""
     text = str(path)
     pattern = FramePattern.parse(text)
     if pattern is not None:
@@ -162,10 +210,10 @@ def open_volume(path: "str | Path") -> ArrayVolume:
         if gaps:
             raise ValueError(f"{pattern} is missing frames {describe_frames(gaps)}")
         parts = [exr.read_parts(pattern.path(frame))[0] for frame in frames]
-        return _exr_volume(parts, f"{pattern} [{frames[0]}-{frames[-1]}]", frames)
+        return _exr_volume(parts, f"{pattern} [{frames[0]}-{frames[-1]}]", frames, component)
     file = Path(text)
     if file.is_dir() and (file.suffix == ".zarr" or (file / "zarr.json").is_file() or (file / ".zarray").is_file()):
-        return _zarr_volume(file)
+        return _zarr_volume(file, component)
     if not file.exists():
         raise FileNotFoundError(f"{file} does not exist")
     if file.suffix == ".npy" and file.is_file():
@@ -177,7 +225,14 @@ def open_volume(path: "str | Path") -> ArrayVolume:
             raise ValueError(f"{file}: expected floating-point values, got {values.dtype}")
         record = read_record(final_record_path(file))
         grid = record.grid if record is not None else {}
-        return ArrayVolume(values, file.name, grid.get("origin"), grid.get("step"))
+        names = grid.get("noise", {}).get("components")
+        label = file.name
+        if names and values.ndim >= 2 and values.shape[0] == len(names):
+            index = _chosen(names, component, file.name)
+            values, label = values[index], f"{file.name} [{names[index]}]"
+        else:
+            _single(component, file.name)
+        return ArrayVolume(values, label, grid.get("origin"), grid.get("step"))
     if file.suffix.lower() == ".exr" and file.is_file():
-        return _exr_volume(exr.read_parts(file), file.name)
+        return _exr_volume(exr.read_parts(file), file.name, component=component)
     raise ValueError(f"{file}: can read .npy, .exr, EXR frame patterns (name.####.exr) and Zarr stores (name.zarr)")
