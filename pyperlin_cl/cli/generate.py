@@ -110,6 +110,9 @@ def command_generate(args: argparse.Namespace) -> int:
         raise UsageError("--atlas tiles the slices of one component; for --derivatives or --curl write an EXR "
                          "sequence (name.####.exr, a channel per component), .npy, .zarr or .vti")
     _check_format_options(fmt, args)
+    if args.vector_channels is not None and not (args.curl or args.derivatives):
+        raise UsageError("--vector-channels applies to --derivatives or --curl (the channels of the gradient or "
+                         "velocity)")
     shape, origin, step = grid_from_args(args)
     options = fmt.keywords(args)
     writer = fmt.load()
