@@ -20,6 +20,7 @@ import numpy as np
 from dask.array.core import normalize_chunks
 from dask.base import tokenize
 
+from ..engine.device import resolve_queue
 from ..regions import Region
 from .dask import GridSpec, NoiseSource, check_chunk_sizes, default_chunks
 from .fields import Field, field_of
@@ -35,18 +36,16 @@ _CURLS_LOCK = threading.Lock()
 _CURLS_MAX = 8
 
 
-def _rebuilt_curl(potentials: list[Mapping], device: str | None) -> "CurlNoise":
-    """The CurlNoise of these potentials' parameters in this process (built once, then cached)."""
-    from ..curl import CurlNoise
-    from ..engine.device import resolve_queue
-    from ..noise import Noise
-
-    key = (json.dumps(potentials, sort_keys=True, default=str), device)
+def _rebuilt_curl(potentials: list[Mapping], device: str | None, kinds: tuple[type, type]) -> "CurlNoise":
+    """The CurlNoise of these potentials' parameters in this process (built once, then cached);
+    ``kinds``: the CurlNoise and Noise classes (carried, so that io imports neither)."""
+    curl_kind, noise_kind = kinds
+    key = (json.dumps(potentials, sort_keys=True, default=str), device, kinds)
     with _CURLS_LOCK:
         curl = _CURLS.get(key)
         if curl is None:
             queue = resolve_queue(device)
-            curl = CurlNoise(potentials=[Noise.from_parameters(p, device=queue) for p in potentials])
+            curl = curl_kind(potentials=[noise_kind.from_parameters(p, device=queue) for p in potentials])
             _CURLS[key] = curl
             while len(_CURLS) > _CURLS_MAX:
                 _CURLS.popitem(last=False)
@@ -62,6 +61,7 @@ class FieldSource:
         if self.curl:
             self.potentials = [p.parameters() for p in source.potentials]
             self.device = source.potentials[0].device_spec
+            self.kinds = (type(source), type(source.potentials[0]))
             self.noise_source = None
         else:
             self.noise_source = NoiseSource(source)
@@ -71,7 +71,7 @@ class FieldSource:
         if self._local is not None:
             return self._local
         if self.curl:
-            return _rebuilt_curl(self.potentials, self.device)
+            return _rebuilt_curl(self.potentials, self.device, self.kinds)
         return self.noise_source.noise()
 
     def field(self, dim: int) -> Field:
@@ -82,8 +82,8 @@ class FieldSource:
         return self.field(len(grid.shape)).region(grid.shape, region.slices, grid.origin, grid.step)
 
     def __reduce__(self):
-        return (_source_from_state, (self.curl, self.derivatives, self.potentials if self.curl else None,
-                                     self.device if self.curl else None, self.noise_source))
+        curl = (self.potentials, self.device, self.kinds) if self.curl else None
+        return (_source_from_state, (self.curl, self.derivatives, curl, self.noise_source))
 
     def __dask_tokenize__(self):
         if self.curl:
@@ -91,11 +91,11 @@ class FieldSource:
         return ("pyperlin_cl.FieldSource", self.noise_source.__dask_tokenize__(), self.derivatives)
 
 
-def _source_from_state(curl: bool, derivatives: int, potentials, device, noise_source) -> FieldSource:
+def _source_from_state(curl: bool, derivatives: int, state, noise_source) -> FieldSource:
     source = FieldSource.__new__(FieldSource)
     source.curl, source.derivatives, source._local = curl, derivatives, None
     if curl:
-        source.potentials, source.device, source.noise_source = potentials, device, None
+        (source.potentials, source.device, source.kinds), source.noise_source = state, None
     else:
         source.noise_source = noise_source
     return source
