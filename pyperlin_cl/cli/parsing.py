@@ -90,8 +90,8 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
 def _add_field_options(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group(
         "fields (every component written, per lattice unit; docs/fields.md)",
-        "Components need derivative kernels: where the device's default implementation lacks the order, "
-        "impl=direct computes them (recorded in the headers).")
+        "Components need derivative kernels: where the device's default implementation lacks\n"
+        "the order, impl=direct computes them (the headers and records say which).")
     group.add_argument("--derivatives", type=int, metavar="K",
                        help="1: the value and its gradient (value, dx, dy, dz); 2: and the Hessian (dxx, dyy, dzz, "
                        "dxy, dxz, dyz); .npy and Zarr get a leading component axis, EXR a channel per component "
