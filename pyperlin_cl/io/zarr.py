@@ -252,8 +252,9 @@ def write(path, noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAU
     dims = "x".join(map(str, result.shape))
     repaired = f", {result.chunks_repaired} of them replacing damaged chunks" if result.chunks_repaired else ""
     field = field_of(noise, len(checks.shape(shape)), derivatives)
+    each = "" if field.components is None else f" of the grid (each {field.components} component chunks)"
     description = (f"{StoreTarget.of(result.store).label} ({dims} {result.dtype.name}, {field.describe()}, chunks "
                    f"{'x'.join(map(str, result.chunks))}, {result.chunks_written} of {result.chunks_total} "
-                   f"chunks this run{repaired})")
+                   f"chunks{each} this run{repaired})")
     samples = math.prod(result.shape) * result.chunks_written // max(result.chunks_total, 1)
     return Written(description, result.stored_bytes(), samples, values=None)
