@@ -263,3 +263,16 @@ def test_writers_refuse_curl_on_a_1d_grid_and_derivatives_with_curl(tmp_path, qu
     with pytest.raises(ValueError, match="derivatives must be 0 .* got 3"):
         npy.write(tmp_path / "a.npy", pn.Noise(device=queue), (4, 8), derivatives=3, progress=False)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupted_field_sequence_leaves_only_complete_frames(tmp_path, queue, monkeypatch):
+    noise = pn.Noise(seed=3, device=queue, impl="direct")
+    shape = (3, 6, 7)
+    failing_launch(monkeypatch, at=2, error=KeyboardInterrupt)              # during the second frame
+    with pytest.raises(IncompleteOutput, match=r"after writing 1 of 3 frames; .* is missing frames 2-3"):
+        exr.write_slices(tmp_path / "f.####.exr", noise, shape, 0.0, STEP, derivatives=1, progress=False)
+    monkeypatch.undo()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.0001.exr"]     # no temporary file left
+    (part,) = exr.read_parts(tmp_path / "f.0001.exr")
+    expected = noise.grid(shape, 0.0, STEP, derivatives=1)
+    np.testing.assert_array_equal(part.channels["gradient.Y"], expected[2, 0])
