@@ -64,9 +64,7 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, axis: str | None
         if channel != DEFAULT_CHANNEL:
             raise ValueError(f"channel={channel!r} names the channel of one value; a field's channels are named by "
                              "its components (vector_channels= picks layers or rgb for the vector)")
-        if resume:
-            raise ValueError("resume=True applies to sequences of one value a pixel; write a field's frames again "
-                             "with overwrite=True")
+
     shape = checks.shape(shape)
     if 0 in shape:
         raise ValueError(f"shape must have positive sizes for EXR images, got {shape}")
@@ -171,7 +169,7 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
                 remove_files(temporaries_matching(plan.pattern.folder, plan.pattern.name_regex()))
             else:
                 remove_partial_files(path)
-            return write_field(path, plan, field, shape, origin, step, vector_channels, progress)
+            return write_field(path, plan, field, shape, origin, step, vector_channels, progress, resume)
         if plan.kind == "sequence":
             remove_files(temporaries_matching(plan.pattern.folder, plan.pattern.name_regex()))
             return write_sequence(plan, noise, shape, origin, step, resume, progress)

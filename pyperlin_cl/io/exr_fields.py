@@ -14,7 +14,9 @@ the same order: OpenEXR itself lists channels alphabetically), ``pyperlin:deriva
 ``pyperlin:units`` (per lattice unit), and ``pyperlin:parameters`` holds the whole field's
 recipe (every potential's for curl noise). ``pyperlin:pixelsCrc32`` is the CRC-32 of the
 stored pixels of all channels, in component order. Every file appears under its name only
-when complete; an interrupted sequence says which frames are missing.
+when complete; an interrupted sequence says which frames are missing, and ``resume=True``
+keeps the frames that hold this run's slices (recipe, slice, channels, pixel type,
+compression, and pixels with their checksum) and writes the others.
 """
 
 from __future__ import annotations
@@ -25,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import IncompleteOutput
-from .exr_files import PREFIX, SliceFormat, write_channels, write_multipart_channels
-from .exr_headers import recipe, slice_attributes, with_checksum
+from .exr_files import PREFIX, SliceFormat, compression_name, read_parts, write_channels, write_multipart_channels
+from .exr_headers import pixels_checksum, read_recipe, recipe, slice_attributes, with_checksum
 from .exr_sequence import SlicePlan
 from .fields import UNITS, Field, exr_channels
 from .frames import describe_frames
@@ -66,7 +68,7 @@ def field_attributes(field: Field, channels, shape, origin, step, axis: str, ind
 
 
 def write_field(path, plan: SlicePlan, field: Field, shape, origin, step, vector_channels: str,
-                progress: bool) -> Written:
+                progress: bool, resume: bool = False) -> Written:
     """Write ``field``'s components as the EXR output ``plan`` describes (checked beforehand)."""
     channels = exr_channels(field.names, vector_channels)
     fmt, axis = plan.fmt, plan.axis
@@ -92,17 +94,66 @@ def write_field(path, plan: SlicePlan, field: Field, shape, origin, step, vector
         write_multipart_channels(path, parts, channels, fmt)
         return _written(Path(path), f"{count} parts along {axis}, {_dims(parts[0][1])}", channels, fmt, field,
                         found, int(np.prod(shape)))
-    return _write_frames(plan, field, channels, shape, origin, step, progress)
+    return _write_frames(plan, field, channels, shape, origin, step, progress, resume)
 
 
-def _write_frames(plan: SlicePlan, field: Field, channels, shape, origin, step, progress: bool) -> Written:
+def _frame_problem(path: Path, expected: dict, channels, fmt: SliceFormat, axis: str, index: int) -> str | None:
+    """Why the existing frame ``path`` is not this run's (None: it is, and its pixels verify);
+    :class:`_Damaged` for one of this run that does not read back whole."""
+    try:
+        parts = read_parts(path)
+    except (ValueError, RuntimeError, OSError) as error:
+        raise _Damaged(str(error)) from None
+    if len(parts) != 1:
+        return f"has {len(parts)} parts"
+    part = parts[0]
+    if read_recipe(part) != expected:
+        return "was written with other noise, grid or components"
+    if part.attribute("sliceAxis") != axis or part.attribute("sliceIndex") != index:
+        return "holds another slice"
+    if sorted(part.channels) != sorted(channels) or any(part.channels[c].dtype != fmt.pixel_dtype for c in channels):
+        return "has other channels or another pixel type"
+    if compression_name(part.header.get("compression")) != fmt.compression:
+        return "has another compression"
+    recorded = part.attribute("pixelsCrc32")
+    if recorded is not None and recorded != pixels_checksum(np.stack([part.channels[c] for c in channels])):
+        raise _Damaged("pixels do not have the checksum its header records")
+    return None
+
+
+class _Damaged(Exception):
+    """An existing frame of this run that does not read back whole: resuming writes it again."""
+
+
+def _kept_frames(plan: SlicePlan, field: Field, channels, shape, origin, step) -> set[int]:
+    """The existing frames a resumed sequence keeps; a frame of other parameters is a ValueError."""
+    expected = json.loads(json.dumps(recipe(field.parameters(), shape, origin, step)))
+    wanted = {plan.first_frame + index: index for index in range(slice_count(shape, plan.axis))}
+    kept = set()
+    for frame in sorted(set(plan.pattern.existing_frames()) & set(wanted)):
+        path = plan.pattern.path(frame)
+        try:
+            problem = _frame_problem(path, expected, channels, plan.fmt, plan.axis, wanted[frame])
+        except _Damaged:
+            continue
+        if problem:
+            raise ValueError(f"resume=True: {path} {problem}; use overwrite=True to rewrite all frames")
+        kept.add(frame)
+    return kept
+
+
+def _write_frames(plan: SlicePlan, field: Field, channels, shape, origin, step, progress: bool,
+                  resume: bool) -> Written:
     fmt, axis, pattern, first = plan.fmt, plan.axis, plan.pattern, plan.first_frame
     count = slice_count(shape, axis)
+    kept = _kept_frames(plan, field, channels, shape, origin, step) if resume else set()
     found, nbytes, done = ValueRange(), 0, []
     try:
-        with progress_bar(count, "slice", not progress, Path(str(pattern)).name) as bar:
+        with progress_bar(count - len(kept), "slice", not progress, Path(str(pattern)).name) as bar:
             for index in range(count):
                 frame = first + index
+                if frame in kept:
+                    continue
                 stack = _pixels(fmt, field_slice(field, shape, origin, step, axis, index))
                 attributes = field_attributes(field, channels, shape, origin, step, axis, index, frame)
                 write_channels(pattern.path(frame), stack, channels, fmt, with_checksum(attributes, stack, fmt))
@@ -113,12 +164,13 @@ def _write_frames(plan: SlicePlan, field: Field, channels, shape, origin, step, 
     except (KeyboardInterrupt, OSError, MemoryError, RuntimeError) as error:
         interrupted = isinstance(error, KeyboardInterrupt)
         stopped = "interrupted" if interrupted else f"failed ({error})"
-        missing = [first + index for index in range(count) if first + index not in done]
+        missing = [first + index for index in range(count) if first + index not in done and first + index not in kept]
         raise IncompleteOutput(f"{stopped} after writing {len(done)} of {count} frames; {pattern} is missing frames "
                                f"{describe_frames(missing)} (the frames written are complete); rerun with "
-                               "overwrite=True to write them all", interrupted=interrupted) from error
+                               "resume=True to write only those", interrupted=interrupted) from error
     size = _dims(np.empty(_stack_shape(field, shape, axis)[1:]))
-    return _written(Path(str(pattern)), f"{count} frames [{first}..{first + count - 1}], {axis} slices {size}",
+    this_run = f"{len(done)} of {count}" if kept else f"{count}"
+    return _written(Path(str(pattern)), f"{this_run} frames [{first}..{first + count - 1}], {axis} slices {size}",
                     channels, fmt, field, found, int(np.prod(shape)), nbytes)
 
 

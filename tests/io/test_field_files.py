@@ -162,12 +162,10 @@ def test_exr_rgb_puts_the_velocity_into_the_colour_channels(tmp_path, queue):
     np.testing.assert_array_equal(pixels[..., 1], expected[1])
 
 
-def test_exr_refuses_a_single_channel_name_and_resume_for_fields(tmp_path, queue):
+def test_exr_refuses_a_single_channel_name_for_fields(tmp_path, queue):
     noise = pn.Noise(device=queue, impl="direct")
     with pytest.raises(ValueError, match="channel='R' names the channel of one value"):
         exr.write_slices(tmp_path / "f.exr", noise, (4, 4), derivatives=1, channel="R", progress=False)
-    with pytest.raises(ValueError, match="resume=True applies to sequences of one value"):
-        exr.write_slices(tmp_path / "f.####.exr", noise, (2, 4, 4), derivatives=1, resume=True, progress=False)
     assert list(tmp_path.iterdir()) == []
 
 
@@ -276,3 +274,25 @@ def test_an_interrupted_field_sequence_leaves_only_complete_frames(tmp_path, que
     (part,) = exr.read_parts(tmp_path / "f.0001.exr")
     expected = noise.grid(shape, 0.0, STEP, derivatives=1)
     np.testing.assert_array_equal(part.channels["gradient.Y"], expected[2, 0])
+    written = exr.write_slices(tmp_path / "f.####.exr", noise, shape, 0.0, STEP, derivatives=1, resume=True,
+                               progress=False)
+    assert "2 of 3 frames" in written.description
+    for index in range(3):
+        (part,) = exr.read_parts(tmp_path / f"f.{index + 1:04d}.exr")
+        for c, channel in enumerate(("value", "gradient.X", "gradient.Y", "gradient.Z")):
+            np.testing.assert_array_equal(part.channels[channel], expected[c, index])
+    with pytest.raises(ValueError, match="f.0001.exr was written with other noise, grid or components"):
+        exr.write_slices(tmp_path / "f.####.exr", noise, shape, 0.0, STEP, derivatives=2, resume=True,
+                         progress=False)
+
+
+def test_a_resumed_field_sequence_writes_a_damaged_frame_again(tmp_path, queue):
+    curl = pn.CurlNoise(seed=2, device=queue, impl="direct")
+    shape = (3, 6, 7)
+    exr.write_slices(tmp_path / "v.####.exr", curl, shape, 0.0, STEP, progress=False)
+    damaged = tmp_path / "v.0002.exr"
+    damaged.write_bytes(damaged.read_bytes()[:-40])
+    written = exr.write_slices(tmp_path / "v.####.exr", curl, shape, 0.0, STEP, resume=True, progress=False)
+    assert "1 of 3 frames" in written.description
+    (part,) = exr.read_parts(damaged)
+    np.testing.assert_array_equal(part.channels["velocity.Z"], curl.grid(shape, 0.0, STEP)[2, 1])
