@@ -142,6 +142,19 @@ class CurlNoise:
             self._combine(fields, out[:, start:start + region.shape[0]])
         return out
 
+    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
+        """The part ``region`` (one slice per axis, as :meth:`Noise.grid_region` takes it) of
+        ``grid(shape, origin, step)``, computed alone and bitwise equal to it: shape (d,) + region
+        shape. Chunked and slab-by-slab writers call this for each block."""
+        first = self._potentials[0]
+        shape, origin, step = first.check_grid(shape, origin, step)
+        dim = self._dimension(len(shape), "shape")
+        box = Region.from_slices(checks.region(region, shape))
+        out = self._host_out((dim, *box.shape), out)
+        fields = [p.grid_region(shape, box.slices, origin, step, derivatives=1) for p in self._used(dim)]
+        self._combine(fields, out)
+        return out
+
     def at(self, points, *, out=None):
         """The field at an (N, d) array of points (d = 2 or 3; as :meth:`Noise.at` takes them):
         shape (d, N), a device array for device points; ``out`` may be a numpy or a device array."""
@@ -159,6 +172,24 @@ class CurlNoise:
             out = self._host_out((dim, n), out)
         self._combine(fields, out)
         return out
+
+    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
+        """A lazy ``dask.array.Array`` of :meth:`grid`: the component axis first, one component a
+        chunk (``chunks`` for the grid's axes, as :meth:`Noise.to_dask`); each task computes its
+        box's components once. Needs the ``scale`` extra."""
+        from .io.field_source import curl_to_dask
+
+        return curl_to_dask(self, shape, origin, step, chunks=chunks)
+
+    def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None, scheduler=None,
+                resume: bool = False, overwrite: bool = False, progress: bool = True):
+        """Write :meth:`grid` to a chunked Zarr v3 store (the ``noise`` array with a leading
+        ``component`` axis of one component a chunk, attribute ``components``), resumable, as
+        :meth:`Noise.to_zarr`. Needs the ``scale`` extra; see :func:`pyperlin_cl.io.zarr.to_zarr`."""
+        from .io import zarr
+
+        return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
+                            scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
 
     def _used(self, dim: int) -> tuple[Noise, ...]:
         return self._potentials if dim == 3 else self._potentials[-1:]
