@@ -15,7 +15,8 @@
  *   -D RUN_CHUNK=n            samples along x of one work-item of the runs kernels
  *   -D HAS_FP64=0|1           the device does float64: build grid1_split (1D grids split into
  *                             cells and fractions in the kernel, split.cl) and the point-set
- *                             kernels that split their points themselves (points_split.cl)
+ *                             kernels that split their points themselves (points_split.cl,
+ *                             in one pass; points_passes.cl, in two)
  *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
  *                             work-items (0: in private memory)
  *
@@ -39,4 +40,5 @@
 #if HAS_FP64
 #include "split.cl"
 #include "points_split.cl"
+#include "points_passes.cl"
 #endif

@@ -38,9 +38,13 @@ INLINE int split_scaled(double c, double m, double *fraction)
 {
 #pragma OPENCL FP_CONTRACT OFF
     const double cell = c == 0.0 ? c : floor_small(c);
-    /* cell mod m in [0, m): for |cell| < 2^51 the quotient never rounds across an integer
-     * (its ulp is below 1/(2m)), and the product and difference are exact integers. */
-    const double x0 = cell - floor_small(cell / m) * m;
+    /* cell mod m in [0, m), exactly, without a division (slow in vectors): for |cell| < 2^51
+     * the product with the rounded reciprocal is within 1/2 of cell / m, so its floor q is the
+     * quotient's floor or one off; q * m and cell - q * m are exact integers (below 2^52), and
+     * one step of m either way brings the remainder into [0, m). */
+    const double q = floor_small(cell * (1.0 / m));
+    const double r = cell - q * m;
+    const double x0 = r < 0.0 ? r + m : (r >= m ? r - m : r);
     const double x1 = x0 + 1.0 == m ? 0.0 : x0 + 1.0;
     *fraction = c - cell;
     return ((int)x0 & 255) | (((int)x1 & 255) << 8);

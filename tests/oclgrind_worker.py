@@ -46,8 +46,15 @@ def run(case: dict, out_path: str) -> dict:
         else:
             if work["input"] == "host":
                 noise.engine.point_sets.in_kernel = False   # split on the host: the points kernel
+            if work.get("passes") == "one":
+                noise.engine.point_sets.two_pass = False    # the one-pass split kernels
             dtype = np.float32 if work["input"] == "float32" else np.float64
-            results[f"w{index}"] = noise.at(np.array(work["points"], dtype=dtype))
+            points = np.array(work["points"], dtype=dtype)
+            if work.get("layout") == "row step":            # strided rows: the strided split kernels
+                wide = np.zeros((2 * len(points), points.shape[1]), dtype=dtype)
+                wide[::2] = points
+                points = wide[::2]
+            results[f"w{index}"] = noise.at(points)
     np.savez(out_path, **results)
     return {"program_kernels": sorted(program_kernels), "launched": sorted(launched)}
 

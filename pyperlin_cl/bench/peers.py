@@ -1,12 +1,17 @@
-"""Peer libraries on the benchmark's grid spacing: ``noise``, ``pyfastnoiselite``, ``vnoise``.
+"""Peer libraries on the benchmark's grid spacing: ``noise``, ``pyfastnoiselite``, ``vnoise``;
+and FastNoise2 through its C API, for grids and point sets.
 
-Each is optional (the ``bench`` extra installs them); a missing one is skipped. Peers run
-on the leading part of a case's grid, at most their sample limit, with the same spacing.
+Each is optional (the ``bench`` extra installs the first three; FastNoise2 is a library the
+caller points to); a missing one is skipped. Peers run on the leading part of a case's grid,
+at most their sample limit, with the same spacing.
 """
 
 from __future__ import annotations
 
+import ctypes
+import os
 import sys
+import threading
 import time
 from typing import Callable
 
@@ -67,6 +72,91 @@ def fastnoiselite_perlin(octaves: int):
         generator.fractal_lacunarity = 2.0
         generator.fractal_gain = 0.5
     return generator
+
+
+class FastNoise2:
+    """FastNoise2's C API through ctypes: its Perlin node in lattice units ("Feature Scale" 1; 100
+    by default), under its FBm node (lacunarity 2, gain 0.5) for several octaves. Calls are
+    split over ``threads`` threads (ctypes releases the GIL; FastNoise2 itself runs on one)."""
+
+    def __init__(self, path: str, octaves: int = 1, threads: int | None = None) -> None:
+        lib = self.lib = ctypes.CDLL(path)
+        self.threads = threads or os.cpu_count() or 1
+        f, i, p = ctypes.c_float, ctypes.c_int, ctypes.c_void_p
+        lib.fnGetMetadataName.restype = ctypes.c_char_p
+        lib.fnNewFromMetadata.restype = p
+        lib.fnNewFromMetadata.argtypes = [i, ctypes.c_uint]
+        lib.fnSetVariableFloat.argtypes = [p, i, f]
+        lib.fnSetVariableIntEnum.argtypes = [p, i, i]
+        lib.fnSetHybridFloat.argtypes = [p, i, f]
+        lib.fnSetNodeLookup.argtypes = [p, i, p]
+        names = {lib.fnGetMetadataName(k).decode(): k for k in range(lib.fnGetMetadataCount())}
+        self.perlin = lib.fnNewFromMetadata(names["Perlin"], 0xFFFFFFFF)
+        if not lib.fnSetVariableFloat(self.perlin, 0, 1.0):  # "Feature Scale"
+            raise RuntimeError(f"{path}: cannot set the Perlin node's feature scale")
+        self.node = self.perlin
+        if octaves > 1:
+            self.node = lib.fnNewFromMetadata(names["FractalFBm"], 0xFFFFFFFF)
+            # variables 0 "Octaves" and 1 "Lacunarity", hybrid 0 "Gain", lookup 0 "Source"
+            if not (lib.fnSetVariableIntEnum(self.node, 0, octaves) and lib.fnSetVariableFloat(self.node, 1, 2.0)
+                    and lib.fnSetHybridFloat(self.node, 0, 0.5) and lib.fnSetNodeLookup(self.node, 0, self.perlin)):
+                raise RuntimeError(f"{path}: cannot set up the FractalFBm node")
+        lib.fnGenPositionArray3D.argtypes = [p, p, i, p, p, p, f, f, f, i, p]
+        lib.fnGenPositionArray2D.argtypes = [p, p, i, p, p, f, f, i, p]
+        lib.fnGenUniformGrid3D.argtypes = [p, p, f, f, f, i, i, i, f, f, f, i, p]
+
+    def in_threads(self, calls: list[Callable[[], object]]) -> None:
+        """Run ``calls`` on as many threads, and wait for them all."""
+        workers = [threading.Thread(target=c) for c in calls]
+        for worker in workers:
+            worker.start()
+        for worker in workers:
+            worker.join()
+
+    def points_call(self, points: np.ndarray) -> Callable[[], None] | None:
+        """A call that evaluates (N, 2) or (N, 3) ``points`` (as float32 columns); None in 1D."""
+        dim = points.shape[1]
+        if dim == 1:
+            return None
+        columns = [np.ascontiguousarray(points[:, a], dtype=np.float32) for a in range(dim)]
+        out = np.empty(len(points), np.float32)
+        bounds = np.linspace(0, len(out), self.threads + 1).astype(int)
+
+        def part(start: int, stop: int) -> Callable[[], None]:
+            at = [c[start:].ctypes.data for c in columns]
+            target = out[start:].ctypes.data
+            if dim == 3:
+                return lambda: self.lib.fnGenPositionArray3D(self.node, target, stop - start, *at, 0.0, 0.0, 0.0,
+                                                             1337, None)
+            return lambda: self.lib.fnGenPositionArray2D(self.node, target, stop - start, *at, 0.0, 0.0, 1337, None)
+        calls = [part(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+
+        def call() -> None:
+            self.in_threads(calls)
+            call.arrays = (columns, out)  # the memory the calls point into lives as long as the call
+        call.arrays = (columns, out)
+        return call
+
+    def points(self, points: np.ndarray, repeats: int) -> dict | None:
+        """Rates of :meth:`points_call` (None in 1D)."""
+        call = self.points_call(points)
+        if call is None:
+            return None
+        return Timing(repeat(lambda: wall(call), repeats), len(points)).rates()
+
+    def grid3(self, samples: int, repeats: int) -> dict:
+        """Rates of a cubic grid of about ``samples`` samples, spacing 32 / (n - 1), its z slabs
+        split over the threads."""
+        n = max(2, round(samples ** (1.0 / 3.0)))
+        out = np.empty((n, n, n), np.float32)
+        step = 32.0 / (n - 1)
+        bounds = np.linspace(0, n, self.threads + 1).astype(int)
+
+        def slab(start: int, stop: int) -> Callable[[], None]:
+            return lambda: self.lib.fnGenUniformGrid3D(self.node, out[start:].ctypes.data, 0, 0, start * step, n, n,
+                                                       stop - start, step, step, step, 1337, None)
+        calls = [slab(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+        return Timing(repeat(lambda: wall(lambda: self.in_threads(calls)), repeats), out.size).rates()
 
 
 def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict | None:

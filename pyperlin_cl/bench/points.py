@@ -3,21 +3,20 @@ of as many samples, pyfastnoiselite's ``gen_from_coords`` and, optionally, FastN
 
 Points are uniform in [-100, 100)^d (improved noise, float32 output), given as float32 and as
 float64 (N, d) arrays. ``at`` is timed end to end (host points in, host values out) and kernel
-only (the events of its launches). FastNoise2 (``--fastnoise2 PATH/libFastNoise.so``, one
-octave, its Perlin node with "Feature Scale" 1, i.e. lattice units) hashes differently: speed
-only. Rates in millions of samples a second (Ms/s), medians of the runs.
+only (the events of its launches). FastNoise2 (``--fastnoise2 PATH/libFastNoise.so``, its
+Perlin node with "Feature Scale" 1, i.e. lattice units, under its FBm node for several
+octaves; :class:`.peers.FastNoise2`) hashes differently: speed only. Rates in millions of samples a second (Ms/s), medians of the runs.
 """
 
 from __future__ import annotations
 
-import ctypes
 import sys
 
 import numpy as np
 
 from ..noise import Noise
 from .measuring import Timing, repeat, wall
-from .peers import fastnoiselite_perlin
+from .peers import FastNoise2, fastnoiselite_perlin
 
 #: Points per case (--quick: 2^20)
 FULL_POINTS = 2**24
@@ -60,55 +59,10 @@ def pyfastnoiselite_rate(points: np.ndarray, octaves: int, repeats: int) -> dict
     return Timing(repeat(lambda: wall(lambda: generator.gen_from_coords(coords)), repeats), coords.shape[1]).rates()
 
 
-class FastNoise2:
-    """FastNoise2's C API through ctypes: its Perlin node in lattice units (one octave)."""
-
-    def __init__(self, path: str) -> None:
-        lib = self.lib = ctypes.CDLL(path)
-        lib.fnGetMetadataName.restype = ctypes.c_char_p
-        lib.fnNewFromMetadata.restype = ctypes.c_void_p
-        lib.fnNewFromMetadata.argtypes = [ctypes.c_int, ctypes.c_uint]
-        lib.fnSetVariableFloat.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_float]
-        names = {lib.fnGetMetadataName(i).decode(): i for i in range(lib.fnGetMetadataCount())}
-        self.node = lib.fnNewFromMetadata(names["Perlin"], 0xFFFFFFFF)
-        if not lib.fnSetVariableFloat(self.node, 0, 1.0):  # "Feature Scale" (100 by default)
-            raise RuntimeError(f"{path}: cannot set the Perlin node's feature scale")
-        f, i, p = ctypes.c_float, ctypes.c_int, ctypes.c_void_p
-        lib.fnGenPositionArray3D.argtypes = [p, p, i, p, p, p, f, f, f, i, p]
-        lib.fnGenPositionArray2D.argtypes = [p, p, i, p, p, f, f, i, p]
-        lib.fnGenUniformGrid3D.argtypes = [p, p, f, f, f, i, i, i, f, f, f, i, p]
-
-    def points(self, points: np.ndarray, repeats: int) -> dict | None:
-        dim = points.shape[1]
-        if dim == 1:
-            return None
-        columns = [np.ascontiguousarray(points[:, a], dtype=np.float32) for a in range(dim)]
-        out = np.empty(len(points), np.float32)
-        pointers = [c.ctypes.data for c in columns]
-        if dim == 3:
-            call = lambda: self.lib.fnGenPositionArray3D(self.node, out.ctypes.data, len(out), *pointers,  # noqa: E731
-                                                         0.0, 0.0, 0.0, 1337, None)
-        else:
-            call = lambda: self.lib.fnGenPositionArray2D(self.node, out.ctypes.data, len(out), *pointers,  # noqa: E731
-                                                         0.0, 0.0, 1337, None)
-        call()
-        return Timing(repeat(lambda: wall(call), repeats), len(out)).rates()
-
-    def grid3(self, samples: int, repeats: int) -> dict:
-        n = grid_shape(3, samples)[0]
-        out = np.empty((n, n, n), np.float32)
-        step = 32.0 / (n - 1)
-        call = lambda: self.lib.fnGenUniformGrid3D(self.node, out.ctypes.data, 0, 0, 0, n, n, n,  # noqa: E731
-                                                   step, step, step, 1337, None)
-        call()
-        return Timing(repeat(lambda: wall(call), repeats), out.size).rates()
-
-
 def measure_points(queue, dims, octave_counts, count: int, repeats: int, fastnoise2: str | None,
                    peers: bool = True) -> list[dict]:
     """Every point case: (dim, octaves, input dtype) with ours and the peers' rates (pyfastnoiselite
     where ``peers`` and installed, FastNoise2 where its library is given)."""
-    fn2 = FastNoise2(fastnoise2) if fastnoise2 else None
     rng = np.random.default_rng(0)
     results = []
     for dim in dims:
@@ -117,8 +71,9 @@ def measure_points(queue, dims, octave_counts, count: int, repeats: int, fastnoi
             noise = Noise("improved", octaves=octaves, device=queue)
             grid = measure_grid_kernel(queue, dim, octaves, count, repeats)
             peer = pyfastnoiselite_rate(points64, octaves, repeats) if peers else None
-            fn2_points = fn2.points(points64, repeats) if fn2 and octaves == 1 else None
-            fn2_grid = fn2.grid3(count, repeats) if fn2 and octaves == 1 and dim == 3 else None
+            fn2 = FastNoise2(fastnoise2, octaves) if fastnoise2 else None
+            fn2_points = fn2.points(points64, repeats) if fn2 else None
+            fn2_grid = fn2.grid3(count, repeats) if fn2 and dim == 3 else None
             for points in (points64.astype(np.float32), points64):
                 out = np.empty(count, np.float32)
                 noise.at(points[:1000])

@@ -8,6 +8,13 @@ never leaves the device. They split each coordinate per octave with the host's o
 the values are bitwise those of the host split (:mod:`.lattice`, the ``points`` kernel) and of
 the grids.
 
+On CPU devices the split runs in two passes (the kernels' points_passes part): per chunk of
+at most ``PASS_TABLE_BYTES`` of cells and fractions, one launch per axis splits that axis of
+every point into device tables, then one launch evaluates the noise from them. The same
+operations give the same bits; on PoCL the passes vectorise across work-items where the
+one-pass kernels do not (docs/benchmarks.md, "Kernel design notes"). Other devices run the
+one-pass kernels, which keep no tables.
+
 The host split stays as the fallback: on devices without float64, and for any chunk the kernel
 flags (a non-finite coordinate, or a scaled one beyond 2**51, where the kernel's split would no
 longer be exact). Host point sets are evaluated in chunks of at most ``max_tile_bytes`` of
@@ -49,8 +56,39 @@ def split_signature(dim: int, suffix: str) -> KernelSignature:
         *POINT_TABLES, *buffers("weights", "flags")))
 
 
-#: Only in programs for devices with float64.
-SPLIT_POINTS = tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3))
+def axis_signature(dim: int, suffix: str, rows: bool) -> KernelSignature:
+    """``points{dim}_axis_{suffix}[_rows](cells, fracs, n, pts, first, stride_p, stride_a, axis,
+    frequency, modulus, perm, flags)``: the first pass of the two-pass split (``_rows``: C-ordered
+    (N, dim) rows, the strides unused)."""
+    return KernelSignature(f"points{dim}_axis_{suffix}" + ("_rows" if rows else ""), (
+        *buffers("cells", "fracs"), scalar("n", np.int64), buffer("pts"),
+        *scalars(np.int64, "first", "stride_p", "stride_a"), scalar("axis", np.int32),
+        *buffers("frequency", "modulus", "perm", "flags")))
+
+
+def tables_signature(dim: int) -> KernelSignature:
+    """``points{dim}_tables(out, out_first, n, cells, fracs, perm, grad, cube, weights)``: the second pass."""
+    return KernelSignature(f"points{dim}_tables", (
+        buffer("out"), *scalars(np.int64, "out_first", "n"), *buffers("cells", "fracs"), *POINT_TABLES,
+        buffer("weights")))
+
+
+#: Only in programs for devices with float64: the one-pass kernels first, then the two passes'.
+SPLIT_POINTS = (tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3))
+                + tuple(axis_signature(dim, suffix, rows) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3)
+                        for rows in (False, True))
+                + tuple(tables_signature(dim) for dim in (1, 2, 3)))
+
+#: Device bytes of the cells and fractions of one chunk of the two-pass split.
+PASS_TABLE_BYTES = 1 << 20
+#: Work-items per group of the two-pass kernels (launches rounded up to whole groups).
+PASS_GROUP = 1024
+
+
+def two_pass_device(device: cl.Device) -> bool:
+    """Whether points are split in two passes on ``device``: on CPUs, where the passes vectorise
+    and their tables stay in cache; elsewhere one pass, with no tables."""
+    return bool(device.type & cl.device_type.CPU)
 
 
 def check_points(points):
@@ -96,6 +134,10 @@ class PointSets:
         self.dtype = spec.dtype
         #: whether points are split in the kernel (float64 devices); False forces the host split
         self.in_kernel = SPLIT_POINTS[0].name in engine.program.kernels
+        #: whether the kernel split runs in two passes (:func:`two_pass_device`) or in one
+        self.two_pass = two_pass_device(engine.queue.device)
+        #: work-items per group of the two-pass launches
+        self.pass_group = min(PASS_GROUP, int(engine.queue.device.max_work_group_size))
         self._constants: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
         frequencies = [1.0] + [spec.lacunarity**o for o in range(1, spec.octaves)]
         self.top_frequency = max(frequencies)
@@ -218,12 +260,41 @@ class PointSets:
         flags = np.zeros(1, dtype=np.int32)
         flag_buffer = cl.Buffer(self.engine.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
                                 hostbuf=flags)
-        self.engine.launch(f"points{dim}_split_{SPLIT_INPUTS[np.dtype(dtype)]}", (n,), out=target,
-                           out_first=out_first, n=n, pts=source, first=first, stride_p=strides[0],
-                           stride_a=strides[1], frequency=frequency, modulus=modulus, perm=perm, grad=grad,
-                           cube=cube, weights=self.engine.weights, flags=flag_buffer)
+        suffix = SPLIT_INPUTS[np.dtype(dtype)]
+        if self.two_pass:
+            self.split_in_passes(shape, suffix, source, first, strides, target, out_first, flag_buffer)
+        else:
+            self.engine.launch(f"points{dim}_split_{suffix}", (n,), out=target, out_first=out_first, n=n,
+                               pts=source, first=first, stride_p=strides[0], stride_a=strides[1],
+                               frequency=frequency, modulus=modulus, perm=perm, grad=grad, cube=cube,
+                               weights=self.engine.weights, flags=flag_buffer)
         cl.enqueue_copy(self.engine.queue, flags, flag_buffer)
         return int(flags[0])
+
+    def split_in_passes(self, shape, suffix: str, source: cl.Buffer, first: int, strides, target: cl.Buffer,
+                        out_first: int, flag_buffer: cl.Buffer) -> None:
+        """Enqueue the two-pass split (points_passes.cl) over ``shape`` points, chunk by chunk of
+        at most ``PASS_TABLE_BYTES`` of tables (allocated per call: concurrent calls share the queue)."""
+        n, dim = shape
+        engine = self.engine
+        frequency, modulus = self.constants(dim)
+        perm, grad, cube = engine.tables_for(dim)
+        rows = strides[0] == dim and (dim == 1 or strides[1] == 1)
+        axis_kernel = axis_signature(dim, suffix, rows).name
+        entries = engine.octaves * dim
+        group = self.pass_group
+        chunk = min(n, max(group, PASS_TABLE_BYTES // (entries * (4 + self.dtype.itemsize)) // group * group))
+        cells = cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, chunk * entries * 4)
+        fracs = cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, chunk * entries * self.dtype.itemsize)
+        for start in range(0, n, chunk):
+            count = min(chunk, n - start)
+            groups = ((count + group - 1) // group * group,), (group,)
+            for axis in range(dim):
+                engine.launch(axis_kernel, *groups, cells=cells, fracs=fracs, n=count, pts=source,
+                              first=first + start * strides[0], stride_p=strides[0], stride_a=strides[1],
+                              axis=axis, frequency=frequency, modulus=modulus, perm=perm, flags=flag_buffer)
+            engine.launch(f"points{dim}_tables", *groups, out=target, out_first=out_first + start, n=count,
+                          cells=cells, fracs=fracs, perm=perm, grad=grad, cube=cube, weights=engine.weights)
 
     def host_split(self, points: np.ndarray, target: cl.Buffer, out_first: int = 0) -> None:
         """Finite float64 ``points`` split on the host, evaluated by the ``points`` kernel into

@@ -90,3 +90,5 @@ def test_fastnoise2_peer(queue):
     assert peer.points(points[:, :2], 1)["median"] > 0
     assert peer.points(points[:, :1], 1) is None
     assert peer.grid3(4096, 1)["median"] > 0
+    fbm = FastNoise2(str(FASTNOISE2), octaves=4, threads=2)
+    assert fbm.node != fbm.perlin and fbm.points(points, 1)["median"] > 0 and fbm.grid3(4096, 1)["median"] > 0

@@ -42,6 +42,26 @@ def host_split(noise: pn.Noise, points) -> np.ndarray:
         noise.engine.point_sets.in_kernel = True
 
 
+#: The kernel split's two forms: in two passes (what CPUs run) and in one (other devices).
+SPLIT_PASSES = {"two-pass": True, "one-pass": False}
+
+
+def at_by(noise: pn.Noise, passes: str, points, **kwargs):
+    """``noise.at(points)`` with the kernel split in the form named ``passes``."""
+    point_sets = noise.engine.point_sets
+    default = point_sets.two_pass
+    point_sets.two_pass = SPLIT_PASSES[passes]
+    try:
+        return noise.at(points, **kwargs)
+    finally:
+        point_sets.two_pass = default
+
+
+def test_cpu_devices_split_in_two_passes(queue):
+    """PoCL's CPU device takes the two-pass split (one pass does not vectorise there)."""
+    assert make(queue).engine.point_sets.two_pass == bool(queue.device.type & cl.device_type.CPU)
+
+
 def grid_points(dim: int) -> np.ndarray:
     grid = GRIDS[dim]
     axes = [o + s * np.arange(n) for o, s, n in zip(grid["origin"], grid["step"], reversed(grid["shape"]))]
@@ -61,7 +81,9 @@ def test_at_equals_grid_bitwise(queue, impl, variant, dtype, octaves):
             expected = bits(noise.grid(**GRIDS[dim]).ravel())
             points = grid_points(dim)
             for inputs in (points, points.astype(np.float32)):
-                assert np.array_equal(bits(noise.at(inputs)), expected), (period, dim, inputs.dtype)
+                for passes in SPLIT_PASSES:
+                    assert np.array_equal(bits(at_by(noise, passes, inputs)), expected), (period, dim, passes,
+                                                                                          inputs.dtype)
                 assert np.array_equal(bits(host_split(noise, inputs)), expected), (period, dim, inputs.dtype)
 
 
@@ -77,7 +99,9 @@ def test_kernel_split_equals_host_split_far_and_near(queue, impl):
         points[7] = -0.0
         points[11, 0] = 2.0**52 + 2.0
         for inputs in (points, points.astype(np.float32)):
-            assert np.array_equal(bits(noise.at(inputs)), bits(host_split(noise, inputs)))
+            expected = bits(host_split(noise, inputs))
+            for passes in SPLIT_PASSES:
+                assert np.array_equal(bits(at_by(noise, passes, inputs)), expected), (dim, passes, inputs.dtype)
 
 
 def strided_layouts(points: np.ndarray):
@@ -98,7 +122,9 @@ def test_strided_inputs(queue, dim):
     points = np.random.default_rng(2).uniform(-50, 50, size=(200, dim))
     for name, layout, contiguous in strided_layouts(points):
         assert not layout.flags.c_contiguous or name == "broadcast" or dim == 1
-        assert np.array_equal(bits(noise.at(layout)), bits(noise.at(np.ascontiguousarray(contiguous)))), name
+        expected = bits(host_split(noise, np.ascontiguousarray(contiguous)))
+        for passes in SPLIT_PASSES:
+            assert np.array_equal(bits(at_by(noise, passes, layout)), expected), (name, passes)
 
 
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
@@ -118,7 +144,9 @@ def test_device_inputs_and_outputs(queue, dtype):
         wide[:, 1:4] = host
         view = cl_array.to_device(queue, wide)[:, 1:4]
         assert not view.flags.c_contiguous
-        assert np.array_equal(bits(noise.at(view)), expected_in)
+        for passes in SPLIT_PASSES:
+            assert np.array_equal(bits(at_by(noise, passes, view)), expected_in), passes
+            assert np.array_equal(bits(at_by(noise, passes, device)), expected_in), passes
         # out= numpy and out= device (with an offset inside a larger array)
         host_out = np.empty(len(host), dtype=noise.dtype)
         assert noise.at(device, out=host_out) is host_out and np.array_equal(bits(host_out), expected_in)
@@ -134,15 +162,40 @@ def test_chunking_is_invisible(queue, impl):
     points = rng.uniform(-40, 40, size=(301, 3))
     points[150] = (3e15, 1.0, 2.0)  # one chunk falls back to the host split
     whole = make(queue, impl, octaves="fbm3")
-    expected = bits(whole.at(points))
+    expected = bits(host_split(whole, points))
+    assert np.array_equal(bits(at_by(whole, "one-pass", points)), expected)
     for tile in (40, 136, 1000):
         tiny = make(queue, impl, octaves="fbm3", max_tile_bytes=tile)
         assert tiny.engine.point_sets.chunk(3, 8) < len(points)
-        assert np.array_equal(bits(tiny.at(points)), expected), tile
+        for passes in SPLIT_PASSES:
+            assert np.array_equal(bits(at_by(tiny, passes, points)), expected), (tile, passes)
         assert np.array_equal(bits(tiny.at(points.astype(np.float32))), bits(whole.at(points.astype(np.float32))))
         assert np.array_equal(bits(host_split(tiny, points)), expected), tile
         out = cl_array.empty(queue, len(points), np.float32)
         assert np.array_equal(bits(tiny.at(points, out=out)), expected), tile
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_two_pass_chunks_and_partial_groups_are_invisible(queue, monkeypatch, dim):
+    """Tables of one group of points and point counts that fill no whole group: the same bits
+    as the host split, for host and device points (one far point flags its tile)."""
+    import pyperlin_cl.engine.points as points_module
+
+    noise = make(queue, octaves="fbm3")
+    rng = np.random.default_rng(3)
+    group = points_module.PASS_GROUP
+    for count in (1, group - 1, 2 * group + 3):
+        points = rng.uniform(-60, 60, size=(count, dim))
+        expected = bits(host_split(noise, points))
+        for table_bytes in (1, points_module.PASS_TABLE_BYTES):
+            monkeypatch.setattr(points_module, "PASS_TABLE_BYTES", table_bytes)
+            assert np.array_equal(bits(at_by(noise, "two-pass", points)), expected), (count, table_bytes)
+            device = cl_array.to_device(queue, points.astype(np.float32))
+            assert np.array_equal(bits(at_by(noise, "two-pass", device)),
+                                  bits(host_split(noise, points.astype(np.float32)))), (count, table_bytes)
+    far = rng.uniform(-60, 60, size=(group + 5, dim))
+    far[group + 2, 0] = 2.0**53 + 6.0
+    assert np.array_equal(bits(at_by(noise, "two-pass", far)), bits(host_split(noise, far)))
 
 
 def test_particles_advected_on_the_device_match_the_host_loop(queue):

@@ -1,0 +1,139 @@
+"""Noise.at() on random points, every split path side by side in one run, with the direct grid
+kernel and the peers.
+
+Points uniform in [-100, 100)^d, improved noise, float32 output, float32 and float64 inputs
+(C-ordered (N, d)). Per (dimension, octaves), in interleaved rounds (each round calls every
+case once, so a busy spell of a shared machine falls on all of them alike):
+
+- ``two-pass``: the kernel split in two passes (points_passes.cl), ``at()`` end to end (host
+  points in, host values out, into a reused array) and kernel-only (the launches' events);
+  with ``--table-bytes`` once per chunk size of its tables;
+- ``one-pass``: the one-pass split kernels (points_split.cl), the same two ways;
+- ``direct grid``: the ``direct`` grid kernel over a grid of as many samples (kernel-only);
+- ``pyfastnoiselite``: ``gen_from_coords`` on 2^20 of the points (one thread), if installed;
+- ``FastNoise2``: ``GenPositionArray3D/2D`` on the same float32 points, split over the
+  machine's cores (``--fastnoise2 PATH/libFastNoise.so``; one octave or its FBm node).
+
+Printed: each case's median rate in Ms/s (and the range over rounds), and the median over
+rounds of each case's ratio to the direct grid kernel of the same round.
+
+    python benchmarks/bench_points.py                       # 2^24 points, 3D, 1 and 4 octaves
+    python benchmarks/bench_points.py --points 4194304 --dims 1 2 3 --rounds 5
+    python benchmarks/bench_points.py --table-bytes 1048576 4194304 16777216
+    python benchmarks/bench_points.py --fastnoise2 ../shared/peers/fastnoise2/libFastNoise.so
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+import pyperlin_cl.engine.points as point_module
+from pyperlin_cl import Noise
+from pyperlin_cl.bench.measuring import profiling_queue
+from pyperlin_cl.bench.peers import FastNoise2, fastnoiselite_perlin
+from pyperlin_cl.bench.points import grid_shape
+
+PYFASTNOISELITE_POINTS = 1 << 20
+
+
+def kernel_seconds(noise: Noise, call) -> float:
+    with noise.record_events() as events:
+        call()
+    noise.queue.finish()
+    return sum(e.profile.end - e.profile.start for e in events) * 1e-9
+
+
+def wall_seconds(call) -> float:
+    start = time.perf_counter()
+    call()
+    return time.perf_counter() - start
+
+
+def at_cases(noise: Noise, points: np.ndarray, out: np.ndarray, two_pass: bool, table_bytes: int | None):
+    """(end-to-end, kernel-only) timers of ``noise.at(points, out=out)`` through one split path."""
+    point_sets = noise.engine.point_sets
+
+    def call():
+        point_sets.two_pass = two_pass
+        saved = point_module.PASS_TABLE_BYTES
+        if table_bytes is not None:
+            point_module.PASS_TABLE_BYTES = table_bytes
+        try:
+            noise.at(points, out=out)
+        finally:
+            point_module.PASS_TABLE_BYTES = saved
+    return (lambda: wall_seconds(call)), (lambda: kernel_seconds(noise, call))
+
+
+def grid_case(queue, dim: int, octaves: int, samples: int):
+    noise = Noise("improved", octaves=octaves, impl="direct", device=queue)
+    shape = grid_shape(dim, samples)
+    step = tuple(32.0 / (n - 1) for n in shape)
+    out = noise.grid(shape, 0.0, step, on_device=True)
+    return int(np.prod(shape)), lambda: kernel_seconds(noise, lambda: noise.grid(shape, 0.0, step, out=out))
+
+
+def measure(queue, dim: int, octaves: int, count: int, rounds: int, table_sizes, fastnoise2: str | None) -> None:
+    rng = np.random.default_rng(0)
+    points64 = rng.uniform(-100.0, 100.0, size=(count, dim))
+    inputs = {"f32": points64.astype(np.float32), "f64": points64}
+    noise = Noise("improved", octaves=octaves, device=queue)
+    out = np.empty(count, np.float32)
+    cases: dict[str, tuple[int, object]] = {}
+    grid_samples, grid_run = grid_case(queue, dim, octaves, count)
+    cases["direct grid kernel"] = (grid_samples, grid_run)
+    for name, points in inputs.items():
+        for size in table_sizes:
+            label = "two-pass" + ("" if size is None else f" {size >> 10}KiB")
+            e2e, kernel = at_cases(noise, points, out, True, size)
+            cases[f"{label} {name} at()"] = (count, e2e)
+            cases[f"{label} {name} kernels"] = (count, kernel)
+        e2e, kernel = at_cases(noise, points, out, False, None)
+        cases[f"one-pass {name} at()"] = (count, e2e)
+        cases[f"one-pass {name} kernels"] = (count, kernel)
+    generator = fastnoiselite_perlin(octaves) if dim > 1 else None
+    if generator is not None:
+        coords = np.ascontiguousarray(points64[:PYFASTNOISELITE_POINTS].T.astype(np.float32))
+        cases["pyfastnoiselite gen_from_coords (1 thread)"] = (
+            coords.shape[1], lambda: wall_seconds(lambda: generator.gen_from_coords(coords)))
+    if fastnoise2 and dim > 1:
+        peer = FastNoise2(fastnoise2, octaves)
+        call = peer.points_call(inputs["f32"])
+        cases[f"FastNoise2 points ({peer.threads} threads)"] = (count, lambda: wall_seconds(call))
+    for _, run in cases.values():  # warm-up: builds, first launches, page faults
+        run()
+    rates: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(rounds):
+        for name, (samples, run) in cases.items():
+            rates[name].append(samples / run() / 1e6)
+    grid = rates["direct grid kernel"]
+    print(f"\n{dim}D, {octaves} octave(s), {count} points, impl {noise.impl}, {rounds} interleaved rounds "
+          f"({queue.device.name.strip()})")
+    print(f"{'case':46s} {'median Ms/s':>12s} {'range':>15s} {'/ direct grid':>14s}")
+    for name, values in rates.items():
+        ratio = statistics.median(v / g for v, g in zip(values, grid))
+        print(f"{name:46s} {statistics.median(values):12.1f} {min(values):7.1f}-{max(values):<7.1f} {ratio:13.2f}x")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--points", type=int, default=1 << 24)
+    parser.add_argument("--dims", type=int, nargs="+", default=[3])
+    parser.add_argument("--octaves", type=int, nargs="+", default=[1, 4])
+    parser.add_argument("--rounds", type=int, default=7)
+    parser.add_argument("--table-bytes", type=int, nargs="+", default=None,
+                        help="chunk sizes of the two-pass tables to compare (default: the package's)")
+    parser.add_argument("--fastnoise2", metavar="PATH", help="FastNoise2's libFastNoise.so (speed only)")
+    args = parser.parse_args()
+    queue = profiling_queue(None)
+    for dim in args.dims:
+        for octaves in args.octaves:
+            measure(queue, dim, octaves, args.points, args.rounds, args.table_bytes or [None], args.fastnoise2)
+
+
+if __name__ == "__main__":
+    main()
