@@ -21,6 +21,7 @@ rounds of each case's ratio to the direct grid kernel of the same round.
     python benchmarks/bench_points.py --points 4194304 --dims 1 2 3 --rounds 5
     python benchmarks/bench_points.py --table-bytes 1048576 4194304 16777216
     python benchmarks/bench_points.py --fastnoise2 ../shared/peers/fastnoise2/libFastNoise.so
+    python benchmarks/bench_points.py --particles 1000000 10 --dims --rounds 3   # the particle loop only
 """
 
 from __future__ import annotations
@@ -119,17 +120,56 @@ def measure(queue, dim: int, octaves: int, count: int, rounds: int, table_sizes,
         print(f"{name:46s} {statistics.median(values):12.1f} {min(values):7.1f}-{max(values):<7.1f} {ratio:13.2f}x")
 
 
+def measure_particles(queue, count: int, steps: int, rounds: int) -> None:
+    """The README's particle loop (3 fields of 3 octaves, positions (3, N) float32 on the device,
+    read as the (N, 3) transposed view), ``steps`` steps a round, each split path in turn."""
+    import pyopencl.array as cl_array
+
+    fields = [Noise("improved", seed=s, octaves=3, device=queue) for s in (1, 2, 3)]
+    start = np.random.default_rng(0).uniform(-5, 5, (3, count)).astype(np.float32)
+
+    def run(two_pass: bool) -> float:
+        for field in fields:
+            field.engine.point_sets.two_pass = two_pass
+        positions = cl_array.to_device(queue, start)
+        velocity = cl_array.empty_like(positions)
+        queue.finish()
+        began = time.perf_counter()
+        for _ in range(steps):
+            for axis, field in enumerate(fields):
+                field.at(positions.T, out=velocity[axis])
+            velocity *= np.float32(0.05)
+            positions += velocity
+        queue.finish()
+        return time.perf_counter() - began
+    cases = {"two-pass": lambda: run(True), "one-pass": lambda: run(False)}
+    for case in cases.values():
+        case()
+    seconds: dict[str, list[float]] = {name: [] for name in cases}
+    for _ in range(rounds):
+        for name, case in cases.items():
+            seconds[name].append(case())
+    print(f"\nparticles: {count} x {steps} steps x 3 fields of 3 octaves on the device, {rounds} interleaved rounds")
+    for name, values in seconds.items():
+        median = statistics.median(values)
+        print(f"{name:10s} {median:7.2f} s  ({3 * count * steps / median / 1e6:.1f} M evaluations/s)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--points", type=int, default=1 << 24)
-    parser.add_argument("--dims", type=int, nargs="+", default=[3])
+    parser.add_argument("--dims", type=int, nargs="*", default=[3])
     parser.add_argument("--octaves", type=int, nargs="+", default=[1, 4])
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--table-bytes", type=int, nargs="+", default=None,
                         help="chunk sizes of the two-pass tables to compare (default: the package's)")
     parser.add_argument("--fastnoise2", metavar="PATH", help="FastNoise2's libFastNoise.so (speed only)")
+    parser.add_argument("--particles", type=int, nargs=2, metavar=("N", "STEPS"),
+                        help="also time the README's particle loop: N particles, STEPS steps a round")
     args = parser.parse_args()
     queue = profiling_queue(None)
+    if args.particles:
+        measure_particles(queue, *args.particles, args.rounds)
     for dim in args.dims:
         for octaves in args.octaves:
             measure(queue, dim, octaves, args.points, args.rounds, args.table_bytes or [None], args.fastnoise2)
