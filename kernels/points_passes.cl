@@ -1,5 +1,6 @@
 /*
- * Point sets split in the kernel in two passes (-D HAS_FP64=1; what CPU devices run).
+ * Point sets split in the kernel in two passes (-D HAS_FP64=1; what CPU devices run for 2D
+ * and 3D points; in 1D the one-pass kernel has one axis only and vectorises as it is).
  *
  * The one-pass kernels (points_split.cl) split all of a point's axes and evaluate the noise in
  * one work-item. On PoCL's CPU device that body is not vectorised across work-items: the
@@ -73,10 +74,8 @@ __kernel void NAME(__global int *restrict cells, __global real *restrict fracs, 
     POINTS_AXIS_KERNEL(DIM, points##DIM##_axis_##SUFFIX, IN_T, first + p * stride_p + axis * stride_a)   \
     POINTS_AXIS_KERNEL(DIM, points##DIM##_axis_##SUFFIX##_rows, IN_T, first + p * DIM + axis)
 
-POINTS_AXIS_KERNELS(1, f32, float)
 POINTS_AXIS_KERNELS(2, f32, float)
 POINTS_AXIS_KERNELS(3, f32, float)
-POINTS_AXIS_KERNELS(1, f64, double)
 POINTS_AXIS_KERNELS(2, f64, double)
 POINTS_AXIS_KERNELS(3, f64, double)
 
@@ -94,9 +93,7 @@ __kernel void points##DIM##_tables(__global real *out, const long out_first, con
     for (int o = 0; o < OCTAVES; ++o) {                                                                   \
         const long base = (long)o * DIM * n + p;                                                          \
         real value;                                                                                       \
-        if (DIM == 1)                                                                                     \
-            value = point1(cells[base], fracs[base], perm, grad, cube);                                   \
-        else if (DIM == 2)                                                                                \
+        if (DIM == 2)                                                                                     \
             value = point2(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad, cube); \
         else                                                                                              \
             value = point3(cells[base], cells[base + n], cells[base + 2 * n],                             \
@@ -106,7 +103,6 @@ __kernel void points##DIM##_tables(__global real *out, const long out_first, con
     out[out_first + p] = acc;                                                                             \
 }
 
-POINTS_TABLES_KERNEL(1)
 POINTS_TABLES_KERNEL(2)
 POINTS_TABLES_KERNEL(3)
 

@@ -8,7 +8,7 @@ never leaves the device. They split each coordinate per octave with the host's o
 the values are bitwise those of the host split (:mod:`.lattice`, the ``points`` kernel) and of
 the grids.
 
-On CPU devices the split runs in two passes (the kernels' points_passes part): per chunk of
+On CPU devices 2D and 3D points are split in two passes (the kernels' points_passes part): per chunk of
 at most ``PASS_TABLE_BYTES`` of cells and fractions, one launch per axis splits that axis of
 every point into device tables, then one launch evaluates the noise from them. The same
 operations give the same bits; on PoCL the passes vectorise across work-items where the
@@ -73,11 +73,15 @@ def tables_signature(dim: int) -> KernelSignature:
         buffer("weights")))
 
 
+#: The dimensions split in two passes on CPUs; in 1D the one-pass kernel has a single axis and
+#: vectorises as it is (in two passes, 1D float64 points measured slower: 72 against 103 Ms/s).
+TWO_PASS_DIMS = (2, 3)
+
 #: Only in programs for devices with float64: the one-pass kernels first, then the two passes'.
 SPLIT_POINTS = (tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3))
-                + tuple(axis_signature(dim, suffix, rows) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3)
+                + tuple(axis_signature(dim, suffix, rows) for suffix in SPLIT_INPUTS.values() for dim in TWO_PASS_DIMS
                         for rows in (False, True))
-                + tuple(tables_signature(dim) for dim in (1, 2, 3)))
+                + tuple(tables_signature(dim) for dim in TWO_PASS_DIMS))
 
 #: Device bytes of the cells and fractions of one chunk of the two-pass split.
 PASS_TABLE_BYTES = 1 << 20
@@ -134,7 +138,7 @@ class PointSets:
         self.dtype = spec.dtype
         #: whether points are split in the kernel (float64 devices); False forces the host split
         self.in_kernel = SPLIT_POINTS[0].name in engine.program.kernels
-        #: whether the kernel split runs in two passes (:func:`two_pass_device`) or in one
+        #: whether the kernel split runs in two passes (:func:`two_pass_device`; 2D and 3D) or in one
         self.two_pass = two_pass_device(engine.queue.device)
         #: work-items per group of the two-pass launches
         self.pass_group = min(PASS_GROUP, int(engine.queue.device.max_work_group_size))
@@ -261,7 +265,7 @@ class PointSets:
         flag_buffer = cl.Buffer(self.engine.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
                                 hostbuf=flags)
         suffix = SPLIT_INPUTS[np.dtype(dtype)]
-        if self.two_pass:
+        if self.two_pass and dim in TWO_PASS_DIMS:
             self.split_in_passes(shape, suffix, source, first, strides, target, out_first, flag_buffer)
         else:
             self.engine.launch(f"points{dim}_split_{suffix}", (n,), out=target, out_first=out_first, n=n,

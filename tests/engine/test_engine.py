@@ -45,8 +45,8 @@ def test_every_kernel_has_a_signature_of_its_argument_count(queue, build):
     expected = {f"grid{d}" + ("_runs" if noise.impl == "runs" else "") for d in (1, 2, 3)} | {"points"}
     if supports_fp64(queue.device):
         expected |= {"grid1_split"} | {f"points{d}_split_{t}" for d in (1, 2, 3) for t in ("f32", "f64")}
-        expected |= {f"points{d}_axis_{t}{r}" for d in (1, 2, 3) for t in ("f32", "f64") for r in ("", "_rows")}
-        expected |= {f"points{d}_tables" for d in (1, 2, 3)}
+        expected |= {f"points{d}_axis_{t}{r}" for d in (2, 3) for t in ("f32", "f64") for r in ("", "_rows")}
+        expected |= {f"points{d}_tables" for d in (2, 3)}
     assert set(program.kernel_names) == expected
 
 

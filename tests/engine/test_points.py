@@ -58,8 +58,14 @@ def at_by(noise: pn.Noise, passes: str, points, **kwargs):
 
 
 def test_cpu_devices_split_in_two_passes(queue):
-    """PoCL's CPU device takes the two-pass split (one pass does not vectorise there)."""
-    assert make(queue).engine.point_sets.two_pass == bool(queue.device.type & cl.device_type.CPU)
+    """PoCL's CPU device takes the two-pass split in 2D and 3D (one pass does not vectorise
+    there): one launch per axis and one for the noise; 1D points take the one-pass kernel."""
+    noise = make(queue)
+    assert noise.engine.point_sets.two_pass == bool(queue.device.type & cl.device_type.CPU)
+    for dim, launches in ((1, 1), (2, 3), (3, 4)):
+        with noise.record_events() as events:
+            noise.at(np.zeros((10, dim)))
+        assert len(events) == (launches if noise.engine.point_sets.two_pass else 1), dim
 
 
 def grid_points(dim: int) -> np.ndarray:
@@ -175,7 +181,7 @@ def test_chunking_is_invisible(queue, impl):
         assert np.array_equal(bits(tiny.at(points, out=out)), expected), tile
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("dim", [2, 3])
 def test_two_pass_chunks_and_partial_groups_are_invisible(queue, monkeypatch, dim):
     """Tables of one group of points and point counts that fill no whole group: the same bits
     as the host split, for host and device points (one far point flags its tile)."""
