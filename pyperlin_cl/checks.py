@@ -16,6 +16,10 @@ MAX_OCTAVES = 64
 MAX_PERIOD = 2**31 - 1
 #: Most samples a grid may have: numpy's largest array of float64 (2**63 bytes) is 2**60 samples.
 MAX_SAMPLES = 2**60
+#: The sample spacing (lattice cells) of every grid whose ``step`` is not given: 32 samples a
+#: cell, so that the noise shows its structure. A step of one cell would sample lattice points
+#: only, where Perlin noise is zero.
+DEFAULT_STEP = 1 / 32
 
 
 def _scalar(value):
@@ -184,3 +188,27 @@ def grid_output(out, on_device) -> bool:
         raise TypeError("out must be a pyopencl.array.Array with on_device=True (a device-resident grid), got "
                         f"{type(out).__module__}.{type(out).__name__}{hint}")
     return on_device
+
+
+#: The derivative orders ``derivatives=`` takes: 0 the value, 1 and the gradient, 2 and the Hessian.
+DERIVATIVE_ORDERS = (0, 1, 2)
+
+
+def derivatives(value) -> int:
+    """0, 1 or 2: what each sample holds (the value; and the gradient; and the Hessian)."""
+    value = _scalar(value)
+    if not is_int(value):
+        raise TypeError(f"derivatives must be 0, 1 or 2 (an int), got {value!r} ({type(value).__name__})")
+    if value not in DERIVATIVE_ORDERS:
+        raise ValueError(f"derivatives must be 0 (the value), 1 (and the gradient) or 2 (and the Hessian), got {value}")
+    return int(value)
+
+
+def dimension(value) -> int:
+    """1, 2 or 3 (an int)."""
+    value = _scalar(value)
+    if not is_int(value):
+        raise TypeError(f"dim must be 1, 2 or 3, got {value!r} ({type(value).__name__})")
+    if value not in (1, 2, 3):
+        raise ValueError(f"dim must be 1, 2 or 3, got {value}")
+    return int(value)

@@ -14,11 +14,11 @@ from typing import Callable
 from .. import checks
 from ..version import __version__
 from ..bench import add_parser as add_bench_parser
-from ..io.exr_files import COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
+from ..io.exr_files import CHANNEL_PRESETS, COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
 from ..io.slices import AXES
 from ..noise import FRACTALS
 from ..variants import FADES, GRADIENTS, PRESETS
-from .arguments import fraction
+from .arguments import fraction, value_range
 from .devices import command_devices
 from .errors import EXIT_STATUS_HELP, EXIT_USAGE
 from .figures import command_figures
@@ -55,11 +55,16 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--fractal", choices=FRACTALS, default="fbm",
                        help="sum of values (fbm, default) or of absolute values")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
-                       help="repeat every P cells: one value for all axes, or x y [z]")
+                       help="repeat every P cells: one value for all axes, or x y [z]; a warning says where the "
+                       "grid's extent is not a whole number of periods (use --tileable for a grid that tiles)")
     group.add_argument("--dtype", choices=tuple(checks.DTYPES), default="float32",
                        help="sample type (default: float32)")
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
                        "(default: a GPU, else PoCL's CPU device)")
+    group.add_argument("--remap", type=value_range, metavar="LO..HI",
+                       help="map values to LO..HI (e.g. 0..1) by the fixed affine map that sends the variant's "
+                       "bound [-B, B] (turbulence: [0, B]) onto it: exact, reversible, no clipping; recorded "
+                       "in the headers (default: signed values)")
 
 
 def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
@@ -68,8 +73,14 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
                        help="samples per axis, slowest first: NZ NY NX, NY NX or NX")
     group.add_argument("--origin", type=fraction, nargs="+", default=[0.0], metavar="X",
                        help="coordinate of sample 0 in lattice cells: one value, or x y [z] (default: 0)")
-    group.add_argument("--step", type=fraction, nargs="+", default=[1 / 32], metavar="D",
-                       help="spacing of samples in cells: one value, or x y [z] (default: 1/32, 32 samples a cell)")
+    group.add_argument("--step", type=fraction, nargs="+", default=[checks.DEFAULT_STEP], metavar="D",
+                       help="spacing of samples in cells: one value, or x y [z] (default: "
+                       f"1/{round(1 / checks.DEFAULT_STEP)}, {round(1 / checks.DEFAULT_STEP)} samples a cell, "
+                       "as in the Python API)")
+    group.add_argument("--tileable", action="store_true",
+                       help="make the grid tile seamlessly: the period of each axis is the grid's extent, NX × "
+                       "step cells (which must be whole), instead of --period; refused where --lacunarity makes an "
+                       "octave's period a fraction of a cell (an integer lacunarity never does)")
 
 
 # --- generate ----------------------------------------------------------------------------------
@@ -81,15 +92,21 @@ examples:
   pyperlin-cl generate --variant original --shape 64 256 256 --axis y --half --compression piz \\
       --first-frame 1001 --output out/n.%04d.exr
   pyperlin-cl generate --shape 32 256 256 --multipart --output vol.exr
-  pyperlin-cl generate --shape 512 512 --period 4 --output tile.exr        # one 2D image that tiles
+  pyperlin-cl generate --shape 512 512 --tileable --output tile.exr        # one 2D image that tiles
+  pyperlin-cl generate --shape 512 512 --period 4 --output rep.exr         # repeats every 4 cells: 4x4 in it
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
+  pyperlin-cl generate --shape 64 128 128 --atlas 8x8 --channel R --output atlas.exr  # game engines
+  pyperlin-cl generate --shape 128 128 128 --output vol.vti                # ParaView (pip install 'pyperlin-cl[vtk]')
 
 --output picks the format: .npy (written slab by slab, any size), an .exr name with #### or %04d
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
 (one part per slice), or .zarr (a chunked Zarr v3 store written through Dask, resumable;
-needs pip install 'pyperlin-cl[scale]'). EXR headers and Zarr attributes record every
-parameter needed to regenerate the data.
+needs pip install 'pyperlin-cl[scale]'; a group with x, y, z coordinates and OME-NGFF metadata that
+xarray and napari open), or .vti (VTK image data for ParaView; spacing = --step, origin = --origin).
+--atlas tiles the z slices row-major in one .exr image. EXR headers, Zarr attributes and VTK field
+data record every parameter needed to regenerate the data. docs/tools.md: opening them in Nuke,
+Houdini, Blender, Unreal, Unity, ParaView, napari and xarray.
 
 """ + EXIT_STATUS_HELP
 
@@ -102,7 +119,7 @@ def add_generate_parser(commands) -> None:
     _add_grid_options(parser, required=True)
     group = parser.add_argument_group("output")
     group.add_argument("--output", required=True, metavar="PATH",
-                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, or vol.zarr")
+                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, vol.zarr, or vol.vti")
     group.add_argument("--force", action="store_true", help="overwrite existing files")
     group.add_argument("--resume", action="store_true",
                        help="finish an interrupted export, keeping only what verifies: EXR sequences and Zarr "
@@ -115,11 +132,18 @@ def add_generate_parser(commands) -> None:
     ex.add_argument("--axis", choices=AXES, help="slice axis (default: z, the slowest)")
     ex.add_argument("--first-frame", type=int, help="frame number of slice 0 (default: 1)")
     ex.add_argument("--multipart", action="store_true", help="all slices as parts of one .exr file")
+    ex.add_argument("--atlas", nargs="?", const="auto", metavar="COLSxROWS",
+                    help="all z slices tiled row-major in one .exr image, for game engines (Unreal pseudo-volume, "
+                    "Unity flipbook): near-square without a value, or a layout such as 16x8; tiles beyond the "
+                    "last slice hold 0; the header records the layout")
     ex.add_argument("--half", action="store_true", help="16-bit float pixels (default: 32-bit float)")
     ex.add_argument("--compression", choices=sorted(COMPRESSIONS),
                     help=f"EXR compression (default: {DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
                     "change float32 values, b44/b44a half values")
-    ex.add_argument("--channel", help=f"channel name (default: {DEFAULT_CHANNEL})")
+    ex.add_argument("--channel", metavar="NAME",
+                    help=f"EXR channel name (default: {DEFAULT_CHANNEL}) or .vti array name (default: noise); "
+                    "presets: " +
+                    "; ".join(f"{name}: {use}" for name, use in CHANNEL_PRESETS.items()) + "; or any other name")
     chunked = parser.add_argument_group("Zarr (needs pip install 'pyperlin-cl[scale]')")
     chunked.add_argument("--chunks", type=int, nargs="+", metavar="N",
                          help="chunk shape, NZ NY NX or one size for all axes (default: 128 per axis in 3D)")
@@ -138,20 +162,24 @@ examples:
   pyperlin-cl preview vol.npy --output vol.png                    # the middle z slice
   pyperlin-cl preview 'slices/noise.####.exr' --montage 9 --output montage.png
   pyperlin-cl preview vol.exr --axis y --index 10 --output y10.png
+  pyperlin-cl preview vol.zarr --montage 4 --output vol.png       # a Zarr store, read slice by slice
   pyperlin-cl preview --variant original --shape 3 256 256 --step 1/32 --montage 3 --output look.png"""
 
 
 def add_preview_parser(commands) -> None:
     parser = commands.add_parser("preview", help="a PNG of a slice or a montage of slices, with a colour bar",
                                  description="Draw a slice (or a montage of slices) of a volume as a PNG with "
-                                 "a colour bar: read from .npy / .exr / an EXR frame pattern, or generated "
+                                 "a colour bar, panels titled by their coordinate in lattice cells (and EXR frame): read from "
+                                 ".npy / .exr / an EXR frame pattern / a Zarr store, or generated "
                                  "from the noise and grid options.",
                                  epilog=PREVIEW_EXAMPLES, formatter_class=_Formatter)
-    parser.add_argument("input", nargs="?", help="vol.npy, vol.exr or 'slices.####.exr' (omit to generate)")
+    parser.add_argument("input", nargs="?",
+                        help="vol.npy, vol.exr, 'slices.####.exr' or vol.zarr (omit to generate)")
     parser.add_argument("--output", required=True, metavar="PNG", help="the image to write")
     parser.add_argument("--axis", choices=AXES, default="z", help="slice axis of a 3D volume (default: z)")
     parser.add_argument("--index", type=int, help="slice to draw (default: the middle one)")
     parser.add_argument("--montage", type=int, metavar="N", help="draw N slices spread over the volume")
+    parser.add_argument("--w", type=int, metavar="INDEX", help="w index of 4D data (default: the middle one)")
     parser.add_argument("--cmap", default="gray", help="matplotlib colour map (default: gray)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing image")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
@@ -163,11 +191,12 @@ def add_preview_parser(commands) -> None:
 FIGURES_EXAMPLES = """\
 examples:
   pyperlin-cl figures --output figures/
-  pyperlin-cl figures --output small/ --size 128      # quicker, coarser images
+  pyperlin-cl figures --output small/ --size 128 --tables 4   # quicker, coarser
 
 Writes the four comparisons (fade 1.1 vs 1.2, random vs edge gradients), the second
-derivative along a line crossing cell faces, value histograms, and figures.md with the
-measured numbers. The same options give the same files."""
+derivative along a line crossing cell faces, value histograms, the gradient claim measured
+on --tables tables (gradient-claim.png), and figures.md with the measured numbers. The
+same options give the same files."""
 
 
 def add_figures_parser(commands) -> None:
@@ -177,6 +206,9 @@ def add_figures_parser(commands) -> None:
                                  epilog=FIGURES_EXAMPLES, formatter_class=_Formatter)
     parser.add_argument("--output", required=True, metavar="DIR", help="folder for the images and figures.md")
     parser.add_argument("--size", type=int, default=384, help="pixels per side of the rendered slices (default: 384)")
+    parser.add_argument("--tables", type=int, default=16, metavar="N",
+                        help="gradient tables the gradient claim is measured on: Perlin's and seeds 1..N-1 "
+                        "(default: 16; a few seconds each)")
     parser.add_argument("--device", help="OpenCL device (as for generate)")
     parser.add_argument("--force", action="store_true", help="overwrite existing files in DIR")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")

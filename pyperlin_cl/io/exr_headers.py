@@ -1,11 +1,13 @@
 """The recipe EXR headers carry: what regenerates a slice, and a checksum of its pixels.
 
 Every header records, under the ``pyperlin:`` prefix, the noise parameters (variant, fade,
-gradients, tables, seed, octaves, lacunarity, gain, fractal, period), the grid (shape,
+gradients, tables, seed, octaves, lacunarity, gain, fractal, period, and ``remap`` "lo hi" for
+remapped values), the grid (shape,
 origin, step), the slice (axis, index, world coordinate, the world position of pixel
 (0, 0)), the package version, and ``pyperlin:parameters``, a JSON text holding the exact
 values (EXR float attributes are 32-bit) that :func:`noise_from_header` rebuilds the Noise
-from. Where the compression gives back the pixels written (:data:`~.exr_files.LOSSY` tells
+from. ``pyperlin:dtype`` is the stored pixel type (``float16`` for half-float files) and
+``pyperlin:sourceDtype`` the type the noise was computed in. Where the compression gives back the pixels written (:data:`~.exr_files.LOSSY` tells
 which do not), ``pyperlin:pixelsCrc32`` holds the CRC-32 of the pixels, so that damage is
 told from a frame that only looks complete.
 """
@@ -23,7 +25,8 @@ from ..noise import Noise
 from .exr_files import LOSSY, PREFIX, ExrPart, SliceFormat
 from .slices import slice_coordinate, slice_origin
 
-__all__ = ["recipe", "slice_attributes", "read_recipe", "noise_from_header", "pixels_checksum", "with_checksum"]
+__all__ = ["recipe", "slice_attributes", "read_recipe", "noise_from_header", "pixels_checksum", "with_checksum",
+           "with_pixel_attributes"]
 
 
 def _exr_text(value) -> str:
@@ -56,6 +59,9 @@ def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence
         "sliceOrigin": vector(slice_origin(origin, step, axis, index)),
         "parameters": json.dumps(recipe(parameters, shape, origin, step), sort_keys=True),
     }
+    if parameters.get("remap") is not None:
+        # the fixed map of pyperlin_cl.remap: its range, and the bound it maps from
+        attributes["remap"] = _exr_text(parameters["remap"])
     if frame is not None:
         attributes["frame"] = int(frame)
     return {PREFIX + key: value for key, value in attributes.items()}
@@ -85,7 +91,22 @@ def noise_from_header(part: ExrPart, device=None) -> Noise:
     return Noise.from_parameters(found["noise"], device=device)
 
 
-def with_checksum(attributes: Mapping, pixels: np.ndarray, fmt: SliceFormat) -> dict:
-    """``attributes`` plus ``pyperlin:pixelsCrc32`` where ``fmt``'s compression gives back the pixels written."""
-    lossless = fmt.compression not in LOSSY[fmt.pixel_dtype.name]
-    return {**attributes, PREFIX + "pixelsCrc32": pixels_checksum(pixels)} if lossless else dict(attributes)
+def with_pixel_attributes(attributes: Mapping, pixels: np.ndarray, fmt: SliceFormat) -> dict:
+    """``attributes`` completed with what depends on the stored pixels.
+
+    ``pyperlin:dtype`` becomes the stored pixel type (``float16`` for ``half=True``, else
+    ``float32``), ``pyperlin:sourceDtype`` keeps the type the noise was computed in, and
+    ``pyperlin:pixelsCrc32`` is added where ``fmt``'s compression gives back the pixels written.
+    """
+    completed = {**attributes}
+    source = completed.get(PREFIX + "dtype")
+    completed[PREFIX + "dtype"] = fmt.pixel_dtype.name
+    if source is not None:
+        completed[PREFIX + "sourceDtype"] = source
+    if fmt.compression not in LOSSY[fmt.pixel_dtype.name]:
+        completed[PREFIX + "pixelsCrc32"] = pixels_checksum(pixels)
+    return completed
+
+
+#: The name the writers call: :func:`with_pixel_attributes` (the checksum among them).
+with_checksum = with_pixel_attributes
