@@ -18,7 +18,8 @@
  *      whose scaled value is not finite or reaches 2^51 sets flags[0], as in points_split.cl.
  *   2. points{d}_tables: the fractal sum at each point from those tables, the points kernel
  *      with the dimension known at build time (its branch on a run-time dimension kept the
- *      loop over work-items from being vectorised), into out[out_first + p].
+ *      loop over work-items from being vectorised), with -D DERIVATIVES the jet of each
+ *      point, stored as the one-pass kernels store it (points.cl, STORE_POINT).
  *
  * Values are bitwise those of the one-pass kernels: the same functions on the same numbers.
  */
@@ -79,28 +80,30 @@ POINTS_AXIS_KERNELS(3, f32, float)
 POINTS_AXIS_KERNELS(2, f64, double)
 POINTS_AXIS_KERNELS(3, f64, double)
 
+/* Point p of the chunk's tables is point p of out + out_first, whose components (-D DERIVATIVES)
+ * lie out_count apart: the one-pass kernels' layout over all the points of the call. */
 #define POINTS_TABLES_KERNEL(DIM)                                                                         \
-__kernel void points##DIM##_tables(__global real *out, const long out_first, const long n,                \
-                                   __global const int *cells, __global const real *fracs,                 \
+__kernel void points##DIM##_tables(__global real *out, const long out_first, const long out_count,        \
+                                   const long n, __global const int *cells, __global const real *fracs,   \
                                    __global const PERM_T *perm, __global const GRAD_T *grad,              \
                                    __global const int *cube, __global const real *weights)                \
 {                                                                                                         \
     const long p = get_global_id(0);                                                                      \
     if (p >= n)                                                                                           \
         return;                                                                                           \
-    real acc = (real)0;                                                                                   \
+    POINT_SUM acc = POINT_SUM_ZERO;                                                                       \
     _Pragma("unroll")                                                                                     \
     for (int o = 0; o < OCTAVES; ++o) {                                                                   \
         const long base = (long)o * DIM * n + p;                                                          \
-        real value;                                                                                       \
+        POINT_SUM value;                                                                                  \
         if (DIM == 2)                                                                                     \
-            value = point2(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad, cube); \
+            value = POINT2(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad, cube); \
         else                                                                                              \
-            value = point3(cells[base], cells[base + n], cells[base + 2 * n],                             \
+            value = POINT3(cells[base], cells[base + n], cells[base + 2 * n],                             \
                            fracs[base], fracs[base + n], fracs[base + 2 * n], perm, grad, cube);          \
-        acc += weights[o] * octave_value(value);                                                          \
+        ADD_OCTAVE(acc, value, o);                                                                        \
     }                                                                                                     \
-    out[out_first + p] = acc;                                                                             \
+    STORE_POINT(out + out_first, out_count, p, DIM, acc);                                                 \
 }
 
 POINTS_TABLES_KERNEL(2)

@@ -12,8 +12,9 @@ On CPU devices 2D and 3D points are split in two passes (the kernels' points_pas
 at most ``PASS_TABLE_BYTES`` of cells and fractions, one launch per axis splits that axis of
 every point into device tables, then one launch evaluates the noise from them. The same
 operations give the same bits; on PoCL the passes vectorise across work-items where the
-one-pass kernels do not (docs/benchmarks.md, "Kernel design notes"). Other devices run the
-one-pass kernels, which keep no tables.
+one-pass kernels do not (docs/benchmarks.md, "Kernel design notes"). With derivatives the
+second pass stores every component where the one-pass kernels do. Other devices, and 1D
+points, run the one-pass kernels, which keep no tables.
 
 The host split stays as the fallback: on devices without float64, and for any chunk the kernel
 flags (a non-finite coordinate, or a scaled one beyond 2**51, where the kernel's split would no
@@ -67,10 +68,11 @@ def axis_signature(dim: int, suffix: str, rows: bool) -> KernelSignature:
 
 
 def tables_signature(dim: int) -> KernelSignature:
-    """``points{dim}_tables(out, out_first, n, cells, fracs, perm, grad, cube, weights)``: the second pass."""
+    """``points{dim}_tables(out, out_first, out_count, n, cells, fracs, perm, grad, cube, weights)``:
+    the second pass (``out_count``: the points of the whole call, the stride of derivative components)."""
     return KernelSignature(f"points{dim}_tables", (
-        buffer("out"), *scalars(np.int64, "out_first", "n"), *buffers("cells", "fracs"), *POINT_TABLES,
-        buffer("weights")))
+        buffer("out"), *scalars(np.int64, "out_first", "out_count", "n"), *buffers("cells", "fracs"),
+        *POINT_TABLES, buffer("weights")))
 
 
 #: The dimensions split in two passes on CPUs; in 1D the one-pass kernel has a single axis and
@@ -319,8 +321,8 @@ class PointSets:
                 engine.launch(axis_kernel, *groups, cells=cells, fracs=fracs, n=count, pts=source,
                               first=first + start * strides[0], stride_p=strides[0], stride_a=strides[1],
                               axis=axis, frequency=frequency, modulus=modulus, perm=perm, flags=flag_buffer)
-            engine.launch(f"points{dim}_tables", *groups, out=target, out_first=out_first + start, n=count,
-                          cells=cells, fracs=fracs, perm=perm, grad=grad, cube=cube, weights=engine.weights)
+            engine.launch(f"points{dim}_tables", *groups, out=target, out_first=out_first + start, out_count=n,
+                          n=count, cells=cells, fracs=fracs, perm=perm, grad=grad, cube=cube, weights=engine.weights)
 
     def host_split(self, points: np.ndarray, target: cl.Buffer, out_first: int = 0) -> None:
         """Finite float64 ``points`` split on the host, evaluated by the ``points`` kernel into

@@ -281,3 +281,25 @@ def test_host_memory_is_input_output_and_a_bounded_chunk(queue, dtype):
     finally:
         tracemalloc.stop()
     assert peak < values.nbytes + 4 * small.max_tile_bytes, peak  # a float64 copy of the points: 12 MiB
+
+
+@pytest.mark.parametrize("derivatives", [1, 2])
+def test_two_pass_derivatives_equal_one_pass(queue, monkeypatch, derivatives):
+    """With derivatives the two passes store every component as the one-pass kernels do
+    (component-major over the call's points), across chunks of their tables."""
+    import pyperlin_cl.engine.points as points_module
+
+    noise = make(queue, octaves="fbm3")
+    point_sets = noise.engine.at_order(derivatives).point_sets
+    rng = np.random.default_rng(8)
+    monkeypatch.setattr(points_module, "PASS_TABLE_BYTES", 1)  # one group of points a chunk
+    for dim in (2, 3):
+        points = rng.uniform(-60, 60, size=(2 * point_sets.pass_group + 7, dim))
+        results = {}
+        for passes, two_pass in SPLIT_PASSES.items():
+            point_sets.two_pass = two_pass
+            results[passes] = noise.at(points, derivatives=derivatives)
+        point_sets.two_pass = True
+        components = 1 + dim + (dim * (dim + 1) // 2 if derivatives == 2 else 0)  # value, gradient, Hessian
+        assert results["two-pass"].shape == results["one-pass"].shape == (components, len(points))
+        assert np.array_equal(bits(results["two-pass"]), bits(results["one-pass"])), dim
