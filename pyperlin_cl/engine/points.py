@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import threading
 import weakref
 
 import numpy as np
@@ -144,6 +145,10 @@ class PointSets:
         self.two_pass = two_pass_device(engine.queue.device)
         #: work-items per group of the two-pass launches
         self.pass_group = min(PASS_GROUP, int(engine.queue.device.max_work_group_size))
+        #: the two-pass tables (cells, fractions), kept for the next call; the lock gives them to
+        #: one call at a time, from its first launch to its flag read (which waits for the kernels)
+        self._pass_tables: tuple[cl.Buffer, cl.Buffer] | None = None
+        self._pass_lock = threading.Lock()
         self._constants: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
         frequencies = [1.0] + [spec.lacunarity**o for o in range(1, spec.octaves)]
         self.top_frequency = max(frequencies)
@@ -290,7 +295,10 @@ class PointSets:
                                 hostbuf=flags)
         suffix = SPLIT_INPUTS[np.dtype(dtype)]
         if self.two_pass and dim in TWO_PASS_DIMS:
-            self.split_in_passes(shape, suffix, source, first, strides, target, out_first, flag_buffer)
+            with self._pass_lock:
+                self.split_in_passes(shape, suffix, source, first, strides, target, out_first, flag_buffer)
+                cl.enqueue_copy(self.engine.queue, flags, flag_buffer)
+            return int(flags[0])
         else:
             self.engine.launch(f"points{dim}_split_{suffix}", (n,), out=target, out_first=out_first, n=n,
                                pts=source, first=first, stride_p=strides[0], stride_a=strides[1],
@@ -302,7 +310,7 @@ class PointSets:
     def split_in_passes(self, shape, suffix: str, source: cl.Buffer, first: int, strides, target: cl.Buffer,
                         out_first: int, flag_buffer: cl.Buffer) -> None:
         """Enqueue the two-pass split (points_passes.cl) over ``shape`` points, chunk by chunk of
-        at most ``PASS_TABLE_BYTES`` of tables (allocated per call: concurrent calls share the queue)."""
+        at most ``PASS_TABLE_BYTES`` of tables (the caller holds ``_pass_lock`` until the kernels end)."""
         n, dim = shape
         engine = self.engine
         frequency, modulus = self.constants(dim)
@@ -312,8 +320,7 @@ class PointSets:
         entries = engine.octaves * dim
         group = self.pass_group
         chunk = min(n, max(group, PASS_TABLE_BYTES // (entries * (4 + self.dtype.itemsize)) // group * group))
-        cells = cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, chunk * entries * 4)
-        fracs = cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, chunk * entries * self.dtype.itemsize)
+        cells, fracs = self.pass_tables(chunk * entries)
         for start in range(0, n, chunk):
             count = min(chunk, n - start)
             groups = ((count + group - 1) // group * group,), (group,)
@@ -323,6 +330,15 @@ class PointSets:
                               axis=axis, frequency=frequency, modulus=modulus, perm=perm, flags=flag_buffer)
             engine.launch(f"points{dim}_tables", *groups, out=target, out_first=out_first + start, out_count=n,
                           n=count, cells=cells, fracs=fracs, perm=perm, grad=grad, cube=cube, weights=engine.weights)
+
+    def pass_tables(self, entries: int) -> tuple[cl.Buffer, cl.Buffer]:
+        """Device tables of at least ``entries`` cells and fractions, reused from call to call
+        (at most ``PASS_TABLE_BYTES``, or one group of points, in size)."""
+        if self._pass_tables is None or self._pass_tables[0].size < entries * 4:
+            context = self.engine.context
+            self._pass_tables = (cl.Buffer(context, cl.mem_flags.READ_WRITE, entries * 4),
+                                 cl.Buffer(context, cl.mem_flags.READ_WRITE, entries * self.dtype.itemsize))
+        return self._pass_tables
 
     def host_split(self, points: np.ndarray, target: cl.Buffer, out_first: int = 0) -> None:
         """Finite float64 ``points`` split on the host, evaluated by the ``points`` kernel into
