@@ -293,7 +293,9 @@ def component_names(dim: int, order: int) -> tuple[str, ...]:
     """``("value", "dx", ...)``: the components of derivative ``order`` (0, 1, 2) in ``dim`` dimensions."""
     axes = "xyz"[:dim]
     names = ("value",) + tuple(f"d{a}" for a in axes) * (order >= 1)
-    return names + tuple(f"d{axes[i]}{axes[j]}" for i, j in HESSIAN_PAIRS[dim]) * (order >= 2)
+    if order < 2:           # 4D noise (no derivatives) has no Hessian pairs to look up
+        return names
+    return names + tuple(f"d{axes[i]}{axes[j]}" for i, j in HESSIAN_PAIRS[dim])
 
 
 def fade_slope(t: float, kind: str) -> float:

@@ -17,7 +17,7 @@ from . import checks
 
 __all__ = ["tile_period", "broken_octaves", "untiled_axes", "AXIS_NAMES"]
 
-AXIS_NAMES = "xyz"
+AXIS_NAMES = "xyzw"
 #: How close ``n * step`` must come to a whole number of cells (relative): steps such as 1/3
 #: are not exact in binary, so their products miss the integer by a few units in the last place.
 WHOLE_CELLS = 1e-9
