@@ -142,15 +142,20 @@ def test_grid_region_and_device_output_4d(queue, impl):
 def test_dask_and_zarr_4d(queue, tmp_path):
     zarr = pytest.importorskip("zarr")
     pytest.importorskip("dask")
+    from pyperlin_cl.io.zarr_layout import open_noise_array
     noise = pn.Noise(octaves=3, device=queue)
     whole = noise.grid(SHAPE, ORIGIN, STEP)
     lazy = noise.to_dask(SHAPE, ORIGIN, STEP, chunks=(2, 3, 2, 8))
     assert lazy.shape == SHAPE
     assert np.array_equal(lazy.compute(scheduler="sync"), whole)
     noise.to_zarr(tmp_path / "v.zarr", SHAPE, ORIGIN, STEP, chunks=(1, 2, 3, 10), progress=False)
-    array = zarr.open_array(tmp_path / "v.zarr", mode="r")
+    array = open_noise_array(tmp_path / "v.zarr")
     assert array.metadata.dimension_names == ("w", "z", "y", "x")
     assert np.array_equal(array[...], whole)
+    group = zarr.open_group(tmp_path / "v.zarr", mode="r")
+    assert np.array_equal(group["w"][...], ORIGIN[3] + np.arange(SHAPE[0]) * STEP[3])
+    ome_axes = group.attrs["ome"]["multiscales"][0]["axes"]
+    assert [(a["name"], a["type"]) for a in ome_axes] == [("w", "time"), ("z", "space"), ("y", "space"), ("x", "space")]
 
 
 @pytest.mark.parametrize("kwargs, match", [
