@@ -1,14 +1,13 @@
 """The public ``Noise`` object: a variant, its tables and fractal settings, bound to a device.
 
-Memory layout of :meth:`Noise.grid`: a C-ordered array of shape ``([nz,] [ny,] nx)``, x
+Memory layout of :meth:`Noise.grid`: a C-ordered array of shape ``([[nw,] nz,] [ny,] nx)``, x
 fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz)``, with
-``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order. Every grid
-method's ``step`` defaults to :data:`~pyperlin_cl.checks.DEFAULT_STEP` (1/32 cell: 32 samples a
-cell), the CLI's default too; a step of whole cells samples only lattice points, where the
-noise is zero.
+``origin = (x0, y0, z0)`` and ``step = (dx, dy, dz)`` given in x, y, z order; in 4D, sample
+``[l, k, j, i]`` adds ``w0 + l*dw`` (time, say; ``docs/time.md``). Every grid method's ``step``
+defaults to :data:`~pyperlin_cl.checks.DEFAULT_STEP` (1/32 cell: 32 samples a cell), the CLI's
+default too; a step of whole cells samples only lattice points, where the noise is zero.
 
-
-With ``derivatives=1`` or ``2`` the components of every sample come first: shape
+With ``derivatives=1`` or ``2`` (1D to 3D) the components of every sample come first: shape
 ``(components,) + shape`` (``(components, N)`` for points), each component a contiguous volume,
 in the order of :meth:`Noise.components` (docs/fields.md).
 """
@@ -33,11 +32,11 @@ from .engine.program import NoiseProgram
 from . import remap as remapping
 from .reference import component_names
 from .regions import Region
-from .tables import Tables
+from .tables import Tables, noise_tables
 from .tiling import broken_octaves, tile_period
 from .variants import Variant
 
-FRACTALS = ("fbm", "turbulence")
+FRACTALS = ("fbm", "turbulence", "ridged")
 IMPLS = ("auto",) + GRID_IMPLS
 _REQUIRED_PARAMETERS = ("fade", "gradients_set", "octaves", "lacunarity", "gain", "fractal", "dtype")
 DEFAULT_TILE_BYTES = 256 * 2**20
@@ -74,8 +73,13 @@ class Noise:
     variant : ``"improved"`` (default), ``"original"``, ``"fade+gradients"`` or a :class:`Variant`.
     seed : draw the tables from this seed (:meth:`Tables.from_seed`); default: Perlin's tables.
     perm, gradients : user tables, a permutation of 0..255 and ``{dim: table}`` for ``random``.
-    octaves, lacunarity, gain, fractal : the fractal sum (``"fbm"`` or ``"turbulence"``).
-    period : cells per axis after which the noise repeats exactly (int or per axis, x y z).
+    octaves, lacunarity, gain, fractal : the fractal sum: ``"fbm"`` (default), ``"turbulence"`` or
+        ``"ridged"`` (Musgrave's ridged multifractal, :func:`pyperlin_cl.reference.ridged_signal`).
+    offset, ridge_gain : the ridged sum's constants, default 1.0 and 2.0 (ridge_gain >= 0); given
+        with another ``fractal``, a ValueError.
+    period : cells per axis after which the noise repeats exactly (int, or per axis in x y z w
+        order, None for an axis that does not repeat; :func:`pyperlin_cl.loop_period` gives the
+        time axis's period of a seamless loop).
     dtype : ``"float32"`` (default) or ``"float64"`` (needs a device with fp64).
     device : None (default device, or ``PYOPENCL_CTX``), a string, or a pyopencl
         Device / Context / CommandQueue.
@@ -99,11 +103,12 @@ class Noise:
     def __init__(self, variant: "str | Variant" = "improved", *, seed: int | None = None,
                  perm: Sequence[int] | None = None, gradients: Mapping[int, object] | None = None,
                  octaves: int = 1, lacunarity: float = 2.0, gain: float = 0.5, fractal: str = "fbm",
+                 offset: float | None = None, ridge_gain: float | None = None,
                  period: "int | Sequence[int] | None" = None, dtype="float32",
                  device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto",
                  remap: "tuple[float, float] | None" = None) -> None:
         self.variant = Variant.parse(variant)
-        self.tables = self._make_tables(self.variant, seed, perm, gradients)
+        self.tables = noise_tables(self.variant, seed, perm, gradients)
         self.seed = None if seed is None else int(seed)
         self.octaves = checks.positive_int("octaves", octaves, checks.MAX_OCTAVES)
         self.lacunarity = checks.finite_real("lacunarity", lacunarity, positive=True)
@@ -111,6 +116,7 @@ class Noise:
         checks.octave_growth("lacunarity", self.lacunarity, self.octaves)
         checks.octave_growth("gain", self.gain, self.octaves)
         self.fractal = checks.choice("fractal", fractal, FRACTALS)
+        self.ridge = checks.ridge(self.fractal, offset, ridge_gain)
         self.period = checks.period(period)
         broken = broken_octaves(self.period, self.lacunarity, self.octaves)
         if broken:
@@ -134,33 +140,13 @@ class Noise:
         self.max_tile_bytes = min(max_tile_bytes or DEFAULT_TILE_BYTES, limit)
 
         spec = NoiseSpec(self.variant, self.tables, self.dtype, self.octaves, self.lacunarity, self.gain,
-                         self.fractal == "turbulence", self.period)
+                         self.fractal == "turbulence", self.period, self.ridge)
         #: The engine that runs the kernels of the implementation chosen (``engine.name``).
         self.engine: Engine = engine_for(self.impl_requested, self.device)(spec, self.queue, self.max_tile_bytes)
         self.impl = self.engine.name
         self._tilings: dict[tuple[int, ...], Noise] = {}
 
     # --- construction helpers -----------------------------------------------------------
-
-    @staticmethod
-    def _make_tables(variant: Variant, seed, perm, gradients) -> Tables:
-        if seed is not None and perm is not None:
-            raise ValueError("give either seed or perm, not both")
-        if gradients is not None:
-            if variant.gradients != "random":
-                raise ValueError("gradients tables are read only by the 'random' gradient set; "
-                                 f"variant {variant.name!r} uses the 16 edge gradients")
-            if not isinstance(gradients, Mapping):
-                raise TypeError("gradients must be a mapping {dim: table} with dim in 1, 2, 3")
-        if seed is not None:
-            tables = Tables.from_seed(seed)
-        elif variant.gradients == "random":
-            tables = Tables.noise_c()
-        else:
-            tables = Tables.improved()
-        if perm is not None or gradients is not None:
-            tables = Tables.from_arrays(tables.perm if perm is None else perm, gradients, fallback=tables)
-        return tables
 
     def parameters(self) -> dict:
         """Everything that determines the values (not the device): enough to rebuild this noise."""
@@ -170,12 +156,14 @@ class Noise:
             "fractal": self.fractal, "period": list(self.period) if self.period else None,
             "dtype": self.dtype.name, "tables": self.tables.source, "impl": self.impl_requested,
         }
+        if self.ridge is not None:
+            params["offset"], params["ridge_gain"] = self.ridge
         if self.remap is not None:
             params["remap"] = self.remap.as_list()
         if self.tables.source == "user":
             params["perm"] = list(self.tables.perm)
             params["gradient_tables"] = {1: list(self.tables.g1), 2: [list(g) for g in self.tables.g2],
-                                         3: [list(g) for g in self.tables.g3]}
+                                         3: [list(g) for g in self.tables.g3], 4: [list(g) for g in self.tables.g4]}
         return params
 
     @classmethod
@@ -190,7 +178,8 @@ class Noise:
             variant=Variant(params["fade"], params["gradients_set"]), seed=params.get("seed"),
             octaves=params["octaves"], lacunarity=params["lacunarity"], gain=params["gain"],
             fractal=params["fractal"], period=params.get("period"), dtype=params["dtype"], device=device,
-            impl=params.get("impl", "auto"), remap=params.get("remap"),
+            impl=params.get("impl", "auto"), remap=params.get("remap"), offset=params.get("offset"),
+            ridge_gain=params.get("ridge_gain"),
         )
         if "perm" in params:
             kwargs["perm"] = params["perm"]
@@ -206,6 +195,8 @@ class Noise:
     def __repr__(self) -> str:
         extra = "" if self.octaves == 1 else (f", octaves={self.octaves}, lacunarity={self.lacunarity}, "
                                               f"gain={self.gain}, fractal={self.fractal!r}")
+        if self.ridge is not None:
+            extra += (", fractal='ridged'" if self.octaves == 1 else "") + ", offset=%r, ridge_gain=%r" % self.ridge
         period = f", period={self.period}" if self.period else ""
         impl = "" if self.impl_requested == "auto" else f", impl={self.impl!r}"
         remap = "" if self.remap is None else f", remap=({self.remap.lo:g}, {self.remap.hi:g})"
@@ -260,10 +251,18 @@ class Noise:
         (2D: value, dx, dy, dxx, dyy, dxy; 1D: value, dx, dxx). Derivatives are per lattice unit."""
         return component_names(checks.dimension(dim), checks.derivatives(derivatives))
 
-    def _engine_for(self, derivatives) -> Engine:
-        """The engine computing ``derivatives`` (checked); NotImplementedError where this
-        implementation's kernels lack them."""
-        return self.engine.at_order(checks.derivatives(derivatives))
+    def _engine_for(self, derivatives, dim: int) -> Engine:
+        """The engine computing ``derivatives`` (checked) in ``dim`` dimensions; NotImplementedError
+        where the kernels lack them (4D derivatives, or an implementation without them)."""
+        derivatives = checks.derivatives(derivatives)
+        if derivatives and dim == 4:
+            raise NotImplementedError("derivatives=1 or 2 is available for 1D to 3D noise; 4D noise gives "
+                                      "values only (derivatives=0)")
+        if self.ridge is not None and (dim == 4 or derivatives):
+            raise NotImplementedError("fractal='ridged' is available for 1D to 3D noise (no 4D kernel has it yet)"
+                                      if dim == 4 else "derivatives of fractal='ridged' are not computed yet: pass "
+                                      "derivatives=0, or fractal='fbm' or 'turbulence'")
+        return self.engine.at_order(derivatives)
 
     def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP
                    ) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
@@ -277,8 +276,8 @@ class Noise:
 
     @_device_failures("computing noise at points")
     def at(self, points, *, out=None, derivatives: int = 0):
-        """Noise at an (N, d) array of points (columns x[, y[, z]], d in 1..3); returns shape (N,),
-        or ``(components, N)`` with ``derivatives=1`` (the gradient) or ``2`` (and the Hessian).
+        """Noise at an (N, d) array of points (columns x[, y[, z[, w]]], d in 1..4); returns shape (N,),
+        or ``(components, N)`` with ``derivatives=1`` (the gradient) or ``2`` (and the Hessian), d <= 3.
 
         ``points`` may be a numpy array (float32 and float64 are read as they are, in any strided
         layout; other real dtypes are converted) or a ``pyopencl.array.Array`` of float32 or
@@ -288,13 +287,13 @@ class Noise:
         dtype, layout or residence.
         """
         points = check_points(points)
-        engine = self._engine_for(derivatives)
+        engine = self._engine_for(derivatives, points.shape[1])
         return self._remapped(engine.at(points, out), points.shape[1], derivatives)
 
     @_device_failures("computing the grid")
     def grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None, on_device: bool = False,
              tileable: bool = False, derivatives: int = 0):
-        """Noise over a grid of ``shape`` = ([nz,] [ny,] nx); see the module docstring for the layout.
+        """Noise over a grid of ``shape`` = ([[nw,] nz,] [ny,] nx); see the module docstring for the layout.
 
         ``derivatives=1`` adds the gradient, ``2`` also the Hessian, with respect to the
         coordinates in lattice units: the result then has shape ``(components,) + shape``
@@ -312,7 +311,7 @@ class Noise:
                                                  derivatives=derivatives)
         shape, origin, step = self._grid_arguments(shape, origin, step)
         on_device = checks.grid_output(out, on_device)
-        engine = self._engine_for(derivatives)
+        engine = self._engine_for(derivatives, len(shape))
         self._check_grid_range(shape, origin, step)
         if on_device or isinstance(out, cl_array.Array):
             return self._remapped(engine.grid_on_device(shape, origin, step, out), len(shape), derivatives)
@@ -336,7 +335,7 @@ class Noise:
         region = checks.region(region, shape)
         origin = checks.per_axis("origin", origin, dim)
         step = checks.per_axis("step", step, dim)
-        engine = self._engine_for(derivatives)
+        engine = self._engine_for(derivatives, dim)
         self._check_grid_range(shape, origin, step)
         return self._remapped(engine.grid_on_host(Region.from_slices(region), origin, step, out), dim, derivatives)
 

@@ -6,7 +6,8 @@ not to be fast: one scalar function per step of the published algorithms (Perlin
 
 Conventions shared with the kernels:
 
-* A point has 1, 2 or 3 coordinates ``(x[, y[, z]])`` in lattice units.
+* A point has 1 to 4 coordinates ``(x[, y[, z[, w]]])`` in lattice units; the 4D hash and
+  gradients are in :mod:`pyperlin_cl.reference_4d`.
 * The corner ``(X, Y, Z)`` of a cell is hashed through the permutation ``P`` with every index
   taken modulo 256 (the doubled tables of the originals do exactly this).
 * ``random`` gradients: 1D ``G1[P[X]]``, 2D ``G2[P[P[X]+Y]]``, 3D ``G3[P[P[X]+Y]+Z]`` (noise.c).
@@ -17,7 +18,8 @@ Conventions shared with the kernels:
   noise(p). Without a period, the noise repeats every 256 cells (the table size).
 * Fractal sums: octave o samples ``noise(lacunarity**o * p)`` with weight ``gain**o`` and period
   ``octave_period(period, lacunarity, o)``; ``fbm`` sums the values, ``turbulence`` their absolute
-  values, and both divide by the sum of the weights.
+  values, ``ridged`` Musgrave's ridged signals (:func:`ridged_signal`), and all three divide by the
+  sum of the weights.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from .tables import EDGE_GRADIENTS, TABLE_SIZE, Tables
+from .reference_4d import corner_value_4d
+from .tables import EDGE_GRADIENTS, EDGE_GRADIENTS_4D, TABLE_SIZE, Tables
 from .variants import Variant
 
 # --- step 1: the fade curves --------------------------------------------------------------
@@ -116,13 +119,14 @@ def _periods(period, dim: int) -> list[int | None]:
         return [None] * dim
     if isinstance(period, int):
         return [period] * dim
-    return list(period)[:dim]
+    return (list(period) + [None] * dim)[:dim]
 
 
 def noise(point: Sequence[float], variant: Variant, tables: Tables, period=None) -> float:
-    """Perlin noise at ``point`` (1 to 3 coordinates): gradients at the cell corners, blended.
+    """Perlin noise at ``point`` (1 to 4 coordinates): gradients at the cell corners, blended.
 
-    The blend interpolates along x first, then y, then z, as noise.c and ImprovedNoise.java do.
+    The blend interpolates along x first, then y, then z (then w), as noise.c,
+    ImprovedNoise.java and ImprovedNoise4D do.
     """
     dim = len(point)
     periods = _periods(period, dim)
@@ -134,8 +138,11 @@ def noise(point: Sequence[float], variant: Variant, tables: Tables, period=None)
     for bits in range(1 << dim):
         offsets = [(bits >> a) & 1 for a in range(dim)]
         corner = [wrap(cells[a] + offsets[a], periods[a]) for a in range(dim)]
-        gradient = corner_gradient(variant, tables, corner)
-        values.append(dot(gradient, [fractions[a] - offsets[a] for a in range(dim)]))
+        offset = [fractions[a] - offsets[a] for a in range(dim)]
+        if dim == 4:
+            values.append(corner_value_4d(variant.gradients, tables, corner, offset))
+        else:
+            values.append(dot(corner_gradient(variant, tables, corner), offset))
 
     # Collapse one axis at a time: x pairs first, then y, then z.
     for axis in range(dim):
@@ -152,14 +159,37 @@ def octave_period(period, lacunarity: float, octave: int):
         return None
     if isinstance(period, int):
         return max(1, round(period * lacunarity**octave))
-    return tuple(max(1, round(p * lacunarity**octave)) for p in period)
+    return tuple(None if p is None else max(1, round(p * lacunarity**octave)) for p in period)
+
+
+def ridged_signal(value: float, previous: float | None, offset: float, ridge_gain: float) -> float:
+    """One octave's term of Musgrave's RidgedMultifractal (Ebert et al., *Texturing & Modeling*, 3rd ed., 2003).
+
+    The ridge is ``(offset - |value|)**2``: largest where the noise crosses zero. From the second
+    octave on (``previous`` is the signal of the octave before, None for the first) it is weighted
+    by ``clamp(previous * ridge_gain, 0, 1)``, so fine detail grows only on the ridges of the
+    coarser octaves.
+    """
+    ridge = offset - abs(value)
+    signal = ridge * ridge
+    if previous is None:
+        return signal
+    return signal * min(max(previous * ridge_gain, 0.0), 1.0)
 
 
 def fractal(point: Sequence[float], variant: Variant, tables: Tables, octaves: int = 1,
-            lacunarity: float = 2.0, gain: float = 0.5, mode: str = "fbm", period=None) -> float:
-    """fBm (sum of gain**o * noise) or turbulence (sum of gain**o * |noise|), normalised by the weights."""
+            lacunarity: float = 2.0, gain: float = 0.5, mode: str = "fbm", period=None,
+            offset: float = 1.0, ridge_gain: float = 2.0) -> float:
+    """The fractal sum of ``mode``, normalised by the weights gain**o:
+
+    * ``fbm``: sum of gain**o * noise;
+    * ``turbulence``: sum of gain**o * |noise|;
+    * ``ridged``: sum of gain**o * s_o, with s_o the ridged signal of octave o
+      (:func:`ridged_signal`, reading ``offset`` and ``ridge_gain``; the other modes ignore them).
+    """
     total = 0.0
     weight_sum = 0.0
+    previous = None
     for octave in range(octaves):
         frequency = lacunarity**octave
         weight = gain**octave
@@ -167,9 +197,26 @@ def fractal(point: Sequence[float], variant: Variant, tables: Tables, octaves: i
                       octave_period(period, lacunarity, octave))
         if mode == "turbulence":
             value = abs(value)
+        elif mode == "ridged":
+            value = previous = ridged_signal(value, previous, offset, ridge_gain)
         total += weight * value
         weight_sum += weight
     return total / weight_sum
+
+
+def ridged_bounds(noise_bound: float, offset: float, octaves: int, gain: float) -> tuple[float, float]:
+    """The interval holding the ridged sum when every octave's |noise| is at most ``noise_bound`` (B).
+
+    ``offset - |n|`` lies in [offset - B, offset], so the first signal s_0 = (offset - |n|)**2 lies in
+    [low, high] with high = max(offset**2, (offset - B)**2) and low = 0 where the interval holds 0
+    (0 <= offset <= B), else min(offset**2, (offset - B)**2). The weights clamp(., 0, 1) put every
+    later signal in [0, high]. The normalised sum therefore lies in [low / sum(gain**o), high]
+    (only s_0 is sure to reach its lower end).
+    """
+    ends = (offset * offset, (offset - noise_bound) ** 2)
+    low = 0.0 if 0.0 <= offset <= noise_bound else min(ends)
+    weight_sum = sum(gain**o for o in range(octaves))
+    return low / weight_sum, max(ends)
 
 
 # --- grids and bounds -------------------------------------------------------------------
@@ -218,7 +265,8 @@ def bound(variant: Variant, tables: Tables, dim: int) -> float:
     (see :func:`fade_blend_peak`). Fractal sums are normalised, so the bound holds for them too.
     """
     if variant.gradients == "edges":
-        longest = max(math.sqrt(sum(c * c for c in g[:dim])) for g in EDGE_GRADIENTS)
+        edges = EDGE_GRADIENTS_4D if dim == 4 else EDGE_GRADIENTS
+        longest = max(math.sqrt(sum(c * c for c in g[:dim])) for g in edges)
     else:
         table = tables.gradient_table(dim)
         longest = max(abs(g) if dim == 1 else math.sqrt(sum(c * c for c in g)) for g in table)
@@ -242,7 +290,10 @@ HESSIAN_PAIRS = {1: ((0, 0),), 2: ((0, 0), (1, 1), (0, 1)), 3: ((0, 0), (1, 1), 
 
 
 def component_names(dim: int, order: int) -> tuple[str, ...]:
-    """``("value", "dx", ...)``: the components of derivative ``order`` (0, 1, 2) in ``dim`` dimensions."""
+    """``("value", "dx", ...)``: the components of derivative ``order`` (0, 1, 2) in ``dim`` dimensions
+    (derivatives in 1 to 3; order 0, the value alone, in 4D too)."""
+    if order == 0:
+        return ("value",)
     axes = "xyz"[:dim]
     names = ("value",) + tuple(f"d{a}" for a in axes) * (order >= 1)
     return names + tuple(f"d{axes[i]}{axes[j]}" for i, j in HESSIAN_PAIRS[dim]) * (order >= 2)

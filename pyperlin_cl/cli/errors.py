@@ -32,13 +32,15 @@ class UsageError(Exception):
 PARAMETER_OPTIONS = {
     "variant": "--variant", "seed": "--seed", "octaves": "--octaves", "lacunarity": "--lacunarity",
     "gain": "--gain", "fractal": "--fractal", "period": "--period", "dtype": "--dtype", "device": "--device",
-    "remap": "--remap", "tileable": "--tileable",
-    "shape": "--shape", "origin": "--origin", "step": "--step",
+    "offset": "--offset", "ridge_gain": "--ridge-gain", "remap": "--remap", "tileable": "--tileable",
+    "loop": "--loop", "shape": "--shape", "origin": "--origin", "step": "--step",
     "path": "--output", "pattern": "--output", "store": "--output",
     "overwrite": "--force", "force": "--force", "resume": "--resume",
     "axis": "--axis", "first_frame": "--first-frame", "multipart": "--multipart", "half": "--half",
     "compression": "--compression", "channel": "--channel",
     "chunks": "--chunks", "compressor": "--compressor", "scheduler": "--scheduler",
+    "derivatives": "--derivatives", "vector_channels": "--vector-channels",
+    "component": "--component",
 }
 
 _NAMES = "|".join(sorted(PARAMETER_OPTIONS, key=len, reverse=True))

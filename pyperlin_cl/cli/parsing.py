@@ -14,6 +14,7 @@ from typing import Callable
 from .. import checks
 from ..version import __version__
 from ..bench import add_parser as add_bench_parser
+from ..io.fields import VECTOR_CHANNELS
 from ..io.exr_files import CHANNEL_PRESETS, COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
 from ..io.slices import AXES
 from ..noise import FRACTALS
@@ -53,9 +54,16 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--lacunarity", type=float, default=2.0, help="frequency ratio between octaves (default: 2)")
     group.add_argument("--gain", type=float, default=0.5, help="amplitude ratio between octaves (default: 0.5)")
     group.add_argument("--fractal", choices=FRACTALS, default="fbm",
-                       help="sum of values (fbm, default) or of absolute values")
+                       help="sum of values (fbm, default), of absolute values (turbulence), or Musgrave's "
+                       "ridged multifractal (ridged)")
+    group.add_argument("--offset", type=float,
+                       help="ridged only: the ridge height, each octave's signal being (offset - |noise|)^2 "
+                       "(default: 1)")
+    group.add_argument("--ridge-gain", type=float,
+                       help="ridged only: the weight of octave o+1 is clamp(signal_o * ridge_gain, 0, 1) "
+                       "(default: 2)")
     group.add_argument("--period", type=int, nargs="+", metavar="P",
-                       help="repeat every P cells: one value for all axes, or x y [z]; a warning says where the "
+                       help="repeat every P cells: one value for all axes, or x y [z [w]]; a warning says where the "
                        "grid's extent is not a whole number of periods (use --tileable for a grid that tiles)")
     group.add_argument("--dtype", choices=tuple(checks.DTYPES), default="float32",
                        help="sample type (default: float32)")
@@ -70,17 +78,37 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
 def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
     group = parser.add_argument_group("grid")
     group.add_argument("--shape", type=int, nargs="+", required=required, metavar="N",
-                       help="samples per axis, slowest first: NZ NY NX, NY NX or NX")
+                       help="samples per axis, slowest first: NW NZ NY NX (4D: w is time), NZ NY NX, NY NX or NX")
     group.add_argument("--origin", type=fraction, nargs="+", default=[0.0], metavar="X",
-                       help="coordinate of sample 0 in lattice cells: one value, or x y [z] (default: 0)")
+                       help="coordinate of sample 0 in lattice cells: one value, or x y [z [w]] (default: 0)")
     group.add_argument("--step", type=fraction, nargs="+", default=[checks.DEFAULT_STEP], metavar="D",
-                       help="spacing of samples in cells: one value, or x y [z] (default: "
+                       help="spacing of samples in cells: one value, or x y [z [w]] (default: "
                        f"1/{round(1 / checks.DEFAULT_STEP)}, {round(1 / checks.DEFAULT_STEP)} samples a cell, "
                        "as in the Python API)")
     group.add_argument("--tileable", action="store_true",
                        help="make the grid tile seamlessly: the period of each axis is the grid's extent, NX × "
                        "step cells (which must be whole), instead of --period; refused where --lacunarity makes an "
                        "octave's period a fraction of a cell (an integer lacunarity never does)")
+
+
+# --- fields: derivatives and curl noise ------------------------------------------------------------
+
+
+def _add_field_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group(
+        "fields (every component written, per lattice unit; docs/fields.md)",
+        "Components need derivative kernels: where the device's default implementation lacks\n"
+        "the order, impl=direct computes them (the headers and records say which).")
+    group.add_argument("--derivatives", type=int, metavar="K",
+                       help="1: the value and its gradient (value, dx, dy, dz); 2: and the Hessian (dxx, dyy, dzz, "
+                       "dxy, dxz, dyz); .npy and Zarr get a leading component axis, EXR a channel per component "
+                       "(value, gradient.X/Y/Z, hessian.XX/...), .vti named arrays (the gradient as a vector)")
+    group.add_argument("--curl", action="store_true",
+                       help="write curl noise instead: the divergence-free velocity (vx, vy[, vz]) of --seed's "
+                       "potentials, 2D or 3D (EXR channels velocity.X/Y/Z)")
+    group.add_argument("--vector-channels", choices=VECTOR_CHANNELS,
+                       help="EXR channels of the gradient or velocity: layers (gradient.X, velocity.X, ...; "
+                       "default) or rgb (R, G, B, for tools that read colour only)")
 
 
 # --- generate ----------------------------------------------------------------------------------
@@ -94,16 +122,22 @@ examples:
   pyperlin-cl generate --shape 32 256 256 --multipart --output vol.exr
   pyperlin-cl generate --shape 512 512 --tileable --output tile.exr        # one 2D image that tiles
   pyperlin-cl generate --shape 512 512 --period 4 --output rep.exr         # repeats every 4 cells: 4x4 in it
+  pyperlin-cl generate --shape 256 256 --fractal ridged --octaves 6 --output ridges.npy
   pyperlin-cl generate ... --output slices/noise.####.exr --resume         # finish an interrupted export
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
   pyperlin-cl generate --shape 64 128 128 --atlas 8x8 --channel R --output atlas.exr  # game engines
   pyperlin-cl generate --shape 128 128 128 --output vol.vti                # ParaView (pip install 'pyperlin-cl[vtk]')
+  pyperlin-cl generate --shape 24 64 128 128 --step 1/16 --output anim.####.exr   # 4D: a file per time step
+  pyperlin-cl generate --shape 64 64 64 --derivatives 1 --output grad.npy  # (4, 64, 64, 64): value, dx, dy, dz
+  pyperlin-cl generate --shape 64 128 128 --curl --seed 3 --output v.####.exr   # velocity.X/Y/Z channels
 
 --output picks the format: .npy (written slab by slab, any size), an .exr name with #### or %04d
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart
 (one part per slice), or .zarr (a chunked Zarr v3 store written through Dask, resumable;
-needs pip install 'pyperlin-cl[scale]'; a group with x, y, z coordinates and OME-NGFF metadata that
+needs pip install 'pyperlin-cl[scale]'; a group with x, y, z (and w) coordinates and OME-NGFF metadata that
 xarray and napari open), or .vti (VTK image data for ParaView; spacing = --step, origin = --origin).
+A 4D --shape NW NZ NY NX (w: time) goes to .npy, .zarr (dimensions w, z, y, x) or an .exr
+pattern: one multi-part file of z slices per time step, the frame number counting time steps.
 --atlas tiles the z slices row-major in one .exr image. EXR headers, Zarr attributes and VTK field
 data record every parameter needed to regenerate the data. docs/tools.md: opening them in Nuke,
 Houdini, Blender, Unreal, Unity, ParaView, napari and xarray.
@@ -117,6 +151,10 @@ def add_generate_parser(commands) -> None:
                                  epilog=GENERATE_EXAMPLES, formatter_class=_Formatter)
     _add_noise_options(parser)
     _add_grid_options(parser, required=True)
+    parser.add_argument("--loop", type=int, metavar="N",
+                        help="seamless loop: the slowest axis (w of a 4D grid, z of a 3D one: time) repeats every "
+                             "N frames, frame N equal to frame 0 bit for bit (N x step whole cells; integer "
+                             "lacunarity); --period then gives the other axes")
     group = parser.add_argument_group("output")
     group.add_argument("--output", required=True, metavar="PATH",
                        help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, vol.zarr, or vol.vti")
@@ -144,9 +182,11 @@ def add_generate_parser(commands) -> None:
                     help=f"EXR channel name (default: {DEFAULT_CHANNEL}) or .vti array name (default: noise); "
                     "presets: " +
                     "; ".join(f"{name}: {use}" for name, use in CHANNEL_PRESETS.items()) + "; or any other name")
+    _add_field_options(parser)
     chunked = parser.add_argument_group("Zarr (needs pip install 'pyperlin-cl[scale]')")
     chunked.add_argument("--chunks", type=int, nargs="+", metavar="N",
-                         help="chunk shape, NZ NY NX or one size for all axes (default: 128 per axis in 3D)")
+                         help="chunk shape, [NW] NZ NY NX or one size for all axes (default: 128 per axis in "
+                         "3D, 8 64 64 64 in 4D)")
     chunked.add_argument("--compressor", metavar="NAME",
                          help="chunk compressor: blosc (default, LZ4 with byte shuffle), zstd, gzip or none")
     chunked.add_argument("--scheduler", metavar="ADDRESS",
@@ -180,6 +220,9 @@ def add_preview_parser(commands) -> None:
     parser.add_argument("--index", type=int, help="slice to draw (default: the middle one)")
     parser.add_argument("--montage", type=int, metavar="N", help="draw N slices spread over the volume")
     parser.add_argument("--w", type=int, metavar="INDEX", help="w index of 4D data (default: the middle one)")
+    parser.add_argument("--component", metavar="NAME",
+                        help="of a file of several components (--derivatives, --curl): the one to draw, such as "
+                        "dx or vz (default: value, or the first)")
     parser.add_argument("--cmap", default="gray", help="matplotlib colour map (default: gray)")
     parser.add_argument("--force", action="store_true", help="overwrite an existing image")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import abc
 import contextlib
-import os
+import dataclasses
 import threading
 import weakref
 from dataclasses import dataclass
@@ -28,11 +28,11 @@ from ..reference import component_names, octave_period
 from ..regions import Region, block_shape
 from ..tables import TABLE_SIZE, Tables
 from ..variants import Variant
-from .device import POCL_PLATFORM, supports_fp64
+from .device import POCL_PLATFORM, host_memory_bytes, supports_fp64
 from .lattice import axis_tables
 from .orders import EventHooks, at_derivative_order, fractal_weights
-from .points import POINT_TABLES, POINTS, SPLIT_POINTS, PointSets
-from .program import BuildOptions, get_program
+from .points import POINT_TABLES, POINTS, POINTS4, SPLIT_POINTS, SPLIT_POINTS4, PointSets
+from .program import BuildOptions, NoiseProgram, get_program
 from .signature import KernelSignature, buffer, buffers, scalars
 
 #: Only in programs for devices with float64 (1D grids split into cells in the kernel).
@@ -41,7 +41,7 @@ GRID1_SPLIT = KernelSignature("grid1_split", (
     *buffers("frequency", "modulus"), *POINT_TABLES, buffer("weights")))
 
 #: Grid kernels' size arguments, x first.
-SIZE_NAMES = ("nx", "ny", "nz")
+SIZE_NAMES = ("nx", "ny", "nz", "nw")
 
 
 
@@ -57,20 +57,14 @@ class NoiseSpec:
     gain: float
     turbulence: bool
     period: tuple[int, ...] | None
+    #: the ridged multifractal's (offset, ridge_gain), or None for fBm and turbulence
+    ridge: tuple[float, float] | None = None
 
     def axis_periods(self, dim: int) -> list[int | None]:
         """The period of each of the first ``dim`` axes (x first; None: not periodic)."""
         if self.period is None:
             return [None] * dim
         return list(self.period[:dim]) + [None] * (dim - len(self.period))
-
-
-def host_memory_bytes() -> int | None:
-    """This machine's physical memory, or None where the system does not say."""
-    try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        return None
 
 
 class Engine(abc.ABC):
@@ -85,6 +79,8 @@ class Engine(abc.ABC):
     name: ClassVar[str]
     #: this engine's grid kernels (besides :data:`POINTS` and :data:`GRID1_SPLIT`)
     GRID_KERNELS: ClassVar[tuple[KernelSignature, ...]] = ()
+    #: its 4D grid kernel, in the 4D program (``-D WITH_4D=1``, built on first 4D use)
+    GRID4_KERNELS: ClassVar[tuple[KernelSignature, ...]] = ()
     #: the grid kernels read their output back (they accumulate octaves in it)
     READS_OUTPUT: ClassVar[bool] = False
     #: the derivative orders this engine's kernels compute (``-D DERIVATIVES``; 0: the value)
@@ -100,8 +96,11 @@ class Engine(abc.ABC):
         self.max_tile_bytes = max_tile_bytes
         fp64 = supports_fp64(self.device)
         self.options = BuildOptions(spec.variant, spec.dtype == np.float64, spec.octaves, spec.turbulence,
-                                    fp64=fp64, macros=self.macros())
+                                    fp64=fp64, macros=self.macros() + (("WITH_4D", 0),),
+                                    ridged=spec.ridge is not None)
         self.program = get_program(self.context, self.options, self.kernels(fp64))
+        self._fp64 = fp64
+        self._program4 = None
         # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
         self.writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
             POCL_PLATFORM in self.device.platform.name.lower()
@@ -181,9 +180,25 @@ class Engine(abc.ABC):
         split their points only on float64 devices)."""
         return (*cls.GRID_KERNELS, POINTS) + ((GRID1_SPLIT, *SPLIT_POINTS) if fp64 else ())
 
+    @classmethod
+    def kernels4(cls, fp64: bool) -> tuple[KernelSignature, ...]:
+        """The 4D kernels, which the 4D program has besides :meth:`kernels`."""
+        return (*cls.GRID4_KERNELS, POINTS4) + (SPLIT_POINTS4 if fp64 else ())
+
+    def program4(self) -> NoiseProgram:
+        """The program with the 4D kernels too (``-D WITH_4D=1``), built on first use: 1D-3D
+        programs do not pay for compiling them."""
+        if getattr(self, "derivatives", 0):
+            raise NotImplementedError("derivatives of 4D noise are not implemented: use derivatives=0 in 4D")
+        if self._program4 is None:
+            options = dataclasses.replace(self.options, macros=self.macros() + (("WITH_4D", 1),))
+            self._program4 = get_program(self.context, options, self.kernels(self._fp64) + self.kernels4(self._fp64))
+        return self._program4
+
     def launch(self, name: str, global_size, local_size=None, /, **args) -> cl.Event:
         """Enqueue kernel ``name`` with its arguments by name; open :meth:`record_events` blocks get the event."""
-        event = self.program.launch(self.queue, name, global_size, local_size, **args)
+        program = self.program if name in self.program.kernels else self.program4()
+        event = program.launch(self.queue, name, global_size, local_size, **args)
         for events in self._hooks.recorders:
             events.append(event)
         return event
@@ -224,7 +239,7 @@ class Engine(abc.ABC):
     def axis_buffers(self, tables: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, cl.Buffer]:
         """``cell_x``, ``frac_x``, ... uploaded (the grid kernels' axis arguments)."""
         args = {}
-        for axis, (cells, fractions) in zip("xyz", tables):
+        for axis, (cells, fractions) in zip("xyzw", tables):
             args[f"cell_{axis}"] = self.upload(cells)
             args[f"frac_{axis}"] = self.upload(fractions)
         return args

@@ -157,3 +157,11 @@ def resolve_queue(device: DeviceLike = None) -> cl.CommandQueue:
         return make_queue(cl.Context([chosen]), chosen)
     raise TypeError("device must be None, a string such as 'gpu', 'cpu' or 'pocl', or a pyopencl "
                     f"Device, Context or CommandQueue; got {type(device).__name__}")
+
+
+def host_memory_bytes() -> int | None:
+    """This machine's physical memory, or None where the system does not say."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return None

@@ -8,13 +8,10 @@ never leaves the device. They split each coordinate per octave with the host's o
 the values are bitwise those of the host split (:mod:`.lattice`, the ``points`` kernel) and of
 the grids.
 
-On CPU devices 2D and 3D points are split in two passes (the kernels' points_passes part): per chunk of
-at most ``PASS_TABLE_BYTES`` of cells and fractions, one launch per axis splits that axis of
-every point into device tables, then one launch evaluates the noise from them. The same
-operations give the same bits; on PoCL the passes vectorise across work-items where the
-one-pass kernels do not (docs/benchmarks.md, "Kernel design notes"). With derivatives the
-second pass stores every component where the one-pass kernels do. Other devices, and 1D
-points, run the one-pass kernels, which keep no tables.
+On CPU devices 2D and 3D points are split in two passes (points_passes.cl): per chunk, one
+launch per axis into device tables of at most ``PASS_TABLE_BYTES``, then one for the noise
+(derivatives stored as in one pass): the same bits, vectorised by PoCL where one pass is not
+(docs/benchmarks.md, "Kernel design notes"). Other devices, and 1D points, take one pass.
 
 The host split stays as the fallback: on devices without float64, and for any chunk the kernel
 flags (a non-finite coordinate, or a scaled one beyond 2**51, where the kernel's split would no
@@ -44,6 +41,10 @@ POINT_TABLES = buffers("perm", "grad", "cube")
 POINTS = KernelSignature("points", (
     buffer("out"), scalar("n", np.int64), scalar("dim", np.int32), *buffers("cells", "fracs"),
     *POINT_TABLES, buffer("weights")))
+
+#: 4D point sets split on the host (the dimension is the kernel's own).
+POINTS4 = KernelSignature("points4", (
+    buffer("out"), scalar("n", np.int64), *buffers("cells", "fracs"), *POINT_TABLES, buffer("weights")))
 
 #: The input dtypes the split kernels read, by kernel suffix.
 SPLIT_INPUTS = {np.dtype(np.float32): "f32", np.dtype(np.float64): "f64"}
@@ -76,8 +77,7 @@ def tables_signature(dim: int) -> KernelSignature:
         *POINT_TABLES, buffer("weights")))
 
 
-#: The dimensions split in two passes on CPUs; in 1D the one-pass kernel has a single axis and
-#: vectorises as it is (in two passes, 1D float64 points measured slower: 72 against 103 Ms/s).
+#: Split in two passes on CPUs; 1D takes one (it vectorises; two passes measured slower there).
 TWO_PASS_DIMS = (2, 3)
 
 #: Only in programs for devices with float64: the one-pass kernels first, then the two passes'.
@@ -86,16 +86,16 @@ SPLIT_POINTS = (tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.va
                         for rows in (False, True))
                 + tuple(tables_signature(dim) for dim in TWO_PASS_DIMS))
 
-#: Device bytes of the cells and fractions of one chunk of the two-pass split.
-PASS_TABLE_BYTES = 1 << 20
-#: Work-items per group of the two-pass kernels (launches rounded up to whole groups).
-PASS_GROUP = 1024
+#: Device bytes of the tables of one chunk, and work-items per group, of the two-pass split.
+PASS_TABLE_BYTES, PASS_GROUP = 1 << 20, 1024
 
 
 def two_pass_device(device: cl.Device) -> bool:
     """Whether points are split in two passes on ``device``: on CPUs, where the passes vectorise
     and their tables stay in cache; elsewhere one pass, with no tables."""
     return bool(device.type & cl.device_type.CPU)
+#: The one-pass split for 4D (in 4D programs only).
+SPLIT_POINTS4 = tuple(split_signature(4, suffix) for suffix in SPLIT_INPUTS.values())
 
 
 def check_points(points):
@@ -114,9 +114,9 @@ def check_points(points):
             raise TypeError(f"points must hold real numbers, got dtype {array.dtype}")
         if array.dtype not in SPLIT_INPUTS:
             array = array.astype(np.float64)
-    if array.ndim != 2 or not 1 <= array.shape[1] <= 3:
-        raise ValueError(f"points must have shape (N, d) with d in 1..3 (one row per point, "
-                         f"columns x[, y[, z]]), got shape {array.shape}")
+    if array.ndim != 2 or not 1 <= array.shape[1] <= 4:
+        raise ValueError(f"points must have shape (N, d) with d in 1..4 (one row per point, "
+                         f"columns x[, y[, z[, w]]]), got shape {array.shape}")
     return array
 
 
@@ -143,7 +143,6 @@ class PointSets:
         self.in_kernel = SPLIT_POINTS[0].name in engine.program.kernels
         #: whether the kernel split runs in two passes (:func:`two_pass_device`; 2D and 3D) or in one
         self.two_pass = two_pass_device(engine.queue.device)
-        #: work-items per group of the two-pass launches
         self.pass_group = min(PASS_GROUP, int(engine.queue.device.max_work_group_size))
         #: the two-pass tables (cells, fractions), kept for the next call; the lock gives them to
         #: one call at a time, from its first launch to its flag read (which waits for the kernels)
@@ -332,8 +331,7 @@ class PointSets:
                           n=count, cells=cells, fracs=fracs, perm=perm, grad=grad, cube=cube, weights=engine.weights)
 
     def pass_tables(self, entries: int) -> tuple[cl.Buffer, cl.Buffer]:
-        """Device tables of at least ``entries`` cells and fractions, reused from call to call
-        (at most ``PASS_TABLE_BYTES``, or one group of points, in size)."""
+        """Device tables of at least ``entries`` cells and fractions, kept for later calls."""
         if self._pass_tables is None or self._pass_tables[0].size < entries * 4:
             context = self.engine.context
             self._pass_tables = (cl.Buffer(context, cl.mem_flags.READ_WRITE, entries * 4),
@@ -351,8 +349,10 @@ class PointSets:
         result = target if out_first == 0 else cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, size)
         cells, fractions = point_tables(points, engine.octaves, engine.spec.lacunarity, engine.spec.axis_periods(dim),
                                         self.dtype)
-        engine.launch("points", (n,), out=result, n=n, dim=dim, cells=engine.upload(engine.point_cells(cells, dim)),
-                      fracs=engine.upload(fractions), perm=perm, grad=grad, cube=cube, weights=engine.weights)
+        kernel = {"name": "points4"} if dim == 4 else {"name": "points", "dim": dim}
+        engine.launch(kernel.pop("name"), (n,), out=result, n=n, **kernel,
+                      cells=engine.upload(engine.point_cells(cells, dim)), fracs=engine.upload(fractions),
+                      perm=perm, grad=grad, cube=cube, weights=engine.weights)
         if out_first:
             cl.enqueue_copy(engine.queue, target, result, dst_offset=out_first * self.dtype.itemsize,
                             byte_count=size)
