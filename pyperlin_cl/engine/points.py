@@ -8,13 +8,10 @@ never leaves the device. They split each coordinate per octave with the host's o
 the values are bitwise those of the host split (:mod:`.lattice`, the ``points`` kernel) and of
 the grids.
 
-On CPU devices 2D and 3D points are split in two passes (the kernels' points_passes part): per chunk of
-at most ``PASS_TABLE_BYTES`` of cells and fractions, one launch per axis splits that axis of
-every point into device tables, then one launch evaluates the noise from them. The same
-operations give the same bits; on PoCL the passes vectorise across work-items where the
-one-pass kernels do not (docs/benchmarks.md, "Kernel design notes"). With derivatives the
-second pass stores every component where the one-pass kernels do. Other devices, and 1D
-points, run the one-pass kernels, which keep no tables.
+On CPU devices 2D and 3D points are split in two passes (points_passes.cl): per chunk, one
+launch per axis into device tables of at most ``PASS_TABLE_BYTES``, then one for the noise
+(derivatives stored as in one pass): the same bits, vectorised by PoCL where one pass is not
+(docs/benchmarks.md, "Kernel design notes"). Other devices, and 1D points, take one pass.
 
 The host split stays as the fallback: on devices without float64, and for any chunk the kernel
 flags (a non-finite coordinate, or a scaled one beyond 2**51, where the kernel's split would no
@@ -80,8 +77,7 @@ def tables_signature(dim: int) -> KernelSignature:
         *POINT_TABLES, buffer("weights")))
 
 
-#: The dimensions split in two passes on CPUs; in 1D the one-pass kernel has a single axis and
-#: vectorises as it is (in two passes, 1D float64 points measured slower: 72 against 103 Ms/s).
+#: Split in two passes on CPUs; 1D takes one (it vectorises; two passes measured slower there).
 TWO_PASS_DIMS = (2, 3)
 
 #: Only in programs for devices with float64: the one-pass kernels first, then the two passes'.
@@ -90,17 +86,17 @@ SPLIT_POINTS = (tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.va
                         for rows in (False, True))
                 + tuple(tables_signature(dim) for dim in TWO_PASS_DIMS))
 
-#: Device bytes of the cells and fractions of one chunk of the two-pass split.
-PASS_TABLE_BYTES = 1 << 20
-#: Work-items per group of the two-pass kernels (launches rounded up to whole groups).
-PASS_GROUP = 1024
+#: Device bytes of the tables of one chunk, and work-items per group, of the two-pass split.
+PASS_TABLE_BYTES, PASS_GROUP = 1 << 20, 1024
 
 
 def two_pass_device(device: cl.Device) -> bool:
     """Whether points are split in two passes on ``device``: on CPUs, where the passes vectorise
     and their tables stay in cache; elsewhere one pass, with no tables."""
     return bool(device.type & cl.device_type.CPU)
-#: The 4D one-pass split kernels (in 4D programs only; 4D points split in one pass everywhere).
+
+
+#: The one-pass split for 4D (in 4D programs only).
 SPLIT_POINTS4 = tuple(split_signature(4, suffix) for suffix in SPLIT_INPUTS.values())
 
 
@@ -149,7 +145,6 @@ class PointSets:
         self.in_kernel = SPLIT_POINTS[0].name in engine.program.kernels
         #: whether the kernel split runs in two passes (:func:`two_pass_device`; 2D and 3D) or in one
         self.two_pass = two_pass_device(engine.queue.device)
-        #: work-items per group of the two-pass launches
         self.pass_group = min(PASS_GROUP, int(engine.queue.device.max_work_group_size))
         #: the two-pass tables (cells, fractions), kept for the next call; the lock gives them to
         #: one call at a time, from its first launch to its flag read (which waits for the kernels)
@@ -338,8 +333,7 @@ class PointSets:
                           n=count, cells=cells, fracs=fracs, perm=perm, grad=grad, cube=cube, weights=engine.weights)
 
     def pass_tables(self, entries: int) -> tuple[cl.Buffer, cl.Buffer]:
-        """Device tables of at least ``entries`` cells and fractions, reused from call to call
-        (at most ``PASS_TABLE_BYTES``, or one group of points, in size)."""
+        """Device tables of at least ``entries`` cells and fractions, kept for later calls."""
         if self._pass_tables is None or self._pass_tables[0].size < entries * 4:
             context = self.engine.context
             self._pass_tables = (cl.Buffer(context, cl.mem_flags.READ_WRITE, entries * 4),
