@@ -28,6 +28,7 @@ import math
 from typing import Sequence
 
 from .reference_4d import corner_value_4d
+from .reference_ridged import ridged_bounds, ridged_signal
 from .tables import EDGE_GRADIENTS, EDGE_GRADIENTS_4D, TABLE_SIZE, Tables
 from .variants import Variant
 
@@ -162,21 +163,6 @@ def octave_period(period, lacunarity: float, octave: int):
     return tuple(None if p is None else max(1, round(p * lacunarity**octave)) for p in period)
 
 
-def ridged_signal(value: float, previous: float | None, offset: float, ridge_gain: float) -> float:
-    """One octave's term of Musgrave's RidgedMultifractal (Ebert et al., *Texturing & Modeling*, 3rd ed., 2003).
-
-    The ridge is ``(offset - |value|)**2``: largest where the noise crosses zero. From the second
-    octave on (``previous`` is the signal of the octave before, None for the first) it is weighted
-    by ``clamp(previous * ridge_gain, 0, 1)``, so fine detail grows only on the ridges of the
-    coarser octaves.
-    """
-    ridge = offset - abs(value)
-    signal = ridge * ridge
-    if previous is None:
-        return signal
-    return signal * min(max(previous * ridge_gain, 0.0), 1.0)
-
-
 def fractal(point: Sequence[float], variant: Variant, tables: Tables, octaves: int = 1,
             lacunarity: float = 2.0, gain: float = 0.5, mode: str = "fbm", period=None,
             offset: float = 1.0, ridge_gain: float = 2.0) -> float:
@@ -202,21 +188,6 @@ def fractal(point: Sequence[float], variant: Variant, tables: Tables, octaves: i
         total += weight * value
         weight_sum += weight
     return total / weight_sum
-
-
-def ridged_bounds(noise_bound: float, offset: float, octaves: int, gain: float) -> tuple[float, float]:
-    """The interval holding the ridged sum when every octave's |noise| is at most ``noise_bound`` (B).
-
-    ``offset - |n|`` lies in [offset - B, offset], so the first signal s_0 = (offset - |n|)**2 lies in
-    [low, high] with high = max(offset**2, (offset - B)**2) and low = 0 where the interval holds 0
-    (0 <= offset <= B), else min(offset**2, (offset - B)**2). The weights clamp(., 0, 1) put every
-    later signal in [0, high]. The normalised sum therefore lies in [low / sum(gain**o), high]
-    (only s_0 is sure to reach its lower end).
-    """
-    ends = (offset * offset, (offset - noise_bound) ** 2)
-    low = 0.0 if 0.0 <= offset <= noise_bound else min(ends)
-    weight_sum = sum(gain**o for o in range(octaves))
-    return low / weight_sum, max(ends)
 
 
 # --- grids and bounds -------------------------------------------------------------------

@@ -4,19 +4,18 @@ On devices with float64 the ``points{d}_split_{f32,f64}`` kernels (the kernels' 
 part) read the caller's float32 or float64 points through element strides, so a numpy array of
 any strided layout goes to the device without a host copy where the layout allows (on PoCL's
 CPU device, a ``USE_HOST_PTR`` buffer over the caller's memory) and a ``pyopencl.array.Array``
-never leaves the device. They split each coordinate per octave with the host's operations, so
-the values are bitwise those of the host split (:mod:`.lattice`, the ``points`` kernel) and of
-the grids.
+never leaves the device. They split each coordinate per octave with the host's operations: the
+values are bitwise those of the host split (:mod:`.lattice`, the ``points`` kernel), and the grids'.
 
 On CPU devices 2D and 3D points are split in two passes (points_passes.cl): per chunk, one
 launch per axis into device tables of at most ``PASS_TABLE_BYTES``, then one for the noise
 (derivatives stored as in one pass): the same bits, vectorised by PoCL where one pass is not
-(docs/benchmarks.md, "Kernel design notes"). Other devices, and 1D points, take one pass.
+(docs/benchmarks.md, "Kernel design notes"). Other devices, and 1D and 4D points, take one pass.
 
 The host split stays as the fallback: on devices without float64, and for any chunk the kernel
 flags (a non-finite coordinate, or a scaled one beyond 2**51, where the kernel's split would no
-longer be exact). Host point sets are evaluated in chunks of at most ``max_tile_bytes`` of
-device memory; a chunk's values do not depend on the chunk size.
+longer be exact). Host point sets go in chunks of at most ``max_tile_bytes`` of device memory;
+a chunk's values do not depend on the chunk size.
 """
 
 from __future__ import annotations

@@ -36,7 +36,7 @@ def test_generate_4d_npy_equals_grid(tmp_path, dtype):
 def test_generate_4d_zarr_has_w_z_y_x(tmp_path):
     zarr = pytest.importorskip("zarr")
     run("generate", *ARGS, "--chunks", "2", "1", "3", "4", "--output", tmp_path / "vol.zarr")
-    array = zarr.open_array(tmp_path / "vol.zarr", mode="r")
+    array = zarr.open_group(tmp_path / "vol.zarr", mode="r")["noise"]
     assert array.metadata.dimension_names == ("w", "z", "y", "x")
     assert np.array_equal(array[...], _expected())
 
