@@ -11,12 +11,19 @@
  * A row unpaired in some octave (a period's wrap rows) walks its own octave loop, in which
  * every plane comes from plane lookups that need no pairing; the other rows' loop stays free
  * of its lookups. Both loops give the same values (the same expressions).
+ *
+ * Built with -D DERIVATIVES=1|2, the kernels of the same names in runs_derivatives.cl also
+ * write the derivatives.
  */
 
 #ifndef PYPERLIN_RUNS_CL
 #define PYPERLIN_RUNS_CL
 
 #include "runs_rows.cl"
+
+#if DERIVATIVES
+#include "runs_derivatives.cl"
+#else
 
 __kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks,
                          const ulong coherent, const ulong long_runs,
@@ -154,5 +161,7 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
         }
     }
 }
+
+#endif /* DERIVATIVES */
 
 #endif /* PYPERLIN_RUNS_CL */

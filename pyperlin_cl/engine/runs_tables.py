@@ -30,9 +30,13 @@ RUN_CHUNK = 256
 RUN_GROUP = 64
 
 
-def chunk_arrays(gradients: str) -> int:
+def chunk_arrays(gradients: str, derivatives: int = 0) -> int:
     """Chunk arrays per work-item of the runs kernels: four, and two more for the random
-    gradient set's 3D row tables (as the kernels declare them: kernels/runs.cl)."""
+    gradient set's 3D row tables (as the kernels declare them: kernels/runs.cl); with
+    derivatives, two per field of the 3D kernel (slopes and offsets of its plane table:
+    kernels/runs_derivatives.cl), fields value, y, z and for the Hessian yy, zz, yz."""
+    if derivatives:
+        return 2 * (3 if derivatives == 1 else 6)
     return 4 if gradients == "edges" else 6
 
 

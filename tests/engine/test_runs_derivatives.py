@@ -1,0 +1,380 @@
+"""The runs engine's derivative kernels (``-D DERIVATIVES=1|2``): grids and point sets.
+
+How to launch them (until ``Noise.grid(..., derivatives=)`` drives them):
+
+* grids: ``engine.launch_grid(buffer, region, origin, step, derivatives=d)`` on a
+  :class:`~pyperlin_cl.engine.runs.RunsEngine` (``Noise(..., impl="runs").engine``); ``buffer``
+  holds ``components * region.size`` reals, component ``c`` of sample ``s`` (C order of the
+  region) at ``c * region.size + s``. The program of order ``d`` is
+  ``engine.program_for(d)`` (engine macros plus ``DERIVATIVES=d``, built on first use), its
+  weights buffer ``engine.weights_for(d)`` (:func:`~pyperlin_cl.engine.runs.derivative_weights`).
+* points: the ``points`` kernel of ``engine.program_for(d)``, launched as the value one
+  (:meth:`~pyperlin_cl.engine.points.PointSets.host_split`) with ``weights_for(d)`` and an
+  output of ``components * n`` reals (:func:`points_with_derivatives` below).
+
+Components (leading axis): 1D value, dx, dxx; 2D value, dx, dy, dxx, dyy, dxy; 3D value, dx,
+dy, dz, dxx, dyy, dzz, dxy, dxz, dyz; order 1 writes the first 1 + d.
+
+What is checked, and against what:
+
+* the value component is bitwise the value kernel's output;
+* every component against :func:`analytic_fields`, an independent per-sample formula in
+  numpy: the product form of Perlin's blend (noise.c 1985, ImprovedNoise.java 2002, as
+  :mod:`pyperlin_cl.reference` spells them), n = sum_c prod_a w_a(c) (g_c . r_c), differentiated
+  by the product rule, with the fade polynomials differentiated by numpy;
+* the gradient against central differences of the float64 value kernel, the Hessian against
+  central differences of the float64 gradient;
+* lattice points (value 0, gradient = the corner's gradient vector), periods, tiles and far
+  grid origins.
+
+Tolerances, relative to each component's scale (its largest magnitude over the samples):
+float64 ``FLOAT64_RELATIVE`` = 1e-12 (the contract's figure; measured worst ~1e-14).
+float32 ``FLOAT32_RELATIVE`` = 5e-6: the fractions are rounded to float32 (2**-24) and
+every component is a few dozen float32 operations (fade and its derivatives, the plane
+sums over 4 corners, the cell differences D1 = S1(X1) - S1(X0), the fractal sum), each
+rounding at 6e-8 of operands up to a few times the component's scale. Measured worst over
+the grids of these tests (PoCL, CPU): 1.0e-6 (value), 8.6e-7 (gradient), 7.0e-7 (Hessian);
+float64 2.2e-15. The bound leaves a margin of 5.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pyopencl as cl
+import pytest
+from numpy.polynomial import Polynomial
+
+import pyperlin_cl as pn
+from pyperlin_cl.engine.runs import derivative_weights
+from pyperlin_cl.reference import octave_period
+from pyperlin_cl.regions import Region
+from pyperlin_cl.tables import EDGE_GRADIENTS
+
+VARIANTS = ["original", "improved", "cubic+edges", "quintic+random"]
+DTYPES = ["float32", "float64"]
+FRACTALS = {
+    "fbm3": dict(octaves=3, lacunarity=2.0, gain=0.5, fractal="fbm"),
+    "turbulence3": dict(octaves=3, lacunarity=1.9, gain=0.6, fractal="turbulence"),
+}
+COMPONENTS = {
+    1: ("value", "dx", "dxx"),
+    2: ("value", "dx", "dy", "dxx", "dyy", "dxy"),
+    3: ("value", "dx", "dy", "dz", "dxx", "dyy", "dzz", "dxy", "dxz", "dyz"),
+}
+#: grids per dimension: (shape, origin, step); x steps chosen so that the octaves take every
+#: path (long segments at 0.05, segments, the row table from 1/3 cell a sample on)
+GRIDS = {
+    1: [((700,), (0.37,), (0.05,)), ((300,), (-3.1,), (0.43,))],
+    2: [((5, 300), (0.37, -1.3), (0.05, 0.31)), ((6, 270), (-3.1, 2.2), (0.21, 0.43))],
+    3: [((3, 4, 300), (0.37, -1.3, 0.61), (0.05, 0.31, 0.27)), ((3, 3, 270), (-3.1, 2.2, 1.1), (0.21, 0.43, 0.37))],
+}
+FLOAT64_RELATIVE = 1e-12
+FLOAT32_RELATIVE = 5e-6
+
+
+def component_count(dim: int, derivatives: int) -> int:
+    return 1 + dim if derivatives == 1 else len(COMPONENTS[dim])
+
+
+# --- launching the kernels ---------------------------------------------------------------------
+
+
+def kernel_grid(noise: pn.Noise, shape, origin, step, derivatives: int, region: Region | None = None) -> np.ndarray:
+    """The runs grid kernel of order ``derivatives`` over ``region`` (default: the whole grid),
+    shape (components,) + region shape."""
+    engine = noise.engine
+    region = region or Region((0,) * len(shape), tuple(shape))
+    out = np.empty((component_count(len(shape), derivatives),) + region.shape, dtype=noise.dtype)
+    buffer = cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, out.nbytes)
+    event = engine.launch_grid(buffer, region, tuple(map(float, origin)), tuple(map(float, step)), derivatives)
+    cl.enqueue_copy(engine.queue, out, buffer, wait_for=[event])
+    return out
+
+
+def value_grid(noise: pn.Noise, shape, origin, step) -> np.ndarray:
+    """The value kernel's grid through the same launch (no 1D in-kernel split)."""
+    return kernel_grid(noise, shape, origin, step, 0)[0]
+
+
+# --- the independent formula -------------------------------------------------------------------
+
+FADE_POLYNOMIALS = {"cubic": Polynomial([0, 0, 3, -2]), "quintic": Polynomial([0, 0, 0, 10, -15, 6])}
+
+
+def corner_gradients(noise: pn.Noise, corners: np.ndarray) -> np.ndarray:
+    """Gradient vectors (N, d) at wrapped lattice corners (N, d): noise.c's G1[P[X]],
+    G2[P[P[X]+Y]], G3[P[P[X]+Y]+Z], or ImprovedNoise.java's edge vector of P[P[P[X]+Y]+Z] & 15."""
+    tables = noise.tables
+    p = np.array(tables.perm, dtype=np.int64)
+    dim = corners.shape[1]
+    if noise.variant.gradients == "random":
+        x = corners[:, 0]
+        if dim == 1:
+            return np.array(tables.g1, dtype=np.float64)[p[x]][:, None]
+        h = p[(p[x] + corners[:, 1]) % 256]
+        if dim == 2:
+            return np.array(tables.g2, dtype=np.float64)[h]
+        return np.array(tables.g3, dtype=np.float64)[(h + corners[:, 2]) % 256]
+    padded = np.zeros((corners.shape[0], 3), dtype=np.int64)
+    padded[:, :dim] = corners
+    h = p[(p[(p[padded[:, 0]] + padded[:, 1]) % 256] + padded[:, 2]) % 256]
+    return np.array(EDGE_GRADIENTS, dtype=np.float64)[h & 15][:, :dim]
+
+
+def noise_fields(noise: pn.Noise, c: np.ndarray, periods) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Single-octave noise, gradient (N, d) and Hessian (N, d, d) at scaled coordinates c (N, d)."""
+    n, dim = c.shape
+    cell = np.floor(c)
+    f = c - cell
+    fade = FADE_POLYNOMIALS[noise.variant.fade]
+    s, s1, s2 = fade(f), fade.deriv(1)(f), fade.deriv(2)(f)
+    value = np.zeros(n)
+    grad = np.zeros((n, dim))
+    hess = np.zeros((n, dim, dim))
+    for bits in itertools.product((0, 1), repeat=dim):
+        o = np.array(bits)
+        corner = cell + o
+        for a in range(dim):
+            if periods[a] is not None:
+                corner[:, a] = np.mod(corner[:, a], periods[a])
+        g = corner_gradients(noise, np.mod(corner, 256).astype(np.int64))
+        dot = (g * (f - o)).sum(axis=1)
+        w = np.where(o == 1, s, 1 - s)        # blend weight per axis
+        dw = np.where(o == 1, s1, -s1)        # its derivative
+        ddw = np.where(o == 1, s2, -s2)
+
+        def product(factors: dict) -> np.ndarray:
+            out = np.ones(n)
+            for a in range(dim):
+                out = out * factors.get(a, w[:, a])
+            return out
+        weight = product({})
+        d_weight = [product({b: dw[:, b]}) for b in range(dim)]
+        value += weight * dot
+        for b in range(dim):
+            grad[:, b] += d_weight[b] * dot + weight * g[:, b]
+            for a in range(dim):
+                second = product({a: ddw[:, a]}) if a == b else product({a: dw[:, a], b: dw[:, b]})
+                hess[:, a, b] += second * dot + d_weight[a] * g[:, b] + d_weight[b] * g[:, a]
+    return value, grad, hess
+
+
+def analytic_fields(noise: pn.Noise, coordinates: list[np.ndarray], derivatives: int
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """The fractal sum and its derivatives at points (per axis float64 arrays, x first), as
+    (components, N) in the layout's order (octave o scaled as the host scales it), and per
+    point the smallest non-zero magnitude of an octave's noise (turbulence takes its sign; a
+    noise exactly 0, at a lattice point or in a cell whose gradients are all 0 along the
+    axes, is exactly 0 in the kernels too)."""
+    dim = len(coordinates)
+    spec = noise.engine.spec
+    periods = spec.axis_periods(dim)
+    weights = np.array([spec.gain**o for o in range(spec.octaves)])
+    weights = weights / weights.sum()
+    total_value = 0.0
+    total_grad = 0.0
+    total_hess = 0.0
+    smallest = np.full(coordinates[0].size, np.inf)  # of the octaves' non-zero |noise|
+    for octave in range(spec.octaves):
+        frequency = spec.lacunarity**octave
+        c = np.stack([x if octave == 0 else frequency * x for x in coordinates], axis=1)
+        value, grad, hess = noise_fields(noise, c, [octave_period(p, spec.lacunarity, octave) for p in periods])
+        smallest = np.minimum(smallest, np.where(value == 0, np.inf, np.abs(value)))
+        if spec.turbulence:
+            sign = np.sign(value)
+            value, grad, hess = np.abs(value), sign[:, None] * grad, sign[:, None, None] * hess
+        total_value = total_value + weights[octave] * value
+        total_grad = total_grad + weights[octave] * frequency * grad
+        total_hess = total_hess + weights[octave] * frequency**2 * hess
+    rows = [total_value] + [total_grad[:, a] for a in range(dim)]
+    if derivatives == 2:
+        rows += [total_hess[:, a, a] for a in range(dim)]
+        rows += [total_hess[:, a, b] for a, b in itertools.combinations(range(dim), 2)]
+    return np.stack(rows), smallest
+
+
+def grid_coordinates(shape, origin, step, start=None) -> list[np.ndarray]:
+    """Per axis (x first) the float64 coordinate of every sample of the grid (C order), as the
+    host forms them: origin + index * step."""
+    dim = len(shape)
+    start = start or (0,) * dim
+    axes = [origin[a] + np.arange(start[::-1][a], start[::-1][a] + shape[::-1][a], dtype=np.float64) * step[a]
+            for a in range(dim)]
+    mesh = np.meshgrid(*axes[::-1], indexing="ij")[::-1]
+    return [m.ravel() for m in mesh]
+
+
+#: Turbulence takes each octave's sign(n): where |n| is within a kernel's rounding of 0 the
+#: sign, hence the derivatives' sign, is not determined by the arithmetic (nor is it
+#: continuous there). Samples with an octave's |n| below this are left out of the derivative
+#: comparisons of turbulence (their values are still compared).
+SIGN_DETERMINED = {"float32": 1e-5, "float64": 1e-12}
+
+
+def assert_close_per_component(actual: np.ndarray, expected, relative: float, what: str, noise=None) -> None:
+    """Every component within ``relative`` of its scale; ``expected`` as :func:`analytic_fields`
+    returns it (turbulence: derivatives where every octave's sign is determined)."""
+    expected, smallest = expected
+    actual = actual.reshape(expected.shape[0], -1).astype(np.float64)
+    determined = np.ones(expected.shape[1], dtype=bool)
+    if noise is not None and noise.fractal == "turbulence":
+        determined = smallest > SIGN_DETERMINED[noise.dtype.name]
+        assert determined.mean() > 0.95
+    for c in range(expected.shape[0]):
+        keep = slice(None) if c == 0 else determined
+        scale = np.abs(expected[c]).max()
+        error = np.abs(actual[c] - expected[c])[keep].max()
+        assert error <= relative * scale, f"{what}: component {c} off by {error:.3g}, scale {scale:.3g}"
+
+
+def tolerance(dtype: str) -> float:
+    return FLOAT64_RELATIVE if dtype == "float64" else FLOAT32_RELATIVE
+
+
+def make_noise(variant: str, dtype: str, fractal: str = "fbm3", **kwargs) -> pn.Noise:
+    return pn.Noise(variant, dtype=dtype, impl="runs", **FRACTALS[fractal], **kwargs)
+
+
+# --- the tests ---------------------------------------------------------------------------------
+
+
+#: (fractal, variant) pairs: fBm for every variant, turbulence for the two that differ in both
+#: fade and gradients (each pair builds three programs: keeps the default run modest)
+GRID_CASES = [("fbm3", v) for v in VARIANTS] + [("turbulence3", v) for v in ("original", "improved")]
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("fractal, variant", GRID_CASES)
+def test_grids_against_the_analytic_formula(queue, variant, dtype, fractal):
+    """Every component of every dimension and path, orders 1 and 2; the value bitwise that of
+    the value kernel, order 1 bitwise the first components of order 2."""
+    noise = make_noise(variant, dtype, fractal)
+    for dim, grids in GRIDS.items():
+        for shape, origin, step in grids:
+            second = kernel_grid(noise, shape, origin, step, 2)
+            first = kernel_grid(noise, shape, origin, step, 1)
+            assert np.array_equal(second[0], value_grid(noise, shape, origin, step), equal_nan=False)
+            assert np.array_equal(first, second[: 1 + dim])
+            expected = analytic_fields(noise, grid_coordinates(shape, origin, step), 2)
+            assert_close_per_component(second, expected, tolerance(dtype), f"{dim}D {shape} step {step}", noise)
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_gradient_and_hessian_against_central_differences(queue, variant, dim):
+    """float64: the gradient against central differences of the value kernel (h = 1e-4 cells:
+    error h^2 |f'''| / 6 below 1e-6 of the scale here), the Hessian against central differences
+    of the gradient kernel (h = 1e-5). Samples within 2h of a cell face along the differenced
+    axis (in any octave) are left out: the cubic fade's second derivative jumps there."""
+    noise = make_noise(variant, "float64")
+    shape, origin, step = GRIDS[dim][1]
+    fields = kernel_grid(noise, shape, origin, step, 2).reshape(len(COMPONENTS[dim]), -1)
+    coordinates = grid_coordinates(shape, origin, step)
+    pairs = {(a, a): 1 + dim + a for a in range(dim)}
+    pairs.update({pair: 1 + 2 * dim + i for i, pair in enumerate(itertools.combinations(range(dim), 2))})
+    for axis in range(dim):
+        keep = np.ones(coordinates[0].size, dtype=bool)
+        for octave in range(noise.octaves):
+            fraction = np.mod(noise.lacunarity**octave * coordinates[axis], 1.0)
+            margin = 2 * 1e-4 * noise.lacunarity**octave
+            keep &= (fraction > margin) & (fraction < 1 - margin)
+        assert keep.mean() > 0.5
+        for h, order, tolerance_relative in ((1e-4, 0, 1e-6), (1e-5, 1, 1e-6)):
+            plus, minus = list(origin), list(origin)
+            plus[axis] += h
+            minus[axis] -= h
+            if order == 0:
+                difference = (value_grid(noise, shape, plus, step) - value_grid(noise, shape, minus, step)) / (2 * h)
+                checks = [(difference.ravel(), fields[1 + axis])]
+            else:
+                up = kernel_grid(noise, shape, plus, step, 1).reshape(1 + dim, -1)
+                down = kernel_grid(noise, shape, minus, step, 1).reshape(1 + dim, -1)
+                difference = (up - down) / (2 * h)
+                checks = [(difference[1 + b], fields[pairs[tuple(sorted((axis, b)))]]) for b in range(dim)]
+            for estimate, analytic in checks:
+                scale = np.abs(analytic).max()
+                error = np.abs(estimate - analytic)[keep].max()
+                assert error <= tolerance_relative * scale, (axis, order, error, scale)
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("variant", ["original", "improved"])
+def test_periodic_rows(queue, variant, dtype):
+    """With a period, the wrap rows (unpaired corners) and every other row against the formula,
+    and the fields repeat after one period (to rounding of the shifted coordinates)."""
+    period = (5, 7, 3)
+    noise = make_noise(variant, dtype, period=period)
+    for dim in (1, 2, 3):
+        shape, origin, step = GRIDS[dim][1]
+        fields = kernel_grid(noise, shape, origin, step, 2)
+        expected = analytic_fields(noise, grid_coordinates(shape, origin, step), 2)
+        assert_close_per_component(fields, expected, tolerance(dtype), f"{dim}D periodic")
+        shifted = [o + p for o, p in zip(origin, period)]
+        again = kernel_grid(noise, shape, shifted, step, 2)
+        assert_close_per_component(again, expected, 1e-9 if dtype == "float64" else 1e-4, f"{dim}D shifted")
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_tiles_are_bitwise_the_whole_grid(queue, dtype):
+    """A region launched alone gives bitwise the matching part of the whole grid's fields."""
+    noise = make_noise("improved", dtype, period=(5, 7, 3))
+    for dim in (1, 2, 3):
+        shape, origin, step = GRIDS[dim][0]
+        whole = kernel_grid(noise, shape, origin, step, 2)
+        start = tuple(s // 3 for s in shape)
+        size = tuple(max(1, s // 2) for s in shape)
+        region = Region(start, size)
+        part = kernel_grid(noise, shape, origin, step, 2, region)
+        assert np.array_equal(part, whole[(slice(None),) + region.slices])
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("variant", ["original", "improved"])
+def test_far_grid_origins(queue, variant, dtype):
+    """Origins a million cells and 2**31 cells out: the host's float64 split keeps the kernels'
+    arithmetic that of small fractions."""
+    noise = make_noise(variant, dtype, fractal="turbulence3")
+    for dim, far in itertools.product((1, 2, 3), (1.0e6 + 0.37, 2.0**31 + 0.37)):
+        shape, origin, step = GRIDS[dim][0]
+        origin = tuple(far + o for o in origin)
+        fields = kernel_grid(noise, shape, origin, step, 2)
+        expected = analytic_fields(noise, grid_coordinates(shape, origin, step), 2)
+        assert_close_per_component(fields, expected, tolerance(dtype), f"{dim}D far {far}", noise)
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_lattice_points_give_the_corner_gradient(queue, variant):
+    """At a lattice point a single octave is 0 and its gradient is the corner's gradient vector
+    (noise.c's G entry, or the edge vector), looked up here from the tables."""
+    noise = pn.Noise(variant, dtype="float64", impl="runs")
+    for dim in (1, 2, 3):
+        shape = {1: (260,), 2: (4, 260), 3: (3, 3, 260)}[dim]
+        origin = (-7.0, 3.0, 250.0)[:dim]
+        fields = kernel_grid(noise, shape, origin, (1.0,) * dim, 1).reshape(1 + dim, -1)
+        corners = np.stack([np.mod(c, 256).astype(np.int64) for c in grid_coordinates(shape, origin, (1.0,) * dim)],
+                           axis=1)
+        assert np.all(fields[0] == 0.0)
+        assert np.array_equal(fields[1:].T, corner_gradients(noise, corners))
+
+
+def test_derivative_weights(queue):
+    """Entry k * octaves + o is weight[o] * lacunarity^(k o); the first block is bitwise the value
+    program's weights."""
+    weights = derivative_weights(0.6, 1.9, 3, 2, np.float64)
+    base = np.array([1.0, 0.6, 0.36]) / 1.96
+    assert np.allclose(weights, np.concatenate([base, base * [1, 1.9, 3.61], base * [1, 3.61, 13.0321]]),
+                       rtol=1e-15, atol=0)
+    for dtype in DTYPES:
+        engine = pn.Noise("improved", octaves=3, lacunarity=1.9, gain=0.6, dtype=dtype, impl="runs").engine
+        value_weights = np.empty(3, dtype=dtype)
+        cl.enqueue_copy(engine.queue, value_weights, engine.weights)
+        assert np.array_equal(derivative_weights(0.6, 1.9, 3, 1, dtype)[:3], value_weights)
+
+
+def test_orders_outside_0_to_2_are_refused(queue):
+    engine = pn.Noise(impl="runs").engine
+    with pytest.raises(ValueError, match="derivatives must be 0, 1 or 2"):
+        engine.program_for(3)
+
