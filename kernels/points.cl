@@ -35,6 +35,64 @@ INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
     const cell_t k = cell_constants(planes3(row3(cy, y, cz, z), 0, perm, grad, cube), cx);
     return along_x(x, k.A1, k.A0, k.D1, k.D0);
 }
+
+#if DERIVATIVES
+#include "runs_fields.cl"
+
+/* A point's components in one octave (value, then the derivatives of runs_fields.cl, in the
+ * output layout's order), from the fields of its row, unpaired as point3 reads it. */
+INLINE void point1_fields(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad,
+                          __global const int *cube, real *comp)
+{
+    sample_components(1, x, field_cells(fields1(grad), cx), comp);
+}
+
+INLINE void point2_fields(int cx, int cy, real x, real y, __global const PERM_T *perm, __global const GRAD_T *grad,
+                          __global const int *cube, real *comp)
+{
+    sample_components(2, x, field_cells(fields2(cy, y, 0, grad), cx), comp);
+}
+
+INLINE void point3_fields(int cx, int cy, int cz, real x, real y, real z, __global const PERM_T *perm,
+                          __global const GRAD_T *grad, __global const int *cube, real *comp)
+{
+    sample_components(3, x, field_cells(fields3(cy, y, cz, z, 0, perm, grad, cube), cx), comp);
+}
+
+/* The points kernel with derivatives: component c of point p at out[c * n + p]; the value
+ * summed as the value kernel sums it (the same bits), the derivatives with the weights of
+ * runs_fields.cl (octave_weights). */
+__kernel void points(__global real *out, const long n, const int dim,
+                     __global const int *cells, __global const real *fracs,
+                     __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube,
+                     __global const real *weights)
+{
+    const long p = get_global_id(0);
+    if (p >= n)
+        return;
+    const int count = component_count(dim);
+    real acc[COMPONENTS_MAX];
+    for (int c = 0; c < COMPONENTS_MAX; ++c)
+        acc[c] = (real)0;
+    for (int o = 0; o < OCTAVES; ++o) {
+        const long base = (long)o * dim * n + p;
+        real comp[COMPONENTS_MAX];
+        if (dim == 1)
+            point1_fields(cells[base], fracs[base], perm, grad, cube, comp);
+        else if (dim == 2)
+            point2_fields(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad, cube, comp);
+        else
+            point3_fields(cells[base], cells[base + n], cells[base + 2 * n],
+                          fracs[base], fracs[base + n], fracs[base + 2 * n], perm, grad, cube, comp);
+        const octave_weights_t ow = octave_weights(o, weights);
+        acc[0] += weights[o] * octave_value(comp[0]);
+        for (int c = 1; c < count; ++c)
+            acc[c] += component_share(dim, c, ow, comp);
+    }
+    for (int c = 0; c < count; ++c)
+        out[c * n + p] = acc[c];
+}
+#endif /* DERIVATIVES */
 #else
 INLINE real point1(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
@@ -54,6 +112,7 @@ INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
 }
 #endif
 
+#if !(GRID_RUNS && DERIVATIVES)
 __kernel void points(__global real *out, const long n, const int dim,
                      __global const int *cells, __global const real *fracs,
                      __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube,
@@ -77,5 +136,6 @@ __kernel void points(__global real *out, const long n, const int dim,
     }
     out[p] = acc;
 }
+#endif
 
 #endif /* PYPERLIN_POINTS_CL */

@@ -24,6 +24,7 @@ import pyopencl as cl
 
 from ..regions import Region
 from .base import SIZE_NAMES, Engine, NoiseSpec
+from .lattice import point_tables
 from .program import NoiseProgram, get_program
 from .runs_tables import (RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
                           folded_gradients, hashed_cells, launch_sizes, local_group, long_run_octaves, paired_perm,
@@ -138,6 +139,22 @@ class RunsEngine(Engine):
         if derivatives == 0:
             return self.launch(f"grid{dim}_runs", global_size, local_size, **args)
         event = program.launch(self.queue, f"grid{dim}_runs", global_size, local_size, **args)
+        for events in self._recorders:
+            events.append(event)
+        return event
+
+    def launch_points(self, target: cl.Buffer, points: np.ndarray, derivatives: int) -> cl.Event:
+        """The ``points`` kernel of derivative order 1 or 2 at finite float64 ``points`` (N, d),
+        split on the host as :meth:`PointSets.host_split` splits them, into ``target``
+        (components x N reals, component ``c`` of point ``p`` at ``c * N + p``)."""
+        program, weights, _ = self.order(derivatives)
+        n, dim = points.shape
+        perm, grad, cube = self.tables_for(dim)
+        cells, fractions = point_tables(points, self.octaves, self.spec.lacunarity, self.spec.axis_periods(dim),
+                                        self.dtype)
+        event = program.launch(self.queue, "points", (n,), None, out=target, n=n, dim=dim,
+                               cells=self.upload(self.point_cells(cells, dim)), fracs=self.upload(fractions),
+                               perm=perm, grad=grad, cube=cube, weights=weights)
         for events in self._recorders:
             events.append(event)
         return event

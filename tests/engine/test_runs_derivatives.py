@@ -378,3 +378,35 @@ def test_orders_outside_0_to_2_are_refused(queue):
     with pytest.raises(ValueError, match="derivatives must be 0, 1 or 2"):
         engine.program_for(3)
 
+
+# --- point sets --------------------------------------------------------------------------------
+
+
+def points_with_derivatives(noise: pn.Noise, points: np.ndarray, derivatives: int) -> np.ndarray:
+    """The runs engine's ``points`` kernel of order ``derivatives``: (components, N)."""
+    engine = noise.engine
+    n, dim = points.shape
+    out = np.empty((component_count(dim, derivatives), n), dtype=noise.dtype)
+    buffer = cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, out.nbytes)
+    event = engine.launch_points(buffer, np.asarray(points, dtype=np.float64), derivatives)
+    cl.enqueue_copy(engine.queue, out, buffer, wait_for=[event])
+    return out
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_points_against_the_analytic_formula_and_the_grids(queue, variant, dtype):
+    """2,000 points a dimension (near the origin, and a million cells out) against the formula;
+    the value bitwise that of ``at``; at a grid's coordinates, bitwise the grid's fields."""
+    noise = make_noise(variant, dtype, period=(6, 5, 4) if variant == "original" else None)
+    rng = np.random.default_rng(7)
+    for dim in (1, 2, 3):
+        points = np.concatenate([rng.uniform(-20, 20, (1000, dim)), 1.0e6 + rng.uniform(-20, 20, (1000, dim))])
+        fields = points_with_derivatives(noise, points, 2)
+        assert np.array_equal(fields[0], noise.at(points))
+        assert np.array_equal(points_with_derivatives(noise, points, 1), fields[: 1 + dim])
+        expected = analytic_fields(noise, list(points.T), 2)
+        assert_close_per_component(fields, expected, tolerance(dtype), f"{dim}D points")
+        shape, origin, step = GRIDS[dim][1]
+        on_grid = points_with_derivatives(noise, np.stack(grid_coordinates(shape, origin, step), axis=1), 2)
+        assert np.array_equal(on_grid, kernel_grid(noise, shape, origin, step, 2).reshape(on_grid.shape))
