@@ -44,19 +44,19 @@ INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
 INLINE void point1_fields(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad,
                           __global const int *cube, real *comp)
 {
-    sample_components(1, x, field_cells(fields1(grad), cx), comp);
+    sample_components(1, x, field_cells(1, fields1(grad), cx), comp);
 }
 
 INLINE void point2_fields(int cx, int cy, real x, real y, __global const PERM_T *perm, __global const GRAD_T *grad,
                           __global const int *cube, real *comp)
 {
-    sample_components(2, x, field_cells(fields2(cy, y, 0, grad), cx), comp);
+    sample_components(2, x, field_cells(2, fields2(cy, y, 0, grad), cx), comp);
 }
 
 INLINE void point3_fields(int cx, int cy, int cz, real x, real y, real z, __global const PERM_T *perm,
                           __global const GRAD_T *grad, __global const int *cube, real *comp)
 {
-    sample_components(3, x, field_cells(fields3(cy, y, cz, z, 0, perm, grad, cube), cx), comp);
+    sample_components(3, x, field_cells(3, fields3(cy, y, cz, z, 0, perm, grad, cube), cx), comp);
 }
 
 /* The points kernel with derivatives: component c of point p at out[c * n + p]; the value

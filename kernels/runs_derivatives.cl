@@ -5,15 +5,18 @@
  * derivative order (runs_fields.cl: octave_weights).
  *
  * Per octave a chunk takes one of two paths, on paired and unpaired rows alike:
- *   - coherent octaves (bit o of coherent or long_runs): per_long_segment_fields, every
- *     segment's cell constants in every field once, then its samples;
+ *   - octaves with 3 or more samples a cell (bit o of coherent or long_runs):
+ *     per_long_segment_fields, every segment's cell constants in every field once, then its
+ *     samples in one vectorised loop;
  *   - the others: per_row_table_fields, the row's table of all 256 planes per field, then
  *     every sample from its two planes.
- * The cell constants are those of the value kernels' paths (the same expressions; the 3D
- * random set's side tables give the same planes as plane3), so the value component keeps
- * the value kernels' bits. The plane tables live in local memory as the value kernels'
- * chunk arrays do (2 * fields arrays of RUN_CHUNK reals; pyperlin_cl/engine/runs_tables.py:
- * chunk_arrays must agree).
+ * The octaves add into the chunk's accumulators (local memory, as the value kernels' chunk
+ * arrays), written to the output once at the end: the output, 4 or 10 times the value
+ * kernels', is written once and never read back. The cell constants are those of the value
+ * kernels' paths (the same expressions; the 3D random set's side tables give the same
+ * planes as plane3), and the value is summed as they sum it, in the same type: the value
+ * component keeps their bits. Chunk arrays: 2 per field (plane tables) and 1 per component
+ * (accumulators); pyperlin_cl/engine/runs_tables.py: chunk_arrays must agree.
  */
 
 #ifndef PYPERLIN_RUNS_DERIVATIVES_CL
@@ -31,46 +34,103 @@
 #define FIELD_TABLE(name, arrays) real name[RUN_CHUNK * (arrays)]
 #endif
 
-/* Adds sample i's components (comp) to the row's outputs, component c at row[c * count + i];
- * the first octave stores. The value is added as the value kernels add it. */
-INLINE void add_components(__global real *row, const long count, const int i, const chunk_octave_t oc,
-                           const octave_weights_t ow, const int dim, const real *comp)
+/* The chunk's accumulators: component c of the chunk's sample i (counted from the chunk's
+ * first sample) at acc[c * RUN_CHUNK + i]. Octaves add there; the kernel writes the sums to
+ * the output once (write_components), not once per octave: the output, several times the
+ * value kernels', is then written once and never read. The first octave stores. The value
+ * is added as the value kernels add it to their output, in the same type: the same bits. */
+INLINE void add_components(CHUNK_SPACE real *acc, const int i, const chunk_octave_t oc, const octave_weights_t ow,
+                           const int dim, const real *comp)
 {
-    const int n = component_count(dim);
     if (oc.first) {
-        row[i] = (real)0 + oc.weight * octave_value(comp[0]);
-        for (int c = 1; c < n; ++c)
-            row[c * count + i] = (real)0 + component_share(dim, c, ow, comp);
+        acc[i] = (real)0 + oc.weight * octave_value(comp[0]);
+        for (int c = 1; c < component_count(dim); ++c)
+            acc[c * RUN_CHUNK + i] = (real)0 + component_share(dim, c, ow, comp);
     } else {
-        row[i] += oc.weight * octave_value(comp[0]);
-        for (int c = 1; c < n; ++c)
-            row[c * count + i] += component_share(dim, c, ow, comp);
+        acc[i] += oc.weight * octave_value(comp[0]);
+        for (int c = 1; c < component_count(dim); ++c)
+            acc[c * RUN_CHUNK + i] += component_share(dim, c, ow, comp);
+    }
+}
+
+/* Adds (or with store, stores) v at acc[i]. */
+INLINE void accumulate(CHUNK_SPACE real *acc, const int i, const int store, const real v)
+{
+    if (store)
+        acc[i] = (real)0 + v;
+    else
+        acc[i] += v;
+}
+
+/* Samples [first, last) of one cell (field constants k) into the chunk's accumulators (its
+ * first sample at base); `store` (the first octave) stores. One loop over the samples, the
+ * fade and its derivatives computed once for every component, each component written
+ * out explicitly: the accumulators are one array at constant distances, so the compiler
+ * vectorises the loop without run-time overlap checks. Called with a constant store. */
+INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, const int first, const int last,
+                                     const chunk_octave_t oc, const octave_weights_t ow, const int dim,
+                                     const field_cells_t k, const int store)
+{
+    const real w1 = ow.w[1], w2 = ow.w[2];
+    for (int i = first; i < last; ++i) {
+        const int q = i - base;
+        const real x = oc.fracs[i];
+        const real u = fade(x), du = fade_derivative(x);
+        const real n = along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0);
+        const real sign = derivative_sign(n);
+        if (store)  /* the value kernels' statements (their contraction too) */
+            acc[q] = (real)0 + oc.weight * octave_value(n);
+        else
+            acc[q] += oc.weight * octave_value(n);
+        accumulate(acc, RUN_CHUNK + q, store, w1 * (sign * along_x_dx(x, u, du, k.k[0])));
+        if (dim >= 2)
+            accumulate(acc, 2 * RUN_CHUNK + q, store,
+                       w1 * (sign * along_x(x, k.k[1].A1, k.k[1].A0, k.k[1].D1, k.k[1].D0)));
+        if (dim == 3)
+            accumulate(acc, 3 * RUN_CHUNK + q, store,
+                       w1 * (sign * along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0)));
+#if DERIVATIVES == 2
+        const real ddu = fade_second_derivative(x);
+        accumulate(acc, (dim + 1) * RUN_CHUNK + q, store, w2 * (sign * along_x_dxx(x, du, ddu, k.k[0])));
+        if (dim == 2) {
+            accumulate(acc, 4 * RUN_CHUNK + q, store,
+                       w2 * (sign * along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0)));
+            accumulate(acc, 5 * RUN_CHUNK + q, store, w2 * (sign * along_x_dx(x, u, du, k.k[1])));
+        } else if (dim == 3) {
+            accumulate(acc, 5 * RUN_CHUNK + q, store,
+                       w2 * (sign * along_x(x, k.k[3].A1, k.k[3].A0, k.k[3].D1, k.k[3].D0)));
+            accumulate(acc, 6 * RUN_CHUNK + q, store,
+                       w2 * (sign * along_x(x, k.k[4].A1, k.k[4].A0, k.k[4].D1, k.k[4].D0)));
+            accumulate(acc, 7 * RUN_CHUNK + q, store, w2 * (sign * along_x_dx(x, u, du, k.k[1])));
+            accumulate(acc, 8 * RUN_CHUNK + q, store, w2 * (sign * along_x_dx(x, u, du, k.k[2])));
+            accumulate(acc, 9 * RUN_CHUNK + q, store,
+                       w2 * (sign * along_x(x, k.k[5].A1, k.k[5].A0, k.k[5].D1, k.k[5].D0)));
+        }
+#endif
     }
 }
 
 /* Segment by segment: every field's cell constants once, then the segment's samples. */
-INLINE void per_long_segment_fields(__global real *row, const long count, const chunk_octave_t oc,
-                                    const octave_weights_t ow, const int dim, const fields_t fields)
+INLINE void per_long_segment_fields(CHUNK_SPACE real *acc, const int base, const chunk_octave_t oc, const octave_weights_t ow,
+                                    const int dim, const fields_t fields)
 {
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
-        const field_cells_t k = field_cells(fields, oc.cells[start]);
-        for (int i = start; i < stop; ++i) {
-            real comp[COMPONENTS_MAX];
-            sample_components(dim, oc.fracs[i], k, comp);
-            add_components(row, count, i, oc, ow, dim, comp);
-        }
+        const field_cells_t k = field_cells(dim, fields, oc.cells[start]);
+        if (oc.first)
+            samples_from_cell_fields(acc, base, start, stop, oc, ow, dim, k, 1);
+        else
+            samples_from_cell_fields(acc, base, start, stop, oc, ow, dim, k, 0);
     }
 }
 
 /* The row's plane table of every field (field f: slopes at table + 2f RUN_CHUNK, offsets
  * after them), then every sample's cell constants from its two planes. */
-INLINE void per_row_table_fields(__global real *row, const long count, const chunk_octave_t oc,
-                                 const octave_weights_t ow, const int dim, const fields_t fields,
-                                 CHUNK_SPACE real *table)
+INLINE void per_row_table_fields(CHUNK_SPACE real *acc, const int base, const chunk_octave_t oc, const octave_weights_t ow,
+                                 const int dim, const fields_t fields, CHUNK_SPACE real *table)
 {
     for (int a = 0; a < 256; ++a) {
-        for (int f = 0; f < fields.count; ++f) {
+        for (int f = 0; f < field_count(dim); ++f) {
             real s1, s0;
             plane(fields.f[f], a, &s1, &s0);
             table[2 * f * RUN_CHUNK + a] = s1;
@@ -81,7 +141,7 @@ INLINE void per_row_table_fields(__global real *row, const long count, const chu
     for (int i = first; i < last; ++i) {
         const int cx = oc.cells[i];
         field_cells_t k;
-        for (int f = 0; f < fields.count; ++f) {
+        for (int f = 0; f < field_count(dim); ++f) {
             CHUNK_SPACE const real *slopes = table + 2 * f * RUN_CHUNK, *offsets = slopes + RUN_CHUNK;
             const real a1 = slopes[cell_lo(cx)], a0 = offsets[cell_lo(cx)];
             const real b1 = slopes[cell_hi(cx)], b0 = offsets[cell_hi(cx)];
@@ -92,21 +152,37 @@ INLINE void per_row_table_fields(__global real *row, const long count, const chu
         }
         real comp[COMPONENTS_MAX];
         sample_components(dim, oc.fracs[i], k, comp);
-        add_components(row, count, i, oc, ow, dim, comp);
+        add_components(acc, i - base, oc, ow, dim, comp);
     }
 }
 
-/* One octave of a chunk: its path by the masks (coherent: segment by segment). */
-INLINE void octave_fields(__global real *row, const long count, const int o, const chunk_octave_t oc,
-                          const ulong segmented, __global const real *weights, const int dim, const fields_t fields,
-                          CHUNK_SPACE real *table)
+/* The chunk's sums (samples [first, last) of the row) to the output, component c at
+ * row[c * count + i]. */
+INLINE void write_components(__global real *row, const long count, const int first, const int last,
+                             CHUNK_SPACE const real *sums, const int dim)
+{
+    for (int c = 0; c < component_count(dim); ++c) {
+        __global real *out = row + c * count;
+        CHUNK_SPACE const real *sum = sums + c * RUN_CHUNK;
+        for (int i = first; i < last; ++i)
+            out[i] = sum[i - first];
+    }
+}
+
+/* One octave of a chunk into its accumulators (the chunk's first sample at base):
+ * its path by the masks (coherent: segment by segment). */
+INLINE void octave_fields(CHUNK_SPACE real *acc, const int base, const int o, const chunk_octave_t oc, const ulong segmented,
+                          __global const real *weights, const int dim, const fields_t fields, CHUNK_SPACE real *table)
 {
     const octave_weights_t ow = octave_weights(o, weights);
     if ((segmented >> o) & 1)
-        per_long_segment_fields(row, count, oc, ow, dim, fields);
+        per_long_segment_fields(acc, base, oc, ow, dim, fields);
     else
-        per_row_table_fields(row, count, oc, ow, dim, fields, table);
+        per_row_table_fields(acc, base, oc, ow, dim, fields, table);
 }
+
+/* The chunk arrays of a dim-dimensional kernel: the plane tables, then the accumulators. */
+#define CHUNK_ARRAYS(dim) (2 * FIELDS_##dim + COMPONENTS_##dim)
 
 __kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks,
                          const ulong coherent, const ulong long_runs,
@@ -119,14 +195,17 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
     const int c = get_global_id(0);
     if (c >= nchunks)
         return;
-    FIELD_TABLE(table, 2 * FIELDS_1);
+    FIELD_TABLE(table, CHUNK_ARRAYS(1));
+    const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
+    CHUNK_SPACE real *sums = table + 2 * FIELDS_1 * RUN_CHUNK;
     const fields_t fields = fields1(grad);
 #pragma clang loop unroll(disable)
     for (int o = 0; o < OCTAVES; ++o) {
         const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
                                                weights);
-        octave_fields(out, nx, o, oc, coherent | long_runs, weights, 1, fields, table);
+        octave_fields(sums, first, o, oc, coherent | long_runs, weights, 1, fields, table);
     }
+    write_components(out, nx, first, last, sums, 1);
 }
 
 __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny, const int nchunks,
@@ -143,15 +222,16 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
         return;
     const long count = (long)nx * ny;
     __global real *row = out + (long)j * nx;
-    FIELD_TABLE(table, 2 * FIELDS_2);
-    const ulong segmented = coherent | long_runs;
+    FIELD_TABLE(table, CHUNK_ARRAYS(2));
+    const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
+    CHUNK_SPACE real *sums = table + 2 * FIELDS_2 * RUN_CHUNK;
     if (rows_paired2(cell_y + j, ny)) {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
             const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
                                                    weights);
             const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 1, grad);
-            octave_fields(row, count, o, oc, segmented, weights, 2, fields, table);
+            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 2, fields, table);
         }
     } else {
 #pragma clang loop unroll(disable)
@@ -159,9 +239,10 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
             const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
                                                    weights);
             const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 0, grad);
-            octave_fields(row, count, o, oc, segmented, weights, 2, fields, table);
+            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 2, fields, table);
         }
     }
+    write_components(row, count, first, last, sums, 2);
 }
 
 __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nchunks,
@@ -179,8 +260,9 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
         return;
     const long count = (long)nx * ny * nz;
     __global real *row = out + ((long)k * ny + j) * nx;
-    FIELD_TABLE(table, 2 * FIELDS_3);
-    const ulong segmented = coherent | long_runs;
+    FIELD_TABLE(table, CHUNK_ARRAYS(3));
+    const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
+    CHUNK_SPACE real *sums = table + 2 * FIELDS_3 * RUN_CHUNK;
     if (rows_paired3(cell_y + j, ny, cell_z + k, nz)) {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
@@ -188,7 +270,7 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
                                                    weights);
             const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
                                             cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 1, perm, grad, cube);
-            octave_fields(row, count, o, oc, segmented, weights, 3, fields, table);
+            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 3, fields, table);
         }
     } else {
 #pragma clang loop unroll(disable)
@@ -197,9 +279,10 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
                                                    weights);
             const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
                                             cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 0, perm, grad, cube);
-            octave_fields(row, count, o, oc, segmented, weights, 3, fields, table);
+            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 3, fields, table);
         }
     }
+    write_components(row, count, first, last, sums, 3);
 }
 
 #endif /* PYPERLIN_RUNS_DERIVATIVES_CL */

@@ -44,7 +44,6 @@ INLINE int component_count(int dim) { return dim == 1 ? COMPONENTS_1 : dim == 2 
 
 /* The planes of every field of one row in one octave. */
 typedef struct {
-    int count;
     planes_t f[FIELDS_MAX];
 } fields_t;
 
@@ -70,7 +69,6 @@ INLINE fields_t fields3(int cy, real y, int cz, real z, const int paired, __glob
                         __global const GRAD_T *grad, __global const int *cube)
 {
     fields_t s;
-    s.count = FIELDS_3;
     const row3_t r = row3(cy, y, cz, z);
     const real v = fade(y), w = fade(z), v0 = (real)1 - v, w0 = (real)1 - w;
     const real dv = fade_derivative(y), dw = fade_derivative(z);
@@ -109,7 +107,6 @@ INLINE row2_t row2_field(const row2_t r, real y, real m0, real m1, real e0, real
 INLINE fields_t fields2(int cy, real y, const int paired, __global const GRAD_T *grad)
 {
     fields_t s;
-    s.count = FIELDS_2;
     const row2_t r = row2(cy, y);
     const real dv = fade_derivative(y);
     s.f[0] = planes2(r, paired, grad);
@@ -124,16 +121,15 @@ INLINE fields_t fields2(int cy, real y, const int paired, __global const GRAD_T 
 INLINE fields_t fields1(__global const GRAD_T *grad)
 {
     fields_t s;
-    s.count = FIELDS_1;
     s.f[0] = planes1(grad);
     return s;
 }
 
-/* The constants of packed (hashed) cell cx in every field. */
-INLINE field_cells_t field_cells(const fields_t s, int cx)
+/* The constants of packed (hashed) cell cx in every field of a dim-dimensional row. */
+INLINE field_cells_t field_cells(const int dim, const fields_t s, int cx)
 {
     field_cells_t c;
-    for (int f = 0; f < s.count; ++f)
+    for (int f = 0; f < field_count(dim); ++f)
         c.k[f] = cell_constants(s.f[f], cx);
     return c;
 }
@@ -149,28 +145,51 @@ INLINE real along_x_dxx(real x, real du, real ddu, const cell_t k)
     return ddu * (k.D1 * x + k.D0) + (real)2 * du * k.D1;
 }
 
-/* Every component of a sample at fraction x of a cell (field constants c), in output order. */
-INLINE void sample_components(const int dim, real x, const field_cells_t c, real *out)
+/* Where component c of a dim-dimensional sample comes from: its field (runs_fields.cl's
+ * order: value, y, z, yy, zz, yz; 2D value, y, yy) and its form along x (0: the field,
+ * 1: its d/dx, 2: its d2/dx2). */
+INLINE int component_field(const int dim, const int c)
 {
-    const real u = fade(x), du = fade_derivative(x);
-    out[0] = along_x(x, c.k[0].A1, c.k[0].A0, c.k[0].D1, c.k[0].D0);
-    out[1] = along_x_dx(x, u, du, c.k[0]);
-    for (int f = 1; f < dim; ++f)
-        out[1 + f] = along_x(x, c.k[f].A1, c.k[f].A0, c.k[f].D1, c.k[f].D0);
-#if DERIVATIVES == 2
-    const real ddu = fade_second_derivative(x);
-    out[1 + dim] = along_x_dxx(x, du, ddu, c.k[0]);
-    if (dim == 2) {
-        out[4] = along_x(x, c.k[2].A1, c.k[2].A0, c.k[2].D1, c.k[2].D0);
-        out[5] = along_x_dx(x, u, du, c.k[1]);
-    } else if (dim == 3) {
-        out[5] = along_x(x, c.k[3].A1, c.k[3].A0, c.k[3].D1, c.k[3].D0);
-        out[6] = along_x(x, c.k[4].A1, c.k[4].A0, c.k[4].D1, c.k[4].D0);
-        out[7] = along_x_dx(x, u, du, c.k[1]);
-        out[8] = along_x_dx(x, u, du, c.k[2]);
-        out[9] = along_x(x, c.k[5].A1, c.k[5].A0, c.k[5].D1, c.k[5].D0);
-    }
-#endif
+    if (c <= dim)
+        return c <= 1 ? 0 : c - 1;              /* value, dx, then dy, dz */
+    if (c == dim + 1)
+        return 0;                               /* dxx */
+    if (c <= 2 * dim)
+        return c - 2;                           /* dyy (, dzz) */
+    if (dim == 2)
+        return 1;                               /* dxy */
+    return c == 7 ? 1 : (c == 8 ? 2 : 5);       /* dxy, dxz, dyz */
+}
+
+INLINE int component_form(const int dim, const int c)
+{
+    if (c == 1)
+        return 1;                               /* dx */
+    if (c == dim + 1)
+        return 2;                               /* dxx */
+    if (c > 2 * dim && c < 3 * dim)
+        return 1;                               /* dxy (, dxz) */
+    return 0;                                   /* value, dy, dz, dyy, dzz, dyz */
+}
+
+/* Component c of a sample at fraction x of a cell (field constants k); c = 0 is along_x of
+ * the value field, the value kernels' expression. */
+INLINE real sample_component(const int dim, const int c, real x, const field_cells_t k)
+{
+    const cell_t f = k.k[component_field(dim, c)];
+    const int form = component_form(dim, c);
+    if (form == 0)
+        return along_x(x, f.A1, f.A0, f.D1, f.D0);
+    if (form == 1)
+        return along_x_dx(x, fade(x), fade_derivative(x), f);
+    return along_x_dxx(x, fade_derivative(x), fade_second_derivative(x), f);
+}
+
+/* Every component of a sample, in output order. */
+INLINE void sample_components(const int dim, real x, const field_cells_t k, real *out)
+{
+    for (int c = 0; c < component_count(dim); ++c)
+        out[c] = sample_component(dim, c, x, k);
 }
 
 /* An octave's three weights: weights[o] for the value, weights[o] lacunarity^o for first and

@@ -33,10 +33,11 @@ RUN_GROUP = 64
 def chunk_arrays(gradients: str, derivatives: int = 0) -> int:
     """Chunk arrays per work-item of the runs kernels: four, and two more for the random
     gradient set's 3D row tables (as the kernels declare them: kernels/runs.cl); with
-    derivatives, two per field of the 3D kernel (slopes and offsets of its plane table:
-    kernels/runs_derivatives.cl), fields value, y, z and for the Hessian yy, zz, yz."""
+    derivatives, those of the 3D kernel (kernels/runs_derivatives.cl: CHUNK_ARRAYS): two per
+    field for its plane tables (fields value, y, z and for the Hessian yy, zz, yz) and one
+    accumulator per component (4, or 10 with the Hessian)."""
     if derivatives:
-        return 2 * (3 if derivatives == 1 else 6)
+        return 2 * 3 + 4 if derivatives == 1 else 2 * 6 + 10
     return 4 if gradients == "edges" else 6
 
 
