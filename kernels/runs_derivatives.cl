@@ -63,10 +63,12 @@ INLINE void accumulate(CHUNK_SPACE real *acc, const int i, const int store, cons
 }
 
 /* Samples [first, last) of one cell (field constants k) into the chunk's accumulators (its
- * first sample at base); `store` (the first octave) stores. One loop over the samples, the
- * fade and its derivatives computed once for every component, each component written
- * out explicitly: the accumulators are one array at constant distances, so the compiler
- * vectorises the loop without run-time overlap checks. Called with a constant store. */
+ * first sample at base); `store` (the first octave) stores. One loop over the samples for
+ * the value and the gradient, the fade and its derivatives computed once for all of them,
+ * each component written out explicitly: the accumulators are one array at constant
+ * distances, so the compiler vectorises the loop without run-time overlap checks. The
+ * Hessian takes two more loops (PoCL's vectoriser gives up on loops with more components;
+ * measured there, its 3D diagonal loop stays scalar). Called with a constant store. */
 INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, const int first, const int last,
                                      const chunk_octave_t oc, const octave_weights_t ow, const int dim,
                                      const field_cells_t k, const int store)
@@ -89,25 +91,37 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
         if (dim == 3)
             accumulate(acc, 3 * RUN_CHUNK + q, store,
                        w1 * (sign * along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0)));
+    }
 #if DERIVATIVES == 2
-        const real ddu = fade_second_derivative(x);
+    /* the Hessian: the diagonal, then the mixed terms */
+    for (int i = first; i < last; ++i) {
+        const int q = i - base;
+        const real x = oc.fracs[i];
+        const real du = fade_derivative(x), ddu = fade_second_derivative(x);
+        const real sign = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0));
         accumulate(acc, (dim + 1) * RUN_CHUNK + q, store, w2 * (sign * along_x_dxx(x, du, ddu, k.k[0])));
-        if (dim == 2) {
-            accumulate(acc, 4 * RUN_CHUNK + q, store,
-                       w2 * (sign * along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0)));
-            accumulate(acc, 5 * RUN_CHUNK + q, store, w2 * (sign * along_x_dx(x, u, du, k.k[1])));
-        } else if (dim == 3) {
-            accumulate(acc, 5 * RUN_CHUNK + q, store,
-                       w2 * (sign * along_x(x, k.k[3].A1, k.k[3].A0, k.k[3].D1, k.k[3].D0)));
+        if (dim >= 2)  /* dyy: field yy */
+            accumulate(acc, (dim + 2) * RUN_CHUNK + q, store,
+                       w2 * (sign * along_x(x, k.k[dim].A1, k.k[dim].A0, k.k[dim].D1, k.k[dim].D0)));
+        if (dim == 3)  /* dzz: field zz */
             accumulate(acc, 6 * RUN_CHUNK + q, store,
                        w2 * (sign * along_x(x, k.k[4].A1, k.k[4].A0, k.k[4].D1, k.k[4].D0)));
-            accumulate(acc, 7 * RUN_CHUNK + q, store, w2 * (sign * along_x_dx(x, u, du, k.k[1])));
+    }
+    if (dim == 1)
+        return;
+    for (int i = first; i < last; ++i) {
+        const int q = i - base;
+        const real x = oc.fracs[i];
+        const real u = fade(x), du = fade_derivative(x);
+        const real sign = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0));
+        accumulate(acc, (2 * dim + 1) * RUN_CHUNK + q, store, w2 * (sign * along_x_dx(x, u, du, k.k[1])));
+        if (dim == 3) {
             accumulate(acc, 8 * RUN_CHUNK + q, store, w2 * (sign * along_x_dx(x, u, du, k.k[2])));
             accumulate(acc, 9 * RUN_CHUNK + q, store,
                        w2 * (sign * along_x(x, k.k[5].A1, k.k[5].A0, k.k[5].D1, k.k[5].D0)));
         }
-#endif
     }
+#endif
 }
 
 /* Segment by segment: every field's cell constants once, then the segment's samples. */
