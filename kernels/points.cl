@@ -59,38 +59,57 @@ INLINE void point3_fields(int cx, int cy, int cz, real x, real y, real z, __glob
     sample_components(3, x, field_cells(3, fields3(cy, y, cz, z, 0, perm, grad, cube), cx), comp);
 }
 
-/* The points kernel with derivatives: component c of point p at out[c * n + p]; the value
- * summed as the value kernel sums it (the same bits), the derivatives with the weights of
- * runs_fields.cl (octave_weights). */
-__kernel void points(__global real *out, const long n, const int dim,
-                     __global const int *cells, __global const real *fracs,
-                     __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube,
-                     __global const real *weights)
+/* The same points as common.cl's jets (the components in output order, see store_jet), so the
+ * point kernels below sum and store them as for the direct grids. */
+INLINE jet point1_d(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
-    const long p = get_global_id(0);
-    if (p >= n)
-        return;
-    const int count = component_count(dim);
-    real acc[COMPONENTS_MAX];
-    for (int c = 0; c < COMPONENTS_MAX; ++c)
-        acc[c] = (real)0;
-    for (int o = 0; o < OCTAVES; ++o) {
-        const long base = (long)o * dim * n + p;
-        real comp[COMPONENTS_MAX];
-        if (dim == 1)
-            point1_fields(cells[base], fracs[base], perm, grad, cube, comp);
-        else if (dim == 2)
-            point2_fields(cells[base], cells[base + n], fracs[base], fracs[base + n], perm, grad, cube, comp);
-        else
-            point3_fields(cells[base], cells[base + n], cells[base + 2 * n],
-                          fracs[base], fracs[base + n], fracs[base + 2 * n], perm, grad, cube, comp);
-        const octave_weights_t ow = octave_weights(o, weights);
-        acc[0] += weights[o] * octave_value(comp[0]);
-        for (int c = 1; c < count; ++c)
-            acc[c] += component_share(dim, c, ow, comp);
-    }
-    for (int c = 0; c < count; ++c)
-        out[c * n + p] = acc[c];
+    real c[COMPONENTS_MAX];
+    point1_fields(cx, x, perm, grad, cube, c);
+    jet j = jet_zero();
+    j.v = c[0];
+    j.dx = c[1];
+#if DERIVATIVES > 1
+    j.dxx = c[2];
+#endif
+    return j;
+}
+
+INLINE jet point2_d(int cx, int cy, real x, real y,
+                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
+{
+    real c[COMPONENTS_MAX];
+    point2_fields(cx, cy, x, y, perm, grad, cube, c);
+    jet j = jet_zero();
+    j.v = c[0];
+    j.dx = c[1];
+    j.dy = c[2];
+#if DERIVATIVES > 1
+    j.dxx = c[3];
+    j.dyy = c[4];
+    j.dxy = c[5];
+#endif
+    return j;
+}
+
+INLINE jet point3_d(int cx, int cy, int cz, real x, real y, real z,
+                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
+{
+    real c[COMPONENTS_MAX];
+    point3_fields(cx, cy, cz, x, y, z, perm, grad, cube, c);
+    jet j = jet_zero();
+    j.v = c[0];
+    j.dx = c[1];
+    j.dy = c[2];
+    j.dz = c[3];
+#if DERIVATIVES > 1
+    j.dxx = c[4];
+    j.dyy = c[5];
+    j.dzz = c[6];
+    j.dxy = c[7];
+    j.dxz = c[8];
+    j.dyz = c[9];
+#endif
+    return j;
 }
 #endif /* DERIVATIVES */
 #else
@@ -152,7 +171,6 @@ INLINE jet point3_d(int cx, int cy, int cz, real x, real y, real z,
 #define STORE_POINT(out, n, p, dim, sum) ((out)[p] = (sum))
 #endif
 
-#if !(GRID_RUNS && DERIVATIVES)
 __kernel void points(__global real *out, const long n, const int dim,
                      __global const int *cells, __global const real *fracs,
                      __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube,
@@ -176,6 +194,5 @@ __kernel void points(__global real *out, const long n, const int dim,
     }
     STORE_POINT(out, n, p, dim, acc);
 }
-#endif
 
 #endif /* PYPERLIN_POINTS_CL */

@@ -45,21 +45,23 @@ INLINE void add_components(CHUNK_SPACE real *acc, const int i, const chunk_octav
     if (oc.first) {
         acc[i] = (real)0 + oc.weight * octave_value(comp[0]);
         for (int c = 1; c < component_count(dim); ++c)
-            acc[c * RUN_CHUNK + i] = (real)0 + component_share(dim, c, ow, comp);
+            acc[c * RUN_CHUNK + i] = (real)0 + component_weight(dim, c, ow, comp[0]) * comp[c];
     } else {
         acc[i] += oc.weight * octave_value(comp[0]);
         for (int c = 1; c < component_count(dim); ++c)
-            acc[c * RUN_CHUNK + i] += component_share(dim, c, ow, comp);
+            acc[c * RUN_CHUNK + i] += component_weight(dim, c, ow, comp[0]) * comp[c];
     }
 }
 
-/* Adds (or with store, stores) v at acc[i]. */
-INLINE void accumulate(CHUNK_SPACE real *acc, const int i, const int store, const real v)
+/* Adds (or with store, stores) w v at acc[i], in one expression: the statement (and so the
+ * contraction) of common.cl's add_octave_jet, which sums the point kernels' octaves, so that
+ * at() gives the grids' bits. */
+INLINE void accumulate(CHUNK_SPACE real *acc, const int i, const int store, const real w, const real v)
 {
     if (store)
-        acc[i] = (real)0 + v;
+        acc[i] = (real)0 + w * v;
     else
-        acc[i] += v;
+        acc[i] += w * v;
 }
 
 /* Samples [first, last) of one cell (field constants k) into the chunk's accumulators (its
@@ -77,48 +79,48 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
     for (int i = first; i < last; ++i) {
         const int q = i - base;
         const real x = oc.fracs[i];
-        const real u = fade(x), du = fade_derivative(x);
+        const real u = fade(x), du = fade_slope(x);
         const real n = along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0);
-        const real sign = derivative_sign(n);
+        const real s1 = derivative_sign(n) * w1;
         if (store)  /* the value kernels' statements (their contraction too) */
             acc[q] = (real)0 + oc.weight * octave_value(n);
         else
             acc[q] += oc.weight * octave_value(n);
-        accumulate(acc, RUN_CHUNK + q, store, w1 * (sign * along_x_dx(x, u, du, k.k[0])));
+        accumulate(acc, RUN_CHUNK + q, store, s1, along_x_dx(x, u, du, k.k[0]));
         if (dim >= 2)
             accumulate(acc, 2 * RUN_CHUNK + q, store,
-                       w1 * (sign * along_x(x, k.k[1].A1, k.k[1].A0, k.k[1].D1, k.k[1].D0)));
+                       s1, along_x(x, k.k[1].A1, k.k[1].A0, k.k[1].D1, k.k[1].D0));
         if (dim == 3)
             accumulate(acc, 3 * RUN_CHUNK + q, store,
-                       w1 * (sign * along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0)));
+                       s1, along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0));
     }
 #if DERIVATIVES == 2
     /* the Hessian: the diagonal, then the mixed terms */
     for (int i = first; i < last; ++i) {
         const int q = i - base;
         const real x = oc.fracs[i];
-        const real du = fade_derivative(x), ddu = fade_second_derivative(x);
-        const real sign = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0));
-        accumulate(acc, (dim + 1) * RUN_CHUNK + q, store, w2 * (sign * along_x_dxx(x, du, ddu, k.k[0])));
+        const real du = fade_slope(x), ddu = fade_curvature(x);
+        const real s2 = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0)) * w2;
+        accumulate(acc, (dim + 1) * RUN_CHUNK + q, store, s2, along_x_dxx(x, du, ddu, k.k[0]));
         if (dim >= 2)  /* dyy: field yy */
             accumulate(acc, (dim + 2) * RUN_CHUNK + q, store,
-                       w2 * (sign * along_x(x, k.k[dim].A1, k.k[dim].A0, k.k[dim].D1, k.k[dim].D0)));
+                       s2, along_x(x, k.k[dim].A1, k.k[dim].A0, k.k[dim].D1, k.k[dim].D0));
         if (dim == 3)  /* dzz: field zz */
             accumulate(acc, 6 * RUN_CHUNK + q, store,
-                       w2 * (sign * along_x(x, k.k[4].A1, k.k[4].A0, k.k[4].D1, k.k[4].D0)));
+                       s2, along_x(x, k.k[4].A1, k.k[4].A0, k.k[4].D1, k.k[4].D0));
     }
     if (dim == 1)
         return;
     for (int i = first; i < last; ++i) {
         const int q = i - base;
         const real x = oc.fracs[i];
-        const real u = fade(x), du = fade_derivative(x);
-        const real sign = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0));
-        accumulate(acc, (2 * dim + 1) * RUN_CHUNK + q, store, w2 * (sign * along_x_dx(x, u, du, k.k[1])));
+        const real u = fade(x), du = fade_slope(x);
+        const real s2 = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0)) * w2;
+        accumulate(acc, (2 * dim + 1) * RUN_CHUNK + q, store, s2, along_x_dx(x, u, du, k.k[1]));
         if (dim == 3) {
-            accumulate(acc, 8 * RUN_CHUNK + q, store, w2 * (sign * along_x_dx(x, u, du, k.k[2])));
+            accumulate(acc, 8 * RUN_CHUNK + q, store, s2, along_x_dx(x, u, du, k.k[2]));
             accumulate(acc, 9 * RUN_CHUNK + q, store,
-                       w2 * (sign * along_x(x, k.k[5].A1, k.k[5].A0, k.k[5].D1, k.k[5].D0)));
+                       s2, along_x(x, k.k[5].A1, k.k[5].A0, k.k[5].D1, k.k[5].D0));
         }
     }
 #endif

@@ -27,7 +27,6 @@
 #define PYPERLIN_RUNS_FIELDS_CL
 
 #include "runs_planes.cl"
-#include "fade_derivatives.cl"
 
 /* Fields and components per dimension, and their most (3D). */
 #define FIELDS_1 1
@@ -71,7 +70,7 @@ INLINE fields_t fields3(int cy, real y, int cz, real z, const int paired, __glob
     fields_t s;
     const row3_t r = row3(cy, y, cz, z);
     const real v = fade(y), w = fade(z), v0 = (real)1 - v, w0 = (real)1 - w;
-    const real dv = fade_derivative(y), dw = fade_derivative(z);
+    const real dv = fade_slope(y), dw = fade_slope(z);
     /* dW/dy and dW/dz per corner */
     const real y00 = -dv * w0, y10 = dv * w0, y01 = -dv * w, y11 = dv * w;
     const real z00 = -v0 * dw, z10 = -v * dw, z01 = v0 * dw, z11 = v * dw;
@@ -81,7 +80,7 @@ INLINE fields_t fields3(int cy, real y, int cz, real z, const int paired, __glob
     s.f[2] = planes3(row3_field(r, y, z, z00, z10, z01, z11, 0, 0, 0, 0, r.w00, r.w10, r.w01, r.w11),
                      paired, perm, grad, cube);
 #if DERIVATIVES == 2
-    const real ddv = fade_second_derivative(y), ddw = fade_second_derivative(z);
+    const real ddv = fade_curvature(y), ddw = fade_curvature(z);
     const real t = dv * dw;
     s.f[3] = planes3(row3_field(r, y, z, -ddv * w0, ddv * w0, -ddv * w, ddv * w,
                                 (real)2 * y00, (real)2 * y10, (real)2 * y01, (real)2 * y11, 0, 0, 0, 0),
@@ -108,11 +107,11 @@ INLINE fields_t fields2(int cy, real y, const int paired, __global const GRAD_T 
 {
     fields_t s;
     const row2_t r = row2(cy, y);
-    const real dv = fade_derivative(y);
+    const real dv = fade_slope(y);
     s.f[0] = planes2(r, paired, grad);
     s.f[1] = planes2(row2_field(r, y, -dv, dv, r.w0, r.w1), paired, grad);
 #if DERIVATIVES == 2
-    const real ddv = fade_second_derivative(y);
+    const real ddv = fade_curvature(y);
     s.f[2] = planes2(row2_field(r, y, -ddv, ddv, (real)-2 * dv, (real)2 * dv), paired, grad);
 #endif
     return s;
@@ -181,8 +180,8 @@ INLINE real sample_component(const int dim, const int c, real x, const field_cel
     if (form == 0)
         return along_x(x, f.A1, f.A0, f.D1, f.D0);
     if (form == 1)
-        return along_x_dx(x, fade(x), fade_derivative(x), f);
-    return along_x_dxx(x, fade_derivative(x), fade_second_derivative(x), f);
+        return along_x_dx(x, fade(x), fade_slope(x), f);
+    return along_x_dxx(x, fade_slope(x), fade_curvature(x), f);
 }
 
 /* Every component of a sample, in output order. */
@@ -217,14 +216,12 @@ INLINE real derivative_sign(real n)
 #endif
 }
 
-/* Component c's share of an octave's fractal sum (c > 0), comp[0] being the octave's noise. */
-INLINE real component_share(const int dim, int c, const octave_weights_t ow, const real *comp)
+/* The weight of component c (c > 0) in an octave's share of the fractal sum, n being the
+ * octave's noise: sign(n) w (turbulence; exact, as sign is 0 or +-1) or w; the share is
+ * weight * component, added in one statement as common.cl's add_octave_jet adds it. */
+INLINE real component_weight(const int dim, int c, const octave_weights_t ow, real n)
 {
-#if TURBULENCE
-    return ow.w[c <= dim ? 1 : 2] * (derivative_sign(comp[0]) * comp[c]);
-#else
-    return ow.w[c <= dim ? 1 : 2] * comp[c];
-#endif
+    return derivative_sign(n) * ow.w[c <= dim ? 1 : 2];
 }
 
 #endif /* PYPERLIN_RUNS_FIELDS_CL */

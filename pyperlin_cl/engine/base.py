@@ -122,6 +122,11 @@ class Engine(abc.ABC):
     def macros(self) -> tuple[tuple[str, int], ...]:
         """This engine's ``-D`` macros (:attr:`BuildOptions.macros`)."""
 
+    def macros_for(self, derivatives: int) -> tuple[tuple[str, int], ...]:
+        """The ``-D`` macros of this engine's program at derivative order ``derivatives``
+        (:meth:`at_order`): :meth:`macros` unless an engine's kernels need others there."""
+        return self.macros()
+
     @abc.abstractmethod
     def device_tables(self, dim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The (perm, grad, cube) arrays the kernels of ``dim`` dimensions read."""

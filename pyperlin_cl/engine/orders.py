@@ -1,10 +1,12 @@
 """An engine at another derivative order: the same tables, queue and event hooks, another program.
 
 ``Engine.at_order(k)`` (:mod:`.base`) returns a copy of the engine whose program is built with
-``-D DERIVATIVES=k`` (lazily, on first use of that order; memoized per context and options like
-every program) and whose ``weights`` hold the octaves' derivative factors. Subclass state (the
-runs engine's work-group size, say) is copied as it is, so an implementation's launch code runs
-unchanged at every order: only its kernels have to write the components.
+``-D DERIVATIVES=k`` and the engine's macros for that order (:meth:`Engine.macros_for`; lazily, on
+first use of that order; memoized per context and options like every program) and whose
+``weights`` hold the octaves' derivative factors. Subclass state is copied as it is, so an
+implementation's launch code runs unchanged at every order (reading ``derivatives`` where its
+launch depends on it, as the runs engine's work-group size does): only its kernels have to
+write the components.
 """
 
 from __future__ import annotations
@@ -48,7 +50,8 @@ def at_derivative_order(engine: "Engine", derivatives: int) -> "Engine":
     """A copy of ``engine`` (at order 0) computing ``derivatives`` per sample (see the module docstring)."""
     ordered = copy.copy(engine)
     ordered.derivatives = derivatives
-    ordered.program = get_program(engine.context, replace(engine.options, derivatives=derivatives),
+    options = replace(engine.options, derivatives=derivatives, macros=engine.macros_for(derivatives))
+    ordered.program = get_program(engine.context, options,
                                   engine.kernels("grid1_split" in engine.program.kernels))
     ordered.weights = engine.upload(fractal_weights(engine.spec, derivatives).astype(engine.dtype))
     ordered.point_sets = PointSets(ordered)
