@@ -13,9 +13,7 @@ from pyperlin_cl import accuracy
 from pyperlin_cl import reference as R
 from pyperlin_cl.curl import potential_seeds
 
-RUNS_PENDING = pytest.mark.xfail(strict=True, raises=NotImplementedError,
-                                 reason="the runs kernels do not compute derivatives yet")
-IMPLS = ["direct", pytest.param("runs", marks=RUNS_PENDING)]
+IMPLS = ["direct", "runs"]
 SETTINGS = {
     "improved-fbm3-periodic": ("improved", dict(octaves=3, period=8)),
     "original-turbulence2": ("original", dict(octaves=2, fractal="turbulence", lacunarity=2.2)),

@@ -1,9 +1,6 @@
 """Analytic derivatives (``derivatives=1, 2``) of grids and points against the reference, the
-layout of the components, the value's bits, the exact values at lattice points, and bad input.
-
-The ``runs`` implementation's kernels do not compute derivatives yet: its cases are expected to
-raise NotImplementedError (strict: they fail once its kernels land, to be switched on then).
-"""
+layout of the components, the value's bits, the exact values at lattice points, and bad input,
+for both implementations (``direct`` and ``runs``)."""
 
 from __future__ import annotations
 
@@ -17,9 +14,7 @@ import pyperlin_cl as pn
 from pyperlin_cl import accuracy
 from pyperlin_cl import reference as R
 
-RUNS_PENDING = pytest.mark.xfail(strict=True, raises=NotImplementedError,
-                                 reason="the runs kernels do not compute derivatives yet")
-IMPLS = ["direct", pytest.param("runs", marks=RUNS_PENDING)]
+IMPLS = ["direct", "runs"]
 DTYPES = ["float32", "float64"]
 
 # (variant, fractal settings): every variant alone, the fractal modes on two of them
@@ -234,12 +229,3 @@ def test_an_out_without_the_component_axis_is_refused(queue):
         noise.at(np.zeros((8, 2)), derivatives=1, out=np.empty(8, dtype=np.float32))
     with pytest.raises(ValueError, match="components"):
         noise.grid((5, 6), derivatives=1, out=cl_array.empty(noise.queue, (5, 6), np.float32))
-
-
-def test_the_runs_engine_says_which_implementation_has_derivatives(queue):
-    noise = pn.Noise(device=queue, impl="runs")
-    if 1 in noise.engine.DERIVATIVE_ORDERS:
-        pytest.skip("the runs kernels compute derivatives")
-    with pytest.raises(NotImplementedError, match="impl='direct'"):
-        noise.grid((4, 4), derivatives=1)
-    assert noise.grid((4, 4)).shape == (4, 4)  # the values are unaffected

@@ -1,16 +1,9 @@
-"""The runs engine's derivative kernels (``-D DERIVATIVES=1|2``): grids and point sets.
+"""The runs engine's derivative kernels (``-D DERIVATIVES=1|2``): grids and point sets, their
+programs and work-group sizes.
 
-How to launch them (until ``Noise.grid(..., derivatives=)`` drives them):
-
-* grids: ``engine.launch_grid(buffer, region, origin, step, derivatives=d)`` on a
-  :class:`~pyperlin_cl.engine.runs.RunsEngine` (``Noise(..., impl="runs").engine``); ``buffer``
-  holds ``components * region.size`` reals, component ``c`` of sample ``s`` (C order of the
-  region) at ``c * region.size + s``. The program of order ``d`` is
-  ``engine.program_for(d)`` (engine macros plus ``DERIVATIVES=d``, built on first use), its
-  weights buffer ``engine.weights_for(d)`` (:func:`~pyperlin_cl.engine.runs.derivative_weights`).
-* points: the ``points`` kernel of ``engine.program_for(d)``, launched as the value one
-  (:meth:`~pyperlin_cl.engine.points.PointSets.host_split`) with ``weights_for(d)`` and an
-  output of ``components * n`` reals (:func:`points_with_derivatives` below).
+Grids are launched through the engine at that order (``engine.at_order(d).launch_grid``), so
+that 1D grids run the runs kernel too (``Noise.grid`` splits 1D grids in the kernel where it
+can: ``grid1_split``); points go through ``Noise.at(points, derivatives=d)``.
 
 Components (leading axis): 1D value, dx, dxx; 2D value, dx, dy, dxx, dyy, dxy; 3D value, dx,
 dy, dz, dxx, dyy, dzz, dxy, dxz, dyz; order 1 writes the first 1 + d.
@@ -47,7 +40,7 @@ import pytest
 from numpy.polynomial import Polynomial
 
 import pyperlin_cl as pn
-from pyperlin_cl.engine.runs import derivative_weights
+from pyperlin_cl.engine.runs_tables import RUN_CHUNK, RUN_GROUP, chunk_arrays
 from pyperlin_cl.reference import octave_period
 from pyperlin_cl.regions import Region
 from pyperlin_cl.tables import EDGE_GRADIENTS
@@ -84,11 +77,11 @@ def component_count(dim: int, derivatives: int) -> int:
 def kernel_grid(noise: pn.Noise, shape, origin, step, derivatives: int, region: Region | None = None) -> np.ndarray:
     """The runs grid kernel of order ``derivatives`` over ``region`` (default: the whole grid),
     shape (components,) + region shape."""
-    engine = noise.engine
+    engine = noise.engine.at_order(derivatives)
     region = region or Region((0,) * len(shape), tuple(shape))
     out = np.empty((component_count(len(shape), derivatives),) + region.shape, dtype=noise.dtype)
     buffer = cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, out.nbytes)
-    event = engine.launch_grid(buffer, region, tuple(map(float, origin)), tuple(map(float, step)), derivatives)
+    event = engine.launch_grid(buffer, region, tuple(map(float, origin)), tuple(map(float, step)))
     cl.enqueue_copy(engine.queue, out, buffer, wait_for=[event])
     return out
 
@@ -359,38 +352,47 @@ def test_lattice_points_give_the_corner_gradient(queue, variant):
         assert np.array_equal(fields[1:].T, corner_gradients(noise, corners))
 
 
-def test_derivative_weights(queue):
-    """Entry k * octaves + o is weight[o] * lacunarity^(k o); the first block is bitwise the value
-    program's weights."""
-    weights = derivative_weights(0.6, 1.9, 3, 2, np.float64)
-    base = np.array([1.0, 0.6, 0.36]) / 1.96
-    assert np.allclose(weights, np.concatenate([base, base * [1, 1.9, 3.61], base * [1, 3.61, 13.0321]]),
-                       rtol=1e-15, atol=0)
-    for dtype in DTYPES:
-        engine = pn.Noise("improved", octaves=3, lacunarity=1.9, gain=0.6, dtype=dtype, impl="runs").engine
-        value_weights = np.empty(3, dtype=dtype)
-        cl.enqueue_copy(engine.queue, value_weights, engine.weights)
-        assert np.array_equal(derivative_weights(0.6, 1.9, 3, 1, dtype)[:3], value_weights)
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_each_order_has_its_own_work_group_in_its_build_options_and_launches(queue, dtype):
+    """Order d's program is built with RUN_LOCAL_GROUP = local_group_for(d), whose chunk arrays
+    fit the device's local memory (order 2 in float64 does not at the value group on PoCL),
+    DERIVATIVES defined once (by the build options), and its grids launch in those groups."""
+    noise = pn.Noise("improved", dtype=dtype, impl="runs", device=queue)
+    local_memory = queue.device.local_mem_size
+    itemsize = np.dtype(dtype).itemsize
+    for derivatives in (0, 1, 2):
+        engine = noise.engine.at_order(derivatives)
+        group = engine.local_group_for(derivatives)
+        defines = engine.program.options.defines()
+        assert f"-DRUN_LOCAL_GROUP={group}" in defines
+        assert [d for d in defines if d.startswith("-DDERIVATIVES=")] == [f"-DDERIVATIVES={derivatives}"]
+        local_sizes = []
+        launch = engine.launch
+        engine.launch = lambda name, global_size, local_size=None, /, **args: (
+            local_sizes.append(local_size), launch(name, global_size, local_size, **args))[1]
+        try:
+            kernel_grid(noise, (8, 64, 300), (0.5, 0.25, 0.125), (0.05, 0.3, 0.3), derivatives)
+        finally:
+            del engine.launch
+        # the launch's groups: this order's size, within the local memory of its chunk arrays
+        assert np.prod(local_sizes[0]) == min(group or RUN_GROUP, 2 * 64 * 8)
+        assert np.prod(local_sizes[0]) * RUN_CHUNK * chunk_arrays("edges", derivatives) * itemsize <= local_memory
+    if dtype == "float64" and local_memory < 3 * 2**20:  # PoCL's 2 MiB: order 2 needs a smaller group
+        assert noise.engine.local_group_for(2) < noise.engine.local_group
 
 
 def test_orders_outside_0_to_2_are_refused(queue):
-    engine = pn.Noise(impl="runs").engine
-    with pytest.raises(ValueError, match="derivatives must be 0, 1 or 2"):
-        engine.program_for(3)
+    noise = pn.Noise(impl="runs", device=queue)
+    with pytest.raises(ValueError, match="derivatives"):
+        noise.grid((4, 4), derivatives=3)
 
 
 # --- point sets --------------------------------------------------------------------------------
 
 
 def points_with_derivatives(noise: pn.Noise, points: np.ndarray, derivatives: int) -> np.ndarray:
-    """The runs engine's ``points`` kernel of order ``derivatives``: (components, N)."""
-    engine = noise.engine
-    n, dim = points.shape
-    out = np.empty((component_count(dim, derivatives), n), dtype=noise.dtype)
-    buffer = cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, out.nbytes)
-    event = engine.launch_points(buffer, np.asarray(points, dtype=np.float64), derivatives)
-    cl.enqueue_copy(engine.queue, out, buffer, wait_for=[event])
-    return out
+    """``noise.at(points, derivatives=derivatives)``: (components, N)."""
+    return noise.at(np.asarray(points, dtype=np.float64), derivatives=derivatives)
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
