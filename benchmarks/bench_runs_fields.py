@@ -72,13 +72,13 @@ def main() -> None:
           f"{'store ms':>9} {'x store':>8}")
     for octaves in args.octaves:
         noise = pn.Noise(args.variant, octaves=octaves, dtype="float32", impl="runs", device=queue)
-        engine = noise.engine
+        engines = {order: noise.engine.at_order(order) for order in ORDERS}  # each order's program and group
         times = {order: [] for order in ORDERS}
         for order in ORDERS:  # builds, first launches
-            event_seconds(engine.launch_grid(buffers[order], region, origin, step, order))
+            event_seconds(engines[order].launch_grid(buffers[order], region, origin, step))
         for _ in range(args.rounds):
             for order in ORDERS:
-                times[order].append(event_seconds(engine.launch_grid(buffers[order], region, origin, step, order)))
+                times[order].append(event_seconds(engines[order].launch_grid(buffers[order], region, origin, step)))
                 store_times[order].append(event_seconds(
                     store(queue, (COMPONENTS_3D[order] * samples,), None, buffers[order], dtype.type(0.5))))
         value_s = statistics.median(times[0])
