@@ -38,22 +38,9 @@
  * first sample) at acc[c * RUN_CHUNK + i]. Octaves add there; the kernel writes the sums to
  * the output once (write_components), not once per octave: the output, several times the
  * value kernels', is then written once and never read. The first octave stores. The value
- * is added as the value kernels add it to their output, in the same type: the same bits. */
-INLINE void add_components(CHUNK_SPACE real *acc, const int i, const chunk_octave_t oc, const octave_weights_t ow,
-                           const int dim, const real *comp)
-{
-    if (oc.first) {
-        acc[i] = (real)0 + oc.weight * octave_value(comp[0]);
-        for (int c = 1; c < component_count(dim); ++c)
-            acc[c * RUN_CHUNK + i] = (real)0 + component_weight(dim, c, ow, comp[0]) * comp[c];
-    } else {
-        acc[i] += oc.weight * octave_value(comp[0]);
-        for (int c = 1; c < component_count(dim); ++c)
-            acc[c * RUN_CHUNK + i] += component_weight(dim, c, ow, comp[0]) * comp[c];
-    }
-}
-
-/* Adds (or with store, stores) w v at acc[i], in one expression: the statement (and so the
+ * is added as the value kernels add it to their output, in the same type: the same bits.
+ *
+ * Adds (or with store, stores) w v at acc[i], in one expression: the statement (and so the
  * contraction) of common.cl's add_octave_jet, which sums the point kernels' octaves, so that
  * at() gives the grids' bits. */
 INLINE void accumulate(CHUNK_SPACE real *acc, const int i, const int store, const real w, const real v)
@@ -166,9 +153,11 @@ INLINE void per_row_table_fields(CHUNK_SPACE real *acc, const int base, const ch
             k.k[f].D1 = diff_slope(a1, b1);
             k.k[f].D0 = diff_offset(a0, b1, b0);
         }
-        real comp[COMPONENTS_MAX];
-        sample_components(dim, oc.fracs[i], k, comp);
-        add_components(acc, i - base, oc, ow, dim, comp);
+        /* the segments' explicit per-component statements (no loop over components) */
+        if (oc.first)
+            samples_from_cell_fields(acc, base, i, i + 1, oc, ow, dim, k, 1);
+        else
+            samples_from_cell_fields(acc, base, i, i + 1, oc, ow, dim, k, 0);
     }
 }
 

@@ -216,12 +216,4 @@ INLINE real derivative_sign(real n)
 #endif
 }
 
-/* The weight of component c (c > 0) in an octave's share of the fractal sum, n being the
- * octave's noise: sign(n) w (turbulence; exact, as sign is 0 or +-1) or w; the share is
- * weight * component, added in one statement as common.cl's add_octave_jet adds it. */
-INLINE real component_weight(const int dim, int c, const octave_weights_t ow, real n)
-{
-    return derivative_sign(n) * ow.w[c <= dim ? 1 : 2];
-}
-
 #endif /* PYPERLIN_RUNS_FIELDS_CL */
