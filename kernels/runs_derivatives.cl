@@ -5,11 +5,11 @@
  * derivative order (runs_fields.cl: octave_weights).
  *
  * Per octave a chunk takes one of two paths, on paired and unpaired rows alike:
- *   - octaves with 3 or more samples a cell (bit o of coherent or long_runs):
- *     per_long_segment_fields, every segment's cell constants in every field once, then its
- *     samples in one vectorised loop;
+ *   - octaves with bit o of coherent or long_runs (the host sets it for every octave with a
+ *     sample a cell or more: runs_tables.py, field_segment_octaves): per_long_segment_fields,
+ *     every segment's cell constants in every field once, then its samples in one loop;
  *   - the others: per_row_table_fields, the row's table of all 256 planes per field, then
- *     every sample from its two planes.
+ *     every sample from its two planes (the segments' statements, sample by sample).
  * The octaves add into the chunk's accumulators (local memory, as the value kernels' chunk
  * arrays), written to the output once at the end: the output, 4 or 10 times the value
  * kernels', is written once and never read back. The cell constants are those of the value

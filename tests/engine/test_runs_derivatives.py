@@ -57,7 +57,7 @@ COMPONENTS = {
     3: ("value", "dx", "dy", "dz", "dxx", "dyy", "dzz", "dxy", "dxz", "dyz"),
 }
 #: grids per dimension: (shape, origin, step); x steps chosen so that the octaves take every
-#: path (long segments at 0.05, segments, the row table from 1/3 cell a sample on)
+#: path (long segments at 0.05, segments, the row table below one sample a cell: 0.43 x 1.9^2)
 GRIDS = {
     1: [((700,), (0.37,), (0.05,)), ((300,), (-3.1,), (0.43,))],
     2: [((5, 300), (0.37, -1.3), (0.05, 0.31)), ((6, 270), (-3.1, 2.2), (0.21, 0.43))],
