@@ -35,6 +35,83 @@ INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
     const cell_t k = cell_constants(planes3(row3(cy, y, cz, z), 0, perm, grad, cube), cx);
     return along_x(x, k.A1, k.A0, k.D1, k.D0);
 }
+
+#if DERIVATIVES
+#include "runs_fields.cl"
+
+/* A point's components in one octave (value, then the derivatives of runs_fields.cl, in the
+ * output layout's order), from the fields of its row, unpaired as point3 reads it. */
+INLINE void point1_fields(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad,
+                          __global const int *cube, real *comp)
+{
+    sample_components(1, x, field_cells(1, fields1(grad), cx), comp);
+}
+
+INLINE void point2_fields(int cx, int cy, real x, real y, __global const PERM_T *perm, __global const GRAD_T *grad,
+                          __global const int *cube, real *comp)
+{
+    sample_components(2, x, field_cells(2, fields2(cy, y, 0, grad), cx), comp);
+}
+
+INLINE void point3_fields(int cx, int cy, int cz, real x, real y, real z, __global const PERM_T *perm,
+                          __global const GRAD_T *grad, __global const int *cube, real *comp)
+{
+    sample_components(3, x, field_cells(3, fields3(cy, y, cz, z, 0, perm, grad, cube), cx), comp);
+}
+
+/* The same points as common.cl's jets (the components in output order, see store_jet), so the
+ * point kernels below sum and store them as for the direct grids. */
+INLINE jet point1_d(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
+{
+    real c[COMPONENTS_MAX];
+    point1_fields(cx, x, perm, grad, cube, c);
+    jet j = jet_zero();
+    j.v = c[0];
+    j.dx = c[1];
+#if DERIVATIVES > 1
+    j.dxx = c[2];
+#endif
+    return j;
+}
+
+INLINE jet point2_d(int cx, int cy, real x, real y,
+                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
+{
+    real c[COMPONENTS_MAX];
+    point2_fields(cx, cy, x, y, perm, grad, cube, c);
+    jet j = jet_zero();
+    j.v = c[0];
+    j.dx = c[1];
+    j.dy = c[2];
+#if DERIVATIVES > 1
+    j.dxx = c[3];
+    j.dyy = c[4];
+    j.dxy = c[5];
+#endif
+    return j;
+}
+
+INLINE jet point3_d(int cx, int cy, int cz, real x, real y, real z,
+                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
+{
+    real c[COMPONENTS_MAX];
+    point3_fields(cx, cy, cz, x, y, z, perm, grad, cube, c);
+    jet j = jet_zero();
+    j.v = c[0];
+    j.dx = c[1];
+    j.dy = c[2];
+    j.dz = c[3];
+#if DERIVATIVES > 1
+    j.dxx = c[4];
+    j.dyy = c[5];
+    j.dzz = c[6];
+    j.dxy = c[7];
+    j.dxz = c[8];
+    j.dyz = c[9];
+#endif
+    return j;
+}
+#endif /* DERIVATIVES */
 #else
 INLINE real point1(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {

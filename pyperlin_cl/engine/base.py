@@ -6,8 +6,7 @@ program with the engine's kernel signatures and macros, uploads the tables once 
 dimension, splits grids into device tiles (:func:`pyperlin_cl.regions.tiles`), fills host or
 device outputs, evaluates point sets (:mod:`.points`) and 1D grids split in the kernel
 (``grid1_split``), and hands every kernel event to :meth:`Engine.record_events` blocks.
-A subclass (:mod:`.direct`, :mod:`.runs`) declares its grid kernels, its device tables and
-how it launches a grid tile.
+A subclass (:mod:`.direct`, :mod:`.runs`) declares its grid kernels, device tables, tile launch.
 """
 
 from __future__ import annotations
@@ -42,7 +41,6 @@ GRID1_SPLIT = KernelSignature("grid1_split", (
 
 #: Grid kernels' size arguments, x first.
 SIZE_NAMES = ("nx", "ny", "nz", "nw")
-
 
 
 @dataclass(frozen=True)
@@ -121,6 +119,11 @@ class Engine(abc.ABC):
     def macros(self) -> tuple[tuple[str, int], ...]:
         """This engine's ``-D`` macros (:attr:`BuildOptions.macros`)."""
 
+    def macros_for(self, derivatives: int) -> tuple[tuple[str, int], ...]:
+        """The ``-D`` macros of this engine's program at derivative order ``derivatives``
+        (:meth:`at_order`): :meth:`macros` unless an engine's kernels need others there."""
+        return self.macros()
+
     @abc.abstractmethod
     def device_tables(self, dim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The (perm, grad, cube) arrays the kernels of ``dim`` dimensions read."""
@@ -188,8 +191,6 @@ class Engine(abc.ABC):
     def program4(self) -> NoiseProgram:
         """The program with the 4D kernels too (``-D WITH_4D=1``), built on first use: 1D-3D
         programs do not pay for compiling them."""
-        if getattr(self, "derivatives", 0):
-            raise NotImplementedError("derivatives of 4D noise are not implemented: use derivatives=0 in 4D")
         if self._program4 is None:
             options = dataclasses.replace(self.options, macros=self.macros() + (("WITH_4D", 1),))
             self._program4 = get_program(self.context, options, self.kernels(self._fp64) + self.kernels4(self._fp64))

@@ -5,6 +5,12 @@ corners once per run and does only arithmetic per sample (the tables it needs ar
 the host: :mod:`pyperlin_cl.engine.runs_tables`). The kernels accumulate octaves in their
 output, so output buffers are read back; launches use small work-groups whose chunk arrays
 fit the device's local memory.
+
+Derivatives (:meth:`Engine.at_order`: ``-D DERIVATIVES=1``, the gradient, ``2``, and the
+Hessian) come from the same grid kernels' names and arguments in programs of their own; their
+plane tables and component accumulators take more local memory per work-item, so each order
+has its own work-group size (:meth:`RunsEngine.local_group_for`), set in its build options
+(``RUN_LOCAL_GROUP``) and in its launches.
 """
 
 from __future__ import annotations
@@ -15,8 +21,8 @@ import pyopencl as cl
 from ..regions import Region
 from .base import SIZE_NAMES, Engine, NoiseSpec
 from .runs_tables import (RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
-                          folded_gradients, hashed_cells, launch_sizes, local_group, long_run_octaves, paired_perm,
-                          segments)
+                          field_segment_octaves, folded_gradients, hashed_cells, launch_sizes, local_group,
+                          long_run_octaves, paired_perm, segments)
 from .runs_tables_4d import folded_gradients_4d
 from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
 
@@ -39,14 +45,29 @@ class RunsEngine(Engine):
     GRID4_KERNELS = (grid_signature(4),)
     READS_OUTPUT = True
 
+    DERIVATIVE_ORDERS = (0, 1, 2)
+
     def __init__(self, spec: NoiseSpec, queue: cl.CommandQueue, max_tile_bytes: int) -> None:
-        #: work-items per group with their chunk arrays in local memory (0: in private memory)
+        #: work-items per group with their chunk arrays in local memory (0: in private memory),
+        #: for the value kernels (see :meth:`local_group_for` for the derivative orders)
         self.local_group = local_group(int(queue.device.local_mem_size), spec.dtype.itemsize,
                                        chunk_arrays(spec.variant.gradients))
         super().__init__(spec, queue, max_tile_bytes)
 
     def macros(self) -> tuple[tuple[str, int], ...]:
-        return (("GRID_RUNS", 1), ("RUN_CHUNK", RUN_CHUNK), ("RUN_LOCAL_GROUP", self.local_group))
+        return self.macros_for(0)
+
+    def macros_for(self, derivatives: int) -> tuple[tuple[str, int], ...]:
+        """The ``-D`` macros of the program of derivative order ``derivatives`` (0: values only):
+        its own ``RUN_LOCAL_GROUP``, as order 2 in float64 would not fit the value kernels' group."""
+        return (("GRID_RUNS", 1), ("RUN_CHUNK", RUN_CHUNK), ("RUN_LOCAL_GROUP", self.local_group_for(derivatives)))
+
+    def local_group_for(self, derivatives: int) -> int:
+        """Work-items per group with local chunk arrays, for the kernels of that derivative order."""
+        if derivatives == 0:
+            return self.local_group
+        return local_group(int(self.device.local_mem_size), self.dtype.itemsize,
+                           chunk_arrays(self.spec.variant.gradients, derivatives))
 
     def host_table_bytes(self) -> int:
         return super().host_table_bytes() + 4  # and the segment index of every sample
@@ -69,6 +90,8 @@ class RunsEngine(Engine):
         return cells
 
     def launch_grid(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
+        """The grid kernel over ``region`` into ``buffer`` (with derivatives, every component:
+        region.size samples each), in groups of this order's size."""
         dim = len(region.shape)
         sizes = region.shape[::-1]
         tables = self.axis_tables(region, origin, step)
@@ -81,12 +104,16 @@ class RunsEngine(Engine):
         lacunarity = self.spec.lacunarity
         perm, grad, cube = self.tables_for(dim)
         cube_arg = {"cube": cube} if dim == 3 else {}
+        long_runs = long_run_octaves(step[0], lacunarity, self.octaves)
+        if self.derivatives:  # their kernels take segments where long_runs | coherent has the octave
+            long_runs |= field_segment_octaves(step[0], lacunarity, self.octaves)
         # groups of whole chunks and rows; the kernels skip the work-items past the grid
         rows = sizes[1:] if dim < 4 else (sizes[1], sizes[2] * sizes[3])  # 4D: z and w share a launch axis
-        global_size, local_size = launch_sizes((nchunks, *rows), self.local_group or RUN_GROUP)
+        group = self.local_group_for(self.derivatives) or RUN_GROUP
+        global_size, local_size = launch_sizes((nchunks, *rows), group)
         return self.launch(f"grid{dim}_runs", global_size, local_size, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
                            nchunks=nchunks, coherent=coherent_octaves(step[0], lacunarity, self.octaves),
-                           long_runs=long_run_octaves(step[0], lacunarity, self.octaves),
+                           long_runs=long_runs,
                            chunk_first=self.upload(chunk_first), seg_start=self.upload(seg_start),
                            seg_of=self.upload(seg_of), **self.axis_buffers(tables), perm=perm, grad=grad,
                            **cube_arg, weights=self.weights)

@@ -1,0 +1,293 @@
+/*
+ * The runs grid kernels with derivatives (-D DERIVATIVES=1|2; runs.cl has them for 0): same
+ * names and arguments, the output holding every component of runs_fields.cl, component c of
+ * sample s at out[c * count + s] (count = nx ny nz). weights holds OCTAVES entries per
+ * derivative order (runs_fields.cl: octave_weights).
+ *
+ * Per octave a chunk takes one of two paths, on paired and unpaired rows alike:
+ *   - octaves with bit o of coherent or long_runs (the host sets it for every octave with a
+ *     sample a cell or more: runs_tables.py, field_segment_octaves): per_long_segment_fields,
+ *     every segment's cell constants in every field once, then its samples in one loop;
+ *   - the others: per_row_table_fields, the row's table of all 256 planes per field, then
+ *     every sample from its two planes (the segments' statements, sample by sample).
+ * The octaves add into the chunk's accumulators (local memory, as the value kernels' chunk
+ * arrays), written to the output once at the end: the output, 4 or 10 times the value
+ * kernels', is written once and never read back. The cell constants are those of the value
+ * kernels' paths (the same expressions; the 3D random set's side tables give the same
+ * planes as plane3), and the value is summed as they sum it, in the same type: the value
+ * component keeps their bits. Chunk arrays: 2 per field (plane tables) and 1 per component
+ * (accumulators); pyperlin_cl/engine/runs_tables.py: chunk_arrays must agree.
+ */
+
+#ifndef PYPERLIN_RUNS_DERIVATIVES_CL
+#define PYPERLIN_RUNS_DERIVATIVES_CL
+
+#include "runs_rows.cl"
+#include "runs_fields.cl"
+
+/* The plane tables of a kernel: `arrays` chunk arrays in one, array q at name + q * RUN_CHUNK. */
+#if RUN_LOCAL_GROUP
+#define FIELD_TABLE(name, arrays)                                                               \
+    __local real name##_group[RUN_LOCAL_GROUP * RUN_CHUNK * (arrays)];                          \
+    __local real *name = name##_group + chunk_slice() * (arrays)
+#else
+#define FIELD_TABLE(name, arrays) real name[RUN_CHUNK * (arrays)]
+#endif
+
+/* The chunk's accumulators: component c of the chunk's sample i (counted from the chunk's
+ * first sample) at acc[c * RUN_CHUNK + i]. Octaves add there; the kernel writes the sums to
+ * the output once (write_components), not once per octave: the output, several times the
+ * value kernels', is then written once and never read. The first octave stores. The value
+ * is added as the value kernels add it to their output, in the same type: the same bits.
+ *
+ * Adds (or with store, stores) w v at acc[i], in one expression: the statement (and so the
+ * contraction) of common.cl's add_octave_jet, which sums the point kernels' octaves, so that
+ * at() gives the grids' bits. */
+INLINE void accumulate(CHUNK_SPACE real *acc, const int i, const int store, const real w, const real v)
+{
+    if (store)
+        acc[i] = (real)0 + w * v;
+    else
+        acc[i] += w * v;
+}
+
+/* Samples [first, last) of one cell (field constants k) into the chunk's accumulators (its
+ * first sample at base); `store` (the first octave) stores. One loop over the samples for
+ * the value and the gradient, the fade and its derivatives computed once for all of them,
+ * each component written out explicitly: the accumulators are one array at constant
+ * distances, so the compiler vectorises the loop without run-time overlap checks. The
+ * Hessian takes two more loops (PoCL's vectoriser gives up on loops with more components;
+ * measured there, its 3D diagonal loop stays scalar). Called with a constant store. */
+INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, const int first, const int last,
+                                     const chunk_octave_t oc, const octave_weights_t ow, const int dim,
+                                     const field_cells_t k, const int store)
+{
+    const real w1 = ow.w[1], w2 = ow.w[2];
+    for (int i = first; i < last; ++i) {
+        const int q = i - base;
+        const real x = oc.fracs[i];
+        const real u = fade(x), du = fade_slope(x);
+        const real n = along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0);
+        const real s1 = derivative_sign(n) * w1;
+        if (store)  /* the value kernels' statements (their contraction too) */
+            acc[q] = (real)0 + oc.weight * octave_value(n);
+        else
+            acc[q] += oc.weight * octave_value(n);
+        accumulate(acc, RUN_CHUNK + q, store, s1, along_x_dx(x, u, du, k.k[0]));
+        if (dim >= 2)
+            accumulate(acc, 2 * RUN_CHUNK + q, store,
+                       s1, along_x(x, k.k[1].A1, k.k[1].A0, k.k[1].D1, k.k[1].D0));
+        if (dim == 3)
+            accumulate(acc, 3 * RUN_CHUNK + q, store,
+                       s1, along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0));
+    }
+#if DERIVATIVES == 2
+    /* the Hessian: the diagonal, then the mixed terms */
+    for (int i = first; i < last; ++i) {
+        const int q = i - base;
+        const real x = oc.fracs[i];
+        const real du = fade_slope(x), ddu = fade_curvature(x);
+        const real s2 = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0)) * w2;
+        accumulate(acc, (dim + 1) * RUN_CHUNK + q, store, s2, along_x_dxx(x, du, ddu, k.k[0]));
+        if (dim >= 2)  /* dyy: field yy */
+            accumulate(acc, (dim + 2) * RUN_CHUNK + q, store,
+                       s2, along_x(x, k.k[dim].A1, k.k[dim].A0, k.k[dim].D1, k.k[dim].D0));
+        if (dim == 3)  /* dzz: field zz */
+            accumulate(acc, 6 * RUN_CHUNK + q, store,
+                       s2, along_x(x, k.k[4].A1, k.k[4].A0, k.k[4].D1, k.k[4].D0));
+    }
+    if (dim == 1)
+        return;
+    for (int i = first; i < last; ++i) {
+        const int q = i - base;
+        const real x = oc.fracs[i];
+        const real u = fade(x), du = fade_slope(x);
+        const real s2 = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0)) * w2;
+        accumulate(acc, (2 * dim + 1) * RUN_CHUNK + q, store, s2, along_x_dx(x, u, du, k.k[1]));
+        if (dim == 3) {
+            accumulate(acc, 8 * RUN_CHUNK + q, store, s2, along_x_dx(x, u, du, k.k[2]));
+            accumulate(acc, 9 * RUN_CHUNK + q, store,
+                       s2, along_x(x, k.k[5].A1, k.k[5].A0, k.k[5].D1, k.k[5].D0));
+        }
+    }
+#endif
+}
+
+/* Segment by segment: every field's cell constants once, then the segment's samples. */
+INLINE void per_long_segment_fields(CHUNK_SPACE real *acc, const int base, const chunk_octave_t oc, const octave_weights_t ow,
+                                    const int dim, const fields_t fields)
+{
+    for (int s = oc.s_begin; s < oc.s_end; ++s) {
+        const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
+        const field_cells_t k = field_cells(dim, fields, oc.cells[start]);
+        if (oc.first)
+            samples_from_cell_fields(acc, base, start, stop, oc, ow, dim, k, 1);
+        else
+            samples_from_cell_fields(acc, base, start, stop, oc, ow, dim, k, 0);
+    }
+}
+
+/* The row's plane table of every field (field f: slopes at table + 2f RUN_CHUNK, offsets
+ * after them), then every sample's cell constants from its two planes. */
+INLINE void per_row_table_fields(CHUNK_SPACE real *acc, const int base, const chunk_octave_t oc, const octave_weights_t ow,
+                                 const int dim, const fields_t fields, CHUNK_SPACE real *table)
+{
+    for (int a = 0; a < 256; ++a) {
+        for (int f = 0; f < field_count(dim); ++f) {
+            real s1, s0;
+            plane(fields.f[f], a, &s1, &s0);
+            table[2 * f * RUN_CHUNK + a] = s1;
+            table[(2 * f + 1) * RUN_CHUNK + a] = s0;
+        }
+    }
+    const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
+    for (int i = first; i < last; ++i) {
+        const int cx = oc.cells[i];
+        field_cells_t k;
+        for (int f = 0; f < field_count(dim); ++f) {
+            CHUNK_SPACE const real *slopes = table + 2 * f * RUN_CHUNK, *offsets = slopes + RUN_CHUNK;
+            const real a1 = slopes[cell_lo(cx)], a0 = offsets[cell_lo(cx)];
+            const real b1 = slopes[cell_hi(cx)], b0 = offsets[cell_hi(cx)];
+            k.k[f].A1 = a1;
+            k.k[f].A0 = a0;
+            k.k[f].D1 = diff_slope(a1, b1);
+            k.k[f].D0 = diff_offset(a0, b1, b0);
+        }
+        /* the segments' explicit per-component statements (no loop over components) */
+        if (oc.first)
+            samples_from_cell_fields(acc, base, i, i + 1, oc, ow, dim, k, 1);
+        else
+            samples_from_cell_fields(acc, base, i, i + 1, oc, ow, dim, k, 0);
+    }
+}
+
+/* The chunk's sums (samples [first, last) of the row) to the output, component c at
+ * row[c * count + i]. */
+INLINE void write_components(__global real *row, const long count, const int first, const int last,
+                             CHUNK_SPACE const real *sums, const int dim)
+{
+    for (int c = 0; c < component_count(dim); ++c) {
+        __global real *out = row + c * count;
+        CHUNK_SPACE const real *sum = sums + c * RUN_CHUNK;
+        for (int i = first; i < last; ++i)
+            out[i] = sum[i - first];
+    }
+}
+
+/* One octave of a chunk into its accumulators (the chunk's first sample at base):
+ * its path by the masks (coherent: segment by segment). */
+INLINE void octave_fields(CHUNK_SPACE real *acc, const int base, const int o, const chunk_octave_t oc, const ulong segmented,
+                          __global const real *weights, const int dim, const fields_t fields, CHUNK_SPACE real *table)
+{
+    const octave_weights_t ow = octave_weights(o, weights);
+    if ((segmented >> o) & 1)
+        per_long_segment_fields(acc, base, oc, ow, dim, fields);
+    else
+        per_row_table_fields(acc, base, oc, ow, dim, fields, table);
+}
+
+/* The chunk arrays of a dim-dimensional kernel: the plane tables, then the accumulators. */
+#define CHUNK_ARRAYS(dim) (2 * FIELDS_##dim + COMPONENTS_##dim)
+
+__kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks,
+                         const ulong coherent, const ulong long_runs,
+                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
+                         __global const int *restrict seg_of,
+                         __global const int *restrict cell_x, __global const real *restrict frac_x,
+                         __global const int *restrict perm, __global const GRAD_T *restrict grad,
+                         __global const real *restrict weights)
+{
+    const int c = get_global_id(0);
+    if (c >= nchunks)
+        return;
+    FIELD_TABLE(table, CHUNK_ARRAYS(1));
+    const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
+    CHUNK_SPACE real *sums = table + 2 * FIELDS_1 * RUN_CHUNK;
+    const fields_t fields = fields1(grad);
+#pragma clang loop unroll(disable)
+    for (int o = 0; o < OCTAVES; ++o) {
+        const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                               weights);
+        octave_fields(sums, first, o, oc, coherent | long_runs, weights, 1, fields, table);
+    }
+    write_components(out, nx, first, last, sums, 1);
+}
+
+__kernel void grid2_runs(__global real *restrict out, const int nx, const int ny, const int nchunks,
+                         const ulong coherent, const ulong long_runs,
+                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
+                         __global const int *restrict seg_of,
+                         __global const int *restrict cell_x, __global const real *restrict frac_x,
+                         __global const int *restrict cell_y, __global const real *restrict frac_y,
+                         __global const int *restrict perm, __global const GRAD_T *restrict grad,
+                         __global const real *restrict weights)
+{
+    const int c = get_global_id(0), j = get_global_id(1);
+    if (c >= nchunks || j >= ny)
+        return;
+    const long count = (long)nx * ny;
+    __global real *row = out + (long)j * nx;
+    FIELD_TABLE(table, CHUNK_ARRAYS(2));
+    const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
+    CHUNK_SPACE real *sums = table + 2 * FIELDS_2 * RUN_CHUNK;
+    if (rows_paired2(cell_y + j, ny)) {
+#pragma clang loop unroll(disable)
+        for (int o = 0; o < OCTAVES; ++o) {
+            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                                   weights);
+            const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 1, grad);
+            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 2, fields, table);
+        }
+    } else {
+#pragma clang loop unroll(disable)
+        for (int o = 0; o < OCTAVES; ++o) {
+            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                                   weights);
+            const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 0, grad);
+            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 2, fields, table);
+        }
+    }
+    write_components(row, count, first, last, sums, 2);
+}
+
+__kernel void grid3_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nchunks,
+                         const ulong coherent, const ulong long_runs,
+                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
+                         __global const int *restrict seg_of,
+                         __global const int *restrict cell_x, __global const real *restrict frac_x,
+                         __global const int *restrict cell_y, __global const real *restrict frac_y,
+                         __global const int *restrict cell_z, __global const real *restrict frac_z,
+                         __global const int *restrict perm, __global const GRAD_T *restrict grad,
+                         __global const int *restrict cube, __global const real *restrict weights)
+{
+    const int c = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+    if (c >= nchunks || j >= ny || k >= nz)
+        return;
+    const long count = (long)nx * ny * nz;
+    __global real *row = out + ((long)k * ny + j) * nx;
+    FIELD_TABLE(table, CHUNK_ARRAYS(3));
+    const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
+    CHUNK_SPACE real *sums = table + 2 * FIELDS_3 * RUN_CHUNK;
+    if (rows_paired3(cell_y + j, ny, cell_z + k, nz)) {
+#pragma clang loop unroll(disable)
+        for (int o = 0; o < OCTAVES; ++o) {
+            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                                   weights);
+            const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
+                                            cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 1, perm, grad, cube);
+            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 3, fields, table);
+        }
+    } else {
+#pragma clang loop unroll(disable)
+        for (int o = 0; o < OCTAVES; ++o) {
+            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                                   weights);
+            const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
+                                            cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 0, perm, grad, cube);
+            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 3, fields, table);
+        }
+    }
+    write_components(row, count, first, last, sums, 3);
+}
+
+#endif /* PYPERLIN_RUNS_DERIVATIVES_CL */
