@@ -60,9 +60,8 @@ class NoiseSpec:
 
     def axis_periods(self, dim: int) -> list[int | None]:
         """The period of each of the first ``dim`` axes (x first; None: not periodic)."""
-        if self.period is None:
-            return [None] * dim
-        return list(self.period[:dim]) + [None] * (dim - len(self.period))
+        given = list(self.period[:dim]) if self.period is not None else []
+        return given + [None] * (dim - len(given))
 
 
 class Engine(abc.ABC):
