@@ -66,7 +66,7 @@ def test_tileable_refuses_fractional_extents_and_lacunarities(queue):
 
 
 def test_period_with_a_fractional_lacunarity_warns(queue):
-    with pytest.warns(UserWarning, match=r"octave 1 on x, y, z \(4 × 2.17\^1 = 8.68 cells"):
+    with pytest.warns(UserWarning, match=r"octave 1 on x, y, z, w \(4 × 2.17\^1 = 8.68 cells"):
         pn.Noise(octaves=2, lacunarity=2.17, period=4, device=queue)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
