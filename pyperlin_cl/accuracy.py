@@ -19,7 +19,11 @@ arithmetic after the split:
 * float64 kernels do the same operations in float64; they differ from the reference only in
   operation order and FMA contraction, a few units in the last place of values of order 1.
   Measured worst case (same matrix): 1.0e-15 times ``max(1, bound)``; 6.1e-16 over the
-  2,400 points. ``float64`` = 2e-15 is 9 units in the last place of 1.0.
+  2,400 points. The property tests found a worse one: 2.1e-15 times the bound, for a runs
+  grid whose samples lie 1.3e-10 cells from a lattice plane (2-octave fbm at lacunarity 1;
+  the runs kernels' cell constants, D0 = (S0(X1) - S1(X1)) - A0, subtract terms as large as
+  the bound, so their rounding is not reduced by the small value left). ``float64`` = 4e-15,
+  18 units in the last place of 1.0, leaves a margin of 1.9 over it.
 
 Both scale with ``max(1, bound)`` (:func:`pyperlin_cl.reference.bound`): the rounding errors
 grow with the gradient lengths that set the bound (user gradient tables may be longer than
@@ -45,7 +49,7 @@ if TYPE_CHECKING:
 
 #: Absolute tolerance per dtype against the reference, for a noise whose bound is at most 1;
 #: multiplied by the bound above that (see :func:`tolerance`).
-TOLERANCE: dict[str, float] = {"float32": 1e-6, "float64": 2e-15}
+TOLERANCE: dict[str, float] = {"float32": 1e-6, "float64": 4e-15}
 
 #: The README's bound on the error of float32 kernels for coordinates up to +-1e7 and grid
 #: origins up to +-2**31 cells, absolute (Perlin's tables).

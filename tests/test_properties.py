@@ -102,6 +102,17 @@ def grid_points(shape, origin, step) -> np.ndarray:
 # --- properties -----------------------------------------------------------------------------
 
 
+def test_grid_near_a_lattice_plane_agrees_with_reference(queue):
+    """The worst float64 case the property test below has found (accuracy.py): samples 1.3e-10
+    cells from a lattice plane, two identical octaves; both implementations within tolerance."""
+    args = dict(variant=pn.Variant("quintic", "edges"), dtype="float64", octaves=2, lacunarity=1.0, gain=0.125)
+    shape, origin, step = (2, 1, 4), (0.0, -2.75, -6.488181540156196e-11), (1.5, 0.0, -6.488181540156196e-11)
+    for impl in ("runs", "direct"):
+        noise = make(queue, args, impl=impl)
+        np.testing.assert_allclose(noise.grid(shape, origin, step), reference_grid(noise, shape, origin, step),
+                                   rtol=0, atol=noise_tolerance(noise, len(shape)))
+
+
 @examples(100)
 @given(noise_args(), grid_args())
 def test_grid_agrees_with_reference(queue, args, grid):

@@ -142,7 +142,7 @@ def test_kernel_times_come_from_the_recorded_events(queue):
 def test_check_grid_normalises_and_refuses_as_grid_does(queue):
     noise = pn.Noise(device=queue, octaves=4)
     assert noise.check_grid([3, 5], 1, (0.5, 2)) == ((3, 5), (1.0, 1.0), (0.5, 2.0))
-    assert noise.check_grid((7,)) == ((7,), (0.0,), (1.0,))
+    assert noise.check_grid((7,)) == ((7,), (0.0,), (pn.DEFAULT_STEP,))
     for shape, origin, step in [((3, -1, 2), 0.0, 1.0), ((2, 2), (1.0, 2.0, 3.0), 1.0),
                                 ((4,), 1e308, 1.0), ((4, 4), 0.0, float("nan"))]:
         with pytest.raises((ValueError, TypeError)) as from_grid:

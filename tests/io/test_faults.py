@@ -286,7 +286,7 @@ def test_exit_status(tmp_path, status):
         expected = "failed ([Errno 27] File too large): "
     elif status == cli.EXIT_USAGE:
         done = run("generate", "--shape", 0, 5, 6, "--output", output, check_status=None)
-        expected = "--shape takes 1 to 3 positive sizes"
+        expected = "--shape takes 1 to 4 positive sizes"
     else:
         npy = NpyFile(tmp_path)
         status_seen, stderr = signal_when(start("generate", *_generate(npy)), lambda: npy.reached(3, set()),
