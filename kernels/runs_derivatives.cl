@@ -43,7 +43,7 @@
  * Adds (or with store, stores) w v at acc[i], in one expression: the statement (and so the
  * contraction) of common.cl's add_octave_jet, which sums the point kernels' octaves, so that
  * at() gives the grids' bits. */
-INLINE void accumulate(CHUNK_SPACE real *acc, const int i, const int store, const real w, const real v)
+INLINE void accumulate_component(CHUNK_SPACE real *acc, const int i, const int store, const real w, const real v)
 {
     if (store)
         acc[i] = (real)0 + w * v;
@@ -70,15 +70,15 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
         const real n = along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0);
         const real s1 = derivative_sign(n) * w1;
         if (store)  /* the value kernels' statements (their contraction too) */
-            acc[q] = (real)0 + oc.weight * octave_value(n);
+            acc[q] = (real)0 + oc.weight * octave_value(n, (real)0, 1, (__global const real *)0);
         else
-            acc[q] += oc.weight * octave_value(n);
-        accumulate(acc, RUN_CHUNK + q, store, s1, along_x_dx(x, u, du, k.k[0]));
+            acc[q] += oc.weight * octave_value(n, (real)0, 1, (__global const real *)0);
+        accumulate_component(acc, RUN_CHUNK + q, store, s1, along_x_dx(x, u, du, k.k[0]));
         if (dim >= 2)
-            accumulate(acc, 2 * RUN_CHUNK + q, store,
+            accumulate_component(acc, 2 * RUN_CHUNK + q, store,
                        s1, along_x(x, k.k[1].A1, k.k[1].A0, k.k[1].D1, k.k[1].D0));
         if (dim == 3)
-            accumulate(acc, 3 * RUN_CHUNK + q, store,
+            accumulate_component(acc, 3 * RUN_CHUNK + q, store,
                        s1, along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0));
     }
 #if DERIVATIVES == 2
@@ -88,12 +88,12 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
         const real x = oc.fracs[i];
         const real du = fade_slope(x), ddu = fade_curvature(x);
         const real s2 = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0)) * w2;
-        accumulate(acc, (dim + 1) * RUN_CHUNK + q, store, s2, along_x_dxx(x, du, ddu, k.k[0]));
+        accumulate_component(acc, (dim + 1) * RUN_CHUNK + q, store, s2, along_x_dxx(x, du, ddu, k.k[0]));
         if (dim >= 2)  /* dyy: field yy */
-            accumulate(acc, (dim + 2) * RUN_CHUNK + q, store,
+            accumulate_component(acc, (dim + 2) * RUN_CHUNK + q, store,
                        s2, along_x(x, k.k[dim].A1, k.k[dim].A0, k.k[dim].D1, k.k[dim].D0));
         if (dim == 3)  /* dzz: field zz */
-            accumulate(acc, 6 * RUN_CHUNK + q, store,
+            accumulate_component(acc, 6 * RUN_CHUNK + q, store,
                        s2, along_x(x, k.k[4].A1, k.k[4].A0, k.k[4].D1, k.k[4].D0));
     }
     if (dim == 1)
@@ -103,10 +103,10 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
         const real x = oc.fracs[i];
         const real u = fade(x), du = fade_slope(x);
         const real s2 = derivative_sign(along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0)) * w2;
-        accumulate(acc, (2 * dim + 1) * RUN_CHUNK + q, store, s2, along_x_dx(x, u, du, k.k[1]));
+        accumulate_component(acc, (2 * dim + 1) * RUN_CHUNK + q, store, s2, along_x_dx(x, u, du, k.k[1]));
         if (dim == 3) {
-            accumulate(acc, 8 * RUN_CHUNK + q, store, s2, along_x_dx(x, u, du, k.k[2]));
-            accumulate(acc, 9 * RUN_CHUNK + q, store,
+            accumulate_component(acc, 8 * RUN_CHUNK + q, store, s2, along_x_dx(x, u, du, k.k[2]));
+            accumulate_component(acc, 9 * RUN_CHUNK + q, store,
                        s2, along_x(x, k.k[5].A1, k.k[5].A0, k.k[5].D1, k.k[5].D0));
         }
     }

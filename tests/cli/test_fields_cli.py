@@ -26,9 +26,10 @@ def test_generate_derivatives_npy(tmp_path, order, shape):
     path = tmp_path / "d.npy"
     assert main(["generate", "--shape", *map(str, shape), *GRID, "--derivatives", str(order), "--quiet",
                  "--output", str(path)]) == 0
-    expected = pn.Noise(octaves=2, impl="direct").grid(shape, 0.5, 1 / 8, derivatives=order)
-    np.testing.assert_array_equal(np.load(path), expected, strict=True)
     record = json.loads(npy_records.final_record_path(path).read_text())
+    # the implementation the command chose (the device's default, which has every order)
+    expected = pn.Noise(octaves=2, impl=record["noise"]["impl"]).grid(shape, 0.5, 1 / 8, derivatives=order)
+    np.testing.assert_array_equal(np.load(path), expected, strict=True)
     assert record["noise"]["components"] == list(pn.Noise().components(order, len(shape)))
 
 
@@ -47,7 +48,7 @@ def test_generate_curl_as_an_exr_sequence_with_velocity_layers(tmp_path):
     pattern = tmp_path / "v.####.exr"
     assert main(["generate", "--shape", "2", "6", "7", *GRID, "--curl", "--seed", "3", "--quiet",
                  "--output", str(pattern)]) == 0
-    expected = pn.CurlNoise(seed=3, octaves=2, impl="direct").grid((2, 6, 7), 0.5, 1 / 8)
+    expected = pn.CurlNoise(seed=3, octaves=2).grid((2, 6, 7), 0.5, 1 / 8)
     for index in range(2):
         (part,) = exr.read_parts(tmp_path / f"v.{index + 1:04d}.exr")
         assert sorted(part.channels) == ["velocity.X", "velocity.Y", "velocity.Z"]
@@ -62,7 +63,7 @@ def test_generate_gradient_as_rgb_for_colour_only_tools(tmp_path):
                  "--output", str(path)]) == 0
     (part,) = exr.read_parts(path)
     assert sorted(part.channels) == ["G", "R", "value"]
-    expected = pn.Noise(impl="direct").grid((6, 7), derivatives=1)
+    expected = pn.Noise().grid((6, 7), derivatives=1)
     np.testing.assert_array_equal(part.channels["R"], expected[1])
     np.testing.assert_array_equal(part.channels["G"], expected[2])
 
@@ -74,7 +75,7 @@ def test_generate_curl_zarr_and_preview_a_component(tmp_path, capsys):
     store = tmp_path / "v.zarr"
     assert main(["generate", "--shape", "3", "6", "7", "--curl", "--chunks", "4", "--scheduler", "sync", "--quiet",
                  "--output", str(store)]) == 0
-    np.testing.assert_array_equal(open_noise_array(store)[...], pn.CurlNoise(impl="direct").grid((3, 6, 7), 0.0, 1 / 32),
+    np.testing.assert_array_equal(open_noise_array(store)[...], pn.CurlNoise().grid((3, 6, 7), 0.0, 1 / 32),
                                   strict=True)
     png = tmp_path / "vz.png"
     assert main(["preview", str(store), "--component", "vz", "--output", str(png)]) == 0
