@@ -56,8 +56,32 @@ INLINE real edge_dot(int h, real x, real y, real z)
 }
 #endif
 
-/* Tables: perm is P doubled to 512 entries; grad is G doubled (512 x dim reals), read only by
- * the random-gradient set. */
+/* Tables: perm is P doubled; grad is G doubled (512 x dim reals), read only by the
+ * random-gradient set.
+ *
+ * -D PERM_PAIRS=1 (the direct engine's choice per device: pyperlin_cl/engine/direct.py): perm
+ * holds after those 512 entries, at PAIR_TABLE, a byte table of the hashes the kernels of its
+ * dimension look up first (pyperlin_cl/engine/direct_tables.py), so that one independent
+ * load replaces two or three dependent ones, with the same values:
+ *   3D: [x][y] = P[P[x] + y], the partial hash before the z lookup (64 KiB);
+ *   2D: [x][y] = the corner's gradient code, P[P[P[x] + y]] (edges) or P[P[x] + y] (random);
+ *   1D: [x]    = the corner's gradient code, P[P[P[x]]] (edges) or P[x] (random).
+ * Indices x, y are table indices (0..255), [x][y] at x * 256 + y. The derivative kernels read
+ * the doubled P as before. */
+#ifndef PERM_PAIRS
+#define PERM_PAIRS 0
+#endif
+#define PAIR_TABLE 512
+
+/* P[P[x] + y] of corner indices x, y (0..255). */
+INLINE int hash_xy(int x, int y, __global const uchar *perm)
+{
+#if PERM_PAIRS
+    return perm[PAIR_TABLE + (x << 8) + y];
+#else
+    return perm[perm[x] + y];
+#endif
+}
 
 /* Contribution of a 3D corner whose partial hash (P[P[X]+Y]+Z before the last lookup) is idx. */
 INLINE real contribution3(int idx, real x, real y, real z, __global const uchar *perm, __global const real *grad)
@@ -73,9 +97,10 @@ INLINE real contribution3(int idx, real x, real y, real z, __global const uchar 
 INLINE real noise3(int cx, int cy, int cz, real x, real y, real z,
                    __global const uchar *perm, __global const real *grad)
 {
-    const int a0 = perm[cell_lo(cx)], a1 = perm[cell_hi(cx)];
+    const int x0 = cell_lo(cx), x1 = cell_hi(cx);
     const int y0 = cell_lo(cy), y1 = cell_hi(cy), z0 = cell_lo(cz), z1 = cell_hi(cz);
-    const int b00 = perm[a0 + y0], b10 = perm[a1 + y0], b01 = perm[a0 + y1], b11 = perm[a1 + y1];
+    const int b00 = hash_xy(x0, y0, perm), b10 = hash_xy(x1, y0, perm);
+    const int b01 = hash_xy(x0, y1, perm), b11 = hash_xy(x1, y1, perm);
     const real xm = x - (real)1, ym = y - (real)1, zm = z - (real)1;
     const real u = fade(x), v = fade(y), w = fade(z);
     const real c00 = lerp(u, contribution3(b00 + z0, x, y, z, perm, grad),
@@ -100,24 +125,56 @@ INLINE real contribution2(int idx, real x, real y, __global const uchar *perm, _
 #endif
 }
 
+/* The gradient code of 2D corner (x, y): the G2 index P[P[x]+y] (random) or the edge hash
+ * P[P[P[x]+y]] (edges), and the contribution of a corner of that code (contribution2's). */
+INLINE int corner_code2(int x, int y, __global const uchar *perm)
+{
+#if PERM_PAIRS
+    return perm[PAIR_TABLE + (x << 8) + y];
+#elif GRADIENTS_EDGES
+    return perm[hash_xy(x, y, perm)];
+#else
+    return hash_xy(x, y, perm);
+#endif
+}
+
+INLINE real code_dot2(int code, real x, real y, __global const real *grad)
+{
+#if GRADIENTS_EDGES
+    return edge_dot(code, x, y, (real)0);
+#else
+    __global const real *g = grad + 2 * code;
+    return g[0] * x + g[1] * y;
+#endif
+}
+
 INLINE real noise2(int cx, int cy, real x, real y, __global const uchar *perm, __global const real *grad)
 {
-    const int a0 = perm[cell_lo(cx)], a1 = perm[cell_hi(cx)];
+    const int x0 = cell_lo(cx), x1 = cell_hi(cx);
     const int y0 = cell_lo(cy), y1 = cell_hi(cy);
     const real xm = x - (real)1, ym = y - (real)1;
     const real u = fade(x), v = fade(y);
-    const real c0 = lerp(u, contribution2(a0 + y0, x, y, perm, grad), contribution2(a1 + y0, xm, y, perm, grad));
-    const real c1 = lerp(u, contribution2(a0 + y1, x, ym, perm, grad), contribution2(a1 + y1, xm, ym, perm, grad));
+    const real c0 = lerp(u, code_dot2(corner_code2(x0, y0, perm), x, y, grad),
+                         code_dot2(corner_code2(x1, y0, perm), xm, y, grad));
+    const real c1 = lerp(u, code_dot2(corner_code2(x0, y1, perm), x, ym, grad),
+                         code_dot2(corner_code2(x1, y1, perm), xm, ym, grad));
     return lerp(v, c0, c1);
 }
 
 /* 1D: random gradients G1[P[X]]; edges are the 3D function on the line y = z = 0. */
 INLINE real contribution1(int X, real x, __global const uchar *perm, __global const real *grad)
 {
-#if GRADIENTS_EDGES
-    return edge_dot(perm[perm[perm[X]]], x, (real)0, (real)0);
+#if PERM_PAIRS
+    const int code = perm[PAIR_TABLE + X];
+#elif GRADIENTS_EDGES
+    const int code = perm[perm[perm[X]]];
 #else
-    return grad[perm[X]] * x;
+    const int code = perm[X];
+#endif
+#if GRADIENTS_EDGES
+    return edge_dot(code, x, (real)0, (real)0);
+#else
+    return grad[code] * x;
 #endif
 }
 

@@ -12,6 +12,7 @@ import pyopencl as cl
 
 from ..regions import Region
 from .base import SIZE_NAMES, Engine
+from .direct_tables import perm_with_hash_table
 from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
 
 
@@ -19,6 +20,11 @@ def grid_signature(dim: int) -> KernelSignature:
     """``grid{dim}(out, nx[, ny[, nz[, nw]]], cell_x, frac_x, ..., perm, grad, weights)``."""
     return KernelSignature(f"grid{dim}", (buffer("out"), *scalars(np.int32, *SIZE_NAMES[:dim]), *axis_tables(dim),
                                           *buffers("perm", "grad", "weights")))
+
+
+def pair_table_pays(device: cl.Device) -> bool:
+    """Whether the hash tables make the direct kernels faster on ``device``."""
+    return bool(device.type & cl.device_type.CPU)
 
 
 class DirectEngine(Engine):
@@ -29,11 +35,21 @@ class DirectEngine(Engine):
     DERIVATIVE_ORDERS = (0, 1, 2)
     GRID4_KERNELS = (grid_signature(4),)
 
+    #: Whether the kernels read the hash tables (``-D PERM_PAIRS``, :mod:`.direct_tables`):
+    #: None decides by device (:func:`pair_table_pays`).
+    PAIR_TABLE: bool | None = None
+
     def macros(self) -> tuple[tuple[str, int], ...]:
-        return (("GRID_RUNS", 0),)
+        return (("GRID_RUNS", 0), ("PERM_PAIRS", int(self.pair_table())))
+
+    def pair_table(self) -> bool:
+        """Whether this engine's kernels read the hash tables after the permutation."""
+        return pair_table_pays(self.device) if self.PAIR_TABLE is None else self.PAIR_TABLE
 
     def device_tables(self, dim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         perm, grad = self.spec.tables.device_arrays(dim, self.dtype)
+        if dim < 4 and self.pair_table():
+            perm = perm_with_hash_table(perm, dim, self.spec.variant.gradients)
         return perm, grad, np.zeros(1, dtype=np.int32)  # no cube table: a placeholder
 
     def launch_grid(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
