@@ -3,8 +3,9 @@ in one process (the program of each side is built with its own ``-D`` options).
 
 Ideas (``--ideas``):
 
-- ``paired``: the runs point kernels' ``POINTS_PAIRED`` (3D edges: one cube-table load per
-  plane instead of two perm and four code loads), on ``Noise.at`` of random points, kernels only;
+- ``mod256``: the split's ``SPLIT_MOD256`` (the cell modulo 256 as two integer operations),
+  on ``Noise.at`` of random points through the CPU default (two passes): A has a period of 4096
+  on every axis (the general split; the same values), B none; the axis passes, then all kernels;
 - ``pairs``: the direct kernels' ``PERM_PAIRS`` (the 64 KiB table PP[x][y] = P[P[x] + y]
   instead of the first two dependent lookups), on the ``direct`` grid kernel and ``at`` through
   the direct engine, kernels only.
@@ -20,7 +21,9 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import itertools
 import statistics
+import time
 
 import numpy as np
 
@@ -28,14 +31,39 @@ from pyperlin_cl import Noise
 from pyperlin_cl.bench.measuring import profiling_queue
 from pyperlin_cl.bench.points import grid_shape
 from pyperlin_cl.engine.direct import DirectEngine
-from pyperlin_cl.engine.runs import RunsEngine
+from pyperlin_cl.engine.points import TWO_PASS_DIMS
 
 
-def kernel_seconds(noise: Noise, call) -> float:
+def kernel_seconds(noise: Noise, call, every: int = 1, but_last: bool = False) -> float:
+    """Seconds of the kernels ``call`` launches (``every`` > 1: of every every-th launch only, the
+    last of each group: the two-pass split's noise pass among its axis passes; ``but_last``: of
+    the others, its axis passes)."""
     with noise.record_events() as events:
         call()
     noise.queue.finish()
-    return sum(e.profile.end - e.profile.start for e in events) * 1e-9
+    chosen = [e for i, e in enumerate(events) if (i % every == every - 1) != but_last]
+    return sum(e.profile.end - e.profile.start for e in chosen) * 1e-9
+
+
+def wall_seconds(call) -> float:
+    start = time.perf_counter()
+    call()
+    return time.perf_counter() - start
+
+
+def mod256_cases(queue, dim, octaves, points, what: str):
+    """(A, B) timers of ``at`` with the general split (period 4096) and with SPLIT_MOD256: of its
+    axis passes, its kernels or its call (``what``)."""
+    out = np.empty(len(points), np.float32)
+    noises = [Noise("improved", octaves=octaves, device=queue, period=(4096,) * dim),
+              Noise("improved", octaves=octaves, device=queue)]
+    assert [dict(n.engine.macros())["SPLIT_MOD256"] for n in noises] == [0, 1]
+    assert np.array_equal(noises[0].at(points), noises[1].at(points))
+    every = dim + 1 if dim in TWO_PASS_DIMS and what == "axis passes" else 1
+    if what == "end to end":
+        return [lambda n=n: wall_seconds(lambda: n.at(points, out=out)) for n in noises]
+    return [lambda n=n: kernel_seconds(n, lambda: n.at(points, out=out), every, what == "axis passes")
+            for n in noises]
 
 
 @contextlib.contextmanager
@@ -49,14 +77,8 @@ def patched(owner, name: str, value):
         setattr(owner, name, saved)
 
 
-def paired_cases(queue, dim, octaves, points, way: int, variant: str):
-    """(A, B) timers of the two-pass ``at`` kernels without POINTS_PAIRED and with it at ``way``."""
-    out = np.empty(len(points), np.float32)
-    with patched(RunsEngine, "points_paired", lambda self: False):
-        old = Noise(variant, octaves=octaves, impl="runs", device=queue)
-    with patched(RunsEngine, "PAIRED_POINTS", way):
-        new = Noise(variant, octaves=octaves, impl="runs", device=queue)
-    return [lambda n=n: kernel_seconds(n, lambda: n.at(points, out=out)) for n in (old, new)]
+#: time only the noise pass of the two-pass split (``--noise-pass``)
+NOISE_PASS_ONLY = False
 
 
 def pairs_cases(queue, dim, octaves, points, grid: bool):
@@ -73,7 +95,8 @@ def pairs_cases(queue, dim, octaves, points, grid: bool):
         return [lambda n=n, o=o: kernel_seconds(n, lambda: n.grid(shape, 0.0, step, out=o))
                 for n, o in zip(noises, outs)], int(np.prod(shape))
     out = np.empty(len(points), np.float32)
-    return [lambda n=n: kernel_seconds(n, lambda: n.at(points, out=out)) for n in noises], len(points)
+    every = dim + 1 if NOISE_PASS_ONLY and dim > 1 else 1
+    return [lambda n=n: kernel_seconds(n, lambda: n.at(points, out=out), every) for n in noises], len(points)
 
 
 def measure(label: str, timers, samples: int, rounds: int) -> None:
@@ -95,21 +118,24 @@ def main() -> None:
     parser.add_argument("--dims", type=int, nargs="+", default=[3])
     parser.add_argument("--octaves", type=int, nargs="+", default=[1, 4])
     parser.add_argument("--rounds", type=int, default=5)
-    parser.add_argument("--variants", nargs="+", default=["improved"], help="for the paired idea")
-    parser.add_argument("--ideas", nargs="+", default=["paired", "pairs"], choices=["paired", "pairs"])
+    parser.add_argument("--ideas", nargs="+", default=["mod256", "pairs"], choices=["mod256", "pairs"])
+    parser.add_argument("--dtypes", nargs="+", default=["float32"], help="of the points")
+    parser.add_argument("--noise-pass", action="store_true",
+                        help="at(): time the two-pass split's noise pass only (not its axis passes)")
     args = parser.parse_args()
+    global NOISE_PASS_ONLY
+    NOISE_PASS_ONLY = args.noise_pass
     queue = profiling_queue(None)
     print(f"{queue.device.name.strip()}: A without, B with; Ms/s (medians of {args.rounds} interleaved rounds)")
     rng = np.random.default_rng(0)
     for dim in args.dims:
-        points = rng.uniform(-100.0, 100.0, size=(args.points, dim)).astype(np.float32)
-        for octaves in args.octaves:
+        for dtype, octaves in itertools.product(args.dtypes, args.octaves):
+            points = rng.uniform(-100.0, 100.0, size=(args.points, dim)).astype(dtype)
             tag = f"{dim}D {octaves} oct"
-            if "paired" in args.ideas and dim > 1:
-                for variant in args.variants:
-                    for way in (1, 2) if dim == 3 and "edges" in Noise(variant).variant.gradients else (2,):
-                        measure(f"paired={way}: runs at() kernels, {variant} {tag}",
-                                paired_cases(queue, dim, octaves, points, way, variant), len(points), args.rounds)
+            if "mod256" in args.ideas:
+                for what in ("axis passes", "kernels", "end to end")[0 if dim in TWO_PASS_DIMS else 1:]:
+                    measure(f"mod256: at() {what}, {points.dtype} {tag}",
+                            mod256_cases(queue, dim, octaves, points, what), len(points), args.rounds)
             if "pairs" in args.ideas:
                 for grid in (True, False):
                     timers, samples = pairs_cases(queue, dim, octaves, points, grid)

@@ -16,15 +16,6 @@
 #endif
 
 #if GRID_RUNS
-/* How the point kernels read the planes' tables (runs_planes.cl: plane3's `paired`): 0 corner
- * by corner; with every point's y and z cells paired (y1 = y0 + 1, z1 = z0 + 1 mod 256, which
- * the engine sets when no y or z period of any octave wraps inside the table), PAIRED_CODES
- * (one pair entry per two corners) or 1 (3D edges: the cube table). The same values from
- * fewer gathers. */
-#ifndef POINTS_PAIRED
-#define POINTS_PAIRED 0
-#endif
-
 INLINE real point1(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
     const cell_t k = cell_constants(planes1(grad), cx);
@@ -34,14 +25,14 @@ INLINE real point1(int cx, real x, __global const PERM_T *perm, __global const G
 INLINE real point2(int cx, int cy, real x, real y,
                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
-    const cell_t k = cell_constants(planes2(row2(cy, y), POINTS_PAIRED, grad), cx);
+    const cell_t k = cell_constants(planes2(row2(cy, y), 0, grad), cx);
     return along_x(x, k.A1, k.A0, k.D1, k.D0);
 }
 
 INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
-    const cell_t k = cell_constants(planes3(row3(cy, y, cz, z), POINTS_PAIRED, perm, grad, cube), cx);
+    const cell_t k = cell_constants(planes3(row3(cy, y, cz, z), 0, perm, grad, cube), cx);
     return along_x(x, k.A1, k.A0, k.D1, k.D0);
 }
 
@@ -59,13 +50,13 @@ INLINE void point1_fields(int cx, real x, __global const PERM_T *perm, __global 
 INLINE void point2_fields(int cx, int cy, real x, real y, __global const PERM_T *perm, __global const GRAD_T *grad,
                           __global const int *cube, real *comp)
 {
-    sample_components(2, x, field_cells(2, fields2(cy, y, POINTS_PAIRED, grad), cx), comp);
+    sample_components(2, x, field_cells(2, fields2(cy, y, 0, grad), cx), comp);
 }
 
 INLINE void point3_fields(int cx, int cy, int cz, real x, real y, real z, __global const PERM_T *perm,
                           __global const GRAD_T *grad, __global const int *cube, real *comp)
 {
-    sample_components(3, x, field_cells(3, fields3(cy, y, cz, z, POINTS_PAIRED, perm, grad, cube), cx), comp);
+    sample_components(3, x, field_cells(3, fields3(cy, y, cz, z, 0, perm, grad, cube), cx), comp);
 }
 
 /* The same points as common.cl's jets (the components in output order, see store_jet), so the

@@ -84,11 +84,7 @@ INLINE row2_t row2(int cy, real y)
 
 /* 3D plane constants of the plane whose hashed x is a = P[X] (grad folded per P[P[X]+Y]+Z).
  * paired: y1 = y0 + 1 and z1 = z0 + 1; then, for the edge set, one entry of `cube` holds the
- * codes of all four corners (paired = 1: the rows' way, whose row reads one 2 KiB slice of
- * it), or (paired = PAIRED_CODES: the points' way, all in two 2 KiB tables) one pair entry of
- * perm gives b0 and b1 and one paired code entry each corner's z0 and z1 codes; else each
- * corner is looked up. Every way reads the same codes. */
-#define PAIRED_CODES 2
+ * codes of all four corners, else each corner is looked up. */
 #if GRADIENTS_EDGES
 /* The plane from four corner codes e<y side><z side>, code at bit at<..> of its entry. */
 INLINE void plane3_codes(const row3_t r, int e00, int at00, int e10, int at10, int e01, int at01, int e11, int at11,
@@ -105,12 +101,7 @@ INLINE void plane3_codes(const row3_t r, int e00, int at00, int e10, int at10, i
 INLINE void plane3(int a, const row3_t r, const int paired, __global const int *perm, __global const GRAD_T *grad,
                    __global const int *cube, real *slope, real *offset)
 {
-    if (paired == PAIRED_CODES) {
-        /* one pair entry of perm gives both y sides, one of grad both z sides of a y side */
-        const int p = perm[a + r.y0];
-        const int e0 = grad[low16(p) + r.z0], e1 = grad[high16(p) + r.z0];
-        plane3_codes(r, e0, 0, e1, 0, e0, 8, e1, 8, slope, offset);
-    } else if (paired) {
+    if (paired) {
         const int e = cube[(r.z0 << 9) + a + r.y0];
         plane3_codes(r, e, 0, e, 16, e, 8, e, 24, slope, offset);
     } else {

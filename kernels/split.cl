@@ -7,7 +7,9 @@
  * in float64 with the host's very operations (pyperlin_cl/engine/lattice.py: no contraction, an
  * exact floor and modulo), so the values are bitwise those of the table path. The host uses
  * it while every scaled coordinate stays below 2^51 in magnitude, where floor through a
- * 64-bit integer is exact. modulus[o] is the octave's period, or 256 without one.
+ * 64-bit integer is exact. modulus[o] is the octave's period, or 256 without one; with
+ * -D SPLIT_MOD256=1 (the engines set it when no axis has a period in any octave) the split
+ * takes 256 as known, with fewer operations and the same results.
  */
 
 #ifndef PYPERLIN_SPLIT_CL
@@ -17,6 +19,10 @@
 
 #if !REAL_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#endif
+
+#ifndef SPLIT_MOD256
+#define SPLIT_MOD256 0
 #endif
 
 /* floor(c) for |c| < 2^51, exactly, in plain float64 additions: adding and subtracting
@@ -38,6 +44,14 @@ INLINE int split_scaled(double c, double m, double *fraction)
 {
 #pragma OPENCL FP_CONTRACT OFF
     const double cell = c == 0.0 ? c : floor_small(c);
+#if SPLIT_MOD256
+    /* m = 256 (-D SPLIT_MOD256=1: no axis has a period in any octave). cell + 1.5 * 2^52 is
+     * exact for |cell| < 2^51, and its low mantissa bits hold 2^51 + cell, whose low byte is
+     * cell mod 256: the x0 of the general case below, in two vector operations. */
+    const int x0 = (int)(as_long(cell + 0x1.8p52) & 255);
+    *fraction = c - cell;
+    return x0 | (((x0 + 1) & 255) << 8);
+#else
     /* cell mod m in [0, m), exactly, without a division (slow in vectors): for |cell| < 2^51
      * the product with the rounded reciprocal is within 1/2 of cell / m, so its floor q is the
      * quotient's floor or one off; q * m and cell - q * m are exact integers (below 2^52), and
@@ -48,6 +62,7 @@ INLINE int split_scaled(double c, double m, double *fraction)
     const double x1 = x0 + 1.0 == m ? 0.0 : x0 + 1.0;
     *fraction = c - cell;
     return ((int)x0 & 255) | (((int)x1 & 255) << 8);
+#endif
 }
 
 /* The packed cell and the fraction of 1D grid sample `index` (origin + index * step). */

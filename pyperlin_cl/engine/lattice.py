@@ -71,3 +71,17 @@ def point_tables(points: np.ndarray, octaves: int, lacunarity: float, periods, d
             period = octave_period(periods[axis], lacunarity, octave)
             cells[octave, axis], fractions[octave, axis] = split(coordinates, period, dtype)
     return cells.ravel(), fractions.ravel()
+
+
+def split_macro(spec) -> tuple[str, int]:
+    """The ``SPLIT_MOD256`` build option of a :class:`~pyperlin_cl.engine.base.NoiseSpec`'s programs."""
+    return "SPLIT_MOD256", int(wraps_at_table_size(spec.period, spec.lacunarity, spec.octaves))
+
+
+def wraps_at_table_size(period, lacunarity: float, octaves: int) -> bool:
+    """Whether the cells of every axis wrap at 256 (the table size) in every octave: no period,
+    or one that is 256 at every octave. The kernels' split then takes the modulus as known
+    (``-D SPLIT_MOD256=1``: kernels/split.cl)."""
+    periods = [] if period is None else list(period)
+    return all((octave_period(p, lacunarity, o) or TABLE_SIZE) == TABLE_SIZE
+               for p in periods for o in range(octaves))

@@ -18,10 +18,9 @@ from __future__ import annotations
 import numpy as np
 import pyopencl as cl
 
-from ..reference import octave_period
 from ..regions import Region
-from ..tables import TABLE_SIZE
 from .base import SIZE_NAMES, Engine, NoiseSpec
+from .lattice import split_macro
 from .runs_tables import (RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
                           field_segment_octaves, folded_gradients, hashed_cells, launch_sizes, local_group,
                           long_run_octaves, paired_perm, segments)
@@ -48,10 +47,6 @@ class RunsEngine(Engine):
     READS_OUTPUT = True
 
     DERIVATIVE_ORDERS = (0, 1, 2)
-    #: How the point kernels read the plane tables when every point is paired (kernels/points.cl:
-    #: ``POINTS_PAIRED``): 2, a pair entry per two corners (2 KiB tables), measured faster on
-    #: random points than 1, the 512 KiB cube table of the rows (benchmarks/ab_gathers.py).
-    PAIRED_POINTS = 2
 
     def __init__(self, spec: NoiseSpec, queue: cl.CommandQueue, max_tile_bytes: int) -> None:
         #: work-items per group with their chunk arrays in local memory (0: in private memory),
@@ -67,15 +62,7 @@ class RunsEngine(Engine):
         """The ``-D`` macros of the program of derivative order ``derivatives`` (0: values only):
         its own ``RUN_LOCAL_GROUP``, as order 2 in float64 would not fit the value kernels' group."""
         return (("GRID_RUNS", 1), ("RUN_CHUNK", RUN_CHUNK), ("RUN_LOCAL_GROUP", self.local_group_for(derivatives)),
-                ("POINTS_PAIRED", self.PAIRED_POINTS if self.points_paired() else 0))
-
-    def points_paired(self) -> bool:
-        """Whether every point's y and z cells are paired (kernels/points.cl: ``POINTS_PAIRED``):
-        the cells' modulus on y and z (period, or 256 without one) is a multiple
-        of 256 in every octave, so the point kernels may read the paired tables as unwrapped rows do."""
-        moduli = (octave_period(p, self.spec.lacunarity, o) or TABLE_SIZE
-                  for p in self.spec.axis_periods(3)[1:] for o in range(self.octaves))
-        return all(m % TABLE_SIZE == 0 for m in moduli)
+                split_macro(self.spec))
 
     def local_group_for(self, derivatives: int) -> int:
         """Work-items per group with local chunk arrays, for the kernels of that derivative order."""

@@ -1,6 +1,5 @@
 """Fewer table lookups per sample, the same bits: the direct kernels' hash tables (``PERM_PAIRS``)
-against the reference's hashes, exhaustively, and both table reads of the direct and the runs
-point kernels (``POINTS_PAIRED``) against each other and the grids."""
+against the reference's hashes, exhaustively, and the direct kernels with and without them."""
 
 from __future__ import annotations
 
@@ -11,7 +10,6 @@ import pyperlin_cl as pn
 from pyperlin_cl import reference
 from pyperlin_cl.engine.direct import DirectEngine
 from pyperlin_cl.engine.direct_tables import PAIR_TABLE, hash_table, perm_with_hash_table
-from pyperlin_cl.engine.runs import RunsEngine
 from pyperlin_cl.tables import EDGE_GRADIENTS, Tables
 from pyperlin_cl.variants import ALL_VARIANTS
 
@@ -99,36 +97,35 @@ def test_direct_kernels_give_the_same_bits_with_and_without_hash_tables(queue, m
             assert np.array_equal(bits(old), bits(new)), derivatives
 
 
-@pytest.mark.parametrize("period, paired", [
-    (None, True), ((7, None, None), True), ((None, 256, 512), True), ((3, 512, 100), False),
-    ((None, 128), False), ((None, None, 5), False)])
-def test_points_are_paired_only_where_no_y_or_z_period_wraps_inside_the_table(queue, period, paired):
-    """Octave periods double with the default lacunarity: 128 at octave 0 wraps, 256 up does not."""
-    noise = pn.Noise("improved", impl="runs", device=queue, octaves=3, period=period)
-    assert noise.engine.points_paired() is paired
-    assert dict(noise.engine.macros())["POINTS_PAIRED"] == (RunsEngine.PAIRED_POINTS if paired else 0)
-
-
+@pytest.mark.parametrize("impl", ["direct", "runs"])
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
 @pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
-def test_paired_point_kernels_give_the_bits_of_unpaired_ones_and_of_grids(queue, monkeypatch, variant, dtype):
-    """The runs engine's points with paired table reads (each way) against corner-by-corner reads,
-    at points and at grid samples (which the grid kernels compute)."""
-    sides = {}
-    for way in (0, 1, 2):
-        monkeypatch.setattr(RunsEngine, "PAIRED_POINTS", way)
-        sides[way] = pn.Noise(variant, dtype=dtype, impl="runs", device=queue, octaves=3, period=(5, 256, 512))
-        assert dict(sides[way].engine.macros())["POINTS_PAIRED"] == way
-    for derivatives in derivative_orders(variant):
-        baseline = outputs(sides[0], derivatives)
-        for way in (1, 2):
-            for old, new in zip(baseline, outputs(sides[way], derivatives)):
-                assert np.array_equal(bits(old), bits(new)), (way, derivatives)
-        grids = baseline[::3]
-        for dim, grid in zip((1, 2, 3), grids):  # the grid's own samples as points
-            shape = grid.shape[-dim:]
-            axes = [-3.1 + 0.37 * np.arange(n) for n in reversed(shape)]
-            mesh = np.meshgrid(*reversed(axes), indexing="ij")
-            points = np.stack([m.ravel() for m in reversed(mesh)], axis=1)
-            values = sides[RunsEngine.PAIRED_POINTS].at(points, derivatives=derivatives)
-            assert np.array_equal(bits(values), bits(grid.reshape(values.shape))), (dim, derivatives)
+def test_split_modulo_256_gives_the_bits_of_the_general_split(queue, variant, dtype, impl):
+    """Without periods the kernels' split takes the modulus 256 as known (SPLIT_MOD256); a period
+    of 4096 on every axis (the general split) wraps the table indices alike, so every value
+    agrees: at points near and far (up to the 2^51 bound of the kernel split, and past it,
+    where the host splits), on lattice planes, at -0.0, and on 1D grids split in the kernel."""
+    plain = pn.Noise(variant, dtype=dtype, impl=impl, device=queue, octaves=3)
+    periodic = pn.Noise(variant, dtype=dtype, impl=impl, device=queue, octaves=3, period=(4096, 4096, 4096))
+    assert dict(plain.engine.macros())["SPLIT_MOD256"] == 1
+    assert dict(periodic.engine.macros())["SPLIT_MOD256"] == 0
+    rng = np.random.default_rng(19)
+    for dim in (1, 2, 3):
+        points = rng.uniform(-1, 1, size=(600, dim)) * 10.0 ** rng.uniform(-2, 15.3, size=(600, dim))
+        points[:40] = np.floor(points[:40])
+        points[40] = -0.0
+        points[41, 0] = -(2.0**50) - 0.5
+        points[42, 0] = 2.0**51 + 2.0
+        for inputs in (points, points.astype(np.float32)):
+            assert np.array_equal(bits(plain.at(inputs)), bits(periodic.at(inputs))), (dim, inputs.dtype)
+    for origin, step in ((-700.3, 0.37), (-2.0**40, 1.0), (1e12, 3.25)):
+        assert np.array_equal(bits(plain.grid((500,), origin, step)), bits(periodic.grid((500,), origin, step)))
+
+
+@pytest.mark.parametrize("period, mod256", [
+    (None, True), ((256, None, None), True), ((None, 4096), False), ((None, None, 128), False)])
+def test_split_modulo_256_only_where_every_octave_wraps_at_256(queue, period, mod256):
+    """Octave periods double with the default lacunarity: 256 at octave 0 is 512 at octave 1."""
+    for octaves, expected in ((1, mod256), (2, mod256 and period is None)):
+        noise = pn.Noise("improved", device=queue, octaves=octaves, period=period)
+        assert dict(noise.engine.macros())["SPLIT_MOD256"] == int(expected), octaves
