@@ -18,10 +18,10 @@ __kernel void grid1(__global real *out, const int nx,
 {
     const int i = get_global_id(0);
 #if DERIVATIVES
-    jet sum = jet_zero();
+    jet sum = jet_zero(), signal = jet_zero();
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        add_octave_jet(&sum, noise1_d(cell_x[(long)o * nx + i], frac_x[(long)o * nx + i], perm, grad), weights, o);
+        add_octave_jet(&sum, &signal, noise1_d(cell_x[(long)o * nx + i], frac_x[(long)o * nx + i], perm, grad), weights, o);
     store_jet(out, nx, i, 1, sum);
 #else
     real acc = (real)0, signal = (real)0;
@@ -40,10 +40,10 @@ __kernel void grid2(__global real *out, const int nx, const int ny,
 {
     const int i = get_global_id(0), j = get_global_id(1);
 #if DERIVATIVES
-    jet sum = jet_zero();
+    jet sum = jet_zero(), signal = jet_zero();
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        add_octave_jet(&sum, noise2_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+        add_octave_jet(&sum, &signal, noise2_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
                                       frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], perm, grad), weights, o);
     store_jet(out, (long)nx * ny, (long)j * nx + i, 2, sum);
 #else
@@ -65,10 +65,10 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
 {
     const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
 #if DERIVATIVES
-    jet sum = jet_zero();
+    jet sum = jet_zero(), signal = jet_zero();
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        add_octave_jet(&sum, noise3_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j], cell_z[(long)o * nz + k],
+        add_octave_jet(&sum, &signal, noise3_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j], cell_z[(long)o * nz + k],
                                       frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], frac_z[(long)o * nz + k],
                                       perm, grad), weights, o);
     store_jet(out, (long)nx * ny * nz, ((long)k * ny + j) * nx + i, 3, sum);

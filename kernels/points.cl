@@ -159,7 +159,7 @@ INLINE jet point3_d(int cx, int cy, int cz, real x, real y, real z,
 #define POINT1 point1_d
 #define POINT2 point2_d
 #define POINT3 point3_d
-#define ADD_OCTAVE(sum, value, o) add_octave_jet(&(sum), (value), weights, (o))
+#define ADD_OCTAVE(sum, value, o) add_octave_jet(&(sum), &signal, (value), weights, (o))
 #define STORE_POINT(out, n, p, dim, sum) store_jet((out), (n), (p), (dim), (sum))
 #else
 #define POINT_SUM real
@@ -180,7 +180,7 @@ __kernel void points(__global real *out, const long n, const int dim,
     if (p >= n)
         return;
     POINT_SUM acc = POINT_SUM_ZERO;
-    real signal = (real)0;  /* the ridged sum's previous octave (ADD_OCTAVE) */
+    POINT_SUM signal = POINT_SUM_ZERO;  /* the ridged sum's previous octave (ADD_OCTAVE) */
     for (int o = 0; o < OCTAVES; ++o) {
         const long base = (long)o * dim * n + p;
         POINT_SUM value;

@@ -92,7 +92,7 @@ __kernel void points##DIM##_tables(__global real *out, const long out_first, con
     if (p >= n)                                                                                           \
         return;                                                                                           \
     POINT_SUM acc = POINT_SUM_ZERO;                                                                       \
-    real signal = (real)0; /* the ridged sum's previous octave (ADD_OCTAVE) */                            \
+    POINT_SUM signal = POINT_SUM_ZERO; /* the ridged sum's previous octave (ADD_OCTAVE) */                \
     _Pragma("unroll")                                                                                     \
     for (int o = 0; o < OCTAVES; ++o) {                                                                   \
         const long base = (long)o * DIM * n + p;                                                          \

@@ -43,7 +43,7 @@ INLINE POINT_SUM split_point(const int dim, double x, double y, double z, __glob
                         int *far)
 {
     POINT_SUM acc = POINT_SUM_ZERO;
-    real signal = (real)0;  /* the ridged sum's previous octave (ADD_OCTAVE) */
+    POINT_SUM signal = POINT_SUM_ZERO;  /* the ridged sum's previous octave (ADD_OCTAVE) */
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         const double f = frequency[o];

@@ -51,6 +51,8 @@ INLINE void accumulate_component(CHUNK_SPACE real *acc, const int i, const int s
         acc[i] += w * v;
 }
 
+#include "runs_ridged_fields.cl"
+
 /* Samples [first, last) of one cell (field constants k) into the chunk's accumulators (its
  * first sample at base); `store` (the first octave) stores. One loop over the samples for
  * the value and the gradient, the fade and its derivatives computed once for all of them,
@@ -62,6 +64,10 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
                                      const chunk_octave_t oc, const octave_weights_t ow, const int dim,
                                      const field_cells_t k, const int store)
 {
+#if RIDGED
+    ridged_samples_from_cell_fields(acc, base, first, last, oc, dim, k, store);
+    return;
+#endif
     const real w1 = ow.w[1], w2 = ow.w[2];
     for (int i = first; i < last; ++i) {
         const int q = i - base;
@@ -201,13 +207,15 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
     if (c >= nchunks)
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(1));
+    RIDGED_SIGNALS;
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
     CHUNK_SPACE real *sums = table + 2 * FIELDS_1 * RUN_CHUNK;
     const fields_t fields = fields1(grad);
 #pragma clang loop unroll(disable)
     for (int o = 0; o < OCTAVES; ++o) {
-        const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                               weights);
+        chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                         weights);
+        WITH_RIDGED_SIGNALS(oc);
         octave_fields(sums, first, o, oc, coherent | long_runs, weights, 1, fields, table);
     }
     write_components(out, nx, first, last, sums, 1);
@@ -228,21 +236,24 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
     const long count = (long)nx * ny;
     __global real *row = out + (long)j * nx;
     FIELD_TABLE(table, CHUNK_ARRAYS(2));
+    RIDGED_SIGNALS;
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
     CHUNK_SPACE real *sums = table + 2 * FIELDS_2 * RUN_CHUNK;
     if (rows_paired2(cell_y + j, ny)) {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
+            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                             weights);
+            WITH_RIDGED_SIGNALS(oc);
             const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 1, grad);
             octave_fields(sums, first, o, oc, coherent | long_runs, weights, 2, fields, table);
         }
     } else {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
+            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                             weights);
+            WITH_RIDGED_SIGNALS(oc);
             const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 0, grad);
             octave_fields(sums, first, o, oc, coherent | long_runs, weights, 2, fields, table);
         }
@@ -266,13 +277,15 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     const long count = (long)nx * ny * nz;
     __global real *row = out + ((long)k * ny + j) * nx;
     FIELD_TABLE(table, CHUNK_ARRAYS(3));
+    RIDGED_SIGNALS;
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
     CHUNK_SPACE real *sums = table + 2 * FIELDS_3 * RUN_CHUNK;
     if (rows_paired3(cell_y + j, ny, cell_z + k, nz)) {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
+            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                             weights);
+            WITH_RIDGED_SIGNALS(oc);
             const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
                                             cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 1, perm, grad, cube);
             octave_fields(sums, first, o, oc, coherent | long_runs, weights, 3, fields, table);
@@ -280,8 +293,9 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     } else {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
+            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                             weights);
+            WITH_RIDGED_SIGNALS(oc);
             const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
                                             cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 0, perm, grad, cube);
             octave_fields(sums, first, o, oc, coherent | long_runs, weights, 3, fields, table);

@@ -75,6 +75,7 @@ typedef struct {
 typedef struct {
     real weight;
     int first;
+    int octave;
     int sample0;
     __global const real *weights;
     __global const int *cells;
@@ -82,6 +83,9 @@ typedef struct {
     __global const int *segs;
     __global const int *seg_start;
     int s_begin, s_end;
+#if RIDGED && DERIVATIVES
+    __private jet *signals;     /* the derivative kernels' per-sample signal jets (runs_ridged_fields.cl) */
+#endif
 } chunk_octave_t;
 
 INLINE chunk_octave_t chunk_octave(int o, int c, int nx, int nchunks, __global const int *chunk_first,
@@ -92,6 +96,7 @@ INLINE chunk_octave_t chunk_octave(int o, int c, int nx, int nchunks, __global c
     chunk_octave_t oc;
     oc.weight = weights[o];
     oc.first = o == 0;
+    oc.octave = o;
     oc.sample0 = c * RUN_CHUNK;
     oc.weights = weights;
     oc.cells = cell_x + (long)o * nx;

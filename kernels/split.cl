@@ -68,7 +68,7 @@ __kernel void grid1_split(__global real *out, const long nx, const long start, c
         return;
     const double index = (double)(start + i);
     POINT_SUM acc = POINT_SUM_ZERO;
-    real signal = (real)0;  /* the ridged sum's previous octave (ADD_OCTAVE) */
+    POINT_SUM signal = POINT_SUM_ZERO;  /* the ridged sum's previous octave (ADD_OCTAVE) */
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         double fraction;

@@ -258,10 +258,8 @@ class Noise:
         if derivatives and dim == 4:
             raise NotImplementedError("derivatives=1 or 2 is available for 1D to 3D noise; 4D noise gives "
                                       "values only (derivatives=0)")
-        if self.ridge is not None and (dim == 4 or derivatives):
-            raise NotImplementedError("fractal='ridged' is available for 1D to 3D noise (no 4D kernel has it yet)"
-                                      if dim == 4 else "derivatives of fractal='ridged' are not computed yet: pass "
-                                      "derivatives=0, or fractal='fbm' or 'turbulence'")
+        if self.ridge is not None and dim == 4:
+            raise NotImplementedError("fractal='ridged' is available for 1D to 3D noise (no 4D kernel has it yet)")
         return self.engine.at_order(derivatives)
 
     def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP

@@ -28,7 +28,7 @@ import math
 from typing import Sequence
 
 from .reference_4d import corner_value_4d
-from .reference_ridged import ridged_bounds, ridged_signal
+from .reference_ridged import ridged_bounds, ridged_signal, ridged_signal_jet
 from .tables import EDGE_GRADIENTS, EDGE_GRADIENTS_4D, TABLE_SIZE, Tables
 from .variants import Variant
 
@@ -350,20 +350,31 @@ def sign(value: float) -> float:
 
 def fractal_derivatives(point: Sequence[float], variant: Variant, tables: Tables, octaves: int = 1,
                         lacunarity: float = 2.0, gain: float = 0.5, mode: str = "fbm", period=None,
-                        order: int = 2) -> tuple[float, ...]:
+                        order: int = 2, offset: float = 1.0, ridge_gain: float = 2.0) -> tuple[float, ...]:
     """:func:`fractal` and its derivatives up to ``order``: the components of :func:`component_names`.
 
     Term by term: d/dp sum w_o n(l^o p) = sum w_o l^o n'(l^o p), and l^(2o) for the Hessian;
-    turbulence differentiates |n| as sign(n) n'. The value is :func:`fractal`'s, bit for bit.
+    turbulence differentiates |n| as sign(n) n'; ridged chains each octave's signal through
+    :func:`ridged_signal_jet`. The value is :func:`fractal`'s, bit for bit.
     """
     dim = len(point)
     size = len(component_names(dim, order))
     total = [0.0] * size
     weight_sum = 0.0
+    previous = None
     for octave in range(octaves):
         frequency = lacunarity**octave
         weight = gain**octave
         jet = noise_jet([frequency * c for c in point], variant, tables, octave_period(period, lacunarity, octave))
+        if mode == "ridged":
+            previous = ridged_signal_jet(jet.value, [frequency * d for d in jet.gradient],
+                                         [frequency * frequency * d for d in jet.hessian], HESSIAN_PAIRS[dim],
+                                         previous, offset, ridge_gain)
+            signal = Jet(*previous).components(order)
+            for c in range(size):
+                total[c] += weight * signal[c]
+            weight_sum += weight
+            continue
         factor = sign(jet.value) if mode == "turbulence" else 1.0
         value = abs(jet.value) if mode == "turbulence" else jet.value
         total[0] += weight * value

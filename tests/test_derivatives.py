@@ -24,6 +24,9 @@ CASES = {
     "original-turbulence3-periodic": (pn.PRESETS["original"],
                                       dict(octaves=3, lacunarity=1.9, gain=0.6, fractal="turbulence", period=6)),
     "cubic+edges-fbm2-periodic": (pn.Variant("cubic", "edges"), dict(octaves=2, lacunarity=2.3, period=(5, 7, 3))),
+    "improved-ridged3": (pn.PRESETS["improved"], dict(octaves=3, fractal="ridged")),
+    "original-ridged3-periodic": (pn.PRESETS["original"], dict(octaves=3, lacunarity=1.9, gain=0.6, fractal="ridged",
+                                                               offset=0.9, ridge_gain=1.4, period=6)),
 }
 
 
@@ -34,21 +37,38 @@ def make(case: str, dtype: str, impl: str, queue, **extra) -> pn.Noise:
 
 def reference_components(noise: pn.Noise, points: np.ndarray, order: int = 2) -> np.ndarray:
     """The reference's components (rows) at ``points`` (N, d) for ``noise``'s parameters."""
-    mode = "turbulence" if noise.fractal == "turbulence" else "fbm"
+    offset, ridge_gain = noise.ridge or (1.0, 2.0)
     rows = [R.fractal_derivatives(list(p), noise.variant, noise.tables, noise.octaves, noise.lacunarity, noise.gain,
-                                  mode, noise.period, order=order) for p in points.tolist()]
+                                  noise.fractal, noise.period, order=order, offset=offset, ridge_gain=ridge_gain)
+            for p in points.tolist()]
     return np.array(rows, dtype=np.float64).T.reshape(-1, len(points))
 
 
-def clear_of_turbulence_zeros(noise: pn.Noise, points: np.ndarray) -> np.ndarray:
-    """Which points keep every octave's |n| above 1e-4: turbulence's derivatives change sign at 0."""
-    if noise.fractal != "turbulence":
+#: How far from a kink a compared sample must be (in units of the octave's noise, and of the
+#: ridged weight's argument): 100 times float32's value tolerance, so that float32 kernels cannot
+#: land on the kink's other side, where the derivatives jump.
+KINK_MARGIN = 1e-4
+
+
+def clear_of_kinks(noise: pn.Noise, points: np.ndarray) -> np.ndarray:
+    """Which points keep KINK_MARGIN from the kinks of the sum's derivatives: every octave's |n|
+    from 0 (turbulence and ridged: |n| turns there) and, for the ridged sum, every weight's
+    argument ridge_gain * s_prev from the clamp's ends 0 and 1."""
+    if noise.fractal == "fbm":
         return np.ones(len(points), dtype=bool)
+    offset, ridge_gain = noise.ridge or (1.0, 2.0)
     keep = []
     for p in points.tolist():
-        keep.append(all(abs(R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
-                                    R.octave_period(noise.period, noise.lacunarity, o))) > 1e-4
-                        for o in range(noise.octaves)))
+        clear, previous = True, None
+        for o in range(noise.octaves):
+            n = R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
+                        R.octave_period(noise.period, noise.lacunarity, o))
+            clear &= abs(n) > KINK_MARGIN
+            if noise.fractal == "ridged":
+                if previous is not None:
+                    clear &= min(abs(previous * ridge_gain), abs(previous * ridge_gain - 1.0)) > KINK_MARGIN
+                previous = R.ridged_signal(n, previous, offset, ridge_gain)
+        keep.append(clear)
     return np.array(keep)
 
 
@@ -70,7 +90,10 @@ def assert_close(noise: pn.Noise, got, expected, dim: int, keep=None) -> None:
     expected = np.asarray(expected).reshape(len(expected), -1)
     if keep is not None:
         got, expected = got[:, keep], expected[:, keep]
-    limits = accuracy.derivative_tolerances(noise.dtype, expected, dim, R.bound(noise.variant, noise.tables, dim))
+    bound = R.bound(noise.variant, noise.tables, dim)
+    limits = accuracy.derivative_tolerances(noise.dtype, expected, dim, bound)
+    if noise.ridge is not None:  # the ridged value's own tolerance (its signals carry the noise's error)
+        limits[0] = accuracy.ridged_tolerance(noise.dtype, bound, *noise.ridge, noise.octaves)
     errors = np.abs(got - expected).max(axis=1)
     names = R.component_names(dim, 2)[:len(expected)]
     assert np.all(errors <= limits), {n: (float(e), float(t)) for n, e, t in zip(names, errors, limits) if e > t}
@@ -87,7 +110,7 @@ def test_points_match_the_reference(queue, fp64, impl, case, dtype):
         points = point_set(dim)
         got = noise.at(points, derivatives=2)
         assert got.shape == (len(R.component_names(dim, 2)), len(points))
-        assert_close(noise, got, expected_at_points(case, dim), dim, clear_of_turbulence_zeros(noise, points))
+        assert_close(noise, got, expected_at_points(case, dim), dim, clear_of_kinks(noise, points))
         assert np.array_equal(got[0], noise.at(points))  # the value component has the bits of derivatives=0
 
 
@@ -97,7 +120,7 @@ GRIDS = {1: ((37,), (-3.3,), (0.29,)), 2: ((9, 11), (1.7, -2.2), (0.31, 0.43)),
 
 @pytest.mark.parametrize("dtype", DTYPES)
 @pytest.mark.parametrize("case", ["improved-single", "original-single", "original-turbulence3-periodic",
-                                  "cubic+edges-fbm2-periodic"])
+                                  "cubic+edges-fbm2-periodic", "original-ridged3-periodic"])
 @pytest.mark.parametrize("impl", IMPLS)
 def test_grids_match_the_reference_and_keep_the_values_bits(queue, fp64, impl, case, dtype):
     if dtype == "float64" and not fp64:
@@ -109,7 +132,7 @@ def test_grids_match_the_reference_and_keep_the_values_bits(queue, fp64, impl, c
         # sample [.., j, i] at origin + index * step, x first
         axes = [origin[a] + np.arange(shape[::-1][a]) * step[a] for a in range(dim)]
         points = np.stack(np.meshgrid(*axes[::-1], indexing="ij")[::-1], axis=-1).reshape(-1, dim)
-        assert_close(noise, fields, reference_components(noise, points), dim, clear_of_turbulence_zeros(noise, points))
+        assert_close(noise, fields, reference_components(noise, points), dim, clear_of_kinks(noise, points))
         values = noise.grid(shape, origin, step)
         assert np.array_equal(fields[0].view(f"u{noise.dtype.itemsize}"), values.view(f"u{noise.dtype.itemsize}"))
         gradient = noise.grid(shape, origin, step, derivatives=1)
@@ -118,10 +141,11 @@ def test_grids_match_the_reference_and_keep_the_values_bits(queue, fp64, impl, c
         assert np.array_equal(noise.at(points, derivatives=2), fields.reshape(len(fields), -1))
 
 
+@pytest.mark.parametrize("case", ["improved-fbm3", "improved-ridged3"])
 @pytest.mark.parametrize("impl", IMPLS)
-def test_tiles_chunks_regions_and_device_outputs_give_the_same_bits(queue, impl):
-    whole = make("improved-fbm3", "float32", impl, queue)
-    tiled = make("improved-fbm3", "float32", impl, queue, max_tile_bytes=10 * 4 * 40)  # tiles of a few rows
+def test_tiles_chunks_regions_and_device_outputs_give_the_same_bits(queue, impl, case):
+    whole = make(case, "float32", impl, queue)
+    tiled = make(case, "float32", impl, queue, max_tile_bytes=10 * 4 * 40)  # tiles of a few rows
     for dim, (shape, origin, step) in GRIDS.items():
         expected = whole.grid(shape, origin, step, derivatives=2)
         assert np.array_equal(tiled.grid(shape, origin, step, derivatives=2), expected)
@@ -149,9 +173,10 @@ def test_tiles_chunks_regions_and_device_outputs_give_the_same_bits(queue, impl)
     assert np.array_equal(whole.at(strided, derivatives=1), whole.at(points.astype(np.float32), derivatives=2)[:4])
 
 
+@pytest.mark.parametrize("case", ["original-turbulence3-periodic", "original-ridged3-periodic"])
 @pytest.mark.parametrize("impl", IMPLS)
-def test_host_split_and_kernel_split_give_the_same_bits(queue, monkeypatch, impl):
-    noise = make("original-turbulence3-periodic", "float64", impl, queue)
+def test_host_split_and_kernel_split_give_the_same_bits(queue, monkeypatch, impl, case):
+    noise = make(case, "float64", impl, queue)
     shape, origin, step = GRIDS[1]
     points = point_set(2)
     in_kernel = (noise.grid(shape, origin, step, derivatives=2), noise.at(points, derivatives=2))
@@ -190,8 +215,11 @@ def test_components_name_the_layout(queue):
     assert noise.components(0) == ("value",)
 
 
-def test_derivatives_of_periodic_noise_are_periodic(queue):
-    noise = pn.Noise("improved", octaves=2, period=(4, 6, 5), impl="direct", dtype="float64", device=queue)
+@pytest.mark.parametrize("impl", IMPLS)
+@pytest.mark.parametrize("fractal", ["fbm", "ridged"])
+def test_derivatives_of_periodic_noise_are_periodic(queue, fractal, impl):
+    noise = pn.Noise("improved", octaves=2, period=(4, 6, 5), impl=impl, dtype="float64", device=queue,
+                     fractal=fractal)
     points = point_set(3)
     shifted = points + np.array([4.0, 6.0, 5.0]) * np.array([3, -2, 7])
     np.testing.assert_allclose(noise.at(shifted, derivatives=2), noise.at(points, derivatives=2), rtol=0, atol=1e-11)

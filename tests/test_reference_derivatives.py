@@ -16,6 +16,9 @@ FRACTALS = {  # name: fractal parameters
     "single": dict(octaves=1),
     "fbm3": dict(octaves=3, lacunarity=2.0, gain=0.5, mode="fbm"),
     "turbulence3": dict(octaves=3, lacunarity=1.9, gain=0.6, mode="turbulence", period=5),
+    "ridged3": dict(octaves=3, lacunarity=2.0, gain=0.5, mode="ridged"),
+    "ridged3-periodic": dict(octaves=3, lacunarity=1.9, gain=0.6, mode="ridged", period=5, offset=0.9,
+                             ridge_gain=1.4),
 }
 H = 1e-2  # the larger step; the error at H / 2 must be about a quarter of the error at H
 
@@ -24,9 +27,50 @@ def tables_for(variant) -> Tables:
     return Tables.noise_c() if variant.gradients == "random" else Tables.improved()
 
 
+def ridged_kink_sides(point, variant, tables, params) -> tuple[tuple[int, int], ...]:
+    """Per octave of the ridged sum at ``point``: the sign of its noise n (|n| has a kink at 0)
+    and which piece of its weight's clamp(ridge_gain s_prev, 0, 1) holds (0 below, 1 inside,
+    2 above; octave 0 has no weight)."""
+    octaves, lacunarity = params["octaves"], params.get("lacunarity", 2.0)
+    offset, ridge_gain = params.get("offset", 1.0), params.get("ridge_gain", 2.0)
+    sides, previous = [], None
+    for o in range(octaves):
+        n = R.noise([lacunarity**o * c for c in point], variant, tables, R.octave_period(params.get("period"),
+                                                                                         lacunarity, o))
+        piece = 1 if previous is None else (0 if previous * ridge_gain <= 0 else 1 if previous * ridge_gain < 1 else 2)
+        sides.append((R.sign(n), piece))
+        previous = R.ridged_signal(n, previous, offset, ridge_gain)
+    return tuple(sides)
+
+
+def clear_of_ridged_kinks(point, variant, tables, params, reach) -> bool:
+    """Whether the ridged sum is smooth over the stencils' box around ``point`` (every corner,
+    edge midpoint and face centre of the cube of half-width ``reach``; a stencil reaches at most
+    that far along each axis): every octave's sign of n and piece of the clamp are the same at
+    all of them as at the point, and at the point |n| and |ridge_gain s_prev - 1| keep 0.02 (in
+    the octave's and the weight's own units). A kink between those samples would break the h^2
+    ratio the test asserts, so the few this misses cannot make it pass wrongly."""
+    dim = len(point)
+    centre = ridged_kink_sides(point, variant, tables, params)
+    lacunarity, ridge_gain = params.get("lacunarity", 2.0), params.get("ridge_gain", 2.0)
+    previous = None
+    for o in range(params["octaves"]):
+        n = R.noise([lacunarity**o * c for c in point], variant, tables,
+                    R.octave_period(params.get("period"), lacunarity, o))
+        if abs(n) < 0.02 or (previous is not None and abs(previous * ridge_gain - 1.0) < 0.02):
+            return False
+        previous = R.ridged_signal(n, previous, params.get("offset", 1.0), ridge_gain)
+    for shift in range(3**dim):
+        offsets = [(shift // 3**a) % 3 - 1 for a in range(dim)]
+        if ridged_kink_sides([c + reach * d for c, d in zip(point, offsets)], variant, tables, params) != centre:
+            return False
+    return True
+
+
 def smooth_points(variant, tables, dim, params, count, margin, rng) -> list[tuple[float, ...]]:
     """Random points whose every octave's fractions keep ``margin`` (in that octave's units) from
-    the cell faces, and, for turbulence, whose octaves keep clear of n = 0 (|n| has a kink there)."""
+    the cell faces, for turbulence whose octaves keep clear of n = 0 (|n| has a kink there), and
+    for the ridged sum clear of its kinks (:func:`clear_of_ridged_kinks`, over the stencils' reach)."""
     points = []
     octaves, lacunarity = params.get("octaves", 1), params.get("lacunarity", 2.0)
     while len(points) < count:
@@ -39,6 +83,8 @@ def smooth_points(variant, tables, dim, params, count, margin, rng) -> list[tupl
             period = R.octave_period(params.get("period"), lacunarity, o)
             if params.get("mode") == "turbulence" and abs(R.noise(scaled, variant, tables, period)) < 0.05:
                 ok = False
+        if ok and params.get("mode") == "ridged":
+            ok = clear_of_ridged_kinks(point, variant, tables, params, margin / 3)
         if ok:
             points.append(point)
     return points
@@ -77,10 +123,12 @@ def test_derivatives_match_central_differences_to_order_h_squared(variant, dim, 
     def value(p):
         return R.fractal(p, variant, tables, **params)
     errors = {}
+    scales = [1.0, 1.0]  # the largest magnitude of the exact gradient and Hessian components (at least 1)
     for h in (H, H / 2):
         worst_gradient = worst_hessian = 0.0
         for point in points:
             exact = R.fractal_derivatives(point, variant, tables, **params, order=2)
+            scales = [max(scales[0], *map(abs, exact[1:1 + dim])), max(scales[1], *map(abs, exact[1 + dim:]))]
             estimate = central_differences(value, point, h)
             assert exact[0] == estimate[0]  # the value is fractal()'s, bit for bit
             worst_gradient = max(worst_gradient, *(abs(a - b) for a, b in zip(exact[1:1 + dim], estimate[1:1 + dim])))
@@ -88,7 +136,9 @@ def test_derivatives_match_central_differences_to_order_h_squared(variant, dim, 
         errors[h] = (worst_gradient, worst_hessian)
     for part in (0, 1):
         coarse, fine = errors[H][part], errors[H / 2][part]
-        assert coarse < 0.2, errors  # the analytic values are the limit the stencils approach
+        # the analytic values are the limit the stencils approach (the ridged sum's Hessians, products
+        # of gradients at up to lacunarity^2 the octave's frequency, are larger: the bound scales with them)
+        assert coarse < 0.2 * scales[part], (errors, scales)
         assert 3.5 < coarse / fine < 4.5, (part, errors)
 
 

@@ -32,11 +32,15 @@ def fractal_weights(spec: "NoiseSpec", derivatives: int) -> np.ndarray:
     """The kernels' ``weights`` for derivative order ``derivatives``, in float64: per octave
     w_o = gain^o / sum(gain^k), then (order >= 1) w_o lacunarity^o, then (order 2) w_o lacunarity^(2o);
     then, for the ridged sum, its offset and ridge gain (RIDGE_OFFSET_INDEX and RIDGE_GAIN_INDEX
-    of kernels/common.cl: after every per-octave entry)."""
+    of kernels/common.cl: after every per-octave entry) and, with derivatives, the frequencies
+    lacunarity^(k o) for k = 1 to the order (RIDGE_FREQUENCY_INDEX: its chain rule needs them
+    apart from the weights)."""
     gains = np.array([spec.gain**o for o in range(spec.octaves)], dtype=np.float64)
     weights = gains / gains.sum()
     frequencies = np.array([spec.lacunarity**o for o in range(spec.octaves)], dtype=np.float64)
-    ridge = [np.array(spec.ridge, dtype=np.float64)] if spec.ridge is not None else []
+    ridge = []
+    if spec.ridge is not None:
+        ridge = [np.array(spec.ridge, dtype=np.float64)] + [frequencies**k for k in range(1, derivatives + 1)]
     return np.concatenate([weights * frequencies**k for k in range(derivatives + 1)] + ridge)
 
 

@@ -172,13 +172,20 @@ def test_bad_ridge_constants(queue, name, value, error, message):
         pn.Noise(fractal="ridged", device=queue, **{name: value})
 
 
-@pytest.mark.parametrize("derivatives", [1, 2])
-def test_ridged_derivatives_are_refused_not_guessed(queue, derivatives):
-    noise = pn.Noise(octaves=2, fractal="ridged", impl="direct", device=queue)
-    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged' are not computed yet"):
-        noise.grid((4, 4), derivatives=derivatives)
-    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged'"):
-        noise.at(np.zeros((3, 2)), derivatives=derivatives)
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_ridged_derivatives_where_every_clamp_is_active(queue, impl):
+    """ridge_gain 0 puts every weight's argument on the clamp's lower end: weight 0, and the
+    derivative 0 there by the documented convention, so octaves 1 and 2 add nothing and the sum's
+    components are the first octave's, times its weight 1 / (1 + gain + gain^2)."""
+    coarse = pn.Noise("improved", octaves=3, gain=0.5, fractal="ridged", ridge_gain=0.0, impl=impl,
+                      dtype="float64", device=queue)
+    single = pn.Noise("improved", octaves=1, fractal="ridged", impl=impl, dtype="float64", device=queue)
+    points = np.random.default_rng(3).uniform(-20, 20, size=(200, 3))
+    expected = single.at(points, derivatives=2) / 1.75
+    np.testing.assert_allclose(coarse.at(points, derivatives=2), expected, rtol=1e-14, atol=1e-14)
+    shape, origin, step = (3, 4, 300), (0.1, -0.2, 0.3), (0.07, 0.3, 0.5)
+    np.testing.assert_allclose(coarse.grid(shape, origin, step, derivatives=2),
+                               single.grid(shape, origin, step, derivatives=2) / 1.75, rtol=1e-14, atol=1e-14)
 
 
 @pytest.mark.parametrize("impl", GRID_IMPLS)
