@@ -17,6 +17,7 @@ IMPLS = ["direct", "runs"]
 SETTINGS = {
     "improved-fbm3-periodic": ("improved", dict(octaves=3, period=8)),
     "original-turbulence2": ("original", dict(octaves=2, fractal="turbulence", lacunarity=2.2)),
+    "improved-ridged3": ("improved", dict(octaves=3, fractal="ridged", offset=0.9, ridge_gain=1.6)),
 }
 
 
@@ -26,9 +27,10 @@ def reference_curl(curl: pn.CurlNoise, points: np.ndarray) -> np.ndarray:
     used = curl.potentials if dim == 3 else curl.potentials[-1:]
     grads = []
     for noise in used:
-        mode = "turbulence" if noise.fractal == "turbulence" else "fbm"
+        offset, ridge_gain = noise.ridge or (1.0, 2.0)
         grads.append(np.array([R.fractal_derivatives(list(p), noise.variant, noise.tables, noise.octaves,
-                                                     noise.lacunarity, noise.gain, mode, noise.period, order=1)[1:]
+                                                     noise.lacunarity, noise.gain, noise.fractal, noise.period,
+                                                     order=1, offset=offset, ridge_gain=ridge_gain)[1:]
                                for p in points.tolist()]).T)
     if dim == 2:
         (g,) = grads
@@ -37,18 +39,54 @@ def reference_curl(curl: pn.CurlNoise, points: np.ndarray) -> np.ndarray:
     return np.stack([g3[1] - g2[2], g1[2] - g3[0], g2[0] - g1[1]])
 
 
-def clear_of_turbulence_zeros(curl: pn.CurlNoise, points: np.ndarray) -> np.ndarray:
-    """Points where every octave of every potential used keeps |n| above 1e-4 (all, for fBm)."""
-    keep = np.ones(len(points), dtype=bool)
+def kink_distance(curl: pn.CurlNoise, points: np.ndarray) -> np.ndarray:
+    """Per point, how near the potentials used come to a kink of their derivatives: the least
+    |n| of an octave (turbulence and ridged) and, for the ridged sum, the least distance of a
+    weight's argument ridge_gain * s_prev from the clamp's ends 0 and 1 (inf for fBm)."""
+    distance = np.full(len(points), np.inf)
     used = curl.potentials if points.shape[1] == 3 else curl.potentials[-1:]
     for noise in used:
-        if noise.fractal != "turbulence":
+        if noise.fractal == "fbm":
             continue
+        offset, ridge_gain = noise.ridge or (1.0, 2.0)
         for i, p in enumerate(points.tolist()):
-            keep[i] &= all(abs(R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
-                                       R.octave_period(noise.period, noise.lacunarity, o))) > 1e-4
-                           for o in range(noise.octaves))
-    return keep
+            previous = None
+            for o in range(noise.octaves):
+                n = R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
+                            R.octave_period(noise.period, noise.lacunarity, o))
+                distance[i] = min(distance[i], abs(n))
+                if noise.fractal == "ridged":
+                    if previous is not None:
+                        distance[i] = min(distance[i], abs(previous * ridge_gain), abs(previous * ridge_gain - 1))
+                    previous = R.ridged_signal(n, previous, offset, ridge_gain)
+    return distance
+
+
+def kink_sides(curl: pn.CurlNoise, points: np.ndarray) -> np.ndarray:
+    """Per point, per octave of every ridged potential used: the sign of its noise (|n| turns at 0)
+    and the piece of its weight's clamp (0 below, 1 inside, 2 above; octave 0 has no weight),
+    as (N, 2 * potentials * octaves) integers."""
+    rows = []
+    used = curl.potentials if points.shape[1] == 3 else curl.potentials[-1:]
+    for p in points.tolist():
+        row = []
+        for noise in used:
+            offset, ridge_gain = noise.ridge
+            previous = None
+            for o in range(noise.octaves):
+                n = R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
+                            R.octave_period(noise.period, noise.lacunarity, o))
+                raw = None if previous is None else previous * ridge_gain
+                row += [R.sign(n), 1 if raw is None else (0 if raw <= 0 else 1 if raw < 1 else 2)]
+                previous = R.ridged_signal(n, previous, offset, ridge_gain)
+        rows.append(row)
+    return np.array(rows)
+
+
+def clear_of_turbulence_zeros(curl: pn.CurlNoise, points: np.ndarray) -> np.ndarray:
+    """Points 1e-4 or more from every kink (:func:`kink_distance`; all, for fBm): where an octave's
+    noise or a ridged weight is nearer, float32 may fall on the kink's other side."""
+    return kink_distance(curl, points) > 1e-4
 
 
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
@@ -76,8 +114,10 @@ def test_the_field_is_the_curl_of_the_reference_potentials(queue, impl, setting,
         assert np.array_equal(curl.at(grid_points), grid.reshape(dim, -1))
 
 
-def test_the_analytic_divergence_is_zero_to_rounding(queue):
-    curl = pn.CurlNoise("improved", seed=9, octaves=3, dtype="float64", impl="direct", device=queue)
+@pytest.mark.parametrize("impl", IMPLS)
+@pytest.mark.parametrize("fractal", ["fbm", "ridged"])
+def test_the_analytic_divergence_is_zero_to_rounding(queue, fractal, impl):
+    curl = pn.CurlNoise("improved", seed=9, octaves=3, dtype="float64", impl=impl, device=queue, fractal=fractal)
     points = np.random.default_rng(1).uniform(-30, 30, size=(2000, 3))
     # the potentials' Hessians, components dxx dyy dzz dxy dxz dyz at 4..9
     h1, h2, h3 = (p.at(points, derivatives=2)[4:] for p in curl.potentials)
@@ -91,14 +131,27 @@ def test_the_analytic_divergence_is_zero_to_rounding(queue):
     assert np.array_equal(v[0], gradient[2]) and np.array_equal(v[1], -gradient[1])
 
 
+@pytest.mark.parametrize("fractal", ["fbm", "ridged"])
 @pytest.mark.parametrize("dim", [2, 3])
-def test_the_divergence_by_central_differences_falls_as_h_squared(queue, dim):
-    curl = pn.CurlNoise("improved", seed=2, octaves=2, dtype="float64", impl="direct", device=queue)
+def test_the_divergence_by_central_differences_falls_as_h_squared(queue, dim, fractal):
+    curl = pn.CurlNoise("improved", seed=2, octaves=2, dtype="float64", impl="direct", device=queue, fractal=fractal)
     rng = np.random.default_rng(dim)
-    points = rng.uniform(-10, 10, size=(400, dim))
+    points = rng.uniform(-10, 10, size=(400 if fractal == "fbm" else 1200, dim))
     # keep points whose every octave stays 3 h away from the cell faces (the derivatives are only C^1 there)
     frac = [(2.0**o * points) % 1.0 for o in range(2)]
     points = points[np.all([(f > 0.1) & (f < 0.9) for f in frac], axis=(0, 2))]
+    # and, ridged, clear of the kinks: every octave's sign of n and piece of the clamp the same at
+    # the point and at its stencils' ends (+-0.01 along each axis; a kink crossed twice in between
+    # would be missed, and would break the ratio asserted below rather than pass it)
+    if fractal == "ridged":
+        sides = [kink_sides(curl, points)]
+        for axis in range(dim):
+            for h in (0.01, -0.01):
+                shift = np.zeros(dim)
+                shift[axis] = h
+                sides.append(kink_sides(curl, points + shift))
+        points = points[np.all([s == sides[0] for s in sides], axis=(0, 2))]
+        assert len(points) > 30
 
     def divergence(h):
         total = np.zeros(len(points))

@@ -116,3 +116,27 @@ def test_bad_field_options_name_the_option_and_write_nothing(tmp_path, monkeypat
     assert main(["generate", "--quiet", *options]) == EXIT_USAGE
     assert message in _error(capsys)
     assert list(tmp_path.iterdir()) == []
+
+
+RIDGED = ["--fractal", "ridged", "--offset", "0.9", "--ridge-gain", "1.5"]
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_generate_ridged_derivatives_npy(tmp_path, order):
+    path = tmp_path / "r.npy"
+    assert main(["generate", "--shape", "3", "6", "7", *GRID, *RIDGED, "--derivatives", str(order), "--quiet",
+                 "--output", str(path)]) == 0
+    record = json.loads(npy_records.final_record_path(path).read_text())
+    noise = pn.Noise(octaves=2, fractal="ridged", offset=0.9, ridge_gain=1.5, impl=record["noise"]["impl"])
+    np.testing.assert_array_equal(np.load(path), noise.grid((3, 6, 7), 0.5, 1 / 8, derivatives=order), strict=True)
+    assert record["noise"]["components"] == list(noise.components(order, 3))
+
+
+def test_generate_ridged_curl_npy(tmp_path):
+    path = tmp_path / "v.npy"
+    assert main(["generate", "--shape", "3", "6", "7", *GRID, *RIDGED, "--curl", "--seed", "5", "--quiet",
+                 "--output", str(path)]) == 0
+    potentials = json.loads(npy_records.final_record_path(path).read_text())["noise"]["curl"]["potentials"]
+    assert [(p["fractal"], p["offset"], p["ridge_gain"]) for p in potentials] == [("ridged", 0.9, 1.5)] * 3
+    expected = pn.CurlNoise(seed=5, octaves=2, fractal="ridged", offset=0.9, ridge_gain=1.5, impl=potentials[0]["impl"])
+    np.testing.assert_array_equal(np.load(path), expected.grid((3, 6, 7), 0.5, 1 / 8), strict=True)
