@@ -40,6 +40,14 @@ def test_the_weights_hold_the_octaves_derivative_factors():
     expected = w + [w[o] * 2.5**o for o in range(3)] + [w[o] * 6.25**o for o in range(3)]
     np.testing.assert_allclose(fractal_weights(spec, 2), expected, rtol=1e-15)
     assert len(fractal_weights(spec, 1)) == 6 and len(fractal_weights(spec, 0)) == 3
+    # the ridged sum: its offset and ridge gain after them (RIDGE_OFFSET_INDEX), then the bare
+    # frequencies its chain rule reads (RIDGE_FREQUENCY_INDEX): 2.5^o, and 6.25^o at order 2
+    ridged = pn.Noise("improved", octaves=3, lacunarity=2.5, gain=0.4, fractal="ridged", offset=0.8, ridge_gain=1.5,
+                      impl="direct").engine.spec
+    np.testing.assert_allclose(fractal_weights(ridged, 2), expected + [0.8, 1.5, 1, 2.5, 6.25, 1, 6.25, 39.0625],
+                               rtol=1e-15)
+    np.testing.assert_allclose(fractal_weights(ridged, 1), expected[:6] + [0.8, 1.5, 1, 2.5, 6.25], rtol=1e-15)
+    np.testing.assert_allclose(fractal_weights(ridged, 0), w + [0.8, 1.5], rtol=1e-15)
 
 
 def test_record_events_sees_the_derivative_kernels(queue):

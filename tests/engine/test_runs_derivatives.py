@@ -50,6 +50,7 @@ DTYPES = ["float32", "float64"]
 FRACTALS = {
     "fbm3": dict(octaves=3, lacunarity=2.0, gain=0.5, fractal="fbm"),
     "turbulence3": dict(octaves=3, lacunarity=1.9, gain=0.6, fractal="turbulence"),
+    "ridged3": dict(octaves=3, lacunarity=1.9, gain=0.6, fractal="ridged", offset=0.9, ridge_gain=1.6),
 }
 COMPONENTS = {
     1: ("value", "dx", "dxx"),
@@ -154,6 +155,31 @@ def noise_fields(noise: pn.Noise, c: np.ndarray, periods) -> tuple[np.ndarray, n
     return value, grad, hess
 
 
+def ridged_octave(ridge, value, grad, hess, previous):
+    """Musgrave's ridged signal s = (offset - |n|)^2 clamp(ridge_gain s_prev, 0, 1) of one octave
+    with its gradient and Hessian, by the chain rule, vectorised over points (n's derivatives at
+    the sum's scale): ``((s, ds, dds), distance)``, distance per point how near the weight's
+    argument comes to the clamp's ends 0 and 1 (inf in the first octave), whose derivative is
+    taken as 0 where the clamp is active, its ends included."""
+    offset, ridge_gain = ridge
+    sign = np.sign(value)
+    ridge_value = offset - np.abs(value)
+    d_ridge, dd_ridge = -sign[:, None] * grad, -sign[:, None, None] * hess
+    square = ridge_value**2
+    d_square = 2 * ridge_value[:, None] * d_ridge
+    dd_square = 2 * (d_ridge[:, :, None] * d_ridge[:, None, :] + ridge_value[:, None, None] * dd_ridge)
+    if previous is None:
+        return (square, d_square, dd_square), np.full(value.shape, np.inf)
+    raw = previous[0] * ridge_gain
+    weight = np.clip(raw, 0.0, 1.0)
+    slope = np.where((raw > 0) & (raw < 1), ridge_gain, 0.0)
+    d_weight, dd_weight = slope[:, None] * previous[1], slope[:, None, None] * previous[2]
+    signal = (square * weight, weight[:, None] * d_square + square[:, None] * d_weight,
+              weight[:, None, None] * dd_square + d_square[:, :, None] * d_weight[:, None, :]
+              + d_weight[:, :, None] * d_square[:, None, :] + square[:, None, None] * dd_weight)
+    return signal, np.minimum(np.abs(raw), np.abs(raw - 1.0))
+
+
 def analytic_fields(noise: pn.Noise, coordinates: list[np.ndarray], derivatives: int
                     ) -> tuple[np.ndarray, np.ndarray]:
     """The fractal sum and its derivatives at points (per axis float64 arrays, x first), as
@@ -170,11 +196,19 @@ def analytic_fields(noise: pn.Noise, coordinates: list[np.ndarray], derivatives:
     total_grad = 0.0
     total_hess = 0.0
     smallest = np.full(coordinates[0].size, np.inf)  # of the octaves' non-zero |noise|
+    signal = None  # the ridged sum's previous octave: (s, ds, dds) per point
     for octave in range(spec.octaves):
         frequency = spec.lacunarity**octave
         c = np.stack([x if octave == 0 else frequency * x for x in coordinates], axis=1)
         value, grad, hess = noise_fields(noise, c, [octave_period(p, spec.lacunarity, octave) for p in periods])
         smallest = np.minimum(smallest, np.where(value == 0, np.inf, np.abs(value)))
+        if spec.ridge is not None:
+            signal, distance = ridged_octave(spec.ridge, value, frequency * grad, frequency**2 * hess, signal)
+            smallest = np.minimum(smallest, distance)
+            total_value = total_value + weights[octave] * signal[0]
+            total_grad = total_grad + weights[octave] * signal[1]
+            total_hess = total_hess + weights[octave] * signal[2]
+            continue
         if spec.turbulence:
             sign = np.sign(value)
             value, grad, hess = np.abs(value), sign[:, None] * grad, sign[:, None, None] * hess
@@ -202,7 +236,8 @@ def grid_coordinates(shape, origin, step, start=None) -> list[np.ndarray]:
 #: Turbulence takes each octave's sign(n): where |n| is within a kernel's rounding of 0 the
 #: sign, hence the derivatives' sign, is not determined by the arithmetic (nor is it
 #: continuous there). Samples with an octave's |n| below this are left out of the derivative
-#: comparisons of turbulence (their values are still compared).
+#: comparisons of turbulence (their values are still compared); likewise for the ridged sum,
+#: which also leaves out samples whose weight's argument is this near the clamp's ends.
 SIGN_DETERMINED = {"float32": 1e-5, "float64": 1e-12}
 
 
@@ -212,7 +247,7 @@ def assert_close_per_component(actual: np.ndarray, expected, relative: float, wh
     expected, smallest = expected
     actual = actual.reshape(expected.shape[0], -1).astype(np.float64)
     determined = np.ones(expected.shape[1], dtype=bool)
-    if noise is not None and noise.fractal == "turbulence":
+    if noise is not None and noise.fractal in ("turbulence", "ridged"):
         determined = smallest > SIGN_DETERMINED[noise.dtype.name]
         assert determined.mean() > 0.95
     for c in range(expected.shape[0]):
@@ -235,7 +270,7 @@ def make_noise(variant: str, dtype: str, fractal: str = "fbm3", **kwargs) -> pn.
 
 #: (fractal, variant) pairs: fBm for every variant, turbulence for the two that differ in both
 #: fade and gradients (each pair builds three programs: keeps the default run modest)
-GRID_CASES = [("fbm3", v) for v in VARIANTS] + [("turbulence3", v) for v in ("original", "improved")]
+GRID_CASES = [("fbm3", v) for v in VARIANTS] + [(f, v) for f in ("turbulence3", "ridged3") for v in ("original", "improved")]
 
 
 @pytest.mark.parametrize("dtype", DTYPES)
