@@ -12,6 +12,8 @@
  *   -D TURBULENCE=0|1         sum noise (fBm) or |noise| (turbulence)
  *   -D RIDGED=0|1             Musgrave's ridged multifractal instead (common.cl: octave_value);
  *                             its offset and ridge gain follow the per-octave weights in weights[]
+ *                             (with DERIVATIVES, then the octaves' frequencies: ridged_signal_jet,
+ *                             and runs_ridged_fields.cl in the runs grid kernels)
  *   -D GRID_RUNS=0|1          grid kernels: one work-item per sample (grid1/2/3, direct.cl) or
  *                             one per run of samples along x (grid1_runs/2_runs/3_runs, runs.cl)
  *   -D RUN_CHUNK=n            samples along x of one work-item of the runs kernels

@@ -124,8 +124,21 @@ def max_error(got, expected) -> float:
 # both and the linear worst case. Measured worst case (same matrix as above): 7.7e-7 for the
 # gradient, 8.9e-7 for the Hessian: a margin of 4.5.
 #
+# The ridged sum's derivatives (reference_ridged.ridged_signal_jet) are held to the same figures,
+# the value to :func:`ridged_tolerance`. Its chain multiplies each octave's derivatives by
+# 2 (offset - |n|) and the clamped weight, and adds the previous signal's derivatives times
+# ridge_gain (offset - |n|)^2: a handful of float32 roundings more per octave, on products of
+# two or three factors each within the noise's own relative error, so a linear worst case is a
+# few times the noise's. Measured worst case on PoCL (CPU), every variant, 1-3D, 3-octave
+# ridged sums (offset 1, ridge gain 2; and offset 0.9, ridge gain 1.4, lacunarity 1.9, periodic),
+# both implementations, 300 points of +-40 each, samples 1e-4 or more from the kinks: float32
+# 1.0e-6 of the scale for the gradient, 1.3e-6 for the Hessian (a margin of 3 under 4e-6);
+# float64 2.2e-15 (the 1e-12 promise holds by far).
+#
 # Turbulence's derivatives change sign with n: a sample whose octave noise lies within the value
-# tolerance of 0 may take the other sign in float32; comparisons leave such samples out.
+# tolerance of 0 may take the other sign in float32; comparisons leave such samples out. The
+# ridged sum has those kinks and the ends of each weight's clamp: comparisons leave out the
+# samples near either.
 
 #: Tolerance on the gradient and Hessian components relative to the scale of their order.
 DERIVATIVE_TOLERANCE: dict[str, float] = {"float32": 4e-6, "float64": 1e-12}
