@@ -21,6 +21,12 @@
  *                             cells and fractions in the kernel, split.cl) and the point-set
  *                             kernels that split their points themselves (points_split.cl,
  *                             in one pass; points_passes.cl, in two)
+ *   -D PERM_PAIRS=0|1         direct kernels (GRID_RUNS=0): perm is followed by a hash table of
+ *                             its dimension (common.cl, PAIR_TABLE: 3D P[P[x]+y], 2D and 1D the
+ *                             corners' gradient codes), one load for a chain of two or three;
+ *                             the direct engine sets it on CPU devices (direct.py)
+ *   -D SPLIT_MOD256=0|1       the split of split.cl takes every modulus as 256 (no axis has a
+ *                             period in any octave: both engines set it then); same values
  *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
  *                             work-items (0: in private memory)
  *   -D DERIVATIVES=0|1|2      what each sample holds: the value (0, the default), the value and
