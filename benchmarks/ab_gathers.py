@@ -1,20 +1,24 @@
-"""Interleaved A/B rounds of the per-sample table lookups, each idea against the code without it,
-in one process (the program of each side is built with its own ``-D`` options).
+"""Interleaved A/B rounds of the per-sample split and table lookups, each idea against the code
+without it, in one process (the program of each side is built with its own ``-D`` options).
 
 Ideas (``--ideas``):
 
 - ``mod256``: the split's ``SPLIT_MOD256`` (the cell modulo 256 as two integer operations),
   on ``Noise.at`` of random points through the CPU default (two passes): A has a period of 4096
-  on every axis (the general split; the same values), B none; the axis passes, then all kernels;
+  on every axis (the general split; the same values), B none; the axis passes, all kernels,
+  and the call end to end;
 - ``pairs``: the direct kernels' ``PERM_PAIRS`` (the 64 KiB table PP[x][y] = P[P[x] + y]
   instead of the first two dependent lookups), on the ``direct`` grid kernel and ``at`` through
-  the direct engine, kernels only.
+  the direct engine, kernels only (``--noise-pass``: at()'s noise pass only).
 
-Points are uniform in [-100, 100)^d, improved noise, float32; every round times each case once
+``--profile`` prints instead the milliseconds of each launch kind of at()'s two-pass split.
+
+Points are uniform in [-100, 100)^d (``--dtypes``), improved noise, float32 output; every round times each case once
 (A then B, alternating which goes first), and the report gives each side's median rate in Ms/s
 and the median over rounds of the ratio B/A.
 
     python benchmarks/ab_gathers.py --points 4194304 --dims 2 3 --octaves 1 4 --rounds 5
+    python benchmarks/ab_gathers.py --profile --octaves 1 --dtypes float32 float64 --rounds 5
 """
 
 from __future__ import annotations
@@ -112,6 +116,31 @@ def measure(label: str, timers, samples: int, rounds: int) -> None:
           f"B/A {ratio:5.2f}x", flush=True)
 
 
+def profile(queue, dim: int, octaves: int, points: np.ndarray, rounds: int) -> None:
+    """Median milliseconds of each launch of the two-pass split (axis passes, noise pass), their
+    event span and the call's wall time, for ``Noise.at(points, out=out)``."""
+    noise = Noise("improved", octaves=octaves, device=queue)
+    out = np.empty(len(points), np.float32)
+    noise.at(points, out=out)
+    kinds = dim + 1
+    times: dict[str, list[float]] = {}
+    for _ in range(rounds):
+        start = time.perf_counter()
+        with noise.record_events() as events:
+            noise.at(points, out=out)
+        queue.finish()
+        wall = time.perf_counter() - start
+        passes = [0.0] * kinds
+        for i, event in enumerate(events):
+            passes[i % kinds] += (event.profile.end - event.profile.start) * 1e-9
+        names = [f"axis {a}" for a in range(dim)] + ["noise"]
+        span = (events[-1].profile.end - events[0].profile.start) * 1e-9
+        for name, seconds in zip(names + ["span", "wall"], passes + [span, wall]):
+            times.setdefault(name, []).append(seconds * 1e3)
+    print(f"profile {dim}D {octaves} oct {points.dtype} points: " +
+          ", ".join(f"{name} {statistics.median(ms):.1f} ms" for name, ms in times.items()), flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--points", type=int, default=1 << 22)
@@ -120,6 +149,8 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--ideas", nargs="+", default=["mod256", "pairs"], choices=["mod256", "pairs"])
     parser.add_argument("--dtypes", nargs="+", default=["float32"], help="of the points")
+    parser.add_argument("--profile", action="store_true",
+                        help="instead: the two-pass split's launches of at(), in milliseconds")
     parser.add_argument("--noise-pass", action="store_true",
                         help="at(): time the two-pass split's noise pass only (not its axis passes)")
     args = parser.parse_args()
@@ -132,6 +163,10 @@ def main() -> None:
         for dtype, octaves in itertools.product(args.dtypes, args.octaves):
             points = rng.uniform(-100.0, 100.0, size=(args.points, dim)).astype(dtype)
             tag = f"{dim}D {octaves} oct"
+            if args.profile:
+                if dim in TWO_PASS_DIMS:
+                    profile(queue, dim, octaves, points, args.rounds)
+                continue
             if "mod256" in args.ideas:
                 for what in ("axis passes", "kernels", "end to end")[0 if dim in TWO_PASS_DIMS else 1:]:
                     measure(f"mod256: at() {what}, {points.dtype} {tag}",
