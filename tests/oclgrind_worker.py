@@ -4,7 +4,8 @@ Oclgrind reads its checks from the environment when its device is created and pr
 finds on stderr, so every case runs here, in a child process with a clean stderr.
 
 Usage: ``python oclgrind_worker.py CASE.json OUT.npz``. The JSON gives the Noise parameters and
-the workloads; the npz receives one array per workload; stdout receives a JSON line with the
+the workloads (each at a derivative order, ``derivatives``, default 0); the npz receives one
+array per workload; stdout receives a JSON line with the
 kernel names of the built program and the names of the kernels that were launched.
 """
 
@@ -38,23 +39,25 @@ def run(case: dict, out_path: str) -> dict:
     program_kernels: set[str] = set()
     for index, work in enumerate(case["workloads"]):
         noise = pn.Noise(device="oclgrind", max_tile_bytes=work.get("max_tile_bytes"), **case["noise"])
-        program_kernels.update(noise.program.kernel_names)
+        order = work.get("derivatives", 0)
+        engine = noise.engine.at_order(order) if order else noise.engine
+        program_kernels.update(engine.program.kernel_names)
         if work["kind"] == "grid":
             value = noise.grid(tuple(work["shape"]), work["origin"], work["step"],
-                               on_device=work.get("on_device", False))
+                               on_device=work.get("on_device", False), derivatives=order)
             results[f"w{index}"] = value.get() if work.get("on_device") else value
         else:
             if work["input"] == "host":
-                noise.engine.point_sets.in_kernel = False   # split on the host: the points kernel
+                engine.point_sets.in_kernel = False   # split on the host: the points kernel
             if work.get("passes") == "one":
-                noise.engine.point_sets.two_pass = False    # the one-pass split kernels
+                engine.point_sets.two_pass = False    # the one-pass split kernels
             dtype = np.float32 if work["input"] == "float32" else np.float64
             points = np.array(work["points"], dtype=dtype)
             if work.get("layout") == "row step":            # strided rows: the strided split kernels
                 wide = np.zeros((2 * len(points), points.shape[1]), dtype=dtype)
                 wide[::2] = points
                 points = wide[::2]
-            results[f"w{index}"] = noise.at(points)
+            results[f"w{index}"] = noise.at(points, derivatives=order)
     np.savez(out_path, **results)
     return {"program_kernels": sorted(program_kernels), "launched": sorted(launched)}
 

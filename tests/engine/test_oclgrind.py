@@ -1,4 +1,4 @@
-"""Every kernel, variant, dimension and dtype under Oclgrind's memory, race and initialisation checks.
+"""Every kernel, variant, dimension, dtype and derivative order under Oclgrind's memory, race and initialisation checks.
 
 Each case runs in a child process (``oclgrind_worker.py``) with Oclgrind's checks switched on
 through its environment variables -- the memory checker is always on; ``OCLGRIND_DATA_RACES``
@@ -21,7 +21,8 @@ import numpy as np
 import pytest
 
 import pyperlin_cl as pn
-from pyperlin_cl.accuracy import noise_tolerance, ridged_tolerance
+from pyperlin_cl import reference
+from pyperlin_cl.accuracy import derivative_tolerances, noise_tolerance, ridged_tolerance
 from pyperlin_cl.engine.device import all_devices, default_device, is_simulator, resolve_queue
 from reference_values import reference_grid, reference_points
 
@@ -41,6 +42,10 @@ FRACTALS = {
 RIDGED = dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="ridged", offset=0.9, ridge_gain=1.7, period=(4, 3, 5))
 RIDGED_VARIANTS = ["improved", "original"]
 
+#: The derivative kernels (-D DERIVATIVES=1|2) under a periodic fbm sum, for one variant of each gradient set.
+FIELDS = dict(octaves=3, lacunarity=2.0, gain=0.6, period=(4, 3, 5), seed=11)
+FIELD_VARIANTS = ["improved", "original"]
+
 #: Further Noise options each case runs under (e.g. a choice of kernel implementation): one entry each.
 NOISE_OPTIONS = {"default": {}, "direct": {"impl": "direct"}}
 
@@ -50,13 +55,21 @@ GRIDS = [((11,), -3.3, 0.37), ((9,), 3.0e15 + 0.5, 1.5), ((5, 6), (1.2, -7.5), (
          ((3, 4, 5), (0.3, -2.2, 9.1), (0.45, 0.31, 0.52))]
 
 
-def workloads(dtype: str, octaves: int) -> list[dict]:
-    """Small grids whole, in tiles that do not divide them, in 1-sample tiles, on device; point sets."""
+def workloads(dtype: str, octaves: int, derivatives: int = 0) -> list[dict]:
+    """Small grids whole, in tiles that do not divide them, in 1-sample tiles, on device; point sets;
+    every one at derivative order ``derivatives``."""
+    work = value_workloads(dtype, octaves, components=10 if derivatives == 2 else 4 if derivatives else 1)
+    return [dict(item, derivatives=derivatives) for item in work]
+
+
+def value_workloads(dtype: str, octaves: int, components: int) -> list[dict]:
+    """:func:`workloads` at one derivative order, whose output has at most ``components`` per sample."""
     itemsize = np.dtype(dtype).itemsize
+    output = itemsize * components
     work = []
     for shape, origin, step in GRIDS:
         host_split = len(shape) == 1 and abs(origin) >= 2.0**50
-        per_sample = itemsize + (octaves * (8 + itemsize) if host_split else 0)
+        per_sample = output + (octaves * (8 + itemsize) if host_split else 0)
         for tile_samples in (None, 4, 1):
             work.append(dict(kind="grid", shape=shape, origin=origin, step=step,
                              max_tile_bytes=None if tile_samples is None else tile_samples * per_sample))
@@ -64,7 +77,7 @@ def workloads(dtype: str, octaves: int) -> list[dict]:
     rng = np.random.default_rng(5)
     for dim in (1, 2, 3):
         points = rng.uniform(-40, 40, size=(13, dim)).tolist()
-        per_point = itemsize + octaves * dim * (4 + itemsize)
+        per_point = output + octaves * dim * (4 + itemsize)
         for chunk in (None, 5):
             work.append(dict(kind="points", points=points, input="float64",
                              max_tile_bytes=None if chunk is None else chunk * per_point))
@@ -106,10 +119,19 @@ def test_ridged_kernels_clean_under_oclgrind(queue, variant, dtype, options, tmp
     check_under_oclgrind(queue, dict(variant=variant, dtype=dtype, **RIDGED, **NOISE_OPTIONS[options]), tmp_path)
 
 
-def check_under_oclgrind(queue, noise_args: dict, tmp_path: Path) -> None:
-    """Run every workload under Oclgrind for a Noise of ``noise_args``: no report, every kernel
-    launched, values within the reference's tolerance."""
-    work = workloads(noise_args["dtype"], noise_args.get("octaves", 1))
+@pytest.mark.parametrize("derivatives", [1, 2])
+@pytest.mark.parametrize("options", list(NOISE_OPTIONS))
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+@pytest.mark.parametrize("variant", FIELD_VARIANTS)
+def test_derivative_kernels_clean_under_oclgrind(queue, variant, dtype, options, derivatives, tmp_path):
+    check_under_oclgrind(queue, dict(variant=variant, dtype=dtype, **FIELDS, **NOISE_OPTIONS[options]), tmp_path,
+                         derivatives)
+
+
+def check_under_oclgrind(queue, noise_args: dict, tmp_path: Path, derivatives: int = 0) -> None:
+    """Run every workload under Oclgrind for a Noise of ``noise_args`` at order ``derivatives``: no
+    report, every kernel of that order's program launched, values within the reference's tolerance."""
+    work = workloads(noise_args["dtype"], noise_args.get("octaves", 1), derivatives)
     (tmp_path / "case.json").write_text(json.dumps({"noise": noise_args, "workloads": work}))
     child = run_worker(["case.json", "out.npz"], tmp_path)
 
@@ -123,6 +145,9 @@ def check_under_oclgrind(queue, noise_args: dict, tmp_path: Path) -> None:
     results = np.load(tmp_path / "out.npz")
     for index, item in enumerate(work):
         got = results[f"w{index}"]
+        if derivatives:
+            check_components(noise, item, got, derivatives)
+            continue
         if item["kind"] == "grid":
             expected = reference_grid(noise, item["shape"], item["origin"], item["step"])
             dim = len(item["shape"])
@@ -132,6 +157,35 @@ def check_under_oclgrind(queue, noise_args: dict, tmp_path: Path) -> None:
             dim = len(item["points"][0])
         assert got.dtype == noise.dtype and got.shape == expected.shape
         np.testing.assert_allclose(got, expected, rtol=0, atol=case_tolerance(noise, dim), err_msg=str(item))
+
+
+def sample_points(item: dict) -> np.ndarray:
+    """The (N, d) coordinates of a workload's samples, in the order of its output (grids in C order)."""
+    if item["kind"] == "points":
+        dtype = np.float32 if item["input"] == "float32" else np.float64
+        return np.array(item["points"], dtype=dtype).astype(np.float64)
+    shape = item["shape"]
+    dim = len(shape)
+    origin = [item["origin"]] * dim if np.isscalar(item["origin"]) else list(item["origin"])
+    step = [item["step"]] * dim if np.isscalar(item["step"]) else list(item["step"])
+    axes = [[reference.grid_coordinate(origin[a], step[a], i) for i in range(shape[dim - 1 - a])] for a in range(dim)]
+    mesh = np.meshgrid(*reversed(axes), indexing="ij")  # z, y, x
+    return np.stack([m.ravel() for m in reversed(mesh)], axis=1)
+
+
+def check_components(noise, item: dict, got: np.ndarray, derivatives: int) -> None:
+    """A derivative workload's components against the reference's jets (the fields' tolerances)."""
+    points = sample_points(item)
+    dim = points.shape[1]
+    rows = [reference.fractal_derivatives(list(p), noise.variant, noise.tables, noise.octaves, noise.lacunarity,
+                                          noise.gain, "fbm", noise.period, order=derivatives)
+            for p in points.tolist()]
+    expected = np.array(rows, dtype=np.float64).T
+    assert got.dtype == noise.dtype and got.shape[0] == len(expected), str(item)
+    got = got.reshape(len(expected), -1).astype(np.float64)
+    limits = derivative_tolerances(noise.dtype, expected, dim, reference.bound(noise.variant, noise.tables, dim))
+    errors = np.abs(got - expected).max(axis=1)
+    assert np.all(errors <= limits), (str(item), errors.tolist(), limits.tolist())
 
 
 def case_tolerance(noise, dim: int) -> float:
