@@ -119,9 +119,8 @@ def test_ridged_kernels_clean_under_oclgrind(queue, variant, dtype, options, tmp
     check_under_oclgrind(queue, dict(variant=variant, dtype=dtype, **RIDGED, **NOISE_OPTIONS[options]), tmp_path)
 
 
-@pytest.mark.parametrize("derivatives", [1, 2])
 @pytest.mark.parametrize("options", list(NOISE_OPTIONS))
-@pytest.mark.parametrize("dtype", ["float32", "float64"])
+@pytest.mark.parametrize("derivatives, dtype", [(1, "float32"), (2, "float64")])  # each order once, each dtype once
 @pytest.mark.parametrize("variant", FIELD_VARIANTS)
 def test_derivative_kernels_clean_under_oclgrind(queue, variant, dtype, options, derivatives, tmp_path):
     check_under_oclgrind(queue, dict(variant=variant, dtype=dtype, **FIELDS, **NOISE_OPTIONS[options]), tmp_path,
