@@ -90,6 +90,9 @@ def noise_from_header(part: ExrPart, device=None) -> Noise:
     found = read_recipe(part)
     if found is None:
         raise ValueError(f"EXR part {part.name!r} has no {PREFIX}parameters attribute")
+    if "curl" in found["noise"]:
+        raise ValueError(f"EXR part {part.name!r} holds curl noise, which several Noise objects make: "
+                         "rebuild it with pyperlin_cl.rebuild.field_from_exr")
     return Noise.from_parameters(found["noise"], device=device)
 
 

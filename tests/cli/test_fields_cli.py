@@ -116,3 +116,26 @@ def test_bad_field_options_name_the_option_and_write_nothing(tmp_path, monkeypat
     assert main(["generate", "--quiet", *options]) == EXIT_USAGE
     assert message in _error(capsys)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("field", [["--curl", "--seed", "3"], ["--derivatives", "2", "--fractal", "turbulence"]],
+                         ids=["curl", "derivatives"])
+def test_a_field_is_rebuilt_from_its_exr_header(tmp_path, field):
+    from pyperlin_cl.rebuild import field_from_exr
+
+    path = tmp_path / "f.exr"
+    assert main(["generate", "--shape", "3", "6", "7", *GRID, *field, "--multipart", "--quiet",
+                 "--output", str(path)]) == 0
+    parts = exr.read_parts(path)
+    rebuilt = field_from_exr(parts[0])
+    assert rebuilt.shape == (3, 6, 7)
+    values = rebuilt.grid()
+    names = parts[0].attribute("components").split()
+    channels = parts[0].attribute("channels").split()
+    assert len(values) == len(names)
+    for index, part in enumerate(parts):
+        for c, channel in enumerate(channels):
+            np.testing.assert_array_equal(part.channels[channel], values[c, index].astype(np.float32))
+    if field[0] == "--curl":
+        with pytest.raises(ValueError, match="field_from_exr"):
+            exr.noise_from_header(parts[0])
