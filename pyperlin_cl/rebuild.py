@@ -43,8 +43,9 @@ def field_from_recipe(recipe: Mapping, device: DeviceLike = None) -> RebuiltFiel
     if not isinstance(recipe, Mapping) or "noise" not in recipe:
         raise ValueError("recipe must be a mapping with a 'noise' entry, as the writers record it")
     params = recipe["noise"]
-    grid = (tuple(int(n) for n in recipe["shape"]), tuple(float(o) for o in recipe["origin"]),
-            tuple(float(s) for s in recipe["step"]))
+    origin = tuple(float(o) for o in recipe["origin"])
+    shape = tuple(int(n) for n in recipe["shape"])[-len(origin):]  # an .npy record counts the components too
+    grid = (shape, origin, tuple(float(s) for s in recipe["step"]))
     if "curl" in params:
         queue = resolve_queue(device)  # CurlNoise wants its potentials on one queue
         potentials = [Noise.from_parameters(p, device=queue) for p in params["curl"]["potentials"]]

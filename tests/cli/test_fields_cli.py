@@ -139,3 +139,22 @@ def test_a_field_is_rebuilt_from_its_exr_header(tmp_path, field):
     if field[0] == "--curl":
         with pytest.raises(ValueError, match="field_from_exr"):
             exr.noise_from_header(parts[0])
+
+
+@pytest.mark.parametrize("suffix", [".npy", ".zarr"])
+def test_a_field_is_rebuilt_from_its_npy_record_or_zarr_attributes(tmp_path, suffix):
+    from pyperlin_cl.rebuild import field_from_recipe
+
+    if suffix == ".zarr":
+        zarr = pytest.importorskip("zarr")
+    path = tmp_path / f"f{suffix}"
+    assert main(["generate", "--shape", "3", "6", "7", *GRID, "--curl", "--seed", "5", "--quiet",
+                 "--output", str(path)]) == 0
+    if suffix == ".npy":
+        recipe, written = json.loads(npy_records.final_record_path(path).read_text()), np.load(path)
+    else:
+        array = zarr.open_group(str(path), mode="r")["noise"]
+        recipe, written = dict(array.attrs)["pyperlin_cl"], array[...]
+    rebuilt = field_from_recipe(recipe)
+    assert rebuilt.shape == (3, 6, 7) and rebuilt.step == (0.125, 0.125, 0.125)
+    np.testing.assert_array_equal(rebuilt.grid(), written, strict=True)
