@@ -44,19 +44,25 @@ INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
 INLINE void point1_fields(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad,
                           __global const int *cube, real *comp)
 {
-    sample_components(1, x, field_cells(1, fields1(grad), cx), comp);
+    field_cells_t k;
+    field_cells(&k, 1, fields1(grad), cx);
+    sample_components(1, x, k, comp);
 }
 
 INLINE void point2_fields(int cx, int cy, real x, real y, __global const PERM_T *perm, __global const GRAD_T *grad,
                           __global const int *cube, real *comp)
 {
-    sample_components(2, x, field_cells(2, fields2(cy, y, 0, grad), cx), comp);
+    field_cells_t k;
+    field_cells(&k, 2, fields2(cy, y, 0, grad), cx);
+    sample_components(2, x, k, comp);
 }
 
 INLINE void point3_fields(int cx, int cy, int cz, real x, real y, real z, __global const PERM_T *perm,
                           __global const GRAD_T *grad, __global const int *cube, real *comp)
 {
-    sample_components(3, x, field_cells(3, fields3(cy, y, cz, z, 0, perm, grad, cube), cx), comp);
+    field_cells_t k;
+    field_cells(&k, 3, fields3(cy, y, cz, z, 0, perm, grad, cube), cx);
+    sample_components(3, x, k, comp);
 }
 
 /* The same points as common.cl's jets (the components in output order, see store_jet), so the

@@ -125,7 +125,8 @@ INLINE void per_long_segment_fields(CHUNK_SPACE real *acc, const int base, const
 {
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
-        const field_cells_t k = field_cells(dim, fields, oc.cells[start]);
+        field_cells_t k;
+        field_cells(&k, dim, fields, oc.cells[start]);
         if (oc.first)
             samples_from_cell_fields(acc, base, start, stop, oc, ow, dim, k, 1);
         else

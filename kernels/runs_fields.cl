@@ -124,13 +124,13 @@ INLINE fields_t fields1(__global const GRAD_T *grad)
     return s;
 }
 
-/* The constants of packed (hashed) cell cx in every field of a dim-dimensional row. */
-INLINE field_cells_t field_cells(const int dim, const fields_t s, int cx)
+/* The constants of packed (hashed) cell cx in every field of a dim-dimensional row, into *c
+ * (written through a pointer: a returned struct this large is passed by a hidden noalias
+ * pointer, and inlining that leaves noalias scope intrinsics that Oclgrind cannot run). */
+INLINE void field_cells(field_cells_t *c, const int dim, const fields_t s, int cx)
 {
-    field_cells_t c;
     for (int f = 0; f < field_count(dim); ++f)
-        c.k[f] = cell_constants(s.f[f], cx);
-    return c;
+        c->k[f] = cell_constants(s.f[f], cx);
 }
 
 /* d/dx and d2/dx2 of a field at fraction x (u, du, ddu: the fade and its derivatives there). */
