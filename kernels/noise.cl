@@ -28,8 +28,9 @@
  *                             component c of the launch's sample s at out[c * count + s], count
  *                             being the launch's samples (nx*ny*nz of its grid or tile, or n
  *                             points). Components: 1D value, dx, dxx; 2D value, dx, dy, dxx, dyy,
- *                             dxy; 3D value, dx, dy, dz, dxx, dyy, dzz, dxy, dxz, dyz (DERIVATIVES=1
- *                             writes the first 1 + d). weights then holds OCTAVES * (1 + DERIVATIVES)
+ *                             dxy; 3D value, dx, dy, dz, dxx, dyy, dzz, dxy, dxz, dyz; 4D value, dx,
+ *                             dy, dz, dw, dxx, dyy, dzz, dww, dxy, dxz, dxw, dyz, dyw, dzw
+ *                             (DERIVATIVES=1 writes the first 1 + d). weights then holds OCTAVES * (1 + DERIVATIVES)
  *                             entries: weights[o], weights[o] * lacunarity^o at OCTAVES + o and
  *                             weights[o] * lacunarity^(2o) at 2 * OCTAVES + o. Turbulence gives
  *                             |n|, sign(n) grad n and sign(n) H(n) (sign(0) = 0). The value
@@ -48,7 +49,8 @@
  * and runs_planes.cl), points.cl (point sets, both implementations), split.cl and
  * points_split.cl (coordinates split in the kernel, float64 devices). 4D: noise4.cl (one
  * sample's arithmetic), direct4.cl, runs4.cl (with runs4_planes.cl) and points4.cl
- * (grid4, grid4_runs, points4, points4_split_*; pyperlin_cl/reference_4d.py).
+ * (grid4, grid4_runs, points4, points4_split_*; pyperlin_cl/reference_4d.py); with
+ * -D DERIVATIVES=1|2 also noise4_derivatives.cl (4D jets) and runs4_derivatives.cl.
  */
 
 #include "common.cl"

@@ -7,6 +7,9 @@
  *                             [octave][axis][point] (points.cl's layout with dim = 4)
  *   points4_split_{f32,f64}   (-D HAS_FP64=1) the caller's points split in the kernel with the
  *                             host's operations (points_split.cl), any element strides
+ *
+ * With -D DERIVATIVES=1|2 a point's jet (noise4_derivatives.cl) whose value is point4's, summed
+ * and stored as the 4D grid kernels sum and store theirs (component c at out[c * n + p]).
  */
 
 #ifndef PYPERLIN_POINTS4_CL
@@ -17,6 +20,9 @@
 #include "runs4_planes.cl"
 #else
 #include "noise4.cl"
+#endif
+#if DERIVATIVES
+#include "noise4_derivatives.cl"
 #endif
 
 INLINE real point4(int cx, int cy, int cz, int cw, real x, real y, real z, real w,
@@ -30,6 +36,31 @@ INLINE real point4(int cx, int cy, int cz, int cw, real x, real y, real z, real 
 #endif
 }
 
+#if DERIVATIVES
+/* A point's jet in one octave: the derivatives of noise4_d, the value point4's (the grids'). */
+INLINE jet4 point4_d(int cx, int cy, int cz, int cw, real x, real y, real z, real w,
+                     __global const PERM_T *perm, __global const GRAD_T *grad)
+{
+    jet4 j = noise4_d(cx, cy, cz, cw, x, y, z, w, perm, grad);
+#if GRID_RUNS
+    j.v = point4(cx, cy, cz, cw, x, y, z, w, perm, grad);
+#endif
+    return j;
+}
+
+#define POINT4_SUM jet4
+#define POINT4_SUM_ZERO jet4_zero()
+#define POINT4 point4_d
+#define ADD_OCTAVE4(sum, n, o) add_octave_jet4(&(sum), (n).v, (n), weights, (o))
+#define STORE_POINT4(out, n, p, sum) store_jet4((out), (n), (p), (sum))
+#else
+#define POINT4_SUM real
+#define POINT4_SUM_ZERO ((real)0)
+#define POINT4 point4
+#define ADD_OCTAVE4(sum, n, o) accumulate(&(sum), &signal, (o), (n), weights)
+#define STORE_POINT4(out, n, p, sum) ((out)[p] = (sum))
+#endif
+
 __kernel void points4(__global real *out, const long n, __global const int *cells, __global const real *fracs,
                       __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube,
                       __global const real *weights)
@@ -37,25 +68,28 @@ __kernel void points4(__global real *out, const long n, __global const int *cell
     const long p = get_global_id(0);
     if (p >= n)
         return;
-    real acc = (real)0, signal = (real)0;
+    POINT4_SUM acc = POINT4_SUM_ZERO;
+    real signal = (real)0;  /* the ridged sum's previous octave (ADD_OCTAVE4) */
     for (int o = 0; o < OCTAVES; ++o) {
         const long base = (long)o * 4 * n + p;
-        accumulate(&acc, &signal, o, point4(cells[base], cells[base + n], cells[base + 2 * n], cells[base + 3 * n],
-                                            fracs[base], fracs[base + n], fracs[base + 2 * n],
-                                            fracs[base + 3 * n], perm, grad), weights);
+        const POINT4_SUM value = POINT4(cells[base], cells[base + n], cells[base + 2 * n], cells[base + 3 * n],
+                                        fracs[base], fracs[base + n], fracs[base + 2 * n], fracs[base + 3 * n],
+                                        perm, grad);
+        ADD_OCTAVE4(acc, value, o);
     }
-    out[p] = acc;
+    STORE_POINT4(out, n, p, acc);
 }
 
 #if HAS_FP64
 #include "points_split.cl"
 
 /* The fractal sum at (x, y, z, w); *far is set where the split would not be exact. */
-INLINE real split_point4(double x, double y, double z, double w, __global const double *frequency,
-                         __global const double *modulus, __global const PERM_T *perm,
-                         __global const GRAD_T *grad, __global const real *weights, int *far)
+INLINE POINT4_SUM split_point4(double x, double y, double z, double w, __global const double *frequency,
+                               __global const double *modulus, __global const PERM_T *perm,
+                               __global const GRAD_T *grad, __global const real *weights, int *far)
 {
-    real acc = (real)0, signal = (real)0;
+    POINT4_SUM acc = POINT4_SUM_ZERO;
+    real signal = (real)0;
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         const double f = frequency[o];
@@ -66,8 +100,9 @@ INLINE real split_point4(double x, double y, double z, double w, __global const 
         double fx, fy, fz, fw;
         const int px = split_scaled(cx, m[0], &fx), py = split_scaled(cy, m[1], &fy);
         const int pz = split_scaled(cz, m[2], &fz), pw = split_scaled(cw, m[3], &fw);
-        accumulate(&acc, &signal, o, point4(point_x_cell(4, px, perm), py, pz, pw, (real)fx, (real)fy, (real)fz,
-                                            (real)fw, perm, grad), weights);
+        const POINT4_SUM value = POINT4(point_x_cell(4, px, perm), py, pz, pw, (real)fx, (real)fy, (real)fz,
+                                        (real)fw, perm, grad);
+        ADD_OCTAVE4(acc, value, o);
     }
     return acc;
 }
@@ -84,11 +119,12 @@ __kernel void points4_split_##SUFFIX(                                           
         return;                                                                                            \
     __global const IN_T *q = pts + first + p * stride_p;                                                   \
     int far = 0;                                                                                           \
-    const real value = split_point4((double)q[0], (double)q[stride_a], (double)q[2 * stride_a],            \
-                                    (double)q[3 * stride_a], frequency, modulus, perm, grad, weights, &far); \
+    const POINT4_SUM value = split_point4((double)q[0], (double)q[stride_a], (double)q[2 * stride_a],      \
+                                          (double)q[3 * stride_a], frequency, modulus, perm, grad, weights, \
+                                          &far);                                                           \
     if (far)                                                                                               \
         flags[0] = 1;                                                                                      \
-    out[out_first + p] = value;                                                                            \
+    STORE_POINT4(out + out_first, n, p, value);                                                            \
 }
 
 POINTS4_SPLIT_KERNEL(f32, float)

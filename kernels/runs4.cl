@@ -7,7 +7,9 @@
  * cell constants then samples, or the row's table of all 256 planes. 4D rows are never
  * "paired" as in 3D when their y, z and w corners are neighbours in every octave (all rows
  * without a period): one paired table entry then holds two corners; other rows (a period's
- * wrap rows) look each corner up. Both give the same values. Every path evaluates the same expressions: a sample's value depends only
+ * wrap rows) look each corner up. Both give the same values. With the ridged sum (-D RIDGED=1)
+ * each sample's previous signal stays in a private chunk array, as in 3D (runs_rows.cl).
+ * Built with -D DERIVATIVES=1|2, runs4_derivatives.cl has the kernel of the same name. Every path evaluates the same expressions: a sample's value depends only
  * on its cell, its row and its fraction (bitwise the same for any tiling).
  */
 
@@ -17,17 +19,16 @@
 #include "runs_rows.cl"
 #include "runs4_planes.cl"
 
-#if RIDGED
-#error "the 4D runs kernels have no ridged sum yet (pyperlin_cl/noise.py refuses 4D ridged noise)"
-#endif
+#if DERIVATIVES
+#include "runs4_derivatives.cl"
+#else
 
 INLINE void per_long_segment4(__global real *row, const chunk_octave_t oc, const row4_t r, const int paired,
-                              __global const int *perm, __global const GRAD_T *grad)
+                              __global const int *perm, __global const GRAD_T *grad, const chunk_t chunk)
 {
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
-        samples_from_cell(row, start, stop, oc, cell_constants4(r, paired, oc.cells[start], perm, grad),
-                          (chunk_t){0});
+        samples_from_cell(row, start, stop, oc, cell_constants4(r, paired, oc.cells[start], perm, grad), chunk);
     }
 }
 
@@ -121,7 +122,7 @@ INLINE void octaves4(__global real *row, const int c, const int j, const int k, 
         const row4_t r = row4(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], cell_z[(long)o * nz + k],
                               frac_z[(long)o * nz + k], cell_w[(long)o * nw + l], frac_w[(long)o * nw + l]);
         if ((long_runs >> o) & 1)
-            per_long_segment4(row, oc, r, paired, perm, grad);
+            per_long_segment4(row, oc, r, paired, perm, grad, chunk);
         else if ((coherent >> o) & 1)
             per_segment4(row, oc, r, paired, perm, grad, chunk);
         else
@@ -150,7 +151,12 @@ __kernel void grid4_runs(__global real *restrict out, const int nx, const int ny
     CHUNK_ARRAY(cA0, slice);
     CHUNK_ARRAY(cD1, slice);
     CHUNK_ARRAY(cD0, slice);
+#if RIDGED
+    real cS[RUN_CHUNK];
+    const chunk_t chunk = {cA1, cA0, cD1, cD0, cS};
+#else
     const chunk_t chunk = {cA1, cA0, cD1, cD0};
+#endif
     if (rows_paired4(cell_y + j, ny, cell_z + k, nz, cell_w + l, nw))
         octaves4(row, c, j, k, l, nx, ny, nz, nw, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
                  cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, cell_w, frac_w, perm, grad, weights, chunk, 1);
@@ -158,5 +164,7 @@ __kernel void grid4_runs(__global real *restrict out, const int nx, const int ny
         octaves4(row, c, j, k, l, nx, ny, nz, nw, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
                  cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, cell_w, frac_w, perm, grad, weights, chunk, 0);
 }
+
+#endif /* DERIVATIVES */
 
 #endif /* PYPERLIN_RUNS4_CL */

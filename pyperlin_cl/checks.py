@@ -227,10 +227,10 @@ def derivatives(value) -> int:
 
 
 def dimension(value) -> int:
-    """1, 2 or 3 (an int)."""
+    """A number of dimensions, 1 to 4 (an int)."""
     value = _scalar(value)
     if not is_int(value):
-        raise TypeError(f"dim must be 1, 2 or 3, got {value!r} ({type(value).__name__})")
-    if value not in (1, 2, 3):
-        raise ValueError(f"dim must be 1, 2 or 3, got {value}")
+        raise TypeError(f"dim must be 1, 2, 3 or 4, got {value!r} ({type(value).__name__})")
+    if value not in (1, 2, 3, 4):
+        raise ValueError(f"dim must be 1, 2, 3 or 4, got {value}")
     return int(value)

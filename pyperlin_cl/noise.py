@@ -7,7 +7,7 @@ fastest; sample ``[k, j, i]`` is the noise at ``(x0 + i*dx, y0 + j*dy, z0 + k*dz
 defaults to :data:`~pyperlin_cl.checks.DEFAULT_STEP` (1/32 cell: 32 samples a cell), the CLI's
 default too; a step of whole cells samples only lattice points, where the noise is zero.
 
-With ``derivatives=1`` or ``2`` (1D to 3D) the components of every sample come first: shape
+With ``derivatives=1`` or ``2`` (1D to 4D) the components of every sample come first: shape
 ``(components,) + shape`` (``(components, N)`` for points), each component a contiguous volume,
 in the order of :meth:`Noise.components` (docs/fields.md).
 """
@@ -248,20 +248,17 @@ class Noise:
     def components(self, derivatives: int = 1, dim: int = 3) -> tuple[str, ...]:
         """The names of the components ``derivatives=`` gives in ``dim`` dimensions, in their order:
         ``("value", "dx", "dy", "dz")`` for 1 in 3D; 2 adds ``"dxx", "dyy", "dzz", "dxy", "dxz", "dyz"``
-        (2D: value, dx, dy, dxx, dyy, dxy; 1D: value, dx, dxx). Derivatives are per lattice unit."""
+        (2D: value, dx, dy, dxx, dyy, dxy; 1D: value, dx, dxx; 4D: value, dx, dy, dz, dw, then dxx,
+        dyy, dzz, dww, dxy, dxz, dxw, dyz, dyw, dzw). Derivatives are per lattice unit."""
         return component_names(checks.dimension(dim), checks.derivatives(derivatives))
 
     def _engine_for(self, derivatives, dim: int) -> Engine:
         """The engine computing ``derivatives`` (checked) in ``dim`` dimensions; NotImplementedError
-        where the kernels lack them (4D derivatives, or an implementation without them)."""
+        where the kernels lack them (derivatives of the ridged sum, or an implementation without them)."""
         derivatives = checks.derivatives(derivatives)
-        if derivatives and dim == 4:
-            raise NotImplementedError("derivatives=1 or 2 is available for 1D to 3D noise; 4D noise gives "
-                                      "values only (derivatives=0)")
-        if self.ridge is not None and (dim == 4 or derivatives):
-            raise NotImplementedError("fractal='ridged' is available for 1D to 3D noise (no 4D kernel has it yet)"
-                                      if dim == 4 else "derivatives of fractal='ridged' are not computed yet: pass "
-                                      "derivatives=0, or fractal='fbm' or 'turbulence'")
+        if self.ridge is not None and derivatives:
+            raise NotImplementedError(f"derivatives of fractal='ridged' are not computed yet (derivatives="
+                                      f"{derivatives}, {dim}D): pass derivatives=0, or fractal='fbm' or 'turbulence'")
         return self.engine.at_order(derivatives)
 
     def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP
@@ -277,7 +274,7 @@ class Noise:
     @_device_failures("computing noise at points")
     def at(self, points, *, out=None, derivatives: int = 0):
         """Noise at an (N, d) array of points (columns x[, y[, z[, w]]], d in 1..4); returns shape (N,),
-        or ``(components, N)`` with ``derivatives=1`` (the gradient) or ``2`` (and the Hessian), d <= 3.
+        or ``(components, N)`` with ``derivatives=1`` (the gradient) or ``2`` (and the Hessian).
 
         ``points`` may be a numpy array (float32 and float64 are read as they are, in any strided
         layout; other real dtypes are converted) or a ``pyopencl.array.Array`` of float32 or

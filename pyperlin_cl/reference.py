@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from .reference_4d import corner_value_4d
+from .reference_4d import corner_gradient_4d, corner_value_4d
 from .reference_ridged import ridged_bounds, ridged_signal
 from .tables import EDGE_GRADIENTS, EDGE_GRADIENTS_4D, TABLE_SIZE, Tables
 from .variants import Variant
@@ -257,17 +257,18 @@ def bound(variant: Variant, tables: Tables, dim: int) -> float:
 # first derivatives times l**o and its second times l**(2o).
 
 #: Component names by dimension and derivative order: the value, the gradient, then the Hessian.
-HESSIAN_PAIRS = {1: ((0, 0),), 2: ((0, 0), (1, 1), (0, 1)), 3: ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))}
+#: The Hessian's entries (i, j): the diagonal in axis order, then i < j in lexicographic order.
+HESSIAN_PAIRS = {1: ((0, 0),), 2: ((0, 0), (1, 1), (0, 1)), 3: ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)),
+                 4: ((0, 0), (1, 1), (2, 2), (3, 3), (0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))}
 
 
 def component_names(dim: int, order: int) -> tuple[str, ...]:
-    """``("value", "dx", ...)``: the components of derivative ``order`` (0, 1, 2) in ``dim`` dimensions
-    (derivatives in 1 to 3; order 0, the value alone, in 4D too)."""
-    if order == 0:
-        return ("value",)
-    axes = "xyz"[:dim]
+    """``("value", "dx", ...)``: the components of derivative ``order`` (0, 1, 2) in ``dim`` (1 to 4)
+    dimensions: the value, the first derivatives in axis order (x, y, z, w), then the Hessian in
+    :data:`HESSIAN_PAIRS` order (4D: dxx, dyy, dzz, dww, dxy, dxz, dxw, dyz, dyw, dzw)."""
+    axes = "xyzw"[:dim]
     names = ("value",) + tuple(f"d{a}" for a in axes) * (order >= 1)
-    if order < 2:           # 4D noise (no derivatives) has no Hessian pairs to look up
+    if order < 2:
         return names
     return names + tuple(f"d{axes[i]}{axes[j]}" for i, j in HESSIAN_PAIRS[dim])
 
@@ -336,8 +337,13 @@ def noise_jet_in_cell(cells: Sequence[int], fractions: Sequence[float], variant:
     for bits in range(1 << dim):
         offsets = [(bits >> a) & 1 for a in range(dim)]
         corner = [wrap(cells[a] + offsets[a], periods[a]) for a in range(dim)]
+        offset = [fractions[a] - offsets[a] for a in range(dim)]
+        if dim == 4:  # the value as noise() takes it (reference_4d), its gradient the corner's
+            jets.append(Jet(corner_value_4d(variant.gradients, tables, corner, offset),
+                            corner_gradient_4d(variant.gradients, tables, corner), flat))
+            continue
         gradient = corner_gradient(variant, tables, corner)
-        jets.append(Jet(dot(gradient, [fractions[a] - offsets[a] for a in range(dim)]), gradient, flat))
+        jets.append(Jet(dot(gradient, offset), gradient, flat))
     for axis in range(dim):
         jets = [lerp_jet(axis, fades[axis], jets[i], jets[i + 1]) for i in range(0, len(jets), 2)]
     return jets[0]

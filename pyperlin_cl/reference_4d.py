@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from .tables import TABLE_SIZE, Tables
+from .tables import EDGE_GRADIENTS_4D, TABLE_SIZE, Tables
 
 
 def partial_hash_4d(perm: Sequence[int], corner: Sequence[int]) -> int:
@@ -59,3 +59,11 @@ def corner_value_4d(gradients: str, tables: Tables, corner: Sequence[int], offse
         return edge_value(hash_corner_4d(tables.perm, corner), *offset)
     g = tables.g4[partial_hash_4d(tables.perm, corner)]
     return ((g[0] * offset[0] + g[1] * offset[1]) + g[2] * offset[2]) + g[3] * offset[3]
+
+
+def corner_gradient_4d(gradients: str, tables: Tables, corner: Sequence[int]) -> tuple[float, ...]:
+    """The gradient g of (wrapped) corner ``corner``, the derivative of :func:`corner_value_4d`:
+    edge ``hash & 31`` (the 32 edges as intended) or the random table's ``G4`` entry."""
+    if gradients == "edges":
+        return tuple(float(c) for c in EDGE_GRADIENTS_4D[hash_corner_4d(tables.perm, corner) & 31])
+    return tuple(tables.g4[partial_hash_4d(tables.perm, corner)])

@@ -41,6 +41,8 @@ def pytest_report_header(config):
 #: every-variant, every-dtype sweeps are what a full run is for (a change to the kernels).
 SAMPLED_SWEEPS = frozenset({
     "tests/engine/test_ridged.py::test_ridged_agrees_with_reference",
+    "tests/engine/test_ridged_4d.py::test_ridged_4d_agrees_with_reference",
+    "tests/test_derivatives_4d.py::test_4d_derivatives_match_reference",
     "tests/test_grid_4d.py::test_points_4d_match_reference",
     "tests/test_grid_4d.py::test_grid_4d_matches_reference",
     "tests/test_grid_4d.py::test_tiling_never_changes_a_value_4d",

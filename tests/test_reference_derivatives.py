@@ -9,6 +9,7 @@ import random
 import pytest
 
 from pyperlin_cl import reference as R
+from pyperlin_cl.reference_4d import edge_value, hash_corner_4d, partial_hash_4d
 from pyperlin_cl.tables import Tables
 from pyperlin_cl.variants import ALL_VARIANTS
 
@@ -66,7 +67,7 @@ def central_differences(f, point, h) -> tuple[float, ...]:
 
 
 @pytest.mark.parametrize("fractal", sorted(FRACTALS))
-@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("dim", [1, 2, 3, 4])
 @pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
 def test_derivatives_match_central_differences_to_order_h_squared(variant, dim, fractal):
     params = FRACTALS[fractal]
@@ -105,7 +106,31 @@ def test_at_a_lattice_point_the_gradient_is_the_corners_and_the_value_zero(varia
         assert jet.gradient == pytest.approx(expected, abs=0.0)  # exactly: every other weight is 0
 
 
+@pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
+def test_at_a_4d_lattice_point_the_gradient_is_the_corners_and_the_value_zero(variant):
+    """The 4D corner's gradient: edge h & 31 read off ImprovedNoise4D's grad() at the unit vectors
+    (reference_4d.edge_value, as intended), or the random table's G4[P[P[P[X]+Y]+Z]+W] entry."""
+    tables = tables_for(variant)
+    rng = random.Random(4)
+    for _ in range(20):
+        corner = [rng.randrange(-300, 300) for _ in range(4)]
+        wrapped = [c % 256 for c in corner]
+        jet = R.noise_jet([float(c) for c in corner], variant, tables)
+        assert jet.value == 0.0
+        if variant.gradients == "edges":
+            h = hash_corner_4d(tables.perm, wrapped)
+            expected = [edge_value(h, *(float(a == k) for a in range(4))) for k in range(4)]
+            assert sum(c == 0 for c in expected) == 1 and all(abs(c) in (0.0, 1.0) for c in expected)
+        else:
+            expected = tables.g4[partial_hash_4d(tables.perm, wrapped)]
+        assert jet.gradient == pytest.approx(tuple(expected), abs=0.0)
+
+
 def test_component_names_follow_the_layout():
+    assert R.component_names(4, 2) == ("value", "dx", "dy", "dz", "dw", "dxx", "dyy", "dzz", "dww",
+                                       "dxy", "dxz", "dxw", "dyz", "dyw", "dzw")
+    assert R.component_names(4, 1) == ("value", "dx", "dy", "dz", "dw")
+    assert R.component_names(4, 0) == ("value",)
     assert R.component_names(3, 2) == ("value", "dx", "dy", "dz", "dxx", "dyy", "dzz", "dxy", "dxz", "dyz")
     assert R.component_names(2, 2) == ("value", "dx", "dy", "dxx", "dyy", "dxy")
     assert R.component_names(1, 2) == ("value", "dx", "dxx")

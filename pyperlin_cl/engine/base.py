@@ -191,7 +191,7 @@ class Engine(abc.ABC):
         """The program with the 4D kernels too (``-D WITH_4D=1``), built on first use: 1D-3D
         programs do not pay for compiling them."""
         if self._program4 is None:
-            options = dataclasses.replace(self.options, macros=self.macros() + (("WITH_4D", 1),))
+            options = dataclasses.replace(self.options, macros=self.macros_for(self.derivatives) + (("WITH_4D", 1),))
             self._program4 = get_program(self.context, options, self.kernels(self._fp64) + self.kernels4(self._fp64))
         return self._program4
 

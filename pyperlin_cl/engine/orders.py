@@ -56,6 +56,8 @@ def at_derivative_order(engine: "Engine", derivatives: int) -> "Engine":
     options = replace(engine.options, derivatives=derivatives, macros=engine.macros_for(derivatives))
     ordered.program = get_program(engine.context, options,
                                   engine.kernels("grid1_split" in engine.program.kernels))
+    ordered.options = options
+    ordered._program4 = None  # the 4D program of this order, built on its first 4D call
     ordered.weights = engine.upload(fractal_weights(engine.spec, derivatives).astype(engine.dtype))
     ordered.point_sets = PointSets(ordered)
     return ordered

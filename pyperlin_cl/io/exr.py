@@ -68,8 +68,10 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, axis: str | None
 
     shape = checks.shape(shape)
     if len(shape) == 4:  # one multi-part file of z slices per time step (exr_4d)
-        if checks.derivatives(derivatives) or components:
-            raise ValueError("4D noise gives values only: derivatives and curl fields are 1D to 3D")
+        if components and not checks.derivatives(derivatives):
+            raise ValueError("curl noise is a 2D or 3D field: a 4D grid writes a Noise (derivatives 0, 1 or 2)")
+        if checks.derivatives(derivatives):
+            exr_channels(("dw",), vector_channels)  # refuses rgb: 4 gradient components
         _check_4d_options(axis, resume)
         exr_4d.check(path, shape, dtype, first_frame=first_frame, half=half, compression=compression,
                      channel=channel, overwrite=overwrite)
@@ -179,7 +181,8 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
     plan = check(path, shape, field.dtype, **options)
     if plan.kind == "time":
         return exr_4d.write_volumes(path, field.noise, shape, origin, step, first_frame=first_frame, half=half,
-                                    compression=compression, channel=channel, overwrite=overwrite, progress=progress)
+                                    compression=compression, channel=channel, overwrite=overwrite, progress=progress,
+                                    derivatives=field.order, vector_channels=vector_channels)
     shape, origin, step = field.noise.check_grid(shape, origin, step)
     target = Path(str(plan.pattern)) if plan.kind == "sequence" else Path(path)   # #### and %04d alike
     with locks.hold(target):

@@ -7,6 +7,12 @@ the parts of a 3D multi-part file, with the 4D recipe (shape, origin and step in
 (its w). Every pixel equals the same sample of :meth:`Noise.grid` over the 4D shape, bit for
 bit (before ``half`` rounding and lossy compression). The path needs a frame field (``####`` or
 ``%04d``); each file appears complete under its name.
+
+With ``derivatives`` 1 or 2 every part holds a channel per component, as a 3D field's parts do
+(:mod:`.exr_fields`: ``value``, ``gradient.X/Y/Z/W``, ``hessian.XX`` .. ``hessian.ZW``), and its
+headers add the field's attributes (``pyperlin:components``, ``pyperlin:channels``,
+``pyperlin:derivatives``, ``pyperlin:units``), ``pyperlin:parameters`` then holding the 4D
+field's recipe.
 """
 
 from __future__ import annotations
@@ -21,8 +27,11 @@ from .. import checks
 from ..noise import Noise
 from . import locks
 from .atomic import check_folder_writable, remove_files, temporaries_matching
-from .exr_files import DEFAULT_CHANNEL, DEFAULT_COMPRESSION, PREFIX, SliceFormat, write_multipart
+from .exr_fields import field_attributes
+from .exr_files import (DEFAULT_CHANNEL, DEFAULT_COMPRESSION, PREFIX, SliceFormat, write_multipart,
+                        write_multipart_channels)
 from .exr_headers import recipe, slice_attributes, with_checksum
+from .fields import exr_channels, field_of
 from .frames import FramePattern, describe_frames
 from .progress import progress_bar
 from .summary import ValueRange, Written
@@ -65,14 +74,18 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, first_frame: int
 
 def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, *, first_frame: int = 1,
                   half: bool = False, compression: str = DEFAULT_COMPRESSION, channel: str = DEFAULT_CHANNEL,
-                  overwrite: bool = False, progress: bool = True) -> Written:
-    """Write the 4D ``noise.grid(shape, origin, step)`` as one multi-part EXR file per time step."""
+                  overwrite: bool = False, progress: bool = True, derivatives: int = 0,
+                  vector_channels: str = "layers") -> Written:
+    """Write the 4D ``noise.grid(shape, origin, step)`` as one multi-part EXR file per time step
+    (with ``derivatives`` 1 or 2, every component of ``noise.grid(..., derivatives=)`` as channels)."""
     options = dict(first_frame=first_frame, half=half, compression=compression, channel=channel, overwrite=overwrite)
     check(path, shape, noise.dtype, **options)
+    field = field_of(noise, 4, derivatives)
+    channels = exr_channels(field.names, vector_channels) if field.components else None
     shape, origin, step = noise.check_grid(shape, origin, step)
     nw, nz, ny, nx = shape
     parameters = noise.parameters()
-    whole_recipe = json.dumps(recipe(parameters, shape, origin, step), sort_keys=True)
+    whole_recipe = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
     found = ValueRange()
     total = 0
     with locks.hold(Path(str(FramePattern.parse(str(path))))):
@@ -81,22 +94,29 @@ def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, st
         with progress_bar(nw, "time step", not progress, pattern.folder.name) as bar:
             for t in range(nw):
                 frame = first_frame + t
-                volume = noise.grid_region(shape, (slice(t, t + 1), slice(None), slice(None), slice(None)),
-                                           origin, step)[0]
+                volume = field.region(shape, (slice(t, t + 1), slice(None), slice(None), slice(None)), origin, step)
                 parts = []
                 for k in range(nz):
-                    pixels = fmt.pixels(volume[k])
+                    if channels is None:
+                        pixels = fmt.pixels(volume[0, k])
+                        attributes = slice_attributes(parameters, (nz, ny, nx), origin[:3], step[:3], "z", k, frame)
+                    else:
+                        pixels = np.ascontiguousarray(volume[:, 0, k], dtype=fmt.pixel_dtype)
+                        attributes = field_attributes(field, channels, (nz, ny, nx), origin[:3], step[:3], "z", k,
+                                                      frame)
                     found.update(pixels)
-                    attributes = slice_attributes(parameters, (nz, ny, nx), origin[:3], step[:3], "z", k, frame)
                     attributes.update({PREFIX + "parameters": whole_recipe, PREFIX + "shape": " ".join(map(str, shape)),
                                        PREFIX + "timeIndex": int(t),
                                        PREFIX + "timeCoordinate": float(origin[3] + t * step[3])})
                     parts.append((k, pixels, with_checksum(attributes, pixels, fmt)))
                 output = pattern.path(frame)
-                write_multipart(output, parts, fmt)
+                if channels is None:
+                    write_multipart(output, parts, fmt)
+                else:
+                    write_multipart_channels(output, parts, channels, fmt)
                 total += output.stat().st_size
                 bar.update(1)
     frames = describe_frames(range(first_frame, first_frame + nw))
+    what = noise.variant.name if channels is None else f"channels {', '.join(channels)}, {field.describe()}"
     return Written(f"{pattern} (frames {frames}: {nw} time steps of {nz} parts, {nx}x{ny} "
-                   f"{fmt.pixel_dtype.name} {fmt.compression}, {noise.variant.name})", total, int(np.prod(shape)),
-                   found)
+                   f"{fmt.pixel_dtype.name} {fmt.compression}, {what})", total, int(np.prod(shape)), found)

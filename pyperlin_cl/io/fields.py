@@ -101,9 +101,10 @@ def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0) 
 
 
 def exr_channels(names, vector_channels: str = "layers") -> tuple[str, ...]:
-    """OpenEXR channel names for components ``names``: ``value``; ``gradient.X/Y/Z``;
-    ``hessian.XX/YY/ZZ/XY/XZ/YZ``; ``velocity.X/Y/Z`` (vx, vy, vz). ``vector_channels="rgb"``
-    puts the vector (the gradient, or the velocity) into ``R``, ``G``, ``B`` instead."""
+    """OpenEXR channel names for components ``names``: ``value``; ``gradient.X/Y/Z`` (4D: and
+    ``gradient.W``); ``hessian.XX/YY/ZZ/XY/XZ/YZ`` (4D: and ``WW``, ``XW``, ``YW``, ``ZW``);
+    ``velocity.X/Y/Z`` (vx, vy, vz). ``vector_channels="rgb"`` puts a 3-component vector (the
+    gradient, or the velocity) into ``R``, ``G``, ``B`` instead (a 4D gradient has no fourth colour)."""
     if vector_channels not in VECTOR_CHANNELS:
         raise ValueError(f"vector_channels must be one of {', '.join(VECTOR_CHANNELS)}, got {vector_channels!r}")
     channels = []
@@ -111,7 +112,10 @@ def exr_channels(names, vector_channels: str = "layers") -> tuple[str, ...]:
         if name == "value":
             channels.append("value")
         elif len(name) == 2 and name[0] in _LAYER_OF:             # dx, vy: one vector component
-            axis = "XYZ".index(name[1].upper())
+            axis = "XYZW".index(name[1].upper())
+            if vector_channels == "rgb" and axis == 3:
+                raise ValueError("vector_channels='rgb' puts a gradient's x, y, z into R, G, B; a 4D gradient has a "
+                                 "fourth component (dw): use vector_channels='layers' (gradient.X/Y/Z/W)")
             channels.append("RGB"[axis] if vector_channels == "rgb" else f"{_LAYER_OF[name[0]]}.{name[1].upper()}")
         elif len(name) == 3 and name[0] == "d":                   # dxx, dxy: a Hessian entry
             channels.append(f"hessian.{name[1:].upper()}")

@@ -101,11 +101,15 @@ def store_codecs(compressors: tuple) -> tuple:
 def store_attributes(parameters: Mapping, grid: GridSpec, components: tuple[str, ...] = ()) -> dict:
     """What the store's ``pyperlin_cl`` attribute records (JSON-ready): the noise ``parameters``, the
     grid, and the ``components`` along the leading axis (none for the value alone)."""
-    layout = ("C order [z, y, x]; sample [k, j, i] is the noise at (x0 + i*dx, y0 + j*dy, z0 + k*dz), "
+    axes = "w, z, y, x" if len(grid.shape) == 4 else "z, y, x"
+    layout = (f"C order [{axes}]; sample [k, j, i] is the noise at (x0 + i*dx, y0 + j*dy, z0 + k*dz), "
               "origin = (x0, y0, z0), step = (dx, dy, dz)")
+    if len(grid.shape) == 4:
+        layout = (f"C order [{axes}]; sample [l, k, j, i] is the noise at (x0 + i*dx, y0 + j*dy, z0 + k*dz, "
+                  "w0 + l*dw), origin = (x0, y0, z0, w0), step = (dx, dy, dz, dw)")
     described = {}
     if components:
-        layout = f"C order [component, z, y, x], components {', '.join(components)}; " + layout.split("; ", 1)[1]
+        layout = f"C order [component, {axes}], components {', '.join(components)}; " + layout.split("; ", 1)[1]
         described = {"components": list(components), "units": "per lattice unit"}
     return json.loads(json.dumps({
         "noise": dict(parameters), "shape": list(grid.shape), "origin": list(grid.origin),

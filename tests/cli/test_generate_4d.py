@@ -90,3 +90,70 @@ def test_generate_loop_frame_n_equals_frame_0(tmp_path, shape):
 def test_generate_loop_bad_input(tmp_path, extra, message):
     done = run("generate", *extra, "--output", "v.npy", cwd=tmp_path, check_status=2)
     assert message in done.stderr
+
+
+def _expected_fields(order, dtype="float32"):
+    noise = pn.Noise("quintic+random", seed=11, octaves=2, period=(4, 5, 6, 3), dtype=dtype)
+    return noise.grid(SHAPE, origin=ORIGIN, step=STEP, derivatives=order)
+
+
+FIELD_NAMES = pn.Noise().components(2, dim=4)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_generate_4d_derivatives_npy_has_the_components_first(tmp_path, order):
+    from pyperlin_cl.io import npy_records
+    path = tmp_path / "d.npy"
+    run("generate", *ARGS, "--derivatives", order, "--output", path)
+    volume = np.load(path)
+    assert volume.shape == (5 if order == 1 else 15, *SHAPE)
+    assert np.array_equal(volume, _expected_fields(order))
+    record = json.loads(npy_records.final_record_path(path).read_text())
+    assert record["noise"]["components"] == list(FIELD_NAMES[:len(volume)])
+
+
+def test_generate_4d_derivatives_zarr_has_component_w_z_y_x(tmp_path):
+    zarr = pytest.importorskip("zarr")
+    run("generate", *ARGS, "--derivatives", "2", "--chunks", "2", "1", "3", "4", "--output", tmp_path / "d.zarr")
+    array = zarr.open_group(tmp_path / "d.zarr", mode="r")["noise"]
+    assert array.metadata.dimension_names == ("component", "w", "z", "y", "x")
+    assert array.attrs["components"] == list(FIELD_NAMES)
+    assert array.attrs["pyperlin_cl"]["layout"].startswith("C order [component, w, z, y, x]")
+    assert np.array_equal(array[...], _expected_fields(2))
+
+
+def test_generate_4d_derivatives_exr_has_a_w_gradient_channel(tmp_path):
+    done = run("generate", *ARGS, "--derivatives", "2", "--output", tmp_path / "d.####.exr")
+    assert "gradient.W" in done.stdout
+    expected = _expected_fields(2)
+    channels = {"value": 0, **{f"gradient.{a}": 1 + i for i, a in enumerate("XYZW")},
+                **{f"hessian.{n[1:].upper()}": 5 + i for i, n in enumerate(FIELD_NAMES[5:])}}
+    assert "hessian.ZW" in channels and "hessian.WW" in channels
+    for step_index in range(SHAPE[0]):
+        parts = exr.read_parts(tmp_path / f"d.{step_index + 1:04d}.exr")
+        assert len(parts) == SHAPE[1]
+        for k, part in enumerate(parts):
+            assert sorted(part.channels) == sorted(channels)
+            for name, c in channels.items():
+                assert np.array_equal(part.channels[name], expected[c, step_index, k])
+            assert part.attribute("components") == " ".join(FIELD_NAMES)
+            assert part.attribute("derivatives") == 2 and part.attribute("timeIndex") == step_index
+            recipe = json.loads(part.attribute("parameters"))
+            assert recipe["shape"] == list(SHAPE) and recipe["noise"]["components"] == list(FIELD_NAMES)
+
+
+def test_generate_4d_gradient_refuses_rgb(tmp_path):
+    done = run("generate", "--shape", "2", "2", "2", "2", "--derivatives", "1", "--vector-channels", "rgb",
+               "--output", "d.####.exr", cwd=tmp_path, check_status=2)
+    assert "--vector-channels layers" in done.stderr and "dw" in done.stderr
+    assert not list(tmp_path.glob("*.exr"))
+
+
+def test_generate_4d_ridged_loop_frame_n_equals_frame_0(tmp_path):
+    shape = (9, 2, 3, 10)
+    run("generate", "--shape", *shape, "--step", "1/4", "--octaves", "3", "--fractal", "ridged", "--offset", "0.9",
+        "--ridge-gain", "1.7", "--loop", "8", "--output", tmp_path / "loop.npy")
+    volume = np.load(tmp_path / "loop.npy")
+    assert np.array_equal(volume[8], volume[0]) and not np.array_equal(volume[1], volume[0])
+    noise = pn.Noise(octaves=3, fractal="ridged", offset=0.9, ridge_gain=1.7, period=(None, None, None, 2))
+    assert np.array_equal(volume, noise.grid(shape, step=0.25))

@@ -197,11 +197,3 @@ def test_ridged_loop_frame_n_equals_frame_0(queue, impl, dtype, lacunarity):
     assert not np.array_equal(clip[1], clip[0]) and not np.array_equal(clip[frames - 1], clip[0])
     alone = noise.grid((1, 5, 300), origin=origin[:2] + (time_origin + frames * time_step,), step=step)
     assert np.array_equal(alone[0], clip[0])
-
-
-def test_ridged_4d_is_refused_not_guessed(queue):
-    noise = pn.Noise(octaves=2, fractal="ridged", device=queue)
-    with pytest.raises(NotImplementedError, match="fractal='ridged' is available for 1D to 3D noise"):
-        noise.grid((2, 2, 2, 2))
-    with pytest.raises(NotImplementedError, match="fractal='ridged' is available for 1D to 3D noise"):
-        noise.at(np.zeros((3, 4)))
