@@ -130,7 +130,7 @@ def test_ridged_4d_loop_frame_n_equals_frame_0(queue, impl, dtype, lacunarity):
 @pytest.mark.parametrize("derivatives", [1, 2])
 def test_ridged_4d_derivatives_are_refused_not_guessed(queue, derivatives):
     noise = pn.Noise(octaves=2, fractal="ridged", device=queue)
-    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged' are not computed yet.*4D"):
+    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged' are not computed in 4D yet"):
         noise.grid((2, 2, 2, 2), derivatives=derivatives)
-    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged'.*4D"):
+    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged' are not computed in 4D"):
         noise.at(np.zeros((3, 4)), derivatives=derivatives)
