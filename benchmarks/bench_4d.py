@@ -17,13 +17,13 @@ one thread, Feature Scale 1 so that a unit is one lattice cell) on the same 4D g
 from __future__ import annotations
 
 import argparse
-import ctypes
 import sys
 import time
 
 import numpy as np
 
 import pyperlin_cl as pn
+from pyperlin_cl.bench.peers import FastNoise2
 
 SHAPES = {3: (128, 128, 256), 4: (8, 16, 128, 256)}
 TARGET = 0.4
@@ -41,26 +41,10 @@ def grid_runner(noise: pn.Noise, shape: tuple[int, ...]):
 
 
 def fastnoise2_runners(path: str):
-    """FastNoise2 Perlin's 3D and 4D uniform grids on our grids' spacing (one thread)."""
-    lib = ctypes.CDLL(path)
-    lib.fnGetMetadataName.restype = ctypes.c_char_p
-    lib.fnNewFromMetadata.restype = ctypes.c_void_p
-    lib.fnNewFromMetadata.argtypes = [ctypes.c_int, ctypes.c_uint]
-    names = {lib.fnGetMetadataName(i).decode(): i for i in range(lib.fnGetMetadataCount())}
-    perlin = lib.fnNewFromMetadata(names["Perlin"], 0xFFFFFFFF)
-    lib.fnSetVariableFloat.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_float]
-    if not lib.fnSetVariableFloat(perlin, 0, 1.0):  # variable 0: "Feature Scale", 1 / frequency
-        raise RuntimeError("FastNoise2: cannot set Perlin's Feature Scale")
-    f, i, p = ctypes.c_float, ctypes.c_int, ctypes.c_void_p
-    lib.fnGenUniformGrid3D.argtypes = [p, p, f, f, f, i, i, i, f, f, f, i, p]
-    lib.fnGenUniformGrid4D.argtypes = [p, p, f, f, f, f, i, i, i, i, f, f, f, f, i, p]
-    out3, out4 = np.empty(SHAPES[3], np.float32), np.empty(SHAPES[4], np.float32)
-    (nz, ny, nx), (sx, sy, sz) = SHAPES[3], spacing(SHAPES[3])
-    (mw, mz, my, mx), (tx, ty, tz, tw) = SHAPES[4], spacing(SHAPES[4])
-    run3 = lambda: lib.fnGenUniformGrid3D(perlin, out3.ctypes.data, 0, 0, 0, nx, ny, nz, sx, sy, sz, 1337, None)  # noqa: E731
-    run4 = lambda: lib.fnGenUniformGrid4D(perlin, out4.ctypes.data, 0, 0, 0, 0, mx, my, mz, mw,  # noqa: E731
-                                          tx, ty, tz, tw, 1337, None)
-    return run3, run4
+    """FastNoise2 Perlin's 3D and 4D uniform grids on our grids' spacing, on one thread (the
+    optional FastNoise2 peer of ``pyperlin-cl bench``, :class:`pyperlin_cl.bench.peers.FastNoise2`)."""
+    peer = FastNoise2(path, octaves=1, threads=1)
+    return peer.grid_call(SHAPES[3]), peer.grid_call(SHAPES[4])
 
 
 def best_rates(runners: dict[str, object], repeats: int) -> dict[str, float]:

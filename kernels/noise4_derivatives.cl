@@ -185,11 +185,88 @@ INLINE jet4 noise4_d(int cx, int cy, int cz, int cw, real x, real y, real z, rea
 }
 #endif
 
+#if RIDGED
+/* Octave o's ridged signal and its derivatives (per lattice unit of the sum) from the octave's
+ * noise `value` (as this program's value kernels compute it), its jet n (per lattice unit of
+ * the octave) and the previous octave's signal jet (unread at o = 0): common.cl's
+ * ridged_signal_jet in four dimensions (pyperlin_cl/reference_ridged.py, ridged_signal_jet).
+ * The value is octave_value's, bit for bit. */
+INLINE jet4 ridged_signal_jet4(const real value, const jet4 n, const jet4 previous, const int o,
+                               __global const real *weights)
+{
+    jet4 s = jet4_zero();
+    s.v = octave_value(value, previous.v, o == 0, weights);
+    const real minus_sign = value > (real)0 ? (real)-1 : (value < (real)0 ? (real)1 : (real)0);
+    const real ridge = weights[RIDGE_OFFSET_INDEX] - magnitude(value), twice = (real)2 * ridge;
+    const real f1 = minus_sign * weights[RIDGE_FREQUENCY_INDEX + o];
+    real a[4], r[4];  /* da = -sign(n) dn, dr = 2 a da */
+#pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        a[k] = f1 * n.d[k];
+        r[k] = twice * a[k];
+    }
+#if DERIVATIVES > 1
+    const real f2 = minus_sign * weights[RIDGE_FREQUENCY_INDEX + OCTAVES + o];
+    real rh[10];  /* ddr_ij = 2 (da_i da_j + a dda_ij) */
+#pragma unroll
+    for (int p = 0; p < 10; ++p)
+        rh[p] = (real)2 * (a[pair_first(p)] * a[pair_second(p)] + ridge * (f2 * n.h[p]));
+#endif
+    if (o == 0) {
+#pragma unroll
+        for (int k = 0; k < 4; ++k)
+            s.d[k] = r[k];
+#if DERIVATIVES > 1
+#pragma unroll
+        for (int p = 0; p < 10; ++p)
+            s.h[p] = rh[p];
+#endif
+        return s;
+    }
+    const real square = ridge * ridge;
+    const real raw = previous.v * weights[RIDGE_GAIN_INDEX];
+    const real weight = raw > (real)1 ? (real)1 : raw < (real)0 ? (real)0 : raw;
+    const real slope = (raw > (real)0 && raw < (real)1) ? weights[RIDGE_GAIN_INDEX] : (real)0;
+    real dw[4];  /* the weight's gradient: 0 where the clamp is active */
+#pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        dw[k] = slope * previous.d[k];
+        s.d[k] = weight * r[k] + square * dw[k];
+    }
+#if DERIVATIVES > 1
+    /* dds_ij = w ddr_ij + dr_i dw_j + dw_i dr_j + r ddw_ij */
+#pragma unroll
+    for (int p = 0; p < 10; ++p) {
+        const int i = pair_first(p), j = pair_second(p);
+        const real cross = i == j ? (real)2 * (r[i] * dw[i]) : r[i] * dw[j] + dw[i] * r[j];
+        s.h[p] = weight * rh[p] + cross + square * (slope * previous.h[p]);
+    }
+#endif
+    return s;
+}
+#endif
+
 /* Adds octave o to the fractal sum *acc: `value` (the octave's noise as this program's value
  * kernels compute it) as they add it, the gradient weighted by weights[OCTAVES + o] and the
- * Hessian by weights[2 OCTAVES + o]; turbulence takes sign(value) times the derivatives. */
-INLINE void add_octave_jet4(jet4 *acc, const real value, const jet4 n, __global const real *weights, const int o)
+ * Hessian by weights[2 OCTAVES + o]; turbulence takes sign(value) times the derivatives. The
+ * ridged sum adds weights[o] times its signal's jet, *signal holding the previous octave's on
+ * entry and this one's on return (read by the ridged sum only). */
+INLINE void add_octave_jet4(jet4 *acc, jet4 *signal, const real value, const jet4 n, __global const real *weights,
+                            const int o)
 {
+#if RIDGED
+    *signal = ridged_signal_jet4(value, n, *signal, o, weights);
+    acc->v += weights[o] * signal->v;
+#pragma unroll
+    for (int k = 0; k < 4; ++k)
+        acc->d[k] += weights[o] * signal->d[k];
+#if DERIVATIVES > 1
+#pragma unroll
+    for (int p = 0; p < 10; ++p)
+        acc->h[p] += weights[o] * signal->h[p];
+#endif
+    return;
+#endif
     acc->v += weights[o] * octave_value(value, (real)0, o == 0, weights);
 #if TURBULENCE
     const real sign = value > (real)0 ? (real)1 : (value < (real)0 ? (real)-1 : (real)0);

@@ -9,7 +9,8 @@
  * the value kernels compute it (their bits), the derivatives from the sample's jet of the
  * corner gradients (noise4_derivatives.cl: sample_jet4). Octaves add into the output (the
  * first stores), with the statements of add_octave_jet4, which sums the point kernels'
- * octaves, so that at() gives the grids' bits.
+ * octaves, so that at() gives the grids' bits. The ridged sum (-D RIDGED=1) chains each sample's
+ * signal jet from the octave before (ridged_signal_jet4), kept per sample in a private chunk array.
  */
 
 #ifndef PYPERLIN_RUNS4_DERIVATIVES_CL
@@ -21,8 +22,35 @@
 /* Adds (store: stores) octave o of one sample to the output components at o[c * count]: the
  * arithmetic of add_octave_jet4, statement by statement (so also their contraction). */
 INLINE void add_sample_jet4(__global real *o, const long count, const int store, const real value, const jet4 n,
-                            __global const real *weights, const int oct)
+                            __global const real *weights, const int oct, __private jet4 *previous)
 {
+#if RIDGED
+    /* the ridged sum: weights[oct] times the signal's jet, chained from the sample's previous one */
+    const jet4 s = ridged_signal_jet4(value, n, *previous, oct, weights);
+    *previous = s;
+    if (store) {
+        o[0] = (real)0 + weights[oct] * s.v;
+#pragma unroll
+        for (int k = 0; k < 4; ++k)
+            o[(1 + k) * count] = (real)0 + weights[oct] * s.d[k];
+#if DERIVATIVES > 1
+#pragma unroll
+        for (int p = 0; p < 10; ++p)
+            o[(5 + p) * count] = (real)0 + weights[oct] * s.h[p];
+#endif
+    } else {
+        o[0] += weights[oct] * s.v;
+#pragma unroll
+        for (int k = 0; k < 4; ++k)
+            o[(1 + k) * count] += weights[oct] * s.d[k];
+#if DERIVATIVES > 1
+#pragma unroll
+        for (int p = 0; p < 10; ++p)
+            o[(5 + p) * count] += weights[oct] * s.h[p];
+#endif
+    }
+    return;
+#endif
     const real signal = octave_value(value, (real)0, oct == 0, weights);
 #if TURBULENCE
     const real sign = value > (real)0 ? (real)1 : (value < (real)0 ? (real)-1 : (real)0);
@@ -73,6 +101,9 @@ __kernel void grid4_runs(__global real *restrict out, const int nx, const int ny
     const int k = kl % nz, l = kl / nz;
     const long count = (long)nx * ny * nz * nw;
     __global real *row = out + ((long)kl * ny + j) * nx;
+#if RIDGED
+    jet4 signals[RUN_CHUNK];  /* each sample's previous ridged signal jet, at i - the chunk's first sample */
+#endif
 #pragma clang loop unroll(disable)
     for (int o = 0; o < OCTAVES; ++o) {
         const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
@@ -89,8 +120,13 @@ __kernel void grid4_runs(__global real *restrict out, const int nx, const int ny
             for (int i = start; i < stop; ++i) {
                 const real x = oc.fracs[i];
                 const jet4 n = sample_jet4(g, x, fy, fz, fw);
+#if RIDGED
+                __private jet4 *previous = signals + (i - oc.sample0);
+#else
+                __private jet4 *previous = 0;
+#endif
                 add_sample_jet4(row + i, count, oc.first, along_x(x, cell.A1, cell.A0, cell.D1, cell.D0), n,
-                                weights, o);
+                                weights, o, previous);
             }
         }
     }

@@ -7,6 +7,9 @@ independent noises:
     v = (d psi3/dy - d psi2/dz,  d psi1/dz - d psi3/dx,  d psi2/dx - d psi1/dy),
 
 in 2D v = (d psi/dy, -d psi/dx) for one potential (the z component of a potential in the plane).
+Animated (4D) curl noise takes 4D potentials psi(x, y, z, w) and the same 3D curl over x, y, z:
+at every w (time, say) v(., w) is the curl of psi(., w), divergence-free in x, y, z, and the
+field changes smoothly with w (``grid((nw, nz, ny, nx))``, ``at((N, 4) points)``: (vx, vy, vz)).
 Every first derivative is analytic (``Noise.grid(..., derivatives=1)``), so v is divergence-free
 up to rounding: div v sums the mixed second derivatives of the potentials, which cancel in
 pairs. Derivatives are per lattice unit, as the coordinates; periodic potentials give a
@@ -31,8 +34,8 @@ from .noise import Noise
 from .regions import Region
 from .tables import SplitMix64
 
-#: Components of the field by dimension.
-VELOCITY_COMPONENTS = {2: ("vx", "vy"), 3: ("vx", "vy", "vz")}
+#: Components of the field by dimension (4D: the 3D velocity, at every w).
+VELOCITY_COMPONENTS = {2: ("vx", "vy"), 3: ("vx", "vy", "vz"), 4: ("vx", "vy", "vz")}
 #: (+ potential, its derivative axis, - potential, its derivative axis) per 3D component:
 #: v_i = d psi_a / d x_p - d psi_b / d x_q, potentials and axes counted from 0.
 CURL_TERMS = ((2, 1, 1, 2), (0, 2, 2, 0), (1, 0, 0, 1))
@@ -56,7 +59,8 @@ class CurlNoise:
     lacunarity, gain, fractal, period, dtype, device, max_tile_bytes, impl), on one device.
     ``CurlNoise(potentials=(n1, n2, n3))`` uses your own Noise objects (one for a 2D field
     only); they must share one device and dtype. :meth:`grid` and :meth:`at` give the
-    components first: shape (d,) + grid shape, or (d, N).
+    components first: shape (d,) + grid shape, or (d, N); over 4D grids and points, the 3D
+    velocity (3,) + shape or (3, N), the curl over x, y, z at every w.
     """
 
     def __init__(self, variant="improved", *, seed: int = 0, potentials: Sequence[Noise] | None = None,
@@ -108,31 +112,36 @@ class CurlNoise:
         return self._potentials
 
     def components(self, dim: int = 3) -> tuple[str, ...]:
-        """The field's components in ``dim`` (2 or 3) dimensions: ("vx", "vy"[, "vz"])."""
+        """The field's components in ``dim`` (2, 3 or 4) dimensions: ("vx", "vy"[, "vz"]); 4D gives
+        the 3D velocity ("vx", "vy", "vz")."""
         return VELOCITY_COMPONENTS[self._dimension(checks.dimension(dim), "dim")]
 
     def _dimension(self, dim: int, name: str) -> int:
         if dim not in VELOCITY_COMPONENTS:
-            raise ValueError(f"curl noise is a 2D or 3D field; {name} gives {dim} dimension(s)")
-        if dim == 3 and len(self._potentials) != 3:
-            raise ValueError(f"a 3D field needs three potentials; this CurlNoise has one ({name} gives 3 dimensions)")
+            raise ValueError(f"curl noise is a 2D or 3D field (or 3D animated over w, in 4D); {name} gives {dim} "
+                             "dimension(s)")
+        if dim >= 3 and len(self._potentials) != 3:
+            raise ValueError(f"a {dim}D field needs three potentials; this CurlNoise has one ({name} gives {dim} "
+                             "dimensions)")
         return dim
 
     # --- evaluation -----------------------------------------------------------------------
 
     def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
-        """The field over a grid of ``shape`` = ([nz,] ny, nx), as :meth:`Noise.grid` places samples:
-        an array of shape (d,) + shape (vx, vy[, vz]); ``out`` and ``on_device`` as there."""
+        """The field over a grid of ``shape`` = ([[nw,] nz,] ny, nx), as :meth:`Noise.grid` places
+        samples: an array of shape (c,) + shape (vx, vy[, vz]; c = 3 in 4D); ``out`` and
+        ``on_device`` as there."""
         first = self._potentials[0]
         shape, origin, step = first.check_grid(shape, origin, step)
         dim = self._dimension(len(shape), "shape")
+        count = len(VELOCITY_COMPONENTS[dim])
         on_device = checks.grid_output(out, on_device)
         if on_device or isinstance(out, cl_array.Array):
-            out = self._device_out((dim, *shape), out)
+            out = self._device_out((count, *shape), out)
             fields = [p.grid(shape, origin, step, derivatives=1, on_device=True) for p in self._used(dim)]
             self._combine(fields, out)
             return out
-        out = self._host_out((dim, *shape), out)
+        out = self._host_out((count, *shape), out)
         # slabs along the slowest axis, so the potentials' gradients take a bounded memory
         plane = int(np.prod(shape[1:], dtype=np.int64)) * (1 + dim) * len(self._used(dim)) * self.dtype.itemsize
         rows = max(1, first.max_tile_bytes // max(plane, 1))
@@ -150,26 +159,27 @@ class CurlNoise:
         shape, origin, step = first.check_grid(shape, origin, step)
         dim = self._dimension(len(shape), "shape")
         box = Region.from_slices(checks.region(region, shape))
-        out = self._host_out((dim, *box.shape), out)
+        out = self._host_out((len(VELOCITY_COMPONENTS[dim]), *box.shape), out)
         fields = [p.grid_region(shape, box.slices, origin, step, derivatives=1) for p in self._used(dim)]
         self._combine(fields, out)
         return out
 
     def at(self, points, *, out=None):
-        """The field at an (N, d) array of points (d = 2 or 3; as :meth:`Noise.at` takes them):
-        shape (d, N), a device array for device points; ``out`` may be a numpy or a device array."""
+        """The field at an (N, d) array of points (d = 2, 3 or 4; as :meth:`Noise.at` takes them):
+        shape (c, N) (c = d, 3 for 4D points), a device array for device points; ``out`` may be a
+        numpy or a device array."""
         dim = points.shape[1] if hasattr(points, "shape") and len(points.shape) == 2 else None
         if dim is None:
             points = np.asarray(points)
             dim = points.shape[1] if points.ndim == 2 else 0
         self._dimension(dim, "points")
         fields = [p.at(points, derivatives=1) for p in self._used(dim)]
-        n = fields[0].shape[1]
+        n, count = fields[0].shape[1], len(VELOCITY_COMPONENTS[dim])
         if isinstance(fields[0], cl_array.Array) or isinstance(out, cl_array.Array):
             fields = [f if isinstance(f, cl_array.Array) else cl_array.to_device(self.queue, f) for f in fields]
-            out = self._device_out((dim, n), out)
+            out = self._device_out((count, n), out)
         else:
-            out = self._host_out((dim, n), out)
+            out = self._host_out((count, n), out)
         self._combine(fields, out)
         return out
 
@@ -192,11 +202,12 @@ class CurlNoise:
                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
 
     def _used(self, dim: int) -> tuple[Noise, ...]:
-        return self._potentials if dim == 3 else self._potentials[-1:]
+        return self._potentials if dim >= 3 else self._potentials[-1:]
 
     @staticmethod
     def _combine(fields, out) -> None:
-        """v from the potentials' (value, gradient) components into ``out`` (host or device)."""
+        """v from the potentials' (value, gradient) components into ``out`` (host or device); 4D
+        potentials' dw is not used (the curl is over x, y, z)."""
         if len(fields) == 1:  # 2D: (d psi/dy, -d psi/dx)
             out[0] = fields[0][2]
             out[1] = -fields[0][1]

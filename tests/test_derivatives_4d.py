@@ -1,5 +1,6 @@
 """Analytic derivatives of 4D noise (``derivatives=1, 2`` with (nw, nz, ny, nx) grids and (N, 4)
-points) against the reference's 4D jets, for both implementations: the components' layout and
+points; fBm, turbulence and the ridged sum) against the reference's 4D jets, for both
+implementations: the components' layout and
 names, the value's bits, ``at`` == ``grid`` bit for bit, the exact values at lattice points,
 periodic derivatives, tiling invariance and ``out=`` checks."""
 
@@ -28,7 +29,13 @@ CASES = {
                                       dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="turbulence",
                                            period=(6, 5, 4, 3))),
     "cubic+edges-fbm2-periodic": (pn.Variant("cubic", "edges"), dict(octaves=2, lacunarity=3.0, period=(5, 7, 3, 4))),
+    "improved-ridged3": (pn.PRESETS["improved"], dict(octaves=3, fractal="ridged")),
+    "original-ridged3-periodic": (pn.PRESETS["original"], dict(octaves=3, gain=0.6, fractal="ridged", offset=0.9,
+                                                               ridge_gain=1.7, period=(6, 5, 4, 3))),
 }
+#: How far from a kink a compared sample must be (in units of the octave's noise, and of the
+#: ridged weight's argument), so that float32 kernels cannot land on the kink's other side.
+KINK_MARGIN = 1e-4
 #: (shape, origin, step): a fine x step over two 256-sample chunks (runs segments of many samples)
 #: and a coarse one (segments of one sample)
 GRIDS = [((1, 2, 2, 300), (-3.3, 1.2, 0.4, 2.7), (0.03, 0.7, 0.9, 0.55)),
@@ -41,19 +48,33 @@ def make(case: str, dtype: str, impl: str, queue, **extra) -> pn.Noise:
 
 
 def reference_components(noise: pn.Noise, points: np.ndarray, order: int = 2) -> np.ndarray:
-    mode = "turbulence" if noise.fractal == "turbulence" else "fbm"
+    offset, ridge_gain = noise.ridge or (1.0, 2.0)
     rows = [R.fractal_derivatives(list(p), noise.variant, noise.tables, noise.octaves, noise.lacunarity, noise.gain,
-                                  mode, noise.period, order=order) for p in points.tolist()]
+                                  noise.fractal, noise.period, order=order, offset=offset, ridge_gain=ridge_gain)
+            for p in points.tolist()]
     return np.array(rows, dtype=np.float64).T.reshape(-1, len(points))
 
 
 def clear_of_turbulence_zeros(noise: pn.Noise, points: np.ndarray) -> np.ndarray:
-    """Which points keep every octave's |n| above 1e-4: turbulence's derivatives change sign at 0."""
-    if noise.fractal != "turbulence":
+    """Which points keep KINK_MARGIN from the kinks of the sum's derivatives: every octave's |n|
+    from 0 (turbulence and ridged: |n| turns there) and, for the ridged sum, every weight's
+    argument ridge_gain * s_prev from the clamp's ends 0 and 1."""
+    if noise.fractal == "fbm":
         return np.ones(len(points), dtype=bool)
-    return np.array([all(abs(R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
-                                      R.octave_period(noise.period, noise.lacunarity, o))) > 1e-4
-                         for o in range(noise.octaves)) for p in points.tolist()])
+    offset, ridge_gain = noise.ridge or (1.0, 2.0)
+    keep = []
+    for p in points.tolist():
+        clear, previous = True, None
+        for o in range(noise.octaves):
+            n = R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
+                        R.octave_period(noise.period, noise.lacunarity, o))
+            clear &= abs(n) > KINK_MARGIN
+            if noise.fractal == "ridged":
+                if previous is not None:
+                    clear &= min(abs(previous * ridge_gain), abs(previous * ridge_gain - 1.0)) > KINK_MARGIN
+                previous = R.ridged_signal(n, previous, offset, ridge_gain)
+        keep.append(clear)
+    return np.array(keep)
 
 
 def grid_points(shape, origin, step) -> np.ndarray:
@@ -78,7 +99,10 @@ def expected(case: str):
 def assert_close(noise: pn.Noise, got, want, keep) -> None:
     got = np.asarray(got, dtype=np.float64).reshape(len(want), -1)[:, keep]
     want = want[:, keep]
-    limits = accuracy.derivative_tolerances(noise.dtype, want, 4, R.bound(noise.variant, noise.tables, 4))
+    bound = R.bound(noise.variant, noise.tables, 4)
+    limits = accuracy.derivative_tolerances(noise.dtype, want, 4, bound)
+    if noise.ridge is not None:  # the ridged value's own tolerance (its signals carry the noise's error)
+        limits[0] = accuracy.ridged_tolerance(noise.dtype, bound, *noise.ridge, noise.octaves)
     if noise.dtype == np.float64:
         assert limits[0] <= 1e-12
     errors = np.abs(got - want).max(axis=1)

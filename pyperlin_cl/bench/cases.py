@@ -9,8 +9,8 @@ from ..engine import GRID_IMPLS
 from ..engine.runs_tables import RUN_CHUNK, coherent_octaves
 from ..variants import ALL_VARIANTS, Variant
 
-#: Samples per axis of each dimension's grid (the issue's cases: 256^3, 4096^2, 2^24).
-FULL_SHAPES = {3: (256, 256, 256), 2: (4096, 4096), 1: (2**24,)}
+#: Samples per axis of each dimension's grid (the issue's cases: 256^3, 4096^2, 2^24; 4D as many as 3D).
+FULL_SHAPES = {4: (16, 16, 256, 256), 3: (256, 256, 256), 2: (4096, 4096), 1: (2**24,)}
 #: Lattice cells spanned by each axis of every benchmark grid.
 CELLS_PER_AXIS = 32
 PERIOD_CELLS = 32
@@ -19,9 +19,9 @@ OCTAVE_CHOICES = (1, 4, 8)
 # Counted operations (FMA-unit slots: an add, multiply or fused multiply-add is one) of the
 # grid kernels, per sample and octave. Table loads are not counted, so the roofline is
 # optimistic for sparse octaves, where gathers dominate.
-DIRECT_OPS = {1: 12, 2: 30, 3: 56}          # fades, corner dots, lerps, accumulate
+DIRECT_OPS = {1: 12, 2: 30, 3: 56, 4: 104}  # fades, corner dots, lerps, accumulate (4D: 16 corners, 15 lerps)
 RUNS_SAMPLE_OPS = 9                          # fade (5), two linear parts and the blend (3), accumulate
-RUNS_PLANE_OPS = {1: 1, 2: 8, 3: 24}         # per lattice plane of a row: gradient conversions and products
+RUNS_PLANE_OPS = {1: 1, 2: 8, 3: 24, 4: 48}  # per lattice plane of a row: gradient conversions and products (6 a corner)
 RUNS_CELL_OPS = 2                            # per cell, from its two planes: two differences
 SPLIT_OPS_1D = 10                            # 1D grids: the float64 split of a sample (grid1_split)
 RIDGED_OPS = 5                               # ridged: offset - |n|, its square, the weight, its clamp, the product
@@ -90,7 +90,7 @@ def select_cases(args) -> list[Case]:
     cases = []
     variants = [Variant.parse(v).name for v in args.variants] if args.variants else [v.name for v in ALL_VARIANTS]
     for dim in args.dims:
-        shape = tuple(int(n) for n in (args.shape_3d if dim == 3 else args.shape_2d if dim == 2 else args.shape_1d))
+        shape = tuple(int(n) for n in {4: args.shape_4d, 3: args.shape_3d, 2: args.shape_2d, 1: args.shape_1d}[dim])
         for octaves in args.octaves:
             for variant in variants:
                 for dtype in args.dtypes:

@@ -46,8 +46,9 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
                         help="which cases: 'standard' (every 3D variant and dtype; periodic, 2D and 1D for "
                              "improved float32), 'full' (every combination: long) or 'quick'; the options "
                              "below narrow it further")
-    parser.add_argument("--dims", type=int, nargs="+", choices=(1, 2, 3), default=[3, 2, 1],
-                        help="grid dimensions to measure")
+    parser.add_argument("--dims", type=int, nargs="+", choices=(1, 2, 3, 4), default=[3, 2, 1],
+                        help="grid dimensions to measure (4: (w, z, y, x) grids, beside FastNoise2's 4D with "
+                             "--fastnoise2)")
     parser.add_argument("--octaves", type=int, nargs="+", default=list(OCTAVE_CHOICES),
                         help="octave counts of the fBm cases")
     parser.add_argument("--variants", nargs="+",
@@ -61,6 +62,8 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fractals", nargs="+", choices=BENCH_FRACTALS, default=list(BENCH_FRACTALS),
                         help="fractal sums to time: fbm, and ridged (the presets time ridged for improved "
                              "float32 only)")
+    parser.add_argument("--shape-4d", type=int, nargs=4, default=list(FULL_SHAPES[4]), metavar="N",
+                        help="samples per axis of the 4D grid (NW NZ NY NX)")
     parser.add_argument("--shape-3d", type=int, nargs=3, default=list(FULL_SHAPES[3]), metavar="N",
                         help="samples per axis of the 3D grid (NZ NY NX); every grid spans 32 cells per axis")
     parser.add_argument("--shape-2d", type=int, nargs=2, default=list(FULL_SHAPES[2]), metavar="N",
@@ -122,7 +125,7 @@ def check_options(args) -> None:
         raise ValueError(f"--fastnoise2: no such file {args.fastnoise2}")
     if any(o < 1 for o in args.octaves):
         raise ValueError(f"--octaves must be positive, got {args.octaves}")
-    for name in ("shape_3d", "shape_2d", "shape_1d"):
+    for name in ("shape_4d", "shape_3d", "shape_2d", "shape_1d"):
         if any(n < 2 for n in getattr(args, name)):
             raise ValueError(f"--{name.replace('_', '-')} needs at least 2 samples per axis")
 

@@ -1,5 +1,5 @@
 """Peer libraries on the benchmark's grid spacing: ``noise``, ``pyfastnoiselite``, ``vnoise``;
-and FastNoise2 through its C API, for grids and point sets.
+and FastNoise2 through its C API, for grids (3D and 4D: ``fnGenUniformGrid3D``/``4D``) and point sets.
 
 Each is optional (the ``bench`` extra installs the first three; FastNoise2 is a library the
 caller points to); a missing one is skipped. Peers run on the leading part of a case's grid,
@@ -40,6 +40,8 @@ def peer_noise(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict 
     except ImportError:
         return None
     axes, samples = peer_coordinates(shape, limit)
+    if dim not in (1, 2, 3):
+        return None  # noise has 1D to 3D Perlin noise
     function = {1: noise.pnoise1, 2: noise.pnoise2, 3: noise.pnoise3}[dim]
     if dim == 1:
         points = [(x,) for x in axes[0].tolist()]
@@ -104,6 +106,7 @@ class FastNoise2:
         lib.fnGenPositionArray3D.argtypes = [p, p, i, p, p, p, f, f, f, i, p]
         lib.fnGenPositionArray2D.argtypes = [p, p, i, p, p, f, f, i, p]
         lib.fnGenUniformGrid3D.argtypes = [p, p, f, f, f, i, i, i, f, f, f, i, p]
+        lib.fnGenUniformGrid4D.argtypes = [p, p, f, f, f, f, i, i, i, i, f, f, f, f, i, p]
 
     def in_threads(self, calls: list[Callable[[], object]]) -> None:
         """Run ``calls`` on as many threads, and wait for them all."""
@@ -159,9 +162,39 @@ class FastNoise2:
         return Timing(repeat(lambda: wall(lambda: self.in_threads(calls)), repeats), out.size).rates()
 
 
+    def grid_call(self, shape: tuple[int, ...]) -> Callable[[], None]:
+        """A call that fills a 3D (nz, ny, nx) or 4D (nw, nz, ny, nx) grid on the benchmark's spacing
+        (:func:`~.cases.grid_spacing`, from 0), its slowest axis split over the threads."""
+        if len(shape) not in (3, 4):
+            raise ValueError(f"FastNoise2 uniform grids here are 3D or 4D, got shape {shape}")
+        out = np.empty(shape, np.float32)
+        _, step = grid_spacing(shape)
+        sizes = tuple(reversed(shape))                     # x, y, z[, w]
+        bounds = np.linspace(0, shape[0], self.threads + 1).astype(int)
+
+        def part(start: int, stop: int) -> Callable[[], None]:
+            target = out[start:].ctypes.data
+            if len(shape) == 3:
+                return lambda: self.lib.fnGenUniformGrid3D(self.node, target, 0, 0, start * step[2], *sizes[:2],
+                                                           stop - start, *step, 1337, None)
+            return lambda: self.lib.fnGenUniformGrid4D(self.node, target, 0, 0, 0, start * step[3], *sizes[:3],
+                                                       stop - start, *step, 1337, None)
+        calls = [part(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+
+        def call() -> None:
+            self.in_threads(calls)
+        call.out = out  # the memory the calls write lives as long as the call
+        return call
+
+    def grid(self, shape: tuple[int, ...], repeats: int) -> dict:
+        """Rates of :meth:`grid_call` over ``shape``."""
+        call = self.grid_call(shape)
+        return Timing(repeat(lambda: wall(call), repeats), int(np.prod(shape))).rates()
+
+
 def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict | None:
     """``pyfastnoiselite`` Perlin (one thread), bulk ``gen_from_coords`` over the same spacing."""
-    if dim == 1:
+    if dim not in (2, 3):
         return None  # FastNoise Lite has 2D and 3D noise only
     generator = fastnoiselite_perlin(octaves)
     if generator is None:
@@ -175,6 +208,8 @@ def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int, repeats: int
 
 def peer_vnoise(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict | None:
     """``vnoise`` (vectorised numpy improved noise) on a subgrid (``grid_mode``)."""
+    if dim not in (1, 2, 3):
+        return None  # vnoise has 1D to 3D noise
     try:
         import vnoise
     except ImportError:
@@ -197,8 +232,14 @@ PEERS: dict[str, tuple[Callable[..., dict | None], int]] = {
 }
 
 
-def measure_peers(cases: list[Case], repeats: int) -> dict[str, dict]:
-    """Every installed peer for each (dimension, octave count) of ``cases``, keyed ``"3D 4oct"``."""
+#: The report's peer columns: :data:`PEERS`, then FastNoise2 (4D grids, where its library is given).
+PEER_COLUMNS = (*PEERS, "fastnoise2")
+
+
+def measure_peers(cases: list[Case], repeats: int, fastnoise2: str | None = None) -> dict[str, dict]:
+    """Every installed peer for each (dimension, octave count) of ``cases``, keyed ``"3D 4oct"``;
+    with ``fastnoise2`` (the path of libFastNoise.so), FastNoise2's Perlin (FBm for several
+    octaves) on the 4D cases' whole grid (its 3D grids are in the point-set table)."""
     peers: dict[str, dict] = {}
     for dim, octaves in sorted({(c.dim, c.octaves) for c in cases}):
         shape = next(c.shape for c in cases if c.dim == dim)
@@ -208,6 +249,9 @@ def measure_peers(cases: list[Case], repeats: int) -> dict[str, dict]:
             result = function(dim, octaves, shape, limit, repeats)
             if result is not None:
                 peers[key][name] = result
+        if fastnoise2 and dim == 4:
+            peers[key]["fastnoise2"] = {"samples": int(np.prod(shape)),
+                                        **FastNoise2(fastnoise2, octaves).grid(shape, repeats)}
         print(f"peers {key}: " + ", ".join(f"{n} {r['median']:.1f} Ms/s" for n, r in peers[key].items()),
               file=sys.stderr, flush=True)
     return peers

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .cases import Case
-from .peers import PEERS
+from .peers import PEER_COLUMNS
 from .points import points_markdown
 from .wording import relative_speed
 
@@ -96,7 +96,7 @@ def _summary_lines(report: dict) -> list[str]:
 def markdown(report: dict) -> str:
     """The report as markdown: machine line, limits, peers, then one row per case."""
     lines = _summary_lines(report)
-    peer_names = [n for n in PEERS if any(n in ps for ps in report["peers"].values())]
+    peer_names = [n for n in PEER_COLUMNS if any(n in ps for ps in report["peers"].values())]
     lines += ["", "| case | shape | kernel Ms/s | by CPU time | end-to-end reused | fresh | build cold / cached s | "
               "limit (fraction) | " + " | ".join(f"× {n} (kernel/e2e)" for n in peer_names) + " |",
               "|" + "---|" * (8 + len(peer_names))]

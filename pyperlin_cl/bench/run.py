@@ -40,7 +40,7 @@ def run_benchmark(args) -> dict:
     first_build = measure_first_build(args.device, octave_counts)
     shape_3d = next((c.shape for c in cases if c.dim == 3), None)
     side_by_side = {} if shape_3d is None else measure_side_by_side(queue, shape_3d, octave_counts, args.repeat)
-    peers = {} if args.no_peers else measure_peers(cases, args.repeat)
+    peers = {} if args.no_peers else measure_peers(cases, args.repeat, args.fastnoise2)
     point_octaves = [o for o in octave_counts if o in POINT_OCTAVES] or [min(octave_counts)]
     points = [] if args.no_points else measure_points(queue, args.dims, point_octaves, args.points, args.repeat,
                                                       args.fastnoise2, peers=not args.no_peers)

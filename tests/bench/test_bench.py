@@ -97,3 +97,33 @@ def test_fastnoise2_peer(queue):
     assert peer.grid3(4096, 1)["median"] > 0
     fbm = FastNoise2(str(FASTNOISE2), octaves=4, threads=2)
     assert fbm.node != fbm.perlin and fbm.points(points, 1)["median"] > 0 and fbm.grid3(4096, 1)["median"] > 0
+
+
+@pytest.mark.skipif(not FASTNOISE2.is_file(), reason="no FastNoise2 build here (an optional peer)")
+def test_fastnoise2_4d_grids_split_over_threads_fill_the_whole_grid(queue):
+    shape = (4, 6, 8, 16)
+    one = FastNoise2(str(FASTNOISE2), threads=1).grid_call(shape)
+    three = FastNoise2(str(FASTNOISE2), threads=3).grid_call(shape)
+    one(), three()
+    assert np.array_equal(one.out, three.out) and np.abs(one.out).max() > 0.1
+    assert FastNoise2(str(FASTNOISE2), octaves=3).grid(shape, 1)["median"] > 0
+    with pytest.raises(ValueError, match="3D or 4D"):
+        FastNoise2(str(FASTNOISE2)).grid_call((8, 8))
+
+
+@pytest.mark.skipif(not FASTNOISE2.is_file(), reason="no FastNoise2 build here (an optional peer)")
+def test_bench_4d_cases_beside_fastnoise2_4d(tmp_path, capsys):
+    """``--dims 4 --fastnoise2``: our 4D cases and FastNoise2's 4D grid in the same run and table."""
+    report_path = tmp_path / "bench.json"
+    status = bench.main(["--dims", "4", "--shape-4d", "3", "4", "8", "16", "--octaves", "1", "--variants", "improved",
+                         "--dtypes", "float32", "--periodic", "no", "--fractals", "fbm", "--repeat", "1",
+                         "--no-points", "--fastnoise2", str(FASTNOISE2), "--json", str(report_path), "--plot", ""])
+    assert status == 0
+    report = json.loads(report_path.read_text())
+    assert sorted(c["impl"] for c in report["cases"]) == ["direct", "runs"]
+    assert all(c["dim"] == 4 and c["shape"] == [3, 4, 8, 16] for c in report["cases"])
+    peer = report["peers"]["4D 1oct"]["fastnoise2"]
+    assert peer["samples"] == 3 * 4 * 8 * 16 and peer["median"] > 0
+    assert all("fastnoise2" in c["results"]["vs_peers"] for c in report["cases"])
+    table = capsys.readouterr().out
+    assert "× fastnoise2 (kernel/e2e)" in table and "4D 1oct: " in table and table.count("| 4D improved float32") == 2

@@ -4,7 +4,8 @@ Every variant, both dtypes, with and without periods, at points and on grids who
 the runs kernels' long-segment, per-segment and row-table paths over more than one 256-sample
 chunk; ``at`` equals ``grid`` bit for bit; values stay inside
 :func:`pyperlin_cl.reference.ridged_bounds`; tiling changes no bit; a 4D ridged loop
-(:func:`pyperlin_cl.loop_period`) repeats frame 0 bit for bit. Tolerances:
+(:func:`pyperlin_cl.loop_period`) repeats frame 0 bit for bit; the derivatives where every clamp
+is active (their reference comparison is in ``tests/test_derivatives_4d.py``). Tolerances:
 :func:`pyperlin_cl.accuracy.ridged_tolerance` (derived; float64 is also held to 1e-12 of the bound).
 """
 
@@ -127,10 +128,17 @@ def test_ridged_4d_loop_frame_n_equals_frame_0(queue, impl, dtype, lacunarity):
     assert np.array_equal(alone[0], clip[0])
 
 
-@pytest.mark.parametrize("derivatives", [1, 2])
-def test_ridged_4d_derivatives_are_refused_not_guessed(queue, derivatives):
-    noise = pn.Noise(octaves=2, fractal="ridged", device=queue)
-    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged' are not computed in 4D yet"):
-        noise.grid((2, 2, 2, 2), derivatives=derivatives)
-    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged' are not computed in 4D"):
-        noise.at(np.zeros((3, 4)), derivatives=derivatives)
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+def test_ridged_4d_derivatives_where_every_clamp_is_active(queue, impl):
+    """ridge_gain 0 puts every weight's argument on the clamp's lower end: weight 0 and, by the
+    documented convention, derivative 0, so octaves 1 and 2 add nothing: the sum's 15 components
+    are the first octave's, times its weight 1 / (1 + gain + gain^2) = 1 / 1.75."""
+    coarse = pn.Noise("improved", octaves=3, gain=0.5, fractal="ridged", ridge_gain=0.0, impl=impl,
+                      dtype="float64", device=queue)
+    single = pn.Noise("improved", octaves=1, fractal="ridged", impl=impl, dtype="float64", device=queue)
+    points = np.random.default_rng(3).uniform(-20, 20, size=(200, 4))
+    expected = single.at(points, derivatives=2) / 1.75
+    np.testing.assert_allclose(coarse.at(points, derivatives=2), expected, rtol=1e-14, atol=1e-14)
+    shape, origin, step = (2, 2, 3, 280), (0.1, -0.2, 0.3, 0.4), (0.07, 0.3, 0.5, 0.45)
+    np.testing.assert_allclose(coarse.grid(shape, origin, step, derivatives=2),
+                               single.grid(shape, origin, step, derivatives=2) / 1.75, rtol=1e-14, atol=1e-14)
