@@ -43,9 +43,11 @@ INLINE jet4 jet4_zero(void)
 {
     jet4 j;
     j.v = (real)0;
+#pragma unroll
     for (int k = 0; k < 4; ++k)
         j.d[k] = (real)0;
 #if DERIVATIVES > 1
+#pragma unroll
     for (int p = 0; p < 10; ++p)
         j.h[p] = (real)0;
 #endif
@@ -95,12 +97,14 @@ INLINE jet4 blend4(const real *val, const real *g, const real *f)
     for (int q = 0; q < 16; ++q) {
         j[q] = jet4_zero();
         j[q].v = val[q];
+#pragma unroll
         for (int k = 0; k < 4; ++k)
             j[q].d[k] = g[4 * q + k];
     }
 #pragma unroll
     for (int axis = 0; axis < 4; ++axis) {
         const real t = fade(f[axis]), t1 = fade_slope(f[axis]), t2 = fade_curvature(f[axis]);
+#pragma unroll
         for (int i = 0; i < (8 >> axis); ++i)
             j[i] = lerp_jet4(axis, t, t1, t2, j[2 * i], j[2 * i + 1]);
     }
@@ -126,6 +130,7 @@ INLINE void corner_gradients4(int cx, int cy, int cz, int cw, __global const PER
         g[4 * q + 2] = code_field(e, 26);
         g[4 * q + 3] = code_field(e, 24);
 #else
+#pragma unroll
         for (int k = 0; k < 4; ++k)
             g[4 * q + k] = grad[4 * idx + k];
 #endif
@@ -177,6 +182,7 @@ INLINE jet4 noise4_d(int cx, int cy, int cz, int cw, real x, real y, real z, rea
         g[4 * q + 2] = edge_dot4(h, (real)0, (real)0, (real)1, (real)0);
         g[4 * q + 3] = edge_dot4(h, (real)0, (real)0, (real)0, (real)1);
 #else
+#pragma unroll
         for (int c = 0; c < 4; ++c)
             g[4 * q + c] = grad[4 * idx + c];
 #endif
