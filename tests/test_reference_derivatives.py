@@ -175,3 +175,24 @@ def test_fade_slope_and_curvature_are_the_fades_derivatives(kind):
     assert R.fade_slope(0.0, kind) == R.fade_slope(1.0, kind) == 0.0
     expected_ends = (6.0, -6.0) if kind == "cubic" else (0.0, 0.0)
     assert (R.fade_curvature(0.0, kind), R.fade_curvature(1.0, kind)) == expected_ends
+
+
+def test_the_ridged_chain_by_hand_inside_and_on_the_clamp():
+    """One octave's ridged jet in 1D, worked by hand: n = 0.3, n' = 1, n'' = 2, offset 1, so
+    a = 0.7, a' = -1, a'' = -2, r = 0.49, r' = 2 a a' = -1.4, r'' = 2 (a'^2 + a a'') = -0.8."""
+    pairs = R.HESSIAN_PAIRS[1]
+    first = R.ridged_signal_jet(0.3, [1.0], [2.0], pairs, None, 1.0, 2.0)
+    assert first[0] == pytest.approx(0.49) and first[1] == pytest.approx([-1.4]) and first[2] == pytest.approx([-0.8])
+    # inside the clamp: s_prev = 0.25, s_prev' = 0.4, s_prev'' = 0.1, ridge gain 2: w = 0.5, w' = 0.8, w'' = 0.2;
+    # s' = w r' + r w' = -0.308, s'' = w r'' + 2 r' w' + r w'' = -2.542
+    inside = R.ridged_signal_jet(0.3, [1.0], [2.0], pairs, (0.25, [0.4], [0.1]), 1.0, 2.0)
+    assert inside[0] == pytest.approx(0.245) and inside[1] == pytest.approx([-0.308])
+    assert inside[2] == pytest.approx([-2.542])
+    # on the clamp's upper end (2 * 0.5 = 1) and above it: w = 1 and the constant side's derivative 0
+    for previous in (0.5, 0.8):
+        clamped = R.ridged_signal_jet(0.3, [1.0], [2.0], pairs, (previous, [0.4], [0.1]), 1.0, 2.0)
+        assert clamped[0] == pytest.approx(0.49) and clamped[1] == pytest.approx([-1.4])
+        assert clamped[2] == pytest.approx([-0.8])
+    # at n = 0 the kink of |n| takes sign(0) = 0: the ridge's derivatives vanish there
+    kink = R.ridged_signal_jet(0.0, [1.0], [2.0], pairs, None, 1.0, 2.0)
+    assert kink == (1.0, [0.0], [0.0])
