@@ -353,19 +353,19 @@ INLINE jet noise1_d(int cx, real x, __global const uchar *perm, __global const r
 
 /* acc += w j, component by component (the statement, and so the contraction, of the runs
  * kernels' accumulate_component: at() gives the runs grids' bits). */
-INLINE void add_weighted_jet(jet *acc, const real w, const jet j)
+INLINE void add_weighted_jet(jet *acc, const real w, const jet *j)
 {
-    acc->v += w * j.v;
-    acc->dx += w * j.dx;
-    acc->dy += w * j.dy;
-    acc->dz += w * j.dz;
+    acc->v += w * j->v;
+    acc->dx += w * j->dx;
+    acc->dy += w * j->dy;
+    acc->dz += w * j->dz;
 #if DERIVATIVES > 1
-    acc->dxx += w * j.dxx;
-    acc->dyy += w * j.dyy;
-    acc->dzz += w * j.dzz;
-    acc->dxy += w * j.dxy;
-    acc->dxz += w * j.dxz;
-    acc->dyz += w * j.dyz;
+    acc->dxx += w * j->dxx;
+    acc->dyy += w * j->dyy;
+    acc->dzz += w * j->dzz;
+    acc->dxy += w * j->dxy;
+    acc->dxz += w * j->dxz;
+    acc->dyz += w * j->dyz;
 #endif
 }
 
@@ -375,52 +375,58 @@ INLINE void add_weighted_jet(jet *acc, const real w, const jet j)
 #define RIDGE_FREQUENCY_INDEX (RIDGE_GAIN_INDEX + 1)
 
 /* Octave o's ridged signal and its derivatives (per lattice unit of the sum, not of the octave)
- * from the octave's noise jet n and the previous octave's signal jet (unread at o = 0), by the
+ * into *signal, from the octave's noise jet n and the previous octave's signal jet, *signal on
+ * entry (unread at o = 0; read field by field, so that it stays in registers), by the
  * chain rule of pyperlin_cl/reference_ridged.py (ridged_signal_jet): the ridge a = offset - |n|
  * (da = -sign(n) dn, sign(0) = 0), its square r = a^2, the weight w = clamp(ridge_gain s_prev,
  * 0, 1) whose derivatives are ridge_gain times s_prev's strictly inside the clamp and 0 where it
  * is active (its boundary included), and s = r w. The value is octave_value's, bit for bit. */
-INLINE jet ridged_signal_jet(const jet n, const jet previous, const int o, __global const real *weights)
+INLINE void ridged_signal_jet(const jet *n, jet *signal, const int o, __global const real *weights)
 {
-    jet s = jet_zero();
-    s.v = octave_value(n.v, previous.v, o == 0, weights);
-    const real minus_sign = n.v > (real)0 ? (real)-1 : (n.v < (real)0 ? (real)1 : (real)0);
-    const real ridge = weights[RIDGE_OFFSET_INDEX] - magnitude(n.v), twice = (real)2 * ridge;
+    /* the previous octave's signal jet, read before *signal is overwritten */
+    const real pv = signal->v, px = signal->dx, py = signal->dy, pz = signal->dz;
+#if DERIVATIVES > 1
+    const real pxx = signal->dxx, pyy = signal->dyy, pzz = signal->dzz;
+    const real pxy = signal->dxy, pxz = signal->dxz, pyz = signal->dyz;
+#endif
+    signal->v = octave_value(n->v, pv, o == 0, weights);
+    const real minus_sign = n->v > (real)0 ? (real)-1 : (n->v < (real)0 ? (real)1 : (real)0);
+    const real ridge = weights[RIDGE_OFFSET_INDEX] - magnitude(n->v), twice = (real)2 * ridge;
     const real f1 = minus_sign * weights[RIDGE_FREQUENCY_INDEX + o];
-    const real ax = f1 * n.dx, ay = f1 * n.dy, az = f1 * n.dz;          /* da */
+    const real ax = f1 * n->dx, ay = f1 * n->dy, az = f1 * n->dz;       /* da */
     const real rx = twice * ax, ry = twice * ay, rz = twice * az;       /* dr = 2 a da */
 #if DERIVATIVES > 1
     const real f2 = minus_sign * weights[RIDGE_FREQUENCY_INDEX + OCTAVES + o];
     /* ddr_ij = 2 (da_i da_j + a dda_ij) */
-    const real rxx = (real)2 * (ax * ax + ridge * (f2 * n.dxx)), ryy = (real)2 * (ay * ay + ridge * (f2 * n.dyy));
-    const real rzz = (real)2 * (az * az + ridge * (f2 * n.dzz)), rxy = (real)2 * (ax * ay + ridge * (f2 * n.dxy));
-    const real rxz = (real)2 * (ax * az + ridge * (f2 * n.dxz)), ryz = (real)2 * (ay * az + ridge * (f2 * n.dyz));
+    const real rxx = (real)2 * (ax * ax + ridge * (f2 * n->dxx)), ryy = (real)2 * (ay * ay + ridge * (f2 * n->dyy));
+    const real rzz = (real)2 * (az * az + ridge * (f2 * n->dzz)), rxy = (real)2 * (ax * ay + ridge * (f2 * n->dxy));
+    const real rxz = (real)2 * (ax * az + ridge * (f2 * n->dxz)), ryz = (real)2 * (ay * az + ridge * (f2 * n->dyz));
 #endif
     if (o == 0) {
-        s.dx = rx; s.dy = ry; s.dz = rz;
+        signal->dx = rx; signal->dy = ry; signal->dz = rz;
 #if DERIVATIVES > 1
-        s.dxx = rxx; s.dyy = ryy; s.dzz = rzz; s.dxy = rxy; s.dxz = rxz; s.dyz = ryz;
+        signal->dxx = rxx; signal->dyy = ryy; signal->dzz = rzz;
+        signal->dxy = rxy; signal->dxz = rxz; signal->dyz = ryz;
 #endif
-        return s;
+        return;
     }
     const real square = ridge * ridge;
-    const real raw = previous.v * weights[RIDGE_GAIN_INDEX];
+    const real raw = pv * weights[RIDGE_GAIN_INDEX];
     const real weight = raw > (real)1 ? (real)1 : raw < (real)0 ? (real)0 : raw;
-    const real slope = (raw > (real)0 && raw < (real)1) ? weights[RIDGE_GAIN_INDEX] : (real)0;
-    const real wx = slope * previous.dx, wy = slope * previous.dy, wz = slope * previous.dz;   /* dw */
-    s.dx = weight * rx + square * wx;
-    s.dy = weight * ry + square * wy;
-    s.dz = weight * rz + square * wz;
+    const real slope = ((raw > (real)0) & (raw < (real)1)) ? weights[RIDGE_GAIN_INDEX] : (real)0;
+    const real wx = slope * px, wy = slope * py, wz = slope * pz;       /* dw */
+    signal->dx = weight * rx + square * wx;
+    signal->dy = weight * ry + square * wy;
+    signal->dz = weight * rz + square * wz;
 #if DERIVATIVES > 1
     /* dds_ij = w ddr_ij + dr_i dw_j + dw_i dr_j + r ddw_ij */
-    s.dxx = weight * rxx + (real)2 * (rx * wx) + square * (slope * previous.dxx);
-    s.dyy = weight * ryy + (real)2 * (ry * wy) + square * (slope * previous.dyy);
-    s.dzz = weight * rzz + (real)2 * (rz * wz) + square * (slope * previous.dzz);
-    s.dxy = weight * rxy + (rx * wy + wx * ry) + square * (slope * previous.dxy);
-    s.dxz = weight * rxz + (rx * wz + wx * rz) + square * (slope * previous.dxz);
-    s.dyz = weight * ryz + (ry * wz + wy * rz) + square * (slope * previous.dyz);
+    signal->dxx = weight * rxx + (real)2 * (rx * wx) + square * (slope * pxx);
+    signal->dyy = weight * ryy + (real)2 * (ry * wy) + square * (slope * pyy);
+    signal->dzz = weight * rzz + (real)2 * (rz * wz) + square * (slope * pzz);
+    signal->dxy = weight * rxy + (rx * wy + wx * ry) + square * (slope * pxy);
+    signal->dxz = weight * rxz + (rx * wz + wx * rz) + square * (slope * pxz);
+    signal->dyz = weight * ryz + (ry * wz + wy * rz) + square * (slope * pyz);
 #endif
-    return s;
 }
 #endif
 
@@ -432,8 +438,8 @@ INLINE jet ridged_signal_jet(const jet n, const jet previous, const int o, __glo
 INLINE void add_octave_jet(jet *acc, jet *signal, const jet n, __global const real *weights, const int o)
 {
 #if RIDGED
-    *signal = ridged_signal_jet(n, *signal, o, weights);
-    add_weighted_jet(acc, weights[o], *signal);
+    ridged_signal_jet(&n, signal, o, weights);
+    add_weighted_jet(acc, weights[o], signal);
 #else
     acc->v += weights[o] * octave_value(n.v, (real)0, o == 0, weights);
 #if TURBULENCE

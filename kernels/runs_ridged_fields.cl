@@ -77,9 +77,9 @@ INLINE void ridged_samples_from_cell_fields(CHUNK_SPACE real *acc, const int bas
         const int q = i - base;
         real c[COMPONENTS_MAX];
         sample_components(dim, oc.fracs[i], k, c);
-        const jet s = ridged_signal_jet(components_jet(dim, c), oc.signals[q], oc.octave, oc.weights);
-        oc.signals[q] = s;
-        jet_components(dim, s, c);
+        const jet n = components_jet(dim, c);
+        ridged_signal_jet(&n, oc.signals + q, oc.octave, oc.weights);
+        jet_components(dim, oc.signals[q], c);
         for (int m = 0; m < component_count(dim); ++m)
             accumulate_component(acc, m * RUN_CHUNK + q, store, oc.weight, c[m]);
     }
