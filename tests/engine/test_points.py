@@ -283,13 +283,15 @@ def test_host_memory_is_input_output_and_a_bounded_chunk(queue, dtype):
     assert peak < values.nbytes + 4 * small.max_tile_bytes, peak  # a float64 copy of the points: 12 MiB
 
 
+@pytest.mark.parametrize("impl, fractal", [("direct", "fbm"), ("direct", "ridged"), ("runs", "ridged")])
 @pytest.mark.parametrize("derivatives", [1, 2])
-def test_two_pass_derivatives_equal_one_pass(queue, monkeypatch, derivatives):
+def test_two_pass_derivatives_equal_one_pass(queue, monkeypatch, derivatives, impl, fractal):
     """With derivatives the two passes store every component as the one-pass kernels do
-    (component-major over the call's points), across chunks of their tables."""
+    (component-major over the call's points), across chunks of their tables; the ridged sum's
+    chain (its previous octave's jet per point) included."""
     import pyperlin_cl.engine.points as points_module
 
-    noise = make(queue, octaves="fbm3")
+    noise = make(queue, impl, octaves="fbm3", fractal=fractal)
     point_sets = noise.engine.at_order(derivatives).point_sets
     rng = np.random.default_rng(8)
     monkeypatch.setattr(points_module, "PASS_TABLE_BYTES", 1)  # one group of points a chunk
