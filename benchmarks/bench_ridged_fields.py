@@ -1,11 +1,12 @@
-"""The ridged multifractal's derivatives beside fBm's, 3D float32, measured side by side.
+"""The ridged multifractal's derivatives beside fBm's and turbulence's, 3D float32, side by side.
 
-For each implementation and octave count, six grids are timed in interleaved rounds (a busy
+For each implementation and octave count, nine grids are timed in interleaved rounds (a busy
 spell of a shared machine falls on all alike), kernel-only (OpenCL profiling events through
-``Noise.record_events()``, into reused device arrays): fBm and ridged at derivatives 0, 1 and
-2. It prints Msamples/s, each ridged grid's time over fBm's at the same order (the cost of the
-chain rule and of the previous signal's derivatives carried per sample), and each order's time
-over the value's.
+``Noise.record_events()``, into reused device arrays): fBm, turbulence and ridged at
+derivatives 0, 1 and 2. It prints Msamples/s, each ridged grid's time over fBm's and over
+turbulence's at the same order (turbulence shares the sign(n) factor of the ridged chain; the
+rest is the chain rule and the previous signal's derivatives carried per sample), and each
+order's time over the ridged value's.
 
     python benchmarks/bench_ridged_fields.py                   # 64^3, 4 octaves, both implementations
     python benchmarks/bench_ridged_fields.py --size 96 --octaves 1 4 --repeats 7 --device gpu
@@ -42,7 +43,7 @@ def measure(queue, impl: str, octaves: int, shape, repeats: int) -> dict[str, fl
     """Median kernel seconds per (fractal, order)."""
     origin, step = (0.173, -2.31, 5.07), (0.0713, 0.0689, 0.0741)
     noises = {fractal: pn.Noise("improved", octaves=octaves, fractal=fractal, impl=impl, device=queue)
-              for fractal in ("fbm", "ridged")}
+              for fractal in ("fbm", "turbulence", "ridged")}
     outs = {k: cl_array.empty(queue, (c, *shape), np.float32) for k, c in COMPONENTS.items()}
 
     def timer(fractal, order):
@@ -69,12 +70,13 @@ def main(argv=None) -> int:
         for impl in GRID_IMPLS:
             times = measure(queue, impl, octaves, shape, args.repeats)
             print(f"\n{impl}, {octaves} octave(s)")
-            print(f"  {'order':>5s} {'fBm Ms/s':>10s} {'ridged Ms/s':>12s} {'ridged / fBm time':>18s} "
-                  f"{'ridged / ridged value':>22s}")
+            print(f"  {'order':>5s} {'fBm Ms/s':>10s} {'turb. Ms/s':>11s} {'ridged Ms/s':>12s} {'ridged/fBm':>11s} "
+                  f"{'ridged/turb.':>13s} {'ridged/value':>13s}   (time ratios)")
             for k in COMPONENTS:
-                fbm, ridged = times[f"fbm {k}"], times[f"ridged {k}"]
-                print(f"  {k:5d} {samples / fbm / 1e6:10.1f} {samples / ridged / 1e6:12.1f} {ridged / fbm:18.2f} "
-                      f"{ridged / times['ridged 0']:22.2f}")
+                fbm, turbulence, ridged = (times[f"{f} {k}"] for f in ("fbm", "turbulence", "ridged"))
+                print(f"  {k:5d} {samples / fbm / 1e6:10.1f} {samples / turbulence / 1e6:11.1f} "
+                      f"{samples / ridged / 1e6:12.1f} {ridged / fbm:11.2f} {ridged / turbulence:13.2f} "
+                      f"{ridged / times['ridged 0']:13.2f}")
     return 0
 
 

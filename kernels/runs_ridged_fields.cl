@@ -1,10 +1,11 @@
 /*
  * The ridged sum's derivatives in the runs grid kernels (-D RIDGED=1 -D DERIVATIVES=1|2): a
  * per-sample chain where runs_derivatives.cl accumulates a cell's samples. Each sample's octave
- * jet comes from the cell's fields by sample_components (as the runs point kernels read it), goes
- * through common.cl's ridged_signal_jet with the sample's previous signal jet (kept per sample
- * of the chunk in a private array, like the value kernels' S), and is added with the octave's
- * weight component by component (accumulate_component): the same operations on the same bits
+ * jet comes from the cell's fields by sample_components' statements (as the runs point kernels
+ * read it), goes through common.cl's ridged_signal_jet with the sample's previous signal jet
+ * (kept per sample of the chunk in a private array, like the value kernels' S), and is added
+ * with the octave's weight component by component (accumulate_component): the same operations
+ * on the same bits
  * as the point kernels' add_octave_jet, so at() gives the grids' bits, and the value is
  * octave_value's, as the ridged value kernels sum it.
  */
@@ -14,53 +15,56 @@
 
 #if RIDGED
 
-/* A sample's components (output order, runs_fields.cl) as a jet, and back. */
-INLINE jet components_jet(const int dim, const real *c)
+/* A sample's octave jet at fraction x of a cell (field constants k): each component by the
+ * statement sample_components gives it (runs_fields.cl, component_field and component_form),
+ * written out, so that the loop over a cell's samples holds no loop over components. */
+INLINE jet cell_sample_jet(const int dim, const real x, const field_cells_t k)
 {
-    jet j = jet_zero();
-    j.v = c[0];
-    j.dx = c[1];
-    if (dim > 1)
-        j.dy = c[2];
-    if (dim > 2)
-        j.dz = c[3];
-#if DERIVATIVES > 1
-    const real *h = c + 1 + dim;
-    j.dxx = h[0];
-    if (dim == 2) {
-        j.dyy = h[1];
-        j.dxy = h[2];
-    } else if (dim == 3) {
-        j.dyy = h[1];
-        j.dzz = h[2];
-        j.dxy = h[3];
-        j.dxz = h[4];
-        j.dyz = h[5];
+    const real u = fade(x), du = fade_slope(x);
+    jet n = jet_zero();
+    n.v = along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0);
+    n.dx = along_x_dx(x, u, du, k.k[0]);
+    if (dim >= 2)
+        n.dy = along_x(x, k.k[1].A1, k.k[1].A0, k.k[1].D1, k.k[1].D0);
+    if (dim == 3)
+        n.dz = along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0);
+#if DERIVATIVES == 2
+    n.dxx = along_x_dxx(x, du, fade_curvature(x), k.k[0]);
+    if (dim >= 2) {   /* dyy: field yy (2 in 2D, 3 in 3D); dxy: d/dx of field y */
+        n.dyy = along_x(x, k.k[dim].A1, k.k[dim].A0, k.k[dim].D1, k.k[dim].D0);
+        n.dxy = along_x_dx(x, u, du, k.k[1]);
+    }
+    if (dim == 3) {   /* dzz: field zz; dxz: d/dx of field z; dyz: field yz */
+        n.dzz = along_x(x, k.k[4].A1, k.k[4].A0, k.k[4].D1, k.k[4].D0);
+        n.dxz = along_x_dx(x, u, du, k.k[2]);
+        n.dyz = along_x(x, k.k[5].A1, k.k[5].A0, k.k[5].D1, k.k[5].D0);
     }
 #endif
-    return j;
+    return n;
 }
 
-INLINE void jet_components(const int dim, const jet j, real *c)
+/* Adds (store: stores) w times jet s to the chunk's accumulators of sample q, component c at
+ * acc[c * RUN_CHUNK + q] in the output layout's order. */
+INLINE void accumulate_jet(CHUNK_SPACE real *acc, const int q, const int store, const int dim, const real w,
+                           const jet *s)
 {
-    c[0] = j.v;
-    c[1] = j.dx;
-    if (dim > 1)
-        c[2] = j.dy;
-    if (dim > 2)
-        c[3] = j.dz;
-#if DERIVATIVES > 1
-    real *h = c + 1 + dim;
-    h[0] = j.dxx;
+    accumulate_component(acc, q, store, w, s->v);
+    accumulate_component(acc, RUN_CHUNK + q, store, w, s->dx);
+    if (dim >= 2)
+        accumulate_component(acc, 2 * RUN_CHUNK + q, store, w, s->dy);
+    if (dim == 3)
+        accumulate_component(acc, 3 * RUN_CHUNK + q, store, w, s->dz);
+#if DERIVATIVES == 2
+    accumulate_component(acc, (dim + 1) * RUN_CHUNK + q, store, w, s->dxx);
     if (dim == 2) {
-        h[1] = j.dyy;
-        h[2] = j.dxy;
+        accumulate_component(acc, 4 * RUN_CHUNK + q, store, w, s->dyy);
+        accumulate_component(acc, 5 * RUN_CHUNK + q, store, w, s->dxy);
     } else if (dim == 3) {
-        h[1] = j.dyy;
-        h[2] = j.dzz;
-        h[3] = j.dxy;
-        h[4] = j.dxz;
-        h[5] = j.dyz;
+        accumulate_component(acc, 5 * RUN_CHUNK + q, store, w, s->dyy);
+        accumulate_component(acc, 6 * RUN_CHUNK + q, store, w, s->dzz);
+        accumulate_component(acc, 7 * RUN_CHUNK + q, store, w, s->dxy);
+        accumulate_component(acc, 8 * RUN_CHUNK + q, store, w, s->dxz);
+        accumulate_component(acc, 9 * RUN_CHUNK + q, store, w, s->dyz);
     }
 #endif
 }
@@ -75,13 +79,9 @@ INLINE void ridged_samples_from_cell_fields(CHUNK_SPACE real *acc, const int bas
 {
     for (int i = first; i < last; ++i) {
         const int q = i - base;
-        real c[COMPONENTS_MAX];
-        sample_components(dim, oc.fracs[i], k, c);
-        const jet n = components_jet(dim, c);
+        const jet n = cell_sample_jet(dim, oc.fracs[i], k);
         ridged_signal_jet(&n, oc.signals + q, oc.octave, oc.weights);
-        jet_components(dim, oc.signals[q], c);
-        for (int m = 0; m < component_count(dim); ++m)
-            accumulate_component(acc, m * RUN_CHUNK + q, store, oc.weight, c[m]);
+        accumulate_jet(acc, q, store, dim, oc.weight, oc.signals + q);
     }
 }
 
