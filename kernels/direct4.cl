@@ -23,13 +23,13 @@ __kernel void grid4(__global real *out, const int nx, const int ny, const int nz
     const int i = get_global_id(0), j = get_global_id(1), kl = get_global_id(2);
     const int k = kl % nz, l = kl / nz;
 #if DERIVATIVES
-    jet4 sum = jet4_zero();
+    jet4 sum = jet4_zero(), signal = jet4_zero();
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         const jet4 n = noise4_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j], cell_z[(long)o * nz + k],
                                 cell_w[(long)o * nw + l], frac_x[(long)o * nx + i], frac_y[(long)o * ny + j],
                                 frac_z[(long)o * nz + k], frac_w[(long)o * nw + l], perm, grad);
-        add_octave_jet4(&sum, n.v, n, weights, o);
+        add_octave_jet4(&sum, &signal, n.v, n, weights, o);
     }
     store_jet4(out, (long)nx * ny * nz * nw, (((long)l * nz + k) * ny + j) * nx + i, sum);
 #else

@@ -185,11 +185,68 @@ INLINE jet4 noise4_d(int cx, int cy, int cz, int cw, real x, real y, real z, rea
 }
 #endif
 
+#if RIDGED
+/* The (i, j) of each Hessian entry of a jet4 (reference.HESSIAN_PAIRS[4]). */
+__constant int JET4_PAIR_I[10] = {0, 1, 2, 3, 0, 0, 0, 1, 1, 2};
+__constant int JET4_PAIR_J[10] = {0, 1, 2, 3, 1, 2, 3, 2, 3, 3};
+
+/* common.cl's ridged_signal_jet in 4D: octave o's ridged signal jet (per lattice unit of the
+ * sum) into *signal, which holds the previous octave's on entry (unread at o = 0), from the
+ * octave's noise `value` (as this program's value kernels compute it: the signal's value and
+ * the sign of |n|'s derivative) and its derivatives in n (octave units). */
+INLINE void ridged_signal_jet4(const real value, const jet4 *n, jet4 *signal, const int o,
+                               __global const real *weights)
+{
+    const jet4 previous = *signal;
+    signal->v = octave_value(value, previous.v, o == 0, weights);
+    const real minus_sign = value > (real)0 ? (real)-1 : (value < (real)0 ? (real)1 : (real)0);
+    const real ridge = weights[RIDGE_OFFSET_INDEX] - magnitude(value), twice = (real)2 * ridge;
+    const real f1 = minus_sign * weights[RIDGE_FREQUENCY_INDEX + o];
+    const real square = ridge * ridge;
+    const real raw = previous.v * weights[RIDGE_GAIN_INDEX];
+    const real weight = o == 0 ? (real)1 : (raw > (real)1 ? (real)1 : raw < (real)0 ? (real)0 : raw);
+    const real slope = (o > 0 && raw > (real)0 && raw < (real)1) ? weights[RIDGE_GAIN_INDEX] : (real)0;
+    real da[4], dr[4], dw[4];
+#pragma unroll
+    for (int k = 0; k < 4; ++k) {
+        da[k] = f1 * n->d[k];                                   /* da = -sign(n) l^o dn */
+        dr[k] = twice * da[k];                                  /* dr = 2 a da */
+        dw[k] = slope * previous.d[k];                          /* dw: 0 where the clamp is active */
+        signal->d[k] = o == 0 ? dr[k] : weight * dr[k] + square * dw[k];
+    }
+#if DERIVATIVES > 1
+    const real f2 = minus_sign * weights[RIDGE_FREQUENCY_INDEX + OCTAVES + o];
+#pragma unroll
+    for (int p = 0; p < 10; ++p) {
+        const int i = JET4_PAIR_I[p], j = JET4_PAIR_J[p];
+        const real ddr = (real)2 * (da[i] * da[j] + ridge * (f2 * n->h[p]));    /* 2 (da_i da_j + a dda_ij) */
+        signal->h[p] = o == 0 ? ddr
+                              : weight * ddr + (dr[i] * dw[j] + dw[i] * dr[j]) + square * (slope * previous.h[p]);
+    }
+#endif
+}
+#endif
+
 /* Adds octave o to the fractal sum *acc: `value` (the octave's noise as this program's value
  * kernels compute it) as they add it, the gradient weighted by weights[OCTAVES + o] and the
- * Hessian by weights[2 OCTAVES + o]; turbulence takes sign(value) times the derivatives. */
-INLINE void add_octave_jet4(jet4 *acc, const real value, const jet4 n, __global const real *weights, const int o)
+ * Hessian by weights[2 OCTAVES + o]; turbulence takes sign(value) times the derivatives. The
+ * ridged sum adds weights[o] times its signal's jet (ridged_signal_jet4), *signal holding the
+ * previous octave's on entry and this one's on return (read by the ridged sum only). */
+INLINE void add_octave_jet4(jet4 *acc, jet4 *signal, const real value, const jet4 n, __global const real *weights,
+                            const int o)
 {
+#if RIDGED
+    ridged_signal_jet4(value, &n, signal, o, weights);
+    acc->v += weights[o] * signal->v;
+#pragma unroll
+    for (int k = 0; k < 4; ++k)
+        acc->d[k] += weights[o] * signal->d[k];
+#if DERIVATIVES > 1
+#pragma unroll
+    for (int p = 0; p < 10; ++p)
+        acc->h[p] += weights[o] * signal->h[p];
+#endif
+#else
     acc->v += weights[o] * octave_value(value, (real)0, o == 0, weights);
 #if TURBULENCE
     const real sign = value > (real)0 ? (real)1 : (value < (real)0 ? (real)-1 : (real)0);
@@ -205,6 +262,7 @@ INLINE void add_octave_jet4(jet4 *acc, const real value, const jet4 n, __global 
 #pragma unroll
     for (int p = 0; p < 10; ++p)
         acc->h[p] += w2 * n.h[p];
+#endif
 #endif
 }
 

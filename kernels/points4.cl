@@ -51,7 +51,7 @@ INLINE jet4 point4_d(int cx, int cy, int cz, int cw, real x, real y, real z, rea
 #define POINT4_SUM jet4
 #define POINT4_SUM_ZERO jet4_zero()
 #define POINT4 point4_d
-#define ADD_OCTAVE4(sum, n, o) add_octave_jet4(&(sum), (n).v, (n), weights, (o))
+#define ADD_OCTAVE4(sum, n, o) add_octave_jet4(&(sum), &signal, (n).v, (n), weights, (o))
 #define STORE_POINT4(out, n, p, sum) store_jet4((out), (n), (p), (sum))
 #else
 #define POINT4_SUM real
@@ -69,7 +69,7 @@ __kernel void points4(__global real *out, const long n, __global const int *cell
     if (p >= n)
         return;
     POINT4_SUM acc = POINT4_SUM_ZERO;
-    real signal = (real)0;  /* the ridged sum's previous octave (ADD_OCTAVE4) */
+    POINT4_SUM signal = POINT4_SUM_ZERO;  /* the ridged sum's previous octave (ADD_OCTAVE4) */
     for (int o = 0; o < OCTAVES; ++o) {
         const long base = (long)o * 4 * n + p;
         const POINT4_SUM value = POINT4(cells[base], cells[base + n], cells[base + 2 * n], cells[base + 3 * n],
@@ -89,7 +89,7 @@ INLINE POINT4_SUM split_point4(double x, double y, double z, double w, __global 
                                __global const GRAD_T *grad, __global const real *weights, int *far)
 {
     POINT4_SUM acc = POINT4_SUM_ZERO;
-    real signal = (real)0;
+    POINT4_SUM signal = POINT4_SUM_ZERO;  /* the ridged sum's previous octave */
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o) {
         const double f = frequency[o];

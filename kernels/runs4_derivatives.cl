@@ -19,10 +19,39 @@
 #include "noise4_derivatives.cl"
 
 /* Adds (store: stores) octave o of one sample to the output components at o[c * count]: the
- * arithmetic of add_octave_jet4, statement by statement (so also their contraction). */
+ * arithmetic of add_octave_jet4, statement by statement (so also their contraction). The ridged
+ * sum's previous signal jet of the sample is *ridged (its private array in the kernel). */
 INLINE void add_sample_jet4(__global real *o, const long count, const int store, const real value, const jet4 n,
-                            __global const real *weights, const int oct)
+                            __global const real *weights, const int oct, jet4 *ridged)
 {
+#if RIDGED
+    if (store)
+        *ridged = jet4_zero();  /* the first octave reads no previous signal: none is left unset */
+    ridged_signal_jet4(value, &n, ridged, oct, weights);
+    const real w = weights[oct];
+    if (store) {
+        o[0] = (real)0 + w * ridged->v;
+#pragma unroll
+        for (int k = 0; k < 4; ++k)
+            o[(1 + k) * count] = (real)0 + w * ridged->d[k];
+#if DERIVATIVES > 1
+#pragma unroll
+        for (int p = 0; p < 10; ++p)
+            o[(5 + p) * count] = (real)0 + w * ridged->h[p];
+#endif
+    } else {
+        o[0] += w * ridged->v;
+#pragma unroll
+        for (int k = 0; k < 4; ++k)
+            o[(1 + k) * count] += w * ridged->d[k];
+#if DERIVATIVES > 1
+#pragma unroll
+        for (int p = 0; p < 10; ++p)
+            o[(5 + p) * count] += w * ridged->h[p];
+#endif
+    }
+    return;
+#endif
     const real signal = octave_value(value, (real)0, oct == 0, weights);
 #if TURBULENCE
     const real sign = value > (real)0 ? (real)1 : (value < (real)0 ? (real)-1 : (real)0);
@@ -73,6 +102,12 @@ __kernel void grid4_runs(__global real *restrict out, const int nx, const int ny
     const int k = kl % nz, l = kl / nz;
     const long count = (long)nx * ny * nz * nw;
     __global real *row = out + ((long)kl * ny + j) * nx;
+#if RIDGED
+    jet4 ridged[RUN_CHUNK];     /* each sample's previous signal jet (the chunk's sample i at i - c RUN_CHUNK) */
+#define RIDGED_SIGNAL4(i) (ridged + ((i) - c * RUN_CHUNK))
+#else
+#define RIDGED_SIGNAL4(i) ((jet4 *)0)
+#endif
 #pragma clang loop unroll(disable)
     for (int o = 0; o < OCTAVES; ++o) {
         const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
@@ -90,10 +125,12 @@ __kernel void grid4_runs(__global real *restrict out, const int nx, const int ny
                 const real x = oc.fracs[i];
                 const jet4 n = sample_jet4(g, x, fy, fz, fw);
                 add_sample_jet4(row + i, count, oc.first, along_x(x, cell.A1, cell.A0, cell.D1, cell.D0), n,
-                                weights, o);
+                                weights, o, RIDGED_SIGNAL4(i));
             }
         }
     }
 }
+
+#undef RIDGED_SIGNAL4
 
 #endif /* PYPERLIN_RUNS4_DERIVATIVES_CL */

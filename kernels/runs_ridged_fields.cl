@@ -80,6 +80,8 @@ INLINE void ridged_samples_from_cell_fields(CHUNK_SPACE real *acc, const int bas
     for (int i = first; i < last; ++i) {
         const int q = i - base;
         const jet n = cell_sample_jet(dim, oc.fracs[i], k);
+        if (store)
+            oc.signals[q] = jet_zero();  /* the first octave reads no previous signal: none is left unset */
         ridged_signal_jet(&n, oc.signals + q, oc.octave, oc.weights);
         accumulate_jet(acc, q, store, dim, oc.weight, oc.signals + q);
     }

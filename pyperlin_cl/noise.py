@@ -254,11 +254,8 @@ class Noise:
 
     def _engine_for(self, derivatives, dim: int) -> Engine:
         """The engine computing ``derivatives`` (checked) in ``dim`` dimensions; NotImplementedError
-        where the kernels lack them (derivatives of the ridged sum, or an implementation without them)."""
+        where the kernels lack them (an implementation without them)."""
         derivatives = checks.derivatives(derivatives)
-        if self.ridge is not None and derivatives and dim == 4:
-            raise NotImplementedError(f"derivatives of fractal='ridged' are not computed in 4D yet (derivatives="
-                                      f"{derivatives}): pass derivatives=0, or fractal='fbm' or 'turbulence'")
         return self.engine.at_order(derivatives)
 
     def check_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP

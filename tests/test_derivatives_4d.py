@@ -28,6 +28,8 @@ CASES = {
                                       dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="turbulence",
                                            period=(6, 5, 4, 3))),
     "cubic+edges-fbm2-periodic": (pn.Variant("cubic", "edges"), dict(octaves=2, lacunarity=3.0, period=(5, 7, 3, 4))),
+    "improved-ridged3-periodic": (pn.PRESETS["improved"], dict(octaves=3, lacunarity=2.0, gain=0.5, fractal="ridged",
+                                                               offset=0.9, ridge_gain=1.6, period=(6, 5, 4, 3))),
 }
 #: (shape, origin, step): a fine x step over two 256-sample chunks (runs segments of many samples)
 #: and a coarse one (segments of one sample)
@@ -41,19 +43,33 @@ def make(case: str, dtype: str, impl: str, queue, **extra) -> pn.Noise:
 
 
 def reference_components(noise: pn.Noise, points: np.ndarray, order: int = 2) -> np.ndarray:
-    mode = "turbulence" if noise.fractal == "turbulence" else "fbm"
+    offset, ridge_gain = noise.ridge or (1.0, 2.0)
     rows = [R.fractal_derivatives(list(p), noise.variant, noise.tables, noise.octaves, noise.lacunarity, noise.gain,
-                                  mode, noise.period, order=order) for p in points.tolist()]
+                                  noise.fractal, noise.period, order=order, offset=offset, ridge_gain=ridge_gain)
+            for p in points.tolist()]
     return np.array(rows, dtype=np.float64).T.reshape(-1, len(points))
 
 
 def clear_of_turbulence_zeros(noise: pn.Noise, points: np.ndarray) -> np.ndarray:
-    """Which points keep every octave's |n| above 1e-4: turbulence's derivatives change sign at 0."""
-    if noise.fractal != "turbulence":
+    """Which points keep 1e-4 from the kinks of the derivatives: every octave's |n| from 0
+    (turbulence and ridged) and, ridged, every weight's argument ridge_gain * s_prev from the
+    clamp's ends 0 and 1."""
+    if noise.fractal == "fbm":
         return np.ones(len(points), dtype=bool)
-    return np.array([all(abs(R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
-                                      R.octave_period(noise.period, noise.lacunarity, o))) > 1e-4
-                         for o in range(noise.octaves)) for p in points.tolist()])
+    offset, ridge_gain = noise.ridge or (1.0, 2.0)
+    keep = []
+    for p in points.tolist():
+        clear, previous = True, None
+        for o in range(noise.octaves):
+            n = R.noise([noise.lacunarity**o * c for c in p], noise.variant, noise.tables,
+                        R.octave_period(noise.period, noise.lacunarity, o))
+            clear &= abs(n) > 1e-4
+            if noise.fractal == "ridged":
+                if previous is not None:
+                    clear &= min(abs(previous * ridge_gain), abs(previous * ridge_gain - 1.0)) > 1e-4
+                previous = R.ridged_signal(n, previous, offset, ridge_gain)
+        keep.append(clear)
+    return np.array(keep)
 
 
 def grid_points(shape, origin, step) -> np.ndarray:
@@ -78,7 +94,10 @@ def expected(case: str):
 def assert_close(noise: pn.Noise, got, want, keep) -> None:
     got = np.asarray(got, dtype=np.float64).reshape(len(want), -1)[:, keep]
     want = want[:, keep]
-    limits = accuracy.derivative_tolerances(noise.dtype, want, 4, R.bound(noise.variant, noise.tables, 4))
+    bound = R.bound(noise.variant, noise.tables, 4)
+    limits = accuracy.derivative_tolerances(noise.dtype, want, 4, bound)
+    if noise.ridge is not None:  # the ridged value's own tolerance (its signals carry the noise's error)
+        limits[0] = accuracy.ridged_tolerance(noise.dtype, bound, *noise.ridge, noise.octaves)
     if noise.dtype == np.float64:
         assert limits[0] <= 1e-12
     errors = np.abs(got - want).max(axis=1)
@@ -133,9 +152,11 @@ def test_at_4d_lattice_points_the_value_is_zero_and_the_gradient_the_corners(que
         assert np.all(got[5:] == 0.0)
 
 
+@pytest.mark.parametrize("fractal", ["fbm", "ridged"])
 @pytest.mark.parametrize("impl", IMPLS)
-def test_4d_derivatives_of_periodic_noise_are_periodic(queue, impl):
-    noise = pn.Noise("improved", octaves=2, period=(4, 6, 5, 3), impl=impl, dtype="float64", device=queue)
+def test_4d_derivatives_of_periodic_noise_are_periodic(queue, impl, fractal):
+    noise = pn.Noise("improved", octaves=2, period=(4, 6, 5, 3), impl=impl, dtype="float64", device=queue,
+                     fractal=fractal)
     points = point_set()
     shifted = points + np.array([4.0, 6.0, 5.0, 3.0]) * np.array([3, -2, 7, 5])
     np.testing.assert_allclose(noise.at(shifted, derivatives=2), noise.at(points, derivatives=2), rtol=0, atol=1e-11)
@@ -146,10 +167,11 @@ def test_4d_derivatives_of_periodic_noise_are_periodic(queue, impl):
     assert np.array_equal(base, moved)
 
 
+@pytest.mark.parametrize("case", ["improved-fbm3", "improved-ridged3-periodic"])
 @pytest.mark.parametrize("impl", IMPLS)
-def test_4d_tiles_regions_and_device_outputs_give_the_same_bits(queue, impl):
-    whole = make("improved-fbm3", "float32", impl, queue)
-    tiled = make("improved-fbm3", "float32", impl, queue, max_tile_bytes=15 * 4 * 100)  # tiles of a few rows
+def test_4d_tiles_regions_and_device_outputs_give_the_same_bits(queue, impl, case):
+    whole = make(case, "float32", impl, queue)
+    tiled = make(case, "float32", impl, queue, max_tile_bytes=15 * 4 * 100)  # tiles of a few rows
     shape, origin, step = (2, 2, 3, 280), (0.3, -1.2, 2.1, 0.7), (0.07, 0.9, 0.4, 0.35)
     want = whole.grid(shape, origin, step, derivatives=2)
     assert np.array_equal(tiled.grid(shape, origin, step, derivatives=2), want)
@@ -185,10 +207,11 @@ def test_4d_components_name_the_layout(queue):
     assert noise.components(0, dim=4) == ("value",)
 
 
+@pytest.mark.parametrize("case", ["original-turbulence3-periodic", "improved-ridged3-periodic"])
 @pytest.mark.parametrize("impl", IMPLS)
-def test_4d_host_split_and_kernel_split_give_the_same_bits(queue, monkeypatch, impl):
+def test_4d_host_split_and_kernel_split_give_the_same_bits(queue, monkeypatch, impl, case):
     """The points4 kernel (cells split on the host) and points4_split_* (split in the kernel)."""
-    noise = make("original-turbulence3-periodic", "float64", impl, queue)
+    noise = make(case, "float64", impl, queue)
     points = point_set()
     in_kernel = noise.at(points, derivatives=2)
     ordered = noise.engine.at_order(2)

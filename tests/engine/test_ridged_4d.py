@@ -125,12 +125,3 @@ def test_ridged_4d_loop_frame_n_equals_frame_0(queue, impl, dtype, lacunarity):
     assert not np.array_equal(clip[1], clip[0]) and not np.array_equal(clip[frames - 1], clip[0])
     alone = noise.grid((1,) + shape[1:], origin=origin[:3] + (time_origin + frames * time_step,), step=step)
     assert np.array_equal(alone[0], clip[0])
-
-
-@pytest.mark.parametrize("derivatives", [1, 2])
-def test_ridged_4d_derivatives_are_refused_not_guessed(queue, derivatives):
-    noise = pn.Noise(octaves=2, fractal="ridged", device=queue)
-    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged' are not computed in 4D yet"):
-        noise.grid((2, 2, 2, 2), derivatives=derivatives)
-    with pytest.raises(NotImplementedError, match="derivatives of fractal='ridged' are not computed in 4D"):
-        noise.at(np.zeros((3, 4)), derivatives=derivatives)
