@@ -21,7 +21,7 @@ __kernel void grid4(__global real *out, const int nx, const int ny, const int nz
                     __global const uchar *perm, __global const real *grad, __global const real *weights)
 {
     const int i = get_global_id(0), j = get_global_id(1), kl = get_global_id(2);
-    const int k = kl % nz, l = kl / nz;
+    const int l = kl / nz, k = kl - l * nz;  /* not kl % nz: its div-rem pair leaves a freeze Oclgrind cannot run */
 #if DERIVATIVES
     jet4 sum = jet4_zero(), signal = jet4_zero();
 #pragma unroll

@@ -144,7 +144,7 @@ __kernel void grid4_runs(__global real *restrict out, const int nx, const int ny
     const int c = get_global_id(0), j = get_global_id(1), kl = get_global_id(2);
     if (c >= nchunks || j >= ny || kl >= nz * nw)
         return;
-    const int k = kl % nz, l = kl / nz;
+    const int l = kl / nz, k = kl - l * nz;  /* not kl % nz: its div-rem pair leaves a freeze Oclgrind cannot run */
     __global real *row = out + ((long)kl * ny + j) * nx;
     const int slice = chunk_slice();
     CHUNK_ARRAY(cA1, slice);

@@ -41,7 +41,10 @@ def run(case: dict, out_path: str) -> dict:
         noise = pn.Noise(device="oclgrind", max_tile_bytes=work.get("max_tile_bytes"), **case["noise"])
         order = work.get("derivatives", 0)
         engine = noise.engine.at_order(order) if order else noise.engine
-        program_kernels.update(engine.program.kernel_names)
+        if work.get("dim") == 4:   # the 4D program's own kernels (it holds the 1D-3D ones too)
+            program_kernels.update(set(engine.program4().kernel_names) - set(engine.program.kernel_names))
+        else:
+            program_kernels.update(engine.program.kernel_names)
         if work["kind"] == "grid":
             value = noise.grid(tuple(work["shape"]), work["origin"], work["step"],
                                on_device=work.get("on_device", False), derivatives=order)

@@ -42,9 +42,20 @@ FRACTALS = {
 RIDGED = dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="ridged", offset=0.9, ridge_gain=1.7, period=(4, 3, 5))
 RIDGED_VARIANTS = ["improved", "original"]
 
-#: The derivative kernels (-D DERIVATIVES=1|2) under a periodic fbm sum, for one variant of each gradient set.
+#: The derivative kernels (-D DERIVATIVES=1|2) under a periodic fbm sum (ridged ones: FOUR_D, RIDGED_FIELDS), for one variant of each gradient set.
 FIELDS = dict(octaves=3, lacunarity=2.0, gain=0.6, period=(4, 3, 5), seed=11)
 FIELD_VARIANTS = ["improved", "original"]
+
+#: The ridged sum's derivatives in 1D-3D (the chain of signals; the runs grids' private array of them).
+RIDGED_FIELDS = dict(RIDGED, seed=11)
+
+#: The 4D program (-D WITH_4D=1): a periodic turbulence sum in values, a ridged one in derivatives.
+FOUR_D = {
+    "turbulence3-periodic": (dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="turbulence", period=(4, 3, 5, 2),
+                                  seed=11), 0),
+    "ridged2-derivatives": (dict(octaves=2, lacunarity=2.0, gain=0.6, fractal="ridged", offset=0.9, ridge_gain=1.7,
+                                 period=(4, 3, 5, 2)), 1),
+}
 
 #: Further Noise options each case runs under (e.g. a choice of kernel implementation): one entry each.
 NOISE_OPTIONS = {"default": {}, "direct": {"impl": "direct"}}
@@ -91,6 +102,20 @@ def value_workloads(dtype: str, octaves: int, components: int) -> list[dict]:
     return work
 
 
+def workloads_4d(dtype: str, octaves: int, derivatives: int) -> list[dict]:
+    """A 4D grid whole, in tiles that do not divide it, in 1-sample tiles, on device; point sets."""
+    output = np.dtype(dtype).itemsize * (1 + 4 * (derivatives > 0) + 10 * (derivatives == 2))
+    work = [dict(kind="grid", shape=(2, 3, 2, 5), origin=(0.3, -2.2, 9.1, 0.6), step=(0.45, 0.31, 0.52, 0.7),
+                 max_tile_bytes=None if tiles is None else tiles * output) for tiles in (None, 4, 1)]
+    work.append(dict(kind="grid", shape=(2, 2, 3, 4), origin=(0.5, 1.5, -0.25, 2.0), step=0.7, on_device=True))
+    points = np.random.default_rng(6).uniform(-40, 40, size=(13, 4)).tolist()
+    for input_dtype in ("float64", "float32", "host"):
+        work.append(dict(kind="points", points=points, input=input_dtype))
+    work.append(dict(kind="points", points=points, input="float64",
+                     max_tile_bytes=5 * (output + octaves * 4 * (4 + np.dtype(dtype).itemsize))))
+    return [dict(item, dim=4, derivatives=derivatives) for item in work]
+
+
 def run_worker(args: list[str], tmp_path: Path) -> subprocess.CompletedProcess:
     env = dict(os.environ, **CHECKS)
     env.pop("PYOPENCL_CTX", None)
@@ -127,10 +152,27 @@ def test_derivative_kernels_clean_under_oclgrind(queue, variant, dtype, options,
                          derivatives)
 
 
-def check_under_oclgrind(queue, noise_args: dict, tmp_path: Path, derivatives: int = 0) -> None:
-    """Run every workload under Oclgrind for a Noise of ``noise_args`` at order ``derivatives``: no
-    report, every kernel of that order's program launched, values within the reference's tolerance."""
-    work = workloads(noise_args["dtype"], noise_args.get("octaves", 1), derivatives)
+@pytest.mark.parametrize("options", list(NOISE_OPTIONS))
+def test_ridged_derivative_kernels_clean_under_oclgrind(queue, options, tmp_path):
+    check_under_oclgrind(queue, dict(variant="improved", dtype="float64", **RIDGED_FIELDS, **NOISE_OPTIONS[options]),
+                         tmp_path, 1)
+
+
+@pytest.mark.parametrize("options", list(NOISE_OPTIONS))
+@pytest.mark.parametrize("case, dtype", [("turbulence3-periodic", "float32"), ("ridged2-derivatives", "float64")])
+@pytest.mark.parametrize("variant", FIELD_VARIANTS)
+def test_4d_kernels_clean_under_oclgrind(queue, variant, case, dtype, options, tmp_path):
+    params, derivatives = FOUR_D[case]
+    check_under_oclgrind(queue, dict(variant=variant, dtype=dtype, **params, **NOISE_OPTIONS[options]), tmp_path,
+                         derivatives, workloads_4d(dtype, params["octaves"], derivatives))
+
+
+def check_under_oclgrind(queue, noise_args: dict, tmp_path: Path, derivatives: int = 0, work=None) -> None:
+    """Run every workload (default: :func:`workloads`) under Oclgrind for a Noise of ``noise_args`` at
+    order ``derivatives``: no report, every kernel of that order's program launched, values within the
+    reference's tolerance."""
+    if work is None:
+        work = workloads(noise_args["dtype"], noise_args.get("octaves", 1), derivatives)
     (tmp_path / "case.json").write_text(json.dumps({"noise": noise_args, "workloads": work}))
     child = run_worker(["case.json", "out.npz"], tmp_path)
 
@@ -176,13 +218,15 @@ def check_components(noise, item: dict, got: np.ndarray, derivatives: int) -> No
     """A derivative workload's components against the reference's jets (the fields' tolerances)."""
     points = sample_points(item)
     dim = points.shape[1]
+    ridge = dict(zip(("offset", "ridge_gain"), noise.ridge)) if noise.ridge is not None else {}
     rows = [reference.fractal_derivatives(list(p), noise.variant, noise.tables, noise.octaves, noise.lacunarity,
-                                          noise.gain, "fbm", noise.period, order=derivatives)
+                                          noise.gain, noise.fractal, noise.period, order=derivatives, **ridge)
             for p in points.tolist()]
     expected = np.array(rows, dtype=np.float64).T
     assert got.dtype == noise.dtype and got.shape[0] == len(expected), str(item)
     got = got.reshape(len(expected), -1).astype(np.float64)
     limits = derivative_tolerances(noise.dtype, expected, dim, reference.bound(noise.variant, noise.tables, dim))
+    limits[0] = case_tolerance(noise, dim)
     errors = np.abs(got - expected).max(axis=1)
     assert np.all(errors <= limits), (str(item), errors.tolist(), limits.tolist())
 
