@@ -64,7 +64,7 @@ def measure(queue, impl: str, octaves: int, shape, repeats: int) -> dict | None:
         return None
     curl = pn.CurlNoise("improved", seed=1, octaves=octaves, impl=impl, device=queue)
     device = {k: cl_array.empty(queue, (c, *shape), np.float32) for k, c in ((0, 1), (1, 4), (2, 10))}
-    potential_outs = [cl_array.empty(queue, (4, *shape), np.float32) for _ in range(3)]
+    curl_device = cl_array.empty(queue, (3, *shape), np.float32)
     fd_outs = [cl_array.empty(queue, shape, np.float32) for _ in range(6)]
     host = {k: np.empty((c, *shape), np.float32) for k, c in ((0, 1), (1, 4), (2, 10))}
     curl_host = np.empty((3, *shape), np.float32)
@@ -81,9 +81,8 @@ def measure(queue, impl: str, octaves: int, shape, repeats: int) -> dict | None:
         "value": (grid_kernel(0), grid_e2e(0)),
         "value+gradient": (grid_kernel(1), grid_e2e(1)),
         "value+gradient+Hessian": (grid_kernel(2), grid_e2e(2)),
-        # kernel-only curl: the three potentials' gradients (its kernels) into reused device arrays
-        "curl": (lambda: kernel_seconds(curl.potentials, lambda: [p.grid(shape, origin, step, out=o, derivatives=1)
-                                                                  for p, o in zip(curl.potentials, potential_outs)]),
+        # kernel-only curl: its kernels (one fused launch) into a reused device array
+        "curl": (lambda: kernel_seconds(curl.potentials, lambda: curl.grid(shape, origin, step, out=curl_device)),
                  lambda: wall(lambda: curl.grid(shape, origin, step, out=curl_host))),
         "central differences": (lambda: kernel_seconds([noise], lambda: central_differences(noise, shape, origin, step,
                                                                                            outs=fd_outs)),
@@ -134,6 +133,8 @@ def main(argv=None) -> int:
     parser.add_argument("--size", type=int, default=96, help="grid side (default 96)")
     parser.add_argument("--octaves", type=int, nargs="+", default=[1, 4])
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--impl", nargs="+", default=list(GRID_IMPLS), choices=GRID_IMPLS,
+                        help="implementations to measure (default: all)")
     parser.add_argument("--device", default=None, help="as Noise(device=...), e.g. 'gpu' or 'pocl'")
     args = parser.parse_args(argv)
     queue = profiling_queue(args.device)
@@ -143,7 +144,7 @@ def main(argv=None) -> int:
     store_gs = measure_limits(queue, "float32", int(np.prod(shape)) * 4, args.repeats)["store_kernel_gs"]
     print(f"store-only kernel: {store_gs:.2f} G float32/s")
     for octaves in args.octaves:
-        for impl in GRID_IMPLS:
+        for impl in args.impl:
             result = measure(queue, impl, octaves, shape, args.repeats)
             if result is None:
                 print(f"\n{impl}, {octaves} octave(s): no derivatives in this implementation's kernels yet")

@@ -133,6 +133,9 @@ INLINE real noise1(int cx, real x, __global const uchar *perm, __global const re
 #ifndef RIDGED
 #define RIDGED 0
 #endif
+#ifndef CURL
+#define CURL 0
+#endif
 
 /* The ridged multifractal's two constants, after every fractal weight in weights[]. */
 #define RIDGE_OFFSET_INDEX (OCTAVES * (1 + DERIVATIVES))

@@ -5,6 +5,8 @@
  * [0, 1] of coordinate i in octave o at cell_*[o * n + i], frac_*[o * n + i].
  * With -D DERIVATIVES=1|2 the same kernels write every component of a sample, component-major
  * (common.cl, store_jet: component c at out[c * nx * ny * nz + sample]).
+ * With -D CURL=1 (and DERIVATIVES=1) grid2 and grid3 are direct_curl.cl's: the same names and
+ * arguments, computing curl noise from the tables of its potentials.
  */
 
 #ifndef PYPERLIN_DIRECT_CL
@@ -32,6 +34,10 @@ __kernel void grid1(__global real *out, const int nx,
     out[i] = acc;
 #endif
 }
+
+#if CURL
+#include "direct_curl.cl"
+#else
 
 __kernel void grid2(__global real *out, const int nx, const int ny,
                     __global const int *cell_x, __global const real *frac_x,
@@ -83,5 +89,7 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
     out[((long)k * ny + j) * nx + i] = acc;
 #endif
 }
+
+#endif /* CURL */
 
 #endif /* PYPERLIN_DIRECT_CL */

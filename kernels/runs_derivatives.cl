@@ -213,6 +213,69 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
     write_components(out, nx, first, last, sums, 1);
 }
 
+/* Every octave of a 2D chunk (chunk c of row j) into its accumulators sums, the planes from
+ * tables perm and grad. Rows paired in every octave and the others walk loops of their own. */
+INLINE void chunk_sums2(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const int c, const int j, const int nx,
+                        const int ny, const int nchunks, const ulong segmented, __global const int *chunk_first,
+                        __global const int *seg_start, __global const int *seg_of, __global const int *cell_x,
+                        __global const real *frac_x, __global const int *cell_y, __global const real *frac_y,
+                        __global const GRAD_T *grad, __global const real *weights)
+{
+    const int first = c * RUN_CHUNK;
+    if (rows_paired2(cell_y + j, ny)) {
+#pragma clang loop unroll(disable)
+        for (int o = 0; o < OCTAVES; ++o) {
+            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                                   weights);
+            const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 1, grad);
+            octave_fields(sums, first, o, oc, segmented, weights, 2, fields, table);
+        }
+    } else {
+#pragma clang loop unroll(disable)
+        for (int o = 0; o < OCTAVES; ++o) {
+            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                                   weights);
+            const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 0, grad);
+            octave_fields(sums, first, o, oc, segmented, weights, 2, fields, table);
+        }
+    }
+}
+
+/* Every octave of a 3D chunk (chunk c of row j, k) into its accumulators, as chunk_sums2. */
+INLINE void chunk_sums3(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const int c, const int j, const int k,
+                        const int nx, const int ny, const int nz, const int nchunks, const ulong segmented,
+                        __global const int *chunk_first, __global const int *seg_start, __global const int *seg_of,
+                        __global const int *cell_x, __global const real *frac_x, __global const int *cell_y,
+                        __global const real *frac_y, __global const int *cell_z, __global const real *frac_z,
+                        __global const int *perm, __global const GRAD_T *grad, __global const int *cube,
+                        __global const real *weights)
+{
+    const int first = c * RUN_CHUNK;
+    if (rows_paired3(cell_y + j, ny, cell_z + k, nz)) {
+#pragma clang loop unroll(disable)
+        for (int o = 0; o < OCTAVES; ++o) {
+            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                                   weights);
+            const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
+                                            cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 1, perm, grad, cube);
+            octave_fields(sums, first, o, oc, segmented, weights, 3, fields, table);
+        }
+    } else {
+#pragma clang loop unroll(disable)
+        for (int o = 0; o < OCTAVES; ++o) {
+            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                                   weights);
+            const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
+                                            cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 0, perm, grad, cube);
+            octave_fields(sums, first, o, oc, segmented, weights, 3, fields, table);
+        }
+    }
+}
+
+#if CURL
+#include "runs_curl.cl"
+#else
+
 __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny, const int nchunks,
                          const ulong coherent, const ulong long_runs,
                          __global const int *restrict chunk_first, __global const int *restrict seg_start,
@@ -225,29 +288,12 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
     const int c = get_global_id(0), j = get_global_id(1);
     if (c >= nchunks || j >= ny)
         return;
-    const long count = (long)nx * ny;
-    __global real *row = out + (long)j * nx;
     FIELD_TABLE(table, CHUNK_ARRAYS(2));
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
     CHUNK_SPACE real *sums = table + 2 * FIELDS_2 * RUN_CHUNK;
-    if (rows_paired2(cell_y + j, ny)) {
-#pragma clang loop unroll(disable)
-        for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
-            const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 1, grad);
-            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 2, fields, table);
-        }
-    } else {
-#pragma clang loop unroll(disable)
-        for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
-            const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 0, grad);
-            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 2, fields, table);
-        }
-    }
-    write_components(row, count, first, last, sums, 2);
+    chunk_sums2(sums, table, c, j, nx, ny, nchunks, coherent | long_runs, chunk_first, seg_start, seg_of,
+                cell_x, frac_x, cell_y, frac_y, grad, weights);
+    write_components(out + (long)j * nx, (long)nx * ny, first, last, sums, 2);
 }
 
 __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nchunks,
@@ -263,31 +309,14 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     const int c = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
     if (c >= nchunks || j >= ny || k >= nz)
         return;
-    const long count = (long)nx * ny * nz;
-    __global real *row = out + ((long)k * ny + j) * nx;
     FIELD_TABLE(table, CHUNK_ARRAYS(3));
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
     CHUNK_SPACE real *sums = table + 2 * FIELDS_3 * RUN_CHUNK;
-    if (rows_paired3(cell_y + j, ny, cell_z + k, nz)) {
-#pragma clang loop unroll(disable)
-        for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
-            const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
-                                            cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 1, perm, grad, cube);
-            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 3, fields, table);
-        }
-    } else {
-#pragma clang loop unroll(disable)
-        for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
-            const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
-                                            cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 0, perm, grad, cube);
-            octave_fields(sums, first, o, oc, coherent | long_runs, weights, 3, fields, table);
-        }
-    }
-    write_components(row, count, first, last, sums, 3);
+    chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, coherent | long_runs, chunk_first, seg_start, seg_of,
+                cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, perm, grad, cube, weights);
+    write_components(out + ((long)k * ny + j) * nx, (long)nx * ny * nz, first, last, sums, 3);
 }
+
+#endif /* CURL */
 
 #endif /* PYPERLIN_RUNS_DERIVATIVES_CL */

@@ -16,23 +16,30 @@ Seed rule (stable across machines and versions): ``CurlNoise(seed=s)`` draws the
 seeds from SplitMix64 seeded with s (:class:`pyperlin_cl.tables.SplitMix64`): its first three
 outputs seed psi1, psi2, psi3 (``Noise(seed=...)``, which draws each one's tables from
 SplitMix64 in turn). A 2D field uses psi3.
+
+Grids take one launch per tile where the potentials differ in their tables only (those made
+from a seed always do): the fused curl kernels (:mod:`pyperlin_cl.engine.fused_curl`) evaluate
+every potential's gradient at a sample and write the velocity alone, with the bits of the
+potentials' ``grid(..., derivatives=1)`` combined here. Other potentials, and point sets,
+take those gradients and the combination on the host or device.
 """
 
 from __future__ import annotations
 
+import threading
 from typing import Sequence
 
 import numpy as np
 import pyopencl.array as cl_array
 
 from . import checks
+from .engine import fused_curl_engine
 from .engine.device import DeviceLike, resolve_queue
+from .engine.fused_curl import VELOCITY_COMPONENTS
 from .noise import Noise
 from .regions import Region
 from .tables import SplitMix64
 
-#: Components of the field by dimension.
-VELOCITY_COMPONENTS = {2: ("vx", "vy"), 3: ("vx", "vy", "vz")}
 #: (+ potential, its derivative axis, - potential, its derivative axis) per 3D component:
 #: v_i = d psi_a / d x_p - d psi_b / d x_q, potentials and axes counted from 0.
 CURL_TERMS = ((2, 1, 1, 2), (0, 2, 2, 0), (1, 0, 0, 1))
@@ -79,6 +86,9 @@ class CurlNoise:
         self.seed = None if potentials is not None else int(seed)
         self.dtype = self._potentials[0].dtype
         self.queue = self._potentials[0].queue
+        self._fused_engine = None  # built on first use (its program compiles then): _fused()
+        self._fused_known = False
+        self._fused_lock = threading.Lock()
 
     @staticmethod
     def _check_potentials(potentials) -> tuple[Noise, ...]:
@@ -127,12 +137,17 @@ class CurlNoise:
         shape, origin, step = first.check_grid(shape, origin, step)
         dim = self._dimension(len(shape), "shape")
         on_device = checks.grid_output(out, on_device)
+        fused = self._fused()
         if on_device or isinstance(out, cl_array.Array):
             out = self._device_out((dim, *shape), out)
+            if fused is not None:
+                return fused.grid_on_device(shape, origin, step, out)
             fields = [p.grid(shape, origin, step, derivatives=1, on_device=True) for p in self._used(dim)]
             self._combine(fields, out)
             return out
         out = self._host_out((dim, *shape), out)
+        if fused is not None:  # tiles of at most max_tile_bytes of velocity
+            return fused.grid_on_host(Region((0,) * dim, shape), origin, step, out)
         # slabs along the slowest axis, so the potentials' gradients take a bounded memory
         plane = int(np.prod(shape[1:], dtype=np.int64)) * (1 + dim) * len(self._used(dim)) * self.dtype.itemsize
         rows = max(1, first.max_tile_bytes // max(plane, 1))
@@ -151,6 +166,9 @@ class CurlNoise:
         dim = self._dimension(len(shape), "shape")
         box = Region.from_slices(checks.region(region, shape))
         out = self._host_out((dim, *box.shape), out)
+        fused = self._fused()
+        if fused is not None:
+            return fused.grid_on_host(box, origin, step, out)
         fields = [p.grid_region(shape, box.slices, origin, step, derivatives=1) for p in self._used(dim)]
         self._combine(fields, out)
         return out
@@ -190,6 +208,16 @@ class CurlNoise:
 
         return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+
+    def _fused(self):
+        """The engine of one-launch curl grids (:func:`pyperlin_cl.engine.fused_curl_engine`), or
+        None where the potentials differ in more than their tables."""
+        if not self._fused_known:
+            with self._fused_lock:
+                if not self._fused_known:
+                    self._fused_engine = fused_curl_engine(tuple(p.engine for p in self._potentials))
+                    self._fused_known = True
+        return self._fused_engine
 
     def _used(self, dim: int) -> tuple[Noise, ...]:
         return self._potentials if dim == 3 else self._potentials[-1:]

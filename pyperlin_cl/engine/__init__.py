@@ -12,10 +12,15 @@ from __future__ import annotations
 import pyopencl as cl
 
 from .base import Engine, NoiseSpec
-from .direct import DirectEngine
-from .runs import RunsEngine
+from .direct import DirectCurlEngine, DirectEngine
+from .fused_curl import FusedCurl, fusable
+from .runs import RunsCurlEngine, RunsEngine
 
 ENGINES: dict[str, type[Engine]] = {engine.name: engine for engine in (DirectEngine, RunsEngine)}
+
+#: Each implementation's curl engine (:mod:`.fused_curl`: the potentials' gradients and the
+#: velocity in one launch).
+CURL_ENGINES: dict[type[Engine], type[FusedCurl]] = {DirectEngine: DirectCurlEngine, RunsEngine: RunsCurlEngine}
 
 #: Grid kernel implementations: one work-item per sample, or one per run of samples along x
 #: that hashes each lattice cell once.
@@ -31,4 +36,13 @@ def engine_for(impl: str, device: cl.Device) -> type[Engine]:
     return ENGINES[impl]
 
 
-__all__ = ["ENGINES", "GRID_IMPLS", "Engine", "NoiseSpec", "engine_for"]
+def fused_curl_engine(engines) -> "Engine | None":
+    """One engine computing the curl of potentials ``engines`` in one launch per tile, or None
+    where they differ in more than their tables or their implementation has no curl kernels."""
+    curl_class = CURL_ENGINES.get(type(engines[0]))
+    if curl_class is None or not fusable(engines):
+        return None
+    return curl_class.over(engines)
+
+
+__all__ = ["CURL_ENGINES", "ENGINES", "fused_curl_engine", "GRID_IMPLS", "Engine", "NoiseSpec", "engine_for"]

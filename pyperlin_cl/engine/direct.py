@@ -12,6 +12,7 @@ import pyopencl as cl
 
 from ..regions import Region
 from .base import SIZE_NAMES, Engine
+from .fused_curl import FusedCurl
 from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
 
 
@@ -45,3 +46,7 @@ class DirectEngine(Engine):
         return self.launch(f"grid{dim}", global_size, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
                            **self.axis_buffers(self.axis_tables(region, origin, step)),
                            perm=perm, grad=grad, weights=self.weights)
+
+
+class DirectCurlEngine(FusedCurl, DirectEngine):
+    """Curl noise in one launch per tile, one work-item per sample (kernels/direct_curl.cl)."""

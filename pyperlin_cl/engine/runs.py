@@ -20,7 +20,8 @@ import pyopencl as cl
 
 from ..regions import Region
 from .base import SIZE_NAMES, Engine, NoiseSpec
-from .runs_tables import (RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
+from .fused_curl import FusedCurl
+from .runs_tables import (CURL_HELD_ARRAYS, RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
                           field_segment_octaves, folded_gradients, hashed_cells, launch_sizes, local_group,
                           long_run_octaves, paired_perm, segments)
 from .runs_tables_4d import folded_gradients_4d
@@ -89,6 +90,10 @@ class RunsEngine(Engine):
             per_axis[:, 0] = hashed_cells(per_axis[:, 0], self.spec.tables.perm)
         return cells
 
+    def hashed_x_cells(self, cells: np.ndarray, dim: int) -> np.ndarray:
+        """The x cells of a 2D or 3D grid as its kernels read them (:func:`hashed_cells`)."""
+        return hashed_cells(cells, self.spec.tables.perm)
+
     def launch_grid(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
         """The grid kernel over ``region`` into ``buffer`` (with derivatives, every component:
         region.size samples each), in groups of this order's size."""
@@ -96,11 +101,11 @@ class RunsEngine(Engine):
         sizes = region.shape[::-1]
         tables = self.axis_tables(region, origin, step)
         x_cells, x_fractions = tables[0]
-        if dim > 1:
-            x_cells = hashed_cells(x_cells, self.spec.tables.perm)
-            tables[0] = (x_cells, x_fractions)
         nchunks = chunk_count(sizes[0])
+        # hashing permutes the cells: the segments of the hashed cells are these
         chunk_first, seg_start, seg_of = segments(x_cells, sizes[0], self.octaves)
+        if dim > 1:
+            tables[0] = (self.hashed_x_cells(x_cells, dim), x_fractions)
         lacunarity = self.spec.lacunarity
         perm, grad, cube = self.tables_for(dim)
         cube_arg = {"cube": cube} if dim == 3 else {}
@@ -117,3 +122,12 @@ class RunsEngine(Engine):
                            chunk_first=self.upload(chunk_first), seg_start=self.upload(seg_start),
                            seg_of=self.upload(seg_of), **self.axis_buffers(tables), perm=perm, grad=grad,
                            **cube_arg, weights=self.weights)
+
+
+class RunsCurlEngine(FusedCurl, RunsEngine):
+    """Curl noise in one launch per tile, one work-item per chunk of a row (kernels/runs_curl.cl)."""
+
+    def local_group_for(self, derivatives: int) -> int:
+        """The curl kernels' group: the derivative kernels' chunk arrays and the held partials."""
+        return local_group(int(self.device.local_mem_size), self.dtype.itemsize,
+                           chunk_arrays(self.spec.variant.gradients, 1) + CURL_HELD_ARRAYS)

@@ -41,6 +41,11 @@ def chunk_arrays(gradients: str, derivatives: int = 0) -> int:
     return 4 if gradients == "edges" else 6
 
 
+#: Chunk arrays the 3D curl kernel holds besides the derivative kernel's (kernels/runs_curl.cl:
+#: CURL_HELD, the partials kept from one potential to the next).
+CURL_HELD_ARRAYS = 2
+
+
 def local_group(local_mem_bytes: int, itemsize: int, arrays: int = 4) -> int:
     """Work-items per group whose chunk arrays fit the device's local memory: the largest
     power of two up to RUN_GROUP, or 0 when not even one fits (the arrays stay private).
