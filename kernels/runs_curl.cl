@@ -78,26 +78,29 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     const long count = (long)nx * ny * nz;
     __global real *row = out + ((long)k * ny + j) * nx + first;
     const ulong segmented = coherent | long_runs;
-    const long cells = (long)OCTAVES * nx;
-    chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, segmented, chunk_first, seg_start, seg_of,
-                cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, perm, grad, cube, weights);
-    for (int q = 0; q < n; ++q) {
-        held_y[q] = dz[q];
-        held_xz[q] = dy[q];
-    }
-    chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, segmented, chunk_first, seg_start, seg_of,
-                cell_x + cells, frac_x, cell_y, frac_y, cell_z, frac_z, perm + CURL_PERM_ENTRIES,
-                grad + CURL_GRAD_ENTRIES(3), cube + CURL_CUBE_ENTRIES, weights);
-    for (int q = 0; q < n; ++q) {
-        row[2 * count + q] = dx[q] - held_xz[q];  /* vz = d psi2/dx - d psi1/dy */
-        held_xz[q] = dz[q];
-    }
-    chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, segmented, chunk_first, seg_start, seg_of,
-                cell_x + 2 * cells, frac_x, cell_y, frac_y, cell_z, frac_z, perm + 2 * CURL_PERM_ENTRIES,
-                grad + 2 * CURL_GRAD_ENTRIES(3), cube + 2 * CURL_CUBE_ENTRIES, weights);
-    for (int q = 0; q < n; ++q) {
-        row[q] = dy[q] - held_xz[q];              /* vx = d psi3/dy - d psi2/dz */
-        row[count + q] = held_y[q] - dx[q];       /* vy = d psi1/dz - d psi3/dx */
+    /* the potentials in turn, in one rolled loop (three inlined copies measured 8 % slower) */
+#pragma clang loop unroll(disable)
+    for (int p = 0; p < 3; ++p) {
+        chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, segmented, chunk_first, seg_start, seg_of,
+                    cell_x + p * (long)OCTAVES * nx, frac_x, cell_y, frac_y, cell_z, frac_z,
+                    perm + p * CURL_PERM_ENTRIES, grad + p * CURL_GRAD_ENTRIES(3), cube + p * CURL_CUBE_ENTRIES,
+                    weights);
+        if (p == 0) {
+            for (int q = 0; q < n; ++q) {
+                held_y[q] = dz[q];
+                held_xz[q] = dy[q];
+            }
+        } else if (p == 1) {
+            for (int q = 0; q < n; ++q) {
+                row[2 * count + q] = dx[q] - held_xz[q];  /* vz = d psi2/dx - d psi1/dy */
+                held_xz[q] = dz[q];
+            }
+        } else {
+            for (int q = 0; q < n; ++q) {
+                row[q] = dy[q] - held_xz[q];              /* vx = d psi3/dy - d psi2/dz */
+                row[count + q] = held_y[q] - dx[q];       /* vy = d psi1/dz - d psi3/dx */
+            }
+        }
     }
 }
 
