@@ -117,6 +117,12 @@ class CurlNoise:
         """The Noise objects of the potential: (psi1, psi2, psi3), or (psi,) for a 2D-only field."""
         return self._potentials
 
+    @property
+    def fused(self) -> bool:
+        """Whether grids take one launch per tile (the fused curl kernels: potentials that differ
+        in their tables only), rather than the potentials' gradients combined afterwards."""
+        return self._fused() is not None
+
     def components(self, dim: int = 3) -> tuple[str, ...]:
         """The field's components in ``dim`` (2 or 3) dimensions: ("vx", "vy"[, "vz"])."""
         return VELOCITY_COMPONENTS[self._dimension(checks.dimension(dim), "dim")]
