@@ -11,7 +11,7 @@
  * Each potential's sums are those of the DERIVATIVES=1 kernels (chunk_sums2, chunk_sums3: the
  * same statements) and each component the one subtraction (or negation) of
  * pyperlin_cl/curl.py's combination of those grids: the same bits. Between potentials a chunk
- * holds two partials in two more chunk arrays (runs_tables.py: CURL_CHUNK_ARRAYS).
+ * holds two partials in two more chunk arrays (runs_tables.py: CURL_HELD_ARRAYS).
  */
 
 #ifndef PYPERLIN_RUNS_CURL_CL
@@ -44,8 +44,8 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(2));
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
-    CHUNK_SPACE real *sums = table + 2 * FIELDS_2 * RUN_CHUNK;
-    chunk_sums2(sums, table, c, j, nx, ny, nchunks, coherent | long_runs, chunk_first, seg_start, seg_of,
+    CHUNK_SPACE real *sums = table + TABLE_ARRAYS(2) * RUN_CHUNK;
+    chunk_sums2(sums, table, c, j, nx, ny, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
                 cell_x, frac_x, cell_y, frac_y, grad, weights);
     const long count = (long)nx * ny;
     __global real *row = out + (long)j * nx;
@@ -71,17 +71,16 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(3) + CURL_HELD);
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK), n = last - first;
-    CHUNK_SPACE real *sums = table + 2 * FIELDS_3 * RUN_CHUNK;
+    CHUNK_SPACE real *sums = table + TABLE_ARRAYS(3) * RUN_CHUNK;
     CHUNK_SPACE const real *dx = sums + RUN_CHUNK, *dy = sums + 2 * RUN_CHUNK, *dz = sums + 3 * RUN_CHUNK;
     /* held: psi1's dz (for vy) and, from psi1 to psi2, psi1's dy (for vz), then psi2's dz (for vx) */
     CHUNK_SPACE real *held_y = sums + COMPONENTS_3 * RUN_CHUNK, *held_xz = held_y + RUN_CHUNK;
     const long count = (long)nx * ny * nz;
     __global real *row = out + ((long)k * ny + j) * nx + first;
-    const ulong segmented = coherent | long_runs;
     /* the potentials in turn, in one rolled loop (three inlined copies measured 8 % slower) */
 #pragma clang loop unroll(disable)
     for (int p = 0; p < 3; ++p) {
-        chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, segmented, chunk_first, seg_start, seg_of,
+        chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
                     cell_x + p * (long)OCTAVES * nx, frac_x, cell_y, frac_y, cell_z, frac_z,
                     perm + p * CURL_PERM_ENTRIES, grad + p * CURL_GRAD_ENTRIES(3), cube + p * CURL_CUBE_ENTRIES,
                     weights);

@@ -4,19 +4,25 @@
  * sample s at out[c * count + s] (count = nx ny nz). weights holds OCTAVES entries per
  * derivative order (runs_fields.cl: octave_weights).
  *
- * Per octave a chunk takes one of two paths, on paired and unpaired rows alike:
- *   - octaves with bit o of coherent or long_runs (the host sets it for every octave with a
- *     sample a cell or more: runs_tables.py, field_segment_octaves): per_long_segment_fields,
- *     every segment's cell constants in every field once, then its samples in one loop;
+ * Per octave a chunk takes one of three paths, on paired and unpaired rows alike, by the
+ * masks the host sets (runs_tables.py: field_segment_octaves, field_long_run_octaves):
+ *   - long_runs (many samples a cell): per_long_segment_fields, every segment's cell
+ *     constants in every field (at order 1 in one vectorised loop over the segments, into
+ *     the chunk's tables), then each segment's samples in a loop of their own;
+ *   - coherent (a sample a cell or more): per_segment_fields, the same constants, then the
+ *     chunk's samples in one flat loop, each gathering its segment's (order 1);
  *   - the others: per_row_table_fields, the row's table of all 256 planes per field, then
  *     every sample from its two planes (the segments' statements, sample by sample).
+ * Every path gives a sample's components with the same statements (sample_fields,
+ * samples_from_cell_fields), which add them into the sums: accumulate_component.
  * The octaves add into the chunk's accumulators (local memory, as the value kernels' chunk
  * arrays), written to the output once at the end: the output, 4 or 10 times the value
  * kernels', is written once and never read back. The cell constants are those of the value
  * kernels' paths (the same expressions; the 3D random set's side tables give the same
  * planes as plane3), and the value is summed as they sum it, in the same type: the value
- * component keeps their bits. Chunk arrays: 2 per field (plane tables) and 1 per component
- * (accumulators); pyperlin_cl/engine/runs_tables.py: chunk_arrays must agree.
+ * component keeps their bits. Chunk arrays: 2 per field (plane tables; 4 at order 1, the
+ * segments' constants) and 1 per component (accumulators); pyperlin_cl/engine/runs_tables.py:
+ * chunk_arrays must agree.
  */
 
 #ifndef PYPERLIN_RUNS_DERIVATIVES_CL
@@ -51,37 +57,47 @@ INLINE void accumulate_component(CHUNK_SPACE real *acc, const int i, const int s
         acc[i] += w * v;
 }
 
+/* The value and the gradient of sample i at fraction x, from its cell's field constants k,
+ * into the chunk's accumulators (the chunk's first sample at base); `store` (the first octave)
+ * stores. The fade and its slope are computed once for all components, each component
+ * written out explicitly: the accumulators are one array at constant distances, so the
+ * compiler vectorises a loop of these without run-time overlap checks. Called with a
+ * constant store. The one place where an octave's components join the sums. */
+INLINE void sample_fields(CHUNK_SPACE real *acc, const int base, const int i, const chunk_octave_t oc,
+                          const octave_weights_t ow, const int dim, const field_cells_t k, const int store)
+{
+    const real w1 = ow.w[1];
+    const int q = i - base;
+    const real x = oc.fracs[i];
+    const real u = fade(x), du = fade_slope(x);
+    const real n = along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0);
+    const real s1 = derivative_sign(n) * w1;
+    if (store)  /* the value kernels' statements (their contraction too) */
+        acc[q] = (real)0 + oc.weight * octave_value(n, (real)0, 1, (__global const real *)0);
+    else
+        acc[q] += oc.weight * octave_value(n, (real)0, 1, (__global const real *)0);
+    accumulate_component(acc, RUN_CHUNK + q, store, s1, along_x_dx(x, u, du, k.k[0]));
+    if (dim >= 2)
+        accumulate_component(acc, 2 * RUN_CHUNK + q, store,
+                   s1, along_x(x, k.k[1].A1, k.k[1].A0, k.k[1].D1, k.k[1].D0));
+    if (dim == 3)
+        accumulate_component(acc, 3 * RUN_CHUNK + q, store,
+                   s1, along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0));
+}
+
 /* Samples [first, last) of one cell (field constants k) into the chunk's accumulators (its
  * first sample at base); `store` (the first octave) stores. One loop over the samples for
- * the value and the gradient, the fade and its derivatives computed once for all of them,
- * each component written out explicitly: the accumulators are one array at constant
- * distances, so the compiler vectorises the loop without run-time overlap checks. The
- * Hessian takes two more loops (PoCL's vectoriser gives up on loops with more components;
- * measured there, its 3D diagonal loop stays scalar). Called with a constant store. */
+ * the value and the gradient (sample_fields). The Hessian takes two more loops (PoCL's
+ * vectoriser gives up on loops with more components; measured there, its 3D diagonal loop
+ * stays scalar). Called with a constant store. */
 INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, const int first, const int last,
                                      const chunk_octave_t oc, const octave_weights_t ow, const int dim,
                                      const field_cells_t k, const int store)
 {
-    const real w1 = ow.w[1], w2 = ow.w[2];
-    for (int i = first; i < last; ++i) {
-        const int q = i - base;
-        const real x = oc.fracs[i];
-        const real u = fade(x), du = fade_slope(x);
-        const real n = along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0);
-        const real s1 = derivative_sign(n) * w1;
-        if (store)  /* the value kernels' statements (their contraction too) */
-            acc[q] = (real)0 + oc.weight * octave_value(n, (real)0, 1, (__global const real *)0);
-        else
-            acc[q] += oc.weight * octave_value(n, (real)0, 1, (__global const real *)0);
-        accumulate_component(acc, RUN_CHUNK + q, store, s1, along_x_dx(x, u, du, k.k[0]));
-        if (dim >= 2)
-            accumulate_component(acc, 2 * RUN_CHUNK + q, store,
-                       s1, along_x(x, k.k[1].A1, k.k[1].A0, k.k[1].D1, k.k[1].D0));
-        if (dim == 3)
-            accumulate_component(acc, 3 * RUN_CHUNK + q, store,
-                       s1, along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0));
-    }
+    for (int i = first; i < last; ++i)
+        sample_fields(acc, base, i, oc, ow, dim, k, store);
 #if DERIVATIVES == 2
+    const real w2 = ow.w[2];
     /* the Hessian: the diagonal, then the mixed terms */
     for (int i = first; i < last; ++i) {
         const int q = i - base;
@@ -113,9 +129,101 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
 #endif
 }
 
-/* Segment by segment: every field's cell constants once, then the segment's samples. */
+#if DERIVATIVES == 1
+/* Segmented octaves at order 1 (the Hessian's six fields would not fit the chunk's tables
+ * beside its accumulators: it keeps the per-segment constants below). First every segment's
+ * cell constants in every field into the chunk's tables, in one loop over the chunk's segments,
+ * which the compiler vectorises (field f's A1, A0, D1, D0 at table + 4f RUN_CHUNK, + (4f + 1)
+ * RUN_CHUNK, ...: one entry per segment); computed a segment at a time, these plane gathers
+ * took most of the time of octaves with a few samples a cell. Then the samples, either
+ * segment by segment (per_long_segment_fields: a loop per segment, for long runs) or in one
+ * flat loop over the chunk, each sample gathering its segment's constants (per_segment_fields:
+ * a few samples a cell, where loops per segment would be a few iterations long). The same
+ * constants and the same per-sample statements (sample_fields) either way: the same bits. */
+INLINE void store_segment_field(CHUNK_SPACE real *entry, const int f, const cell_t k)
+{
+    entry[4 * f * RUN_CHUNK] = k.A1;
+    entry[(4 * f + 1) * RUN_CHUNK] = k.A0;
+    entry[(4 * f + 2) * RUN_CHUNK] = k.D1;
+    entry[(4 * f + 3) * RUN_CHUNK] = k.D0;
+}
+
+INLINE void fill_segment_fields(CHUNK_SPACE real *restrict table, const chunk_octave_t oc, const int dim,
+                                const fields_t fields)
+{
+#pragma clang loop vectorize(enable) interleave_count(2)
+    for (int s = oc.s_begin; s < oc.s_end; ++s) {
+        const int cx = oc.cells[oc.seg_start[s]];
+        CHUNK_SPACE real *entry = table + (s - oc.s_begin);
+        store_segment_field(entry, 0, cell_constants(fields.f[0], cx));
+        if (dim >= 2)
+            store_segment_field(entry, 1, cell_constants(fields.f[1], cx));
+        if (dim == 3)
+            store_segment_field(entry, 2, cell_constants(fields.f[2], cx));
+    }
+}
+
+/* Every field's constants of the segment whose entry is at `entry` (fill_segment_fields). */
+INLINE cell_t segment_field(CHUNK_SPACE const real *entry, const int f)
+{
+    cell_t k;
+    k.A1 = entry[4 * f * RUN_CHUNK];
+    k.A0 = entry[(4 * f + 1) * RUN_CHUNK];
+    k.D1 = entry[(4 * f + 2) * RUN_CHUNK];
+    k.D0 = entry[(4 * f + 3) * RUN_CHUNK];
+    return k;
+}
+
+INLINE field_cells_t segment_fields(CHUNK_SPACE const real *entry, const int dim)
+{
+    field_cells_t k;
+    k.k[0] = segment_field(entry, 0);
+    if (dim >= 2)
+        k.k[1] = segment_field(entry, 1);
+    if (dim == 3)
+        k.k[2] = segment_field(entry, 2);
+    return k;
+}
+
+INLINE void samples_from_segment_fields(CHUNK_SPACE real *restrict acc, const int base, const chunk_octave_t oc,
+                                        const octave_weights_t ow, const int dim,
+                                        CHUNK_SPACE const real *restrict table, const int store)
+{
+    const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
+    for (int i = first; i < last; ++i)
+        sample_fields(acc, base, i, oc, ow, dim, segment_fields(table + oc.segs[i], dim), store);
+}
+
+/* A few samples a cell: the constants, then one flat loop over the chunk's samples. */
+INLINE void per_segment_fields(CHUNK_SPACE real *acc, const int base, const chunk_octave_t oc, const octave_weights_t ow,
+                               const int dim, const fields_t fields, CHUNK_SPACE real *table)
+{
+    fill_segment_fields(table, oc, dim, fields);
+    if (oc.first)
+        samples_from_segment_fields(acc, base, oc, ow, dim, table, 1);
+    else
+        samples_from_segment_fields(acc, base, oc, ow, dim, table, 0);
+}
+
+/* Long runs: the constants, then the samples segment by segment, a loop each. */
 INLINE void per_long_segment_fields(CHUNK_SPACE real *acc, const int base, const chunk_octave_t oc, const octave_weights_t ow,
-                                    const int dim, const fields_t fields)
+                                    const int dim, const fields_t fields, CHUNK_SPACE real *table)
+{
+    fill_segment_fields(table, oc, dim, fields);
+    for (int s = oc.s_begin; s < oc.s_end; ++s) {
+        const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
+        const field_cells_t k = segment_fields(table + (s - oc.s_begin), dim);
+        if (oc.first)
+            samples_from_cell_fields(acc, base, start, stop, oc, ow, dim, k, 1);
+        else
+            samples_from_cell_fields(acc, base, start, stop, oc, ow, dim, k, 0);
+    }
+}
+#else
+/* With the Hessian, segment by segment: every field's cell constants once, then the
+ * segment's samples (coherent and long runs alike). */
+INLINE void per_long_segment_fields(CHUNK_SPACE real *acc, const int base, const chunk_octave_t oc, const octave_weights_t ow,
+                                    const int dim, const fields_t fields, CHUNK_SPACE real *table)
 {
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
@@ -126,6 +234,13 @@ INLINE void per_long_segment_fields(CHUNK_SPACE real *acc, const int base, const
             samples_from_cell_fields(acc, base, start, stop, oc, ow, dim, k, 0);
     }
 }
+
+INLINE void per_segment_fields(CHUNK_SPACE real *acc, const int base, const chunk_octave_t oc, const octave_weights_t ow,
+                               const int dim, const fields_t fields, CHUNK_SPACE real *table)
+{
+    per_long_segment_fields(acc, base, oc, ow, dim, fields, table);
+}
+#endif
 
 /* The row's plane table of every field (field f: slopes at table + 2f RUN_CHUNK, offsets
  * after them), then every sample's cell constants from its two planes. */
@@ -174,20 +289,27 @@ INLINE void write_components(__global real *row, const long count, const int fir
     }
 }
 
-/* One octave of a chunk into its accumulators (the chunk's first sample at base):
- * its path by the masks (coherent: segment by segment). */
-INLINE void octave_fields(CHUNK_SPACE real *acc, const int base, const int o, const chunk_octave_t oc, const ulong segmented,
-                          __global const real *weights, const int dim, const fields_t fields, CHUNK_SPACE real *table)
+/* One octave of a chunk into its accumulators (the chunk's first sample at base), its path
+ * by the masks: long_runs segment by segment, coherent in one flat loop (per_segment_fields;
+ * both alike with the Hessian), the others from the row's plane tables. */
+INLINE void octave_fields(CHUNK_SPACE real *acc, const int base, const int o, const chunk_octave_t oc,
+                          const ulong coherent, const ulong long_runs, __global const real *weights, const int dim,
+                          const fields_t fields, CHUNK_SPACE real *table)
 {
     const octave_weights_t ow = octave_weights(o, weights);
-    if ((segmented >> o) & 1)
-        per_long_segment_fields(acc, base, oc, ow, dim, fields);
+    if ((long_runs >> o) & 1)
+        per_long_segment_fields(acc, base, oc, ow, dim, fields, table);
+    else if ((coherent >> o) & 1)
+        per_segment_fields(acc, base, oc, ow, dim, fields, table);
     else
         per_row_table_fields(acc, base, oc, ow, dim, fields, table);
 }
 
-/* The chunk arrays of a dim-dimensional kernel: the plane tables, then the accumulators. */
-#define CHUNK_ARRAYS(dim) (2 * FIELDS_##dim + COMPONENTS_##dim)
+/* The chunk arrays of a dim-dimensional kernel: the tables (two per field for the plane
+ * tables; with DERIVATIVES=1 four, for the segments' cell constants, in the same arrays),
+ * then the accumulators. */
+#define TABLE_ARRAYS(dim) ((DERIVATIVES == 1 ? 4 : 2) * FIELDS_##dim)
+#define CHUNK_ARRAYS(dim) (TABLE_ARRAYS(dim) + COMPONENTS_##dim)
 
 __kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks,
                          const ulong coherent, const ulong long_runs,
@@ -202,13 +324,13 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(1));
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
-    CHUNK_SPACE real *sums = table + 2 * FIELDS_1 * RUN_CHUNK;
+    CHUNK_SPACE real *sums = table + TABLE_ARRAYS(1) * RUN_CHUNK;
     const fields_t fields = fields1(grad);
 #pragma clang loop unroll(disable)
     for (int o = 0; o < OCTAVES; ++o) {
         const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
                                                weights);
-        octave_fields(sums, first, o, oc, coherent | long_runs, weights, 1, fields, table);
+        octave_fields(sums, first, o, oc, coherent, long_runs, weights, 1, fields, table);
     }
     write_components(out, nx, first, last, sums, 1);
 }
@@ -216,7 +338,7 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
 /* Every octave of a 2D chunk (chunk c of row j) into its accumulators sums, the planes from
  * tables perm and grad. Rows paired in every octave and the others walk loops of their own. */
 INLINE void chunk_sums2(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const int c, const int j, const int nx,
-                        const int ny, const int nchunks, const ulong segmented, __global const int *chunk_first,
+                        const int ny, const int nchunks, const ulong coherent, const ulong long_runs, __global const int *chunk_first,
                         __global const int *seg_start, __global const int *seg_of, __global const int *cell_x,
                         __global const real *frac_x, __global const int *cell_y, __global const real *frac_y,
                         __global const GRAD_T *grad, __global const real *weights)
@@ -228,7 +350,7 @@ INLINE void chunk_sums2(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const i
             const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
                                                    weights);
             const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 1, grad);
-            octave_fields(sums, first, o, oc, segmented, weights, 2, fields, table);
+            octave_fields(sums, first, o, oc, coherent, long_runs, weights, 2, fields, table);
         }
     } else {
 #pragma clang loop unroll(disable)
@@ -236,14 +358,14 @@ INLINE void chunk_sums2(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const i
             const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
                                                    weights);
             const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 0, grad);
-            octave_fields(sums, first, o, oc, segmented, weights, 2, fields, table);
+            octave_fields(sums, first, o, oc, coherent, long_runs, weights, 2, fields, table);
         }
     }
 }
 
 /* Every octave of a 3D chunk (chunk c of row j, k) into its accumulators, as chunk_sums2. */
 INLINE void chunk_sums3(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const int c, const int j, const int k,
-                        const int nx, const int ny, const int nz, const int nchunks, const ulong segmented,
+                        const int nx, const int ny, const int nz, const int nchunks, const ulong coherent, const ulong long_runs,
                         __global const int *chunk_first, __global const int *seg_start, __global const int *seg_of,
                         __global const int *cell_x, __global const real *frac_x, __global const int *cell_y,
                         __global const real *frac_y, __global const int *cell_z, __global const real *frac_z,
@@ -258,7 +380,7 @@ INLINE void chunk_sums3(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const i
                                                    weights);
             const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
                                             cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 1, perm, grad, cube);
-            octave_fields(sums, first, o, oc, segmented, weights, 3, fields, table);
+            octave_fields(sums, first, o, oc, coherent, long_runs, weights, 3, fields, table);
         }
     } else {
 #pragma clang loop unroll(disable)
@@ -267,7 +389,7 @@ INLINE void chunk_sums3(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const i
                                                    weights);
             const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
                                             cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 0, perm, grad, cube);
-            octave_fields(sums, first, o, oc, segmented, weights, 3, fields, table);
+            octave_fields(sums, first, o, oc, coherent, long_runs, weights, 3, fields, table);
         }
     }
 }
@@ -290,8 +412,8 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(2));
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
-    CHUNK_SPACE real *sums = table + 2 * FIELDS_2 * RUN_CHUNK;
-    chunk_sums2(sums, table, c, j, nx, ny, nchunks, coherent | long_runs, chunk_first, seg_start, seg_of,
+    CHUNK_SPACE real *sums = table + TABLE_ARRAYS(2) * RUN_CHUNK;
+    chunk_sums2(sums, table, c, j, nx, ny, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
                 cell_x, frac_x, cell_y, frac_y, grad, weights);
     write_components(out + (long)j * nx, (long)nx * ny, first, last, sums, 2);
 }
@@ -311,8 +433,8 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(3));
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
-    CHUNK_SPACE real *sums = table + 2 * FIELDS_3 * RUN_CHUNK;
-    chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, coherent | long_runs, chunk_first, seg_start, seg_of,
+    CHUNK_SPACE real *sums = table + TABLE_ARRAYS(3) * RUN_CHUNK;
+    chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
                 cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, perm, grad, cube, weights);
     write_components(out + ((long)k * ny + j) * nx, (long)nx * ny * nz, first, last, sums, 3);
 }

@@ -22,7 +22,7 @@ from ..regions import Region
 from .base import SIZE_NAMES, Engine, NoiseSpec
 from .fused_curl import FusedCurl
 from .runs_tables import (CURL_HELD_ARRAYS, RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
-                          field_segment_octaves, folded_gradients, hashed_cells, launch_sizes, local_group,
+                          field_long_run_octaves, field_segment_octaves, folded_gradients, hashed_cells, launch_sizes, local_group,
                           long_run_octaves, paired_perm, segments)
 from .runs_tables_4d import folded_gradients_4d
 from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
@@ -109,16 +109,18 @@ class RunsEngine(Engine):
         lacunarity = self.spec.lacunarity
         perm, grad, cube = self.tables_for(dim)
         cube_arg = {"cube": cube} if dim == 3 else {}
-        long_runs = long_run_octaves(step[0], lacunarity, self.octaves)
-        if self.derivatives:  # their kernels take segments where long_runs | coherent has the octave
-            long_runs |= field_segment_octaves(step[0], lacunarity, self.octaves)
+        if self.derivatives:  # segments from a sample a cell on, one by one from a few samples
+            coherent = field_segment_octaves(step[0], lacunarity, self.octaves)
+            long_runs = field_long_run_octaves(step[0], lacunarity, self.octaves)
+        else:
+            coherent = coherent_octaves(step[0], lacunarity, self.octaves)
+            long_runs = long_run_octaves(step[0], lacunarity, self.octaves)
         # groups of whole chunks and rows; the kernels skip the work-items past the grid
         rows = sizes[1:] if dim < 4 else (sizes[1], sizes[2] * sizes[3])  # 4D: z and w share a launch axis
         group = self.local_group_for(self.derivatives) or RUN_GROUP
         global_size, local_size = launch_sizes((nchunks, *rows), group)
         return self.launch(f"grid{dim}_runs", global_size, local_size, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
-                           nchunks=nchunks, coherent=coherent_octaves(step[0], lacunarity, self.octaves),
-                           long_runs=long_runs,
+                           nchunks=nchunks, coherent=coherent, long_runs=long_runs,
                            chunk_first=self.upload(chunk_first), seg_start=self.upload(seg_start),
                            seg_of=self.upload(seg_of), **self.axis_buffers(tables), perm=perm, grad=grad,
                            **cube_arg, weights=self.weights)

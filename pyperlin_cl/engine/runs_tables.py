@@ -35,9 +35,10 @@ def chunk_arrays(gradients: str, derivatives: int = 0) -> int:
     gradient set's 3D row tables (as the kernels declare them: kernels/runs.cl; the ridged
     sum's array of previous signals is always private); with derivatives, those of the 3D kernel
     (kernels/runs_derivatives.cl: CHUNK_ARRAYS): two per field for its plane tables (fields value,
-    y, z and for the Hessian yy, zz, yz) and one accumulator per component (4, or 10 with the Hessian)."""
-    if derivatives:
-        return 2 * 3 + 4 if derivatives == 1 else 2 * 6 + 10
+    y, z and for the Hessian yy, zz, yz; four per field at order 1, where the same arrays hold
+    the segments' cell constants) and one accumulator per component (4, or 10 with the Hessian)."""
+    if derivatives:  # order 1: four per field, the segments' cell constants (the plane tables share them)
+        return 4 * 3 + 4 if derivatives == 1 else 2 * 6 + 10
     return 4 if gradients == "edges" else 6
 
 
@@ -192,6 +193,10 @@ COHERENT_SAMPLES_PER_CELL = 3.0
 #: From this many samples a cell on, segments are walked one by one (``long_runs``): each
 #: is long enough for a vectorised loop of its own.
 LONG_RUN_SAMPLES_PER_CELL = 16.0
+#: The same for the derivative kernels (their sparser segmented octaves take one flat loop
+#: over the chunk: 4 octaves at 96^3, step 0.07, CPU time 2.18x the value with 8, 2.20x with
+#: 6, 2.13x with 12, against 3.0x with every segmented octave segment by segment).
+FIELD_LONG_RUN_SAMPLES_PER_CELL = 8.0
 
 
 def octave_mask(step_x: float, lacunarity: float, octaves: int, samples_per_cell: float) -> int:
@@ -214,11 +219,18 @@ def coherent_octaves(step_x: float, lacunarity: float, octaves: int) -> int:
 
 
 def field_segment_octaves(step_x: float, lacunarity: float, octaves: int) -> int:
-    """The octaves the derivative kernels walk segment by segment (bit mask): those with at
+    """The octaves the derivative kernels take by segments (bit mask): those with at
     least one sample a cell. A row table costs 256 planes per field per chunk, however short
     the row; segments two per cell spanned, so at most as many from one sample a cell on and
     fewer on rows shorter than a chunk (3x faster at 96^3, 4 octaves, step 0.07)."""
     return octave_mask(step_x, lacunarity, octaves, 1.0)
+
+
+def field_long_run_octaves(step_x: float, lacunarity: float, octaves: int) -> int:
+    """The octaves the derivative kernels walk one segment at a time (bit mask; the other
+    segmented octaves take two passes, kernels/runs_derivatives.cl: per_segment_fields):
+    those with at least ``FIELD_LONG_RUN_SAMPLES_PER_CELL`` samples a cell."""
+    return octave_mask(step_x, lacunarity, octaves, FIELD_LONG_RUN_SAMPLES_PER_CELL)
 
 
 def long_run_octaves(step_x: float, lacunarity: float, octaves: int) -> int:
