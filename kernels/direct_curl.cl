@@ -34,10 +34,10 @@ __kernel void grid2(__global real *out, const int nx, const int ny,
                     __global const uchar *perm, __global const real *grad, __global const real *weights)
 {
     const int i = get_global_id(0), j = get_global_id(1);
-    jet sum = jet_zero();
+    jet sum = jet_zero(), signal = jet_zero();
 #pragma unroll
     for (int o = 0; o < OCTAVES; ++o)
-        add_octave_jet(&sum, noise2_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+        add_octave_jet(&sum, &signal, noise2_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
                                       frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], perm, grad), weights, o);
     const long count = (long)nx * ny, s = (long)j * nx + i;
     out[s] = sum.dy;
@@ -56,10 +56,10 @@ __kernel void grid3(__global real *out, const int nx, const int ny, const int nz
     for (int p = 0; p < 3; ++p) {
         __global const uchar *perm_p = perm + p * CURL_PERM_ENTRIES;
         __global const real *grad_p = grad + p * CURL_GRAD_ENTRIES(3);
-        jet sum = jet_zero();
+        jet sum = jet_zero(), signal = jet_zero();
 #pragma unroll
         for (int o = 0; o < OCTAVES; ++o)
-            add_octave_jet(&sum, noise3_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
+            add_octave_jet(&sum, &signal, noise3_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
                                           cell_z[(long)o * nz + k], frac_x[(long)o * nx + i],
                                           frac_y[(long)o * ny + j], frac_z[(long)o * nz + k], perm_p, grad_p),
                            weights, o);

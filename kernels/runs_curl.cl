@@ -43,10 +43,11 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
     if (c >= nchunks || j >= ny)
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(2));
+    RIDGED_SIGNALS;
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
     CHUNK_SPACE real *sums = table + TABLE_ARRAYS(2) * RUN_CHUNK;
     chunk_sums2(sums, table, c, j, nx, ny, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
-                cell_x, frac_x, cell_y, frac_y, grad, weights);
+                cell_x, frac_x, cell_y, frac_y, grad, weights, RIDGED_SIGNALS_ARG);
     const long count = (long)nx * ny;
     __global real *row = out + (long)j * nx;
     CHUNK_SPACE const real *dx = sums + RUN_CHUNK, *dy = sums + 2 * RUN_CHUNK;
@@ -70,6 +71,7 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     if (c >= nchunks || j >= ny || k >= nz)
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(3) + CURL_HELD);
+    RIDGED_SIGNALS;  /* each potential's own: its first octave sets them */
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK), n = last - first;
     CHUNK_SPACE real *sums = table + TABLE_ARRAYS(3) * RUN_CHUNK;
     CHUNK_SPACE const real *dx = sums + RUN_CHUNK, *dy = sums + 2 * RUN_CHUNK, *dz = sums + 3 * RUN_CHUNK;
@@ -83,7 +85,7 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
         chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
                     cell_x + p * (long)OCTAVES * nx, frac_x, cell_y, frac_y, cell_z, frac_z,
                     perm + p * CURL_PERM_ENTRIES, grad + p * CURL_GRAD_ENTRIES(3), cube + p * CURL_CUBE_ENTRIES,
-                    weights);
+                    weights, RIDGED_SIGNALS_ARG);
         if (p == 0) {
             for (int q = 0; q < n; ++q) {
                 held_y[q] = dz[q];

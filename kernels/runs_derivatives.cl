@@ -57,6 +57,15 @@ INLINE void accumulate_component(CHUNK_SPACE real *acc, const int i, const int s
         acc[i] += w * v;
 }
 
+#include "runs_ridged_fields.cl"
+
+/* The per-sample signal jets of the ridged sum (runs_ridged_fields.cl), as an argument. */
+#if RIDGED
+#define RIDGED_SIGNALS_ARG ridged_signals
+#else
+#define RIDGED_SIGNALS_ARG ((__private jet *)0)
+#endif
+
 /* The value and the gradient of sample i at fraction x, from its cell's field constants k,
  * into the chunk's accumulators (the chunk's first sample at base); `store` (the first octave)
  * stores. The fade and its slope are computed once for all components, each component
@@ -94,6 +103,10 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
                                      const chunk_octave_t oc, const octave_weights_t ow, const int dim,
                                      const field_cells_t k, const int store)
 {
+#if RIDGED
+    ridged_samples_from_cell_fields(acc, base, first, last, oc, dim, k, store);
+    return;
+#endif
     for (int i = first; i < last; ++i)
         sample_fields(acc, base, i, oc, ow, dim, k, store);
 #if DERIVATIVES == 2
@@ -190,8 +203,13 @@ INLINE void samples_from_segment_fields(CHUNK_SPACE real *restrict acc, const in
                                         CHUNK_SPACE const real *restrict table, const int store)
 {
     const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
-    for (int i = first; i < last; ++i)
+    for (int i = first; i < last; ++i) {
+#if RIDGED
+        ridged_samples_from_cell_fields(acc, base, i, i + 1, oc, dim, segment_fields(table + oc.segs[i], dim), store);
+#else
         sample_fields(acc, base, i, oc, ow, dim, segment_fields(table + oc.segs[i], dim), store);
+#endif
+    }
 }
 
 /* A few samples a cell: the constants, then one flat loop over the chunk's samples. */
@@ -323,40 +341,45 @@ __kernel void grid1_runs(__global real *restrict out, const int nx, const int nc
     if (c >= nchunks)
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(1));
+    RIDGED_SIGNALS;
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
     CHUNK_SPACE real *sums = table + TABLE_ARRAYS(1) * RUN_CHUNK;
     const fields_t fields = fields1(grad);
 #pragma clang loop unroll(disable)
     for (int o = 0; o < OCTAVES; ++o) {
-        const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                               weights);
+        chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                         weights);
+        WITH_RIDGED_SIGNALS(oc);
         octave_fields(sums, first, o, oc, coherent, long_runs, weights, 1, fields, table);
     }
     write_components(out, nx, first, last, sums, 1);
 }
 
 /* Every octave of a 2D chunk (chunk c of row j) into its accumulators sums, the planes from
- * tables perm and grad. Rows paired in every octave and the others walk loops of their own. */
+ * tables perm and grad (ridged_signals: the ridged sum's per-sample signals, else unused).
+ * Rows paired in every octave and the others walk loops of their own. */
 INLINE void chunk_sums2(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const int c, const int j, const int nx,
                         const int ny, const int nchunks, const ulong coherent, const ulong long_runs, __global const int *chunk_first,
                         __global const int *seg_start, __global const int *seg_of, __global const int *cell_x,
                         __global const real *frac_x, __global const int *cell_y, __global const real *frac_y,
-                        __global const GRAD_T *grad, __global const real *weights)
+                        __global const GRAD_T *grad, __global const real *weights, __private jet *ridged_signals)
 {
     const int first = c * RUN_CHUNK;
     if (rows_paired2(cell_y + j, ny)) {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
+            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                             weights);
+            WITH_RIDGED_SIGNALS(oc);
             const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 1, grad);
             octave_fields(sums, first, o, oc, coherent, long_runs, weights, 2, fields, table);
         }
     } else {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
+            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                             weights);
+            WITH_RIDGED_SIGNALS(oc);
             const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 0, grad);
             octave_fields(sums, first, o, oc, coherent, long_runs, weights, 2, fields, table);
         }
@@ -370,14 +393,15 @@ INLINE void chunk_sums3(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const i
                         __global const int *cell_x, __global const real *frac_x, __global const int *cell_y,
                         __global const real *frac_y, __global const int *cell_z, __global const real *frac_z,
                         __global const int *perm, __global const GRAD_T *grad, __global const int *cube,
-                        __global const real *weights)
+                        __global const real *weights, __private jet *ridged_signals)
 {
     const int first = c * RUN_CHUNK;
     if (rows_paired3(cell_y + j, ny, cell_z + k, nz)) {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
+            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                             weights);
+            WITH_RIDGED_SIGNALS(oc);
             const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
                                             cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 1, perm, grad, cube);
             octave_fields(sums, first, o, oc, coherent, long_runs, weights, 3, fields, table);
@@ -385,8 +409,9 @@ INLINE void chunk_sums3(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const i
     } else {
 #pragma clang loop unroll(disable)
         for (int o = 0; o < OCTAVES; ++o) {
-            const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                                   weights);
+            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
+                                             weights);
+            WITH_RIDGED_SIGNALS(oc);
             const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
                                             cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 0, perm, grad, cube);
             octave_fields(sums, first, o, oc, coherent, long_runs, weights, 3, fields, table);
@@ -411,10 +436,11 @@ __kernel void grid2_runs(__global real *restrict out, const int nx, const int ny
     if (c >= nchunks || j >= ny)
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(2));
+    RIDGED_SIGNALS;
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
     CHUNK_SPACE real *sums = table + TABLE_ARRAYS(2) * RUN_CHUNK;
     chunk_sums2(sums, table, c, j, nx, ny, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
-                cell_x, frac_x, cell_y, frac_y, grad, weights);
+                cell_x, frac_x, cell_y, frac_y, grad, weights, RIDGED_SIGNALS_ARG);
     write_components(out + (long)j * nx, (long)nx * ny, first, last, sums, 2);
 }
 
@@ -432,10 +458,11 @@ __kernel void grid3_runs(__global real *restrict out, const int nx, const int ny
     if (c >= nchunks || j >= ny || k >= nz)
         return;
     FIELD_TABLE(table, CHUNK_ARRAYS(3));
+    RIDGED_SIGNALS;
     const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
     CHUNK_SPACE real *sums = table + TABLE_ARRAYS(3) * RUN_CHUNK;
     chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
-                cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, perm, grad, cube, weights);
+                cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, perm, grad, cube, weights, RIDGED_SIGNALS_ARG);
     write_components(out + ((long)k * ny + j) * nx, (long)nx * ny * nz, first, last, sums, 3);
 }
 

@@ -1,6 +1,6 @@
 """The fused curl kernels (one launch per tile, -D CURL=1) against the potentials' own
 gradients combined as the field's definition says: bit for bit, on both implementations, in
-2D and 3D, both dtypes, fBm and turbulence, periodic or not, on every output path."""
+2D and 3D, both dtypes, fBm, turbulence and the ridged sum, periodic or not, on every output path."""
 
 from __future__ import annotations
 
@@ -11,10 +11,11 @@ import pytest
 import pyperlin_cl as pn
 
 IMPLS = ["direct", "runs"]
-# the settings of test_curl.py (their derivative programs are shared in a session)
+# settings of test_curl.py (their derivative programs are shared in a session)
 SETTINGS = {
     "improved-fbm3-periodic": ("improved", dict(octaves=3, period=8)),
     "original-turbulence2": ("original", dict(octaves=2, fractal="turbulence", lacunarity=2.2)),
+    "improved-ridged3": ("improved", dict(octaves=3, fractal="ridged", offset=0.9, ridge_gain=1.6)),
 }
 # more than one runs chunk (256 samples) per row; steps that take the segment and row-table paths
 SHAPES = {2: (5, 300), 3: (3, 4, 300)}

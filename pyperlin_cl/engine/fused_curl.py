@@ -34,8 +34,6 @@ def fusable(engines: Sequence["Engine"]) -> bool:
     """Whether one curl launch can evaluate these potentials' engines: one class, one queue and
     tile size, one spec but for the tables (the lattice tables and weights are then shared)."""
     first = engines[0]
-    if first.spec.ridge is not None:  # the derivative kernels have no ridged sum yet
-        return False
     return all(type(e) is type(first) and e.queue == first.queue and e.max_tile_bytes == first.max_tile_bytes
                and dataclasses.replace(e.spec, tables=first.spec.tables) == first.spec for e in engines)
 
