@@ -5,7 +5,8 @@ For each implementation (where it computes derivatives) and octave count, the fi
 timed in interleaved rounds (a busy spell of a shared machine falls on all alike), kernel-only
 (OpenCL profiling events, through ``Noise.record_events()``, into device arrays) and end-to-end
 (``grid`` into a reused host array, central differences including the numpy arithmetic). It
-prints Msamples/s, the ratios the targets name, the store-only limit for the gradient's four
+prints Msamples/s, the ratios the targets name (curl noise: its one fused launch, kernel-only
+into a reused device array), the store-only limit for the gradient's four
 components, and the largest error of the central differences against the analytic gradient.
 
     python benchmarks/bench_fields.py                      # 96^3, 1 and 4 octaves
