@@ -16,8 +16,10 @@
 
 #include "common.cl"
 
-/* Entries of one potential's tables as direct.cl reads them (tables.py: device_arrays). */
-#define CURL_PERM_ENTRIES 512
+/* Entries of one 3D potential's tables as direct.cl reads them (tables.py: device_arrays;
+ * with -D PERM_PAIRS=1 the permutation is followed by its 3D hash table, 256 x 256 bytes:
+ * pyperlin_cl/engine/direct_tables.py). */
+#define CURL_PERM_ENTRIES (PERM_PAIRS ? PAIR_TABLE + 256 * 256 : 512)
 #define CURL_GRAD_ENTRIES(dim) (512 * (dim))
 
 /* v from the three potentials' fractal sums (their gradients), sample s of count. */

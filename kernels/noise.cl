@@ -21,6 +21,12 @@
  *                             cells and fractions in the kernel, split.cl) and the point-set
  *                             kernels that split their points themselves (points_split.cl,
  *                             in one pass; points_passes.cl, in two)
+ *   -D PERM_PAIRS=0|1         direct kernels (GRID_RUNS=0): perm is followed by a hash table of
+ *                             its dimension (common.cl, PAIR_TABLE: 3D P[P[x]+y], 2D and 1D the
+ *                             corners' gradient codes), one load for a chain of two or three;
+ *                             the direct engine sets it on CPU devices (direct.py)
+ *   -D SPLIT_MOD256=0|1       the split of split.cl takes every modulus as 256 (no axis has a
+ *                             period in any octave: both engines set it then); same values
  *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
  *                             work-items (0: in private memory)
  *   -D DERIVATIVES=0|1|2      what each sample holds: the value (0, the default), the value and
@@ -30,8 +36,9 @@
  *                             component c of the launch's sample s at out[c * count + s], count
  *                             being the launch's samples (nx*ny*nz of its grid or tile, or n
  *                             points). Components: 1D value, dx, dxx; 2D value, dx, dy, dxx, dyy,
- *                             dxy; 3D value, dx, dy, dz, dxx, dyy, dzz, dxy, dxz, dyz (DERIVATIVES=1
- *                             writes the first 1 + d). weights then holds OCTAVES * (1 + DERIVATIVES)
+ *                             dxy; 3D value, dx, dy, dz, dxx, dyy, dzz, dxy, dxz, dyz; 4D value, dx,
+ *                             dy, dz, dw, dxx, dyy, dzz, dww, dxy, dxz, dxw, dyz, dyw, dzw
+ *                             (DERIVATIVES=1 writes the first 1 + d). weights then holds OCTAVES * (1 + DERIVATIVES)
  *                             entries: weights[o], weights[o] * lacunarity^o at OCTAVES + o and
  *                             weights[o] * lacunarity^(2o) at 2 * OCTAVES + o. Turbulence gives
  *                             |n|, sign(n) grad n and sign(n) H(n) (sign(0) = 0). The value
@@ -50,7 +57,8 @@
  * and runs_planes.cl), points.cl (point sets, both implementations), split.cl and
  * points_split.cl (coordinates split in the kernel, float64 devices). 4D: noise4.cl (one
  * sample's arithmetic), direct4.cl, runs4.cl (with runs4_planes.cl) and points4.cl
- * (grid4, grid4_runs, points4, points4_split_*; pyperlin_cl/reference_4d.py).
+ * (grid4, grid4_runs, points4, points4_split_*; pyperlin_cl/reference_4d.py); with
+ * -D DERIVATIVES=1|2 also noise4_derivatives.cl (4D jets) and runs4_derivatives.cl.
  */
 
 #include "common.cl"

@@ -9,6 +9,7 @@ import random
 import pytest
 
 from pyperlin_cl import reference as R
+from pyperlin_cl.reference_4d import edge_value, hash_corner_4d, partial_hash_4d
 from pyperlin_cl.tables import Tables
 from pyperlin_cl.variants import ALL_VARIANTS
 
@@ -112,7 +113,7 @@ def central_differences(f, point, h) -> tuple[float, ...]:
 
 
 @pytest.mark.parametrize("fractal", sorted(FRACTALS))
-@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("dim", [1, 2, 3, 4])
 @pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
 def test_derivatives_match_central_differences_to_order_h_squared(variant, dim, fractal):
     params = FRACTALS[fractal]
@@ -155,7 +156,31 @@ def test_at_a_lattice_point_the_gradient_is_the_corners_and_the_value_zero(varia
         assert jet.gradient == pytest.approx(expected, abs=0.0)  # exactly: every other weight is 0
 
 
+@pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
+def test_at_a_4d_lattice_point_the_gradient_is_the_corners_and_the_value_zero(variant):
+    """The 4D corner's gradient: edge h & 31 read off ImprovedNoise4D's grad() at the unit vectors
+    (reference_4d.edge_value, as intended), or the random table's G4[P[P[P[X]+Y]+Z]+W] entry."""
+    tables = tables_for(variant)
+    rng = random.Random(4)
+    for _ in range(20):
+        corner = [rng.randrange(-300, 300) for _ in range(4)]
+        wrapped = [c % 256 for c in corner]
+        jet = R.noise_jet([float(c) for c in corner], variant, tables)
+        assert jet.value == 0.0
+        if variant.gradients == "edges":
+            h = hash_corner_4d(tables.perm, wrapped)
+            expected = [edge_value(h, *(float(a == k) for a in range(4))) for k in range(4)]
+            assert sum(c == 0 for c in expected) == 1 and all(abs(c) in (0.0, 1.0) for c in expected)
+        else:
+            expected = tables.g4[partial_hash_4d(tables.perm, wrapped)]
+        assert jet.gradient == pytest.approx(tuple(expected), abs=0.0)
+
+
 def test_component_names_follow_the_layout():
+    assert R.component_names(4, 2) == ("value", "dx", "dy", "dz", "dw", "dxx", "dyy", "dzz", "dww",
+                                       "dxy", "dxz", "dxw", "dyz", "dyw", "dzw")
+    assert R.component_names(4, 1) == ("value", "dx", "dy", "dz", "dw")
+    assert R.component_names(4, 0) == ("value",)
     assert R.component_names(3, 2) == ("value", "dx", "dy", "dz", "dxx", "dyy", "dzz", "dxy", "dxz", "dyz")
     assert R.component_names(2, 2) == ("value", "dx", "dy", "dxx", "dyy", "dxy")
     assert R.component_names(1, 2) == ("value", "dx", "dxx")
@@ -175,3 +200,24 @@ def test_fade_slope_and_curvature_are_the_fades_derivatives(kind):
     assert R.fade_slope(0.0, kind) == R.fade_slope(1.0, kind) == 0.0
     expected_ends = (6.0, -6.0) if kind == "cubic" else (0.0, 0.0)
     assert (R.fade_curvature(0.0, kind), R.fade_curvature(1.0, kind)) == expected_ends
+
+
+def test_the_ridged_chain_by_hand_inside_and_on_the_clamp():
+    """One octave's ridged jet in 1D, worked by hand: n = 0.3, n' = 1, n'' = 2, offset 1, so
+    a = 0.7, a' = -1, a'' = -2, r = 0.49, r' = 2 a a' = -1.4, r'' = 2 (a'^2 + a a'') = -0.8."""
+    pairs = R.HESSIAN_PAIRS[1]
+    first = R.ridged_signal_jet(0.3, [1.0], [2.0], pairs, None, 1.0, 2.0)
+    assert first[0] == pytest.approx(0.49) and first[1] == pytest.approx([-1.4]) and first[2] == pytest.approx([-0.8])
+    # inside the clamp: s_prev = 0.25, s_prev' = 0.4, s_prev'' = 0.1, ridge gain 2: w = 0.5, w' = 0.8, w'' = 0.2;
+    # s' = w r' + r w' = -0.308, s'' = w r'' + 2 r' w' + r w'' = -2.542
+    inside = R.ridged_signal_jet(0.3, [1.0], [2.0], pairs, (0.25, [0.4], [0.1]), 1.0, 2.0)
+    assert inside[0] == pytest.approx(0.245) and inside[1] == pytest.approx([-0.308])
+    assert inside[2] == pytest.approx([-2.542])
+    # on the clamp's upper end (2 * 0.5 = 1) and above it: w = 1 and the constant side's derivative 0
+    for previous in (0.5, 0.8):
+        clamped = R.ridged_signal_jet(0.3, [1.0], [2.0], pairs, (previous, [0.4], [0.1]), 1.0, 2.0)
+        assert clamped[0] == pytest.approx(0.49) and clamped[1] == pytest.approx([-1.4])
+        assert clamped[2] == pytest.approx([-0.8])
+    # at n = 0 the kink of |n| takes sign(0) = 0: the ridge's derivatives vanish there
+    kink = R.ridged_signal_jet(0.0, [1.0], [2.0], pairs, None, 1.0, 2.0)
+    assert kink == (1.0, [0.0], [0.0])
