@@ -20,9 +20,10 @@ import pyopencl as cl
 
 from ..regions import Region
 from .base import SIZE_NAMES, Engine, NoiseSpec
+from .fused_curl import FusedCurl
 from .lattice import split_macro
-from .runs_tables import (RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
-                          field_segment_octaves, folded_gradients, hashed_cells, launch_sizes, local_group,
+from .runs_tables import (CURL_HELD_ARRAYS, RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
+                          field_long_run_octaves, field_segment_octaves, folded_gradients, hashed_cells, launch_sizes, local_group,
                           long_run_octaves, paired_perm, segments)
 from .runs_tables_4d import folded_gradients_4d
 from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
@@ -91,6 +92,10 @@ class RunsEngine(Engine):
             per_axis[:, 0] = hashed_cells(per_axis[:, 0], self.spec.tables.perm)
         return cells
 
+    def hashed_x_cells(self, cells: np.ndarray, dim: int) -> np.ndarray:
+        """The x cells of a 2D or 3D grid as its kernels read them (:func:`hashed_cells`)."""
+        return hashed_cells(cells, self.spec.tables.perm)
+
     def launch_grid(self, buffer: cl.Buffer, region: Region, origin, step) -> cl.Event:
         """The grid kernel over ``region`` into ``buffer`` (with derivatives, every component:
         region.size samples each), in groups of this order's size."""
@@ -98,24 +103,35 @@ class RunsEngine(Engine):
         sizes = region.shape[::-1]
         tables = self.axis_tables(region, origin, step)
         x_cells, x_fractions = tables[0]
-        if dim > 1:
-            x_cells = hashed_cells(x_cells, self.spec.tables.perm)
-            tables[0] = (x_cells, x_fractions)
         nchunks = chunk_count(sizes[0])
+        # hashing permutes the cells: the segments of the hashed cells are these
         chunk_first, seg_start, seg_of = segments(x_cells, sizes[0], self.octaves)
+        if dim > 1:
+            tables[0] = (self.hashed_x_cells(x_cells, dim), x_fractions)
         lacunarity = self.spec.lacunarity
         perm, grad, cube = self.tables_for(dim)
         cube_arg = {"cube": cube} if dim == 3 else {}
-        long_runs = long_run_octaves(step[0], lacunarity, self.octaves)
-        if self.derivatives:  # their kernels take segments where long_runs | coherent has the octave
-            long_runs |= field_segment_octaves(step[0], lacunarity, self.octaves)
+        if self.derivatives:  # segments from a sample a cell on, one by one from a few samples
+            coherent = field_segment_octaves(step[0], lacunarity, self.octaves)
+            long_runs = field_long_run_octaves(step[0], lacunarity, self.octaves)
+        else:
+            coherent = coherent_octaves(step[0], lacunarity, self.octaves)
+            long_runs = long_run_octaves(step[0], lacunarity, self.octaves)
         # groups of whole chunks and rows; the kernels skip the work-items past the grid
         rows = sizes[1:] if dim < 4 else (sizes[1], sizes[2] * sizes[3])  # 4D: z and w share a launch axis
         group = self.local_group_for(self.derivatives) or RUN_GROUP
         global_size, local_size = launch_sizes((nchunks, *rows), group)
         return self.launch(f"grid{dim}_runs", global_size, local_size, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
-                           nchunks=nchunks, coherent=coherent_octaves(step[0], lacunarity, self.octaves),
-                           long_runs=long_runs,
+                           nchunks=nchunks, coherent=coherent, long_runs=long_runs,
                            chunk_first=self.upload(chunk_first), seg_start=self.upload(seg_start),
                            seg_of=self.upload(seg_of), **self.axis_buffers(tables), perm=perm, grad=grad,
                            **cube_arg, weights=self.weights)
+
+
+class RunsCurlEngine(FusedCurl, RunsEngine):
+    """Curl noise in one launch per tile, one work-item per chunk of a row (kernels/runs_curl.cl)."""
+
+    def local_group_for(self, derivatives: int) -> int:
+        """The curl kernels' group: the derivative kernels' chunk arrays and the held partials."""
+        return local_group(int(self.device.local_mem_size), self.dtype.itemsize,
+                           chunk_arrays(self.spec.variant.gradients, 1) + CURL_HELD_ARRAYS)
