@@ -27,6 +27,9 @@
  *                             the direct engine sets it on CPU devices (direct.py)
  *   -D SPLIT_MOD256=0|1       the split of split.cl takes every modulus as 256 (no axis has a
  *                             period in any octave: both engines set it then); same values
+ *   -D NO_HELPER_RESTRICT=0|1 runs derivative kernels: 1 drops restrict from their helpers'
+ *                             chunk pointers (the runs engine sets it on simulator devices,
+ *                             Oclgrind, which cannot run what inlining restrict helpers leaves)
  *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
  *                             work-items (0: in private memory)
  *   -D DERIVATIVES=0|1|2      what each sample holds: the value (0, the default), the value and

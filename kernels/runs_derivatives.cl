@@ -29,6 +29,15 @@
 #define PYPERLIN_RUNS_DERIVATIVES_CL
 
 #include "runs_rows.cl"
+
+/* restrict on the chunk pointers of the helpers below (measured: 12 % of a 4-octave gradient).
+ * -D NO_HELPER_RESTRICT=1 drops it: inlined, restrict helpers leave noalias scope intrinsics
+ * that Oclgrind cannot run, so the engine sets it on simulator devices. */
+#if NO_HELPER_RESTRICT
+#define HELPER_RESTRICT
+#else
+#define HELPER_RESTRICT restrict
+#endif
 #include "runs_fields.cl"
 
 /* The plane tables of a kernel: `arrays` chunk arrays in one, array q at name + q * RUN_CHUNK. */
@@ -161,10 +170,10 @@ INLINE void store_segment_field(CHUNK_SPACE real *entry, const int f, const cell
     entry[(4 * f + 3) * RUN_CHUNK] = k.D0;
 }
 
-INLINE void fill_segment_fields(CHUNK_SPACE real *restrict table, const chunk_octave_t oc, const int dim,
+INLINE void fill_segment_fields(CHUNK_SPACE real *HELPER_RESTRICT table, const chunk_octave_t oc, const int dim,
                                 const fields_t fields)
 {
-#pragma clang loop vectorize(enable) interleave_count(2)
+#pragma clang loop interleave_count(2)
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const int cx = oc.cells[oc.seg_start[s]];
         CHUNK_SPACE real *entry = table + (s - oc.s_begin);
@@ -187,27 +196,29 @@ INLINE cell_t segment_field(CHUNK_SPACE const real *entry, const int f)
     return k;
 }
 
-INLINE field_cells_t segment_fields(CHUNK_SPACE const real *entry, const int dim)
+/* Into *k, through a pointer, as field_cells does (runs_fields.cl): a returned struct this
+ * large, inlined, leaves noalias scope intrinsics that Oclgrind cannot run. */
+INLINE void segment_fields(field_cells_t *k, CHUNK_SPACE const real *entry, const int dim)
 {
-    field_cells_t k;
-    k.k[0] = segment_field(entry, 0);
+    k->k[0] = segment_field(entry, 0);
     if (dim >= 2)
-        k.k[1] = segment_field(entry, 1);
+        k->k[1] = segment_field(entry, 1);
     if (dim == 3)
-        k.k[2] = segment_field(entry, 2);
-    return k;
+        k->k[2] = segment_field(entry, 2);
 }
 
-INLINE void samples_from_segment_fields(CHUNK_SPACE real *restrict acc, const int base, const chunk_octave_t oc,
+INLINE void samples_from_segment_fields(CHUNK_SPACE real *HELPER_RESTRICT acc, const int base, const chunk_octave_t oc,
                                         const octave_weights_t ow, const int dim,
-                                        CHUNK_SPACE const real *restrict table, const int store)
+                                        CHUNK_SPACE const real *HELPER_RESTRICT table, const int store)
 {
     const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
     for (int i = first; i < last; ++i) {
+        field_cells_t k;
+        segment_fields(&k, table + oc.segs[i], dim);
 #if RIDGED
-        ridged_samples_from_cell_fields(acc, base, i, i + 1, oc, dim, segment_fields(table + oc.segs[i], dim), store);
+        ridged_samples_from_cell_fields(acc, base, i, i + 1, oc, dim, k, store);
 #else
-        sample_fields(acc, base, i, oc, ow, dim, segment_fields(table + oc.segs[i], dim), store);
+        sample_fields(acc, base, i, oc, ow, dim, k, store);
 #endif
     }
 }
@@ -230,7 +241,8 @@ INLINE void per_long_segment_fields(CHUNK_SPACE real *acc, const int base, const
     fill_segment_fields(table, oc, dim, fields);
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
-        const field_cells_t k = segment_fields(table + (s - oc.s_begin), dim);
+        field_cells_t k;
+        segment_fields(&k, table + (s - oc.s_begin), dim);
         if (oc.first)
             samples_from_cell_fields(acc, base, start, stop, oc, ow, dim, k, 1);
         else
