@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..engine.device import all_devices, default_device, describe
+from ..engine.pocl_cpu import ensure_buildable
 
 
 def command_devices(args: argparse.Namespace) -> int:
@@ -21,5 +22,8 @@ def command_devices(args: argparse.Namespace) -> int:
         print(f"{mark} {info.platform} / {info.name}: {info.kind}, {info.compute_units} compute units, "
               f"fp64 {'yes' if info.fp64 else 'no'}, max allocation {info.max_alloc_bytes / 2**30:.1f} GiB, "
               f"global memory {info.global_mem_bytes / 2**30:.1f} GiB{', simulator' if info.simulator else ''}")
+        if (cpu := ensure_buildable(device)) is not None:
+            print(f"    builds for LLVM CPU {cpu!r}: this PoCL's LLVM does not know the CPU and names it "
+                  "'generic', which its compiler refuses (pocl/pocl#1049)")
     print(f"default (*): {reason}")
     return 0

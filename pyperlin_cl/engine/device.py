@@ -18,10 +18,11 @@ from typing import Union
 
 import pyopencl as cl
 
+from .pocl_cpu import POCL_PLATFORM, ensure_buildable
+
 DeviceLike = Union[None, str, cl.Device, cl.Context, cl.CommandQueue]
 
 SIMULATOR_PLATFORMS = ("oclgrind",)
-POCL_PLATFORM = "portable computing language"
 
 
 @dataclass(frozen=True)
@@ -133,8 +134,13 @@ def find_device(text: str) -> cl.Device:
 
 
 def make_queue(context: cl.Context, device: cl.Device | None = None) -> cl.CommandQueue:
-    """An in-order queue with profiling enabled (benchmarks read kernel times from events)."""
-    return cl.CommandQueue(context, device or context.devices[0],
+    """An in-order queue with profiling enabled (benchmarks read kernel times from events).
+
+    Its device is made able to build programs first (:func:`ensure_buildable`).
+    """
+    device = device or context.devices[0]
+    ensure_buildable(device)
+    return cl.CommandQueue(context, device,
                            properties=cl.command_queue_properties.PROFILING_ENABLE)
 
 

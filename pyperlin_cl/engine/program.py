@@ -21,6 +21,7 @@ from typing import Sequence
 import pyopencl as cl
 
 from ..variants import Variant
+from .pocl_cpu import ensure_buildable
 from .signature import KernelSignature
 
 #: The entry file of the program; it #includes the others from the same folder.
@@ -110,6 +111,8 @@ class NoiseProgram:
     def __init__(self, context: cl.Context, options: BuildOptions, signatures: Sequence[KernelSignature]) -> None:
         source, includes = program_source(kernel_source_dir())
         build_options = options.defines() + includes
+        for device in context.devices:
+            ensure_buildable(device)
         try:
             program = cl.Program(context, source).build(options=build_options)
         except cl.RuntimeError as error:

@@ -35,7 +35,8 @@ def test_devices_lists_the_default():
     lines = done.stdout.strip().splitlines()
     assert lines[-1].startswith("default (*): ")
     assert sum(line.startswith("*") for line in lines) == 1
-    assert all("fp64" in line and "max allocation" in line for line in lines[:-1])
+    devices = [line for line in lines[:-1] if not line.startswith("    builds for LLVM CPU ")]
+    assert all("fp64" in line and "max allocation" in line for line in devices)
 
 
 @pytest.mark.parametrize("dtype", ("float32", "float64"))
