@@ -65,6 +65,11 @@ class _ProcessSignals:
     def _handle(self, signum, frame):
         status = self.status
         if status is None:
+            if _in_finalizer(frame):
+                # Raised in a finalizer or weakref callback, the interrupt would be printed as
+                # "Exception ignored" and lost: deliver the signal again once it has returned.
+                threading.Timer(0.01, os.kill, (os.getpid(), signum)).start()
+                return
             raise _Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
         if status == 0:
             status = EXIT_INTERRUPTED
@@ -77,6 +82,17 @@ class _ProcessSignals:
     def _ignore() -> None:
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, signal.SIG_IGN)
+
+
+def _in_finalizer(frame) -> bool:
+    """Whether ``frame`` runs a ``__del__`` or a weakref callback, where Python prints and drops
+    any exception instead of raising it."""
+    while frame is not None:
+        code = frame.f_code
+        if code.co_name == "__del__" or code.co_filename.endswith(("weakref.py", "_weakrefset.py")):
+            return True
+        frame = frame.f_back
+    return False
 
 
 def _fail(message: str, status: int) -> int:

@@ -74,3 +74,28 @@ def test_signals_right_after_the_summary_line(tmp_path, how):
         assert "Traceback" not in stderr and "Exception ignored" not in stderr, stderr
         # before main returned, the interrupt is main's own; after, the late handler's
         assert stderr.splitlines() in ([], [cli.INTERRUPTED_LINE], [cli.INTERRUPTED_AFTER_LINE]), stderr
+
+
+def test_a_signal_in_a_finalizer_is_delivered_again_after_it():
+    """Raised inside a weakref callback or ``__del__``, an interrupt is printed as "Exception
+    ignored" and lost; the handler sees those frames and defers the signal instead."""
+    import sys
+    import weakref
+
+    from pyperlin_cl.cli import _in_finalizer
+
+    seen = {}
+
+    class Probe:
+        def __del__(self):
+            seen["del"] = _in_finalizer(sys._getframe())
+
+    class Target:
+        pass
+
+    target = Target()
+    weakref.finalize(target, lambda: seen.__setitem__("finalize", _in_finalizer(sys._getframe(1))))
+    Probe()
+    del target
+    assert seen == {"del": True, "finalize": True}
+    assert not _in_finalizer(sys._getframe())
