@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 import zlib
 
 import pyopencl as cl
@@ -35,19 +36,43 @@ def pytest_report_header(config):
             f"({info.kind}, fp64 {'yes' if info.fp64 else 'no'}, max allocation {info.max_alloc_bytes / 2**30:.1f} GiB)"]
 
 
-#: Parameter sweeps that the default run samples (a deterministic third of their cases, chosen
-#: by a hash of each case's id, so every parameter's values still appear) and that
-#: ``PYPERLIN_TESTS=full pytest`` runs whole. Each has the same checks in every case; their
-#: every-variant, every-dtype sweeps are what a full run is for (a change to the kernels).
-SAMPLED_SWEEPS = frozenset({
-    "tests/engine/test_ridged.py::test_ridged_agrees_with_reference",
-    "tests/engine/test_ridged_4d.py::test_ridged_4d_agrees_with_reference",
-    "tests/test_derivatives_4d.py::test_4d_derivatives_match_reference",
-    "tests/test_grid_4d.py::test_points_4d_match_reference",
-    "tests/test_grid_4d.py::test_grid_4d_matches_reference",
-    "tests/test_grid_4d.py::test_tiling_never_changes_a_value_4d",
-})
-SAMPLE_ONE_IN = 3
+#: Parameter sweeps that the default run samples, and ``PYPERLIN_TESTS=full pytest`` runs whole,
+#: with one in how many of their cases the default run keeps beside its cover (see
+#: :func:`sample_sweep`). Each sweep has the same checks in every case; their every-variant,
+#: every-dtype matrices are what a full run is for (a change to the kernels). The default run
+#: keeps, of each, a case for every value of every parameter, so that no variant, dtype,
+#: dimension or implementation goes untested.
+SAMPLED_SWEEPS = {
+    "tests/engine/test_ridged.py::test_ridged_agrees_with_reference": 3,
+    "tests/engine/test_ridged_4d.py::test_ridged_4d_agrees_with_reference": 6,
+    "tests/test_derivatives_4d.py::test_4d_derivatives_match_reference": 6,
+    "tests/test_grid_4d.py::test_points_4d_match_reference": 3,
+    "tests/test_grid_4d.py::test_grid_4d_matches_reference": 3,
+    "tests/test_grid_4d.py::test_tiling_never_changes_a_value_4d": 3,
+    "tests/engine/test_runs_derivatives.py::test_grids_against_the_analytic_formula": 8,
+    "tests/engine/test_oclgrind.py::test_kernels_clean_under_oclgrind": 6,
+    "tests/engine/test_oclgrind.py::test_derivative_kernels_clean_under_oclgrind": 4,
+    "tests/engine/test_oclgrind.py::test_ridged_kernels_clean_under_oclgrind": 4,
+    "tests/engine/test_oclgrind.py::test_4d_kernels_clean_under_oclgrind": 4,
+    "tests/engine/test_points.py::test_at_equals_grid_bitwise": 6,
+    "tests/engine/test_kernels.py::test_points_and_grid_agree_with_reference": 4,
+    "tests/engine/test_gathers.py::test_direct_kernels_give_the_same_bits_with_and_without_hash_tables": 4,
+    "tests/engine/test_gathers.py::test_split_modulo_256_gives_the_bits_of_the_general_split": 4,
+    "tests/engine/test_impl.py::test_grid_matches_reference": 3,
+    "tests/engine/test_split.py::test_kernel_split_equals_host_tables": 3,
+    "tests/test_derivatives.py::test_grids_match_the_reference_and_keep_the_values_bits": 4,
+    "tests/test_derivatives.py::test_points_match_the_reference": 3,
+    "tests/test_derivatives_4d.py::test_at_4d_lattice_points_the_value_is_zero_and_the_gradient_the_corners": 3,
+    "tests/test_grid_4d.py::test_at_equals_grid_bitwise_4d": 4,
+    "tests/test_curl_fused.py::test_one_launch_gives_the_bits_of_the_potentials_gradients": 3,
+    "tests/test_curl.py::test_the_field_is_the_curl_of_the_reference_potentials": 3,
+    "tests/test_grid.py::test_tiling_never_changes_a_value": 3,
+    "tests/io/test_scale.py::test_grid_region_equals_grid": 3,
+    "tests/io/test_scale.py::test_to_dask_blocks_equal_grid": 3,
+}
+#: One in how many of the output matrix's cases a default run checks beside its cover
+#: (tests/test_output_hashes.py).
+OUTPUT_MATRIX_ONE_IN = 24
 
 
 def full_profile() -> bool:
@@ -55,16 +80,51 @@ def full_profile() -> bool:
     return os.environ.get("PYPERLIN_TESTS", "").lower() == "full"
 
 
+def _case_values(item) -> set[tuple[str, str]]:
+    """The (parameter, value) pairs of a parametrised case."""
+    callspec = getattr(item, "callspec", None)
+    if callspec is None:
+        return set()
+    return {(name, _stable_text(value)) for name, value in callspec.params.items()}
+
+
+def _stable_text(value) -> str:
+    """A parameter value as text that is the same in every run (no memory addresses)."""
+    if isinstance(value, (str, int, float, bool, type(None))):
+        return repr(value)
+    if isinstance(getattr(value, "name", None), str):
+        return f"{type(value).__name__}:{value.name}"
+    return re.sub(r" at 0x[0-9a-f]+", "", repr(value))
+
+
+def covering_sample(cases: dict[str, set], one_in: int) -> set[str]:
+    """The names a default run keeps of ``cases`` (name: its parameter values): in the order of a
+    hash of the names (the same every run), each case that brings a value no kept case has, and
+    one in ``one_in`` of the others."""
+    kept, seen = set(), set()
+    for name in sorted(cases, key=lambda name: zlib.crc32(name.encode())):
+        if not cases[name] <= seen or zlib.crc32(name.encode()) % one_in == 0:
+            kept.add(name)
+            seen |= cases[name]
+    return kept
+
+
+def sample_sweep(items: list, one_in: int) -> set[str]:
+    """The node ids a default run keeps of one sweep's cases (:func:`covering_sample`)."""
+    return covering_sample({item.nodeid: _case_values(item) for item in items}, one_in)
+
+
 def pytest_collection_modifyitems(config, items):
     if full_profile():
         return
-    kept, sampled_out = [], []
+    sweeps: dict[str, list] = {}
     for item in items:
         sweep = item.nodeid.split("[", 1)[0]
-        if sweep in SAMPLED_SWEEPS and "[" in item.nodeid and zlib.crc32(item.nodeid.encode()) % SAMPLE_ONE_IN:
-            sampled_out.append(item)
-        else:
-            kept.append(item)
+        if sweep in SAMPLED_SWEEPS and "[" in item.nodeid:
+            sweeps.setdefault(sweep, []).append(item)
+    kept = set().union(*(sample_sweep(cases, SAMPLED_SWEEPS[name]) for name, cases in sweeps.items()))
+    sampled_out = [item for cases in sweeps.values() for item in cases if item.nodeid not in kept]
     if sampled_out:
+        dropped = {id(item) for item in sampled_out}
         config.hook.pytest_deselected(items=sampled_out)
-        items[:] = kept
+        items[:] = [item for item in items if id(item) not in dropped]

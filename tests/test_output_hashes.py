@@ -3,6 +3,9 @@
 See ``tests/output_matrix.py`` for the cases and how the record was made (PoCL's CPU
 device, the commit before the engine split). Bits are a property of one device's compiler
 and arithmetic, so the comparison runs where the record was made: on PoCL's CPU device.
+A default run checks a sample of the matrix that holds every value of every part of a case's
+name (variant, dtype, fractal set, implementation, period, seed, dimension, kind) and one in
+``OUTPUT_MATRIX_ONE_IN`` of the rest; ``PYPERLIN_TESTS=full`` checks all of it.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from pathlib import Path
 import pytest
 
 import pyperlin_cl as pn
+from conftest import OUTPUT_MATRIX_ONE_IN, covering_sample, full_profile
 from output_matrix import cases, digest
 
 RECORD = json.loads((Path(__file__).parent / "data" / "output_hashes.json").read_text())
@@ -33,5 +37,8 @@ def test_every_output_keeps_its_bits(queue):
     info = pn.describe(queue.device)
     if info.platform != RECORDED_PLATFORM or info.kind != "cpu":
         pytest.skip(f"digests were recorded on {RECORD['device']}; this run uses {info.platform} / {info.name}")
-    changed = [name for name, compute in cases() if digest(compute()) != RECORD["hashes"][name]]
-    assert not changed, f"{len(changed)} of {len(RECORD['hashes'])} outputs changed bits, e.g. {changed[:8]}"
+    matrix = dict(cases())
+    checked = set(matrix) if full_profile() else covering_sample(
+        {name: set(enumerate(name.split("/"))) for name in matrix}, OUTPUT_MATRIX_ONE_IN)
+    changed = [name for name in sorted(checked) if digest(matrix[name]()) != RECORD["hashes"][name]]
+    assert not changed, f"{len(changed)} of {len(checked)} outputs checked changed bits, e.g. {changed[:8]}"
