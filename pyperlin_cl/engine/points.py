@@ -85,8 +85,8 @@ SPLIT_POINTS = (tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.va
                         for rows in (False, True))
                 + tuple(tables_signature(dim) for dim in TWO_PASS_DIMS))
 
-#: Device bytes of the tables of one chunk, and work-items per group, of the two-pass split.
-PASS_TABLE_BYTES, PASS_GROUP = 1 << 20, 1024
+#: One chunk's table bytes (4 MiB: 1.2x 1 MiB's at() rate, Zen 5, bench_points --table-bytes), group size.
+PASS_TABLE_BYTES, PASS_GROUP = 4 << 20, 1024
 
 
 def two_pass_device(device: cl.Device) -> bool:
