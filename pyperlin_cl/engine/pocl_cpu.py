@@ -7,11 +7,12 @@ as the target CPU, clang refuses it, and every build fails with ``unknown target
 
 :func:`ensure_buildable` mends this before a build: on a PoCL CPU device whose LLVM CPU name
 is ``"generic"`` it points the name at a CPU LLVM 14 knows whose instructions this CPU has
-(:func:`known_cpu_name`): ``znver3`` on an AMD CPU with AVX2 and FMA (LLVM 14 names Zen 4 so
-too), else the newest x86-64 micro-architecture level the CPU's flags allow. The name lives in PoCL's device record, beside the target triple; it is
-found by reading that record through ``/proc/self/mem`` (a read of an unmapped address fails
-with an error there, never a crash) and changed only where the pair is exactly
-(``x86_64-...``, ``"generic"``). Any other device, platform or layout is left as it is.
+(:func:`known_cpu_name`): ``znver3`` on an AMD CPU with Zen 3's instructions (LLVM 14 names
+Zen 4 so too), else the newest x86-64 micro-architecture level the CPU's flags allow. The name
+lives in PoCL's device record, beside the target triple; it is found by reading that record
+through ``/proc/self/mem`` (a read of an unmapped address fails with an error there, never a
+crash) and changed only where the pair is exactly (``x86_64-...``, ``"generic"``). Any other
+device, platform or layout is left as it is.
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ def known_cpu_name(flags: frozenset[str], vendor: str) -> str:
     """The LLVM 14 CPU name to build for on a CPU it names "generic".
 
     An unknown AMD CPU is a Zen newer than Zen 3, which has every Zen 3 instruction: ``znver3``
-    schedules for it and builds 3D runs kernels 1.3-1.6x faster than ``x86-64-v4`` on a Zen 5
+    schedules for it, and its 3D runs kernels ran 1.2-1.8x faster than ``x86-64-v4``'s on a Zen 5
     (``benchmarks/bench_kernels.py --quick``); with the same bits (``tests/test_output_hashes.py``).
     """
     if "AMD" in vendor.upper() and {"avx2", "fma", "bmi2", "sha_ni", "vaes", "vpclmulqdq"} <= flags:
