@@ -37,8 +37,9 @@ def test_every_output_keeps_its_bits(queue):
     info = pn.describe(queue.device)
     if info.platform != RECORDED_PLATFORM or info.kind != "cpu":
         pytest.skip(f"digests were recorded on {RECORD['device']}; this run uses {info.platform} / {info.name}")
-    matrix = dict(cases())
-    checked = set(matrix) if full_profile() else covering_sample(
-        {name: set(enumerate(name.split("/"))) for name in matrix}, OUTPUT_MATRIX_ONE_IN)
-    changed = [name for name in sorted(checked) if digest(matrix[name]()) != RECORD["hashes"][name]]
+    names = [name for name, _ in cases()]
+    checked = set(names) if full_profile() else covering_sample(
+        {name: set(enumerate(name.split("/"))) for name in names}, OUTPUT_MATRIX_ONE_IN)
+    # each case computed as cases() yields it: the matrix builds its noise objects as it goes
+    changed = [name for name, compute in cases() if name in checked and digest(compute()) != RECORD["hashes"][name]]
     assert not changed, f"{len(changed)} of {len(checked)} outputs checked changed bits, e.g. {changed[:8]}"
