@@ -57,11 +57,8 @@ def cpu_flags(cpuinfo: str = "/proc/cpuinfo") -> frozenset[str]:
 
 
 def x86_64_level(flags: frozenset[str]) -> str:
-    """The newest x86-64 level whose flags are all in ``flags``."""
-    for name, needed in X86_64_LEVELS:
-        if all(flag in flags for flag in needed):
-            return name
-    return "x86-64"
+    """The newest x86-64 level whose flags are all in ``flags`` (the last level needs none)."""
+    return next(name for name, needed in X86_64_LEVELS if all(flag in flags for flag in needed))
 
 
 def known_cpu_name(flags: frozenset[str], vendor: str) -> str:
