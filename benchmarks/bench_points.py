@@ -1,14 +1,15 @@
-"""Noise.at() on random points, every split path side by side in one run, with the direct grid
+"""Noise.at() on random points, blocked and one-point-per-work-item kernels side by side in one run, with the direct grid
 kernel and the peers.
 
 Points uniform in [-100, 100)^d, improved noise, float32 output, float32 and float64 inputs
 (C-ordered (N, d)). Per (dimension, octaves), in interleaved rounds (each round calls every
 case once, so a busy spell of a shared machine falls on all of them alike):
 
-- ``two-pass``: the kernel split in two passes (points_passes.cl), ``at()`` end to end (host
-  points in, host values out, into a reused array) and kernel-only (the launches' events);
-  with ``--table-bytes`` once per chunk size of its tables;
-- ``one-pass``: the one-pass split kernels (points_split.cl), the same two ways;
+- ``at()``: the package's default (on CPUs a block of points per work-item, in a loop the
+  compiler vectorises: kernels/points_split.cl), end to end (host points in, host values out,
+  into a reused array) and kernel-only (the launch's event);
+- ``at() 1 point/item``: the same kernels built with one point per work-item (what GPUs run;
+  PoCL's own loop over work-items then decides whether to vectorise), the same two ways;
 - ``direct grid``: the ``direct`` grid kernel over a grid of as many samples (kernel-only);
 - ``pyfastnoiselite``: ``gen_from_coords`` on 2^20 of the points (one thread), if installed;
 - ``FastNoise2``: ``GenPositionArray3D/2D`` on the same float32 points, split over the
@@ -19,7 +20,6 @@ rounds of each case's ratio to the direct grid kernel of the same round.
 
     python benchmarks/bench_points.py                       # 2^24 points, 3D, 1 and 4 octaves
     python benchmarks/bench_points.py --points 4194304 --dims 1 2 3 --rounds 5
-    python benchmarks/bench_points.py --table-bytes 1048576 4194304 16777216
     python benchmarks/bench_points.py --fastnoise2 ../shared/peers/fastnoise2/libFastNoise.so
     python benchmarks/bench_points.py --particles 1000000 10 --dims --rounds 3   # the particle loop only
 """
@@ -32,7 +32,7 @@ import time
 
 import numpy as np
 
-import pyperlin_cl.engine.points as point_module
+import pyperlin_cl.engine.base as engine_base
 from pyperlin_cl import Noise
 from pyperlin_cl.bench.measuring import profiling_queue
 from pyperlin_cl.bench.peers import FastNoise2, fastnoiselite_perlin
@@ -54,20 +54,21 @@ def wall_seconds(call) -> float:
     return time.perf_counter() - start
 
 
-def at_cases(noise: Noise, points: np.ndarray, out: np.ndarray, two_pass: bool, table_bytes: int | None):
-    """(end-to-end, kernel-only) timers of ``noise.at(points, out=out)`` through one split path."""
-    point_sets = noise.engine.point_sets
-
+def at_cases(noise: Noise, points: np.ndarray, out: np.ndarray):
+    """(end-to-end, kernel-only) timers of ``noise.at(points, out=out)``."""
     def call():
-        point_sets.two_pass = two_pass
-        saved = point_module.PASS_TABLE_BYTES
-        if table_bytes is not None:
-            point_module.PASS_TABLE_BYTES = table_bytes
-        try:
-            noise.at(points, out=out)
-        finally:
-            point_module.PASS_TABLE_BYTES = saved
+        noise.at(points, out=out)
     return (lambda: wall_seconds(call)), (lambda: kernel_seconds(noise, call))
+
+
+def noise_per_point(*args, **kwargs) -> Noise:
+    """A ``Noise`` whose point kernels take one point per work-item, whatever the device."""
+    saved = engine_base.points_block
+    engine_base.points_block = lambda device: 1
+    try:
+        return Noise(*args, **kwargs)
+    finally:
+        engine_base.points_block = saved
 
 
 def grid_case(queue, dim: int, octaves: int, samples: int):
@@ -78,24 +79,21 @@ def grid_case(queue, dim: int, octaves: int, samples: int):
     return int(np.prod(shape)), lambda: kernel_seconds(noise, lambda: noise.grid(shape, 0.0, step, out=out))
 
 
-def measure(queue, dim: int, octaves: int, count: int, rounds: int, table_sizes, fastnoise2: str | None) -> None:
+def measure(queue, dim: int, octaves: int, count: int, rounds: int, fastnoise2: str | None) -> None:
     rng = np.random.default_rng(0)
     points64 = rng.uniform(-100.0, 100.0, size=(count, dim))
     inputs = {"f32": points64.astype(np.float32), "f64": points64}
     noise = Noise("improved", octaves=octaves, device=queue)
+    per_point = noise_per_point("improved", octaves=octaves, device=queue)
     out = np.empty(count, np.float32)
     cases: dict[str, tuple[int, object]] = {}
     grid_samples, grid_run = grid_case(queue, dim, octaves, count)
     cases["direct grid kernel"] = (grid_samples, grid_run)
     for name, points in inputs.items():
-        for size in table_sizes:
-            label = "two-pass" + ("" if size is None else f" {size >> 10}KiB")
-            e2e, kernel = at_cases(noise, points, out, True, size)
-            cases[f"{label} {name} at()"] = (count, e2e)
-            cases[f"{label} {name} kernels"] = (count, kernel)
-        e2e, kernel = at_cases(noise, points, out, False, None)
-        cases[f"one-pass {name} at()"] = (count, e2e)
-        cases[f"one-pass {name} kernels"] = (count, kernel)
+        for label, field in (("at()", noise), ("at() 1 point/item", per_point)):
+            e2e, kernel = at_cases(field, points, out)
+            cases[f"{label} {name}"] = (count, e2e)
+            cases[f"{label} {name} kernel"] = (count, kernel)
     generator = fastnoiselite_perlin(octaves) if dim > 1 else None
     if generator is not None:
         coords = np.ascontiguousarray(points64[:PYFASTNOISELITE_POINTS].T.astype(np.float32))
@@ -122,27 +120,26 @@ def measure(queue, dim: int, octaves: int, count: int, rounds: int, table_sizes,
 
 def measure_particles(queue, count: int, steps: int, rounds: int) -> None:
     """The README's particle loop (3 fields of 3 octaves, positions (3, N) float32 on the device,
-    read as the (N, 3) transposed view), ``steps`` steps a round, each split path in turn."""
+    read as the (N, 3) transposed view), ``steps`` steps a round, blocked and one point per work-item in turn."""
     import pyopencl.array as cl_array
 
-    fields = [Noise("improved", seed=s, octaves=3, device=queue) for s in (1, 2, 3)]
+    fields = {"blocks": [Noise("improved", seed=s, octaves=3, device=queue) for s in (1, 2, 3)],
+              "1 point/item": [noise_per_point("improved", seed=s, octaves=3, device=queue) for s in (1, 2, 3)]}
     start = np.random.default_rng(0).uniform(-5, 5, (3, count)).astype(np.float32)
 
-    def run(two_pass: bool) -> float:
-        for field in fields:
-            field.engine.point_sets.two_pass = two_pass
+    def run(kind: str) -> float:
         positions = cl_array.to_device(queue, start)
         velocity = cl_array.empty_like(positions)
         queue.finish()
         began = time.perf_counter()
         for _ in range(steps):
-            for axis, field in enumerate(fields):
+            for axis, field in enumerate(fields[kind]):
                 field.at(positions.T, out=velocity[axis])
             velocity *= np.float32(0.05)
             positions += velocity
         queue.finish()
         return time.perf_counter() - began
-    cases = {"two-pass": lambda: run(True), "one-pass": lambda: run(False)}
+    cases = {kind: (lambda kind=kind: run(kind)) for kind in fields}
     for case in cases.values():
         case()
     seconds: dict[str, list[float]] = {name: [] for name in cases}
@@ -161,8 +158,6 @@ def main() -> None:
     parser.add_argument("--dims", type=int, nargs="*", default=[3])
     parser.add_argument("--octaves", type=int, nargs="+", default=[1, 4])
     parser.add_argument("--rounds", type=int, default=7)
-    parser.add_argument("--table-bytes", type=int, nargs="+", default=None,
-                        help="chunk sizes of the two-pass tables to compare (default: the package's)")
     parser.add_argument("--fastnoise2", metavar="PATH", help="FastNoise2's libFastNoise.so (speed only)")
     parser.add_argument("--particles", type=int, nargs=2, metavar=("N", "STEPS"),
                         help="also time the README's particle loop: N particles, STEPS steps a round")
@@ -172,7 +167,7 @@ def main() -> None:
         measure_particles(queue, *args.particles, args.rounds)
     for dim in args.dims:
         for octaves in args.octaves:
-            measure(queue, dim, octaves, args.points, args.rounds, args.table_bytes or [None], args.fastnoise2)
+            measure(queue, dim, octaves, args.points, args.rounds, args.fastnoise2)
 
 
 if __name__ == "__main__":

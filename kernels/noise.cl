@@ -19,14 +19,16 @@
  *   -D RUN_CHUNK=n            samples along x of one work-item of the runs kernels
  *   -D HAS_FP64=0|1           the device does float64: build grid1_split (1D grids split into
  *                             cells and fractions in the kernel, split.cl) and the point-set
- *                             kernels that split their points themselves (points_split.cl,
- *                             in one pass; points_passes.cl, in two)
+ *                             kernels that split their points themselves (points_split.cl)
  *   -D PERM_PAIRS=0|1         direct kernels (GRID_RUNS=0): perm is followed by a hash table of
  *                             its dimension (common.cl, PAIR_TABLE: 3D P[P[x]+y], 2D and 1D the
  *                             corners' gradient codes), one load for a chain of two or three;
  *                             the direct engine sets it on CPU devices (direct.py)
  *   -D SPLIT_MOD256=0|1       the split of split.cl takes every modulus as 256 (no axis has a
- *                             period in any octave: both engines set it then); same values
+ *                             period in any octave: both engines set it then), and the runs
+ *                             point functions take every row as paired (points.cl); same values
+ *   -D POINTS_BLOCK=n         points per work-item of the split point kernels (points_split.cl):
+ *                             a block on CPUs, in a loop the compiler vectorises; 1 elsewhere
  *   -D NO_HELPER_RESTRICT=0|1 runs derivative kernels: 1 drops restrict from their helpers'
  *                             chunk pointers (the runs engine sets it on simulator devices,
  *                             Oclgrind, which cannot run what inlining restrict helpers leaves)
@@ -74,7 +76,6 @@
 #if HAS_FP64
 #include "split.cl"
 #include "points_split.cl"
-#include "points_passes.cl"
 #endif
 #if WITH_4D
 #if GRID_RUNS

@@ -16,6 +16,16 @@
 #endif
 
 #if GRID_RUNS
+/* Whether every row of a point is paired (runs_planes.cl: y1 = y0 + 1 and z1 = z0 + 1, mod 256):
+ * so when cells wrap at 256 on every axis in every octave (-D SPLIT_MOD256=1: no period, or
+ * 256), and then a 3D plane's four edge codes are one load of the cube table. Else each
+ * point reads its corners one by one (the same values). */
+#if defined(SPLIT_MOD256) && SPLIT_MOD256
+#define POINT_ROWS_PAIRED 1
+#else
+#define POINT_ROWS_PAIRED 0
+#endif
+
 INLINE real point1(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
     const cell_t k = cell_constants(planes1(grad), cx);
@@ -25,14 +35,14 @@ INLINE real point1(int cx, real x, __global const PERM_T *perm, __global const G
 INLINE real point2(int cx, int cy, real x, real y,
                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
-    const cell_t k = cell_constants(planes2(row2(cy, y), 0, grad), cx);
+    const cell_t k = cell_constants(planes2(row2(cy, y), POINT_ROWS_PAIRED, grad), cx);
     return along_x(x, k.A1, k.A0, k.D1, k.D0);
 }
 
 INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
-    const cell_t k = cell_constants(planes3(row3(cy, y, cz, z), 0, perm, grad, cube), cx);
+    const cell_t k = cell_constants(planes3(row3(cy, y, cz, z), POINT_ROWS_PAIRED, perm, grad, cube), cx);
     return along_x(x, k.A1, k.A0, k.D1, k.D0);
 }
 
@@ -53,7 +63,7 @@ INLINE void point2_fields(int cx, int cy, real x, real y, __global const PERM_T 
                           __global const int *cube, real *comp)
 {
     field_cells_t k;
-    field_cells(&k, 2, fields2(cy, y, 0, grad), cx);
+    field_cells(&k, 2, fields2(cy, y, POINT_ROWS_PAIRED, grad), cx);
     sample_components(2, x, k, comp);
 }
 
@@ -61,7 +71,7 @@ INLINE void point3_fields(int cx, int cy, int cz, real x, real y, real z, __glob
                           __global const GRAD_T *grad, __global const int *cube, real *comp)
 {
     field_cells_t k;
-    field_cells(&k, 3, fields3(cy, y, cz, z, 0, perm, grad, cube), cx);
+    field_cells(&k, 3, fields3(cy, y, cz, z, POINT_ROWS_PAIRED, perm, grad, cube), cx);
     sample_components(3, x, k, comp);
 }
 

@@ -19,6 +19,19 @@
 
 #include "split.cl"
 
+#ifndef POINTS_BLOCK
+#error "points_split.cl needs -D POINTS_BLOCK (BuildOptions.points_block)"
+#endif
+
+/* The loops over a block's points, marked for vectorisation (see POINTS_SPLIT_KERNEL). Not with
+ * -D DERIVATIVES: the compiler cannot vectorise the jets' loops (it reports a switch and
+ * struct-typed values there) and would warn at every build; those loops stay plain. */
+#if DERIVATIVES
+#define BLOCK_LOOP
+#else
+#define BLOCK_LOOP _Pragma("clang loop vectorize(enable)")
+#endif
+
 #define SPLIT_BOUND 0x1p51
 
 /* Whether c is outside (-2^51, 2^51) or NaN; in comparisons, as fabs() for double is a call
@@ -36,61 +49,76 @@ INLINE int point_x_cell(const int dim, int packed, __global const PERM_T *perm)
     return packed;
 }
 
-/* The fractal sum at (x[, y[, z]]); *far is set where the split would not be exact. */
-INLINE POINT_SUM split_point(const int dim, double x, double y, double z, __global const double *frequency,
-                        __global const double *modulus, __global const PERM_T *perm,
-                        __global const GRAD_T *grad, __global const int *cube, __global const real *weights,
-                        int *far)
+/* Octave o's noise at (x[, y[, z]]) (frequency f, moduli m of its axes); *far is set where the
+ * split would not be exact. */
+INLINE POINT_SUM split_octave(const int dim, const int o, const double f, __global const double *m, double x,
+                              double y, double z, __global const PERM_T *perm, __global const GRAD_T *grad,
+                              __global const int *cube, int *far)
 {
-    POINT_SUM acc = POINT_SUM_ZERO;
-    POINT_SUM signal = POINT_SUM_ZERO;  /* the ridged sum's previous octave (ADD_OCTAVE) */
-#pragma unroll
-    for (int o = 0; o < OCTAVES; ++o) {
-        const double f = frequency[o];
-        __global const double *m = modulus + o * dim;
-        const double cx = o == 0 ? x : f * x;
-        const double cy = o == 0 ? y : f * y;
-        const double cz = o == 0 ? z : f * z;
-        double fx, fy, fz;
-        const int px = split_scaled(cx, m[0], &fx);
-        POINT_SUM value;
-        if (dim == 1) {
-            *far |= beyond_split(cx);
-            value = POINT1(px, (real)fx, perm, grad, cube);
-        } else if (dim == 2) {
-            *far |= beyond_split(cx) | beyond_split(cy);
-            const int py = split_scaled(cy, m[1], &fy);
-            value = POINT2(point_x_cell(dim, px, perm), py, (real)fx, (real)fy, perm, grad, cube);
-        } else {
-            *far |= beyond_split(cx) | beyond_split(cy) | beyond_split(cz);
-            const int py = split_scaled(cy, m[1], &fy);
-            const int pz = split_scaled(cz, m[2], &fz);
-            value = POINT3(point_x_cell(dim, px, perm), py, pz, (real)fx, (real)fy, (real)fz, perm, grad, cube);
-        }
-        ADD_OCTAVE(acc, value, o);
+    const double cx = o == 0 ? x : f * x;
+    const double cy = o == 0 ? y : f * y;
+    const double cz = o == 0 ? z : f * z;
+    double fx, fy, fz;
+    const int px = split_scaled(cx, m[0], &fx);
+    if (dim == 1) {
+        *far |= beyond_split(cx);
+        return POINT1(px, (real)fx, perm, grad, cube);
+    } else if (dim == 2) {
+        *far |= beyond_split(cx) | beyond_split(cy);
+        const int py = split_scaled(cy, m[1], &fy);
+        return POINT2(point_x_cell(dim, px, perm), py, (real)fx, (real)fy, perm, grad, cube);
+    } else {
+        *far |= beyond_split(cx) | beyond_split(cy) | beyond_split(cz);
+        const int py = split_scaled(cy, m[1], &fy);
+        const int pz = split_scaled(cz, m[2], &fz);
+        return POINT3(point_x_cell(dim, px, perm), py, pz, (real)fx, (real)fy, (real)fz, perm, grad, cube);
     }
-    return acc;
 }
 
+/* A work-item takes the block of POINTS_BLOCK points from get_global_id(0) * POINTS_BLOCK (those
+ * past n redo point n - 1), octave by octave, each octave in a loop marked for vectorisation:
+ * on CPUs (points_block > 1) it is vectorised whatever the cost model makes of the table
+ * lookups, which PoCL's own loop over work-items leaves scalar there; on GPUs a block is one
+ * point, as before. Per point, the octaves are summed in order: the same operations. */
 #define POINTS_SPLIT_KERNEL(DIM, SUFFIX, IN_T)                                                            \
 __kernel void points##DIM##_split_##SUFFIX(                                                                \
-    __global real *out, const long out_first, const long n, __global const IN_T *pts, const long first,    \
-    const long stride_p, const long stride_a, __global const double *frequency,                            \
-    __global const double *modulus, __global const PERM_T *perm, __global const GRAD_T *grad,              \
-    __global const int *cube, __global const real *weights, __global int *flags)                           \
+    __global real *restrict out, const long out_first, const long n, __global const IN_T *restrict pts,    \
+    const long first, const long stride_p, const long stride_a, __global const double *restrict frequency, \
+    __global const double *restrict modulus, __global const PERM_T *restrict perm,                        \
+    __global const GRAD_T *restrict grad, __global const int *restrict cube,                              \
+    __global const real *restrict weights, __global int *restrict flags)                                   \
 {                                                                                                          \
-    const long p = get_global_id(0);                                                                       \
-    if (p >= n)                                                                                            \
+    const long block = get_global_id(0) * POINTS_BLOCK;                                                    \
+    if (block >= n)                                                                                        \
         return;                                                                                            \
-    __global const IN_T *q = pts + first + p * stride_p;                                                   \
-    const double x = (double)q[0];                                                                         \
-    const double y = DIM > 1 ? (double)q[stride_a] : 0.0;                                                  \
-    const double z = DIM > 2 ? (double)q[2 * stride_a] : 0.0;                                              \
+    POINT_SUM sums[POINTS_BLOCK], signals[POINTS_BLOCK];                                                   \
     int far = 0;                                                                                           \
-    const POINT_SUM value = split_point(DIM, x, y, z, frequency, modulus, perm, grad, cube, weights, &far);\
+    _Pragma("unroll")                                                                                      \
+    for (int o = 0; o < OCTAVES; ++o) {                                                                    \
+        const double f = frequency[o];                                                                     \
+        __global const double *m = modulus + o * DIM;                                                      \
+        BLOCK_LOOP                                                                                         \
+        for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
+            const long p = block + i < n ? block + i : n - 1;                                              \
+            __global const IN_T *q = pts + first + p * stride_p;                                           \
+            const double x = (double)q[0];                                                                 \
+            const double y = DIM > 1 ? (double)q[stride_a] : 0.0;                                          \
+            const double z = DIM > 2 ? (double)q[2 * stride_a] : 0.0;                                      \
+            const POINT_SUM value = split_octave(DIM, o, f, m, x, y, z, perm, grad, cube, &far);           \
+            POINT_SUM acc = o == 0 ? POINT_SUM_ZERO : sums[i];                                             \
+            POINT_SUM signal = o == 0 ? POINT_SUM_ZERO : signals[i];                                       \
+            ADD_OCTAVE(acc, value, o);                                                                     \
+            sums[i] = acc;                                                                                 \
+            signals[i] = signal;                                                                           \
+        }                                                                                                  \
+    }                                                                                                      \
     if (far)                                                                                               \
         flags[0] = 1;                                                                                      \
-    STORE_POINT(out + out_first, n, p, DIM, value);                                                        \
+    BLOCK_LOOP                                                                                             \
+    for (int i = 0; i < POINTS_BLOCK; ++i) {                                                               \
+        const long p = block + i < n ? block + i : n - 1;                                                  \
+        STORE_POINT(out + out_first, n, p, DIM, sums[i]);                                                  \
+    }                                                                                                      \
 }
 
 POINTS_SPLIT_KERNEL(1, f32, float)

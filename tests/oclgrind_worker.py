@@ -52,8 +52,6 @@ def run(case: dict, out_path: str) -> dict:
         else:
             if work["input"] == "host":
                 engine.point_sets.in_kernel = False   # split on the host: the points kernel
-            if work.get("passes") == "one":
-                engine.point_sets.two_pass = False    # the one-pass split kernels
             dtype = np.float32 if work["input"] == "float32" else np.float64
             points = np.array(work["points"], dtype=dtype)
             if work.get("layout") == "row step":            # strided rows: the strided split kernels

@@ -31,7 +31,7 @@ from .device import POCL_PLATFORM, host_memory_bytes, supports_fp64
 from .lattice import axis_tables
 from .orders import EventHooks, at_derivative_order, fractal_weights
 from .points import POINT_TABLES, POINTS, POINTS4, SPLIT_POINTS, SPLIT_POINTS4, PointSets
-from .program import BuildOptions, NoiseProgram, get_program
+from .program import BuildOptions, NoiseProgram, get_program, points_block
 from .signature import KernelSignature, buffer, buffers, scalars
 
 #: Only in programs for devices with float64 (1D grids split into cells in the kernel).
@@ -94,7 +94,7 @@ class Engine(abc.ABC):
         fp64 = supports_fp64(self.device)
         self.options = BuildOptions(spec.variant, spec.dtype == np.float64, spec.octaves, spec.turbulence,
                                     fp64=fp64, macros=self.macros() + (("WITH_4D", 0),),
-                                    ridged=spec.ridge is not None)
+                                    ridged=spec.ridge is not None, points_block=points_block(self.device))
         self.program = get_program(self.context, self.options, self.kernels(fp64))
         self._fp64 = fp64
         self._program4 = None

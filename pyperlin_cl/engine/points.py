@@ -7,10 +7,8 @@ CPU device, a ``USE_HOST_PTR`` buffer over the caller's memory) and a ``pyopencl
 never leaves the device. They split each coordinate per octave with the host's operations: the
 values are bitwise those of the host split (:mod:`.lattice`, the ``points`` kernel), and the grids'.
 
-On CPU devices 2D and 3D points are split in two passes (points_passes.cl): per chunk, one
-launch per axis into device tables of at most ``PASS_TABLE_BYTES``, then one for the noise
-(derivatives stored as in one pass): the same bits, vectorised by PoCL where one pass is not
-(docs/benchmarks.md, "Kernel design notes"). Other devices, and 1D and 4D points, take one pass.
+On CPU devices a work-item takes a block of points (``BuildOptions.points_block``), in a loop
+the compiler vectorises (kernels/points_split.cl); elsewhere a work-item takes one point.
 
 The host split stays as the fallback: on devices without float64, and for any chunk the kernel
 flags (a non-finite coordinate, or a scaled one beyond 2**51, where the kernel's split would no
@@ -22,7 +20,6 @@ from __future__ import annotations
 
 import ctypes
 import math
-import threading
 import weakref
 
 import numpy as np
@@ -58,41 +55,11 @@ def split_signature(dim: int, suffix: str) -> KernelSignature:
         *POINT_TABLES, *buffers("weights", "flags")))
 
 
-def axis_signature(dim: int, suffix: str, rows: bool) -> KernelSignature:
-    """``points{dim}_axis_{suffix}[_rows](cells, fracs, n, pts, first, stride_p, stride_a, axis,
-    frequency, modulus, perm, flags)``: the first pass of the two-pass split (``_rows``: C-ordered
-    (N, dim) rows, the strides unused)."""
-    return KernelSignature(f"points{dim}_axis_{suffix}" + ("_rows" if rows else ""), (
-        *buffers("cells", "fracs"), scalar("n", np.int64), buffer("pts"),
-        *scalars(np.int64, "first", "stride_p", "stride_a"), scalar("axis", np.int32),
-        *buffers("frequency", "modulus", "perm", "flags")))
+#: Only in programs for devices with float64.
+SPLIT_POINTS = tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3))
 
-
-def tables_signature(dim: int) -> KernelSignature:
-    """``points{dim}_tables(out, out_first, out_count, n, cells, fracs, perm, grad, cube, weights)``:
-    the second pass (``out_count``: the points of the whole call, the stride of derivative components)."""
-    return KernelSignature(f"points{dim}_tables", (
-        buffer("out"), *scalars(np.int64, "out_first", "out_count", "n"), *buffers("cells", "fracs"),
-        *POINT_TABLES, buffer("weights")))
-
-
-#: Split in two passes on CPUs; 1D takes one (it vectorises; two passes measured slower there).
-TWO_PASS_DIMS = (2, 3)
-
-#: Only in programs for devices with float64: the one-pass kernels first, then the two passes'.
-SPLIT_POINTS = (tuple(split_signature(dim, suffix) for suffix in SPLIT_INPUTS.values() for dim in (1, 2, 3))
-                + tuple(axis_signature(dim, suffix, rows) for suffix in SPLIT_INPUTS.values() for dim in TWO_PASS_DIMS
-                        for rows in (False, True))
-                + tuple(tables_signature(dim) for dim in TWO_PASS_DIMS))
-
-#: One chunk's table bytes (4 MiB: 1.2x 1 MiB's at() rate, Zen 5, bench_points --table-bytes), group size.
-PASS_TABLE_BYTES, PASS_GROUP = 4 << 20, 1024
-
-
-def two_pass_device(device: cl.Device) -> bool:
-    """Whether points are split in two passes on ``device``: on CPUs, where the passes vectorise
-    and their tables stay in cache; elsewhere one pass, with no tables."""
-    return bool(device.type & cl.device_type.CPU)
+#: Work-items per group of the blocked split kernels (``BuildOptions.points_block`` points each).
+BLOCK_GROUP = 16
 
 
 #: The one-pass split for 4D (in 4D programs only).
@@ -142,13 +109,6 @@ class PointSets:
         self.dtype = spec.dtype
         #: whether points are split in the kernel (float64 devices); False forces the host split
         self.in_kernel = SPLIT_POINTS[0].name in engine.program.kernels
-        #: whether the kernel split runs in two passes (:func:`two_pass_device`; 2D and 3D) or in one
-        self.two_pass = two_pass_device(engine.queue.device)
-        self.pass_group = min(PASS_GROUP, int(engine.queue.device.max_work_group_size))
-        #: the two-pass tables (cells, fractions), kept for the next call; the lock gives them to
-        #: one call at a time, from its first launch to its flag read (which waits for the kernels)
-        self._pass_tables: tuple[cl.Buffer, cl.Buffer] | None = None
-        self._pass_lock = threading.Lock()
         self._constants: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
         frequencies = [1.0] + [spec.lacunarity**o for o in range(1, spec.octaves)]
         self.top_frequency = max(frequencies)
@@ -294,50 +254,21 @@ class PointSets:
         flag_buffer = cl.Buffer(self.engine.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
                                 hostbuf=flags)
         suffix = SPLIT_INPUTS[np.dtype(dtype)]
-        if self.two_pass and dim in TWO_PASS_DIMS:
-            with self._pass_lock:
-                self.split_in_passes(shape, suffix, source, first, strides, target, out_first, flag_buffer)
-                cl.enqueue_copy(self.engine.queue, flags, flag_buffer)
-            return int(flags[0])
-        else:
-            self.engine.launch(f"points{dim}_split_{suffix}", (n,), out=target, out_first=out_first, n=n,
-                               pts=source, first=first, stride_p=strides[0], stride_a=strides[1],
-                               frequency=frequency, modulus=modulus, perm=perm, grad=grad, cube=cube,
-                               weights=self.engine.weights, flags=flag_buffer)
+        groups = self.block_groups(n) if dim < 4 else ((n,), None)  # 4D: a point per work-item
+        self.engine.launch(f"points{dim}_split_{suffix}", *groups, out=target, out_first=out_first, n=n,
+                           pts=source, first=first, stride_p=strides[0], stride_a=strides[1],
+                           frequency=frequency, modulus=modulus, perm=perm, grad=grad, cube=cube,
+                           weights=self.engine.weights, flags=flag_buffer)
         cl.enqueue_copy(self.engine.queue, flags, flag_buffer)
         return int(flags[0])
 
-    def split_in_passes(self, shape, suffix: str, source: cl.Buffer, first: int, strides, target: cl.Buffer,
-                        out_first: int, flag_buffer: cl.Buffer) -> None:
-        """Enqueue the two-pass split (points_passes.cl) over ``shape`` points, chunk by chunk of
-        at most ``PASS_TABLE_BYTES`` of tables (the caller holds ``_pass_lock`` until the kernels end)."""
-        n, dim = shape
-        engine = self.engine
-        frequency, modulus = self.constants(dim)
-        perm, grad, cube = engine.tables_for(dim)
-        rows = strides[0] == dim and (dim == 1 or strides[1] == 1)
-        axis_kernel = axis_signature(dim, suffix, rows).name
-        entries = engine.octaves * dim
-        group = self.pass_group
-        chunk = min(n, max(group, PASS_TABLE_BYTES // (entries * (4 + self.dtype.itemsize)) // group * group))
-        cells, fracs = self.pass_tables(chunk * entries)
-        for start in range(0, n, chunk):
-            count = min(chunk, n - start)
-            groups = ((count + group - 1) // group * group,), (group,)
-            for axis in range(dim):
-                engine.launch(axis_kernel, *groups, cells=cells, fracs=fracs, n=count, pts=source,
-                              first=first + start * strides[0], stride_p=strides[0], stride_a=strides[1],
-                              axis=axis, frequency=frequency, modulus=modulus, perm=perm, flags=flag_buffer)
-            engine.launch(f"points{dim}_tables", *groups, out=target, out_first=out_first + start, out_count=n,
-                          n=count, cells=cells, fracs=fracs, perm=perm, grad=grad, cube=cube, weights=engine.weights)
-
-    def pass_tables(self, entries: int) -> tuple[cl.Buffer, cl.Buffer]:
-        """Device tables of at least ``entries`` cells and fractions, kept for later calls."""
-        if self._pass_tables is None or self._pass_tables[0].size < entries * 4:
-            context = self.engine.context
-            self._pass_tables = (cl.Buffer(context, cl.mem_flags.READ_WRITE, entries * 4),
-                                 cl.Buffer(context, cl.mem_flags.READ_WRITE, entries * self.dtype.itemsize))
-        return self._pass_tables
+    def block_groups(self, count: int) -> tuple[tuple[int], tuple[int]]:
+        """Global and local size of a split kernel's launch over ``count`` points, a block per work-item."""
+        block = self.engine.options.points_block
+        if block == 1:
+            return (count,), None
+        items = -(-count // block)
+        return (-(-items // BLOCK_GROUP) * BLOCK_GROUP,), (BLOCK_GROUP,)
 
     def host_split(self, points: np.ndarray, target: cl.Buffer, out_first: int = 0) -> None:
         """Finite float64 ``points`` split on the host, evaluated by the ``points`` kernel into

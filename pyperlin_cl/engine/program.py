@@ -55,6 +55,9 @@ class BuildOptions:
     derivatives: int = 0
     #: Musgrave's ridged multifractal (its offset and ridge gain follow the weights in ``weights``)
     ridged: bool = False
+    #: points per work-item of the point kernels (``-D POINTS_BLOCK``: kernels/points_split.cl),
+    #: whose launches are sized by it (:func:`points_block`; engine/points.py)
+    points_block: int = 1
 
     def defines(self) -> list[str]:
         """The ``-D`` options for the OpenCL compiler."""
@@ -67,7 +70,18 @@ class BuildOptions:
             f"-DRIDGED={int(self.ridged)}",
             f"-DHAS_FP64={int(self.fp64)}",
             f"-DDERIVATIVES={int(self.derivatives)}",
+            f"-DPOINTS_BLOCK={int(self.points_block)}",
         ] + [f"-D{name}={int(value)}" for name, value in self.macros]
+
+
+#: Points per work-item of the point kernels on CPU devices (:func:`points_block`).
+CPU_POINTS_BLOCK = 32
+
+
+def points_block(device: cl.Device) -> int:
+    """Points per work-item of the point kernels on ``device``: on CPUs a block, whose loop the
+    compiler vectorises; elsewhere one, so that neighbouring work-items read neighbouring points."""
+    return CPU_POINTS_BLOCK if device.type & cl.device_type.CPU else 1
 
 
 #: A quoted ``#include`` on a line of its own (the kernel files include each other this way).

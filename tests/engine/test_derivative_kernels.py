@@ -55,8 +55,7 @@ def test_record_events_sees_the_derivative_kernels(queue):
     with noise.record_events() as events:
         noise.grid((4, 5, 6), derivatives=2)
         noise.at(np.zeros((7, 2)), derivatives=1)
-    # the grid's launch, and the points': on CPUs two passes (one launch per axis, then the noise)
-    assert len(events) == 1 + (3 if noise.engine.at_order(1).point_sets.two_pass else 1)
+    assert len(events) == 2  # the grid's launch, and the points'
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])

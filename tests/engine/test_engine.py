@@ -45,8 +45,6 @@ def test_every_kernel_has_a_signature_of_its_argument_count(queue, build):
     expected = {f"grid{d}" + ("_runs" if noise.impl == "runs" else "") for d in (1, 2, 3)} | {"points"}
     if supports_fp64(queue.device):
         expected |= {"grid1_split"} | {f"points{d}_split_{t}" for d in (1, 2, 3) for t in ("f32", "f64")}
-        expected |= {f"points{d}_axis_{t}{r}" for d in (2, 3) for t in ("f32", "f64") for r in ("", "_rows")}
-        expected |= {f"points{d}_tables" for d in (2, 3)}
     assert set(program.kernel_names) == expected
 
 
@@ -114,7 +112,7 @@ def test_record_events_collects_every_launch_of_the_block(queue, impl):
         assert len(outer) == 16 and all(isinstance(e, cl.Event) for e in outer)
         with noise.record_events() as inner:
             noise.at(np.zeros((5, 3)))
-        launches = 4 if noise.engine.point_sets.two_pass else 1  # two passes: one per axis, then the noise
+        launches = 1
         assert len(inner) == launches and outer[-launches:] == inner
     noise.grid((4, 32, 16), step=0.1)
     assert len(outer) == 16 + launches and len(inner) == launches

@@ -95,9 +95,8 @@ def value_workloads(dtype: str, octaves: int, components: int) -> list[dict]:
         # float32 input (its own split kernels), and the host split (the points kernel)
         work.append(dict(kind="points", points=points, input="float32"))
         work.append(dict(kind="points", points=points, input="host"))
-        # the split in one pass and in two (the default here), rows read through strides
+        # rows read through strides
         for input_dtype in ("float64", "float32"):
-            work.append(dict(kind="points", points=points, input=input_dtype, passes="one"))
             work.append(dict(kind="points", points=points, input=input_dtype, layout="row step"))
     return work
 

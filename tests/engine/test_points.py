@@ -10,6 +10,8 @@ import pytest
 
 import pyperlin_cl as pn
 from pyperlin_cl.engine import GRID_IMPLS
+from pyperlin_cl.engine.points import BLOCK_GROUP
+from pyperlin_cl.engine.program import CPU_POINTS_BLOCK
 from pyperlin_cl.variants import ALL_VARIANTS
 
 OCTAVES = {"single": dict(octaves=1), "fbm3": dict(octaves=3, lacunarity=2.0, gain=0.5)}
@@ -42,30 +44,15 @@ def host_split(noise: pn.Noise, points) -> np.ndarray:
         noise.engine.point_sets.in_kernel = True
 
 
-#: The kernel split's two forms: in two passes (what CPUs run) and in one (other devices).
-SPLIT_PASSES = {"two-pass": True, "one-pass": False}
-
-
-def at_by(noise: pn.Noise, passes: str, points, **kwargs):
-    """``noise.at(points)`` with the kernel split in the form named ``passes``."""
-    point_sets = noise.engine.point_sets
-    default = point_sets.two_pass
-    point_sets.two_pass = SPLIT_PASSES[passes]
-    try:
-        return noise.at(points, **kwargs)
-    finally:
-        point_sets.two_pass = default
-
-
-def test_cpu_devices_split_in_two_passes(queue):
-    """PoCL's CPU device takes the two-pass split in 2D and 3D (one pass does not vectorise
-    there): one launch per axis and one for the noise; 1D points take the one-pass kernel."""
+def test_cpu_devices_take_blocks_of_points(queue):
+    """One launch per point set; on PoCL's CPU device a work-item takes a block of points."""
     noise = make(queue)
-    assert noise.engine.point_sets.two_pass == bool(queue.device.type & cl.device_type.CPU)
-    for dim, launches in ((1, 1), (2, 3), (3, 4)):
+    block = noise.engine.options.points_block
+    assert block == (CPU_POINTS_BLOCK if queue.device.type & cl.device_type.CPU else 1)
+    for dim in (1, 2, 3):
         with noise.record_events() as events:
             noise.at(np.zeros((10, dim)))
-        assert len(events) == (launches if noise.engine.point_sets.two_pass else 1), dim
+        assert len(events) == 1, dim
 
 
 def grid_points(dim: int) -> np.ndarray:
@@ -87,9 +74,7 @@ def test_at_equals_grid_bitwise(queue, impl, variant, dtype, octaves):
             expected = bits(noise.grid(**GRIDS[dim]).ravel())
             points = grid_points(dim)
             for inputs in (points, points.astype(np.float32)):
-                for passes in SPLIT_PASSES:
-                    assert np.array_equal(bits(at_by(noise, passes, inputs)), expected), (period, dim, passes,
-                                                                                          inputs.dtype)
+                assert np.array_equal(bits(noise.at(inputs)), expected), (period, dim, inputs.dtype)
                 assert np.array_equal(bits(host_split(noise, inputs)), expected), (period, dim, inputs.dtype)
 
 
@@ -106,8 +91,7 @@ def test_kernel_split_equals_host_split_far_and_near(queue, impl):
         points[11, 0] = 2.0**52 + 2.0
         for inputs in (points, points.astype(np.float32)):
             expected = bits(host_split(noise, inputs))
-            for passes in SPLIT_PASSES:
-                assert np.array_equal(bits(at_by(noise, passes, inputs)), expected), (dim, passes, inputs.dtype)
+            assert np.array_equal(bits(noise.at(inputs)), expected), (dim, inputs.dtype)
 
 
 def strided_layouts(points: np.ndarray):
@@ -129,8 +113,7 @@ def test_strided_inputs(queue, dim):
     for name, layout, contiguous in strided_layouts(points):
         assert not layout.flags.c_contiguous or name == "broadcast" or dim == 1
         expected = bits(host_split(noise, np.ascontiguousarray(contiguous)))
-        for passes in SPLIT_PASSES:
-            assert np.array_equal(bits(at_by(noise, passes, layout)), expected), (name, passes)
+        assert np.array_equal(bits(noise.at(layout)), expected), name
 
 
 @pytest.mark.parametrize("dtype", ["float32", "float64"])
@@ -150,9 +133,7 @@ def test_device_inputs_and_outputs(queue, dtype):
         wide[:, 1:4] = host
         view = cl_array.to_device(queue, wide)[:, 1:4]
         assert not view.flags.c_contiguous
-        for passes in SPLIT_PASSES:
-            assert np.array_equal(bits(at_by(noise, passes, view)), expected_in), passes
-            assert np.array_equal(bits(at_by(noise, passes, device)), expected_in), passes
+        assert np.array_equal(bits(noise.at(view)), expected_in)
         # out= numpy and out= device (with an offset inside a larger array)
         host_out = np.empty(len(host), dtype=noise.dtype)
         assert noise.at(device, out=host_out) is host_out and np.array_equal(bits(host_out), expected_in)
@@ -169,39 +150,33 @@ def test_chunking_is_invisible(queue, impl):
     points[150] = (3e15, 1.0, 2.0)  # one chunk falls back to the host split
     whole = make(queue, impl, octaves="fbm3")
     expected = bits(host_split(whole, points))
-    assert np.array_equal(bits(at_by(whole, "one-pass", points)), expected)
+    assert np.array_equal(bits(whole.at(points)), expected)
     for tile in (40, 136, 1000):
         tiny = make(queue, impl, octaves="fbm3", max_tile_bytes=tile)
         assert tiny.engine.point_sets.chunk(3, 8) < len(points)
-        for passes in SPLIT_PASSES:
-            assert np.array_equal(bits(at_by(tiny, passes, points)), expected), (tile, passes)
+        assert np.array_equal(bits(tiny.at(points)), expected), tile
         assert np.array_equal(bits(tiny.at(points.astype(np.float32))), bits(whole.at(points.astype(np.float32))))
         assert np.array_equal(bits(host_split(tiny, points)), expected), tile
         out = cl_array.empty(queue, len(points), np.float32)
         assert np.array_equal(bits(tiny.at(points, out=out)), expected), tile
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-def test_two_pass_chunks_and_partial_groups_are_invisible(queue, monkeypatch, dim):
-    """Tables of one group of points and point counts that fill no whole group: the same bits
-    as the host split, for host and device points (one far point flags its tile)."""
-    import pyperlin_cl.engine.points as points_module
-
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_partial_blocks_and_groups_are_invisible(queue, dim):
+    """Point counts that fill no whole block of a work-item, nor a whole group of blocks: the
+    same bits as the host split, for host and device points (one far point flags its tile)."""
     noise = make(queue, octaves="fbm3")
     rng = np.random.default_rng(3)
-    group = points_module.PASS_GROUP
-    for count in (1, group - 1, 2 * group + 3):
+    block = noise.engine.options.points_block * BLOCK_GROUP
+    for count in (1, noise.engine.options.points_block - 1, block - 1, 2 * block + 3):
         points = rng.uniform(-60, 60, size=(count, dim))
         expected = bits(host_split(noise, points))
-        for table_bytes in (1, points_module.PASS_TABLE_BYTES):
-            monkeypatch.setattr(points_module, "PASS_TABLE_BYTES", table_bytes)
-            assert np.array_equal(bits(at_by(noise, "two-pass", points)), expected), (count, table_bytes)
-            device = cl_array.to_device(queue, points.astype(np.float32))
-            assert np.array_equal(bits(at_by(noise, "two-pass", device)),
-                                  bits(host_split(noise, points.astype(np.float32)))), (count, table_bytes)
-    far = rng.uniform(-60, 60, size=(group + 5, dim))
-    far[group + 2, 0] = 2.0**53 + 6.0
-    assert np.array_equal(bits(at_by(noise, "two-pass", far)), bits(host_split(noise, far)))
+        assert np.array_equal(bits(noise.at(points)), expected), count
+        device = cl_array.to_device(queue, points.astype(np.float32))
+        assert np.array_equal(bits(noise.at(device)), bits(host_split(noise, points.astype(np.float32)))), count
+    far = rng.uniform(-60, 60, size=(block + 5, dim))
+    far[block + 2, 0] = 2.0**53 + 6.0
+    assert np.array_equal(bits(noise.at(far)), bits(host_split(noise, far)))
 
 
 def test_particles_advected_on_the_device_match_the_host_loop(queue):
@@ -285,23 +260,39 @@ def test_host_memory_is_input_output_and_a_bounded_chunk(queue, dtype):
 
 @pytest.mark.parametrize("impl, fractal", [("direct", "fbm"), ("direct", "ridged"), ("runs", "ridged")])
 @pytest.mark.parametrize("derivatives", [1, 2])
-def test_two_pass_derivatives_equal_one_pass(queue, monkeypatch, derivatives, impl, fractal):
-    """With derivatives the two passes store every component as the one-pass kernels do
-    (component-major over the call's points), across chunks of their tables; the ridged sum's
-    chain (its previous octave's jet per point) included."""
-    import pyperlin_cl.engine.points as points_module
-
+def test_derivatives_in_blocks_equal_host_split(queue, derivatives, impl, fractal):
+    """With derivatives the blocked kernels store every component as the host split's points
+    kernel does (component-major over the call's points), across partial blocks; the ridged
+    sum's chain (its previous octave's jet per point) included."""
     noise = make(queue, impl, octaves="fbm3", fractal=fractal)
-    point_sets = noise.engine.at_order(derivatives).point_sets
     rng = np.random.default_rng(8)
-    monkeypatch.setattr(points_module, "PASS_TABLE_BYTES", 1)  # one group of points a chunk
     for dim in (2, 3):
-        points = rng.uniform(-60, 60, size=(2 * point_sets.pass_group + 7, dim))
-        results = {}
-        for passes, two_pass in SPLIT_PASSES.items():
-            point_sets.two_pass = two_pass
-            results[passes] = noise.at(points, derivatives=derivatives)
-        point_sets.two_pass = True
+        points = rng.uniform(-60, 60, size=(2 * noise.engine.options.points_block * BLOCK_GROUP + 7, dim))
+        kernel = noise.at(points, derivatives=derivatives)
+        point_sets = noise.engine.at_order(derivatives).point_sets
+        point_sets.in_kernel = False
+        try:
+            host = noise.at(points, derivatives=derivatives)
+        finally:
+            point_sets.in_kernel = True
         components = 1 + dim + (dim * (dim + 1) // 2 if derivatives == 2 else 0)  # value, gradient, Hessian
-        assert results["two-pass"].shape == results["one-pass"].shape == (components, len(points))
-        assert np.array_equal(bits(results["two-pass"]), bits(results["one-pass"])), dim
+        assert kernel.shape == host.shape == (components, len(points))
+        assert np.array_equal(bits(kernel), bits(host)), dim
+
+
+@pytest.mark.parametrize("derivatives", [0, 1])
+def test_one_point_per_work_item_gives_the_same_bits(queue, monkeypatch, derivatives):
+    """The split kernels built with one point per work-item (what GPUs run) give the bits of
+    the blocked kernels (what CPUs run), in every dimension."""
+    import pyperlin_cl.engine.base as engine_base
+
+    blocked = make(queue, "runs", octaves="fbm3")
+    monkeypatch.setattr(engine_base, "points_block", lambda device: 1)
+    single = make(queue, "runs", octaves="fbm3")
+    assert single.engine.options.points_block == 1
+    rng = np.random.default_rng(12)
+    for dim in (1, 2, 3, 4):
+        points = rng.uniform(-60, 60, size=(3 * CPU_POINTS_BLOCK + 5, dim))
+        for inputs in (points, points.astype(np.float32)):
+            assert np.array_equal(bits(single.at(inputs, derivatives=derivatives)),
+                                  bits(blocked.at(inputs, derivatives=derivatives))), (dim, inputs.dtype)
