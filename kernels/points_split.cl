@@ -29,7 +29,7 @@
 #if DERIVATIVES
 #define BLOCK_LOOP
 #else
-#define BLOCK_LOOP _Pragma("clang loop vectorize(enable)")
+#define BLOCK_LOOP _Pragma("clang loop vectorize(enable) vectorize_width(8)")
 #endif
 
 #define SPLIT_BOUND 0x1p51
@@ -76,10 +76,13 @@ INLINE POINT_SUM split_octave(const int dim, const int o, const double f, __glob
 }
 
 /* A work-item takes the block of POINTS_BLOCK points from get_global_id(0) * POINTS_BLOCK (those
- * past n redo point n - 1), octave by octave, each octave in a loop marked for vectorisation:
- * on CPUs (points_block > 1) it is vectorised whatever the cost model makes of the table
- * lookups, which PoCL's own loop over work-items leaves scalar there; on GPUs a block is one
- * point, as before. Per point, the octaves are summed in order: the same operations. */
+ * past n redo point n - 1): their coordinates first (as float64, into private arrays, read once
+ * for every octave), then octave by octave, each octave a loop over the block. On CPUs
+ * (points_block > 1) these loops are marked for vectorisation, 8 points wide: PoCL's own loop
+ * over work-items leaves the body scalar wherever LLVM's cost model deems the table lookups'
+ * emulated gathers too dear (LLVM 14 under znver3, a Zen 5's CPU name: engine/pocl_cpu.py),
+ * and picks 4 wide for float64 inputs. On GPUs a block is one point, as before. Per point the
+ * octaves are summed in order, with the same operations: the same bits either way. */
 #define POINTS_SPLIT_KERNEL(DIM, SUFFIX, IN_T)                                                            \
 __kernel void points##DIM##_split_##SUFFIX(                                                                \
     __global real *restrict out, const long out_first, const long n, __global const IN_T *restrict pts,    \
@@ -92,6 +95,15 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
     if (block >= n)                                                                                        \
         return;                                                                                            \
     POINT_SUM sums[POINTS_BLOCK], signals[POINTS_BLOCK];                                                   \
+    double xs[POINTS_BLOCK], ys[POINTS_BLOCK], zs[POINTS_BLOCK];                                           \
+    BLOCK_LOOP                                                                                             \
+    for (int i = 0; i < POINTS_BLOCK; ++i) {                                                               \
+        const long p = block + i < n ? block + i : n - 1;                                                  \
+        __global const IN_T *q = pts + first + p * stride_p;                                               \
+        xs[i] = (double)q[0];                                                                              \
+        ys[i] = DIM > 1 ? (double)q[stride_a] : 0.0;                                                       \
+        zs[i] = DIM > 2 ? (double)q[2 * stride_a] : 0.0;                                                   \
+    }                                                                                                      \
     int far = 0;                                                                                           \
     _Pragma("unroll")                                                                                      \
     for (int o = 0; o < OCTAVES; ++o) {                                                                    \
@@ -99,12 +111,7 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
         __global const double *m = modulus + o * DIM;                                                      \
         BLOCK_LOOP                                                                                         \
         for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
-            const long p = block + i < n ? block + i : n - 1;                                              \
-            __global const IN_T *q = pts + first + p * stride_p;                                           \
-            const double x = (double)q[0];                                                                 \
-            const double y = DIM > 1 ? (double)q[stride_a] : 0.0;                                          \
-            const double z = DIM > 2 ? (double)q[2 * stride_a] : 0.0;                                      \
-            const POINT_SUM value = split_octave(DIM, o, f, m, x, y, z, perm, grad, cube, &far);           \
+            const POINT_SUM value = split_octave(DIM, o, f, m, xs[i], ys[i], zs[i], perm, grad, cube, &far); \
             POINT_SUM acc = o == 0 ? POINT_SUM_ZERO : sums[i];                                             \
             POINT_SUM signal = o == 0 ? POINT_SUM_ZERO : signals[i];                                       \
             ADD_OCTAVE(acc, value, o);                                                                     \
