@@ -39,12 +39,19 @@
 INLINE int beyond_split(double c) { return !(c < SPLIT_BOUND && c > -SPLIT_BOUND); }
 
 /* The x cell as the point functions read it: hashed once in 2D and 3D for the runs kernels
- * (perm[i] = P[i] | P[i + 1] << 16 there), as pyperlin_cl/engine/runs_tables.py does on the host. */
+ * (perm[i] = P[i] | P[i + 1] << 16 there), as pyperlin_cl/engine/runs_tables.py does on the host;
+ * where x1 = x0 + 1 (mod 256) on every axis (POINT_ROWS_PAIRED, points.cl) one entry holds both. */
 INLINE int point_x_cell(const int dim, int packed, __global const PERM_T *perm)
 {
 #if GRID_RUNS
-    if (dim > 1)
+    if (dim > 1) {
+#if POINT_ROWS_PAIRED
+        const int pair = perm[cell_lo(packed)];
+        return (pair & 0xFFFF) | ((pair >> 16) << 8);
+#else
         return (perm[cell_lo(packed)] & 0xFFFF) | ((perm[cell_hi(packed)] & 0xFFFF) << 8);
+#endif
+    }
 #endif
     return packed;
 }
