@@ -21,6 +21,7 @@ from typing import Sequence
 import pyopencl as cl
 
 from ..variants import Variant
+from .device import is_simulator
 from .pocl_cpu import ensure_buildable
 from .signature import KernelSignature
 
@@ -80,8 +81,9 @@ CPU_POINTS_BLOCK = 32
 
 def points_block(device: cl.Device) -> int:
     """Points per work-item of the point kernels on ``device``: on CPUs a block, whose loop the
-    compiler vectorises; elsewhere one, so that neighbouring work-items read neighbouring points."""
-    return CPU_POINTS_BLOCK if device.type & cl.device_type.CPU else 1
+    compiler vectorises; elsewhere one, so that neighbouring work-items read neighbouring points.
+    Simulators (Oclgrind) take one too: they cannot run the vector intrinsics of the block loops."""
+    return CPU_POINTS_BLOCK if device.type & cl.device_type.CPU and not is_simulator(device) else 1
 
 
 #: A quoted ``#include`` on a line of its own (the kernel files include each other this way).

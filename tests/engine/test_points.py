@@ -11,6 +11,7 @@ import pytest
 import pyperlin_cl as pn
 from pyperlin_cl.engine import GRID_IMPLS
 from pyperlin_cl.engine.points import BLOCK_GROUP
+from pyperlin_cl.engine.device import is_simulator
 from pyperlin_cl.engine.program import CPU_POINTS_BLOCK
 from pyperlin_cl.variants import ALL_VARIANTS
 
@@ -45,10 +46,12 @@ def host_split(noise: pn.Noise, points) -> np.ndarray:
 
 
 def test_cpu_devices_take_blocks_of_points(queue):
-    """One launch per point set; on PoCL's CPU device a work-item takes a block of points."""
+    """One launch per point set; on CPU devices a work-item takes a block of points (one on
+    GPUs and simulators)."""
     noise = make(queue)
     block = noise.engine.options.points_block
-    assert block == (CPU_POINTS_BLOCK if queue.device.type & cl.device_type.CPU else 1)
+    cpu = queue.device.type & cl.device_type.CPU and not is_simulator(queue.device)
+    assert block == (CPU_POINTS_BLOCK if cpu else 1)
     for dim in (1, 2, 3):
         with noise.record_events() as events:
             noise.at(np.zeros((10, dim)))
