@@ -196,7 +196,8 @@ def _check_readable(path: Path) -> None:
 
 @contextlib.contextmanager
 def _captured_library_output() -> Iterator[list[str]]:
-    """Collect what the OpenEXR library prints on file descriptors 1 and 2 while the block runs.
+    """Collect what the OpenEXR library prints on file descriptors 1 and 2 while the block runs
+    (directly, or through Python's streams, flushed before the descriptors are restored).
 
     The library reports damaged files by printing; captured, its words go into our one-line
     error instead of around it.
@@ -211,6 +212,8 @@ def _captured_library_output() -> Iterator[list[str]]:
         try:
             yield lines
         finally:
+            sys.stdout.flush()  # the library also prints through Python's own (buffered) streams
+            sys.stderr.flush()
             for fd, copy in saved.items():
                 os.dup2(copy, fd)
                 os.close(copy)

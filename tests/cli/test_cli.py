@@ -172,8 +172,11 @@ def _bad_inputs(tmp: Path):
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path):
     cases = _bad_inputs(tmp_path)
+    # Python's streams buffered, as from a plain shell: what a library prints through them must
+    # not slip out around the one line (a damaged EXR's warning did, when they were)
+    env = {name: value for name, value in os.environ.items() if name != "PYTHONUNBUFFERED"}
     with ThreadPoolExecutor(max_workers=4) as pool:   # independent processes: overlap their start-up
-        results = list(pool.map(lambda case: run(*case[0], cwd=tmp_path, check_status=None), cases))
+        results = list(pool.map(lambda case: run(*case[0], cwd=tmp_path, check_status=None, env=env), cases))
     for (argv, message), done in zip(cases, results):
         assert done.returncode == 2, (argv, done.stderr)
         assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, (argv, done.stderr)
