@@ -262,7 +262,7 @@ class PointSets:
         cl.enqueue_copy(self.engine.queue, flags, flag_buffer)
         return int(flags[0])
 
-    def block_groups(self, count: int) -> tuple[tuple[int], tuple[int]]:
+    def block_groups(self, count: int) -> tuple[tuple[int], tuple[int] | None]:
         """Global and local size of a split kernel's launch over ``count`` points, a block per work-item."""
         block = self.engine.options.points_block
         if block == 1:
