@@ -27,6 +27,9 @@
  *   -D SPLIT_MOD256=0|1       the split of split.cl takes every modulus as 256 (no axis has a
  *                             period in any octave: both engines set it then), and the runs
  *                             point functions take every row as paired (points.cl); same values
+ *   -D SPLIT_FLOAT32=0|1      float32 output with SPLIT_MOD256 and power-of-two frequencies: the
+ *                             float32 inputs' point kernels split in float32, with the float64
+ *                             split's results (points_split.cl; both engines set it then)
  *   -D POINTS_BLOCK=n         points per work-item of the split point kernels (points_split.cl):
  *                             a block on CPUs, in a loop the compiler vectorises; 1 elsewhere
  *   -D NO_HELPER_RESTRICT=0|1 runs derivative kernels: 1 drops restrict from their helpers'

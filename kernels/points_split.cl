@@ -11,6 +11,15 @@
  * exact), sets flags[0]; the host then evaluates that chunk with its own split (and refuses
  * what it refuses).
  *
+ * With -D SPLIT_FLOAT32=1 (the engines set it for float32 output where every axis wraps at 256
+ * and every octave's frequency is a power of two: lattice.py, split_float32_macro) the float32
+ * inputs' kernels split in float32 instead: the scaled coordinate f x is then exact in float32,
+ * its floor too, and c - floor(c) rounded once to float32 is the float64 difference rounded to
+ * float32 (that difference is exact in float64), so the cells and fractions are the float64
+ * split's, bit for bit, in vectors twice as wide. Where a scaled coordinate reaches 2^22 (or is
+ * not finite) that split would not be exact: flags[0] is set, and the host evaluates the chunk
+ * with the float64 kernel (pyperlin_cl/engine/points.py).
+ *
  * Kernels points{1,2,3}_split_{f32,f64}: dimension and input type known at build time.
  */
 
@@ -82,6 +91,64 @@ INLINE POINT_SUM split_octave(const int dim, const int o, const double f, __glob
     }
 }
 
+#ifndef SPLIT_FLOAT32
+#define SPLIT_FLOAT32 0
+#endif
+#if SPLIT_FLOAT32 && (REAL_DOUBLE || !SPLIT_MOD256)
+#error "-D SPLIT_FLOAT32=1 needs float32 output and -D SPLIT_MOD256=1"
+#endif
+
+#define SPLIT32_BOUND 0x1p22f
+
+/* Whether c is outside (-2^22, 2^22) or NaN: the float32 split below is exact inside. */
+INLINE int beyond_split32(float c) { return !(c < SPLIT32_BOUND && c > -SPLIT32_BOUND); }
+
+/* floor(c) for |c| < 2^22, exactly, in float32 (floor_small's rounding, 1.5 * 2^23 for 1.5 * 2^52). */
+INLINE float floor_small32(float c)
+{
+#pragma OPENCL FP_CONTRACT OFF
+    const float t = (c + 0x1.8p23f) - 0x1.8p23f;
+    return t > c ? t - 1.0f : t;
+}
+
+/* split_scaled for modulus 256 in float32 (|c| < 2^22): the same cell, and the fraction the float64
+ * split gives once rounded to float32. cell + 1.5 * 2^23 is exact, its low mantissa bits hold
+ * 2^22 + cell, whose low byte is cell mod 256. */
+INLINE int split_scaled32(float c, float *fraction)
+{
+#pragma OPENCL FP_CONTRACT OFF
+    const float cell = c == 0.0f ? c : floor_small32(c);
+    const int x0 = as_int(cell + 0x1.8p23f) & 255;
+    *fraction = c - cell;
+    return x0 | (((x0 + 1) & 255) << 8);
+}
+
+/* split_octave with the float32 split (-D SPLIT_FLOAT32=1: f a power of two, so f x is exact);
+ * *far is set where that split would not be exact. */
+INLINE POINT_SUM split_octave32(const int dim, const int o, const float f, __global const double *m, float x,
+                                float y, float z, __global const PERM_T *perm, __global const GRAD_T *grad,
+                                __global const int *cube, int *far)
+{
+    const float cx = o == 0 ? x : f * x;
+    const float cy = o == 0 ? y : f * y;
+    const float cz = o == 0 ? z : f * z;
+    float fx, fy, fz;
+    const int px = split_scaled32(cx, &fx);
+    if (dim == 1) {
+        *far |= beyond_split32(cx);
+        return POINT1(px, fx, perm, grad, cube);
+    } else if (dim == 2) {
+        *far |= beyond_split32(cx) | beyond_split32(cy);
+        const int py = split_scaled32(cy, &fy);
+        return POINT2(point_x_cell(dim, px, perm), py, fx, fy, perm, grad, cube);
+    } else {
+        *far |= beyond_split32(cx) | beyond_split32(cy) | beyond_split32(cz);
+        const int py = split_scaled32(cy, &fy);
+        const int pz = split_scaled32(cz, &fz);
+        return POINT3(point_x_cell(dim, px, perm), py, pz, fx, fy, fz, perm, grad, cube);
+    }
+}
+
 /* A work-item takes the block of POINTS_BLOCK points from get_global_id(0) * POINTS_BLOCK (those
  * past n redo point n - 1): their coordinates first (as float64, into private arrays, read once
  * for every octave), then octave by octave, each octave a loop over the block. On CPUs
@@ -90,7 +157,7 @@ INLINE POINT_SUM split_octave(const int dim, const int o, const double f, __glob
  * emulated gathers too dear (LLVM 14 under znver3, a Zen 5's CPU name: engine/pocl_cpu.py),
  * and picks 4 wide for float64 inputs. On GPUs a block is one point, as before. Per point the
  * octaves are summed in order, with the same operations: the same bits either way. */
-#define POINTS_SPLIT_KERNEL(DIM, SUFFIX, IN_T)                                                            \
+#define POINTS_SPLIT_KERNEL(DIM, SUFFIX, IN_T, COORD_T, SPLIT_OCTAVE)                                     \
 __kernel void points##DIM##_split_##SUFFIX(                                                                \
     __global real *restrict out, const long out_first, const long n, __global const IN_T *restrict pts,    \
     const long first, const long stride_p, const long stride_a, __global const double *restrict frequency, \
@@ -102,23 +169,23 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
     if (block >= n)                                                                                        \
         return;                                                                                            \
     POINT_SUM sums[POINTS_BLOCK], signals[POINTS_BLOCK];                                                   \
-    double xs[POINTS_BLOCK], ys[POINTS_BLOCK], zs[POINTS_BLOCK];                                           \
+    COORD_T xs[POINTS_BLOCK], ys[POINTS_BLOCK], zs[POINTS_BLOCK];                                          \
     BLOCK_LOOP                                                                                             \
     for (int i = 0; i < POINTS_BLOCK; ++i) {                                                               \
         const long p = block + i < n ? block + i : n - 1;                                                  \
         __global const IN_T *q = pts + first + p * stride_p;                                               \
-        xs[i] = (double)q[0];                                                                              \
-        ys[i] = DIM > 1 ? (double)q[stride_a] : 0.0;                                                       \
-        zs[i] = DIM > 2 ? (double)q[2 * stride_a] : 0.0;                                                   \
+        xs[i] = (COORD_T)q[0];                                                                             \
+        ys[i] = DIM > 1 ? (COORD_T)q[stride_a] : (COORD_T)0;                                               \
+        zs[i] = DIM > 2 ? (COORD_T)q[2 * stride_a] : (COORD_T)0;                                           \
     }                                                                                                      \
     int far = 0;                                                                                           \
     _Pragma("unroll")                                                                                      \
     for (int o = 0; o < OCTAVES; ++o) {                                                                    \
-        const double f = frequency[o];                                                                     \
+        const COORD_T f = (COORD_T)frequency[o];                                                           \
         __global const double *m = modulus + o * DIM;                                                      \
         BLOCK_LOOP                                                                                         \
         for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
-            const POINT_SUM value = split_octave(DIM, o, f, m, xs[i], ys[i], zs[i], perm, grad, cube, &far); \
+            const POINT_SUM value = SPLIT_OCTAVE(DIM, o, f, m, xs[i], ys[i], zs[i], perm, grad, cube, &far); \
             POINT_SUM acc = o == 0 ? POINT_SUM_ZERO : sums[i];                                             \
             POINT_SUM signal = o == 0 ? POINT_SUM_ZERO : signals[i];                                       \
             ADD_OCTAVE(acc, value, o);                                                                     \
@@ -135,11 +202,17 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
     }                                                                                                      \
 }
 
-POINTS_SPLIT_KERNEL(1, f32, float)
-POINTS_SPLIT_KERNEL(2, f32, float)
-POINTS_SPLIT_KERNEL(3, f32, float)
-POINTS_SPLIT_KERNEL(1, f64, double)
-POINTS_SPLIT_KERNEL(2, f64, double)
-POINTS_SPLIT_KERNEL(3, f64, double)
+#if SPLIT_FLOAT32
+POINTS_SPLIT_KERNEL(1, f32, float, float, split_octave32)
+POINTS_SPLIT_KERNEL(2, f32, float, float, split_octave32)
+POINTS_SPLIT_KERNEL(3, f32, float, float, split_octave32)
+#else
+POINTS_SPLIT_KERNEL(1, f32, float, double, split_octave)
+POINTS_SPLIT_KERNEL(2, f32, float, double, split_octave)
+POINTS_SPLIT_KERNEL(3, f32, float, double, split_octave)
+#endif
+POINTS_SPLIT_KERNEL(1, f64, double, double, split_octave)
+POINTS_SPLIT_KERNEL(2, f64, double, double, split_octave)
+POINTS_SPLIT_KERNEL(3, f64, double, double, split_octave)
 
 #endif /* PYPERLIN_POINTS_SPLIT_CL */

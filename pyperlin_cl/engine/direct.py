@@ -14,7 +14,7 @@ from ..regions import Region
 from .base import SIZE_NAMES, Engine
 from .direct_tables import perm_with_hash_table
 from .fused_curl import FusedCurl
-from .lattice import split_macro
+from .lattice import split_float32_macro, split_macro
 from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
 
 
@@ -42,7 +42,7 @@ class DirectEngine(Engine):
     PAIR_TABLE: bool | None = None
 
     def macros(self) -> tuple[tuple[str, int], ...]:
-        return (("GRID_RUNS", 0), ("PERM_PAIRS", int(self.pair_table())), split_macro(self.spec))
+        return (("GRID_RUNS", 0), ("PERM_PAIRS", int(self.pair_table())), split_macro(self.spec), split_float32_macro(self.spec))
 
     def pair_table(self) -> bool:
         """Whether this engine's kernels read the hash tables after the permutation."""

@@ -78,6 +78,22 @@ def split_macro(spec) -> tuple[str, int]:
     return "SPLIT_MOD256", int(wraps_at_table_size(spec.period, spec.lacunarity, spec.octaves))
 
 
+def split_float32_macro(spec) -> tuple[str, int]:
+    """The ``SPLIT_FLOAT32`` build option: float32 points split in float32 (kernels/points_split.cl),
+    for float32 output where every axis wraps at 256 and every octave's frequency is a power of
+    two (1, or a lacunarity of 2, 4, 8, ...), so that frequency times a float32 coordinate is
+    exact in float32 and the split gives the float64 split's cells and fractions."""
+    exact = spec.octaves == 1 or is_power_of_two(spec.lacunarity)
+    return "SPLIT_FLOAT32", int(np.dtype(spec.dtype) == np.float32 and exact
+                                and wraps_at_table_size(spec.period, spec.lacunarity, spec.octaves))
+
+
+def is_power_of_two(value: float) -> bool:
+    """Whether ``value`` is 2**k for an integer k >= 1."""
+    mantissa, exponent = np.frexp(value)
+    return bool(mantissa == 0.5 and exponent >= 2)
+
+
 def wraps_at_table_size(period, lacunarity: float, octaves: int) -> bool:
     """Whether the cells of every axis wrap at 256 (the table size) in every octave: no period,
     or one that is 256 at every octave. The kernels' split then takes the modulus as known

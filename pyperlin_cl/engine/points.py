@@ -109,6 +109,9 @@ class PointSets:
         self.dtype = spec.dtype
         #: whether points are split in the kernel (float64 devices); False forces the host split
         self.in_kernel = SPLIT_POINTS[0].name in engine.program.kernels
+        #: whether the float32 inputs' kernels split in float32 (``-D SPLIT_FLOAT32=1``); they
+        #: flag what that split cannot do exactly, which the float64 kernel then takes
+        self.splits_float32 = ("SPLIT_FLOAT32", 1) in engine.options.macros
         self._constants: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
         frequencies = [1.0] + [spec.lacunarity**o for o in range(1, spec.octaves)]
         self.top_frequency = max(frequencies)
@@ -226,7 +229,17 @@ class PointSets:
             source, strides = self.input_buffer(view)
             if self.split(view.shape, view.dtype, source, 0, strides, target, out_first) == 0:
                 return
+            if self.widens(view.dtype):
+                view = view.astype(np.float64)
+                source, strides = self.input_buffer(view)
+                if self.split(view.shape, view.dtype, source, 0, strides, target, out_first) == 0:
+                    return
         self.host_split(finite_points(view, first), target, out_first)
+
+    def widens(self, dtype) -> bool:
+        """Whether points of ``dtype`` the split kernel flagged go to the float64 kernel next: float32
+        points split in float32 (exactly only below 2**22), which float64 widens exactly."""
+        return self.splits_float32 and np.dtype(dtype) == np.float32
 
     def input_buffer(self, view: np.ndarray) -> tuple[cl.Buffer, tuple[int, int]]:
         """A device buffer holding ``view`` and its element strides: the caller's memory itself
@@ -316,7 +329,12 @@ class PointSets:
         if self.in_kernel and self.split(points.shape, points.dtype, points.base_data, first, strides,
                                          out.base_data, out_first) == 0:
             return out
-        host = finite_points(device_to_host(points))
+        host = device_to_host(points)
+        if self.in_kernel and self.widens(points.dtype):
+            wide = cl_array.to_device(self.engine.queue, host.astype(np.float64))
+            if self.split(wide.shape, wide.dtype, wide.data, 0, (dim, 1), out.base_data, out_first) == 0:
+                return out
+        host = finite_points(host)
         self.host_split(host, out.base_data, out_first)
         return out
 

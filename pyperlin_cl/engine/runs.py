@@ -22,7 +22,7 @@ from ..regions import Region
 from .base import SIZE_NAMES, Engine, NoiseSpec
 from .device import is_simulator
 from .fused_curl import FusedCurl
-from .lattice import split_macro
+from .lattice import split_float32_macro, split_macro
 from .runs_tables import (CURL_HELD_ARRAYS, RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
                           field_long_run_octaves, field_segment_octaves, folded_gradients, hashed_cells, launch_sizes, local_group,
                           long_run_octaves, paired_perm, segments)
@@ -64,7 +64,7 @@ class RunsEngine(Engine):
         """The ``-D`` macros of the program of derivative order ``derivatives`` (0: values only):
         its own ``RUN_LOCAL_GROUP``, as order 2 in float64 would not fit the value kernels' group."""
         return (("GRID_RUNS", 1), ("RUN_CHUNK", RUN_CHUNK), ("RUN_LOCAL_GROUP", self.local_group_for(derivatives)),
-                split_macro(self.spec), ("NO_HELPER_RESTRICT", int(is_simulator(self.device))))
+                split_macro(self.spec), split_float32_macro(self.spec), ("NO_HELPER_RESTRICT", int(is_simulator(self.device))))
 
     def local_group_for(self, derivatives: int) -> int:
         """Work-items per group with local chunk arrays, for the kernels of that derivative order."""

@@ -299,3 +299,51 @@ def test_one_point_per_work_item_gives_the_same_bits(queue, monkeypatch, derivat
         for inputs in (points, points.astype(np.float32)):
             assert np.array_equal(bits(single.at(inputs, derivatives=derivatives)),
                                   bits(blocked.at(inputs, derivatives=derivatives))), (dim, inputs.dtype)
+
+
+def awkward_float32(rng, count: int, dim: int) -> np.ndarray:
+    """float32 coordinates where a float32 split could go wrong: every scale from subnormal to
+    past 2**22, signed zeros, integers and their float32 neighbours, halves."""
+    scale = np.float32(10.0) ** rng.uniform(-44, 7.5, size=(count, dim)).astype(np.float32)
+    points = (rng.uniform(-1, 1, size=(count, dim)) * scale).astype(np.float32)
+    integers = rng.integers(-300, 300, size=(count // 4, dim)).astype(np.float32)
+    points[: count // 4] = integers
+    points[count // 4: count // 2] = np.nextafter(integers, np.float32(np.inf))
+    points[count // 2: 3 * count // 4] = np.nextafter(integers, np.float32(-np.inf))
+    points[3 * count // 4: 3 * count // 4 + 8] = -0.0
+    points[3 * count // 4 + 8: 3 * count // 4 + 16] = np.float32(2.0**22) - np.float32(0.5)
+    points[3 * count // 4 + 16: 3 * count // 4 + 24] = np.float32(-1e-45)
+    return points
+
+
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+@pytest.mark.parametrize("variant", ALL_VARIANTS, ids=lambda v: v.name)
+def test_float32_split_gives_the_float64_splits_bits(queue, impl, variant):
+    """float32 points split in float32 (-D SPLIT_FLOAT32=1: no period, power-of-two frequencies)
+    give the bits of the same points widened to float64 (the float64 kernel); what that split
+    cannot do exactly (a scaled coordinate past 2**22) goes to the float64 kernel, host and
+    device points alike."""
+    rng = np.random.default_rng(21)
+    for settings in (dict(octaves=1), dict(octaves=3, lacunarity=2.0, fractal="turbulence"),
+                     dict(octaves=2, lacunarity=4.0, fractal="ridged")):
+        noise = pn.Noise(variant, impl=impl, device=queue, **settings)
+        assert noise.engine.point_sets.splits_float32
+        for dim in (1, 2, 3):
+            points = awkward_float32(rng, 4 * CPU_POINTS_BLOCK * BLOCK_GROUP + 9, dim)
+            expected = bits(noise.at(points.astype(np.float64)))
+            assert np.array_equal(bits(noise.at(points)), expected), (settings, dim)
+            assert np.array_equal(bits(noise.at(cl_array.to_device(queue, points))), expected), (settings, dim)
+            near = points[np.abs(points).max(axis=1) < 2.0**18]  # no chunk needs the float64 kernel
+            assert np.array_equal(bits(noise.at(near)), bits(noise.at(near.astype(np.float64)))), (settings, dim)
+
+
+def test_float32_split_only_where_it_is_exact(queue):
+    """Float64 output, a period and a lacunarity that is not a power of two keep the float64 split."""
+    def splits_float32(**settings) -> bool:
+        return pn.Noise(device=queue, **settings).engine.point_sets.splits_float32
+    assert splits_float32(octaves=4) and splits_float32(octaves=1, lacunarity=1.7)
+    assert splits_float32(octaves=1, period=256)  # wraps at 256 as without a period
+    assert not splits_float32(octaves=4, dtype="float64")
+    assert not splits_float32(octaves=1, period=32)
+    assert not splits_float32(octaves=3, lacunarity=1.7)
+    assert not splits_float32(octaves=3, lacunarity=0.5)
