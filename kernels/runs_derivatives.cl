@@ -40,6 +40,24 @@
 #endif
 #include "runs_fields.cl"
 
+/* The loops over a segment's samples and over a chunk's segments: vectorised, the last partial
+ * vector masked (-D SEGMENT_LOOP_HINTS=1, the runs engine on CPU devices). Segments are short (14
+ * samples at 96^3, step 0.07, one octave; fewer an octave further), and unmarked, the compiler
+ * runs what is left of each after its 8-wide steps as scalar code: most of the samples (value +
+ * gradient, 3D float32: 2.25x the value's CPU time -> 1.27x at 1 octave, 2.26x -> 1.35x at 4; the
+ * same bits). Where the compiler cannot vectorise such a loop (some instances of the segments'
+ * loop, whose plane lookups are gathers), the loop stays as it was, and its "loop not
+ * vectorized" warning is silenced below (-Wpass-failed). Simulators take no hints: Oclgrind
+ * runs no masked vector loads or stores. */
+#ifndef SEGMENT_LOOP_HINTS
+#define SEGMENT_LOOP_HINTS 0
+#endif
+#if SEGMENT_LOOP_HINTS
+#define SEGMENT_LOOP _Pragma("clang loop vectorize(enable) vectorize_predicate(enable)")
+#else
+#define SEGMENT_LOOP
+#endif
+
 /* The plane tables of a kernel: `arrays` chunk arrays in one, array q at name + q * RUN_CHUNK. */
 #if RUN_LOCAL_GROUP
 #define FIELD_TABLE(name, arrays)                                                               \
@@ -116,6 +134,7 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
     ridged_samples_from_cell_fields(acc, base, first, last, oc, dim, k, store);
     return;
 #endif
+    SEGMENT_LOOP
     for (int i = first; i < last; ++i)
         sample_fields(acc, base, i, oc, ow, dim, k, store);
 #if DERIVATIVES == 2
@@ -151,6 +170,10 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
 #endif
 }
 
+#if SEGMENT_LOOP_HINTS  /* SEGMENT_LOOP where the compiler cannot honour it says so at every build */
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wpass-failed"
+#endif
 #if DERIVATIVES == 1
 /* Segmented octaves at order 1 (the Hessian's six fields would not fit the chunk's tables
  * beside its accumulators: it keeps the per-segment constants below). First every segment's
@@ -173,7 +196,7 @@ INLINE void store_segment_field(CHUNK_SPACE real *entry, const int f, const cell
 INLINE void fill_segment_fields(CHUNK_SPACE real *HELPER_RESTRICT table, const chunk_octave_t oc, const int dim,
                                 const fields_t fields)
 {
-#pragma clang loop interleave_count(2)
+    SEGMENT_LOOP
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const int cx = oc.cells[oc.seg_start[s]];
         CHUNK_SPACE real *entry = table + (s - oc.s_begin);
@@ -335,6 +358,9 @@ INLINE void octave_fields(CHUNK_SPACE real *acc, const int base, const int o, co
     else
         per_row_table_fields(acc, base, oc, ow, dim, fields, table);
 }
+#if SEGMENT_LOOP_HINTS
+#pragma clang diagnostic pop
+#endif
 
 /* The chunk arrays of a dim-dimensional kernel: the tables (two per field for the plane
  * tables; with DERIVATIVES=1 four, for the segments' cell constants, in the same arrays),

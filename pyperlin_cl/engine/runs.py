@@ -64,7 +64,8 @@ class RunsEngine(Engine):
         """The ``-D`` macros of the program of derivative order ``derivatives`` (0: values only):
         its own ``RUN_LOCAL_GROUP``, as order 2 in float64 would not fit the value kernels' group."""
         return (("GRID_RUNS", 1), ("RUN_CHUNK", RUN_CHUNK), ("RUN_LOCAL_GROUP", self.local_group_for(derivatives)),
-                split_macro(self.spec), split_float32_macro(self.spec), ("NO_HELPER_RESTRICT", int(is_simulator(self.device))))
+                split_macro(self.spec), split_float32_macro(self.spec), ("NO_HELPER_RESTRICT", int(is_simulator(self.device))),
+                ("SEGMENT_LOOP_HINTS", int(bool(self.device.type & cl.device_type.CPU) and not is_simulator(self.device))))
 
     def local_group_for(self, derivatives: int) -> int:
         """Work-items per group with local chunk arrays, for the kernels of that derivative order."""

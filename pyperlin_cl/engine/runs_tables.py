@@ -196,7 +196,7 @@ LONG_RUN_SAMPLES_PER_CELL = 16.0
 #: The same for the derivative kernels (their sparser segmented octaves take one flat loop
 #: over the chunk: 4 octaves at 96^3, step 0.07, CPU time 2.18x the value with 8, 2.20x with
 #: 6, 2.13x with 12, against 3.0x with every segmented octave segment by segment).
-FIELD_LONG_RUN_SAMPLES_PER_CELL = 8.0
+FIELD_LONG_RUN_SAMPLES_PER_CELL = 4.0
 
 
 def octave_mask(step_x: float, lacunarity: float, octaves: int, samples_per_cell: float) -> int:
