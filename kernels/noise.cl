@@ -35,9 +35,9 @@
  *   -D NO_HELPER_RESTRICT=0|1 runs derivative kernels: 1 drops restrict from their helpers'
  *                             chunk pointers (the runs engine sets it on simulator devices,
  *                             Oclgrind, which cannot run what inlining restrict helpers leaves)
- *   -D SEGMENT_LOOP_HINTS=0|1 runs kernels: 1 marks their loops over a segment's samples and a
- *                             chunk's segments for vectorisation with a masked remainder
- *                             (runs_rows.cl; the runs engine sets it on CPU devices)
+ *   -D SEGMENT_LOOP_HINTS=0|1 runs derivative kernels: 1 marks their loops over a segment's samples
+ *                             and a chunk's segments for vectorisation with a masked remainder
+ *                             (runs_derivatives.cl; the runs engine sets it on CPU devices)
  *   -D RUN_LOCAL_GROUP=n      runs kernels: chunk arrays in local memory for groups of up to n
  *                             work-items (0: in private memory)
  *   -D DERIVATIVES=0|1|2      what each sample holds: the value (0, the default), the value and

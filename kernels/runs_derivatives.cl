@@ -40,6 +40,23 @@
 #endif
 #include "runs_fields.cl"
 
+/* The loops over a segment's samples and over a chunk's segments: vectorised, the last partial
+ * vector masked (-D SEGMENT_LOOP_HINTS=1, the runs engine on CPU devices). Segments are short (14
+ * samples at 96^3, step 0.07, one octave; fewer an octave further), and unmarked, the compiler
+ * runs what is left of each after its 8-wide steps as scalar code: most of the samples (value +
+ * gradient, 3D float32: 2.25x the value's CPU time -> 1.27x at 1 octave, 2.26x -> 1.35x at 4; the
+ * same bits). Where the compiler cannot vectorise such a loop (some instances of the segments'
+ * loop, whose plane lookups are gathers), the loop stays as it was, and its "loop not
+ * vectorized" warning is silenced below (-Wpass-failed). Simulators take no hints: Oclgrind
+ * runs no masked vector loads or stores. */
+#ifndef SEGMENT_LOOP_HINTS
+#define SEGMENT_LOOP_HINTS 0
+#endif
+#if SEGMENT_LOOP_HINTS
+#define SEGMENT_LOOP _Pragma("clang loop vectorize(enable) vectorize_predicate(enable)")
+#else
+#define SEGMENT_LOOP
+#endif
 
 /* The plane tables of a kernel: `arrays` chunk arrays in one, array q at name + q * RUN_CHUNK. */
 #if RUN_LOCAL_GROUP

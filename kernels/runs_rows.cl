@@ -47,26 +47,6 @@
 #define CHUNK_ARRAY(name, slice) real name[RUN_CHUNK]
 #endif
 
-/* The loops over a segment's samples and over a chunk's segments, here and in the derivative
- * kernels (runs_derivatives.cl): vectorised, the last partial vector masked (-D
- * SEGMENT_LOOP_HINTS=1, the runs engine on CPU devices). Segments are short (14 samples at
- * 96^3, step 0.07, one octave; fewer an octave further), and unmarked, the compiler runs what
- * is left of each after its 8-wide steps as scalar code: most of the samples. Measured (3D
- * float32, 96^3, CPU time, benchmarks/ab_fields_kernels.py): the value 2.84 -> 1.71 ms at 1
- * octave, 8.89 -> 6.62 ms at 4; value + gradient 6.45 -> 3.79 ms and 20.2 -> 12.3 ms; the same
- * bits. Where the compiler cannot vectorise such a loop (some instances of the segments'
- * loops, whose plane lookups are gathers), the loop stays as it was, and its "loop not
- * vectorized" warning is silenced (-Wpass-failed, around those loops). Simulators take no
- * hints: Oclgrind runs no masked vector loads or stores. */
-#ifndef SEGMENT_LOOP_HINTS
-#define SEGMENT_LOOP_HINTS 0
-#endif
-#if SEGMENT_LOOP_HINTS
-#define SEGMENT_LOOP _Pragma("clang loop vectorize(enable) vectorize_predicate(enable)")
-#else
-#define SEGMENT_LOOP
-#endif
-
 /* This work-item's slice of the chunk arrays (its index in its group times RUN_CHUNK). */
 INLINE int chunk_slice(void)
 {
@@ -171,12 +151,10 @@ INLINE void samples_from_cell(__global real *row, const int first, const int las
                               const cell_t k, const chunk_t chunk)
 {
     if (oc.first) {
-        SEGMENT_LOOP
         for (int i = first; i < last; ++i)
             row[i] = (real)0 + oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc,
                                                          chunk, 1);
     } else {
-        SEGMENT_LOOP
         for (int i = first; i < last; ++i)
             row[i] += oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc, chunk, 0);
     }
@@ -224,10 +202,6 @@ INLINE void samples_from_row_table(__global real *row, const chunk_octave_t oc, 
     }
 }
 
-#if SEGMENT_LOOP_HINTS  /* SEGMENT_LOOP where the compiler cannot honour it says so at every build */
-#pragma clang diagnostic push
-#pragma clang diagnostic ignored "-Wpass-failed"
-#endif
 /* Long segments (many samples a cell), one by one: the cell constants once, then a plain
  * loop over the segment's samples, which the compiler vectorises. */
 INLINE void per_long_segment(__global real *row, const chunk_octave_t oc, const planes_t planes, const chunk_t chunk)
@@ -244,7 +218,7 @@ INLINE void per_long_segment(__global real *row, const chunk_octave_t oc, const 
  * part of their latency. */
 INLINE void per_segment(__global real *row, const chunk_octave_t oc, const planes_t planes, const chunk_t chunk)
 {
-    SEGMENT_LOOP
+#pragma clang loop interleave_count(2)
     for (int s = oc.s_begin; s < oc.s_end; ++s) {
         const cell_t k = cell_constants(planes, oc.cells[oc.seg_start[s]]);
         chunk.A1[s - oc.s_begin] = k.A1;
@@ -254,9 +228,6 @@ INLINE void per_segment(__global real *row, const chunk_octave_t oc, const plane
     }
     samples_from_segments(row, oc, chunk);
 }
-#if SEGMENT_LOOP_HINTS
-#pragma clang diagnostic pop
-#endif
 
 /* The plane constants of all 256 hashed x planes of this row (a = P[X] in 0..255; a
  * vectorised loop, over consecutive table entries), then every sample's cell constants from
