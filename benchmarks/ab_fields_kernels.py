@@ -56,12 +56,15 @@ def main(argv=None) -> int:
     parser.add_argument("folders", nargs="+", type=Path, help="copies of kernels/ (the first is the baseline)")
     parser.add_argument("--octaves", type=int, nargs="+", default=[1, 4])
     parser.add_argument("--size", type=int, default=96)
+    parser.add_argument("--step", type=float, default=None,
+                        help="one step on every axis (default: about 0.07, 14 samples a cell)")
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--clock", choices=("cpu", "kernel"), default="cpu")
     parser.add_argument("--stat", choices=("min", "median"), default="min")
     args = parser.parse_args(argv)
     queue = profiling_queue(None)
     shape = (args.size,) * 3
+    step = STEP if args.step is None else (args.step,) * 3
     pick = min if args.stat == "min" else statistics.median
     for octaves in args.octaves:
         runs, outputs = {}, {}
@@ -75,9 +78,9 @@ def main(argv=None) -> int:
             velocity = cl_array.empty(queue, (3, *shape), np.float32)
             time_noise = timer(queue, args.clock, [noise])
             time_curl = timer(queue, args.clock, curl.potentials)
-            calls = {"value": lambda n=noise, o=value: n.grid(shape, ORIGIN, STEP, out=o),
-                     "value+gradient": lambda n=noise, o=gradient: n.grid(shape, ORIGIN, STEP, out=o, derivatives=1),
-                     "curl": lambda c=curl, o=velocity: c.grid(shape, ORIGIN, STEP, out=o)}
+            calls = {"value": lambda n=noise, o=value: n.grid(shape, ORIGIN, step, out=o),
+                     "value+gradient": lambda n=noise, o=gradient: n.grid(shape, ORIGIN, step, out=o, derivatives=1),
+                     "curl": lambda c=curl, o=velocity: c.grid(shape, ORIGIN, step, out=o)}
             for name, call in calls.items():
                 call()  # builds the programs of this folder now
                 runs[(folder, name)] = lambda call=call, t=(time_curl if name == "curl" else time_noise): t(call)
@@ -87,7 +90,7 @@ def main(argv=None) -> int:
             same = all(np.array_equal(a, b) for a, b in zip(base, outputs[folder]))
             print(f"{folder}: {'the same bits as' if same else 'BITS DIFFER from'} {args.folders[0]}")
         seconds = {key: pick(times) for key, times in interleaved(runs, args.rounds).items()}
-        print(f"{octaves} octave(s), {args.size}^3 float32, {args.clock} time, {args.stat} of {args.rounds}:")
+        print(f"{octaves} octave(s), {args.size}^3 float32, step {step[0]:g}, {args.clock} time, {args.stat} of {args.rounds}:")
         for folder in args.folders:
             value = seconds[(folder, "value")]
             print(f"  {str(folder):32s} " + "  ".join(f"{name} {seconds[(folder, name)] * 1e3:7.2f} ms "
