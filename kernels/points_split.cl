@@ -43,9 +43,9 @@
 
 #define SPLIT_BOUND 0x1p51
 
-/* Whether c is outside (-2^51, 2^51) or NaN; in comparisons, as fabs() for double is a call
- * here, which would keep the loop over work-items from being vectorised. */
-INLINE int beyond_split(double c) { return !(c < SPLIT_BOUND && c > -SPLIT_BOUND); }
+/* Whether c is outside (-2^51, 2^51) or NaN; |c| by clearing the sign bit, as fabs() for double
+ * is a call here, which would keep the loop over work-items from being vectorised. */
+INLINE int beyond_split(double c) { return !(as_double(as_long(c) & 0x7FFFFFFFFFFFFFFFL) < SPLIT_BOUND); }
 
 /* The x cell as the point functions read it: hashed once in 2D and 3D for the runs kernels
  * (perm[i] = P[i] | P[i + 1] << 16 there), as pyperlin_cl/engine/runs_tables.py does on the host;

@@ -38,18 +38,19 @@ INLINE double floor_small(double c)
 
 /* The packed cell and the fraction of the scaled coordinate c (an octave's frequency times the
  * coordinate) for modulus m, with no contraction (the host's rounding, operation for operation:
- * pyperlin_cl/engine/lattice.py). For |c| < 2^51 only. A zero keeps its sign in the cell, as
- * numpy's floor does, so that a zero fraction has the host's sign too. */
+ * pyperlin_cl/engine/lattice.py). For |c| < 2^51 only. The host's zero fraction is +0 (numpy's
+ * floor keeps -0, and -0 - -0 = +0); floor_small(-0) is +0, whose difference -0 the + 0.0 turns
+ * into +0 (it changes no other value): one addition instead of a test and a select. */
 INLINE int split_scaled(double c, double m, double *fraction)
 {
 #pragma OPENCL FP_CONTRACT OFF
-    const double cell = c == 0.0 ? c : floor_small(c);
+    const double cell = floor_small(c);
 #if SPLIT_MOD256
     /* m = 256 (-D SPLIT_MOD256=1: no axis has a period in any octave). cell + 1.5 * 2^52 is
      * exact for |cell| < 2^51, and its low mantissa bits hold 2^51 + cell, whose low byte is
      * cell mod 256: the x0 of the general case below, in two vector operations. */
     const int x0 = (int)(as_long(cell + 0x1.8p52) & 255);
-    *fraction = c - cell;
+    *fraction = (c - cell) + 0.0;
     return x0 | (((x0 + 1) & 255) << 8);
 #else
     /* cell mod m in [0, m), exactly, without a division (slow in vectors): for |cell| < 2^51
@@ -60,7 +61,7 @@ INLINE int split_scaled(double c, double m, double *fraction)
     const double r = cell - q * m;
     const double x0 = r < 0.0 ? r + m : (r >= m ? r - m : r);
     const double x1 = x0 + 1.0 == m ? 0.0 : x0 + 1.0;
-    *fraction = c - cell;
+    *fraction = (c - cell) + 0.0;
     return ((int)x0 & 255) | (((int)x1 & 255) << 8);
 #endif
 }
