@@ -194,8 +194,11 @@ COHERENT_SAMPLES_PER_CELL = 3.0
 #: is long enough for a vectorised loop of its own.
 LONG_RUN_SAMPLES_PER_CELL = 16.0
 #: The same for the derivative kernels (their sparser segmented octaves take one flat loop
-#: over the chunk: 4 octaves at 96^3, step 0.07, CPU time 2.18x the value with 8, 2.20x with
-#: 6, 2.13x with 12, against 3.0x with every segmented octave segment by segment).
+#: over the chunk). Lower than for the values since their segment loops run whole vectors with
+#: a masked remainder on CPUs (``-D SEGMENT_LOOP_HINTS``, kernels/runs_derivatives.cl), so a
+#: short segment costs little more than its samples: value and gradient at 96^3, step 0.07
+#: (14 samples a cell), 1.27x / 1.35x the value's CPU time at 1 / 4 octaves
+#: (benchmarks/ab_fields_kernels.py), against 2.25x / 2.26x with 8 and no masks.
 FIELD_LONG_RUN_SAMPLES_PER_CELL = 4.0
 
 
