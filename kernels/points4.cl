@@ -52,14 +52,14 @@ INLINE jet4 point4_d(int cx, int cy, int cz, int cw, real x, real y, real z, rea
 #define POINT4_SUM_ZERO jet4_zero()
 #define POINT4 point4_d
 #define ADD_OCTAVE4(sum, n, o) add_octave_jet4(&(sum), &signal, (n).v, (n), weights, (o))
-#define STORE_POINT4(out, n, p, sum) store_jet4((out), (n), (p), (sum))
+#define STORE_POINT4(out, n, p, dim, sum) store_jet4((out), (n), (p), (sum))
 #define POINT4_SIGNAL jet4 signal = jet4_zero()
 #else
 #define POINT4_SUM real
 #define POINT4_SUM_ZERO ((real)0)
 #define POINT4 point4
 #define ADD_OCTAVE4(sum, n, o) accumulate(&(sum), &signal, (o), (n), weights)
-#define STORE_POINT4(out, n, p, sum) ((out)[p] = (sum))
+#define STORE_POINT4(out, n, p, dim, sum) ((out)[p] = (sum))
 #define POINT4_SIGNAL real signal = (real)0
 #endif
 
@@ -79,55 +79,31 @@ __kernel void points4(__global real *out, const long n, __global const int *cell
                                         perm, grad);
         ADD_OCTAVE4(acc, value, o);
     }
-    STORE_POINT4(out, n, p, acc);
+    STORE_POINT4(out, n, p, 4, acc);
 }
 
 #if HAS_FP64
 #include "points_split.cl"
 
-/* The fractal sum at (x, y, z, w); *far is set where the split would not be exact. */
-INLINE POINT4_SUM split_point4(double x, double y, double z, double w, __global const double *frequency,
-                               __global const double *modulus, __global const PERM_T *perm,
-                               __global const GRAD_T *grad, __global const real *weights, int *far)
+/* Octave o's noise at (x, y, z, w) (frequency f, moduli m of its axes; points_split.cl's
+ * split_octave in 4D, dim and cube unread); *far is set where the split would not be exact. */
+INLINE POINT4_SUM split_octave4(const int dim, const int o, const double f, __global const double *m, double x,
+                                double y, double z, double w, __global const PERM_T *perm,
+                                __global const GRAD_T *grad, __global const int *cube, int *far)
 {
-    POINT4_SUM acc = POINT4_SUM_ZERO;
-    POINT4_SIGNAL;
-#pragma unroll
-    for (int o = 0; o < OCTAVES; ++o) {
-        const double f = frequency[o];
-        __global const double *m = modulus + o * 4;
-        const double cx = o == 0 ? x : f * x, cy = o == 0 ? y : f * y;
-        const double cz = o == 0 ? z : f * z, cw = o == 0 ? w : f * w;
-        *far |= beyond_split(cx) | beyond_split(cy) | beyond_split(cz) | beyond_split(cw);
-        double fx, fy, fz, fw;
-        const int px = split_scaled(cx, m[0], &fx), py = split_scaled(cy, m[1], &fy);
-        const int pz = split_scaled(cz, m[2], &fz), pw = split_scaled(cw, m[3], &fw);
-        const POINT4_SUM value = POINT4(point_x_cell(4, px, perm), py, pz, pw, (real)fx, (real)fy, (real)fz,
-                                        (real)fw, perm, grad);
-        ADD_OCTAVE4(acc, value, o);
-    }
-    return acc;
+    const double cx = o == 0 ? x : f * x, cy = o == 0 ? y : f * y;
+    const double cz = o == 0 ? z : f * z, cw = o == 0 ? w : f * w;
+    *far |= beyond_split(cx) | beyond_split(cy) | beyond_split(cz) | beyond_split(cw);
+    double fx, fy, fz, fw;
+    const int px = split_scaled(cx, m[0], &fx), py = split_scaled(cy, m[1], &fy);
+    const int pz = split_scaled(cz, m[2], &fz), pw = split_scaled(cw, m[3], &fw);
+    return POINT4(point_x_cell(4, px, perm), py, pz, pw, (real)fx, (real)fy, (real)fz, (real)fw, perm, grad);
 }
 
-#define POINTS4_SPLIT_KERNEL(SUFFIX, IN_T)                                                                \
-__kernel void points4_split_##SUFFIX(                                                                      \
-    __global real *out, const long out_first, const long n, __global const IN_T *pts, const long first,    \
-    const long stride_p, const long stride_a, __global const double *frequency,                            \
-    __global const double *modulus, __global const PERM_T *perm, __global const GRAD_T *grad,              \
-    __global const int *cube, __global const real *weights, __global int *flags)                           \
-{                                                                                                          \
-    const long p = get_global_id(0);                                                                       \
-    if (p >= n)                                                                                            \
-        return;                                                                                            \
-    __global const IN_T *q = pts + first + p * stride_p;                                                   \
-    int far = 0;                                                                                           \
-    const POINT4_SUM value = split_point4((double)q[0], (double)q[stride_a], (double)q[2 * stride_a],      \
-                                          (double)q[3 * stride_a], frequency, modulus, perm, grad, weights, \
-                                          &far);                                                           \
-    if (far)                                                                                               \
-        flags[0] = 1;                                                                                      \
-    STORE_POINT4(out + out_first, n, p, value);                                                            \
-}
+/* points4_split_{f32,f64}: points_split.cl's blocks in 4D (a work-item takes POINTS_BLOCK points,
+ * octave by octave, in loops marked for vectorisation on CPUs), with this file's sums and stores. */
+#define POINTS4_SPLIT_KERNEL(SUFFIX, IN_T) \
+    POINTS_SPLIT_KERNEL(4, SUFFIX, IN_T, double, split_octave4, POINT4_SUM, POINT4_SUM_ZERO, ADD_OCTAVE4, STORE_POINT4)
 
 POINTS4_SPLIT_KERNEL(f32, float)
 POINTS4_SPLIT_KERNEL(f64, double)

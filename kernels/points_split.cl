@@ -20,7 +20,8 @@
  * not finite) that split would not be exact: flags[0] is set, and the host evaluates the chunk
  * with the float64 kernel (pyperlin_cl/engine/points.py).
  *
- * Kernels points{1,2,3}_split_{f32,f64}: dimension and input type known at build time.
+ * Kernels points{1,2,3}_split_{f32,f64} (and points4.cl's points4_split_*): dimension and input
+ * type known at build time.
  */
 
 #ifndef PYPERLIN_POINTS_SPLIT_CL
@@ -65,10 +66,10 @@ INLINE int point_x_cell(const int dim, int packed, __global const PERM_T *perm)
     return packed;
 }
 
-/* Octave o's noise at (x[, y[, z]]) (frequency f, moduli m of its axes); *far is set where the
- * split would not be exact. */
+/* Octave o's noise at (x[, y[, z]]) (frequency f, moduli m of its axes; w is the 4D kernels', unread
+ * here); *far is set where the split would not be exact. */
 INLINE POINT_SUM split_octave(const int dim, const int o, const double f, __global const double *m, double x,
-                              double y, double z, __global const PERM_T *perm, __global const GRAD_T *grad,
+                              double y, double z, double w, __global const PERM_T *perm, __global const GRAD_T *grad,
                               __global const int *cube, int *far)
 {
     const double cx = o == 0 ? x : f * x;
@@ -103,12 +104,17 @@ INLINE POINT_SUM split_octave(const int dim, const int o, const double f, __glob
 /* Whether c is outside (-2^22, 2^22) or NaN: the float32 split below is exact inside. */
 INLINE int beyond_split32(float c) { return !(c < SPLIT32_BOUND && c > -SPLIT32_BOUND); }
 
-/* floor(c) for |c| < 2^22, exactly, in float32 (floor_small's rounding, 1.5 * 2^23 for 1.5 * 2^52). */
+/* floor(c) for |c| < 2^22, exactly, in float32 (floor_small's ways: clang's floor where FLOOR_BUILTIN,
+ * else 1.5 * 2^23 for 1.5 * 2^52). */
 INLINE float floor_small32(float c)
 {
 #pragma OPENCL FP_CONTRACT OFF
+#if FLOOR_BUILTIN
+    return __builtin_floorf(c);
+#else
     const float t = (c + 0x1.8p23f) - 0x1.8p23f;
     return t > c ? t - 1.0f : t;
+#endif
 }
 
 /* split_scaled for modulus 256 in float32 (|c| < 2^22): the same cell, and the fraction the float64
@@ -126,7 +132,7 @@ INLINE int split_scaled32(float c, float *fraction)
 /* split_octave with the float32 split (-D SPLIT_FLOAT32=1: f a power of two, so f x is exact);
  * *far is set where that split would not be exact. */
 INLINE POINT_SUM split_octave32(const int dim, const int o, const float f, __global const double *m, float x,
-                                float y, float z, __global const PERM_T *perm, __global const GRAD_T *grad,
+                                float y, float z, float w, __global const PERM_T *perm, __global const GRAD_T *grad,
                                 __global const int *cube, int *far)
 {
     const float cx = o == 0 ? x : f * x;
@@ -149,15 +155,21 @@ INLINE POINT_SUM split_octave32(const int dim, const int o, const float f, __glo
     }
 }
 
-/* A work-item takes the block of POINTS_BLOCK points from get_global_id(0) * POINTS_BLOCK (those
- * past n redo point n - 1): their coordinates first (as float64, into private arrays, read once
- * for every octave), then octave by octave, each octave a loop over the block. On CPUs
- * (points_block > 1) these loops are marked for vectorisation, 8 points wide: PoCL's own loop
- * over work-items leaves the body scalar wherever LLVM's cost model deems the table lookups'
- * emulated gathers too dear (LLVM 14 under znver3, a Zen 5's CPU name: engine/pocl_cpu.py),
- * and picks 4 wide for float64 inputs. On GPUs a block is one point, as before. Per point the
- * octaves are summed in order, with the same operations: the same bits either way. */
-#define POINTS_SPLIT_KERNEL(DIM, SUFFIX, IN_T, COORD_T, SPLIT_OCTAVE)                                     \
+/* A work-item takes the block of POINTS_BLOCK points from get_global_id(0) * POINTS_BLOCK (in a
+ * last, partial block those past n redo point n - 1): their coordinates first (into private
+ * arrays, read once for every octave), then octave by octave, each octave a loop over the block,
+ * then the sums. A whole block of C-ordered (N, d) or Fortran-ordered points is read, and every
+ * whole block stored, with indices the compiler sees are consecutive (vector loads and stores,
+ * 1.1-1.6x faster than element by element); other layouts and the last block element by
+ * element. On CPUs (points_block > 1) these loops are marked for vectorisation, 8 points wide:
+ * PoCL's own loop over work-items leaves the body scalar wherever LLVM's cost model deems the
+ * table lookups' emulated gathers too dear (LLVM 14 under znver3, a Zen 5's CPU name:
+ * engine/pocl_cpu.py), and picks 4 wide for float64 inputs. On GPUs a block is one point, as
+ * before. Per point the octaves are summed in order, with the same operations: the same bits
+ * either way. SPLIT_OCTAVE evaluates an octave at a point (split_octave here, split_octave4 in
+ * points4.cl), giving a SUM_T; ADD and STORE are the fractal sum's (points.cl's ADD_OCTAVE and
+ * STORE_POINT, or points4.cl's). */
+#define POINTS_SPLIT_KERNEL(DIM, SUFFIX, IN_T, COORD_T, SPLIT_OCTAVE, SUM_T, SUM_ZERO, ADD, STORE)        \
 __kernel void points##DIM##_split_##SUFFIX(                                                                \
     __global real *restrict out, const long out_first, const long n, __global const IN_T *restrict pts,    \
     const long first, const long stride_p, const long stride_a, __global const double *restrict frequency, \
@@ -168,15 +180,37 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
     const long block = get_global_id(0) * POINTS_BLOCK;                                                    \
     if (block >= n)                                                                                        \
         return;                                                                                            \
-    POINT_SUM sums[POINTS_BLOCK], signals[POINTS_BLOCK];                                                   \
-    COORD_T xs[POINTS_BLOCK], ys[POINTS_BLOCK], zs[POINTS_BLOCK];                                          \
-    BLOCK_LOOP                                                                                             \
-    for (int i = 0; i < POINTS_BLOCK; ++i) {                                                               \
-        const long p = block + i < n ? block + i : n - 1;                                                  \
-        __global const IN_T *q = pts + first + p * stride_p;                                               \
-        xs[i] = (COORD_T)q[0];                                                                             \
-        ys[i] = DIM > 1 ? (COORD_T)q[stride_a] : (COORD_T)0;                                               \
-        zs[i] = DIM > 2 ? (COORD_T)q[2 * stride_a] : (COORD_T)0;                                           \
+    SUM_T sums[POINTS_BLOCK], signals[POINTS_BLOCK];                                                       \
+    COORD_T xs[POINTS_BLOCK], ys[POINTS_BLOCK], zs[POINTS_BLOCK], ws[POINTS_BLOCK];                        \
+    const int full = block + POINTS_BLOCK <= n;                                                            \
+    if (full && stride_a == 1 && stride_p == DIM) {                                                        \
+        __global const IN_T *q = pts + first + block * DIM;                                                \
+        BLOCK_LOOP                                                                                         \
+        for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
+            xs[i] = (COORD_T)q[i * DIM];                                                                   \
+            ys[i] = DIM > 1 ? (COORD_T)q[i * DIM + 1] : (COORD_T)0;                                        \
+            zs[i] = DIM > 2 ? (COORD_T)q[i * DIM + 2] : (COORD_T)0;                                        \
+            ws[i] = DIM > 3 ? (COORD_T)q[i * DIM + 3] : (COORD_T)0;                                        \
+        }                                                                                                  \
+    } else if (full && stride_p == 1) {                                                                    \
+        __global const IN_T *q = pts + first + block;                                                      \
+        BLOCK_LOOP                                                                                         \
+        for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
+            xs[i] = (COORD_T)q[i];                                                                         \
+            ys[i] = DIM > 1 ? (COORD_T)q[i + stride_a] : (COORD_T)0;                                       \
+            zs[i] = DIM > 2 ? (COORD_T)q[i + 2 * stride_a] : (COORD_T)0;                                   \
+            ws[i] = DIM > 3 ? (COORD_T)q[i + 3 * stride_a] : (COORD_T)0;                                   \
+        }                                                                                                  \
+    } else {                                                                                               \
+        BLOCK_LOOP                                                                                         \
+        for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
+            const long p = block + i < n ? block + i : n - 1;                                              \
+            __global const IN_T *q = pts + first + p * stride_p;                                           \
+            xs[i] = (COORD_T)q[0];                                                                         \
+            ys[i] = DIM > 1 ? (COORD_T)q[stride_a] : (COORD_T)0;                                           \
+            zs[i] = DIM > 2 ? (COORD_T)q[2 * stride_a] : (COORD_T)0;                                       \
+            ws[i] = DIM > 3 ? (COORD_T)q[3 * stride_a] : (COORD_T)0;                                       \
+        }                                                                                                  \
     }                                                                                                      \
     int far = 0;                                                                                           \
     _Pragma("unroll")                                                                                      \
@@ -185,34 +219,44 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
         __global const double *m = modulus + o * DIM;                                                      \
         BLOCK_LOOP                                                                                         \
         for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
-            const POINT_SUM value = SPLIT_OCTAVE(DIM, o, f, m, xs[i], ys[i], zs[i], perm, grad, cube, &far); \
-            POINT_SUM acc = o == 0 ? POINT_SUM_ZERO : sums[i];                                             \
-            POINT_SUM signal = o == 0 ? POINT_SUM_ZERO : signals[i];                                       \
-            ADD_OCTAVE(acc, value, o);                                                                     \
+            const SUM_T value = SPLIT_OCTAVE(DIM, o, f, m, xs[i], ys[i], zs[i], ws[i], perm, grad, cube, &far); \
+            SUM_T acc = o == 0 ? SUM_ZERO : sums[i];                                                       \
+            SUM_T signal = o == 0 ? SUM_ZERO : signals[i];                                                 \
+            ADD(acc, value, o);                                                                            \
             sums[i] = acc;                                                                                 \
             signals[i] = signal;                                                                           \
         }                                                                                                  \
     }                                                                                                      \
     if (far)                                                                                               \
         flags[0] = 1;                                                                                      \
-    BLOCK_LOOP                                                                                             \
-    for (int i = 0; i < POINTS_BLOCK; ++i) {                                                               \
-        const long p = block + i < n ? block + i : n - 1;                                                  \
-        STORE_POINT(out + out_first, n, p, DIM, sums[i]);                                                  \
+    if (full) {                                                                                            \
+        BLOCK_LOOP                                                                                         \
+        for (int i = 0; i < POINTS_BLOCK; ++i)                                                             \
+            STORE(out + out_first, n, block + i, DIM, sums[i]);                                            \
+    } else {                                                                                               \
+        BLOCK_LOOP                                                                                         \
+        for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
+            const long p = block + i < n ? block + i : n - 1;                                              \
+            STORE(out + out_first, n, p, DIM, sums[i]);                                                    \
+        }                                                                                                  \
     }                                                                                                      \
 }
 
+/* The 1D-3D kernels: their fractal sums and stores (points.cl). */
+#define POINTS_SPLIT_KERNEL_3(DIM, SUFFIX, IN_T, COORD_T, SPLIT_OCTAVE) \
+    POINTS_SPLIT_KERNEL(DIM, SUFFIX, IN_T, COORD_T, SPLIT_OCTAVE, POINT_SUM, POINT_SUM_ZERO, ADD_OCTAVE, STORE_POINT)
+
 #if SPLIT_FLOAT32
-POINTS_SPLIT_KERNEL(1, f32, float, float, split_octave32)
-POINTS_SPLIT_KERNEL(2, f32, float, float, split_octave32)
-POINTS_SPLIT_KERNEL(3, f32, float, float, split_octave32)
+POINTS_SPLIT_KERNEL_3(1, f32, float, float, split_octave32)
+POINTS_SPLIT_KERNEL_3(2, f32, float, float, split_octave32)
+POINTS_SPLIT_KERNEL_3(3, f32, float, float, split_octave32)
 #else
-POINTS_SPLIT_KERNEL(1, f32, float, double, split_octave)
-POINTS_SPLIT_KERNEL(2, f32, float, double, split_octave)
-POINTS_SPLIT_KERNEL(3, f32, float, double, split_octave)
+POINTS_SPLIT_KERNEL_3(1, f32, float, double, split_octave)
+POINTS_SPLIT_KERNEL_3(2, f32, float, double, split_octave)
+POINTS_SPLIT_KERNEL_3(3, f32, float, double, split_octave)
 #endif
-POINTS_SPLIT_KERNEL(1, f64, double, double, split_octave)
-POINTS_SPLIT_KERNEL(2, f64, double, double, split_octave)
-POINTS_SPLIT_KERNEL(3, f64, double, double, split_octave)
+POINTS_SPLIT_KERNEL_3(1, f64, double, double, split_octave)
+POINTS_SPLIT_KERNEL_3(2, f64, double, double, split_octave)
+POINTS_SPLIT_KERNEL_3(3, f64, double, double, split_octave)
 
 #endif /* PYPERLIN_POINTS_SPLIT_CL */

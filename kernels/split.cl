@@ -25,15 +25,27 @@
 #define SPLIT_MOD256 0
 #endif
 
-/* floor(c) for |c| < 2^51, exactly, in plain float64 additions: adding and subtracting
- * 1.5 * 2^52 rounds c to an integer (to nearest), then one step down where that rounded up.
- * (floor() is a library call here, and a conversion to a 64-bit integer is slow in vectors:
- * either would keep the loop over work-items from being vectorised well.) */
+/* floor(c) for |c| < 2^51, exactly. On CPUs (POINTS_BLOCK > 1) clang's own floor, which the
+ * vectoriser makes one rounding instruction; OpenCL's floor() is a library call there, which
+ * keeps the loop over work-items from being vectorised (4-6x slower point kernels). Elsewhere in
+ * plain float64 additions: adding and subtracting 1.5 * 2^52 rounds c to an integer (to
+ * nearest), then one step down where that rounded up; this gives +0 for -0 (floor: -0), a
+ * difference split_scaled's fraction does not see. */
+#if POINTS_BLOCK > 1 && defined(__clang__)
+#define FLOOR_BUILTIN 1
+#else
+#define FLOOR_BUILTIN 0
+#endif
+
 INLINE double floor_small(double c)
 {
 #pragma OPENCL FP_CONTRACT OFF
+#if FLOOR_BUILTIN
+    return __builtin_floor(c);
+#else
     const double t = (c + 0x1.8p52) - 0x1.8p52;
     return t > c ? t - 1.0 : t;
+#endif
 }
 
 /* The packed cell and the fraction of the scaled coordinate c (an octave's frequency times the

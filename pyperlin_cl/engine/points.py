@@ -267,9 +267,8 @@ class PointSets:
         flag_buffer = cl.Buffer(self.engine.context, cl.mem_flags.READ_WRITE | cl.mem_flags.COPY_HOST_PTR,
                                 hostbuf=flags)
         suffix = SPLIT_INPUTS[np.dtype(dtype)]
-        groups = self.block_groups(n) if dim < 4 else ((n,), None)  # 4D: a point per work-item
-        self.engine.launch(f"points{dim}_split_{suffix}", *groups, out=target, out_first=out_first, n=n,
-                           pts=source, first=first, stride_p=strides[0], stride_a=strides[1],
+        self.engine.launch(f"points{dim}_split_{suffix}", *self.block_groups(n), out=target, out_first=out_first,
+                           n=n, pts=source, first=first, stride_p=strides[0], stride_a=strides[1],
                            frequency=frequency, modulus=modulus, perm=perm, grad=grad, cube=cube,
                            weights=self.engine.weights, flags=flag_buffer)
         cl.enqueue_copy(self.engine.queue, flags, flag_buffer)

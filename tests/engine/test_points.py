@@ -109,7 +109,7 @@ def strided_layouts(points: np.ndarray):
     yield "broadcast", np.broadcast_to(points[:1], points.shape), np.repeat(points[:1], n, axis=0)
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("dim", [1, 2, 3, 4])
 def test_strided_inputs(queue, dim):
     noise = make(queue, octaves="fbm3")
     points = np.random.default_rng(2).uniform(-50, 50, size=(200, dim))
@@ -164,7 +164,7 @@ def test_chunking_is_invisible(queue, impl):
         assert np.array_equal(bits(tiny.at(points, out=out)), expected), tile
 
 
-@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("dim", [1, 2, 3, 4])
 def test_partial_blocks_and_groups_are_invisible(queue, dim):
     """Point counts that fill no whole block of a work-item, nor a whole group of blocks: the
     same bits as the host split, for host and device points (one far point flags its tile)."""
@@ -335,6 +335,21 @@ def test_float32_split_gives_the_float64_splits_bits(queue, impl, variant):
             assert np.array_equal(bits(noise.at(cl_array.to_device(queue, points))), expected), (settings, dim)
             near = points[np.abs(points).max(axis=1) < 2.0**18]  # no chunk needs the float64 kernel
             assert np.array_equal(bits(noise.at(near)), bits(noise.at(near.astype(np.float64)))), (settings, dim)
+
+
+@pytest.mark.parametrize("impl", GRID_IMPLS)
+@pytest.mark.parametrize("derivatives", [1, 2])
+def test_float32_split_keeps_the_derivatives_bits(queue, impl, derivatives):
+    """With derivatives too, float32 points split in float32 give every component's bits of the
+    same points widened to float64, fBm and ridged sums alike."""
+    rng = np.random.default_rng(22)
+    for settings in (dict(octaves=1), dict(octaves=3, lacunarity=2.0, fractal="ridged")):
+        noise = pn.Noise(impl=impl, device=queue, **settings)
+        assert noise.engine.at_order(derivatives).point_sets.splits_float32
+        for dim in (1, 2, 3):
+            points = awkward_float32(rng, 2 * CPU_POINTS_BLOCK * BLOCK_GROUP + 9, dim)
+            expected = bits(noise.at(points.astype(np.float64), derivatives=derivatives))
+            assert np.array_equal(bits(noise.at(points, derivatives=derivatives)), expected), (settings, dim)
 
 
 def test_float32_split_only_where_it_is_exact(queue):
