@@ -245,7 +245,10 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
 
     kept = killed.kept()
     done = run("generate", *_generate(killed, "--resume"))
-    assert kind.resumed.format(todo=kind.units - kept, units=kind.units, output=killed.output) in done.stdout
+    said = kind.resumed.format(todo=kind.units - kept, units=kind.units, output=killed.output)
+    if kind is NpyFile and kept == kind.units:   # the last kill came after the last slice, before the rename:
+        said = said.replace("wrote ", "nothing to write: ", 1)    # the resume computes nothing, renames the file
+    assert said in done.stdout, (done.stdout, landed)
     if kind is NpyFile and kept:                                   # the slices kept were not computed again
         assert f"{kind.units - kept} of {kind.units} slabs this run, {kept} kept" in done.stdout
     assert not killed.leftovers()

@@ -11,7 +11,9 @@ files of killed runs; shapes too large for numpy are refused by name.
 from __future__ import annotations
 
 import json
+import os
 import signal
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -178,6 +180,29 @@ def test_a_stop_between_the_rename_and_the_record_is_recovered_by_resume(tmp_pat
     assert capsys.readouterr().out.startswith(f"nothing to write: {output} is complete")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["v.npy", "v.npy.json"]
     assert cli.main(["generate", "--shape", "3", "8", "8", "--seed", "1", "--resume", "--output", str(output)]) == 2
+
+
+def test_a_stop_after_the_last_slab_before_the_rename_is_finished_by_resume(tmp_path, monkeypatch, capsys):
+    """Interrupted with every slab written and recorded, before the temporary file took its name:
+    --resume computes nothing, keeps every slab and puts the file and its record in place."""
+    output, shape = tmp_path / "v.npy", ("3", "8", "8")
+    real = os.replace
+
+    def interrupted(source, target):
+        if Path(target) == output:
+            raise KeyboardInterrupt
+        return real(source, target)
+
+    monkeypatch.setattr(os, "replace", interrupted)
+    assert cli.main(["generate", "--shape", *shape, "--output", str(output)]) == cli.EXIT_INTERRUPTED
+    assert "the 3 of 3 slabs done are kept" in _only_line(capsys)
+    assert not output.exists() and len(partial_files(output)) == 1
+    monkeypatch.undo()
+    assert cli.main(["generate", "--shape", *shape, "--resume", "--output", str(output)]) == 0
+    line = capsys.readouterr().out
+    assert line.startswith(f"nothing to write: {output} (3x8x8 float32") and "0 of 3 slabs this run, 3 kept" in line, line
+    np.testing.assert_array_equal(np.load(output), pn.Noise().grid((3, 8, 8), step=STEP), strict=True)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["v.npy", "v.npy.json"]
 
 
 # --- what killed runs leave ----------------------------------------------------------------------
