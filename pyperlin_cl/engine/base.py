@@ -28,6 +28,7 @@ from ..regions import Region, block_shape
 from ..tables import TABLE_SIZE, Tables
 from ..variants import Variant
 from .device import POCL_PLATFORM, host_memory_bytes, supports_fp64
+from .groups import LINE_GROUP, launch_groups
 from .lattice import axis_tables
 from .orders import EventHooks, at_derivative_order, fractal_weights
 from .points import POINT_TABLES, POINTS, POINTS4, SPLIT_POINTS, SPLIT_POINTS4, PointSets
@@ -195,10 +196,10 @@ class Engine(abc.ABC):
             self._program4 = get_program(self.context, options, self.kernels(self._fp64) + self.kernels4(self._fp64))
         return self._program4
 
-    def launch(self, name: str, global_size, local_size=None, /, **args) -> cl.Event:
+    def launch(self, name: str, global_size, local_size=None, global_offset=None, /, **args) -> cl.Event:
         """Enqueue kernel ``name`` with its arguments by name; open :meth:`record_events` blocks get the event."""
         program = self.program if name in self.program.kernels else self.program4()
-        event = program.launch(self.queue, name, global_size, local_size, **args)
+        event = program.launch(self.queue, name, global_size, local_size, global_offset, **args)
         for events in self._hooks.recorders:
             events.append(event)
         return event
@@ -274,8 +275,8 @@ class Engine(abc.ABC):
             if self.splits_in_kernel(origin[0], step[0], start, count):
                 frequency, modulus = self._split_constants()
                 perm, grad, cube = self.tables_for(1)
-                return self.launch("grid1_split", (count,), out=buffer, nx=count, start=start,
-                                   origin=float(origin[0]), step=float(step[0]), frequency=frequency,
+                return self.launch("grid1_split", *launch_groups(self.device, (count,), LINE_GROUP), out=buffer,
+                                   nx=count, start=start, origin=float(origin[0]), step=float(step[0]), frequency=frequency,
                                    modulus=modulus, perm=perm, grad=grad, cube=cube, weights=self.weights)
         return self.launch_grid(buffer, region, origin, step)
 

@@ -1,8 +1,8 @@
 """The ``direct`` engine: one work-item per sample, each hashing its own cell's corners.
 
 Its grid kernels (``grid1``, ``grid2``, ``grid3`` in the kernels' direct part) read the
-permutation as bytes and the gradient table as it is; the launch leaves the work-group size
-to the runtime.
+permutation as bytes and the gradient table as it is; on CPU devices its launches take two
+work-group sizes whatever the grid's (:func:`.groups.column_launches`), elsewhere the runtime's choice.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from ..regions import Region
 from .base import SIZE_NAMES, Engine
 from .direct_tables import perm_with_hash_table
 from .fused_curl import FusedCurl
+from .groups import column_launches
 from .lattice import split_float32_macro, split_macro
 from .signature import KernelSignature, axis_tables, buffer, buffers, scalars
 
@@ -59,10 +60,11 @@ class DirectEngine(Engine):
         sizes = region.shape[::-1]
         perm, grad, _ = self.tables_for(dim)
         # 4D: OpenCL has three launch dimensions; z and w share the third (grid4 splits it)
-        global_size = sizes if dim < 4 else (sizes[0], sizes[1], sizes[2] * sizes[3])
-        return self.launch(f"grid{dim}", global_size, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
-                           **self.axis_buffers(self.axis_tables(region, origin, step)),
-                           perm=perm, grad=grad, weights=self.weights)
+        work = sizes if dim < 4 else (sizes[0], sizes[1], sizes[2] * sizes[3])
+        args = dict(out=buffer, **dict(zip(SIZE_NAMES, sizes)), **self.axis_buffers(self.axis_tables(region, origin, step)),
+                    perm=perm, grad=grad, weights=self.weights)
+        events = [self.launch(f"grid{dim}", *launch, **args) for launch in column_launches(self.device, work)]
+        return events[0] if len(events) == 1 else cl.enqueue_marker(self.queue, wait_for=events or None)
 
 
 class DirectCurlEngine(FusedCurl, DirectEngine):

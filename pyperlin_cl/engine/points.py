@@ -28,6 +28,7 @@ import pyopencl.array as cl_array
 
 from ..reference import octave_period
 from ..tables import TABLE_SIZE
+from .groups import LINE_GROUP, launch_groups
 from .lattice import point_tables
 from .signature import KernelSignature, buffer, buffers, scalar, scalars
 
@@ -294,7 +295,7 @@ class PointSets:
         cells, fractions = point_tables(points, engine.octaves, engine.spec.lacunarity, engine.spec.axis_periods(dim),
                                         self.dtype)
         kernel = {"name": "points4"} if dim == 4 else {"name": "points", "dim": dim}
-        engine.launch(kernel.pop("name"), (n,), out=result, n=n, **kernel,
+        engine.launch(kernel.pop("name"), *launch_groups(engine.device, (n,), LINE_GROUP), out=result, n=n, **kernel,
                       cells=engine.upload(engine.point_cells(cells, dim)), fracs=engine.upload(fractions),
                       perm=perm, grad=grad, cube=cube, weights=engine.weights)
         if out_first:

@@ -153,12 +153,13 @@ class NoiseProgram:
             self.kernels[name] = kernel
         self._lock = threading.Lock()
 
-    def launch(self, queue: cl.CommandQueue, name: str, global_size, local_size=None, /, **args) -> cl.Event:
-        """Enqueue kernel ``name`` over ``global_size`` work-items (``local_size``: None lets the
-        runtime choose), its arguments given by name (:meth:`KernelSignature.arguments`)."""
+    def launch(self, queue: cl.CommandQueue, name: str, global_size, local_size=None, global_offset=None, /,
+               **args) -> cl.Event:
+        """Enqueue kernel ``name`` over ``global_size`` work-items from ``global_offset`` (``local_size``:
+        None lets the runtime choose), its arguments given by name (:meth:`KernelSignature.arguments`)."""
         ordered = self.signatures[name].arguments(args)
         with self._lock:
-            return self.kernels[name](queue, global_size, local_size, *ordered)
+            return self.kernels[name](queue, global_size, local_size, *ordered, global_offset=global_offset)
 
 
 _cache: "weakref.WeakKeyDictionary[cl.Context, dict[tuple, NoiseProgram]]" = weakref.WeakKeyDictionary()

@@ -22,6 +22,7 @@ from ..regions import Region
 from .base import SIZE_NAMES, Engine, NoiseSpec
 from .device import is_simulator
 from .fused_curl import FusedCurl
+from .groups import fixed_groups
 from .lattice import split_float32_macro, split_macro
 from .runs_tables import (CURL_HELD_ARRAYS, RUN_CHUNK, RUN_GROUP, chunk_arrays, chunk_count, coherent_octaves, cube_codes,
                           field_long_run_octaves, field_segment_octaves, folded_gradients, hashed_cells, launch_sizes, local_group,
@@ -122,7 +123,7 @@ class RunsEngine(Engine):
         # groups of whole chunks and rows; the kernels skip the work-items past the grid
         rows = sizes[1:] if dim < 4 else (sizes[1], sizes[2] * sizes[3])  # 4D: z and w share a launch axis
         group = self.local_group_for(self.derivatives) or RUN_GROUP
-        global_size, local_size = launch_sizes((nchunks, *rows), group)
+        global_size, local_size = launch_sizes((nchunks, *rows), group, fixed_groups(self.device))
         return self.launch(f"grid{dim}_runs", global_size, local_size, out=buffer, **dict(zip(SIZE_NAMES, sizes)),
                            nchunks=nchunks, coherent=coherent, long_runs=long_runs,
                            chunk_first=self.upload(chunk_first), seg_start=self.upload(seg_start),

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..tables import EDGE_GRADIENTS
+from .groups import rounded_up
 
 #: Samples along x that one work-item of a ``runs`` kernel walks.
 RUN_CHUNK = 256
@@ -60,9 +61,15 @@ def local_group(local_mem_bytes: int, itemsize: int, arrays: int = 4) -> int:
     return group
 
 
-def launch_sizes(work: tuple[int, ...], group: int = RUN_GROUP) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """(global, local) sizes for ``work`` = (chunks, [ny, [nz]]): groups of at most ``group``
-    work-items (x chunks first, then rows), global sizes rounded up (the kernels skip the excess)."""
+def launch_sizes(work: tuple[int, ...], group: int = RUN_GROUP, fixed: bool = False
+                 ) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """(global, local) sizes for ``work`` = (chunks, [ny, [nz]]), global sizes rounded up (the
+    kernels skip the excess). ``fixed`` (CPU devices, :mod:`.groups`): one shape whatever the
+    grid's, ``group`` work-items along the first axis of rows (along the chunks in 1D). Otherwise
+    groups of at most ``group`` work-items fitted to the grid (x chunks first, then rows)."""
+    if fixed:
+        local = (group,) if len(work) == 1 else (1, group) + (1,) * (len(work) - 2)
+        return rounded_up(work, local), local
     local, budget = [], group
     for n in work:
         size = 1
@@ -70,8 +77,7 @@ def launch_sizes(work: tuple[int, ...], group: int = RUN_GROUP) -> tuple[tuple[i
             size *= 2
         local.append(size)
         budget //= size
-    global_size = tuple(-(-n // size) * size for n, size in zip(work, local))
-    return global_size, tuple(local)
+    return rounded_up(work, tuple(local)), tuple(local)
 
 
 def chunk_count(nx: int, chunk: int = RUN_CHUNK) -> int:

@@ -13,6 +13,7 @@ import pyperlin_cl as pn
 from pyperlin_cl import reference as R
 from pyperlin_cl.accuracy import agreement, max_error, tolerance
 from pyperlin_cl.engine import GRID_IMPLS, Engine
+from pyperlin_cl.engine import groups
 from pyperlin_cl.engine import runs as runs_engine
 from pyperlin_cl.engine import runs_tables as runs
 from pyperlin_cl.variants import ALL_VARIANTS
@@ -212,13 +213,35 @@ def test_local_and_private_chunk_arrays_bitwise_equal(queue, monkeypatch, dim):
     assert np.array_equal(local.grid(**grid).view(np.uint32), private.grid(**grid).view(np.uint32))
 
 
-def test_launch_sizes():
-    for work in [(4, 256, 256), (64, 4096), (262144,), (1, 3, 2), (3,), (5, 7, 1)]:
-        global_size, local_size = runs.launch_sizes(work)
+@pytest.mark.parametrize("fixed", [False, True], ids=["fitted", "fixed"])
+def test_launch_sizes(fixed):
+    fixed_shapes = set()
+    for work in [(4, 256, 256), (64, 4096), (262144,), (1, 3, 2), (3,), (5, 7, 1), (2, 1, 300)]:
+        global_size, local_size = runs.launch_sizes(work, fixed=fixed)
         assert int(np.prod(local_size)) <= runs.RUN_GROUP
-        assert int(np.prod(runs.launch_sizes(work, 8)[1])) <= 8
+        assert int(np.prod(runs.launch_sizes(work, 8, fixed)[1])) <= 8
         assert all(g % l == 0 and g >= n for g, l, n in zip(global_size, local_size, work))
         assert all(g - n < l for g, l, n in zip(global_size, local_size, work))
+        fixed_shapes.add(local_size)
+    if fixed:  # one work-group shape per launch dimension, whatever the grid (one compile on PoCL)
+        assert fixed_shapes == {(runs.RUN_GROUP,), (1, runs.RUN_GROUP), (1, runs.RUN_GROUP, 1)}
+
+
+@pytest.mark.parametrize("work", [(37,), (64,), (200, 3), (5, 11, 67), (130, 1, 2), (63, 4, 4), (0, 5)])
+def test_column_launches_cover_the_grid_once_in_two_group_sizes(queue, work):
+    """On CPU devices the direct kernels' launches: every work-item of ``work`` exactly once, in
+    groups of COLUMN_GROUP or one work-item wide; elsewhere one launch left to the runtime."""
+    launches = groups.column_launches(queue.device, work)
+    if not groups.fixed_groups(queue.device):
+        assert launches == [(work, None, None)]
+        return
+    covered = np.zeros(work, dtype=np.int32)
+    for global_size, local_size, offset in launches:
+        assert local_size in {(groups.COLUMN_GROUP, *(1,) * (len(work) - 1)), (1,) * len(work)}
+        assert all(g % l == 0 for g, l in zip(global_size, local_size))
+        start = offset or (0,) * len(work)
+        covered[tuple(slice(s, s + g) for s, g in zip(start, global_size))] += 1
+    assert np.all(covered == 1)
 
 
 def test_octave_masks():

@@ -1,0 +1,62 @@
+"""Work-group sizes of the kernel launches: one size per kernel on CPU devices, the runtime's
+choice elsewhere.
+
+PoCL compiles a kernel again for every work-group size it is launched with (a second or more
+each on a small CPU). A launch that leaves the size to the runtime gets one picked from the
+global size, so a kernel launched over many grid shapes would be compiled once per shape. On
+CPU devices every launch of a kernel therefore takes the same size, and its global size is
+rounded up to a multiple of it: the kernels skip the work-items past their data. Kernels whose
+loop over a group's work-items PoCL vectorises only without such a test (the direct grid
+kernels: a bounds test there costs 3-8x) take two launches instead (:func:`column_launches`):
+the columns up to a multiple of the group's width, and the rest in groups of one work-item.
+Elsewhere (GPUs, where a size costs no compile) the runtime chooses, over the exact global size.
+"""
+
+from __future__ import annotations
+
+import pyopencl as cl
+
+#: The CPU work-group of one-dimensional launches (points, 1D grids split in the kernel).
+LINE_GROUP = (256,)
+
+
+def fixed_groups(device: cl.Device) -> bool:
+    """Whether launches on ``device`` take fixed work-group sizes (CPU devices)."""
+    return bool(device.type & cl.device_type.CPU)
+
+
+def rounded_up(work: tuple[int, ...], local: tuple[int, ...]) -> tuple[int, ...]:
+    """``work`` with each size rounded up to a multiple of ``local``'s."""
+    return tuple(-(-int(n) // size) * size for n, size in zip(work, local))
+
+
+def launch_groups(device: cl.Device, work: tuple[int, ...],
+                  cpu_local: tuple[int, ...]) -> tuple[tuple[int, ...], tuple[int, ...] | None]:
+    """(global, local) sizes of a launch over ``work`` work-items: ``cpu_local`` on CPU devices,
+    with the global size rounded up to it; elsewhere the exact size and the runtime's choice."""
+    if not fixed_groups(device):
+        return tuple(int(n) for n in work), None
+    return rounded_up(work, cpu_local), tuple(cpu_local)
+
+
+#: The CPU work-group width along x of the launches that are split by columns.
+COLUMN_GROUP = 64
+
+
+def column_launches(device: cl.Device, work: tuple[int, ...], width: int = COLUMN_GROUP
+                    ) -> list[tuple[tuple[int, ...], tuple[int, ...] | None, tuple[int, ...] | None]]:
+    """(global, local, offset) of the launches that cover ``work`` exactly, x first. On CPU devices
+    two sizes whatever the grid: groups ``width`` wide over the first multiple of ``width``
+    columns, then the remaining columns in groups of one work-item from that offset; elsewhere
+    one launch of the runtime's choice."""
+    work = tuple(int(n) for n in work)
+    if not fixed_groups(device):
+        return [(work, None, None)]
+    rest = (1,) * (len(work) - 1)
+    main = work[0] - work[0] % width
+    launches = []
+    if main and all(work[1:]):
+        launches.append(((main, *work[1:]), (width, *rest), None))
+    if main < work[0]:
+        launches.append(((work[0] - main, *work[1:]), (1, *rest), (main, *(0,) * len(rest))))
+    return launches
