@@ -70,16 +70,16 @@ def test_many_noise_objects_on_one_queue_keep_memory_flat(queue):
     assert grown < 16, f"RSS grew by {grown:.1f} MiB over 1,000 grids of 64 KiB each"
 
 
-def test_noise_objects_with_their_own_contexts_release_their_programs():
-    # Every Noise given device=None makes its own context; dropping it must drop its program.
+def test_noise_objects_with_their_own_contexts_release_their_programs(queue):
+    # Every Noise given a context of its own; dropping it must drop its program.
     gc.collect()
     programs, buffers = cached_program_count(), live_buffers()
     for i in range(10):  # warm-up
-        pn.Noise().grid((64, 64), origin=i)
+        pn.Noise(device=cl.Context([queue.device])).grid((64, 64), origin=i)
     gc.collect()
     start = rss_mib()
     for i in range(60):
-        noise = pn.Noise()
+        noise = pn.Noise(device=cl.Context([queue.device]))
         noise.grid((64, 64), origin=i)
         del noise
     gc.collect()

@@ -7,12 +7,19 @@
   registers itself as a platform and may come first in the list).
 * a string -- ``"gpu"``, ``"cpu"``, ``"pocl"``, ``"oclgrind"``, or any other text matched
   against "platform name / device name" (case-insensitive substring).
-* a ``pyopencl.Device``, ``Context`` or ``CommandQueue`` -- used as given.
+* a ``pyopencl.Device`` -- that device.
+* a ``pyopencl.Context`` or ``CommandQueue`` -- used as given.
+
+A device reached by the first three ways gets one context and queue per process, shared by
+every noise object that names it so (programs are built per context, so objects with contexts
+of their own would each build them again, and could not be combined: ``CurlNoise`` of three
+``Noise``).
 """
 
 from __future__ import annotations
 
 import os
+import threading
 from dataclasses import dataclass
 from typing import Union
 
@@ -145,24 +152,52 @@ def make_queue(context: cl.Context, device: cl.Device | None = None) -> cl.Comma
 
 
 def resolve_queue(device: DeviceLike = None) -> cl.CommandQueue:
-    """The command queue for ``device=`` (see the module docstring for what it accepts)."""
+    """The command queue for ``device=`` (see the module docstring for what it accepts).
+
+    A device chosen by default, by name or as a ``pyopencl.Device`` gets one context and queue
+    per process (:func:`shared_queue`): noise objects made the ordinary way share them, and with
+    them their built programs. A context or queue passed in is used as it is."""
     if isinstance(device, cl.CommandQueue):
         return device
     if isinstance(device, cl.Context):
         return make_queue(device)
     if isinstance(device, cl.Device):
-        return make_queue(cl.Context([device]), device)
+        return shared_queue(device)
     if device is None:
-        if os.environ.get("PYOPENCL_CTX"):
-            context = cl.create_some_context(interactive=False)
-            return make_queue(context)
+        selection = os.environ.get("PYOPENCL_CTX")
+        if selection:
+            return _shared(("PYOPENCL_CTX", selection), lambda: make_queue(cl.create_some_context(interactive=False)))
         chosen, _ = default_device()
-        return make_queue(cl.Context([chosen]), chosen)
+        return shared_queue(chosen)
     if isinstance(device, str):
-        chosen = find_device(device)
-        return make_queue(cl.Context([chosen]), chosen)
+        return shared_queue(find_device(device))
     raise TypeError("device must be None, a string such as 'gpu', 'cpu' or 'pocl', or a pyopencl "
                     f"Device, Context or CommandQueue; got {type(device).__name__}")
+
+
+_shared_queues: dict[tuple, cl.CommandQueue] = {}
+_shared_lock = threading.Lock()
+
+
+def shared_queue(device: cl.Device) -> cl.CommandQueue:
+    """This process's queue on ``device`` (an in-order queue of a context of its own), made on first use."""
+    return _shared(("device", device.int_ptr), lambda: make_queue(cl.Context([device]), device))
+
+
+def _shared(key: tuple, make) -> cl.CommandQueue:
+    # keyed by process too: a forked child cannot use its parent's context
+    key = (os.getpid(), *key)
+    with _shared_lock:
+        queue = _shared_queues.get(key)
+        if queue is None:
+            queue = _shared_queues[key] = make()
+        return queue
+
+
+def clear_shared_queues() -> None:
+    """Forget the shared queues: the next default, named or ``Device`` choice makes new ones."""
+    with _shared_lock:
+        _shared_queues.clear()
 
 
 def host_memory_bytes() -> int | None:

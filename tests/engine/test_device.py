@@ -52,6 +52,20 @@ def test_device_string_without_match_lists_devices():
         dev.resolve_queue(3.5)
 
 
+def test_default_and_named_devices_share_one_queue_per_process(monkeypatch):
+    monkeypatch.delenv("PYOPENCL_CTX", raising=False)
+    chosen, _ = dev.default_device()
+    default = dev.resolve_queue(None)
+    assert dev.resolve_queue(None) is default and dev.resolve_queue(chosen) is default
+    a, b = pn.Noise(seed=1), pn.Noise(seed=2)
+    assert a.queue is b.queue is default and a.program is b.program  # built once for both
+    # three potentials made the ordinary way combine (they share the context)
+    curl = pn.CurlNoise(potentials=(a, b, pn.Noise(seed=3)))
+    assert curl.grid((3, 4, 5)).shape == (3, 3, 4, 5)
+    # a context passed in stays the caller's own
+    assert dev.resolve_queue(cl.Context([chosen])).context != default.context
+
+
 def test_pyopencl_ctx_is_honoured(monkeypatch):
     monkeypatch.setenv("PYOPENCL_CTX", "0")
     queue = dev.resolve_queue(None)
