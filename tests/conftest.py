@@ -70,9 +70,6 @@ SAMPLED_SWEEPS = {
     "tests/io/test_scale.py::test_grid_region_equals_grid": 3,
     "tests/io/test_scale.py::test_to_dask_blocks_equal_grid": 3,
 }
-#: One in how many of the output matrix's cases a default run checks beside its cover
-#: (tests/test_output_hashes.py).
-OUTPUT_MATRIX_ONE_IN = 24
 
 
 def full_profile() -> bool:
@@ -107,6 +104,22 @@ def covering_sample(cases: dict[str, set], one_in: int) -> set[str]:
             kept.add(name)
             seen |= cases[name]
     return kept
+
+
+def pairwise_cover(keys: list[tuple]) -> list[tuple]:
+    """A few of ``keys`` (tuples of one length) that hold, between them, every pair of values any
+    two of ``keys`` hold at two positions: greedily, the key bringing the most pairs not yet held
+    first (ties in the order of a hash of the key, the same every run)."""
+    def pairs(key: tuple) -> set:
+        return {(a, key[a], b, key[b]) for a in range(len(key)) for b in range(a + 1, len(key))}
+    wanted = set().union(*map(pairs, keys)) if keys else set()
+    ordered = sorted(keys, key=lambda key: zlib.crc32(repr(key).encode()))
+    chosen = []
+    while wanted:
+        best = max(ordered, key=lambda key: len(pairs(key) & wanted))
+        chosen.append(best)
+        wanted -= pairs(best)
+    return chosen
 
 
 def sample_sweep(items: list, one_in: int) -> set[str]:

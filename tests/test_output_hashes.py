@@ -3,9 +3,11 @@
 See ``tests/output_matrix.py`` for the cases and how the record was made (PoCL's CPU
 device, the commit before the engine split). Bits are a property of one device's compiler
 and arithmetic, so the comparison runs where the record was made: on PoCL's CPU device.
-A default run checks a sample of the matrix that holds every value of every part of a case's
-name (variant, dtype, fractal set, implementation, period, seed, dimension, kind) and one in
-``OUTPUT_MATRIX_ONE_IN`` of the rest; ``PYPERLIN_TESTS=full`` checks all of it.
+A default run checks the matrix's cases of a few of its programs: the first five parts of a
+case's name (variant, dtype, fractal set, implementation, period) choose the program its kernels
+come from, and the run takes programs that hold every pair of values of those five
+(:func:`conftest.pairwise_cover`), each with all of its cases (seeds, dimensions, kinds);
+``PYPERLIN_TESTS=full`` checks all of it.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from pathlib import Path
 import pytest
 
 import pyperlin_cl as pn
-from conftest import OUTPUT_MATRIX_ONE_IN, covering_sample, full_profile
+from conftest import full_profile, pairwise_cover
 from output_matrix import cases, digest
 
 RECORD = json.loads((Path(__file__).parent / "data" / "output_hashes.json").read_text())
@@ -33,13 +35,21 @@ def test_record_covers_every_case_and_tells_cases_apart():
     assert len(set(distinct)) == len(distinct) > 500
 
 
+def program_of(name: str) -> tuple[str, ...]:
+    """The parts of a case's name that choose its program: variant, dtype, fractal set, implementation, period."""
+    return tuple(name.split("/")[:5])
+
+
 def test_every_output_keeps_its_bits(queue):
     info = pn.describe(queue.device)
     if info.platform != RECORDED_PLATFORM or info.kind != "cpu":
         pytest.skip(f"digests were recorded on {RECORD['device']}; this run uses {info.platform} / {info.name}")
     names = [name for name, _ in cases()]
-    checked = set(names) if full_profile() else covering_sample(
-        {name: set(enumerate(name.split("/"))) for name in names}, OUTPUT_MATRIX_ONE_IN)
+    programs = sorted({program_of(name) for name in names})
+    kept = set(programs if full_profile() else pairwise_cover(programs))
+    checked = {name for name in names if program_of(name) in kept}
+    assert len(checked) > 10 * len(kept) and {name.split("/")[-1] for name in checked} == \
+        {name.split("/")[-1] for name in names}
     # each case computed as cases() yields it: the matrix builds its noise objects as it goes
     changed = [name for name, compute in cases() if name in checked and digest(compute()) != RECORD["hashes"][name]]
     assert not changed, f"{len(changed)} of {len(checked)} outputs checked changed bits, e.g. {changed[:8]}"
