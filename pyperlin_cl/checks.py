@@ -9,17 +9,14 @@ from typing import Sequence
 import numpy as np
 import pyopencl.array as cl_array
 
-DTYPES = {"float32": np.dtype(np.float32), "float64": np.dtype(np.float64)}
-MAX_OCTAVES = 64
+from .parameters import DEFAULT_STEP, DTYPE_NAMES, MAX_OCTAVES  # the limits and defaults, re-exported here
+
+DTYPES = {name: np.dtype(name) for name in DTYPE_NAMES}
 #: Largest period (cells): the host wraps float64 cells by it, so it must be exact in float64, with room
 #: for the octaves' multiples; it is far beyond the precise coordinate range (2**28) anyway.
 MAX_PERIOD = 2**31 - 1
 #: Most samples a grid may have: numpy's largest array of float64 (2**63 bytes) is 2**60 samples.
 MAX_SAMPLES = 2**60
-#: The sample spacing (lattice cells) of every grid whose ``step`` is not given: 32 samples a
-#: cell, so that the noise shows its structure. A step of one cell would sample lattice points
-#: only, where Perlin noise is zero.
-DEFAULT_STEP = 1 / 32
 
 
 def _scalar(value):

@@ -29,6 +29,7 @@ from .engine import GRID_IMPLS, Engine, NoiseSpec, engine_for
 from .engine.device import DeviceLike, resolve_queue, supports_fp64
 from .engine.points import check_points
 from .engine.program import NoiseProgram
+from .parameters import FRACTALS  # re-exported here, beside the other choices of Noise
 from . import remap as remapping
 from .reference import component_names
 from .regions import Region
@@ -36,7 +37,6 @@ from .tables import Tables, noise_tables
 from .tiling import broken_octaves, tile_period
 from .variants import Variant
 
-FRACTALS = ("fbm", "turbulence", "ridged")
 IMPLS = ("auto",) + GRID_IMPLS
 _REQUIRED_PARAMETERS = ("fade", "gradients_set", "octaves", "lacunarity", "gain", "fractal", "dtype")
 DEFAULT_TILE_BYTES = 256 * 2**20

@@ -19,12 +19,23 @@ One run measures, on the chosen device:
 
 Output: a markdown table on stdout, a JSON file and a PNG plot.
 
-Modules: :mod:`.cases` (the case matrix and presets), :mod:`.measuring` (timing loops,
-kernel events, CPU time, limits, the first-build probe), :mod:`.peers`, :mod:`.report`
-(comparisons, markdown, JSON, plot), :mod:`.run` (one run) and :mod:`.cli` (the options).
+Modules: :mod:`.cases` (the case matrix), :mod:`.presets` (default grids, which cases run),
+:mod:`.measuring` (timing loops, kernel events, CPU time, limits, the first-build probe),
+:mod:`.peers`, :mod:`.report` (comparisons, markdown, JSON, plot), :mod:`.run` (one run),
+:mod:`.options` (the options, light enough for ``pyperlin-cl --help``) and :mod:`.cli` (the
+command). The names below are imported on first use (:mod:`pyperlin_cl.lazy`).
 """
 
-from .cli import add_parser, command_bench, main
-from .run import run_benchmark
+from ..lazy import package_names
+
+_NAMES = {
+    "add_parser": ".options:add_parser",
+    "command_bench": ".cli:command_bench",
+    "main": ".cli:main",
+    "run_benchmark": ".run:run_benchmark",
+}
 
 __all__ = ["add_parser", "command_bench", "main", "run_benchmark"]
+
+__getattr__, __dir__ = package_names(globals(), _NAMES)
+del package_names

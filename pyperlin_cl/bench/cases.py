@@ -1,20 +1,18 @@
-"""The benchmark's case matrix: grids, spacing, the case presets and each case's counted operations."""
+"""The benchmark's case matrix: the cases, their spacing and counted operations (the default
+grids and the presets: :mod:`.presets`, re-exported here)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
 
-from ..engine import GRID_IMPLS
 from ..engine.runs_tables import RUN_CHUNK, coherent_octaves
 from ..variants import ALL_VARIANTS, Variant
+from .presets import (BENCH_FRACTALS, CASE_PRESETS, FULL_SHAPES, OCTAVE_CHOICES, QUICK_OPTIONS, quick_filter,
+                      standard_filter)
 
-#: Samples per axis of each dimension's grid (the issue's cases: 256^3, 4096^2, 2^24; 4D as many as 3D).
-FULL_SHAPES = {4: (16, 16, 256, 256), 3: (256, 256, 256), 2: (4096, 4096), 1: (2**24,)}
 #: Lattice cells spanned by each axis of every benchmark grid.
 CELLS_PER_AXIS = 32
 PERIOD_CELLS = 32
-OCTAVE_CHOICES = (1, 4, 8)
 
 # Counted operations (FMA-unit slots: an add, multiply or fused multiply-add is one) of the
 # grid kernels, per sample and octave. Table loads are not counted, so the roofline is
@@ -25,8 +23,6 @@ RUNS_PLANE_OPS = {1: 1, 2: 8, 3: 24, 4: 48}  # per lattice plane of a row: gradi
 RUNS_CELL_OPS = 2                            # per cell, from its two planes: two differences
 SPLIT_OPS_1D = 10                            # 1D grids: the float64 split of a sample (grid1_split)
 RIDGED_OPS = 5                               # ridged: offset - |n|, its square, the weight, its clamp, the product
-#: Fractal sums the benchmark can time (``--fractals``); ridged cases time Musgrave's ridged multifractal.
-BENCH_FRACTALS = ("fbm", "ridged")
 
 
 @dataclass
@@ -100,41 +96,3 @@ def select_cases(args) -> list[Case]:
                                 cases.append(Case(dim, octaves, variant, dtype, periodic == "yes", impl, shape,
                                                   fractal))
     return cases
-
-
-#: The options ``--quick`` sets (where the user left them at their defaults).
-QUICK_OPTIONS = dict(dims=[3], octaves=[1, 4], variants=["improved", "original"], dtypes=["float32", "float64"],
-                     periodic=["no"], impls=list(GRID_IMPLS), shape_3d=[128, 128, 128], repeat=3)
-
-
-def quick_filter(case: Case) -> bool:
-    """--quick: improved float32 everywhere, the others at 1 octave with the runs kernels; ridged
-    for improved float32 at 4 octaves."""
-    if case.fractal == "ridged":
-        return case.variant == "improved" and case.dtype == "float32" and case.octaves == 4
-    if case.variant == "improved" and case.dtype == "float32":
-        return True
-    return case.octaves == 1 and case.impl == "runs" and (case.variant == "improved" or case.dtype == "float32")
-
-
-def standard_filter(case: Case) -> bool:
-    """The default set: every 3D variant and dtype (not periodic); periodic, 2D and 1D cases
-    for improved float32 (1D at 1 octave: its end-to-end time is the host's lattice split);
-    ridged for improved float32 in 3D and 2D over several octaves, not periodic, beside the same
-    fBm cases."""
-    if case.fractal == "ridged":
-        return (case.variant == "improved" and case.dtype == "float32" and case.dim > 1 and case.octaves > 1
-                and not case.periodic)
-    if case.dim == 3 and not case.periodic:
-        return True
-    if case.variant != "improved" or case.dtype != "float32":
-        return False
-    if case.dim == 1:
-        return case.octaves == 1 and not case.periodic
-    return case.dim == 3 or not case.periodic
-
-
-#: ``--preset``: which of the selected cases run (not the variant presets of :mod:`pyperlin_cl.variants`).
-CASE_PRESETS: dict[str, Callable[[Case], bool]] = {
-    "quick": quick_filter, "standard": standard_filter, "full": lambda case: True,
-}

@@ -296,9 +296,9 @@ def measure_overhead(queue: cl.CommandQueue, repeats: int) -> dict:
 FIRST_BUILD_SCRIPT = """
 import json, sys, time
 start = time.perf_counter()
-import pyperlin_cl
+from pyperlin_cl import Noise  # the package's names load on first use: import the class itself
 imported = time.perf_counter()
-noise = pyperlin_cl.Noise("improved", octaves=int(sys.argv[2]), device=sys.argv[1] or None)
+noise = Noise("improved", octaves=int(sys.argv[2]), device=sys.argv[1] or None)
 built = time.perf_counter()
 noise.grid((32, 32, 32), step=1 / 8)
 print(json.dumps({"import_s": imported - start, "construct_s": built - imported,

@@ -17,10 +17,8 @@ import numpy as np
 from ..noise import Noise
 from .measuring import Timing, repeat, wall
 from .peers import FastNoise2, fastnoiselite_perlin
+from .presets import FULL_POINTS, QUICK_POINTS  # re-exported here
 
-#: Points per case (--quick: 2^20)
-FULL_POINTS = 2**24
-QUICK_POINTS = 2**20
 POINT_OCTAVES = (1, 4)
 PYFASTNOISELITE_LIMIT = 1 << 20
 

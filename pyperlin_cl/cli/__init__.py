@@ -3,7 +3,8 @@
 A thin layer over the library: :mod:`.parsing` builds the parser, one module per command
 carries it out with the :mod:`pyperlin_cl.io` writers, and :func:`main` turns whatever
 they raise into one line on stderr and an exit status (:mod:`.errors`), naming options
-where the library names parameters.
+where the library names parameters. A command's module is imported when it runs, so that
+``--help`` and each command load only what they use.
 """
 
 from __future__ import annotations
@@ -16,8 +17,6 @@ import signal
 import sys
 import threading
 import warnings
-
-import pyopencl as cl
 
 from ..io.errors import IncompleteOutput, OutputBusy
 from .errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_USAGE, UsageError, option_message
@@ -123,8 +122,16 @@ def _run_checked(args: argparse.Namespace) -> int:
     except (UsageError, OutputBusy, ValueError, TypeError, IndexError, FileExistsError, FileNotFoundError,
             IsADirectoryError, NotADirectoryError, PermissionError) as error:
         return _fail(str(error), EXIT_USAGE)
-    except (MemoryError, RuntimeError, OSError, cl.Error) as error:
+    except (MemoryError, RuntimeError, OSError, *_opencl_errors()) as error:
         return _fail(str(error) or type(error).__name__, EXIT_FAILURE)
+
+
+def _opencl_errors() -> tuple[type[Exception], ...]:
+    """pyopencl's error class once a command has loaded pyopencl (none can be raised before):
+    looked up, not imported, so that a command that needs no OpenCL does not load it."""
+    opencl = sys.modules.get("pyopencl")
+    error = getattr(opencl, "Error", None)
+    return (error,) if isinstance(error, type) else ()
 
 
 def main(argv: list[str] | None = None) -> int:

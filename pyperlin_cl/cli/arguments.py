@@ -19,27 +19,8 @@ from ..loops import loop_period
 from ..noise import Noise
 from ..tiling import broken_octaves, tile_period, untiled_axes
 from ..variants import Variant
+from .argument_types import fraction, value_range  # re-exported here
 from .errors import UsageError
-
-
-def fraction(text: str) -> float:
-    """A float, also written as a fraction such as 1/32 (an argparse type)."""
-    numerator, slash, denominator = text.partition("/")
-    try:
-        return float(numerator) / float(denominator) if slash else float(text)
-    except (ValueError, ZeroDivisionError):
-        raise argparse.ArgumentTypeError(f"expected a number or a fraction such as 1/32, got {text!r}") from None
-
-
-def value_range(text: str) -> tuple[float, float]:
-    """``LO..HI`` such as ``0..1`` or ``-1..1`` (an argparse type)."""
-    low, dots, high = text.partition("..")
-    try:
-        if not dots:
-            raise ValueError
-        return float(low), float(high)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a range LO..HI such as 0..1, got {text!r}") from None
 
 
 def _one_or_each(values: Sequence):

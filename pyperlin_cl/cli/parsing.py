@@ -1,9 +1,11 @@
 """The ``pyperlin-cl`` argument parser: every command's options, help and examples.
 
 Each sub-command is registered by an ``add_parser(commands)`` function listed in
-:data:`COMMANDS`, which sets ``run`` to the function that carries the command out.
-Limits and choices come from the library (``checks.MAX_OCTAVES``, the EXR compressions),
-never typed again here.
+:data:`COMMANDS`, which sets ``run`` to the function that carries the command out, by its
+dotted path (:class:`~pyperlin_cl.lazy.LazyFunction`): a command imports what it needs when it
+runs, and ``--help`` loads neither numpy nor OpenCL. Limits and choices come from the
+library's light modules (:mod:`pyperlin_cl.parameters`, :mod:`pyperlin_cl.io.formats`), never
+typed again here.
 """
 
 from __future__ import annotations
@@ -11,20 +13,15 @@ from __future__ import annotations
 import argparse
 from typing import Callable
 
-from .. import checks
-from ..version import __version__
-from ..bench import add_parser as add_bench_parser
-from ..io.fields import VECTOR_CHANNELS
-from ..io.exr_files import CHANNEL_PRESETS, COMPRESSIONS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION
-from ..io.slices import AXES
-from ..noise import FRACTALS
+from ..bench.options import add_parser as add_bench_parser
+from ..io.formats import (AXES, CHANNEL_PRESETS, COMPRESSION_NAMES, DEFAULT_CHANNEL, DEFAULT_COMPRESSION,
+                          VECTOR_CHANNELS)
+from ..lazy import LazyFunction
+from ..parameters import DEFAULT_STEP, DTYPE_NAMES, FRACTALS, MAX_OCTAVES
 from ..variants import FADES, GRADIENTS, PRESETS
-from .arguments import fraction, value_range
-from .devices import command_devices
+from ..version import __version__
+from .argument_types import fraction, value_range
 from .errors import EXIT_STATUS_HELP, EXIT_USAGE
-from .figures import command_figures
-from .generate import command_generate
-from .preview import command_preview
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -50,7 +47,7 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--gradients", choices=GRADIENTS, help="override the variant's gradient set")
     group.add_argument("--seed", type=int, help="draw tables from this seed (default: Perlin's published tables)")
     group.add_argument("--octaves", type=int, default=1,
-                       help=f"octaves of the fractal sum, 1 to {checks.MAX_OCTAVES} (default: 1)")
+                       help=f"octaves of the fractal sum, 1 to {MAX_OCTAVES} (default: 1)")
     group.add_argument("--lacunarity", type=float, default=2.0, help="frequency ratio between octaves (default: 2)")
     group.add_argument("--gain", type=float, default=0.5, help="amplitude ratio between octaves (default: 0.5)")
     group.add_argument("--fractal", choices=FRACTALS, default="fbm",
@@ -65,7 +62,7 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--period", type=int, nargs="+", metavar="P",
                        help="repeat every P cells: one value for all axes, or x y [z [w]]; a warning says where the "
                        "grid's extent is not a whole number of periods (use --tileable for a grid that tiles)")
-    group.add_argument("--dtype", choices=tuple(checks.DTYPES), default="float32",
+    group.add_argument("--dtype", choices=DTYPE_NAMES, default="float32",
                        help="sample type (default: float32)")
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
                        "(default: a GPU, else PoCL's CPU device)")
@@ -81,9 +78,9 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
                        help="samples per axis, slowest first: NW NZ NY NX (4D: w is time), NZ NY NX, NY NX or NX")
     group.add_argument("--origin", type=fraction, nargs="+", default=[0.0], metavar="X",
                        help="coordinate of sample 0 in lattice cells: one value, or x y [z [w]] (default: 0)")
-    group.add_argument("--step", type=fraction, nargs="+", default=[checks.DEFAULT_STEP], metavar="D",
+    group.add_argument("--step", type=fraction, nargs="+", default=[DEFAULT_STEP], metavar="D",
                        help="spacing of samples in cells: one value, or x y [z [w]] (default: "
-                       f"1/{round(1 / checks.DEFAULT_STEP)}, {round(1 / checks.DEFAULT_STEP)} samples a cell, "
+                       f"1/{round(1 / DEFAULT_STEP)}, {round(1 / DEFAULT_STEP)} samples a cell, "
                        "as in the Python API)")
     group.add_argument("--tileable", action="store_true",
                        help="make the grid tile seamlessly: the period of each axis is the grid's extent, NX × "
@@ -175,7 +172,7 @@ def add_generate_parser(commands) -> None:
                     "Unity flipbook): near-square without a value, or a layout such as 16x8; tiles beyond the "
                     "last slice hold 0; the header records the layout")
     ex.add_argument("--half", action="store_true", help="16-bit float pixels (default: 32-bit float)")
-    ex.add_argument("--compression", choices=sorted(COMPRESSIONS),
+    ex.add_argument("--compression", choices=sorted(COMPRESSION_NAMES),
                     help=f"EXR compression (default: {DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
                     "change float32 values, b44/b44a half values")
     ex.add_argument("--channel", metavar="NAME",
@@ -192,7 +189,7 @@ def add_generate_parser(commands) -> None:
     chunked.add_argument("--scheduler", metavar="ADDRESS",
                          help="dask.distributed scheduler address, or threads/processes/sync (default: an "
                          "active distributed client, else threads)")
-    parser.set_defaults(run=command_generate)
+    parser.set_defaults(run=LazyFunction("pyperlin_cl.cli.generate:command_generate"))
 
 
 # --- preview, figures, devices ---------------------------------------------------------------------
@@ -228,7 +225,7 @@ def add_preview_parser(commands) -> None:
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
     _add_noise_options(parser)
     _add_grid_options(parser, required=False)
-    parser.set_defaults(run=command_preview)
+    parser.set_defaults(run=LazyFunction("pyperlin_cl.cli.preview:command_preview"))
 
 
 FIGURES_EXAMPLES = """\
@@ -255,7 +252,7 @@ def add_figures_parser(commands) -> None:
     parser.add_argument("--device", help="OpenCL device (as for generate)")
     parser.add_argument("--force", action="store_true", help="overwrite existing files in DIR")
     parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
-    parser.set_defaults(run=command_figures)
+    parser.set_defaults(run=LazyFunction("pyperlin_cl.cli.figures:command_figures"))
 
 
 def add_devices_parser(commands) -> None:
@@ -265,7 +262,7 @@ def add_devices_parser(commands) -> None:
                                  epilog="examples:\n  pyperlin-cl devices\n"
                                  "  PYOPENCL_CTX=0 pyperlin-cl generate ...   # pyopencl's own selection",
                                  formatter_class=_Formatter)
-    parser.set_defaults(run=command_devices)
+    parser.set_defaults(run=LazyFunction("pyperlin_cl.cli.devices:command_devices"))
 
 
 # --- the whole command ---------------------------------------------------------------------------

@@ -22,20 +22,13 @@ import numpy as np
 import OpenEXR
 
 from .atomic import atomic_path
+from .formats import CHANNEL_PRESETS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION  # re-exported here
 
 #: Attribute names this package writes start with this prefix.
 PREFIX = "pyperlin:"
-DEFAULT_CHANNEL = "Y"
-#: Channel names for one value a sample, by the readers that look for them (any other name is taken too).
-CHANNEL_PRESETS = {
-    "Y": "luminance (the default), greyscale in EXR viewers",
-    "R": "red, for readers that take only colour channels (game engines' texture import)",
-    "density": "the name volume tools give a scalar field (Houdini, Blender)",
-}
 #: Channel name suffixes of a vector's components in a layer (``layer.X``, ...), and the colour channels.
 LAYER_COMPONENTS = ("X", "Y", "Z", "W")
 COLOUR_COMPONENTS = ("R", "G", "B", "A")
-DEFAULT_COMPRESSION = "zip"
 
 
 def _compression_table() -> dict[str, "OpenEXR.Compression"]:
@@ -48,7 +41,8 @@ def _compression_table() -> dict[str, "OpenEXR.Compression"]:
     return table
 
 
-#: Compression names (as ``--compression`` takes them) -> OpenEXR's enum, as this OpenEXR offers.
+#: Compression names (as ``--compression`` takes them) -> OpenEXR's enum, as this OpenEXR offers
+#: (:data:`.formats.COMPRESSION_NAMES` lists them for the parser).
 COMPRESSIONS: dict[str, "OpenEXR.Compression"] = _compression_table()
 #: Methods that change float32 values (pxr24 rounds to 24 bits, dwaa/dwab quantise Y/R/G/B),
 #: or half values (b44, b44a): the others give back exactly what was written.

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Union
 import numpy as np
 
 from .. import checks
+from .formats import VECTOR_CHANNELS  # re-exported here
 
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
     from ..curl import CurlNoise
@@ -26,8 +27,6 @@ if TYPE_CHECKING:                   # io builds on noise; noise reaches io only 
 
 __all__ = ["Field", "field_of", "exr_channels", "VECTOR_CHANNELS", "UNITS"]
 
-#: How a vector (gradient, velocity) goes into EXR channels: OpenEXR layers, or the colour channels.
-VECTOR_CHANNELS = ("layers", "rgb")
 #: The units every derivative and velocity component is in.
 UNITS = "per lattice unit"
 

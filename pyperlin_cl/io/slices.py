@@ -17,8 +17,7 @@ from typing import Sequence
 import numpy as np
 
 from ..regions import Region, slab
-
-AXES = ("x", "y", "z")
+from .formats import AXES  # re-exported here
 
 
 def array_axis(axis: str, dim: int) -> int:
