@@ -1,8 +1,9 @@
 """Property-based tests: the invariants of the noise over generated variants, tables and grids.
 
 Expected values come from :mod:`pyperlin_cl.reference`; tolerances from :mod:`pyperlin_cl.accuracy`.
-Example counts are modest by default; ``PYPERLIN_HYPOTHESIS_PROFILE=thorough`` multiplies them
-by 20 (``=quick`` divides them, for a smoke run).
+Example counts are modest by default, and the noise parameters that choose a program are drawn
+from a few (:data:`BUILDS`); ``PYPERLIN_HYPOTHESIS_PROFILE=thorough`` multiplies the counts by 20
+and draws every parameter freely (``=quick`` divides them, for a smoke run).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from hypothesis.extra import numpy as hnp
 import pyperlin_cl as pn
 from pyperlin_cl import reference
 from pyperlin_cl.accuracy import noise_tolerance
+from conftest import full_profile
 from reference_values import reference_grid, reference_points
 
 PROFILES = {"quick": 0.2, "ci": 1, "thorough": 20}
@@ -66,15 +68,26 @@ def table_args(draw, variant):
     return {}
 
 
+#: The builds (variant, dtype, octaves, fractal) a default run draws from: each variant in both
+#: dtypes, each octave count twice and both sums, in eight programs that every property shares
+#: (a program is a compilation on PoCL: drawn freely, a run would build a hundred). The thorough
+#: profile and ``PYPERLIN_TESTS=full`` draw any combination.
+BUILDS = [(pn.ALL_VARIANTS[v], dtype, octaves, fractal) for v, dtype, octaves, fractal in [
+    (0, "float32", 1, "fbm"), (0, "float64", 4, "turbulence"), (1, "float32", 3, "turbulence"), (1, "float64", 2, "fbm"),
+    (2, "float32", 2, "turbulence"), (2, "float64", 1, "fbm"), (3, "float32", 4, "fbm"), (3, "float64", 3, "fbm")]]
+FREE_BUILDS = PROFILE == "thorough" or full_profile()
+
+
 @st.composite
 def noise_args(draw, lacunarities=st.floats(0.5, 4.0)):
-    variant = draw(variants)
-    octaves = draw(st.integers(1, 4))
-    args = dict(variant=variant, dtype=draw(dtypes), period=draw(periods), octaves=octaves,
-                **draw(table_args(variant)))
+    if FREE_BUILDS:
+        variant, dtype, octaves = draw(variants), draw(dtypes), draw(st.integers(1, 4))
+        fractal = draw(st.sampled_from(["fbm", "turbulence"]))
+    else:
+        variant, dtype, octaves, fractal = draw(st.sampled_from(BUILDS))
+    args = dict(variant=variant, dtype=dtype, period=draw(periods), octaves=octaves, **draw(table_args(variant)))
     if octaves > 1:
-        args.update(lacunarity=draw(lacunarities), gain=draw(st.floats(0.1, 1.5)),
-                    fractal=draw(st.sampled_from(["fbm", "turbulence"])))
+        args.update(lacunarity=draw(lacunarities), gain=draw(st.floats(0.1, 1.5)), fractal=fractal)
     return args
 
 
