@@ -275,8 +275,8 @@ class Engine(abc.ABC):
             if self.splits_in_kernel(origin[0], step[0], start, count):
                 frequency, modulus = self._split_constants()
                 perm, grad, cube = self.tables_for(1)
-                return self.launch("grid1_split", *launch_groups(self.device, (count,), LINE_GROUP), out=buffer,
-                                   nx=count, start=start, origin=float(origin[0]), step=float(step[0]), frequency=frequency,
+                return self.launch("grid1_split", *launch_groups(self.device, (count,), LINE_GROUP), out=buffer, nx=count,
+                                   start=start, origin=float(origin[0]), step=float(step[0]), frequency=frequency,
                                    modulus=modulus, perm=perm, grad=grad, cube=cube, weights=self.weights)
         return self.launch_grid(buffer, region, origin, step)
 
@@ -297,9 +297,8 @@ class Engine(abc.ABC):
     def grid_on_device(self, shape: tuple[int, ...], origin, step, out=None) -> cl_array.Array:
         """The whole grid into ``out`` (a ``pyopencl.array.Array``) or a new device array, in one launch.
 
-        The kernel's event is added to the array, as pyopencl's own operations do, so
-        ``out.finish()`` waits for it and later operations on the array are ordered after it.
-        """
+        The kernel's event is added to the array, as pyopencl's own operations do, so ``out.finish()``
+        waits for it and later operations on the array are ordered after it."""
         out = self.device_output(self.output_shape(shape), out)
         if out.size:
             out.add_event(self.run_region(out.base_data, Region((0,) * len(shape), shape), origin, step))
