@@ -19,6 +19,7 @@ import numpy as np
 import pyopencl as cl
 
 import pyperlin_cl as pn
+from pyperlin_cl.engine.device import find_device
 from pyperlin_cl.engine.program import NoiseProgram
 
 
@@ -38,7 +39,11 @@ def run(case: dict, out_path: str) -> dict:
     results = {}
     program_kernels: set[str] = set()
     for index, work in enumerate(case["workloads"]):
-        noise = pn.Noise(device="oclgrind", max_tile_bytes=work.get("max_tile_bytes"), **case["noise"])
+        # a context of its own for each workload, as each ran before default devices shared one
+        # (after another workload in the same context, Oclgrind flags the 1D far-origin grid1_runs
+        # launch's stores as uninitialised while they hold the same values: not yet understood)
+        noise = pn.Noise(device=cl.Context([find_device("oclgrind")]), max_tile_bytes=work.get("max_tile_bytes"),
+                         **case["noise"])
         order = work.get("derivatives", 0)
         engine = noise.engine.at_order(order) if order else noise.engine
         if work.get("dim") == 4:   # the 4D program's own kernels (it holds the 1D-3D ones too)
