@@ -85,6 +85,25 @@ def fsync_folder(folder: Path) -> None:
 def atomic_path(path: "str | os.PathLike") -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it to ``path`` when the block succeeds."""
     final = Path(path)
+    temporary = None
+    try:
+        with staged_path(final) as temporary:
+            yield temporary
+        commit(temporary, final)
+    except BaseException:
+        if temporary is not None:        # an interrupt between the two steps: the file is not left behind
+            with contextlib.suppress(FileNotFoundError):
+                temporary.unlink()
+        raise
+
+
+@contextlib.contextmanager
+def staged_path(path: "str | os.PathLike") -> Iterator[Path]:
+    """Yield a fresh temporary path beside ``path`` (its folders made); flush the file written
+    there to disk when the block succeeds, and remove it when the block fails. The file stays
+    under its temporary name: :func:`commit` puts it in place (this is :func:`atomic_path` in
+    two steps, for files written several at once and renamed in order)."""
+    final = Path(path)
     make_folders(final.parent)
     # The name is chosen before the file exists and the file is created inside the try: an
     # interruption (SIGINT, or SIGTERM turned into an exception) landing just after the
@@ -100,12 +119,23 @@ def atomic_path(path: "str | os.PathLike") -> Iterator[Path]:
         yield temporary
         with open(temporary, "rb+") as handle:
             os.fsync(handle.fileno())
-        os.replace(temporary, final)
-        fsync_folder(final.parent)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             temporary.unlink()
         raise
+
+
+def commit(temporary: Path, final: "str | os.PathLike") -> None:
+    """Rename the flushed ``temporary`` (from :func:`staged_path`) over ``final`` and make the rename
+    durable; on a failure before the rename, ``temporary`` is removed."""
+    final = Path(final)
+    try:
+        os.replace(temporary, final)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            temporary.unlink()
+        raise
+    fsync_folder(final.parent)
 
 
 def partial_files(path: "str | os.PathLike") -> list[Path]:
