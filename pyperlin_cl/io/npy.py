@@ -1,9 +1,11 @@
 """The ``.npy`` writer: one file, written slab by slab (volumes larger than memory work), atomic, resumable.
 
-The grid is computed one slab at a time (:class:`~.npy_records.Layout`: z slices of a 3D
-grid, or contiguous runs of at most 16 MiB) and written with ``os.pwrite`` into a
-temporary file whose space was reserved first (:mod:`.space`), so a full disk is an error
-before any noise is computed, never a crash. The file is renamed to its final name only
+The grid is cut into slabs (:class:`~.npy_records.Layout`: z slices of a 3D grid, or
+contiguous runs of at most 16 MiB), computed several consecutive slabs a launch (up to
+:data:`~.pipeline.BATCH_BYTES`) and written with ``os.pwrite`` into a temporary file whose space was
+reserved first (:mod:`.space`), so a full disk is an error before any noise is computed,
+never a crash. A thread checksums and writes each batch while the next one is computed
+(:mod:`.pipeline`). The file is renamed to its final name only
 when complete (as :mod:`.atomic` does). Beside it, ``<name>.json``
 (:mod:`.npy_records`) records the parameters and the CRC-32 of every slab; while it is
 being written, ``.<name>.partial.json`` records the slabs done so far. ``resume=True``
@@ -32,6 +34,7 @@ from .errors import IncompleteOutput
 from .fields import Field, field_of
 from .npy_records import (Layout, Record, crc, final_record_path, partial_record_path, read_record,
                           record_temporaries, verify, write_record)
+from .pipeline import WriterThread, batch_length
 from .progress import progress_bar
 from .summary import ValueRange, Written, human_bytes
 
@@ -238,38 +241,84 @@ def _fill(handle: int, field: Field, origin, step, record: Record, values: Value
           progress: bool) -> int:
     """Compute and write every slab ``record`` has no checksum for, recording them as they are done;
     returns how many samples were computed. With components, each slab of the grid is computed
-    once and each component's part written into that component's volume."""
+    once and each component's part written into that component's volume.
+
+    Consecutive slabs are computed together, several in one launch (:func:`_batches`), into
+    one of two buffers, while a thread (:class:`~.pipeline.WriterThread`) checksums, writes
+    and folds into ``values`` the batch before, slab by slab, and writes the record every
+    :data:`RECORD_SECONDS`. On an error the slabs computed before it are written before
+    this returns (the thread is drained), so the record holds every slab on disk."""
     layout, count = record.layout, field.components
     per = count or 1
     grid_shape = layout.shape if count is None else layout.shape[1:]
     block_shape = layout.block if count is None else layout.block[1:]
-    buffer = np.empty(per * math.prod(block_shape), dtype=layout.dtype)
     per_component = layout.count // per
-    todo = [[c * per_component + s for c in range(per)] for s in range(per_component)]
-    todo = {s: indices for s, indices in enumerate(todo) if any(record.checksums[i] is None for i in indices)}
+    indices = [[c * per_component + s for c in range(per)] for s in range(per_component)]   # a slab's, per component
+    todo = [(s, slab) for s, slab in enumerate(layout.grid_slabs(count))
+            if any(record.checksums[i] is None for i in indices[s])]
+    batches = _batches(todo, per * math.prod(block_shape) * layout.dtype.itemsize)
+    largest = max((region.size for region, _ in batches), default=0)
+    buffers = [np.empty(per * largest, dtype=layout.dtype) for _ in range(min(2, len(batches)))]
     unit = "slice" if len(grid_shape) == 3 and block_shape[1:] == grid_shape[1:] else "slab"
-    recorded, computed = time.monotonic(), 0
-    with progress_bar(len(todo), unit, not progress, output.name) as bar:
-        for s, slab in enumerate(layout.grid_slabs(count)):
-            if s not in todo:
-                continue
-            block = buffer[:per * slab.size].reshape(field.file_shape(slab.shape))
-            field.region(grid_shape, slab.slices, origin, step, out=block)
-            pieces = [(slab, block)] if count is None else [
-                (Region((c, *slab.start), (1, *slab.shape)), block[c]) for c in range(count)]
-            for index, (where, piece) in zip(todo[s], pieces):
+    tally = {"recorded": time.monotonic(), "computed": 0}
+
+    def write(job) -> None:                      # in the writer thread, one batch after the other
+        region, members, block = job
+        for s, slab in members:
+            within = slab.within(region)
+            pieces = [(slab, block[within])] if count is None else [
+                (Region((c, *slab.start), (1, *slab.shape)), block[(c, *within)]) for c in range(count)]
+            for index, (where, piece) in zip(indices[s], pieces):
                 if record.checksums[index] is not None:
                     continue
+                piece = np.ascontiguousarray(piece)        # a view: slabs are contiguous runs of the batch
                 checksum = crc(piece)
                 space.write_at(handle, piece, layout.byte_offset(where))
+                space.write_back(handle, layout.byte_offset(where), piece.nbytes)
                 record.checksums[index] = checksum
                 values.update(piece)
-                computed += piece.size
+                tally["computed"] += piece.size
             bar.update(1)
-            if time.monotonic() - recorded >= RECORD_SECONDS:
+            if time.monotonic() - tally["recorded"] >= RECORD_SECONDS:
                 write_record(partial_record_path(output), record)
-                recorded = time.monotonic()
-    return computed
+                tally["recorded"] = time.monotonic()
+
+    with progress_bar(len(todo), unit, not progress, output.name) as bar:
+        with WriterThread(write, buffers, name="pyperlin-npy-writer") as writer:
+            for region, members in batches:
+                buffer = writer.buffer()
+                block = buffer[:per * region.size].reshape(field.file_shape(region.shape))
+                field.region(grid_shape, region.slices, origin, step, out=block)
+                writer.put((region, members, block), buffer)
+    return tally["computed"]
+
+
+def _batches(todo: list, slab_bytes: int) -> list[tuple[Region, list]]:
+    """``todo`` (``(index, slab)`` of the grid, in file order) in batches computed by one launch
+    each: runs of consecutive slabs that together make a box, as many as
+    :func:`~.pipeline.batch_length` gives (``slab_bytes`` a slab, every component), so that
+    there are batches to write while others are computed."""
+    most = batch_length(len(todo), slab_bytes)
+    batches: list[tuple[Region, list]] = []
+    for s, slab in todo:
+        if batches:
+            region, members = batches[-1]
+            joined = _joined(region, slab) if len(members) < most and members[-1][0] == s - 1 else None
+            if joined is not None:
+                batches[-1] = (joined, members)
+                members.append((s, slab))
+                continue
+        batches.append((slab, [(s, slab)]))
+    return batches
+
+
+def _joined(first: Region, then: Region) -> Region | None:
+    """The box ``first`` and ``then`` make together where ``then`` continues ``first`` along one axis."""
+    differ = [k for k in range(first.ndim) if (first.start[k], first.shape[k]) != (then.start[k], then.shape[k])]
+    if len(differ) != 1 or then.start[differ[0]] != first.stop[differ[0]]:
+        return None
+    k = differ[0]
+    return Region(first.start, (*first.shape[:k], first.shape[k] + then.shape[k], *first.shape[k + 1:]))
 
 
 def _stopped(error: BaseException, output: Path, temporary: Path | None, inode: int | None, record: Record,

@@ -15,7 +15,7 @@ from __future__ import annotations
 import errno
 import os
 
-__all__ = ["reserve", "write_at", "is_disk_full", "available_memory", "DISK_FULL"]
+__all__ = ["reserve", "write_at", "write_back", "is_disk_full", "available_memory", "DISK_FULL"]
 
 #: errno values that mean "no room for this file": a full disk, a quota, a file-size limit.
 DISK_FULL = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG})
@@ -53,6 +53,23 @@ def write_at(handle: int, data, offset: int) -> None:
         if done == 0:  # pragma: no cover - pwrite reports errors by raising
             raise OSError(errno.EIO, "write made no progress")
         view, offset = view[done:], offset + done
+
+
+def write_back(handle: int, offset: int, length: int) -> None:
+    """Start writing ``length`` bytes from ``offset`` of ``handle`` to disk now, without waiting, and
+    let the page cache drop them once they are written (``posix_fadvise(POSIX_FADV_DONTNEED)``:
+    on Linux it starts the write-back of those pages and frees the clean ones). A writer that
+    never reads back what it wrote calls it as it goes: the disk works while the next data is
+    computed, the final ``fsync`` has little left to wait for, and a volume larger than memory
+    does not push everything else out of the page cache. Where the platform has no such advice
+    this does nothing."""
+    advise = getattr(os, "posix_fadvise", None)
+    if advise is None or length <= 0:  # pragma: no cover - macOS, Windows
+        return
+    try:
+        advise(handle, offset, length, os.POSIX_FADV_DONTNEED)
+    except OSError:                    # advice only: a file system that takes none writes as usual
+        pass
 
 
 def is_disk_full(error: BaseException) -> bool:
