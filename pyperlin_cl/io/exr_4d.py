@@ -6,7 +6,9 @@ the parts of a 3D multi-part file, with the 4D recipe (shape, origin and step in
 ``pyperlin:parameters`` and the step's ``pyperlin:timeIndex`` and ``pyperlin:timeCoordinate``
 (its w). Every pixel equals the same sample of :meth:`Noise.grid` over the 4D shape, bit for
 bit (before ``half`` rounding and lossy compression). The path needs a frame field (``####`` or
-``%04d``); each file appears complete under its name.
+``%04d``); each file appears complete under its name. Consecutive time steps are computed in
+one launch, and their files written several at once and renamed into place in time order
+(:class:`~.frame_files.FrameFiles`).
 
 With ``derivatives`` 1 or 2 every part holds a channel per component, as a 3D field's parts do
 (:mod:`.exr_fields`: ``value``, ``gradient.X/Y/Z/W``, ``hessian.XX`` .. ``hessian.ZW``), and its
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -28,10 +31,12 @@ from ..noise import Noise
 from . import locks
 from .atomic import check_folder_writable, remove_files, temporaries_matching
 from .exr_fields import field_attributes
-from .exr_files import (DEFAULT_CHANNEL, DEFAULT_COMPRESSION, PREFIX, SliceFormat, write_multipart,
-                        write_multipart_channels)
+from .exr_files import (DEFAULT_CHANNEL, DEFAULT_COMPRESSION, PREFIX, SliceFormat, multipart_channels_file,
+                        multipart_file)
 from .exr_headers import recipe, slice_attributes, with_checksum
+from .exr_sequence import frames_in_flight, slice_runs
 from .fields import exr_channels, field_of
+from .frame_files import FrameFiles
 from .frames import FramePattern, describe_frames
 from .progress import progress_bar
 from .summary import ValueRange, Written
@@ -87,36 +92,55 @@ def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, st
     parameters = noise.parameters()
     whole_recipe = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
     found = ValueRange()
-    total = 0
+    total = [0]
+
+    def placed(output: Path, values: ValueRange) -> None:       # in order, once the time step's file is in place
+        found.merge(values)
+        total[0] += output.stat().st_size
+        bar.update(1)
+
+    def parts_of(volume: np.ndarray, t: int, values: ValueRange) -> list:
+        """The parts (z slices) of time step ``t`` of ``volume`` (its components first, if any)."""
+        frame, parts = first_frame + t, []
+        for k in range(nz):
+            if channels is None:
+                pixels = fmt.pixels(volume[k])
+                attributes = slice_attributes(parameters, (nz, ny, nx), origin[:3], step[:3], "z", k, frame)
+            else:
+                pixels = np.ascontiguousarray(volume[:, k], dtype=fmt.pixel_dtype)
+                attributes = field_attributes(field, channels, (nz, ny, nx), origin[:3], step[:3], "z", k, frame)
+            values.update(pixels)
+            attributes.update({PREFIX + "parameters": whole_recipe, PREFIX + "shape": " ".join(map(str, shape)),
+                               PREFIX + "timeIndex": int(t), PREFIX + "timeCoordinate": float(origin[3] + t * step[3])})
+            parts.append((k, pixels, with_checksum(attributes, pixels, fmt)))
+        return parts
+
     with locks.hold(Path(str(FramePattern.parse(str(path))))):
         pattern, fmt = check(path, shape, noise.dtype, **options)     # again, now that no one else writes
         remove_files(temporaries_matching(pattern.folder, pattern.name_regex()))
-        with progress_bar(nw, "time step", not progress, pattern.folder.name) as bar:
-            for t in range(nw):
-                frame = first_frame + t
-                volume = field.region(shape, (slice(t, t + 1), slice(None), slice(None), slice(None)), origin, step)
-                parts = []
-                for k in range(nz):
-                    if channels is None:
-                        pixels = fmt.pixels(volume[0, k])
-                        attributes = slice_attributes(parameters, (nz, ny, nx), origin[:3], step[:3], "z", k, frame)
-                    else:
-                        pixels = np.ascontiguousarray(volume[:, 0, k], dtype=fmt.pixel_dtype)
-                        attributes = field_attributes(field, channels, (nz, ny, nx), origin[:3], step[:3], "z", k,
-                                                      frame)
-                    found.update(pixels)
-                    attributes.update({PREFIX + "parameters": whole_recipe, PREFIX + "shape": " ".join(map(str, shape)),
-                                       PREFIX + "timeIndex": int(t),
-                                       PREFIX + "timeCoordinate": float(origin[3] + t * step[3])})
-                    parts.append((k, pixels, with_checksum(attributes, pixels, fmt)))
-                output = pattern.path(frame)
-                if channels is None:
-                    write_multipart(output, parts, fmt)
-                else:
-                    write_multipart_channels(output, parts, channels, fmt)
-                total += output.stat().st_size
-                bar.update(1)
+        per_step = nz * ny * nx * np.dtype(noise.dtype).itemsize * (field.components or 1)
+        runs = slice_runs(list(range(nw)), per_step)
+        with progress_bar(nw, "time step", not progress, pattern.folder.name) as bar, \
+                FrameFiles(window=frames_in_flight(runs)) as files:
+            for run in runs:              # consecutive time steps, computed in one launch
+                volumes = field.region(shape, (slice(run[0], run[-1] + 1), slice(None), slice(None), slice(None)),
+                                       origin, step)
+                for k, t in enumerate(run):
+                    volume = volumes[k] if channels is None else volumes[:, k]
+                    output = pattern.path(first_frame + t)
+                    files.submit(t, output, partial(_write_step, volume, t, parts_of, channels, fmt),
+                                 partial(placed, output))
     frames = describe_frames(range(first_frame, first_frame + nw))
     what = noise.variant.name if channels is None else f"channels {', '.join(channels)}, {field.describe()}"
     return Written(f"{pattern} (frames {frames}: {nw} time steps of {nz} parts, {nx}x{ny} "
-                   f"{fmt.pixel_dtype.name} {fmt.compression}, {what})", total, int(np.prod(shape)), found)
+                   f"{fmt.pixel_dtype.name} {fmt.compression}, {what})", total[0], int(np.prod(shape)), found)
+
+
+def _write_step(volume: np.ndarray, t: int, parts_of, channels, fmt: SliceFormat, temporary: Path) -> ValueRange:
+    """Time step ``t``'s multi-part file, written to ``temporary`` (in a thread of
+    :class:`~.frame_files.FrameFiles`); the range of its values."""
+    values = ValueRange()
+    parts = parts_of(volume, t, values)
+    image = multipart_file(parts, fmt) if channels is None else multipart_channels_file(parts, channels, fmt)
+    image.write(str(temporary))
+    return values

@@ -22,15 +22,19 @@ compression, and pixels with their checksum) and writes the others.
 from __future__ import annotations
 
 import json
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
+from ..regions import slab
 from .errors import IncompleteOutput
-from .exr_files import PREFIX, SliceFormat, compression_name, read_parts, write_channels, write_multipart_channels
+from .exr_files import (PREFIX, SliceFormat, channels_file, compression_name, read_parts, write_channels,
+                        write_multipart_channels)
 from .exr_headers import pixels_checksum, read_recipe, recipe, slice_attributes, with_checksum
-from .exr_sequence import SlicePlan
+from .exr_sequence import SlicePlan, frames_in_flight, slice_bytes, slice_runs
 from .fields import UNITS, Field, exr_channels
+from .frame_files import FrameFiles
 from .frames import describe_frames
 from .progress import progress_bar
 from .slices import AXES, array_axis, slice_count, slice_region
@@ -147,31 +151,46 @@ def _write_frames(plan: SlicePlan, field: Field, channels, shape, origin, step, 
     fmt, axis, pattern, first = plan.fmt, plan.axis, plan.pattern, plan.first_frame
     count = slice_count(shape, axis)
     kept = _kept_frames(plan, field, channels, shape, origin, step) if resume else set()
-    found, nbytes, done = ValueRange(), 0, []
+    found, nbytes, files = ValueRange(), [0], None
+    numpy_axis = array_axis(axis, len(shape))
+
+    def placed(path: Path, stack: np.ndarray, _) -> None:      # in order, once the frame is in place
+        found.update(stack)
+        nbytes[0] += path.stat().st_size
+        bar.update(1)
+
     try:
         with progress_bar(count - len(kept), "slice", not progress, Path(str(pattern)).name) as bar:
-            for index in range(count):
-                frame = first + index
-                if frame in kept:
-                    continue
-                stack = _pixels(fmt, field_slice(field, shape, origin, step, axis, index))
-                attributes = field_attributes(field, channels, shape, origin, step, axis, index, frame)
-                write_channels(pattern.path(frame), stack, channels, fmt, with_checksum(attributes, stack, fmt))
-                done.append(frame)
-                found.update(stack)
-                nbytes += pattern.path(frame).stat().st_size
-                bar.update(1)
+            todo = [index for index in range(count) if first + index not in kept]
+            runs = slice_runs(todo, slice_bytes(shape, axis, field.dtype, len(field.names)))
+            with FrameFiles(window=frames_in_flight(runs)) as files:
+                for run in runs:          # consecutive slices of every component, computed in one launch
+                    values = field.region(tuple(shape), slab(shape, numpy_axis, run[0], len(run)).slices,
+                                          tuple(origin), tuple(step))
+                    for k, index in enumerate(run):
+                        frame, path = first + index, pattern.path(first + index)
+                        stack = values[(slice(None),) * (1 + numpy_axis) + (k,)]
+                        stack = _pixels(fmt, stack.reshape(stack.shape[0], -1, stack.shape[-1]))
+                        attributes = field_attributes(field, channels, shape, origin, step, axis, index, frame)
+                        files.submit(frame, path, partial(_write_frame, stack, channels, fmt, attributes),
+                                     partial(placed, path, stack))
     except (KeyboardInterrupt, OSError, MemoryError, RuntimeError) as error:
         interrupted = isinstance(error, KeyboardInterrupt)
         stopped = "interrupted" if interrupted else f"failed ({error})"
+        done = [] if files is None else list(files.committed)
         missing = [first + index for index in range(count) if first + index not in done and first + index not in kept]
         raise IncompleteOutput(f"{stopped} after writing {len(done)} of {count} frames; {pattern} is missing frames "
                                f"{describe_frames(missing)} (the frames written are complete); rerun with "
                                "resume=True to write only those", interrupted=interrupted) from error
     size = _dims(np.empty(_stack_shape(field, shape, axis)[1:]))
-    this_run = f"{len(done)} of {count}" if kept else f"{count}"
+    this_run = f"{len(files.committed)} of {count}" if kept else f"{count}"
     return _written(Path(str(pattern)), f"{this_run} frames [{first}..{first + count - 1}], {axis} slices {size}",
-                    channels, fmt, field, found, int(np.prod(shape)), nbytes)
+                    channels, fmt, field, found, int(np.prod(shape)), nbytes[0])
+
+
+def _write_frame(stack: np.ndarray, channels, fmt: SliceFormat, attributes: dict, temporary: Path) -> None:
+    """One frame's image, written to ``temporary`` (in a thread of :class:`~.frame_files.FrameFiles`)."""
+    channels_file(stack, channels, fmt, with_checksum(attributes, stack, fmt)).write(str(temporary))
 
 
 def _pixels(fmt: SliceFormat, stack: np.ndarray) -> np.ndarray:

@@ -85,11 +85,20 @@ def _header(fmt: SliceFormat, attributes: Mapping) -> dict:
     return {"compression": COMPRESSIONS[fmt.compression], "type": OpenEXR.scanlineimage, **attributes}
 
 
-def write_image(path: "str | os.PathLike", values: np.ndarray, fmt: SliceFormat, attributes: Mapping) -> None:
-    """One single-part EXR image of ``values``, written atomically to ``path``."""
-    image = OpenEXR.File(_header(fmt, attributes), {fmt.channel: fmt.pixels(values)})
+def save(path: "str | os.PathLike", image: "OpenEXR.File") -> None:
+    """Write ``image`` (from :func:`image_file` and the like) atomically to ``path``."""
     with atomic_path(path) as temporary:
         image.write(str(temporary))
+
+
+def image_file(values: np.ndarray, fmt: SliceFormat, attributes: Mapping) -> "OpenEXR.File":
+    """The single-part EXR image of ``values``, to write (the file holds ``values`` itself: keep it unchanged)."""
+    return OpenEXR.File(_header(fmt, attributes), {fmt.channel: fmt.pixels(values)})
+
+
+def write_image(path: "str | os.PathLike", values: np.ndarray, fmt: SliceFormat, attributes: Mapping) -> None:
+    """One single-part EXR image of ``values``, written atomically to ``path``."""
+    save(path, image_file(values, fmt, attributes))
 
 
 def component_channels(count: int, layer: str | None = None) -> tuple[str, ...]:
@@ -119,14 +128,17 @@ def check_channels(stack: np.ndarray, channels: Sequence[str]) -> tuple[str, ...
     return channels
 
 
+def channels_file(stack: np.ndarray, channels: Sequence[str], fmt: SliceFormat, attributes: Mapping) -> "OpenEXR.File":
+    """The single-part EXR image whose channel ``channels[c]`` holds ``stack[c]`` (a (C, height,
+    width) stack), to write; ``fmt.channel`` is not used."""
+    channels = check_channels(stack, channels)
+    return OpenEXR.File(_header(fmt, attributes), {name: fmt.pixels(stack[c]) for c, name in enumerate(channels)})
+
+
 def write_channels(path: "str | os.PathLike", stack: np.ndarray, channels: Sequence[str], fmt: SliceFormat,
                    attributes: Mapping) -> None:
-    """One single-part EXR image whose channel ``channels[c]`` holds ``stack[c]`` (a (C, height,
-    width) stack), written atomically to ``path``; ``fmt.channel`` is not used."""
-    channels = check_channels(stack, channels)
-    image = OpenEXR.File(_header(fmt, attributes), {name: fmt.pixels(stack[c]) for c, name in enumerate(channels)})
-    with atomic_path(path) as temporary:
-        image.write(str(temporary))
+    """:func:`channels_file`, written atomically to ``path``."""
+    save(path, channels_file(stack, channels, fmt, attributes))
 
 
 def part_name(index: int) -> str:
@@ -134,27 +146,33 @@ def part_name(index: int) -> str:
     return f"slice.{index:04d}"
 
 
+def multipart_file(slices: Sequence[tuple[int, np.ndarray, Mapping]], fmt: SliceFormat) -> "OpenEXR.File":
+    """The multi-part EXR file with a part per ``(index, values, attributes)``, to write."""
+    return OpenEXR.File([OpenEXR.Part(_header(fmt, attributes), {fmt.channel: fmt.pixels(values)}, part_name(index))
+                         for index, values, attributes in slices])
+
+
 def write_multipart(path: "str | os.PathLike", slices: Sequence[tuple[int, np.ndarray, Mapping]],
                     fmt: SliceFormat) -> None:
-    """One multi-part EXR file with a part per ``(index, values, attributes)``, written atomically."""
-    parts = [OpenEXR.Part(_header(fmt, attributes), {fmt.channel: fmt.pixels(values)}, part_name(index))
-             for index, values, attributes in slices]
-    image = OpenEXR.File(parts)
-    with atomic_path(path) as temporary:
-        image.write(str(temporary))
+    """:func:`multipart_file`, written atomically to ``path``."""
+    save(path, multipart_file(slices, fmt))
+
+
+def multipart_channels_file(slices: Sequence[tuple[int, np.ndarray, Mapping]], channels: Sequence[str],
+                            fmt: SliceFormat) -> "OpenEXR.File":
+    """The multi-part EXR file with a part per ``(index, stack, attributes)``, each part holding
+    ``stack[c]`` (a (C, height, width) stack) in channel ``channels[c]``, to write."""
+    return OpenEXR.File([OpenEXR.Part(_header(fmt, attributes),
+                                      {name: fmt.pixels(stack[c])
+                                       for c, name in enumerate(check_channels(stack, channels))},
+                                      part_name(index))
+                         for index, stack, attributes in slices])
 
 
 def write_multipart_channels(path: "str | os.PathLike", slices: Sequence[tuple[int, np.ndarray, Mapping]],
                              channels: Sequence[str], fmt: SliceFormat) -> None:
-    """One multi-part EXR file with a part per ``(index, stack, attributes)``, each part holding
-    ``stack[c]`` (a (C, height, width) stack) in channel ``channels[c]``; written atomically."""
-    parts = [OpenEXR.Part(_header(fmt, attributes),
-                          {name: fmt.pixels(stack[c]) for c, name in enumerate(check_channels(stack, channels))},
-                          part_name(index))
-             for index, stack, attributes in slices]
-    image = OpenEXR.File(parts)
-    with atomic_path(path) as temporary:
-        image.write(str(temporary))
+    """:func:`multipart_channels_file`, written atomically to ``path``."""
+    save(path, multipart_channels_file(slices, channels, fmt))
 
 
 @dataclass

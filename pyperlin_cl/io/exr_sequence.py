@@ -1,29 +1,33 @@
 """EXR frame sequences: one image per slice, frames numbered from the first frame, resumable.
 
 :func:`write_sequence` writes the frames a :class:`SlicePlan` asks for, each atomically
-(:func:`~.exr_files.write_image`). Resuming keeps the existing frames that hold this run's
-slices (same recipe, slice, channel, pixel type and compression, and pixels with the
-checksum their header records), writes a damaged one again, and refuses a frame of other
-parameters. A run that stops says which frames are this run's, which are missing, and
+(:func:`~.atomic.staged_path`), several at once, and renames them into place in frame order
+(:class:`~.frame_files.FrameFiles`); consecutive slices are computed in one launch. Resuming
+keeps the existing frames that hold this run's slices (same recipe, slice, channel, pixel type
+and compression, and pixels with the checksum their header records), writes a damaged one
+again, and refuses a frame of other parameters. A run that stops says which frames are this run's, which are missing, and
 which are still files from before it.
 """
 
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from ..noise import Noise
+from ..regions import slab
 from .errors import IncompleteOutput
-from .exr_files import PREFIX, SliceFormat, compression_name, read_headers, read_parts, write_image
+from .exr_files import PREFIX, SliceFormat, compression_name, image_file, read_headers, read_parts
 from .exr_headers import pixels_checksum, read_recipe, recipe, slice_attributes, with_checksum
+from .frame_files import FrameFiles, writer_threads
 from .frames import FramePattern, describe_frames
+from .pipeline import batch_length
 from .progress import progress_bar
-from .slices import array_axis, slice_count, slice_grid
+from .slices import array_axis, slice_count
 from .summary import ValueRange, Written
 
 __all__ = ["SlicePlan", "write_sequence"]
@@ -107,13 +111,6 @@ def _frames_to_keep(pattern: FramePattern, frames: dict, expected: dict, fmt: Sl
     return kept, damaged
 
 
-def _inode(path: Path) -> int | None:
-    try:
-        return os.stat(path).st_ino
-    except OSError:
-        return None
-
-
 def write_sequence(plan: SlicePlan, noise: Noise, shape, origin, step, resume: bool, progress: bool) -> Written:
     """One EXR image per slice along the plan's axis, frames numbered from its first frame."""
     fmt, axis, pattern, first = plan.fmt, plan.axis, plan.pattern, plan.first_frame
@@ -127,25 +124,32 @@ def write_sequence(plan: SlicePlan, noise: Noise, shape, origin, step, resume: b
     found = ValueRange()
     if not pending:
         return Written(f"all {count} frames of {pattern} exist", 0, 0, found)
-    nbytes = 0
-    done: list[int] = []
-    current, before = None, None     # the frame being written, and the inode its name had before
+    nbytes = [0]
+    files = None
+    numpy_axis = array_axis(axis, len(shape))
+
+    def placed(path: Path, pixels: np.ndarray, _) -> None:      # in order, once the frame is in place
+        found.update(pixels)
+        nbytes[0] += path.stat().st_size
+        bar.update(1)
+
     try:
         with progress_bar(len(pending), "slice", not progress, Path(str(pattern)).name) as bar:
-            for frame in pending:
-                index, path = frames[frame], pattern.path(frame)
-                current, before = frame, _inode(path)
-                pixels = fmt.pixels(slice_grid(noise, shape, origin, step, axis, index))
-                attributes = slice_attributes(parameters, shape, origin, step, axis, index, frame)
-                write_image(path, pixels, fmt, with_checksum(attributes, pixels, fmt))
-                done.append(frame)
-                found.update(pixels)
-                nbytes += path.stat().st_size
-                bar.update(1)
+            runs = slice_runs([frames[frame] for frame in pending], slice_bytes(shape, axis, noise.dtype))
+            with FrameFiles(window=frames_in_flight(runs)) as files:
+                for run in runs:          # consecutive slices, computed in one launch
+                    values = noise.grid_region(tuple(shape), slab(shape, numpy_axis, run[0], len(run)).slices,
+                                               tuple(origin), tuple(step))
+                    for k, index in enumerate(run):
+                        frame, path = first + index, pattern.path(first + index)
+                        pixels = fmt.pixels(values[(slice(None),) * numpy_axis + (k,)])
+                        attributes = slice_attributes(parameters, shape, origin, step, axis, index, frame)
+                        files.submit(frame, path, partial(_write_frame, pixels, fmt, attributes),
+                                     partial(placed, path, pixels))
     except BaseException as error:
-        if current is not None and current not in done and _inode(pattern.path(current)) not in (None, before):
-            done.append(current)     # renamed into place before the interrupt landed
+        done = [] if files is None else list(files.committed)
         raise _sequence_stopped(error, pattern, frames, pending, done, kept) from error
+    nbytes = nbytes[0]
     last = first + count - 1
     what = f"{len(pending)} of {count} frames" if len(pending) != count else f"{count} frames"
     repaired = f", {len(damaged)} of them replacing damaged files" if damaged else ""
@@ -153,6 +157,34 @@ def write_sequence(plan: SlicePlan, noise: Noise, shape, origin, step, resume: b
     return Written(f"{what} {pattern} [{first}..{last}] ({axis} slices, {_slice_size(shape, axis)} "
                    f"{fmt.pixel_dtype.name} {fmt.compression}, {noise.variant.name}{repaired})", nbytes,
                    pixel_count, found)
+
+
+def _write_frame(pixels: np.ndarray, fmt: SliceFormat, attributes: dict, temporary: Path) -> None:
+    """One frame's image, written to ``temporary`` (in a thread of :class:`~.frame_files.FrameFiles`)."""
+    image_file(pixels, fmt, with_checksum(attributes, pixels, fmt)).write(str(temporary))
+
+
+def slice_runs(indices: list[int], slice_bytes: int) -> list[list[int]]:
+    """``indices`` (ascending) in runs of consecutive slices, each computed by one launch
+    (:func:`~.pipeline.batch_length` slices at most, ``slice_bytes`` each)."""
+    most = batch_length(len(indices), slice_bytes)
+    runs: list[list[int]] = []
+    for index in indices:
+        if runs and runs[-1][-1] == index - 1 and len(runs[-1]) < most:
+            runs[-1].append(index)
+        else:
+            runs.append([index])
+    return runs
+
+
+def frames_in_flight(runs: list[list[int]]) -> int:
+    """Frames a sequence has computed and not yet in place at most: two runs and the writing threads' own."""
+    return 2 * max(map(len, runs), default=1) + 2 * writer_threads()
+
+
+def slice_bytes(shape, axis: str, dtype, components: int = 1) -> int:
+    """Bytes of one slice along ``axis`` of a grid of ``shape`` (every component)."""
+    return int(np.prod(shape, dtype=object)) // slice_count(shape, axis) * np.dtype(dtype).itemsize * components
 
 
 def _sequence_stopped(error: BaseException, pattern: FramePattern, frames: dict, pending: list[int],

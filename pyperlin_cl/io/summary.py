@@ -30,6 +30,10 @@ class ValueRange:
             self.low = min(self.low, float(np.min(values)))
             self.high = max(self.high, float(np.max(values)))
 
+    def merge(self, other: "ValueRange") -> None:
+        """Widen this range to cover ``other`` too (the range of another part of the same output)."""
+        self.low, self.high = min(self.low, other.low), max(self.high, other.high)
+
     def __str__(self) -> str:
         return "range (empty)" if self.low > self.high else f"range [{self.low:.4f}, {self.high:.4f}]"
 
