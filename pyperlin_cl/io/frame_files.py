@@ -30,13 +30,13 @@ from .pipeline import WriterThread
 
 __all__ = ["FrameFiles", "writer_threads"]
 
-#: Threads that write files at once (None: one per core).
+#: Threads that write files at once (None: one per core, and two more to encode while others wait for the disk).
 WRITER_THREADS: int | None = None
 
 
 def writer_threads() -> int:
     """How many files :class:`FrameFiles` writes at once."""
-    return max(1, WRITER_THREADS or os.cpu_count() or 1)
+    return max(1, WRITER_THREADS or (os.cpu_count() or 1) + 2)
 
 
 @dataclass
