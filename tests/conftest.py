@@ -36,53 +36,44 @@ def pytest_report_header(config):
             f"({info.kind}, fp64 {'yes' if info.fp64 else 'no'}, max allocation {info.max_alloc_bytes / 2**30:.1f} GiB)"]
 
 
-#: Parameter sweeps that the default run samples, and ``PYPERLIN_TESTS=full pytest`` runs whole,
-#: with one in how many of their cases the default run keeps beside its cover (see
-#: :func:`sample_sweep`). Each sweep has the same checks in every case; their every-variant,
+#: Parameter sweeps that the default run samples, and ``PYPERLIN_TESTS=full pytest`` runs whole
+#: (see :func:`sample_sweep`). Each sweep has the same checks in every case; their every-variant,
 #: every-dtype matrices are what a full run is for (a change to the kernels). The default run
-#: keeps, of each, a case for every value of every parameter, so that no variant, dtype,
-#: dimension or implementation goes untested.
+#: keeps, of each, cases that hold every pair of values of any two parameters (every value, of a
+#: sweep over two), so that no variant, dtype, dimension or implementation goes untested.
 SAMPLED_SWEEPS = {
-    "tests/engine/test_ridged.py::test_ridged_agrees_with_reference": 3,
-    "tests/engine/test_ridged_4d.py::test_ridged_4d_agrees_with_reference": 6,
-    "tests/test_derivatives_4d.py::test_4d_derivatives_match_reference": 6,
-    "tests/test_grid_4d.py::test_points_4d_match_reference": 3,
-    "tests/test_grid_4d.py::test_grid_4d_matches_reference": 3,
-    "tests/test_grid_4d.py::test_tiling_never_changes_a_value_4d": 3,
-    "tests/engine/test_runs_derivatives.py::test_grids_against_the_analytic_formula": 8,
-    "tests/engine/test_oclgrind.py::test_kernels_clean_under_oclgrind": 6,
-    "tests/engine/test_oclgrind.py::test_derivative_kernels_clean_under_oclgrind": 4,
-    "tests/engine/test_oclgrind.py::test_ridged_kernels_clean_under_oclgrind": 4,
-    "tests/engine/test_oclgrind.py::test_4d_kernels_clean_under_oclgrind": 4,
-    "tests/engine/test_points.py::test_at_equals_grid_bitwise": 6,
-    "tests/engine/test_kernels.py::test_points_and_grid_agree_with_reference": 4,
-    "tests/engine/test_gathers.py::test_direct_kernels_give_the_same_bits_with_and_without_hash_tables": 4,
-    "tests/engine/test_gathers.py::test_split_modulo_256_gives_the_bits_of_the_general_split": 4,
-    "tests/engine/test_impl.py::test_grid_matches_reference": 3,
-    "tests/engine/test_split.py::test_kernel_split_equals_host_tables": 3,
-    "tests/test_derivatives.py::test_grids_match_the_reference_and_keep_the_values_bits": 4,
-    "tests/test_derivatives.py::test_points_match_the_reference": 3,
-    "tests/test_derivatives_4d.py::test_at_4d_lattice_points_the_value_is_zero_and_the_gradient_the_corners": 3,
-    "tests/test_grid_4d.py::test_at_equals_grid_bitwise_4d": 4,
-    "tests/test_curl_fused.py::test_one_launch_gives_the_bits_of_the_potentials_gradients": 3,
-    "tests/test_curl.py::test_the_field_is_the_curl_of_the_reference_potentials": 3,
-    "tests/test_grid.py::test_tiling_never_changes_a_value": 3,
-    "tests/io/test_scale.py::test_grid_region_equals_grid": 3,
-    "tests/io/test_scale.py::test_to_dask_blocks_equal_grid": 3,
+    "tests/engine/test_ridged.py::test_ridged_agrees_with_reference",
+    "tests/engine/test_ridged_4d.py::test_ridged_4d_agrees_with_reference",
+    "tests/test_derivatives_4d.py::test_4d_derivatives_match_reference",
+    "tests/test_grid_4d.py::test_points_4d_match_reference",
+    "tests/test_grid_4d.py::test_grid_4d_matches_reference",
+    "tests/test_grid_4d.py::test_tiling_never_changes_a_value_4d",
+    "tests/engine/test_runs_derivatives.py::test_grids_against_the_analytic_formula",
+    "tests/engine/test_oclgrind.py::test_kernels_clean_under_oclgrind",
+    "tests/engine/test_oclgrind.py::test_derivative_kernels_clean_under_oclgrind",
+    "tests/engine/test_oclgrind.py::test_ridged_kernels_clean_under_oclgrind",
+    "tests/engine/test_oclgrind.py::test_4d_kernels_clean_under_oclgrind",
+    "tests/engine/test_points.py::test_at_equals_grid_bitwise",
+    "tests/engine/test_kernels.py::test_points_and_grid_agree_with_reference",
+    "tests/engine/test_gathers.py::test_direct_kernels_give_the_same_bits_with_and_without_hash_tables",
+    "tests/engine/test_gathers.py::test_split_modulo_256_gives_the_bits_of_the_general_split",
+    "tests/engine/test_impl.py::test_grid_matches_reference",
+    "tests/engine/test_split.py::test_kernel_split_equals_host_tables",
+    "tests/test_derivatives.py::test_grids_match_the_reference_and_keep_the_values_bits",
+    "tests/test_derivatives.py::test_points_match_the_reference",
+    "tests/test_derivatives_4d.py::test_at_4d_lattice_points_the_value_is_zero_and_the_gradient_the_corners",
+    "tests/test_grid_4d.py::test_at_equals_grid_bitwise_4d",
+    "tests/test_curl_fused.py::test_one_launch_gives_the_bits_of_the_potentials_gradients",
+    "tests/test_curl.py::test_the_field_is_the_curl_of_the_reference_potentials",
+    "tests/test_grid.py::test_tiling_never_changes_a_value",
+    "tests/io/test_scale.py::test_grid_region_equals_grid",
+    "tests/io/test_scale.py::test_to_dask_blocks_equal_grid",
 }
 
 
 def full_profile() -> bool:
     """Whether this run is the full profile (``PYPERLIN_TESTS=full``)."""
     return os.environ.get("PYPERLIN_TESTS", "").lower() == "full"
-
-
-def _case_values(item) -> set[tuple[str, str]]:
-    """The (parameter, value) pairs of a parametrised case."""
-    callspec = getattr(item, "callspec", None)
-    if callspec is None:
-        return set()
-    return {(name, _stable_text(value)) for name, value in callspec.params.items()}
 
 
 def _stable_text(value) -> str:
@@ -94,24 +85,14 @@ def _stable_text(value) -> str:
     return re.sub(r" at 0x[0-9a-f]+", "", repr(value))
 
 
-def covering_sample(cases: dict[str, set], one_in: int) -> set[str]:
-    """The names a default run keeps of ``cases`` (name: its parameter values): in the order of a
-    hash of the names (the same every run), each case that brings a value no kept case has, and
-    one in ``one_in`` of the others."""
-    kept, seen = set(), set()
-    for name in sorted(cases, key=lambda name: zlib.crc32(name.encode())):
-        if not cases[name] <= seen or zlib.crc32(name.encode()) % one_in == 0:
-            kept.add(name)
-            seen |= cases[name]
-    return kept
-
-
-def pairwise_cover(keys: list[tuple]) -> list[tuple]:
-    """A few of ``keys`` (tuples of one length) that hold, between them, every pair of values any
-    two of ``keys`` hold at two positions: greedily, the key bringing the most pairs not yet held
-    first (ties in the order of a hash of the key, the same every run)."""
+def pairwise_cover(keys: list[tuple], pairs_of_values: bool = True) -> list[tuple]:
+    """A few of ``keys`` (tuples of one length) that hold, between them, every value and every pair
+    of values that any of ``keys`` holds at one position and at two (only every value, without
+    ``pairs_of_values``): greedily, the key bringing the most not yet held first (ties in the
+    order of a hash of the key, the same every run)."""
     def pairs(key: tuple) -> set:
-        return {(a, key[a], b, key[b]) for a in range(len(key)) for b in range(a + 1, len(key))}
+        return {(a, key[a], b, key[b]) for a in range(len(key))
+                for b in (range(a, len(key)) if pairs_of_values else (a,))}
     wanted = set().union(*map(pairs, keys)) if keys else set()
     ordered = sorted(keys, key=lambda key: zlib.crc32(repr(key).encode()))
     chosen = []
@@ -122,9 +103,16 @@ def pairwise_cover(keys: list[tuple]) -> list[tuple]:
     return chosen
 
 
-def sample_sweep(items: list, one_in: int) -> set[str]:
-    """The node ids a default run keeps of one sweep's cases (:func:`covering_sample`)."""
-    return covering_sample({item.nodeid: _case_values(item) for item in items}, one_in)
+def sample_sweep(items: list) -> set[str]:
+    """The node ids a default run keeps of one sweep's cases: cases that hold, between them, every
+    pair of values of any two of its parameters (:func:`pairwise_cover`); of a sweep over two,
+    whose pairs are all of it, every value."""
+    first_of = {}
+    for item in items:
+        params = item.callspec.params
+        first_of.setdefault(tuple(_stable_text(params[name]) for name in sorted(params)), item.nodeid)
+    keys = list(first_of)
+    return {first_of[key] for key in pairwise_cover(keys, pairs_of_values=len(keys[0]) > 2)}
 
 
 def pytest_collection_modifyitems(config, items):
@@ -135,7 +123,7 @@ def pytest_collection_modifyitems(config, items):
         sweep = item.nodeid.split("[", 1)[0]
         if sweep in SAMPLED_SWEEPS and "[" in item.nodeid:
             sweeps.setdefault(sweep, []).append(item)
-    kept = set().union(*(sample_sweep(cases, SAMPLED_SWEEPS[name]) for name, cases in sweeps.items()))
+    kept = set().union(*map(sample_sweep, sweeps.values()))
     sampled_out = [item for cases in sweeps.values() for item in cases if item.nodeid not in kept]
     if sampled_out:
         dropped = {id(item) for item in sampled_out}
