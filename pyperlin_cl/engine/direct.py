@@ -1,7 +1,7 @@
 """The ``direct`` engine: one work-item per sample, each hashing its own cell's corners.
 
 Its grid kernels (``grid1``, ``grid2``, ``grid3`` in the kernels' direct part) read the
-permutation as bytes and the gradient table as it is; on CPU devices its launches take two
+permutation as bytes and the gradient table as it is; on CPU devices its launches take three
 work-group sizes whatever the grid's (:func:`.groups.column_launches`), elsewhere the runtime's choice.
 """
 

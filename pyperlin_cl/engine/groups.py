@@ -7,8 +7,8 @@ global size, so a kernel launched over many grid shapes would be compiled once p
 CPU devices every launch of a kernel therefore takes the same size, and its global size is
 rounded up to a multiple of it: the kernels skip the work-items past their data. Kernels whose
 loop over a group's work-items PoCL vectorises only without such a test (the direct grid
-kernels: a bounds test there costs 3-8x) take two launches instead (:func:`column_launches`):
-the columns up to a multiple of the group's width, and the rest in groups of one work-item.
+kernels: a bounds test there costs 3-8x) take up to three launches instead, of three widths
+(:func:`column_launches`): the columns up to a multiple of 64, then of 8, then the rest one wide.
 Elsewhere (GPUs, where a size costs no compile) the runtime chooses, over the exact global size.
 """
 
@@ -39,24 +39,27 @@ def launch_groups(device: cl.Device, work: tuple[int, ...],
     return rounded_up(work, cpu_local), tuple(cpu_local)
 
 
-#: The CPU work-group width along x of the launches that are split by columns.
-COLUMN_GROUP = 64
+#: The CPU work-group widths along x of the launches split by columns, widest first: 64, then 8
+#: (the vector width the compiler takes across work-items), then single columns.
+COLUMN_GROUPS = (64, 8, 1)
 
 
-def column_launches(device: cl.Device, work: tuple[int, ...], width: int = COLUMN_GROUP
+def column_launches(device: cl.Device, work: tuple[int, ...], widths: tuple[int, ...] = COLUMN_GROUPS
                     ) -> list[tuple[tuple[int, ...], tuple[int, ...] | None, tuple[int, ...] | None]]:
     """(global, local, offset) of the launches that cover ``work`` exactly, x first. On CPU devices
-    two sizes whatever the grid: groups ``width`` wide over the first multiple of ``width``
-    columns, then the remaining columns in groups of one work-item from that offset; elsewhere
-    one launch of the runtime's choice."""
+    at most one launch per width of ``widths`` (which ends in 1), whatever the grid: the first
+    columns in groups of the widest, the rest in groups of the next width that fits, each from
+    its offset; elsewhere one launch of the runtime's choice."""
     work = tuple(int(n) for n in work)
     if not fixed_groups(device):
         return [(work, None, None)]
     rest = (1,) * (len(work) - 1)
-    main = work[0] - work[0] % width
-    launches = []
-    if main and all(work[1:]):
-        launches.append(((main, *work[1:]), (width, *rest), None))
-    if main < work[0]:
-        launches.append(((work[0] - main, *work[1:]), (1, *rest), (main, *(0,) * len(rest))))
+    launches, start = [], 0
+    if all(work[1:]):
+        for width in widths:
+            columns = (work[0] - start) // width * width
+            if columns:
+                offset = None if start == 0 else (start, *(0,) * len(rest))
+                launches.append(((columns, *work[1:]), (width, *rest), offset))
+                start += columns
     return launches

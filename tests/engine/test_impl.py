@@ -227,21 +227,22 @@ def test_launch_sizes(fixed):
         assert fixed_shapes == {(runs.RUN_GROUP,), (1, runs.RUN_GROUP), (1, runs.RUN_GROUP, 1)}
 
 
-@pytest.mark.parametrize("work", [(37,), (64,), (200, 3), (5, 11, 67), (130, 1, 2), (63, 4, 4), (0, 5)])
-def test_column_launches_cover_the_grid_once_in_two_group_sizes(queue, work):
+@pytest.mark.parametrize("work", [(37,), (64,), (200, 3), (5, 11, 67), (130, 1, 2), (63, 4, 4), (0, 5), (7, 2)])
+def test_column_launches_cover_the_grid_once_in_fixed_group_sizes(queue, work):
     """On CPU devices the direct kernels' launches: every work-item of ``work`` exactly once, in
-    groups of COLUMN_GROUP or one work-item wide; elsewhere one launch left to the runtime."""
+    groups of the COLUMN_GROUPS widths, one launch each at most; elsewhere one launch left to
+    the runtime."""
     launches = groups.column_launches(queue.device, work)
     if not groups.fixed_groups(queue.device):
         assert launches == [(work, None, None)]
         return
     covered = np.zeros(work, dtype=np.int32)
     for global_size, local_size, offset in launches:
-        assert local_size in {(groups.COLUMN_GROUP, *(1,) * (len(work) - 1)), (1,) * len(work)}
+        assert local_size in {(width, *(1,) * (len(work) - 1)) for width in groups.COLUMN_GROUPS}
         assert all(g % l == 0 for g, l in zip(global_size, local_size))
         start = offset or (0,) * len(work)
         covered[tuple(slice(s, s + g) for s, g in zip(start, global_size))] += 1
-    assert np.all(covered == 1)
+    assert np.all(covered == 1) and len({local for _, local, _ in launches}) == len(launches)
 
 
 def test_octave_masks():
