@@ -39,8 +39,8 @@ def pytest_report_header(config):
 #: Parameter sweeps that the default run samples, and ``PYPERLIN_TESTS=full pytest`` runs whole
 #: (see :func:`sample_sweep`). Each sweep has the same checks in every case; their every-variant,
 #: every-dtype matrices are what a full run is for (a change to the kernels). The default run
-#: keeps, of each, cases that hold every pair of values of any two parameters (every value, of a
-#: sweep over two), so that no variant, dtype, dimension or implementation goes untested.
+#: keeps, of each, cases that hold every value of every parameter, so that no variant, dtype,
+#: dimension or implementation goes untested.
 SAMPLED_SWEEPS = {
     "tests/engine/test_ridged.py::test_ridged_agrees_with_reference",
     "tests/engine/test_ridged_4d.py::test_ridged_4d_agrees_with_reference",
@@ -68,6 +68,9 @@ SAMPLED_SWEEPS = {
     "tests/test_grid.py::test_tiling_never_changes_a_value",
     "tests/io/test_scale.py::test_grid_region_equals_grid",
     "tests/io/test_scale.py::test_to_dask_blocks_equal_grid",
+    "tests/engine/test_points.py::test_float32_split_gives_the_float64_splits_bits",
+    "tests/engine/test_points.py::test_float32_split_keeps_the_derivatives_bits",
+    "tests/engine/test_points.py::test_derivatives_in_blocks_equal_host_split",
 }
 
 
@@ -104,15 +107,14 @@ def pairwise_cover(keys: list[tuple], pairs_of_values: bool = True) -> list[tupl
 
 
 def sample_sweep(items: list) -> set[str]:
-    """The node ids a default run keeps of one sweep's cases: cases that hold, between them, every
-    pair of values of any two of its parameters (:func:`pairwise_cover`); of a sweep over two,
-    whose pairs are all of it, every value."""
+    """The node ids a default run keeps of one sweep's cases: a few that hold, between them, every
+    value of every parameter (:func:`pairwise_cover` without pairs: each case is a program or
+    more to compile, and on PoCL compiling is most of a first run's time)."""
     first_of = {}
     for item in items:
         params = item.callspec.params
         first_of.setdefault(tuple(_stable_text(params[name]) for name in sorted(params)), item.nodeid)
-    keys = list(first_of)
-    return {first_of[key] for key in pairwise_cover(keys, pairs_of_values=len(keys[0]) > 2)}
+    return {first_of[key] for key in pairwise_cover(list(first_of), pairs_of_values=False)}
 
 
 def pytest_collection_modifyitems(config, items):
