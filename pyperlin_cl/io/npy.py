@@ -21,6 +21,7 @@ import io
 import math
 import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -34,7 +35,7 @@ from .errors import IncompleteOutput
 from .fields import Field, field_of
 from .npy_records import (Layout, Record, crc, final_record_path, partial_record_path, read_record,
                           record_temporaries, verify, write_record)
-from .pipeline import WriterThread, batch_length
+from .pipeline import WriterThread, batch_length, settled, store_threads
 from .progress import progress_bar
 from .summary import ValueRange, Written, human_bytes
 
@@ -244,10 +245,12 @@ def _fill(handle: int, field: Field, origin, step, record: Record, values: Value
     once and each component's part written into that component's volume.
 
     Consecutive slabs are computed together, several in one launch (:func:`_batches`), into
-    one of two buffers, while a thread (:class:`~.pipeline.WriterThread`) checksums, writes
-    and folds into ``values`` the batch before, slab by slab, and writes the record every
-    :data:`RECORD_SECONDS`. On an error the slabs computed before it are written before
-    this returns (the thread is drained), so the record holds every slab on disk."""
+    one of two buffers, while a thread (:class:`~.pipeline.WriterThread`) has the batch before
+    checksummed, written and folded into ``values`` slab by slab (by a few threads at once:
+    zlib's CRC, ``os.pwrite`` and numpy's min and max release the GIL), records them and
+    writes the record every :data:`RECORD_SECONDS`. On an error the slabs computed before it
+    are written before this returns (the thread is drained), and every slab on disk is in
+    the record."""
     layout, count = record.layout, field.components
     per = count or 1
     grid_shape = layout.shape if count is None else layout.shape[1:]
@@ -262,28 +265,41 @@ def _fill(handle: int, field: Field, origin, step, record: Record, values: Value
     unit = "slice" if len(grid_shape) == 3 and block_shape[1:] == grid_shape[1:] else "slab"
     tally = {"recorded": time.monotonic(), "computed": 0}
 
+    def store(where: Region, piece: np.ndarray) -> tuple[int, ValueRange]:     # in a thread of the pool
+        piece = np.ascontiguousarray(piece)        # a view: slabs are contiguous runs of the batch
+        offset, found = layout.byte_offset(where), ValueRange()
+        checksum = crc(piece)
+        space.write_at(handle, piece, offset)
+        space.write_back(handle, offset, piece.nbytes)
+        found.update(piece)
+        return checksum, found
+
     def write(job) -> None:                      # in the writer thread, one batch after the other
         region, members, block = job
-        for s, slab in members:
-            within = slab.within(region)
-            pieces = [(slab, block[within])] if count is None else [
-                (Region((c, *slab.start), (1, *slab.shape)), block[(c, *within)]) for c in range(count)]
-            for index, (where, piece) in zip(indices[s], pieces):
-                if record.checksums[index] is not None:
-                    continue
-                piece = np.ascontiguousarray(piece)        # a view: slabs are contiguous runs of the batch
-                checksum = crc(piece)
-                space.write_at(handle, piece, layout.byte_offset(where))
-                space.write_back(handle, layout.byte_offset(where), piece.nbytes)
-                record.checksums[index] = checksum
-                values.update(piece)
-                tally["computed"] += piece.size
-            bar.update(1)
-            if time.monotonic() - tally["recorded"] >= RECORD_SECONDS:
-                write_record(partial_record_path(output), record)
-                tally["recorded"] = time.monotonic()
+        pieces = []                              # (record index, slab of the file, its store), in file order
+        try:
+            for s, slab in members:
+                within = slab.within(region)
+                parts = [(slab, block[within])] if count is None else [
+                    (Region((c, *slab.start), (1, *slab.shape)), block[(c, *within)]) for c in range(count)]
+                pieces += [(index, where, pool.submit(store, where, piece))
+                           for index, (where, piece) in zip(indices[s], parts) if record.checksums[index] is None]
+        finally:
+            results, failure = settled([stored for _, _, stored in pieces])     # none left in flight
+            for (index, where, _), result in zip(pieces, results):
+                if result is not None:           # on disk: recorded, after a failure too
+                    record.checksums[index], found = result
+                    values.merge(found)
+                    tally["computed"] += where.size
+        bar.update(len(members))
+        if failure is not None:
+            raise failure
+        if time.monotonic() - tally["recorded"] >= RECORD_SECONDS:
+            write_record(partial_record_path(output), record)
+            tally["recorded"] = time.monotonic()
 
-    with progress_bar(len(todo), unit, not progress, output.name) as bar:
+    with progress_bar(len(todo), unit, not progress, output.name) as bar, \
+            ThreadPoolExecutor(store_threads(), thread_name_prefix="pyperlin-npy-store") as pool:
         with WriterThread(write, buffers, name="pyperlin-npy-writer") as writer:
             for region, members in batches:
                 buffer = writer.buffer()

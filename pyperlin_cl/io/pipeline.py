@@ -20,16 +20,39 @@ error is written.
 from __future__ import annotations
 
 import collections
+import os
 import threading
+from concurrent.futures import Future
 from typing import Any, Callable, Iterable
 
-__all__ = ["WriterThread", "batch_length", "BATCH_BYTES", "MIN_BATCHES"]
+__all__ = ["WriterThread", "batch_length", "settled", "store_threads", "BATCH_BYTES", "MIN_BATCHES", "STORE_THREADS"]
 
 #: Most bytes (every component) one launch computes: several slabs or slices at once.
 BATCH_BYTES = 8 * 2**20
 #: Batches a run makes at least, where it has that many items: computing one overlaps writing the
 #: one before (a grid of fewer slabs or slices is computed one a launch).
 MIN_BATCHES = 8
+
+
+#: Threads that checksum and write the slabs of one batch at once (None: one per core, at most 4).
+STORE_THREADS: int | None = None
+
+
+def store_threads() -> int:
+    return max(1, STORE_THREADS or min(4, os.cpu_count() or 1))
+
+
+def settled(futures: Iterable[Future]) -> tuple[list, BaseException | None]:
+    """Wait for every one of ``futures``: their results in order (None for those that failed) and
+    the first failure (None when none failed)."""
+    results, failure = [], None
+    for future in futures:
+        try:
+            results.append(future.result())
+        except BaseException as error:      # the others are still waited for: none is left in flight
+            results.append(None)
+            failure = failure or error
+    return results, failure
 
 
 def batch_length(count: int, item_bytes: int) -> int:
