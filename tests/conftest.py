@@ -71,6 +71,22 @@ SAMPLED_SWEEPS = {
     "tests/engine/test_points.py::test_float32_split_gives_the_float64_splits_bits",
     "tests/engine/test_points.py::test_float32_split_keeps_the_derivatives_bits",
     "tests/engine/test_points.py::test_derivatives_in_blocks_equal_host_split",
+    "tests/test_grid.py::test_period_repeats_exactly_including_negative_coordinates",
+    "tests/engine/test_impl.py::test_periodic_seeded_grid_matches_reference",
+    "tests/test_grid_4d.py::test_runs_4d_paths_match_reference",
+    "tests/test_loops.py::test_frame_n_equals_frame_0",
+    "tests/test_grid_4d.py::test_period_repeats_exactly_on_all_four_axes",
+    "tests/test_derivatives.py::test_at_lattice_points_the_value_is_zero_and_the_gradient_the_corners",
+    "tests/engine/test_ridged.py::test_ridged_stays_within_its_bounds",
+    "tests/engine/test_runs_derivatives.py::test_gradient_and_hessian_against_central_differences",
+    "tests/engine/test_runs_derivatives.py::test_points_against_the_analytic_formula_and_the_grids",
+    "tests/engine/test_kernels.py::test_large_coordinates_float32_match_float64_reference",
+    "tests/engine/test_impl.py::test_runs_paths_bitwise_equal",
+    "tests/engine/test_impl.py::test_points_match_reference_and_grid_bitwise",
+    "tests/engine/test_ridged_4d.py::test_ridged_4d_loop_frame_n_equals_frame_0",
+    "tests/engine/test_ridged.py::test_ridged_loop_frame_n_equals_frame_0",
+    "tests/engine/test_kernels.py::test_thousands_of_points",
+    "tests/test_grid_4d.py::test_lattice_points_give_zero_4d",
 }
 
 
