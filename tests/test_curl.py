@@ -5,6 +5,7 @@ outputs, and bad input."""
 from __future__ import annotations
 
 import numpy as np
+import pyopencl as cl
 import pyopencl.array as cl_array
 import pytest
 
@@ -211,7 +212,7 @@ def test_bad_input_is_refused(queue):
     with pytest.raises(ValueError, match="mixed dimensions"):
         pn.CurlNoise(potentials=(a, a))
     with pytest.raises(ValueError, match="another device"):
-        pn.CurlNoise(potentials=(a, a, pn.Noise(impl="direct")))  # a context of its own
+        pn.CurlNoise(potentials=(a, a, pn.Noise(impl="direct", device=cl.Context([queue.device]))))  # its own
     with pytest.raises(ValueError, match="dtype"):
         pn.CurlNoise(potentials=(a, a, pn.Noise(device=queue, dtype="float64")))
     with pytest.raises(TypeError, match=r"potentials\[1\]"):
