@@ -5,8 +5,8 @@
 (:class:`~.frame_files.FrameFiles`); consecutive slices are computed in one launch. Resuming
 keeps the existing frames that hold this run's slices (same recipe, slice, channel, pixel type
 and compression, and pixels with the checksum their header records), writes a damaged one
-again, and refuses a frame of other parameters. A run that stops says which frames are this run's, which are missing, and
-which are still files from before it.
+again, and refuses a frame of other parameters. A run that stops says which frames are this
+run's, which are missing, and which are still files from before it.
 """
 
 from __future__ import annotations
