@@ -8,7 +8,9 @@ command's start-up). Beside them, for each grid, the limits it is measured again
 
 * **kernel**: the device time of the kernels of ``noise.grid(shape, out=array)`` (OpenCL
   event times, as the command's summary line reports them);
-* **raw write**: ``numpy.ndarray.tofile`` of the same bytes into a new file, then ``fsync``.
+* **raw write**: ``numpy.ndarray.tofile`` of the same bytes into a new file, then ``fsync``
+  (taken :data:`RAW_TRIES` times a round: on a virtual disk the same write can take 5× longer
+  from one try to the next).
 
 The .npy targets compare the write with kernel + raw write (the best a writer that computes
 and stores every sample could do with neither waiting for the other); Zarr and EXR compare
@@ -51,6 +53,8 @@ NPY_TARGETS = {256: 1.5, 512: 1.2}
 ZARR_TARGETS = {512: 1.5}
 EXR_TARGETS = {512: 2.0}
 ANIMATION_TARGET = 2.0
+#: Raw writes a round: a virtual disk's write rate swings with where the file system puts the blocks.
+RAW_TRIES = 2
 
 
 @dataclass
@@ -133,13 +137,14 @@ def _time_limits(limits: Limits, noise: pn.Noise, array: np.ndarray, folder: Pat
     with noise.record_events() as events:
         noise.grid(limits.shape, out=array)
     limits.kernel = min(limits.kernel, sum((e.profile.end - e.profile.start) * 1e-9 for e in events))
-    _clean(folder)
-    start = time.perf_counter()
-    with open(folder / "raw.bin", "wb") as handle:
-        array.tofile(handle)
-        handle.flush()
-        os.fsync(handle.fileno())
-    limits.raw = min(limits.raw, time.perf_counter() - start)
+    for _ in range(RAW_TRIES):
+        _clean(folder)
+        start = time.perf_counter()
+        with open(folder / "raw.bin", "wb") as handle:
+            array.tofile(handle)
+            handle.flush()
+            os.fsync(handle.fileno())
+        limits.raw = min(limits.raw, time.perf_counter() - start)
 
 
 def exr_encoding_floor(noise: pn.Noise, shape: tuple[int, ...], half: bool, folder: Path, frames: int = 8) -> float:
