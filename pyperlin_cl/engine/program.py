@@ -3,13 +3,15 @@
 The program is ``kernels/noise.cl`` built with ``-I <kernel dir>`` (it includes the other
 files; :func:`program_source`) and the ``-D`` options of :class:`BuildOptions`. ``get_program(context, options,
 signatures)`` returns a cached :class:`NoiseProgram`; the cache is keyed weakly by context (a
-dropped context drops its programs) and ``clear_program_cache()`` empties it. Each kernel's
+dropped context drops its programs), keeps a program while it is in use and a few after, and
+``clear_program_cache()`` empties it. Each kernel's
 arguments are declared once (:mod:`pyperlin_cl.engine.signature`): its scalar dtypes are set
 from that declaration when the program is built, and launches pass arguments by name.
 """
 
 from __future__ import annotations
 
+import collections
 import re
 import threading
 import weakref
@@ -162,20 +164,52 @@ class NoiseProgram:
             return self.kernels[name](queue, global_size, local_size, *ordered, global_offset=global_offset)
 
 
-_cache: "weakref.WeakKeyDictionary[cl.Context, dict[tuple, NoiseProgram]]" = weakref.WeakKeyDictionary()
+#: Programs a context keeps once no noise object uses them, the most recently used: each holds
+#: its compiled kernels (in memory once launched, megabytes each on PoCL), so a process that goes
+#: through many build-option sets keeps those in use and these few.
+KEPT_PROGRAMS = 24
+
+
+class _ContextPrograms:
+    """One context's programs: every one still in use (held weakly), and the last
+    :data:`KEPT_PROGRAMS` used (held)."""
+
+    def __init__(self) -> None:
+        self.live: "weakref.WeakValueDictionary[tuple, NoiseProgram]" = weakref.WeakValueDictionary()
+        self.recent: "collections.OrderedDict[tuple, NoiseProgram]" = collections.OrderedDict()
+
+    def get(self, key: tuple) -> "NoiseProgram | None":
+        program = self.live.get(key)
+        if program is not None:
+            self.used(key, program)
+        return program
+
+    def used(self, key: tuple, program: NoiseProgram) -> None:
+        self.live[key] = program
+        self.recent[key] = program
+        self.recent.move_to_end(key)
+        while len(self.recent) > KEPT_PROGRAMS:
+            self.recent.popitem(last=False)
+
+    def __len__(self) -> int:
+        return len(self.live)
+
+
+_cache: "weakref.WeakKeyDictionary[cl.Context, _ContextPrograms]" = weakref.WeakKeyDictionary()
 _cache_lock = threading.Lock()
 
 
 def get_program(context: cl.Context, options: BuildOptions,
                 signatures: tuple[KernelSignature, ...]) -> NoiseProgram:
     """The program for (context, options) with these kernel signatures, built on first use and
-    reused after."""
+    reused while a noise object uses it or it is among the context's last :data:`KEPT_PROGRAMS`."""
     key = (options, signatures)
     with _cache_lock:
-        per_context = _cache.setdefault(context, {})
+        per_context = _cache.setdefault(context, _ContextPrograms())
         program = per_context.get(key)
         if program is None:
-            program = per_context[key] = NoiseProgram(context, options, signatures)
+            program = NoiseProgram(context, options, signatures)
+            per_context.used(key, program)
         return program
 
 
