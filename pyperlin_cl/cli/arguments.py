@@ -97,8 +97,8 @@ def field_source_from_args(args: argparse.Namespace, grid: tuple, period="option
         raise UsageError("give --curl or --derivatives, not both (--curl writes the velocity, itself made of first "
                          "derivatives of its potentials)")
     if args.curl and len(grid[0]) == 1:
-        raise UsageError("--curl needs a 2D or 3D --shape (NY NX or NZ NY NX): a curl field has 2 or 3 "
-                         f"components, got the 1D shape {grid[0][0]}")
+        raise UsageError("--curl needs a 2D, 3D or 4D --shape (NY NX, NZ NY NX, or NW NZ NY NX: the 3D velocity "
+                         f"over time): a curl field has 2 or 3 components, got the 1D shape {grid[0][0]}")
     if not (args.curl or derivatives):
         return noise_from_args(args, grid, period), 0
     if args.curl and getattr(args, "remap", None) is not None:

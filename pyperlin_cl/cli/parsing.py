@@ -11,6 +11,7 @@ typed again here.
 from __future__ import annotations
 
 import argparse
+import re
 from typing import Callable
 
 from ..bench.options import add_parser as add_bench_parser
@@ -24,8 +25,22 @@ from .argument_types import fraction, value_range
 from .errors import EXIT_STATUS_HELP, EXIT_USAGE
 
 
+#: What argparse takes for a value, not an option, where an argument starts with "-": a minus then a
+#: digit, or a point and a digit. argparse itself takes only plain negative numbers (``-5``, ``-0.5``),
+#: so ``--origin -5 -1/2``, ``--remap -1..1``, ``--step -1/32`` and ``--seed -1e3`` would read as
+#: unknown options. No option of the command starts with "-" and a digit, so nothing is lost.
+NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+
+
 class OneLineParser(argparse.ArgumentParser):
-    """argparse, with usage errors reported as one line (exit status 2)."""
+    """argparse, with usage errors reported as one line (exit status 2), and values that start with
+    a minus sign (negative numbers, fractions and ranges) taken as values (:data:`NEGATIVE_VALUE`)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse's own test for "a negative number, not an option" (an attribute of every parser
+        # since Python 2.7; Python 3.13 widened it in the same way)
+        self._negative_number_matcher = NEGATIVE_VALUE
 
     def error(self, message: str):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -97,12 +112,15 @@ def _add_field_options(parser: argparse.ArgumentParser) -> None:
         "Components need derivative kernels: where the device's default implementation lacks\n"
         "the order, impl=direct computes them (the headers and records say which).")
     group.add_argument("--derivatives", type=int, metavar="K",
-                       help="1: the value and its gradient (value, dx, dy, dz); 2: and the Hessian (dxx, dyy, dzz, "
-                       "dxy, dxz, dyz); .npy and Zarr get a leading component axis, EXR a channel per component "
-                       "(value, gradient.X/Y/Z, hessian.XX/...), .vti named arrays (the gradient as a vector)")
+                       help="1: the value and its gradient, one component per axis of --shape (value, dx[, dy[, "
+                       "dz[, dw]]]: 3D gives dx, dy, dz, 4D adds dw); 2: and the Hessian's distinct entries (3D: "
+                       "dxx, dyy, dzz, dxy, dxz, dyz; 4D adds dww, dxw, dyw, dzw); .npy and Zarr get a leading "
+                       "component axis, EXR a channel per component (value, gradient.X/Y/Z/W, hessian.XX/...), "
+                       ".vti named arrays (the gradient as a vector)")
     group.add_argument("--curl", action="store_true",
-                       help="write curl noise instead: the divergence-free velocity (vx, vy[, vz]) of --seed's "
-                       "potentials, 2D or 3D (EXR channels velocity.X/Y/Z)")
+                       help="write curl noise instead: the divergence-free velocity of --seed's potentials: 2D "
+                       "(vx, vy), 3D (vx, vy, vz), or 4D, the 3D velocity animated over w (vx, vy, vz per time "
+                       "step) (EXR channels velocity.X/Y/Z)")
     group.add_argument("--vector-channels", choices=VECTOR_CHANNELS,
                        help="EXR channels of the gradient or velocity: layers (gradient.X, velocity.X, ...; "
                        "default) or rgb (R, G, B, for tools that read colour only)")

@@ -32,7 +32,7 @@ from .errors import IncompleteOutput
 from .exr_files import (PREFIX, SliceFormat, channels_file, compression_name, read_parts, write_channels,
                         write_multipart_channels)
 from .exr_headers import pixels_checksum, read_recipe, recipe, slice_attributes, with_checksum
-from .exr_sequence import SlicePlan, frames_in_flight, slice_bytes, slice_runs
+from .exr_sequence import SlicePlan, frames_in_flight, slice_bytes, slice_runs, slice_size
 from .fields import UNITS, Field, exr_channels
 from .frame_files import FrameFiles
 from .frames import describe_frames
@@ -182,7 +182,7 @@ def _write_frames(plan: SlicePlan, field: Field, channels, shape, origin, step, 
         raise IncompleteOutput(f"{stopped} after writing {len(done)} of {count} frames; {pattern} is missing frames "
                                f"{describe_frames(missing)} (the frames written are complete); rerun with "
                                "resume=True to write only those", interrupted=interrupted) from error
-    size = _dims(np.empty(_stack_shape(field, shape, axis)[1:]))
+    size = slice_size(shape, axis)          # as each frame's stack is shaped: (C, -1, last axis left)
     this_run = f"{len(files.committed)} of {count}" if kept else f"{count}"
     return _written(Path(str(pattern)), f"{this_run} frames [{first}..{first + count - 1}], {axis} slices {size}",
                     channels, fmt, field, found, int(np.prod(shape)), nbytes[0])

@@ -154,7 +154,7 @@ def write_sequence(plan: SlicePlan, noise: Noise, shape, origin, step, resume: b
     what = f"{len(pending)} of {count} frames" if len(pending) != count else f"{count} frames"
     repaired = f", {len(damaged)} of them replacing damaged files" if damaged else ""
     pixel_count = int(np.prod(shape)) // count * len(pending)
-    return Written(f"{what} {pattern} [{first}..{last}] ({axis} slices, {_slice_size(shape, axis)} "
+    return Written(f"{what} {pattern} [{first}..{last}] ({axis} slices, {slice_size(shape, axis)} "
                    f"{fmt.pixel_dtype.name} {fmt.compression}, {noise.variant.name}{repaired})", nbytes,
                    pixel_count, found)
 
@@ -210,8 +210,9 @@ def _sequence_stopped(error: BaseException, pattern: FramePattern, frames: dict,
                             interrupted=interrupted)
 
 
-def _slice_size(shape, axis: str) -> str:
-    """Width x height of the images of slices along ``axis``."""
+def slice_size(shape, axis: str) -> str:
+    """Width x height of the images of slices along ``axis`` (a slice of a 2D grid is one row or
+    one column: an image one pixel high)."""
     dims = list(shape)
     del dims[array_axis(axis, len(shape))]
-    return f"{dims[-1]}x{dims[0] if len(dims) == 2 else 1}"
+    return f"{dims[-1] if dims else 1}x{dims[0] if len(dims) == 2 else 1}"

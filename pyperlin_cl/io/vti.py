@@ -3,7 +3,10 @@
 :func:`write` stores ``noise.grid(shape, origin, step)`` as the point data array ``noise`` (or
 the name given) of a ``vtkImageData`` with spacing = ``step`` and origin = ``origin`` (x, y, z,
 lattice units), so the grid sits where the samples are: point (i, j, k) at ``origin + (i, j, k) *
-step``. The file is VTK's XML format (appended raw binary, zlib-compressed, 64-bit headers so
+step``. VTK image data has a positive spacing: along an axis of negative step the samples are
+stored last first, with spacing ``|step|`` and the origin at the last sample
+(:func:`positive_spacing`), so each still sits where it was computed. 4D grids are refused
+(VTK image data has three axes). The file is VTK's XML format (appended raw binary, zlib-compressed, 64-bit headers so
 volumes over 4 GiB work), written by ``vtkXMLImageDataWriter`` from the ``vtk`` wheel (the
 ``vtk`` extra; Kitware's own build of VTK, the library ParaView is made of). The field data
 ``pyperlin_parameters`` holds the recipe (JSON) that regenerates the grid. The volume is held in
@@ -68,6 +71,10 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, channel: str | N
     if not str(path).lower().endswith(".vti"):
         raise ValueError(f"path must name a .vti file, got {str(path)!r}")
     shape = checks.shape(shape)
+    if len(shape) > 3:
+        raise ValueError(f"shape must have 1 to 3 axes for a .vti file (VTK image data is 1D to 3D), got the "
+                         f"{len(shape)}D shape {tuple(shape)}: write a 4D grid to .npy, .zarr (dimensions w, z, y, "
+                         "x) or an EXR pattern such as name.####.exr (one multi-part file per time step)")
     if 0 in shape:
         raise ValueError(f"shape must have positive sizes for VTK image data, got {shape}")
     _array_name(channel)
@@ -124,18 +131,21 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
         check(path, shape, field.dtype, **options)   # again, now that no one else writes
         remove_partial_files(output)
         values = np.empty(field.file_shape(shape), dtype=field.dtype)
+        reversed_axes, image_origin, spacing = positive_spacing(shape, origin, step)
+        lead = 0 if field.components is None else 1
+        filled = np.flip(values, axis=tuple(lead + a for a in reversed_axes)) if reversed_axes else values
         thickness = max(1, _SLAB_SAMPLES // max(1, int(np.prod(shape[1:])) * len(field.names)))
         regions = list(slabs(shape, 0, thickness))
         with progress_bar(len(regions), "slab", not progress, output.name) as bar:
             for region in regions:
-                target = values[region.slices] if field.components is None else values[(slice(None), *region.slices)]
+                target = filled[region.slices] if field.components is None else filled[(slice(None), *region.slices)]
                 target[...] = field.region(shape, region.slices, origin, step)
                 bar.update(1)
         text = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
         if field.components is None:
-            image = _image(values, origin, step, name, text)
+            image = _image(values, image_origin, spacing, name, text)
         else:
-            image = _image(values[0], origin, step, None, text)
+            image = _image(values[0], image_origin, spacing, None, text)
             name = add_component_arrays(image, field, values)
         writer = vtkXMLImageDataWriter()
         writer.SetInputData(image)
@@ -150,6 +160,27 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
     found = ValueRange()
     found.update(values)
     dims = "x".join(map(str, shape))
+    flipped = "" if not reversed_axes else (
+        f", {'/'.join('xyz'[len(shape) - 1 - a] for a in sorted(reversed_axes, reverse=True))} stored last sample "
+        "first with a positive spacing, the step being negative")
     return Written(f"{output} (VTK image data {dims} {np.dtype(field.dtype).name}, array{'s' if field.components else ''} "
-                   f"{name if field.components else repr(name)}, {field.describe()})", output.stat().st_size,
+                   f"{name if field.components else repr(name)}, {field.describe()}{flipped})", output.stat().st_size,
                    int(np.prod(shape)), found)
+
+
+def positive_spacing(shape, origin, step) -> tuple[tuple[int, ...], tuple[float, ...], tuple[float, ...]]:
+    """Where ``step`` (x first) is negative on some axes: those axes (as numpy axes of ``shape``) and
+    the image's origin and spacing that place the same samples with a positive spacing.
+
+    VTK image data has positive spacing (ParaView's filters, slicing and its axes assume it), so
+    an axis of step ``s < 0`` is stored from its last sample to its first: spacing ``-s``, origin
+    ``o + (n - 1) s``, the point at image index ``i`` being sample ``n - 1 - i``, at ``o + (n - 1 - i) s``.
+    """
+    dim = len(shape)
+    image_origin, spacing, reversed_axes = list(origin), list(step), []
+    for k, (o, s) in enumerate(zip(origin, step)):
+        if s < 0:
+            n = shape[dim - 1 - k]
+            image_origin[k], spacing[k] = o + (n - 1) * s, -s
+            reversed_axes.append(dim - 1 - k)
+    return tuple(reversed_axes), tuple(image_origin), tuple(spacing)

@@ -100,7 +100,7 @@ def test_preview_defaults_to_the_value_of_a_derivative_file(tmp_path, capsys):
     (["--shape", "4", "4", "--derivatives", "3", "--output", "a.npy"],
      "--derivatives must be 0 (the value), 1 (and the gradient) or 2 (and the Hessian), got 3"),
     (["--shape", "4", "4", "--curl", "--derivatives", "1", "--output", "a.npy"], "give --curl or --derivatives"),
-    (["--shape", "16", "--curl", "--output", "a.npy"], "--curl needs a 2D or 3D --shape"),
+    (["--shape", "16", "--curl", "--output", "a.npy"], "--curl needs a 2D, 3D or 4D --shape"),
     (["--shape", "4", "4", "4", "--curl", "--atlas", "--output", "a.exr"], "--atlas tiles the slices of one component"),
     (["--shape", "4", "4", "--derivatives", "1", "--atlas", "--output", "a.exr"], "--atlas tiles the slices"),
     (["--shape", "4", "4", "--vector-channels", "rgb", "--output", "a.npy"],
@@ -182,3 +182,13 @@ def test_generate_ridged_curl_npy(tmp_path):
     assert [(p["fractal"], p["offset"], p["ridge_gain"]) for p in potentials] == [("ridged", 0.9, 1.5)] * 3
     expected = pn.CurlNoise(seed=5, octaves=2, fractal="ridged", offset=0.9, ridge_gain=1.5, impl=potentials[0]["impl"])
     np.testing.assert_array_equal(np.load(path), expected.grid((3, 6, 7), 0.5, 1 / 8), strict=True)
+
+
+def test_summary_of_a_2d_field_sequence_gives_the_frames_size(tmp_path, capsys):
+    """A frame of a 2D grid is one row of it: the summary gives the size each frame has."""
+    pattern = tmp_path / "g.####.exr"
+    assert main(["generate", "--shape", "6", "7", "--derivatives", "1", "--output", str(pattern)]) == 0
+    (part,) = exr.read_parts(tmp_path / "g.0001.exr")
+    height, width = part.channels["value"].shape
+    assert (height, width) == (1, 7)
+    assert f"6 frames [1..6], y slices {width}x{height}" in capsys.readouterr().out

@@ -68,3 +68,45 @@ def test_cli_vti_bad_usage(tmp_path, capsys, extra, words):
     assert main(["generate", "--shape", "2", "2", "--output", str(path), *extra]) == EXIT_USAGE
     assert words in capsys.readouterr().err
     assert path.read_bytes() == b"mine"
+
+
+def test_vti_negative_step_keeps_a_positive_spacing(tmp_path):
+    """ParaView expects a positive spacing: an axis of negative step is stored last sample first,
+    and every point of the image still holds the sample computed at its coordinates."""
+    noise = pn.Noise(octaves=3)
+    shape, origin, step = SHAPES[3], ORIGIN, (-0.1, 0.15, -0.2)
+    path = tmp_path / "n.vti"
+    vti.write(path, noise, shape, origin, step, progress=False)
+    image = _read(path)
+    assert image.GetSpacing() == (0.1, 0.15, 0.2)
+    assert np.allclose(image.GetOrigin(), (0.25 + 5 * -0.1, -1.5, 3.125 + 3 * -0.2))
+    values = vtk_to_numpy(image.GetPointData().GetArray("noise"))
+    grid = noise.grid(shape, origin=origin, step=step)
+    np.testing.assert_array_equal(values.reshape(shape), grid[::-1, :, ::-1])
+    for point in (0, 7, image.GetNumberOfPoints() - 1):         # each point's coordinates -> its sample
+        x, y, z = image.GetPoint(point)
+        i, j, k = (round((c - o) / s) for c, o, s in zip((x, y, z), origin, step))
+        assert values[point] == grid[k, j, i]
+
+
+def test_vti_negative_step_of_a_gradient_field(tmp_path):
+    noise = pn.Noise(octaves=3)
+    shape, step = SHAPES[2], (0.1, -0.15)
+    path = tmp_path / "g.vti"
+    vti.write(path, noise, shape, ORIGIN[:2], step, progress=False, derivatives=1)
+    image = _read(path)
+    assert image.GetSpacing()[:2] == (0.1, 0.15)
+    expected = noise.grid(shape, ORIGIN[:2], step, derivatives=1)[:, ::-1, :]
+    np.testing.assert_array_equal(vtk_to_numpy(image.GetPointData().GetArray("value")).reshape(shape), expected[0])
+    gradient = vtk_to_numpy(image.GetPointData().GetArray("gradient"))
+    np.testing.assert_array_equal(gradient[:, 1].reshape(shape), expected[2])   # dy itself: per lattice unit
+
+
+def test_vti_refuses_4d_naming_the_formats_that_hold_it(tmp_path, capsys):
+    with pytest.raises(ValueError, match=r"1 to 3 axes for a \.vti file .* \.npy, \.zarr .*\.####\.exr"):
+        vti.check(tmp_path / "v.vti", (2, 3, 4, 5))
+    path = tmp_path / "v.vti"
+    assert main(["generate", "--shape", "2", "2", "2", "2", "--output", str(path)]) == EXIT_USAGE
+    error = capsys.readouterr().err
+    assert "--shape must have 1 to 3 axes for a .vti file" in error and "SetDimensions" not in error
+    assert not path.exists() and not partial_files(path)
