@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import os
+import re
 import time
 from dataclasses import dataclass, field
 from types import ModuleType
@@ -84,8 +86,23 @@ ATLAS_FORMAT = OutputFormat("atlas", lambda path: path.lower().endswith(".exr"),
                              "channel": "channel"})
 
 
+#: A frame field of an EXR pattern (``####``, ``%04d``), left out when telling a name from an extension.
+_FRAME_FIELD = re.compile(r"#+|%0?\d*d")
+_EXTENSIONS = {"npy", "exr", "zarr", "vti"}
+
+
+def _check_not_only_an_extension(path: str) -> None:
+    """Refuse ``--output .npy`` (or ``out/.zarr``, ``.####.exr``): a name that is only the format's
+    extension would be written as a hidden file (``.npy`` and ``.npy.json``), which ``ls`` does not show."""
+    name = os.path.basename(path.rstrip("/"))
+    if name.startswith(".") and _FRAME_FIELD.sub("", name).strip(".").lower() in _EXTENSIONS:
+        raise UsageError(f"--output {path}: the name is only an extension, which would make a hidden file; give a "
+                         f"name before it, such as vol{name.lstrip('.') and '.' + name.lstrip('.')}")
+
+
 def output_format(path: str, atlas: bool = False) -> OutputFormat:
     """The format ``--output path`` asks for (``atlas``: ``--atlas`` was given)."""
+    _check_not_only_an_extension(path)
     if atlas:
         if not ATLAS_FORMAT.matches(path):
             raise UsageError(f"--atlas writes one .exr image, got --output {path}")

@@ -74,19 +74,35 @@ def _acquire(path: Path, shown: str) -> int:
         os.close(handle)      # the file was removed by the run that held it: lock a fresh one
 
 
+def _unwritable(folder: Path, shown: str, parameter: str, error: OSError) -> PermissionError:
+    """The error for a folder in which no file can be created, though it looked writable (a
+    read-only or virtual file system such as /proc): it names the parameter and the folder."""
+    reason = error.strerror or type(error).__name__
+    return PermissionError(f"{parameter} must be in a folder where files can be created, got {shown}: creating "
+                           f"files in {folder} failed ({reason}); choose another folder")
+
+
 @contextlib.contextmanager
-def hold(output: "str | os.PathLike", shown: str | None = None) -> Iterator[Path]:
+def hold(output: "str | os.PathLike", shown: str | None = None, parameter: str = "path") -> Iterator[Path]:
     """Hold the lock of ``output`` while the block runs; :class:`OutputBusy` if another run holds it.
 
-    ``shown`` is how the refusal names the output (default: the path). Yields the lock file's path.
+    ``shown`` is how the refusal names the output (default: the path); ``parameter`` the caller's
+    name for it, which a :class:`PermissionError` names where the lock file (the first file the
+    write creates) cannot be made. Yields the lock file's path.
     """
     path = lock_path(output)
     shown = str(output) if shown is None else shown
-    make_folders(path.parent)     # the output's missing parent folders are made when its write begins
-    if fcntl is None:  # pragma: no cover
+    try:
+        make_folders(path.parent)     # the output's missing parent folders are made when its write begins
+        if fcntl is None:  # pragma: no cover
+            handle = None
+        else:
+            handle = _acquire(path, shown)
+    except OSError as error:
+        raise _unwritable(path.parent, shown, parameter, error) from error
+    if handle is None:  # pragma: no cover
         yield path
         return
-    handle = _acquire(path, shown)
     try:
         yield path
     finally:

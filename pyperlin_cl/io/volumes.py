@@ -187,13 +187,22 @@ def _zarr_volume(path: Path, component: str | None = None) -> ArrayVolume:
     if array.dtype.kind != "f":
         raise ValueError(f"{path}: expected floating-point values, got {array.dtype}")
     names = dict(array.attrs).get("components")
-    label = path.name
+    label = path.name + _missing_chunks_note(array)
     if names:
         index = _chosen(names, component, path.name)
-        array, label = _ComponentArray(array, index), f"{path.name} [{names[index]}]"
+        array, label = _ComponentArray(array, index), f"{path.name} [{names[index]}]{_missing_chunks_note(array)}"
     else:
         _single(component, path.name)
     return ArrayVolume(array, label, grid.get("origin"), grid.get("step"))
+
+
+def _missing_chunks_note(array) -> str:
+    """`` (incomplete: N of M chunks missing, left blank)`` for a store whose write was stopped (a
+    missing chunk reads as the fill value, NaN, drawn as a hole), else nothing."""
+    total, stored = int(array.nchunks), int(array.nchunks_initialized)
+    if stored >= total:
+        return ""
+    return f" (incomplete: {total - stored} of {total} chunks missing, left blank)"
 
 
 def open_volume(path: "str | Path", component: str | None = None) -> ArrayVolume:

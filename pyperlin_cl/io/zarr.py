@@ -113,7 +113,7 @@ def _remove_partial_files(target: StoreTarget) -> None:
 
 def _lock(target: StoreTarget):
     """The store's lock for a local folder; a store object that is no local folder has none."""
-    return locks.hold(target.folder) if target.folder is not None else contextlib.nullcontext()
+    return locks.hold(target.folder, parameter="store") if target.folder is not None else contextlib.nullcontext()
 
 
 def check(store, shape, dtype="float32", *, chunks=None, compressor=None, scheduler=None,

@@ -6,11 +6,13 @@ from __future__ import annotations
 import argparse
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import pyperlin_cl as pn
+from pyperlin_cl.cli import EXIT_USAGE, main
 from pyperlin_cl.cli.parsing import build_parser
 from pyperlin_cl.io import exr
 
@@ -134,3 +136,45 @@ def test_every_option_has_a_description():
             if isinstance(action, argparse._HelpAction):
                 continue
             assert action.help and action.help != argparse.SUPPRESS, (name, action.option_strings or action.dest)
+
+
+@pytest.mark.parametrize("name", [".npy", "out/.zarr", ".####.exr", ".vti"])
+def test_an_output_name_that_is_only_an_extension_is_refused(tmp_path, monkeypatch, capsys, name):
+    """``--output .npy`` would write the hidden files ``.npy`` and ``.npy.json``."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["generate", "--shape", "3", "4", "5", "--output", name]) == EXIT_USAGE
+    error = capsys.readouterr().err
+    assert f"--output {name}: the name is only an extension" in error and error.count("\n") == 1
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc")
+def test_an_output_folder_that_takes_no_files_is_named(capsys):
+    """/proc looks writable to root but takes no new files: the error names --output and the folder,
+    not the lock file's errno."""
+    assert main(["generate", "--shape", "3", "4", "5", "--output", "/proc/x.npy"]) == EXIT_USAGE
+    error = capsys.readouterr().err
+    assert "--output must be in a folder where files can be created, got /proc/x.npy: creating files in /proc " \
+           "failed" in error
+    assert "Errno" not in error and ".lock" not in error
+
+
+def test_preview_of_an_interrupted_zarr_store_says_it_is_incomplete(tmp_path, capsys):
+    """The chunks a stopped write never stored read as NaN holes: the title and the summary say how many."""
+    store = tmp_path / "v.zarr"
+    assert main(["generate", "--shape", "8", "32", "48", "--origin", "0", "0", "2", "--quiet", "--chunks", "4",
+                 "--output", str(store)]) == 0
+    total = 2 * 8 * 12
+    chunks = sorted(p for p in (store / "noise").rglob("*") if p.is_file() and p.name != "zarr.json")
+    assert len(chunks) == total
+    for chunk in chunks[:5]:                   # as a write stopped before storing them leaves the store
+        chunk.unlink()
+    assert main(["preview", str(store), "--output", str(tmp_path / "z.png")]) == 0
+    line = capsys.readouterr().out
+    assert f"v.zarr (incomplete: 5 of {total} chunks missing, left blank)" in line
+    assert (tmp_path / "z.png").read_bytes()[:8] == PNG_MAGIC
+    # a complete store says nothing of the kind
+    assert main(["generate", "--shape", "8", "32", "48", "--quiet", "--chunks", "4", "--force",
+                 "--output", str(store)]) == 0
+    assert main(["preview", str(store), "--force", "--output", str(tmp_path / "z.png")]) == 0
+    assert "incomplete" not in capsys.readouterr().out
