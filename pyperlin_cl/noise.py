@@ -31,6 +31,7 @@ from .engine.points import check_points
 from .engine.program import NoiseProgram
 from .parameters import FRACTALS  # re-exported here, beside the other choices of Noise
 from . import remap as remapping
+from . import value_bounds
 from .reference import component_names
 from .regions import Region
 from .tables import Tables, noise_tables
@@ -126,6 +127,7 @@ class Noise:
         self.dtype = checks.dtype(dtype)
         self.impl_requested = checks.choice("impl", impl, IMPLS)
         self.remap = remapping.Remap.parse(remap)
+        value_bounds.check_noise(self)      # values the dtype cannot hold (stored as inf): refused before any work
         if max_tile_bytes is not None:
             max_tile_bytes = checks.positive_int("max_tile_bytes", max_tile_bytes)
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import checks
+from .. import checks, value_bounds
 from ..noise import Noise
 from ..regions import Region
 from . import locks, space
@@ -149,6 +149,7 @@ def write_atlas(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step
     options = dict(tiles=tiles, half=half, compression=compression, channel=channel, overwrite=overwrite)
     check(path, shape, noise.dtype, **options)
     shape, origin, step = noise.check_grid(shape, origin, step)
+    value_bounds.check_fits(noise, len(shape), half=checks.boolean("half", half))   # before any file is touched
     output = Path(path)
     with locks.hold(output):
         layout = check(path, shape, noise.dtype, **options)         # again, now that no one else writes

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .. import checks
+from .. import checks, value_bounds
 from ..noise import Noise
 
 if TYPE_CHECKING:
@@ -179,6 +179,7 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
                    channel=channel, resume=resume, overwrite=overwrite, derivatives=derivatives,
                    vector_channels=vector_channels, components=field.components is not None)
     plan = check(path, shape, field.dtype, **options)
+    value_bounds.check_fits(field.noise, len(checks.shape(shape)), half=plan.fmt.half)   # before any file
     if plan.kind == "time":
         return exr_4d.write_volumes(path, field.noise, shape, origin, step, first_frame=first_frame, half=half,
                                     compression=compression, channel=channel, overwrite=overwrite, progress=progress,

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import checks
+from .. import checks, value_bounds
 from ..noise import Noise
 from . import locks
 from .atomic import check_folder_writable, remove_files, temporaries_matching
@@ -88,6 +88,7 @@ def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, st
     field = field_of(noise, 4, derivatives)
     channels = exr_channels(field.names, vector_channels) if field.components else None
     shape, origin, step = noise.check_grid(shape, origin, step)
+    value_bounds.check_fits(noise, 4, half=checks.boolean("half", half))      # before any file is touched
     nw, nz, ny, nx = shape
     parameters = noise.parameters()
     whole_recipe = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
@@ -107,7 +108,7 @@ def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, st
                 pixels = fmt.pixels(volume[k])
                 attributes = slice_attributes(parameters, (nz, ny, nx), origin[:3], step[:3], "z", k, frame)
             else:
-                pixels = np.ascontiguousarray(volume[:, k], dtype=fmt.pixel_dtype)
+                pixels = fmt.pixels(volume[:, k])
                 attributes = field_attributes(field, channels, (nz, ny, nx), origin[:3], step[:3], "z", k, frame)
             values.update(pixels)
             attributes.update({PREFIX + "parameters": whole_recipe, PREFIX + "shape": " ".join(map(str, shape)),

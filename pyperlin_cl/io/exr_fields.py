@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..regions import slab
+from ..value_bounds import ValuesOverflow
 from .errors import IncompleteOutput
 from .exr_files import (PREFIX, SliceFormat, channels_file, compression_name, read_parts, write_channels,
                         write_multipart_channels)
@@ -179,9 +180,11 @@ def _write_frames(plan: SlicePlan, field: Field, channels, shape, origin, step, 
         stopped = "interrupted" if interrupted else f"failed ({error})"
         done = [] if files is None else list(files.committed)
         missing = [first + index for index in range(count) if first + index not in done and first + index not in kept]
+        advice = ("the options that overflow must change before it is written again" if isinstance(error, ValuesOverflow)
+                  else "rerun with resume=True to write only those")
         raise IncompleteOutput(f"{stopped} after writing {len(done)} of {count} frames; {pattern} is missing frames "
-                               f"{describe_frames(missing)} (the frames written are complete); rerun with "
-                               "resume=True to write only those", interrupted=interrupted) from error
+                               f"{describe_frames(missing)} (the frames written are complete); {advice}",
+                               interrupted=interrupted) from error
     size = slice_size(shape, axis)          # as each frame's stack is shaped: (C, -1, last axis left)
     this_run = f"{len(files.committed)} of {count}" if kept else f"{count}"
     return _written(Path(str(pattern)), f"{this_run} frames [{first}..{first + count - 1}], {axis} slices {size}",
@@ -194,8 +197,9 @@ def _write_frame(stack: np.ndarray, channels, fmt: SliceFormat, attributes: dict
 
 
 def _pixels(fmt: SliceFormat, stack: np.ndarray) -> np.ndarray:
-    """The stored pixels of a (C, height, width) stack, C-contiguous in the pixel type."""
-    return np.ascontiguousarray(stack, dtype=fmt.pixel_dtype)
+    """The stored pixels of a (C, height, width) stack, C-contiguous in the pixel type (a value too
+    large for half pixels: :class:`~pyperlin_cl.value_bounds.ValuesOverflow`)."""
+    return fmt.pixels(stack)
 
 
 def _stack_shape(field: Field, shape, axis) -> tuple[int, ...]:

@@ -21,6 +21,7 @@ from typing import Iterator, Mapping, Sequence
 import numpy as np
 import OpenEXR
 
+from ..value_bounds import HALF_MAX, check_finite
 from .atomic import atomic_path
 from .formats import CHANNEL_PRESETS, DEFAULT_CHANNEL, DEFAULT_COMPRESSION  # re-exported here
 
@@ -76,8 +77,15 @@ class SliceFormat:
         return np.dtype(np.float16 if self.half else np.float32)
 
     def pixels(self, values: np.ndarray) -> np.ndarray:
-        """``values`` as this format's pixel type, 2D and C-contiguous."""
-        image = np.ascontiguousarray(values, dtype=self.pixel_dtype)
+        """``values`` as this format's pixel type, 2D (a stack of components: 3D) and C-contiguous;
+        :class:`~pyperlin_cl.value_bounds.ValuesOverflow` where a value is too large for half pixels."""
+        if not self.half:
+            image = np.ascontiguousarray(values, dtype=self.pixel_dtype)
+        else:
+            with np.errstate(over="ignore"):          # found below, with a message that says what to do
+                image = np.ascontiguousarray(values, dtype=self.pixel_dtype)
+            check_finite(image, f"half=True (16-bit pixels, at most {HALF_MAX:g} in magnitude)",
+                         "leave out half=True, or remap to a smaller range")
         return image.reshape(1, -1) if image.ndim == 1 else image
 
 

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Union
 import numpy as np
 
 from .. import checks
+from ..value_bounds import check_finite
 from .formats import VECTOR_CHANNELS  # re-exported here
 
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
@@ -62,10 +63,23 @@ class Field:
         return tuple(shape) if self.components is None else (self.components, *shape)
 
     def region(self, shape, slices, origin, step, out=None) -> np.ndarray:
-        """Block ``slices`` of the grid, bitwise equal to the same block of the whole grid."""
-        if self.kind == "curl":
+        """Block ``slices`` of the grid, bitwise equal to the same block of the whole grid.
+
+        Derivatives and velocities have no bound known beforehand (the values have: a Noise
+        refuses values its dtype cannot hold): a block of them holding an infinity, grown beyond
+        the dtype, raises :class:`~pyperlin_cl.value_bounds.ValuesOverflow` instead of being written."""
+        if self.kind == "value":
             return self.source.grid_region(shape, slices, origin, step, out=out)
-        return self.source.grid_region(shape, slices, origin, step, out=out, derivatives=self.order)
+        with np.errstate(over="ignore"):        # a remap's product that overflows: found below, and told
+            if self.kind == "curl":
+                block = self.source.grid_region(shape, slices, origin, step, out=out)
+            else:
+                block = self.source.grid_region(shape, slices, origin, step, out=out, derivatives=self.order)
+        check_finite(block, f"the {'velocity' if self.kind == 'curl' else 'derivatives'} ({', '.join(self.names)})",
+                     "an octave's derivatives grow as lacunarity**octave, and a remap's scale multiplies them: use "
+                     "fewer octaves, a smaller lacunarity or remap range"
+                     + (", or dtype='float64'" if self.dtype == np.float32 else ""))
+        return block
 
     def parameters(self) -> dict:
         """The recipe: the noise parameters (curl: each potential's), and the components."""

@@ -29,6 +29,7 @@ import numpy as np
 
 from .. import checks
 from ..regions import Region
+from ..value_bounds import ValuesOverflow
 from . import atomic, locks, space
 from .atomic import check_folder_writable, check_writable
 from .errors import IncompleteOutput
@@ -346,9 +347,10 @@ def _stopped(error: BaseException, output: Path, temporary: Path | None, inode: 
         return IncompleteOutput(f"{stopped} after {output} was complete under its name; rerun with resume=True "
                                 "to check it", interrupted=interrupted)
     left = "the file there before is unchanged" if replaced else "no file is left under that name"
+    overflow = isinstance(error, ValuesOverflow)       # a rerun would overflow again: nothing is kept
     # Slices done are kept for resume=True, which continues them only where no file is in the way
     # (it never replaces a file it cannot tell is this run's): not when a file was being replaced.
-    if temporary is not None and record.done and not replaced:
+    if temporary is not None and record.done and not replaced and not overflow:
         try:
             write_record(partial_record_path(output), record)
         except BaseException:
@@ -360,6 +362,9 @@ def _stopped(error: BaseException, output: Path, temporary: Path | None, inode: 
                 f"done are kept in {temporary.name} ({size}): rerun with resume=True to finish it (a run without "
                 "resume=True removes it)", interrupted=interrupted)
     atomic.remove_files([p for p in (temporary, partial_record_path(output)) if p is not None])
+    if overflow:
+        return IncompleteOutput(f"{stopped}: {output} was not written ({left}, the temporary file removed)",
+                                interrupted=False)
     advice = "make room for it and rerun" if space.is_disk_full(error) else "rerun to write it"
     return IncompleteOutput(f"{stopped}: {output} was not written ({left}); {advice}", interrupted=interrupted)
 

@@ -27,6 +27,7 @@ import contextlib
 import itertools
 import math
 import secrets
+import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,6 +44,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 from .. import checks
 from ..version import __version__
 from ..regions import chunk_counts
+from ..value_bounds import ValuesOverflow
 from . import locks
 from .dask import DEFAULT_CHUNKS, GridSpec, check_scheduler, resolve_scheduler
 from .field_source import FieldSource
@@ -97,6 +99,7 @@ class _Tally:
     """Chunks done so far, by outcome, and the seconds the tasks took."""
 
     started: bool = False       # the store exists and chunk tasks are being handed out
+    created: bool = False       # by this run (not resumed): removed again when its values overflow
     stored: int = 0
     repaired: int = 0
     kept: int = 0
@@ -218,7 +221,14 @@ def _write_store(field: Field, target: StoreTarget, grid: GridSpec, chunks, comp
                 bar.update(1)
 
             coords = itertools.product(*map(range, counts)) if total else iter(())
-            run_windowed(store_chunk, coords, chosen, done, args=(job,))
+            tally.created = not resuming
+            try:
+                run_windowed(store_chunk, coords, chosen, done, args=(job,))
+            except ValuesOverflow:
+                # values no rerun can store: a store this run began is not left half written
+                if tally.created and target.folder is not None:
+                    shutil.rmtree(target.folder, ignore_errors=True)
+                raise
         seconds = time.perf_counter() - start
     finally:
         chosen.close()
@@ -243,6 +253,10 @@ def write(path, noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAU
         raise IncompleteOutput(f"interrupted before {path} was complete ({tally.stored} chunks stored this run; "
                                "the chunks stored are whole and kept, its 'complete' attribute stays false); "
                                "rerun with resume=True to write the missing chunks", interrupted=True) from error
+    except ValuesOverflow as error:
+        kept = ("the store this run began is removed" if tally.created else
+                "the chunks stored are whole and kept, its 'complete' attribute stays false")
+        raise IncompleteOutput(f"failed ({error}) before {path} was complete; {kept}", interrupted=False) from error
     except OSError as error:
         if not tally.started:      # before the store was there to write into: the error as it is
             raise
