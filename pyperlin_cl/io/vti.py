@@ -46,7 +46,7 @@ from .exr_headers import recipe
 from .progress import progress_bar
 from .summary import ValueRange, Written, human_bytes
 
-__all__ = ["check", "write", "DEFAULT_ARRAY", "RECIPE_FIELD"]
+__all__ = ["check", "write", "positive_spacing", "DEFAULT_ARRAY", "RECIPE_FIELD"]
 
 #: The point data array's name unless one is given.
 DEFAULT_ARRAY = "noise"
