@@ -16,6 +16,7 @@ _NAMES = {
     "Noise": ".noise:Noise",
     "CurlNoise": ".curl:CurlNoise",
     "Variant": ".variants:Variant",
+    "Remap": ".remap:Remap",
     "Tables": ".tables:Tables",
     "PRESETS": ".variants:PRESETS",
     "ALL_VARIANTS": ".variants:ALL_VARIANTS",
@@ -32,7 +33,7 @@ _NAMES = {
 }
 
 __all__ = [
-    "Noise", "CurlNoise", "Variant", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "EDGE_GRADIENTS_4D",
+    "Noise", "CurlNoise", "Variant", "Remap", "Tables", "PRESETS", "ALL_VARIANTS", "EDGE_GRADIENTS", "EDGE_GRADIENTS_4D",
     "PERLIN_PERMUTATION", "DEFAULT_STEP", "loop_period",
     "reference", "default_device", "describe", "resolve_queue", "clear_program_cache", "__version__",
 ]

@@ -91,8 +91,11 @@ class Noise:
         :mod:`pyperlin_cl.reference` to the same tolerance; they may differ in the last bits.
         ``at`` uses the same arithmetic as the grids, so both agree bitwise.
     remap : ``(lo, hi)``, e.g. ``(0, 1)``: every value mapped by the fixed affine map that sends
-        the variant's bound ``[-B, B]`` (turbulence: ``[0, B]``) onto ``[lo, hi]``; exact and
-        reversible (:mod:`pyperlin_cl.remap`). Default None: the signed noise.
+        the variant's bound ``[-B, B]`` (turbulence: ``[0, B]``, ridged: its bounds) onto
+        ``[lo, hi]``; or a :class:`~pyperlin_cl.remap.Remap`: ``Remap.fit(lo, hi)`` (the grid's own
+        min..max, :meth:`fitted`), ``Remap.stddev(lo, hi, k=3)`` (mean ± k standard deviations of
+        this noise, values beyond clamped). Each is recorded and invertible
+        (:mod:`pyperlin_cl.remap`). Default None: the signed noise.
 
     Coordinates of any finite size are accepted; see :mod:`pyperlin_cl.engine.lattice` for how
     precise the result is far from the origin. A device failure (out of memory included)
@@ -106,7 +109,7 @@ class Noise:
                  offset: float | None = None, ridge_gain: float | None = None,
                  period: "int | Sequence[int] | None" = None, dtype="float32",
                  device: DeviceLike = None, max_tile_bytes: int | None = None, impl: str = "auto",
-                 remap: "tuple[float, float] | None" = None) -> None:
+                 remap: "tuple[float, float] | remapping.Remap | None" = None) -> None:
         self.variant = Variant.parse(variant)
         self.tables = noise_tables(self.variant, seed, perm, gradients)
         self.seed = None if seed is None else int(seed)
@@ -159,7 +162,7 @@ class Noise:
         if self.ridge is not None:
             params["offset"], params["ridge_gain"] = self.ridge
         if self.remap is not None:
-            params["remap"] = self.remap.as_list()
+            params["remap"] = self.remap.as_parameter()
         if self.tables.source == "user":
             params["perm"] = list(self.tables.perm)
             params["gradient_tables"] = {1: list(self.tables.g1), 2: [list(g) for g in self.tables.g2],
@@ -199,7 +202,7 @@ class Noise:
             extra += (", fractal='ridged'" if self.octaves == 1 else "") + ", offset=%r, ridge_gain=%r" % self.ridge
         period = f", period={self.period}" if self.period else ""
         impl = "" if self.impl_requested == "auto" else f", impl={self.impl!r}"
-        remap = "" if self.remap is None else f", remap=({self.remap.lo:g}, {self.remap.hi:g})"
+        remap = "" if self.remap is None else f", remap={self.remap.describe()!r}"
         return (f"Noise({self.variant.name!r}, tables={self.tables.source!r}{extra}{period}, "
                 f"dtype={self.dtype.name!r}{impl}{remap}, device={self.device.name.strip()!r})")
 
@@ -244,6 +247,21 @@ class Noise:
                 self.parameters(), device=self.queue, period=period, max_tile_bytes=self.max_tile_bytes)
             cached._device_spec = self._device_spec
         return cached
+
+    def with_remap(self, remap: "tuple[float, float] | remapping.Remap | None") -> "Noise":
+        """This noise, on the same queue, with another ``remap``."""
+        other = Noise.from_parameters(self.parameters(), device=self.queue, remap=remapping.Remap.parse(remap),
+                                      max_tile_bytes=self.max_tile_bytes)
+        other._device_spec = self._device_spec
+        return other
+
+    def fitted(self, shape, origin=0.0, step=checks.DEFAULT_STEP) -> "Noise":
+        """This noise with its remap's interval known for the grid ``(shape, origin, step)``:
+        for ``Remap.fit`` the grid's exact min..max, found in a first pass over the grid, tile by
+        tile; for ``Remap.stddev`` the measured statistics; ``self`` for the bound map or none.
+        ``fitted(...).grid_region`` of every part then uses one map, the one ``grid()`` of the
+        whole grid uses, and ``fitted(...).remap`` holds it (for :func:`~pyperlin_cl.remap.unmap`)."""
+        return remapping.resolve(self, shape, origin, step)
 
     def components(self, derivatives: int = 1, dim: int = 3) -> tuple[str, ...]:
         """The names of the components ``derivatives=`` gives in ``dim`` dimensions, in their order:
@@ -308,9 +326,13 @@ class Noise:
         engine = self._engine_for(derivatives, len(shape))
         self._check_grid_range(shape, origin, step)
         if on_device or isinstance(out, cl_array.Array):
-            return self._remapped(engine.grid_on_device(shape, origin, step, out), len(shape), derivatives)
-        return self._remapped(engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out),
-                              len(shape), derivatives)
+            values = engine.grid_on_device(shape, origin, step, out)
+        else:
+            values = engine.grid_on_host(Region((0,) * len(shape), shape), origin, step, out)
+        if self.remap is not None and self.remap.map == "fit" and self.remap.source is None:
+            # the whole grid is here: its own range is the fit's
+            return remapping.apply(remapping.fit_values(self, values, derivatives), values, len(shape), derivatives)
+        return self._remapped(values, len(shape), derivatives)
 
     @_device_failures("computing a grid region")
     def grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *, out=None,

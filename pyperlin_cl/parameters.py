@@ -16,6 +16,8 @@ FRACTALS = ("fbm", "turbulence", "ridged")
 #: Grid kernel implementations: one work-item per sample, or one per run of samples along x
 #: that hashes each lattice cell once (the names of :data:`pyperlin_cl.engine.ENGINES`).
 GRID_IMPLS = ("direct", "runs")
+#: Remap maps (:mod:`pyperlin_cl.remap`): the variant's bound, the grid's own range, mean ± k sd.
+REMAP_MAPS = ("bound", "fit", "sd")
 #: The sample spacing (lattice cells) of every grid whose ``step`` is not given: 32 samples a
 #: cell, so that the noise shows its structure. A step of one cell would sample lattice points
 #: only, where Perlin noise is zero.

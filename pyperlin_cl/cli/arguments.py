@@ -17,6 +17,7 @@ from ..engine import engine_for
 from ..engine.device import resolve_queue
 from ..loops import loop_period
 from ..noise import Noise
+from ..remap import DEFAULT_K, Remap
 from ..tiling import broken_octaves, tile_period, untiled_axes
 from ..variants import Variant
 from .argument_types import fraction, value_range  # re-exported here
@@ -37,10 +38,30 @@ def noise_from_args(args: argparse.Namespace, grid: tuple | None = None, period=
     override the defaults (``--device``)."""
     variant, keywords = _noise_keywords(args, grid, period)
     noise = Noise(variant, impl=impl, device=args.device if device is None else device,
-                  remap=getattr(args, "remap", None), **keywords)
+                  remap=remap_from_args(args), **keywords)
     if period == "options":
         _warn_seams(args, grid, noise.period)
     return noise
+
+
+def remap_from_args(args: argparse.Namespace) -> "Remap | None":
+    """The :class:`~pyperlin_cl.remap.Remap` of ``--remap``, ``--remap-by`` and ``--remap-k``."""
+    value, by, k = getattr(args, "remap", None), getattr(args, "remap_by", None), getattr(args, "remap_k", None)
+    if value is None:
+        if by is not None or k is not None:
+            raise UsageError(f"--remap-{'by' if by is not None else 'k'} says how --remap maps: give --remap LO..HI too")
+        return None
+    if k is not None and by != "sd":
+        raise UsageError("--remap-k is the sd map's number of standard deviations: give --remap-by sd with it")
+    try:
+        base = Remap.parse(value)
+        if by == "fit":
+            return Remap.fit(base.lo, base.hi)
+        if by == "sd":
+            return Remap.stddev(base.lo, base.hi, DEFAULT_K if k is None else k)
+        return base
+    except (TypeError, ValueError) as error:
+        raise UsageError(f"--{error}") from None
 
 
 def _noise_keywords(args: argparse.Namespace, grid: tuple | None, period="options") -> tuple[Variant, dict]:

@@ -122,6 +122,8 @@ def command_generate(args: argparse.Namespace) -> int:
     if "derivatives" in options:
         options["derivatives"] = derivatives
     build_seconds = time.perf_counter() - build_start
+    if getattr(source, "remap", None) is not None:
+        source = source.fitted(shape, origin, step)        # one map for every file of the run (a fit's first pass)
     noises = getattr(source, "potentials", (source,))
     start = time.perf_counter()
     with contextlib.ExitStack() as stack:
@@ -130,8 +132,24 @@ def command_generate(args: argparse.Namespace) -> int:
                                               **options)
     seconds = time.perf_counter() - start
     say(args, written.line(seconds, noises[0].device.name.strip(), build_seconds=build_seconds,
-                           kernel_seconds=kernel_seconds([event for events in recorded for event in events])))
+                           kernel_seconds=kernel_seconds([event for events in recorded for event in events]))
+        + remap_note(getattr(source, "remap", None), written, len(shape)))
     return 0
+
+
+def remap_note(remap, written, dim: int) -> str:
+    """The summary's words on the remap: the map, the interval it sent onto the range, and for
+    ``sd`` how many samples it clamped (where the writer tracks values)."""
+    if remap is None:
+        return ""
+    note = f"; remap {remap.describe()}"
+    if remap.source is not None:
+        note += f" from [{remap.source[0]:.6g}, {remap.source[1]:.6g}]"
+    if remap.clamps and written.values is not None:
+        count = written.values.clamped(remap)
+        share = count / written.samples if written.samples else 0.0
+        note += f", {count} samples clamped ({share:.3%}, at or beyond mean ± {remap.k:g} sd)"
+    return note
 
 
 def kernel_seconds(events: list) -> float | None:

@@ -17,7 +17,7 @@ from ..bench.options import add_parser as add_bench_parser
 from ..io.formats import (AXES, CHANNEL_PRESETS, COMPRESSION_NAMES, DEFAULT_CHANNEL, DEFAULT_COMPRESSION,
                           VECTOR_CHANNELS)
 from ..lazy import LazyFunction
-from ..parameters import DEFAULT_STEP, DTYPE_NAMES, FRACTALS, MAX_OCTAVES
+from ..parameters import DEFAULT_STEP, DTYPE_NAMES, FRACTALS, MAX_OCTAVES, REMAP_MAPS
 from ..variants import FADES, GRADIENTS, PRESETS
 from ..version import __version__
 from .argument_types import fraction, value_range
@@ -67,9 +67,16 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
                        "(default: a GPU, else PoCL's CPU device)")
     group.add_argument("--remap", type=value_range, metavar="LO..HI",
-                       help="map values to LO..HI (e.g. 0..1) by the fixed affine map that sends the variant's "
-                       "bound [-B, B] (turbulence: [0, B]) onto it: exact, reversible, no clipping; recorded "
-                       "in the headers (default: signed values)")
+                       help="map values to LO..HI (e.g. 0..1) by an affine map (--remap-by), recorded in the "
+                       "headers with its inverse (default: signed values)")
+    group.add_argument("--remap-by", choices=REMAP_MAPS,
+                       help="with --remap, what is sent onto LO..HI: bound (default) the variant's bound [-B, B] "
+                       "(turbulence [0, B], ridged its bounds): the same for every grid, a washed-out range (fbm "
+                       "about 0.27-0.73 of 0..1); fit the grid's own exact min..max, found in a first pass (every "
+                       "file of the run uses one map); sd mean ± K standard deviations of the noise (--remap-k), "
+                       "values beyond clamped and counted in the summary")
+    group.add_argument("--remap-k", type=float, metavar="K",
+                       help="with --remap-by sd: standard deviations each side of the mean (default: 3)")
 
 
 def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:

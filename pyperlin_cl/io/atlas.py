@@ -149,6 +149,7 @@ def write_atlas(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step
     options = dict(tiles=tiles, half=half, compression=compression, channel=channel, overwrite=overwrite)
     check(path, shape, noise.dtype, **options)
     shape, origin, step = noise.check_grid(shape, origin, step)
+    noise = noise.fitted(shape, origin, step)
     output = Path(path)
     with locks.hold(output):
         layout = check(path, shape, noise.dtype, **options)         # again, now that no one else writes

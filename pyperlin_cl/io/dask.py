@@ -199,6 +199,7 @@ def to_dask(noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, chunks=No
     """
     derivatives = checks.derivatives(derivatives)
     grid = GridSpec.make(noise, shape, origin, step)
+    noise = noise.fitted(grid.shape, grid.origin, grid.step)     # a fit map: its first pass, now
     components = noise.components(derivatives, len(grid.shape)) if derivatives else ()
     if chunks is None:
         chunks = default_chunks(grid.shape)

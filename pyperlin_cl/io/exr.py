@@ -32,7 +32,7 @@ from .exr_headers import (noise_from_header, pixels_checksum, read_recipe, recip
                           with_checksum)
 from .exr_fields import write_field
 from .exr_sequence import SlicePlan, write_sequence
-from .fields import exr_channels, field_of
+from .fields import exr_channels, field_of, fitted
 from .frames import FramePattern, describe_frames
 from .progress import progress_bar
 from .slices import AXES, slice_count, slice_grid
@@ -179,6 +179,8 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
                    channel=channel, resume=resume, overwrite=overwrite, derivatives=derivatives,
                    vector_channels=vector_channels, components=field.components is not None)
     plan = check(path, shape, field.dtype, **options)
+    noise = fitted(noise, shape, origin, step)
+    field = field_of(noise, len(checks.shape(shape)), derivatives)
     if plan.kind == "time":
         return exr_4d.write_volumes(path, field.noise, shape, origin, step, first_frame=first_frame, half=half,
                                     compression=compression, channel=channel, overwrite=overwrite, progress=progress,

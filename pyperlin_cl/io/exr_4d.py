@@ -88,6 +88,8 @@ def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, st
     field = field_of(noise, 4, derivatives)
     channels = exr_channels(field.names, vector_channels) if field.components else None
     shape, origin, step = noise.check_grid(shape, origin, step)
+    noise = noise.fitted(shape, origin, step)
+    field = field_of(noise, 4, derivatives)
     nw, nz, ny, nx = shape
     parameters = noise.parameters()
     whole_recipe = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)

@@ -62,11 +62,49 @@ def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence
     if "offset" in parameters:      # the ridged multifractal's constants
         attributes["offset"], attributes["ridgeGain"] = float(parameters["offset"]), float(parameters["ridge_gain"])
     if parameters.get("remap") is not None:
-        # the fixed map of pyperlin_cl.remap: its range, and the bound it maps from
-        attributes["remap"] = _exr_text(parameters["remap"])
+        attributes.update(remap_attributes(parameters, len(shape)))
     if frame is not None:
         attributes["frame"] = int(frame)
     return {PREFIX + key: value for key, value in attributes.items()}
+
+
+def remap_attributes(parameters: Mapping, dim: int) -> dict:
+    """The header attributes of the remap (:mod:`pyperlin_cl.remap`) in ``parameters``: ``remap``
+    "lo hi" (the range), ``remapMap`` (bound, fit or sd), ``remapSource`` "a b" (the interval of
+    noise values sent onto the range, exact decimal text), ``remapScale``, ``remapOffset`` and
+    ``remapInverse`` (``v = (r - offset) / scale``, which gives the signed noise back), and for
+    sd ``remapK``, ``remapMean``, ``remapSd``."""
+    from ..remap import Remap, coefficients, source_interval
+
+    remap = Remap.parse(parameters["remap"])
+    if remap.map != "bound" and remap.source is None:       # not resolved for a grid (writers resolve)
+        return {"remap": _exr_text(remap.as_list()), "remapMap": remap.map}
+    noise = _MapOf(parameters, remap)
+    scale, offset = coefficients(noise, dim)
+    a, b = source_interval(noise, dim)
+    found = {"remap": _exr_text(remap.as_list()), "remapMap": remap.map, "remapSource": f"{a!r} {b!r}",
+             "remapScale": repr(scale), "remapOffset": repr(offset), "remapInverse": f"v = (r - {offset!r}) / {scale!r}"}
+    if remap.map == "sd":
+        found.update(remapK=float(remap.k), remapMean=repr(remap.mean), remapSd=repr(remap.sd))
+    return found
+
+
+class _MapOf:
+    """What :func:`pyperlin_cl.remap.coefficients` reads of a noise, from its parameters (no device)."""
+
+    def __init__(self, parameters: Mapping, remap) -> None:
+        from ..tables import noise_tables
+        from ..variants import Variant
+
+        self.remap = remap
+        self.variant = Variant(parameters["fade"], parameters["gradients_set"])
+        gradients = None
+        if "gradient_tables" in parameters and parameters["gradients_set"] == "random":
+            gradients = {int(k): v for k, v in parameters["gradient_tables"].items()}
+        self.tables = noise_tables(self.variant, parameters.get("seed"), parameters.get("perm"), gradients)
+        self.fractal, self.octaves, self.gain = parameters["fractal"], parameters["octaves"], parameters["gain"]
+        self.ridge = (parameters.get("offset"), parameters.get("ridge_gain"))
+        self.dtype = np.dtype(parameters["dtype"])
 
 
 def read_recipe(part: ExrPart) -> dict | None:

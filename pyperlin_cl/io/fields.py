@@ -99,6 +99,12 @@ def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0) 
     return Field(source, "derivatives", derivatives, tuple(source.components(derivatives, dim)))
 
 
+def fitted(source: "Union[Noise, CurlNoise]", shape, origin, step) -> "Union[Noise, CurlNoise]":
+    """``source`` with its remap resolved for the grid (:meth:`Noise.fitted`: a ``fit`` map's first
+    pass over the grid), so that every part a writer writes uses one map; a CurlNoise as it is."""
+    return source.fitted(shape, origin, step) if hasattr(source, "fitted") else source
+
+
 def exr_channels(names, vector_channels: str = "layers") -> tuple[str, ...]:
     """OpenEXR channel names for components ``names``: ``value``; ``gradient.X/Y/Z`` (4D: and
     ``gradient.W``); ``hessian.XX/YY/ZZ/XY/XZ/YZ`` (4D: and ``WW``, ``XW``, ``YW``, ``ZW``);

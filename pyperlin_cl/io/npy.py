@@ -32,7 +32,7 @@ from ..regions import Region
 from . import atomic, locks, space
 from .atomic import check_folder_writable, check_writable
 from .errors import IncompleteOutput
-from .fields import Field, field_of
+from .fields import Field, field_of, fitted
 from .npy_records import (Layout, Record, crc, final_record_path, partial_record_path, read_record,
                           record_temporaries, verify, write_record)
 from .pipeline import WriterThread, batch_length, settled, store_threads
@@ -94,6 +94,7 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
     field = field_of(noise, len(checks.shape(shape)), derivatives)
     check(path, shape, field.dtype, resume=resume, overwrite=overwrite)
     shape, origin, step = field.noise.check_grid(shape, origin, step)
+    field = field_of(fitted(noise, shape, origin, step), len(shape), derivatives)
     output = Path(path)
     with locks.hold(output):
         check(path, shape, field.dtype, resume=resume, overwrite=overwrite)   # again, now that no one else writes

@@ -20,19 +20,41 @@ def human_bytes(count: int) -> str:
 
 @dataclass
 class ValueRange:
-    """Running minimum and maximum over the chunks of an output."""
+    """Running minimum and maximum over the chunks of an output, and how many samples hold each
+    (so that the samples a remap clamped to its ends can be counted: :meth:`clamped`)."""
 
     low: float = math.inf
     high: float = -math.inf
+    at_low: int = 0
+    at_high: int = 0
 
     def update(self, values: np.ndarray) -> None:
         if values.size:
-            self.low = min(self.low, float(np.min(values)))
-            self.high = max(self.high, float(np.max(values)))
+            low, high = float(np.min(values)), float(np.max(values))
+            self._take(low, int(np.count_nonzero(values == values.dtype.type(low))),
+                       high, int(np.count_nonzero(values == values.dtype.type(high))))
+
+    def _take(self, low: float, at_low: int, high: float, at_high: int) -> None:
+        if low < self.low:
+            self.low, self.at_low = low, at_low
+        elif low == self.low:
+            self.at_low += at_low
+        if high > self.high:
+            self.high, self.at_high = high, at_high
+        elif high == self.high:
+            self.at_high += at_high
 
     def merge(self, other: "ValueRange") -> None:
         """Widen this range to cover ``other`` too (the range of another part of the same output)."""
-        self.low, self.high = min(self.low, other.low), max(self.high, other.high)
+        if other.low <= other.high:
+            self._take(other.low, other.at_low, other.high, other.at_high)
+
+    def clamped(self, remap) -> int:
+        """Samples held at the ends of a clamping remap (``sd``: at or beyond mean ± k sd); 0 for
+        no remap or one that does not clamp."""
+        if remap is None or not remap.clamps:
+            return 0
+        return (self.at_low if self.low <= remap.lo else 0) + (self.at_high if self.high >= remap.hi else 0)
 
     def __str__(self) -> str:
         return "range (empty)" if self.low > self.high else f"range [{self.low:.4f}, {self.high:.4f}]"

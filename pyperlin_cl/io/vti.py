@@ -30,7 +30,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 
 from .. import checks
 from ..reference import component_names
-from .fields import field_of
+from .fields import field_of, fitted
 from .vti_fields import add_component_arrays
 
 if TYPE_CHECKING:
@@ -119,6 +119,7 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
     options = dict(channel=channel, overwrite=overwrite, derivatives=derivatives, components=len(field.names))
     check(path, shape, field.dtype, **options)
     shape, origin, step = field.noise.check_grid(shape, origin, step)
+    field = field_of(fitted(noise, shape, origin, step), len(shape), derivatives)
     output, name = Path(path), _array_name(channel)
     with locks.hold(output):
         check(path, shape, field.dtype, **options)   # again, now that no one else writes

@@ -46,7 +46,7 @@ from ..regions import chunk_counts
 from . import locks
 from .dask import DEFAULT_CHUNKS, GridSpec, check_scheduler, resolve_scheduler
 from .field_source import FieldSource
-from .fields import Field, field_of
+from .fields import Field, field_of, fitted
 from .errors import IncompleteOutput
 from .progress import progress_bar
 from .summary import Written
@@ -169,6 +169,7 @@ def _locked_write(noise: "Noise | CurlNoise", store, shape, origin, step, chunks
     options = dict(chunks=chunks, compressor=compressor, scheduler=scheduler, resume=resume, overwrite=overwrite)
     check(target.store, shape, field.dtype, **options)
     grid = GridSpec.make(field.noise, shape, origin, step)
+    field = field_of(fitted(noise, grid.shape, grid.origin, grid.step), len(grid.shape), derivatives)
     with _lock(target):
         check(target.store, shape, field.dtype, **options)      # again, now that no one else writes
         return _write_store(field, target, grid, chunks, compressor, scheduler, resume, overwrite, progress, tally)
