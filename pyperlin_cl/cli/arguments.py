@@ -76,12 +76,13 @@ def _noise_keywords(args: argparse.Namespace, grid: tuple | None, period="option
         shape = grid[0]
         step = checks.per_axis("step", grid[2], len(shape))
     if getattr(args, "tileable", False):
-        if looping:
-            raise UsageError("give --loop or --tileable, not both (--loop sets the time axis's period)")
         if args.period is not None:
             raise UsageError("give --period or --tileable (the period that makes the grid tile), not both")
         try:
-            period = tile_period(shape, step)
+            if looping:     # the space axes tile, the time axis (the slowest) loops
+                period = (*tile_period(shape[1:], step[:-1]), period[-1])
+            else:
+                period = tile_period(shape, step)
         except ValueError as error:
             raise UsageError(f"--{error}") from None          # "tileable needs ..."
         broken = broken_octaves(period, args.lacunarity, args.octaves)

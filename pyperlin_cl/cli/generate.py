@@ -81,7 +81,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
 #: ``--atlas`` with an .exr name: the z slices tiled in one image (:mod:`pyperlin_cl.io.atlas`).
 ATLAS_FORMAT = OutputFormat("atlas", lambda path: path.lower().endswith(".exr"), "atlas", "write_atlas",
                             {"force": "overwrite", "atlas": "tiles", "half": "half", "compression": "compression",
-                             "channel": "channel"})
+                             "channel": "channel", "first_frame": "first_frame"})
 
 
 def output_format(path: str, atlas: bool = False) -> OutputFormat:

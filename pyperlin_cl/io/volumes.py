@@ -36,6 +36,9 @@ class Volume:
     step: tuple[float, ...] | None = None
     frames: list[int] | None = None              # EXR frame number of each slice along ``frame_axis``
     frame_axis: str | None = None
+    remap: str | None = None                     # the remap the values hold (its label), None: signed values
+    remap_range: tuple[float, float] | None = None   # that remap's (lo, hi)
+    atlas: dict | None = None                    # an atlas image's layout (pyperlin:atlasLayout), else None
 
     def coordinates(self, axis: str) -> np.ndarray | None:
         """The lattice coordinate of each sample along ``axis`` (None: the grid is not recorded)."""
@@ -64,6 +67,9 @@ class GeneratedVolume(Volume):
         self.noise, self.shape, self.origin, self.step = noise, tuple(shape), tuple(origin), tuple(step)
         octaves = f", {noise.octaves} octaves {noise.fractal}" if noise.octaves > 1 else ""
         self.label = f"{noise.variant.name} noise{octaves}, {'x'.join(map(str, shape))}"
+        if noise.remap is not None:
+            self.noise = noise = noise.fitted(self.shape, self.origin, self.step)
+            self.remap, self.remap_range = remap_label(noise.remap.as_parameter())
 
     def slice(self, axis: str, index: int, w: int | None = None) -> np.ndarray:
         if len(self.shape) < 3:
@@ -96,14 +102,34 @@ class ArrayVolume(Volume):
         return np.asarray(self.values[tuple(key)])
 
 
+def remap_label(remap) -> tuple[str | None, tuple[float, float] | None]:
+    """``remap fit 0..1 from [-0.49, 0.56]``: what a recorded remap (a recipe's ``remap``) did, and
+    its range (lo, hi); (None, None) for signed values."""
+    if remap is None:
+        return None, None
+    from ..remap import Remap
+
+    found = Remap.parse(remap)
+    source = "" if found.source is None else f" from [{found.source[0]:.4g}, {found.source[1]:.4g}]"
+    return f"remap {found.describe()}{source}", (found.lo, found.hi)
+
+
+def _time_step(parts: list[exr.ExrPart]) -> bool:
+    """Whether ``parts`` are the z slices of one time step of a 4D grid (:mod:`.exr_4d`)."""
+    return parts[0].attribute("timeIndex") is not None and parts[0].attribute("atlasLayout") is None
+
+
 def _stack(parts: list[exr.ExrPart]) -> np.ndarray:
-    """The array the slices of ``parts`` were cut from (or the image of a single 2D part)."""
+    """The array the slices of ``parts`` were cut from (or the image of a single 2D part); the
+    parts of one time step of a 4D grid give that step's 3D volume."""
     recipe = exr.read_recipe(parts[0])
     axis = parts[0].attribute("sliceAxis")
     if recipe is None or axis not in AXES:
         images = [part.pixels.astype(np.float32) for part in parts]
         return images[0] if len(images) == 1 else np.stack(images)
     shape = tuple(recipe["shape"])
+    if len(shape) == 4 and _time_step(parts):
+        shape = shape[1:]
     dim = len(shape)
     if len(parts) == 1 and dim < 3:
         return parts[0].pixels.astype(np.float32).reshape(shape)
@@ -153,13 +179,30 @@ def _exr_component(parts: list[exr.ExrPart], component: str | None, label: str) 
 
 
 def _exr_volume(parts: list[exr.ExrPart], label: str, frames: list[int] | None = None,
-                component: str | None = None) -> ArrayVolume:
+                component: str | None = None, more: list[list[exr.ExrPart]] | None = None) -> ArrayVolume:
+    """The volume of ``parts`` (one file's); ``more``: the parts of the other files of a frame
+    sequence whose files each hold a whole volume (4D time steps, atlases), stacked after it."""
     parts, label = _exr_component(parts, component, label)
     recipe = exr.read_recipe(parts[0])
     grid = recipe if recipe is not None and len(recipe.get("shape", ())) >= 2 else {}
-    volume = ArrayVolume(_stack(parts), label, grid.get("origin"), grid.get("step"))
+    layout = parts[0].attribute("atlasLayout")
+    if layout is not None:                          # tiles in one image: no lattice axes
+        images = [parts[0].pixels.astype(np.float32)]
+        images += [_exr_component(other, component, label)[0][0].pixels.astype(np.float32) for other in more or ()]
+        volume = ArrayVolume(images[0] if len(images) == 1 else np.stack(images), label)
+        volume.atlas = json.loads(layout)
+    elif more is not None:                          # a 4D grid: a file per time step
+        steps = [_stack(parts)] + [_stack(_exr_component(other, component, label)[0]) for other in more]
+        volume = ArrayVolume(np.stack(steps), label, grid.get("origin"), grid.get("step"))
+    else:
+        volume = ArrayVolume(_stack(parts), label, grid.get("origin"), grid.get("step"))
+        if _time_step(parts):
+            volume.label = f"{label}, time step {parts[0].attribute('timeIndex')}"
     if frames is not None:
-        volume.frames, volume.frame_axis = frames, parts[0].attribute("sliceAxis") or "z"
+        volume.frames = frames
+        volume.frame_axis = "w" if more is not None and layout is None else (
+            "z" if layout is not None else parts[0].attribute("sliceAxis") or "z")
+    volume.remap, volume.remap_range = remap_label(grid.get("noise", {}).get("remap") if grid else None)
     return volume
 
 
@@ -193,7 +236,9 @@ def _zarr_volume(path: Path, component: str | None = None) -> ArrayVolume:
         array, label = _ComponentArray(array, index), f"{path.name} [{names[index]}]"
     else:
         _single(component, path.name)
-    return ArrayVolume(array, label, grid.get("origin"), grid.get("step"))
+    volume = ArrayVolume(array, label, grid.get("origin"), grid.get("step"))
+    volume.remap, volume.remap_range = remap_label(grid.get("noise", {}).get("remap"))
+    return volume
 
 
 def open_volume(path: "str | Path", component: str | None = None) -> ArrayVolume:
@@ -209,8 +254,13 @@ def open_volume(path: "str | Path", component: str | None = None) -> ArrayVolume
         gaps = sorted(set(range(frames[0], frames[-1] + 1)) - set(frames))
         if gaps:
             raise ValueError(f"{pattern} is missing frames {describe_frames(gaps)}")
-        parts = [exr.read_parts(pattern.path(frame))[0] for frame in frames]
-        return _exr_volume(parts, f"{pattern} [{frames[0]}-{frames[-1]}]", frames, component)
+        label = f"{pattern} [{frames[0]}-{frames[-1]}]"
+        first = exr.read_parts(pattern.path(frames[0]))
+        if _time_step(first) or first[0].attribute("atlasLayout") is not None:     # a whole volume a file
+            more = [exr.read_parts(pattern.path(frame)) for frame in frames[1:]]
+            return _exr_volume(first, label, frames, component, more)
+        parts = [first[0]] + [exr.read_parts(pattern.path(frame))[0] for frame in frames[1:]]
+        return _exr_volume(parts, label, frames, component)
     file = Path(text)
     if file.is_dir() and (file.suffix == ".zarr" or (file / "zarr.json").is_file() or (file / ".zarray").is_file()):
         return _zarr_volume(file, component)
@@ -232,7 +282,9 @@ def open_volume(path: "str | Path", component: str | None = None) -> ArrayVolume
             values, label = values[index], f"{file.name} [{names[index]}]"
         else:
             _single(component, file.name)
-        return ArrayVolume(values, label, grid.get("origin"), grid.get("step"))
+        volume = ArrayVolume(values, label, grid.get("origin"), grid.get("step"))
+        volume.remap, volume.remap_range = remap_label(grid.get("noise", {}).get("remap"))
+        return volume
     if file.suffix.lower() == ".exr" and file.is_file():
         return _exr_volume(exr.read_parts(file), file.name, component=component)
     raise ValueError(f"{file}: can read .npy, .exr, EXR frame patterns (name.####.exr) and Zarr stores (name.zarr)")

@@ -51,6 +51,9 @@ def _format(value: float) -> str:
 def panel_title(volume, axis: str, index: int, w: int | None = None) -> str:
     """``z = 0.5312 (frame 1017)``: the slice's coordinate in lattice cells (its index where the
     volume does not record its grid) and EXR frame number; ``w = ...`` too for 4D volumes."""
+    if getattr(volume, "atlas", None) is not None:       # a sequence of atlas images: one a frame
+        frame = volume.frame(axis, index)
+        return f"atlas {index}" + ("" if frame is None else f" (frame {frame})")
     coordinates = volume.coordinates(axis)
     title = f"{axis} = {_format(coordinates[index])}" if coordinates is not None else f"{axis} index {index}"
     frame = volume.frame(axis, index)
@@ -59,7 +62,38 @@ def panel_title(volume, axis: str, index: int, w: int | None = None) -> str:
     if w is not None:
         w_coordinates = volume.coordinates("w")
         title += f", w = {_format(w_coordinates[w])}" if w_coordinates is not None else f", w index {w}"
+        frame = volume.frame("w", w)
+        if frame is not None:
+            title += f" (frame {frame})"
     return title
+
+
+def colour_bar_label(volume) -> str:
+    """``noise value`` (signed), or the remap the values hold: ``remap fit 0..1 from [a, b]``."""
+    remap = getattr(volume, "remap", None)
+    return "noise value" if remap is None else f"value: {remap}"
+
+
+def draw_atlas_tiles(ax, layout: dict) -> None:
+    """The tile grid of an atlas image, and each tile's slice: its index and z (or time step and w)."""
+    columns, rows = int(layout["tilesX"]), int(layout["tilesY"])
+    width, height = int(layout["tileWidth"]), int(layout["tileHeight"])
+    for c in range(1, columns):
+        ax.axvline(c * width - 0.5, color="white", linewidth=0.8, alpha=0.9)
+    for r in range(1, rows):
+        ax.axhline(r * height - 0.5, color="white", linewidth=0.8, alpha=0.9)
+    over_time = layout.get("axis") == "w"
+    where = layout.get("w" if over_time else "z")
+    size = 7 if columns * rows > 16 else 9
+    for k in range(int(layout["slices"])):
+        r, c = divmod(k, columns)
+        text = (f"t {k}" if over_time else f"{k}")
+        if isinstance(where, list) and k < len(where):
+            text += f"\n{'w' if over_time else 'z'} {where[k]:.4g}"
+        ax.text(c * width + 1, r * height + 1, text, color="white", fontsize=size, va="top", ha="left",
+                bbox=dict(boxstyle="square,pad=0.15", facecolor="black", alpha=0.55, linewidth=0))
+    ax.set_xticks([c * width - 0.5 for c in range(columns + 1)], [str(c * width) for c in range(columns + 1)])
+    ax.set_yticks([r * height - 0.5 for r in range(rows + 1)], [str(r * height) for r in range(rows + 1)])
 
 
 def _extent(volume, column: str, row: str):
@@ -120,12 +154,16 @@ def render_preview(volume, path: "str | Path", axis: str = "z", indices: Sequenc
     images = [volume.slice(axis, index, w) for index in indices]
     low = min(float(np.min(image)) for image in images)
     high = max(float(np.max(image)) for image in images)
+    mapped = getattr(volume, "remap_range", None)
+    if mapped is not None:                 # remapped values: the bar spans the map's whole range
+        low, high = min(low, mapped[0]), max(high, mapped[1])
     columns = math.ceil(math.sqrt(len(images)))
     rows = math.ceil(len(images) / columns)
     side = SINGLE_PANEL_INCHES if len(images) == 1 else MONTAGE_PANEL_INCHES
     figure.set_size_inches(side * columns + 1.4, side * rows + 0.8)
     axes = figure.subplots(rows, columns, squeeze=False)
-    extent = _extent(volume, column, row)
+    atlas = getattr(volume, "atlas", None)
+    extent = None if atlas is not None else _extent(volume, column, row)
     unit = "index" if extent is None else "(lattice cells)"
     picture = None
     for n, ax in enumerate(axes.flat):
@@ -136,11 +174,19 @@ def render_preview(volume, path: "str | Path", axis: str = "z", indices: Sequenc
                             extent=extent)
         if dim >= 3:
             ax.set_title(panel_title(volume, axis, indices[n], w), fontsize=11)
-        ax.set_xlabel(f"{column} {unit}", fontsize=10)
-        ax.set_ylabel(f"{row} {unit}", fontsize=10)
+        if atlas is not None:
+            draw_atlas_tiles(ax, atlas)
+            what = "time step" if atlas.get("axis") == "w" else "z slice"
+            ax.set_xlabel(f"pixel column (tiles of {atlas['tileWidth']}x{atlas['tileHeight']}, "
+                          f"{atlas['tilesX']}x{atlas['tilesY']}, row-major: the {what} in each tile's corner)",
+                          fontsize=9)
+            ax.set_ylabel("pixel row", fontsize=10)
+        else:
+            ax.set_xlabel(f"{column} {unit}", fontsize=10)
+            ax.set_ylabel(f"{row} {unit}", fontsize=10)
         ax.tick_params(labelsize=9)
     bar = figure.colorbar(picture, ax=axes, shrink=0.85)
-    bar.set_label("noise value", fontsize=10)
+    bar.set_label(colour_bar_label(volume), fontsize=10)
     bar.ax.tick_params(labelsize=9)
     figure.suptitle(title, fontsize=12)
     save_png(figure, path, dpi)
