@@ -75,6 +75,8 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
                   "scheduler": "scheduler"}),
     OutputFormat("vti", lambda path: path.lower().endswith(".vti"), "vti", "write",
                  {"force": "overwrite", "channel": "channel", **_FIELDS}),
+    OutputFormat("vdb", lambda path: path.lower().endswith(".vdb"), "vdb", "write",
+                 {"force": "overwrite", "channel": "channel"}),
 )
 
 
@@ -94,7 +96,7 @@ def output_format(path: str, atlas: bool = False) -> OutputFormat:
         if fmt.matches(path):
             return fmt
     raise UsageError(f"--output {path}: expected vol.npy, slices.####.exr (or %04d), vol.exr "
-                     "(one image, all slices with --multipart, or tiled with --atlas), vol.zarr, or vol.vti")
+                     "(one image, all slices with --multipart, or tiled with --atlas), vol.zarr, vol.vti or vol.vdb")
 
 
 def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:

@@ -92,7 +92,8 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
     group.add_argument("--tileable", action="store_true",
                        help="make the grid tile seamlessly: the period of each axis is the grid's extent, NX × "
                        "step cells (which must be whole), instead of --period; refused where --lacunarity makes an "
-                       "octave's period a fraction of a cell (an integer lacunarity never does)")
+                       "octave's period a fraction of a cell (an integer lacunarity never does); with --loop "
+                       "the space axes tile and the time axis loops")
 
 
 # --- fields: derivatives and curl noise ------------------------------------------------------------
@@ -131,6 +132,10 @@ examples:
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
   pyperlin-cl generate --shape 64 128 128 --atlas 8x8 --channel R --output atlas.exr  # game engines
   pyperlin-cl generate --shape 128 128 128 --output vol.vti                # ParaView (pip install 'pyperlin-cl[vtk]')
+  pyperlin-cl generate --shape 128 128 128 --remap 0..1 --remap-by fit --output cloud.vdb   # Houdini, Blender ([vdb])
+  pyperlin-cl generate --shape 16 1 256 256 --step 1/32 1/32 1 1/16 --tileable --loop 16 --atlas \
+      --remap 0..1 --remap-by sd --output flipbook.exr                     # a tiling 2D flipbook that loops
+  pyperlin-cl generate --shape 24 64 64 64 --step 1/16 --atlas --output vol.####.exr   # a volume atlas per time step
   pyperlin-cl generate --shape 24 64 128 128 --step 1/16 --output anim.####.exr   # 4D: a file per time step
   pyperlin-cl generate --shape 64 64 64 --derivatives 1 --output grad.npy  # (4, 64, 64, 64): value, dx, dy, dz
   pyperlin-cl generate --shape 64 128 128 --curl --seed 3 --output v.####.exr   # velocity.X/Y/Z channels
@@ -142,7 +147,9 @@ needs pip install 'pyperlin-cl[scale]'; a group with x, y, z (and w) coordinates
 xarray and napari open), or .vti (VTK image data for ParaView; spacing = --step, origin = --origin).
 A 4D --shape NW NZ NY NX (w: time) goes to .npy, .zarr (dimensions w, z, y, x) or an .exr
 pattern: one multi-part file of z slices per time step, the frame number counting time steps.
---atlas tiles the z slices row-major in one .exr image. EXR headers, Zarr attributes and VTK field
+--atlas tiles the z slices row-major in one .exr image; a 4D grid gets one atlas per time step
+(name.####.exr, frame = time step), or with one z slice (NW 1 NY NX) a single flipbook over time.
+.vdb writes one OpenVDB float grid (pip install 'pyperlin-cl[vdb]'), named density by default. EXR headers, Zarr attributes and VTK field
 data record every parameter needed to regenerate the data. docs/tools.md: opening them in Nuke,
 Houdini, Blender, Unreal, Unity, ParaView, napari and xarray.
 
@@ -158,10 +165,10 @@ def add_generate_parser(commands) -> None:
     parser.add_argument("--loop", type=int, metavar="N",
                         help="seamless loop: the slowest axis (w of a 4D grid, z of a 3D one: time) repeats every "
                              "N frames, frame N equal to frame 0 bit for bit (N x step whole cells; integer "
-                             "lacunarity); --period then gives the other axes")
+                             "lacunarity); --period (or --tileable) then gives the other axes")
     group = parser.add_argument_group("output")
     group.add_argument("--output", required=True, metavar="PATH",
-                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, vol.zarr, or vol.vti")
+                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, vol.zarr, vol.vti, or vol.vdb")
     group.add_argument("--force", action="store_true", help="overwrite existing files")
     group.add_argument("--resume", action="store_true",
                        help="finish an interrupted export, keeping only what verifies: EXR sequences and Zarr "
@@ -177,7 +184,9 @@ def add_generate_parser(commands) -> None:
     ex.add_argument("--atlas", nargs="?", const="auto", metavar="COLSxROWS",
                     help="all z slices tiled row-major in one .exr image, for game engines (Unreal pseudo-volume, "
                     "Unity flipbook): near-square without a value, or a layout such as 16x8; tiles beyond the "
-                    "last slice hold 0; the header records the layout")
+                    "last slice hold 0; the header records the layout. 4D: one atlas per time step (an .exr "
+                    "name with #### or %%04d, frames from --first-frame), or with --shape NW 1 NY NX one flipbook "
+                    "of the z slice over time")
     ex.add_argument("--half", action="store_true", help="16-bit float pixels (default: 32-bit float)")
     ex.add_argument("--compression", choices=sorted(COMPRESSION_NAMES),
                     help=f"EXR compression (default: {DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
