@@ -115,6 +115,7 @@ def field_source_from_args(args: argparse.Namespace, grid: tuple, period="option
     noise is built with ``impl="direct"``, which has every order; the record says so.
     """
     derivatives = 0 if args.derivatives is None else checks.derivatives(args.derivatives)
+    remap_from_args(args)                  # --remap-by / --remap-k without --remap: refused for every field
     if args.curl and args.derivatives is not None:
         raise UsageError("give --curl or --derivatives, not both (--curl writes the velocity, itself made of first "
                          "derivatives of its potentials)")
