@@ -51,7 +51,7 @@ if TYPE_CHECKING:
     from .noise import Noise
 
 __all__ = ["Remap", "MAPS", "DEFAULT_K", "STATISTICS_POINTS", "unmap", "remap_tolerance", "resolve", "statistics",
-           "source_interval", "coefficients", "clamped_count", "inverse_text"]
+           "source_interval", "coefficients", "clamped_count"]
 
 #: The maps :class:`Remap` knows, in the words the headers record.
 MAPS = REMAP_MAPS
@@ -237,12 +237,6 @@ def unmap(values, noise: "Noise", dim: int) -> np.ndarray:
         return np.asarray(values, dtype=np.float64)
     scale, offset = coefficients(noise, dim)
     return (np.asarray(values, dtype=np.float64) - offset) / scale
-
-
-def inverse_text(noise: "Noise", dim: int) -> str:
-    """The inverse as a formula with the exact numbers, for headers: ``v = (r - offset) / scale``."""
-    scale, offset = coefficients(noise, dim)
-    return f"v = (r - {offset!r}) / {scale!r}"
 
 
 def remap_tolerance(noise: "Noise", dim: int) -> float:

@@ -13,7 +13,8 @@ import pyperlin_cl as pn
 from pyperlin_cl import reference
 from pyperlin_cl.io import exr, npy
 from pyperlin_cl.io.summary import ValueRange
-from pyperlin_cl.remap import STATISTICS_POINTS, STATISTICS_SEED, Remap, remap_tolerance, statistics, unmap
+from pyperlin_cl.remap import (STATISTICS_POINTS, STATISTICS_SEED, Remap, clamped_count, remap_tolerance, statistics,
+                               unmap)
 
 from cli_process import run
 
@@ -106,7 +107,7 @@ def test_sd_map_clamps_beyond_k_sd_and_counts_them(queue):
     for part in np.array_split(r, 3):
         found.update(part)
     ties = np.count_nonzero(inside & ((r == 0) | (r == 1)))        # unclamped values rounded onto an end
-    assert found.clamped(mapped.remap) == np.count_nonzero(beyond) + ties
+    assert found.clamped(mapped.remap) == np.count_nonzero(beyond) + ties == clamped_count(mapped, r)
     with pytest.raises(ValueError, match="remap-k"):
         Remap.stddev(0, 1, k=0)
 
