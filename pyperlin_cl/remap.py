@@ -14,7 +14,7 @@ clamped to ``[lo, hi]``. The maps differ in where ``[a, b]`` comes from:
     ``[-B, B]`` for fbm, ``[0, B]`` for turbulence, :func:`pyperlin_cl.reference.ridged_bounds`
     for the ridged sum. It depends on nothing but the noise, so it is the same map for every
     tile, file and run; no value needs clamping (the clamp only absorbs the last rounding), but
-    a typical grid fills only the middle of ``[lo, hi]`` (fbm about 0.27-0.73 of 0..1).
+    a typical grid fills only the middle of ``[lo, hi]`` (5-octave fbm about 0.26-0.76 of 0..1).
 ``fit`` (``Remap.fit(lo, hi)``)
     The grid's own exact minimum and maximum, found in a first pass over the whole grid
     (:func:`resolve`; writers do it before writing, so every tile, chunk and file of one output

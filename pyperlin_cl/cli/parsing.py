@@ -71,8 +71,8 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
                        "headers with its inverse (default: signed values)")
     group.add_argument("--remap-by", choices=REMAP_MAPS,
                        help="with --remap, what is sent onto LO..HI: bound (default) the variant's bound [-B, B] "
-                       "(turbulence [0, B], ridged its bounds): the same for every grid, a washed-out range (fbm "
-                       "about 0.27-0.73 of 0..1); fit the grid's own exact min..max, found in a first pass (every "
+                       "(turbulence [0, B], ridged its bounds): the same for every grid, a washed-out range (5-octave fbm "
+                       "about 0.26-0.76 of 0..1); fit the grid's own exact min..max, found in a first pass (every "
                        "file of the run uses one map); sd mean ± K standard deviations of the noise (--remap-k), "
                        "values beyond clamped and counted in the summary")
     group.add_argument("--remap-k", type=float, metavar="K",
