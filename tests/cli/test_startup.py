@@ -82,11 +82,12 @@ def test_import_pyperlin_cl_alone_loads_no_opencl():
 
 
 def test_every_public_name_resolves_to_its_definition():
-    from pyperlin_cl import checks, curl, engine, loops, noise, tables, variants
+    from pyperlin_cl import checks, curl, engine, loops, noise, remap, tables, variants
     from pyperlin_cl.engine import device, program
 
     expected = {
         "Noise": noise.Noise, "CurlNoise": curl.CurlNoise, "Variant": variants.Variant, "Tables": tables.Tables,
+        "Remap": remap.Remap,
         "PRESETS": variants.PRESETS, "ALL_VARIANTS": variants.ALL_VARIANTS, "EDGE_GRADIENTS": tables.EDGE_GRADIENTS,
         "EDGE_GRADIENTS_4D": tables.EDGE_GRADIENTS_4D, "PERLIN_PERMUTATION": tables.PERLIN_PERMUTATION,
         "DEFAULT_STEP": checks.DEFAULT_STEP, "loop_period": loops.loop_period, "reference": pn.reference,
