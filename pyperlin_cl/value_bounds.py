@@ -8,8 +8,8 @@ is refused up front, naming the parameter that makes them too large:
   turbulence in ``[0, B]``; fractal sums are normalised), the ridged multifractal by
   :func:`pyperlin_cl.reference.ridged_bounds` (its signal ``(offset - |n|)**2`` grows as
   ``offset**2``), each intermediate of the kernels within the same bound;
-* a remap multiplies by its scale, then adds its offset (:mod:`pyperlin_cl.remap`), each step
-  in the output's type.
+* a remap (:mod:`pyperlin_cl.remap`) clamps every value into its ``[lo, hi]``, whichever map
+  (an intermediate beyond the type rounds to inf and is clamped to its end).
 
 Derivatives and curl fields have no such bound here: writers check their blocks as they are
 computed (:func:`check_finite`).
@@ -39,13 +39,6 @@ class ValuesOverflow(RuntimeError):
     """Values computed for an output exceed what its type holds (they would be stored as inf)."""
 
 
-def _remap_coefficients(noise: "Noise", dim: int) -> tuple[float, float]:
-    """(scale, offset) of the noise's remap (imported here when needed: writers import this module
-    for :func:`check_finite` without loading OpenCL)."""
-    from .remap import _coefficients
-    return _coefficients(noise, dim)
-
-
 def _ridged_high(noise: "Noise", bound: float) -> float:
     """The ridged signal's largest value, max(offset, offset - B)**2 (inf beyond float64)."""
     offset = noise.ridge[0]
@@ -71,20 +64,17 @@ def value_bounds(noise: "Noise", dim: int) -> tuple[float, float]:
     low, high = _noise_bounds(noise, dim)
     if noise.remap is None:
         return low, high
-    scale, offset = _remap_coefficients(noise, dim)
-    ends = sorted((low * scale + offset, high * scale + offset))
-    return ends[0], ends[1]
+    return noise.remap.lo, noise.remap.hi   # every map clamps its values into [lo, hi]
 
 
 def _largest_magnitude(noise: "Noise", dim: int) -> float:
-    """The largest |value| any step of the computation reaches: the noise, times the remap's
-    scale, plus its offset."""
+    """The largest |value| a result reaches: the noise's bound, or the ends of its remap."""
     low, high = _noise_bounds(noise, dim)
     largest = max(abs(low), abs(high))
     if noise.remap is not None:
-        scale, offset = _remap_coefficients(noise, dim)
-        mapped = value_bounds(noise, dim)
-        largest = max(abs(scale) * largest, abs(offset), abs(mapped[0]), abs(mapped[1]))
+        # every map clamps into [lo, hi]: an intermediate product beyond the dtype rounds to inf
+        # and is clamped to its end, so the ends alone decide
+        return max(abs(noise.remap.lo), abs(noise.remap.hi))
     return largest
 
 

@@ -77,13 +77,15 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
                   "scheduler": "scheduler"}),
     OutputFormat("vti", lambda path: path.lower().endswith(".vti"), "vti", "write",
                  {"force": "overwrite", "channel": "channel", **_FIELDS}),
+    OutputFormat("vdb", lambda path: path.lower().endswith(".vdb"), "vdb", "write",
+                 {"force": "overwrite", "channel": "channel"}),
 )
 
 
 #: ``--atlas`` with an .exr name: the z slices tiled in one image (:mod:`pyperlin_cl.io.atlas`).
 ATLAS_FORMAT = OutputFormat("atlas", lambda path: path.lower().endswith(".exr"), "atlas", "write_atlas",
                             {"force": "overwrite", "atlas": "tiles", "half": "half", "compression": "compression",
-                             "channel": "channel"})
+                             "channel": "channel", "first_frame": "first_frame"})
 
 
 #: A frame field of an EXR pattern (``####``, ``%04d``), left out when telling a name from an extension.
@@ -111,7 +113,7 @@ def output_format(path: str, atlas: bool = False) -> OutputFormat:
         if fmt.matches(path):
             return fmt
     raise UsageError(f"--output {path}: expected vol.npy, slices.####.exr (or %04d), vol.exr "
-                     "(one image, all slices with --multipart, or tiled with --atlas), vol.zarr, or vol.vti")
+                     "(one image, all slices with --multipart, or tiled with --atlas), vol.zarr, vol.vti or vol.vdb")
 
 
 def _check_format_options(fmt: OutputFormat, args: argparse.Namespace) -> None:
@@ -139,6 +141,8 @@ def command_generate(args: argparse.Namespace) -> int:
     if "derivatives" in options:
         options["derivatives"] = derivatives
     build_seconds = time.perf_counter() - build_start
+    if getattr(source, "remap", None) is not None:
+        source = source.fitted(shape, origin, step)        # one map for every file of the run (a fit's first pass)
     noises = getattr(source, "potentials", (source,))
     start = time.perf_counter()
     with contextlib.ExitStack() as stack:
@@ -147,8 +151,24 @@ def command_generate(args: argparse.Namespace) -> int:
                                               **options)
     seconds = time.perf_counter() - start
     say(args, written.line(seconds, noises[0].device.name.strip(), build_seconds=build_seconds,
-                           kernel_seconds=kernel_seconds([event for events in recorded for event in events])))
+                           kernel_seconds=kernel_seconds([event for events in recorded for event in events]))
+        + remap_note(getattr(source, "remap", None), written, len(shape)))
     return 0
+
+
+def remap_note(remap, written, dim: int) -> str:
+    """The summary's words on the remap: the map, the interval it sent onto the range, and for
+    ``sd`` how many samples it clamped (where the writer tracks values)."""
+    if remap is None:
+        return ""
+    note = f"; remap {remap.describe()}"
+    if remap.source is not None:
+        note += f" from [{remap.source[0]:.6g}, {remap.source[1]:.6g}]"
+    if remap.clamps and written.values is not None:
+        count = written.values.clamped(remap)
+        share = count / written.samples if written.samples else 0.0
+        note += f", {count} samples clamped ({share:.3%}, at or beyond mean ± {remap.k:g} sd)"
+    return note
 
 
 def kernel_seconds(events: list) -> float | None:

@@ -18,7 +18,7 @@ from ..bench.options import add_parser as add_bench_parser
 from ..io.formats import (AXES, CHANNEL_PRESETS, COMPRESSION_NAMES, DEFAULT_CHANNEL, DEFAULT_COMPRESSION,
                           VECTOR_CHANNELS)
 from ..lazy import LazyFunction
-from ..parameters import DEFAULT_STEP, DTYPE_NAMES, FRACTALS, MAX_OCTAVES
+from ..parameters import DEFAULT_STEP, DTYPE_NAMES, FRACTALS, MAX_OCTAVES, REMAP_MAPS
 from ..variants import FADES, GRADIENTS, PRESETS
 from ..version import __version__
 from .argument_types import fraction, value_range
@@ -82,9 +82,16 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
                        "(default: a GPU, else PoCL's CPU device)")
     group.add_argument("--remap", type=value_range, metavar="LO..HI",
-                       help="map values to LO..HI (e.g. 0..1) by the fixed affine map that sends the variant's "
-                       "bound [-B, B] (turbulence: [0, B]) onto it: exact, reversible, no clipping; recorded "
-                       "in the headers (default: signed values)")
+                       help="map values to LO..HI (e.g. 0..1) by an affine map (--remap-by), recorded in the "
+                       "headers with its inverse (default: signed values)")
+    group.add_argument("--remap-by", choices=REMAP_MAPS,
+                       help="with --remap, what is sent onto LO..HI: bound (default) the variant's bound [-B, B] "
+                       "(turbulence [0, B], ridged its bounds): the same for every grid, a washed-out range (5-octave fbm "
+                       "about 0.26-0.76 of 0..1); fit the grid's own exact min..max, found in a first pass (every "
+                       "file of the run uses one map); sd mean ± K standard deviations of the noise (--remap-k), "
+                       "values beyond clamped and counted in the summary")
+    group.add_argument("--remap-k", type=float, metavar="K",
+                       help="with --remap-by sd: standard deviations each side of the mean (default: 3)")
 
 
 def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
@@ -100,7 +107,8 @@ def _add_grid_options(parser: argparse.ArgumentParser, required: bool) -> None:
     group.add_argument("--tileable", action="store_true",
                        help="make the grid tile seamlessly: the period of each axis is the grid's extent, NX × "
                        "step cells (which must be whole), instead of --period; refused where --lacunarity makes an "
-                       "octave's period a fraction of a cell (an integer lacunarity never does)")
+                       "octave's period a fraction of a cell (an integer lacunarity never does); with --loop "
+                       "the space axes tile and the time axis loops")
 
 
 # --- fields: derivatives and curl noise ------------------------------------------------------------
@@ -142,6 +150,10 @@ examples:
   pyperlin-cl generate --shape 2048 2048 2048 --chunks 128 --output vol.zarr   # chunked, any size
   pyperlin-cl generate --shape 64 128 128 --atlas 8x8 --channel R --output atlas.exr  # game engines
   pyperlin-cl generate --shape 128 128 128 --output vol.vti                # ParaView (pip install 'pyperlin-cl[vtk]')
+  pyperlin-cl generate --shape 128 128 128 --remap 0..1 --remap-by fit --output cloud.vdb   # Houdini, Blender ([vdb])
+  pyperlin-cl generate --shape 16 1 256 256 --step 1/32 1/32 1 1/16 --tileable --loop 16 --atlas \
+      --remap 0..1 --remap-by sd --output flipbook.exr                     # a tiling 2D flipbook that loops
+  pyperlin-cl generate --shape 24 64 64 64 --step 1/16 --atlas --output vol.####.exr   # a volume atlas per time step
   pyperlin-cl generate --shape 24 64 128 128 --step 1/16 --output anim.####.exr   # 4D: a file per time step
   pyperlin-cl generate --shape 64 64 64 --derivatives 1 --output grad.npy  # (4, 64, 64, 64): value, dx, dy, dz
   pyperlin-cl generate --shape 64 128 128 --curl --seed 3 --output v.####.exr   # velocity.X/Y/Z channels
@@ -153,7 +165,9 @@ needs pip install 'pyperlin-cl[scale]'; a group with x, y, z (and w) coordinates
 xarray and napari open), or .vti (VTK image data for ParaView; spacing = --step, origin = --origin).
 A 4D --shape NW NZ NY NX (w: time) goes to .npy, .zarr (dimensions w, z, y, x) or an .exr
 pattern: one multi-part file of z slices per time step, the frame number counting time steps.
---atlas tiles the z slices row-major in one .exr image. EXR headers, Zarr attributes and VTK field
+--atlas tiles the z slices row-major in one .exr image; a 4D grid gets one atlas per time step
+(name.####.exr, frame = time step), or with one z slice (NW 1 NY NX) a single flipbook over time.
+.vdb writes one OpenVDB float grid (pip install 'pyperlin-cl[vdb]'), named density by default. EXR headers, Zarr attributes and VTK field
 data record every parameter needed to regenerate the data. docs/tools.md: opening them in Nuke,
 Houdini, Blender, Unreal, Unity, ParaView, napari and xarray.
 
@@ -169,10 +183,10 @@ def add_generate_parser(commands) -> None:
     parser.add_argument("--loop", type=int, metavar="N",
                         help="seamless loop: the slowest axis (w of a 4D grid, z of a 3D one: time) repeats every "
                              "N frames, frame N equal to frame 0 bit for bit (N x step whole cells; integer "
-                             "lacunarity); --period then gives the other axes")
+                             "lacunarity); --period (or --tileable) then gives the other axes")
     group = parser.add_argument_group("output")
     group.add_argument("--output", required=True, metavar="PATH",
-                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, vol.zarr, or vol.vti")
+                       help="vol.npy, slices.####.exr / slices.%%04d.exr, vol.exr, vol.zarr, vol.vti, or vol.vdb")
     group.add_argument("--force", action="store_true", help="overwrite existing files")
     group.add_argument("--resume", action="store_true",
                        help="finish an interrupted export, keeping only what verifies: EXR sequences and Zarr "
@@ -188,7 +202,9 @@ def add_generate_parser(commands) -> None:
     ex.add_argument("--atlas", nargs="?", const="auto", metavar="COLSxROWS",
                     help="all z slices tiled row-major in one .exr image, for game engines (Unreal pseudo-volume, "
                     "Unity flipbook): near-square without a value, or a layout such as 16x8; tiles beyond the "
-                    "last slice hold 0; the header records the layout")
+                    "last slice hold 0; the header records the layout. 4D: one atlas per time step (an .exr "
+                    "name with #### or %%04d, frames from --first-frame), or with --shape NW 1 NY NX one flipbook "
+                    "of the z slice over time")
     ex.add_argument("--half", action="store_true", help="16-bit float pixels (default: 32-bit float)")
     ex.add_argument("--compression", choices=sorted(COMPRESSION_NAMES),
                     help=f"EXR compression (default: {DEFAULT_COMPRESSION}); pxr24, dwaa and dwab "
