@@ -72,9 +72,10 @@ def _largest_magnitude(noise: "Noise", dim: int) -> float:
     low, high = _noise_bounds(noise, dim)
     largest = max(abs(low), abs(high))
     if noise.remap is not None:
-        # every map clamps into [lo, hi]: an intermediate product beyond the dtype rounds to inf
-        # and is clamped to its end, so the ends alone decide
-        return max(abs(noise.remap.lo), abs(noise.remap.hi))
+        # every map clamps into [lo, hi]; before the clamp a value is at most half the range from
+        # its middle (a range wider than float64 holds makes the map's scale inf)
+        lo, hi = noise.remap.lo, noise.remap.hi
+        return max(abs(lo), abs(hi), (hi - lo) / 2)
     return largest
 
 
