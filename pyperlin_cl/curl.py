@@ -18,7 +18,8 @@ periodic field.
 Seed rule (stable across machines and versions): ``CurlNoise(seed=s)`` draws the potentials'
 seeds from SplitMix64 seeded with s (:class:`pyperlin_cl.tables.SplitMix64`): its first three
 outputs seed psi1, psi2, psi3 (``Noise(seed=...)``, which draws each one's tables from
-SplitMix64 in turn). A 2D field uses psi3.
+SplitMix64 in turn). A 2D field uses psi3. ``seed=None`` (the default, as for ``Noise``: the
+default tables) gives the default potentials, those of s = 0; ``CurlNoise.seed`` is then None.
 
 Grids take one launch per tile where the potentials differ in their tables only (those made
 from a seed always do): the fused curl kernels (:mod:`pyperlin_cl.engine.fused_curl`) evaluate
@@ -30,7 +31,7 @@ take those gradients and the combination on the host or device.
 from __future__ import annotations
 
 import threading
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 import pyopencl.array as cl_array
@@ -42,6 +43,9 @@ from .engine.fused_curl import VELOCITY_COMPONENTS as GRID_VELOCITY
 from .noise import Noise
 from .regions import Region
 from .tables import SplitMix64
+
+if TYPE_CHECKING:
+    from .curl_outputs import CurlOutput
 
 #: Components of the field by dimension (4D: the 3D velocity, at every w).
 VELOCITY_COMPONENTS = {**GRID_VELOCITY, 4: GRID_VELOCITY[3]}
@@ -72,10 +76,10 @@ class CurlNoise:
     velocity (3,) + shape or (3, N), the curl over x, y, z at every w.
     """
 
-    def __init__(self, variant="improved", *, seed: int = 0, potentials: Sequence[Noise] | None = None,
+    def __init__(self, variant="improved", *, seed: int | None = None, potentials: Sequence[Noise] | None = None,
                  device: DeviceLike = None, **parameters) -> None:
         if potentials is not None:
-            if parameters or device is not None or seed != 0 or variant != "improved":
+            if parameters or device is not None or seed is not None or variant != "improved":
                 raise ValueError("give either potentials or the parameters of the potentials (variant, seed, "
                                  f"device, {', '.join(sorted(parameters)) or 'octaves...'}), not both")
             self._potentials = self._check_potentials(potentials)
@@ -86,10 +90,11 @@ class CurlNoise:
                                     "objects and pass potentials=(n1, n2, n3)")
             queue = resolve_queue(device)  # one device for all three
             self._potentials = tuple(Noise(variant, seed=s, device=queue, **parameters)
-                                     for s in potential_seeds(seed))
+                                     for s in potential_seeds(0 if seed is None else seed))
         for p in self._potentials:
             p.engine.at_order(1)  # NotImplementedError now, not at the first grid, where the kernels lack derivatives
-        self.seed = None if potentials is not None else int(seed)
+        self.seed = None if seed is None else int(seed)
+        self._given_potentials = potentials is not None
         self.dtype = self._potentials[0].dtype
         self.queue = self._potentials[0].queue
         self._fused_engine = None  # built on first use (its program compiles then): _fused()
@@ -145,7 +150,7 @@ class CurlNoise:
 
     # --- evaluation -----------------------------------------------------------------------
 
-    def grid(self, shape, origin=0.0, step=1.0, *, out=None, on_device: bool = False):
+    def grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None, on_device: bool = False):
         """The field over a grid of ``shape`` = ([[nw,] nz,] ny, nx), as :meth:`Noise.grid` places
         samples: an array of shape (c,) + shape (vx, vy[, vz]; c = 3 in 4D); ``out`` and
         ``on_device`` as there."""
@@ -174,7 +179,7 @@ class CurlNoise:
             self._combine(fields, out[:, start:start + region.shape[0]])
         return out
 
-    def grid_region(self, shape, region, origin=0.0, step=1.0, *, out=None) -> np.ndarray:
+    def grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *, out=None) -> np.ndarray:
         """The part ``region`` (one slice per axis, as :meth:`Noise.grid_region` takes it) of
         ``grid(shape, origin, step)``, computed alone and bitwise equal to it: shape (d,) + region
         shape. Chunked and slab-by-slab writers call this for each block."""
@@ -209,7 +214,7 @@ class CurlNoise:
         self._combine(fields, out)
         return out
 
-    def to_dask(self, shape, origin=0.0, step=1.0, *, chunks=None):
+    def to_dask(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None):
         """A lazy ``dask.array.Array`` of :meth:`grid`: the component axis first, one component a
         chunk (``chunks`` for the grid's axes, as :meth:`Noise.to_dask`); each task computes its
         box's components once. Needs the ``scale`` extra."""
@@ -217,7 +222,7 @@ class CurlNoise:
 
         return curl_to_dask(self, shape, origin, step, chunks=chunks)
 
-    def to_zarr(self, store, shape, origin=0.0, step=1.0, *, chunks=None, compressor=None, scheduler=None,
+    def to_zarr(self, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None, scheduler=None,
                 resume: bool = False, overwrite: bool = False, progress: bool = True):
         """Write :meth:`grid` to a chunked Zarr v3 store (the ``noise`` array with a leading
         ``component`` axis of one component a chunk, attribute ``components``), resumable, as
@@ -226,6 +231,44 @@ class CurlNoise:
 
         return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+
+    # --- staggered (MAC) grids and the vector potential: pyperlin_cl.staggered ------------------
+
+    def staggered(self) -> "CurlOutput":
+        """The velocity on a staggered (MAC) grid, as a source for :meth:`CurlOutput.grid` and every
+        writer: vx, vy, vz on the cell faces, the discrete curl of the potential on the cell edges,
+        so that its discrete divergence is zero to rounding (:mod:`pyperlin_cl.staggered`)."""
+        from .curl_outputs import CurlOutput
+
+        return CurlOutput(self, "velocity", "staggered")
+
+    def potential(self, layout: str = "collocated") -> "CurlOutput":
+        """The vector potential (psix, psiy, psiz; 2D: the stream function psiz) whose curl is this
+        field, at the grid points (``"collocated"``) or on the cell edges where :meth:`staggered`
+        differences it (``"staggered"``), as a source for every writer."""
+        from .curl_outputs import CurlOutput
+
+        return CurlOutput(self, "potential", layout)
+
+    def staggered_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, out=None) -> np.ndarray:
+        """The staggered (MAC) velocity over a grid of ``shape``: (c,) + shape, component i on the
+        faces of the cells' lower corner (:mod:`pyperlin_cl.staggered` gives the positions)."""
+        return self.staggered().grid(shape, origin, step, out=out)
+
+    def staggered_grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *, out=None) -> np.ndarray:
+        """The part ``region`` of :meth:`staggered_grid`, computed alone and bitwise equal to it."""
+        return self.staggered().grid_region(shape, region, origin, step, out=out)
+
+    def potential_grid(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, layout: str = "collocated",
+                       out=None) -> np.ndarray:
+        """The vector potential over a grid of ``shape``: (3,) + shape (2D: (1,) + shape), the
+        potentials' values at the grid points or, ``layout="staggered"``, on the cell edges."""
+        return self.potential(layout).grid(shape, origin, step, out=out)
+
+    def potential_grid_region(self, shape, region, origin=0.0, step=checks.DEFAULT_STEP, *,
+                              layout: str = "collocated", out=None) -> np.ndarray:
+        """The part ``region`` of :meth:`potential_grid`, computed alone and bitwise equal to it."""
+        return self.potential(layout).grid_region(shape, region, origin, step, out=out)
 
     def _fused(self):
         """The engine of one-launch curl grids (:func:`pyperlin_cl.engine.fused_curl_engine`), or
@@ -276,5 +319,6 @@ class CurlNoise:
 
     def __repr__(self) -> str:
         first = self._potentials[0]
-        origin = f"seed={self.seed}" if self.seed is not None else f"{len(self._potentials)} potentials"
+        origin = (f"{len(self._potentials)} potentials" if self._given_potentials
+                  else "default seed" if self.seed is None else f"seed={self.seed}")
         return f"CurlNoise({first.variant.name!r}, {origin}, octaves={first.octaves}, dtype={first.dtype.name!r})"

@@ -346,15 +346,18 @@ class Noise:
         return dask.to_dask(self, shape, origin, step, chunks=chunks, derivatives=derivatives)
 
     def to_zarr(self, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
-                scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True):
+                scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True,
+                derivatives: int = 0):
         """Write :meth:`grid` to a chunked Zarr v3 store with bounded memory; resumable.
+        ``derivatives`` 1 or 2 store every component, as :meth:`to_dask` gives them.
 
         Needs the ``scale`` extra; see :func:`pyperlin_cl.io.zarr.to_zarr`.
         """
         from .io import zarr
 
         return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
-                            scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+                            scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress,
+                            derivatives=derivatives)
 
     def _remapped(self, values, dim: int, derivatives: int = 0):
         return values if self.remap is None else remapping.apply(self, values, dim, derivatives)

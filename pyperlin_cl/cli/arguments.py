@@ -110,7 +110,7 @@ def field_source_from_args(args: argparse.Namespace, grid: tuple, period="option
         return noise_from_args(args, grid, period, impl=impl, device=queue), derivatives
     variant, keywords = _noise_keywords(args, grid, period)
     seed = keywords.pop("seed")
-    curl = CurlNoise(variant, seed=0 if seed is None else seed, device=queue, impl=impl, **keywords)
+    curl = CurlNoise(variant, seed=seed, device=queue, impl=impl, **keywords)
     _warn_seams(args, grid, curl.potentials[0].period)
     return curl, 0
 

@@ -77,7 +77,7 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, first_frame: int
     return pattern, fmt
 
 
-def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=1.0, *, first_frame: int = 1,
+def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, first_frame: int = 1,
                   half: bool = False, compression: str = DEFAULT_COMPRESSION, channel: str = DEFAULT_CHANNEL,
                   overwrite: bool = False, progress: bool = True, derivatives: int = 0,
                   vector_channels: str = "layers") -> Written:
