@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Mapping
 
 from .curl import CurlNoise
+from .curl_outputs import CurlOutput
 from .engine.device import DeviceLike, resolve_queue
 from .io.exr_files import PREFIX, ExrPart
 from .io.exr_headers import read_recipe
@@ -25,7 +26,7 @@ __all__ = ["RebuiltField", "field_from_recipe", "field_from_exr"]
 class RebuiltField:
     """What produced a file: ``source`` (a Noise or a CurlNoise), its ``derivatives`` order (0 for
     values; curl noise is a first-order field), and the grid's ``shape``/``origin``/``step``."""
-    source: Noise | CurlNoise
+    source: Noise | CurlNoise | CurlOutput
     derivatives: int
     shape: tuple[int, ...]
     origin: tuple[float, ...]
@@ -33,7 +34,7 @@ class RebuiltField:
 
     def grid(self):
         """The whole grid again, as it was written (component axis first for fields)."""
-        if isinstance(self.source, CurlNoise):
+        if isinstance(self.source, (CurlNoise, CurlOutput)):
             return self.source.grid(self.shape, self.origin, self.step)
         return self.source.grid(self.shape, self.origin, self.step, derivatives=self.derivatives)
 
@@ -49,7 +50,12 @@ def field_from_recipe(recipe: Mapping, device: DeviceLike = None) -> RebuiltFiel
     if "curl" in params:
         queue = resolve_queue(device)  # CurlNoise wants its potentials on one queue
         potentials = [Noise.from_parameters(p, device=queue) for p in params["curl"]["potentials"]]
-        return RebuiltField(CurlNoise(potentials=potentials), 1, *grid)
+        curl = CurlNoise(potentials=potentials)
+        output = params["curl"].get("output")
+        if output is not None:              # a staggered velocity or the potential: CurlNoise.staggered / potential
+            source = curl.staggered() if output["quantity"] == "velocity" else curl.potential(output["layout"])
+            return RebuiltField(source, 1 if output["quantity"] == "velocity" else 0, *grid)
+        return RebuiltField(curl, 1, *grid)
     return RebuiltField(Noise.from_parameters(params, device=device), int(params.get("derivatives", 0)), *grid)
 
 

@@ -33,7 +33,7 @@ from .exr_files import (PREFIX, SliceFormat, channels_file, compression_name, re
                         write_multipart_channels)
 from .exr_headers import pixels_checksum, read_recipe, recipe, slice_attributes, with_checksum
 from .exr_sequence import SlicePlan, frames_in_flight, slice_bytes, slice_runs
-from .fields import UNITS, Field, exr_channels
+from .fields import Field, exr_channels
 from .frame_files import FrameFiles
 from .frames import describe_frames
 from .progress import progress_bar
@@ -64,8 +64,11 @@ def field_attributes(field: Field, channels, shape, origin, step, axis: str, ind
     attributes[PREFIX + "components"] = " ".join(field.names)
     attributes[PREFIX + "channels"] = " ".join(channels)
     attributes[PREFIX + "derivatives"] = int(field.order)
-    attributes[PREFIX + "units"] = UNITS
-    if field.kind == "curl":
+    attributes[PREFIX + "units"] = field.parameters()["units"]
+    if field.layout is not None:
+        attributes[PREFIX + "layout"] = field.layout["layout"]
+        attributes[PREFIX + "positions"] = json.dumps(field.layout["positions"], sort_keys=True)
+    if field.curl:
         attributes[PREFIX + "seed"] = "none" if field.source.seed is None else str(field.source.seed)
         attributes[PREFIX + "potentialSeeds"] = " ".join(str(p.parameters()["seed"]) for p in field.source.potentials)
     return attributes

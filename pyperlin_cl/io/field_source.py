@@ -27,9 +27,10 @@ from .fields import Field, field_of
 
 if TYPE_CHECKING:
     from ..curl import CurlNoise
+    from ..curl_outputs import CurlOutput
     from ..noise import Noise
 
-__all__ = ["FieldSource", "curl_grid_spec", "curl_to_dask"]
+__all__ = ["FieldSource", "curl_grid_spec", "curl_to_dask", "curl_output"]
 
 _CURLS: "collections.OrderedDict[tuple, CurlNoise]" = collections.OrderedDict()
 _CURLS_LOCK = threading.Lock()
@@ -55,13 +56,18 @@ def _rebuilt_curl(potentials: list[Mapping], device: str | None, kinds: tuple[ty
 class FieldSource:
     """A field's blocks for chunk tasks: ``source`` a Noise (with ``derivatives``) or a CurlNoise."""
 
-    def __init__(self, source: "Noise | CurlNoise", derivatives: int = 0) -> None:
+    def __init__(self, source: "Noise | CurlNoise | CurlOutput", derivatives: int = 0) -> None:
         self.curl = hasattr(source, "potentials")
         self.derivatives = int(derivatives)
+        self.output = None
         if self.curl:
             self.potentials = [p.parameters() for p in source.potentials]
             self.device = source.potentials[0].device_spec
-            self.kinds = (type(source), type(source.potentials[0]))
+            if hasattr(source, "quantity"):              # a CurlOutput: its curl, rebuilt, and what of it
+                self.output = (source.quantity, source.layout)
+                self.kinds = (type(source.curl), type(source.potentials[0]))
+            else:
+                self.kinds = (type(source), type(source.potentials[0]))
             self.noise_source = None
         else:
             self.noise_source = NoiseSource(source)
@@ -71,7 +77,8 @@ class FieldSource:
         if self._local is not None:
             return self._local
         if self.curl:
-            return _rebuilt_curl(self.potentials, self.device, self.kinds)
+            curl = _rebuilt_curl(self.potentials, self.device, self.kinds)
+            return curl if self.output is None else curl_output(curl, *self.output)
         return self.noise_source.noise()
 
     def field(self, dim: int) -> Field:
@@ -83,17 +90,24 @@ class FieldSource:
 
     def __reduce__(self):
         curl = (self.potentials, self.device, self.kinds) if self.curl else None
-        return (_source_from_state, (self.curl, self.derivatives, curl, self.noise_source))
+        return (_source_from_state, (self.curl, self.derivatives, curl, self.noise_source, self.output))
 
     def __dask_tokenize__(self):
         if self.curl:
-            return ("pyperlin_cl.CurlSource", json.dumps(self.potentials, sort_keys=True, default=str), self.device)
+            return ("pyperlin_cl.CurlSource", json.dumps(self.potentials, sort_keys=True, default=str), self.device,
+                    self.output)
         return ("pyperlin_cl.FieldSource", self.noise_source.__dask_tokenize__(), self.derivatives)
 
 
-def _source_from_state(curl: bool, derivatives: int, state, noise_source) -> FieldSource:
+def curl_output(curl: "CurlNoise", quantity: str, layout: str):
+    """The CurlOutput ``quantity`` in ``layout`` of ``curl`` (through its methods: io imports no curl module)."""
+    return curl.staggered() if (quantity, layout) == ("velocity", "staggered") else (
+        curl.potential(layout) if quantity == "potential" else curl)
+
+
+def _source_from_state(curl: bool, derivatives: int, state, noise_source, output=None) -> FieldSource:
     source = FieldSource.__new__(FieldSource)
-    source.curl, source.derivatives, source._local = curl, derivatives, None
+    source.curl, source.derivatives, source._local, source.output = curl, derivatives, None, output
     if curl:
         (source.potentials, source.device, source.kinds), source.noise_source = state, None
     else:

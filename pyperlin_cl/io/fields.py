@@ -23,25 +23,55 @@ from .formats import VECTOR_CHANNELS  # re-exported here
 
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
     from ..curl import CurlNoise
+    from ..curl_outputs import CurlOutput
     from ..noise import Noise
 
-__all__ = ["Field", "field_of", "exr_channels", "VECTOR_CHANNELS", "UNITS"]
+__all__ = ["Field", "field_of", "exr_channels", "vector_component", "VECTOR_CHANNELS", "UNITS", "CURL_KINDS"]
 
-#: The units every derivative and velocity component is in.
+#: The units every derivative and velocity component is in (a potential: the noise's own units).
 UNITS = "per lattice unit"
+#: Field kinds made from a CurlNoise: the velocity at the grid points, on a staggered (MAC) grid,
+#: and the vector potential.
+CURL_KINDS = ("curl", "staggered", "potential")
+#: What a field's variable is called where one array holds it (a Zarr store's array, xarray's variable).
+VARIABLES = {"value": "noise", "curl": "velocity", "staggered": "velocity", "potential": "potential"}
 
-_LAYER_OF = {"d": "gradient", "v": "velocity"}
+_LAYER_OF = {"d": "gradient", "v": "velocity", "psi": "potential"}
+
+
+def vector_component(name: str) -> tuple[str, str] | None:
+    """The vector and axis of a vector component's name: ``dx`` -> ("gradient", "X"), ``vy`` ->
+    ("velocity", "Y"), ``psiz`` -> ("potential", "Z"); None for anything else (value, dxx)."""
+    prefix, axis = name[:-1], name[-1:]
+    if prefix in _LAYER_OF and axis in "xyzw" and axis:
+        return _LAYER_OF[prefix], axis.upper()
+    return None
 
 
 @dataclass(frozen=True)
 class Field:
     """``source`` sampled as ``kind``: "value" (one component, no component axis), "derivatives"
-    (``Noise.grid(..., derivatives=order)``) or "curl" (``CurlNoise.grid``)."""
+    (``Noise.grid(..., derivatives=order)``), "curl" (``CurlNoise.grid``), "staggered" or
+    "potential" (a :class:`~pyperlin_cl.curl_outputs.CurlOutput`: ``layout`` its recorded layout)."""
 
-    source: "Union[Noise, CurlNoise]"
+    source: "Union[Noise, CurlNoise, CurlOutput]"
     kind: str
     order: int
     names: tuple[str, ...]
+    layout: "dict | None" = None
+
+    @property
+    def curl(self) -> bool:
+        """Whether the field is made from a CurlNoise's potentials."""
+        return self.kind in CURL_KINDS
+
+    @property
+    def variable(self) -> str:
+        """The field's name as one variable: noise (the value), gradient (derivatives=1), hessian
+        (derivatives=2: value, gradient and Hessian), velocity, potential."""
+        if self.kind == "derivatives":
+            return "gradient" if self.order == 1 else "hessian"
+        return VARIABLES[self.kind]
 
     @property
     def components(self) -> int | None:
@@ -51,7 +81,7 @@ class Field:
     @property
     def noise(self) -> "Noise":
         """The Noise whose parameters describe the samples (curl: the first potential)."""
-        return self.source.potentials[0] if self.kind == "curl" else self.source
+        return self.source.potentials[0] if self.curl else self.source
 
     @property
     def dtype(self) -> np.dtype:
@@ -63,7 +93,7 @@ class Field:
 
     def region(self, shape, slices, origin, step, out=None) -> np.ndarray:
         """Block ``slices`` of the grid, bitwise equal to the same block of the whole grid."""
-        if self.kind == "curl":
+        if self.curl:
             return self.source.grid_region(shape, slices, origin, step, out=out)
         return self.source.grid_region(shape, slices, origin, step, out=out, derivatives=self.order)
 
@@ -71,17 +101,23 @@ class Field:
         """The recipe: the noise parameters (curl: each potential's), and the components."""
         if self.kind == "value":
             return self.source.parameters()
-        described = {"components": list(self.names), "derivatives": self.order, "units": UNITS}
-        if self.kind == "curl":
-            return {"curl": {"seed": self.source.seed, "potentials": [p.parameters() for p in self.source.potentials]},
-                    **described}
+        described = {"components": list(self.names), "derivatives": self.order,
+                     "units": "noise units" if self.kind == "potential" else UNITS}
+        if self.curl:
+            curl = {"seed": self.source.seed, "potentials": [p.parameters() for p in self.source.potentials]}
+            if self.layout is not None:
+                curl["output"] = self.layout
+            return {"curl": curl, **described}
         return {**self.source.parameters(), **described}
 
     def describe(self) -> str:
         """A few words for the summary line."""
         if self.kind == "value":
             return self.noise.variant.name
-        what = "curl" if self.kind == "curl" else f"derivatives={self.order}"
+        what = {"curl": "curl", "staggered": "staggered (MAC) curl", "potential": "curl potential"}.get(
+            self.kind, f"derivatives={self.order}")
+        if self.kind == "potential":
+            what += f" ({self.layout['layout']})"
         return f"{self.noise.variant.name}, {what}: {', '.join(self.names)}"
 
 
@@ -89,11 +125,16 @@ def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0) 
     """The Field a writer stores for ``source`` over a ``dim``-dimensional grid: a CurlNoise gives
     its velocity components; a Noise its value, or with ``derivatives`` 1 or 2 its components."""
     derivatives = checks.derivatives(derivatives)
-    if hasattr(source, "potentials"):                  # a CurlNoise
+    if hasattr(source, "potentials"):                  # a CurlNoise, or a CurlOutput of one
         if derivatives:
             raise ValueError("derivatives must be 0 for a CurlNoise: its field is already a first derivative "
                              "(the velocity)")
-        return Field(source, "curl", 1, tuple(source.components(dim)))
+        quantity = getattr(source, "quantity", "velocity")
+        layout = getattr(source, "layout", "collocated")
+        if quantity == "velocity" and layout == "collocated":
+            return Field(source, "curl", 1, tuple(source.components(dim)))
+        kind, order = ("staggered", 1) if quantity == "velocity" else ("potential", 0)
+        return Field(source, kind, order, tuple(source.components(dim)), source.describe_layout(dim))
     if not derivatives:
         return Field(source, "value", 0, ("value",))
     return Field(source, "derivatives", derivatives, tuple(source.components(derivatives, dim)))
@@ -102,20 +143,22 @@ def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0) 
 def exr_channels(names, vector_channels: str = "layers") -> tuple[str, ...]:
     """OpenEXR channel names for components ``names``: ``value``; ``gradient.X/Y/Z`` (4D: and
     ``gradient.W``); ``hessian.XX/YY/ZZ/XY/XZ/YZ`` (4D: and ``WW``, ``XW``, ``YW``, ``ZW``);
-    ``velocity.X/Y/Z`` (vx, vy, vz). ``vector_channels="rgb"`` puts a 3-component vector (the
-    gradient, or the velocity) into ``R``, ``G``, ``B`` instead (a 4D gradient has no fourth colour)."""
+    ``velocity.X/Y/Z`` (vx, vy, vz); ``potential.X/Y/Z`` (psix, psiy, psiz). ``vector_channels="rgb"``
+    puts a 3-component vector (the gradient, velocity or potential) into ``R``, ``G``, ``B`` instead
+    (a 4D gradient has no fourth colour)."""
     if vector_channels not in VECTOR_CHANNELS:
         raise ValueError(f"vector_channels must be one of {', '.join(VECTOR_CHANNELS)}, got {vector_channels!r}")
     channels = []
     for name in names:
         if name == "value":
             channels.append("value")
-        elif len(name) == 2 and name[0] in _LAYER_OF:             # dx, vy: one vector component
-            axis = "XYZW".index(name[1].upper())
+        elif vector_component(name) is not None:                  # dx, vy, psiz: one vector component
+            layer, letter = vector_component(name)
+            axis = "XYZW".index(letter)
             if vector_channels == "rgb" and axis == 3:
                 raise ValueError("vector_channels='rgb' puts a gradient's x, y, z into R, G, B; a 4D gradient has a "
                                  "fourth component (dw): use vector_channels='layers' (gradient.X/Y/Z/W)")
-            channels.append("RGB"[axis] if vector_channels == "rgb" else f"{_LAYER_OF[name[0]]}.{name[1].upper()}")
+            channels.append("RGB"[axis] if vector_channels == "rgb" else f"{layer}.{letter}")
         elif len(name) == 3 and name[0] == "d":                   # dxx, dxy: a Hessian entry
             channels.append(f"hessian.{name[1:].upper()}")
         else:

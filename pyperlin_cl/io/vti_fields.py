@@ -11,19 +11,23 @@ entries are scalar arrays named by component (``dxx``, ``dyy``, ``dzz``, ``dxy``
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonCore import vtkStringArray
 
-from .fields import UNITS, Field
+from .fields import Field, vector_component
 
-__all__ = ["add_component_arrays", "COMPONENTS_FIELD", "UNITS_FIELD", "VECTOR_ARRAYS"]
+__all__ = ["add_component_arrays", "COMPONENTS_FIELD", "UNITS_FIELD", "LAYOUT_FIELD", "VECTOR_ARRAYS"]
 
 #: Field data string arrays: the component names (one text, space-separated), and their units.
 COMPONENTS_FIELD = "pyperlin_components"
 UNITS_FIELD = "pyperlin_units"
-#: The vector array's name by the components' first letter (dx, vx).
-VECTOR_ARRAYS = {"d": "gradient", "v": "velocity"}
+#: Field data string array: a curl output's layout (JSON: quantity, layout, positions), when it has one.
+LAYOUT_FIELD = "pyperlin_layout"
+#: The vector arrays' names (dx, vx, psix: :func:`~.fields.vector_component`).
+VECTOR_ARRAYS = ("gradient", "velocity", "potential")
 
 
 def _text_array(name: str, text: str) -> vtkStringArray:
@@ -38,7 +42,7 @@ def add_component_arrays(image, field: Field, values: np.ndarray) -> str:
     returns the array names, comma-separated, for the summary."""
     data = image.GetPointData()
     names = list(field.names)
-    vector = [i for i, name in enumerate(names) if len(name) == 2 and name[0] in VECTOR_ARRAYS]
+    vector = [i for i, name in enumerate(names) if vector_component(name) is not None]
     added = []
     if "value" in names:
         array = numpy_to_vtk(values[names.index("value")].reshape(-1), deep=True)
@@ -52,7 +56,7 @@ def add_component_arrays(image, field: Field, values: np.ndarray) -> str:
         for column, index in enumerate(vector):
             interleaved[:, column] = values[index].reshape(-1)
         array = numpy_to_vtk(interleaved, deep=True)
-        name = VECTOR_ARRAYS[names[vector[0]][0]]
+        name = vector_component(names[vector[0]])[0]
         array.SetName(name)
         data.AddArray(array)
         data.SetActiveVectors(name)
@@ -68,5 +72,7 @@ def add_component_arrays(image, field: Field, values: np.ndarray) -> str:
         data.AddArray(array)
         added.append(name)
     image.GetFieldData().AddArray(_text_array(COMPONENTS_FIELD, " ".join(names)))
-    image.GetFieldData().AddArray(_text_array(UNITS_FIELD, UNITS))
+    image.GetFieldData().AddArray(_text_array(UNITS_FIELD, field.parameters()["units"]))
+    if field.layout is not None:
+        image.GetFieldData().AddArray(_text_array(LAYOUT_FIELD, json.dumps(field.layout, sort_keys=True)))
     return ", ".join(added)

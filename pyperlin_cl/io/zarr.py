@@ -52,7 +52,9 @@ from .progress import progress_bar
 from .summary import Written
 from .task_window import run_windowed
 from .zarr_chunks import ATTRIBUTE_KEY, KEPT, REPAIRED, ChunkJob, store_chunk
-from .zarr_layout import DATA_ARRAY, StoreTarget, noise_array_of, open_noise_array, write_coordinates
+from .domain import Domain, check_domain
+from .fields import UNITS
+from .zarr_layout import DATA_ARRAY, StoreTarget, consolidate, noise_array_of, open_noise_array, write_coordinates
 from .zarr_store import (COMPRESSORS, DEFAULT_COMPRESSOR, check_resumable, chunk_key, chunk_shape,
                          compressor_codecs, create_store, missing_chunks, prepare_store, store_attributes)
 
@@ -117,11 +119,12 @@ def _lock(target: StoreTarget):
 
 
 def check(store, shape, dtype="float32", *, chunks=None, compressor=None, scheduler=None,
-          resume: bool = False, overwrite: bool = False, derivatives: int = 0) -> None:
+          resume: bool = False, overwrite: bool = False, derivatives: int = 0, domain=None) -> None:
     """The errors :func:`to_zarr` raises for its target and options, found before any noise is computed."""
     checks.derivatives(derivatives)
     target = StoreTarget.of(store)
     shape = checks.shape(shape)
+    check_domain(domain, len(shape))
     chunk_shape(chunks, shape, checks.dtype(dtype))
     compressor_codecs(compressor)
     check_scheduler(scheduler)
@@ -130,16 +133,18 @@ def check(store, shape, dtype="float32", *, chunks=None, compressor=None, schedu
 
 def to_zarr(noise: "Noise | CurlNoise", store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None,
             compressor=None, scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True,
-            derivatives: int = 0) -> ZarrWrite:
+            derivatives: int = 0, domain=None) -> ZarrWrite:
     """Write ``noise.grid(shape, origin, step)`` to a Zarr v3 store, chunk by chunk.
 
     ``store``: a folder path (``vol.zarr``) or a zarr store object (``zarr.storage.LocalStore``,
     ``FsspecStore``, ``MemoryStore``; only a local folder is locked against a second writer, and
     the workers of a cluster must reach the store: a ``MemoryStore`` serves local threads only).
-    The store is a group (:mod:`.zarr_layout`): the ``noise`` array, coordinate arrays ``x``,
-    ``y``, ``z`` (lattice units) and OME-NGFF metadata, so ``xarray.open_zarr(path,
-    consolidated=False)``, napari and OME-Zarr readers open it; :func:`open_noise_array` gives
-    the samples' array.
+    The store is a group (:mod:`.zarr_layout`): the field's array (``noise`` for the value;
+    ``gradient``, ``hessian``, ``velocity``, ``potential`` for fields), coordinate arrays ``x``,
+    ``y``, ``z`` (lattice units, or ``domain``'s) and OME-NGFF metadata, consolidated, so
+    ``xarray.open_zarr(path)``, napari and OME-Zarr readers open it; :func:`open_noise_array`
+    gives the samples' array. ``domain``: physical coordinates, a (lo, hi) pair for every axis
+    or one per axis, x first (:mod:`.domain`), recorded in the coordinate arrays and attributes.
 
     ``chunks``: one size per axis (an int for all; cut to the grid, at most 1 GiB a chunk);
     None: :data:`DEFAULT_CHUNKS`, or the stored chunks when resuming. ``compressor``: a name
@@ -153,57 +158,64 @@ def to_zarr(noise: "Noise | CurlNoise", store, shape, origin=0.0, step=checks.DE
     Chunks not written read as NaN. A path must be on a filesystem every worker sees.
     Another run writing the same store raises :class:`~.errors.OutputBusy`.
 
-    ``derivatives`` 1 or 2, or a :class:`~pyperlin_cl.curl.CurlNoise` for ``noise``: the
-    ``noise`` array gets a leading ``component`` axis (one component a chunk; ``chunks`` are
-    the grid's axes), its attribute ``components`` lists them, and the OME metadata calls that
-    axis a channel axis; a chunk task computes every component of its box once.
+    ``derivatives`` 1 or 2, or a :class:`~pyperlin_cl.curl.CurlNoise` (or its ``staggered()`` or
+    ``potential()``) for ``noise``: the array gets a leading ``component`` axis (one component a
+    chunk; ``chunks`` are the grid's axes) with the coordinate ``component`` (vx, vy, vz; value,
+    dx, ...), its attribute ``components`` lists them, and the OME metadata calls that axis a
+    channel axis; a chunk task computes every component of its box once.
     """
     return _locked_write(noise, store, shape, origin, step, chunks, compressor, scheduler, resume, overwrite,
-                         progress, _Tally(), derivatives)
+                         progress, _Tally(), derivatives, domain)
 
 
 def _locked_write(noise: "Noise | CurlNoise", store, shape, origin, step, chunks, compressor, scheduler, resume: bool,
-                  overwrite: bool, progress: bool, tally: _Tally, derivatives: int = 0) -> ZarrWrite:
+                  overwrite: bool, progress: bool, tally: _Tally, derivatives: int = 0, domain=None) -> ZarrWrite:
     target = StoreTarget.of(store)
     field = field_of(noise, len(checks.shape(shape)), derivatives)
     options = dict(chunks=chunks, compressor=compressor, scheduler=scheduler, resume=resume, overwrite=overwrite)
-    check(target.store, shape, field.dtype, **options)
+    check(target.store, shape, field.dtype, **options, domain=domain)
     grid = GridSpec.make(field.noise, shape, origin, step)
+    domain = check_domain(domain, len(grid.shape))
     with _lock(target):
         check(target.store, shape, field.dtype, **options)      # again, now that no one else writes
-        return _write_store(field, target, grid, chunks, compressor, scheduler, resume, overwrite, progress, tally)
+        return _write_store(field, target, grid, chunks, compressor, scheduler, resume, overwrite, progress, tally,
+                            domain)
 
 
 def _write_store(field: Field, target: StoreTarget, grid: GridSpec, chunks, compressor, scheduler, resume: bool,
-                 overwrite: bool, progress: bool, tally: _Tally) -> ZarrWrite:
+                 overwrite: bool, progress: bool, tally: _Tally, domain: Domain | None = None) -> ZarrWrite:
     names = () if field.components is None else field.names
     leading = () if field.components is None else (1,)
     wanted_chunks = None if chunks is None else chunk_shape(chunks, grid.shape, field.dtype)
     codecs = None if compressor is None else compressor_codecs(compressor)
-    expected = store_attributes(field.parameters(), grid, names)
+    expected = store_attributes(field.parameters(), grid, names,
+                                None if domain is None else domain.record(grid.shape, grid.step))
     resuming = prepare_store(target, resume=resume, overwrite=overwrite)
     run = secrets.token_hex(8)
     chosen = resolve_scheduler(scheduler)         # connects to a cluster before the store is touched
     try:
         if resuming:
-            group = zarr.open_group(store=target.store, mode="r+")
-            array = noise_array_of(group)
+            group = zarr.open_group(store=target.store, mode="r+", use_consolidated=False)
+            array = noise_array_of(group)             # an earlier version's store keeps its array's name
             check_resumable(target.label, array, expected, None if wanted_chunks is None else (*leading, *wanted_chunks),
                             codecs, field.dtype)
             _remove_partial_files(target)
-            write_coordinates(group, grid)
+            write_coordinates(group, grid, domain)
             array.update_attributes({ATTRIBUTE_KEY: {**dict(array.attrs)[ATTRIBUTE_KEY], "complete": False,
                                                      "run": run}})
+            consolidate(target)
         else:
             attributes = {**expected, "complete": False, "writer": f"pyperlin-cl {__version__}", "run": run}
             array = create_store(target, grid, wanted_chunks or chunk_shape(None, grid.shape), field.dtype,
                                  codecs if codecs is not None else compressor_codecs(None), attributes, overwrite,
-                                 names)
+                                 names, field.variable, domain, field.parameters().get("units", UNITS))
+            consolidate(target)
         chunks = tuple(array.chunks)[len(leading):]
         counts = chunk_counts(grid.shape, chunks)
         total = math.prod(counts) if all(grid.shape) else 0
         job = ChunkJob(FieldSource(field.source, field.order if field.kind == "derivatives" else 0), grid,
-                       target.store, chunks, run, verify=resuming, components=field.components)
+                       target.store, chunks, run, verify=resuming, components=field.components,
+                       array=array.basename)
         tally.started = True
         start = time.perf_counter()
         with progress_bar(total, "chunk", quiet=not progress, description="chunks") as bar:
@@ -224,13 +236,14 @@ def _write_store(field: Field, target: StoreTarget, grid: GridSpec, chunks, comp
         chosen.close()
     final = {key: value for key, value in dict(array.attrs)[ATTRIBUTE_KEY].items() if key != "run"}
     array.update_attributes({ATTRIBUTE_KEY: {**final, "complete": True}})
+    consolidate(target)
     return ZarrWrite(target.folder, field.file_shape(grid.shape), (*leading, *chunks), field.dtype, total,
                      tally.stored, seconds, tally.repaired, tally.seconds, target.store)
 
 
 def write(path, noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None,
           compressor=None, scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True,
-          derivatives: int = 0) -> Written:
+          derivatives: int = 0, domain=None) -> Written:
     """:func:`to_zarr` with the writers' argument order, reporting what it wrote as a ``Written``.
 
     An interrupt raises :class:`IncompleteOutput` (the chunks stored are whole and kept).
@@ -238,7 +251,7 @@ def write(path, noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAU
     tally = _Tally()
     try:
         result = _locked_write(noise, path, shape, origin, step, chunks, compressor, scheduler, resume, overwrite,
-                               progress, tally, derivatives)
+                               progress, tally, derivatives, domain)
     except KeyboardInterrupt as error:
         raise IncompleteOutput(f"interrupted before {path} was complete ({tally.stored} chunks stored this run; "
                                "the chunks stored are whole and kept, its 'complete' attribute stays false); "

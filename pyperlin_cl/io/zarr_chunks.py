@@ -45,6 +45,7 @@ class ChunkJob:
     run: str
     verify: bool
     components: int | None = None      # a leading component axis of that many (chunks of one component)
+    array: str = DATA_ARRAY            # the field's array in the group
 
 
 def run_token(array: "zarr.Array") -> str | None:
@@ -60,16 +61,16 @@ def store_chunk(job: ChunkJob, coords: tuple[int, ...]) -> tuple[str, float]:
     where = region.slices if job.components is None else (slice(None), *region.slices)
     keys = [coords] if job.components is None else [(c, *coords) for c in range(job.components)]
     if job.verify:
-        array = zarr.open_array(store=job.store, path=DATA_ARRAY, mode="r")
+        array = zarr.open_array(store=job.store, path=job.array, mode="r")
         target = StoreTarget.of(job.store)
-        if all(target.exists(f"{DATA_ARRAY}/{array.metadata.encode_chunk_key(key)}") for key in keys):
+        if all(target.exists(f"{job.array}/{array.metadata.encode_chunk_key(key)}") for key in keys):
             try:
                 array[where]                  # decoding checks the chunk's checksum and size
                 return KEPT, time.perf_counter() - start
             except Exception:                 # truncated, damaged or unreadable: compute it again
                 outcome = REPAIRED
     values = job.source.block(job.grid, region)
-    array = zarr.open_array(store=job.store, path=DATA_ARRAY, mode="r+")
+    array = zarr.open_array(store=job.store, path=job.array, mode="r+")
     if run_token(array) != job.run:
         raise StoreReplaced(f"{StoreTarget.of(job.store).label} was replaced by another write while chunk {coords} "
                             "was computed; it was not stored")

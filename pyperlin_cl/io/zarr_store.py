@@ -28,7 +28,8 @@ from ..regions import chunk_counts
 from .atomic import check_folder_writable
 from .dask import GridSpec, default_chunks
 from .zarr_chunks import ATTRIBUTE_KEY
-from .zarr_layout import AXIS_NAMES, DATA_ARRAY, StoreTarget, create_layout, open_noise_array
+from .zarr_layout import (AXIS_NAMES, DATA_ARRAY, FIELD_ARRAYS, StoreTarget, create_layout, data_array_name,
+                          open_noise_array)
 
 __all__ = ["chunk_shape", "compressor_codecs", "store_codecs", "store_attributes", "prepare_store",
            "check_resumable", "missing_chunks", "create_store", "COMPRESSORS", "DEFAULT_COMPRESSOR",
@@ -98,9 +99,11 @@ def store_codecs(compressors: tuple) -> tuple:
     return (*compressors, zarr.codecs.Crc32cCodec())
 
 
-def store_attributes(parameters: Mapping, grid: GridSpec, components: tuple[str, ...] = ()) -> dict:
+def store_attributes(parameters: Mapping, grid: GridSpec, components: tuple[str, ...] = (),
+                     domain: Mapping | None = None) -> dict:
     """What the store's ``pyperlin_cl`` attribute records (JSON-ready): the noise ``parameters``, the
-    grid, and the ``components`` along the leading axis (none for the value alone)."""
+    grid, the ``components`` along the leading axis (none for the value alone) and the ``domain``
+    (:meth:`.domain.Domain.record`) where one is given."""
     axes = "w, z, y, x" if len(grid.shape) == 4 else "z, y, x"
     layout = (f"C order [{axes}]; sample [k, j, i] is the noise at (x0 + i*dx, y0 + j*dy, z0 + k*dz), "
               "origin = (x0, y0, z0), step = (dx, dy, dz)")
@@ -110,7 +113,9 @@ def store_attributes(parameters: Mapping, grid: GridSpec, components: tuple[str,
     described = {}
     if components:
         layout = f"C order [component, {axes}], components {', '.join(components)}; " + layout.split("; ", 1)[1]
-        described = {"components": list(components), "units": "per lattice unit"}
+        described = {"components": list(components), "units": parameters.get("units", "per lattice unit")}
+    if domain is not None:
+        described["domain"] = dict(domain)
     return json.loads(json.dumps({
         "noise": dict(parameters), "shape": list(grid.shape), "origin": list(grid.origin),
         "step": list(grid.step), "layout": layout, **described,
@@ -138,9 +143,9 @@ def prepare_store(target: StoreTarget, *, resume: bool, overwrite: bool) -> bool
             raise ValueError(f"cannot resume {target.label}: it is a bare Zarr array (the layout of earlier "
                              "versions, before stores were groups); it can still be read (pyperlin_cl.io.zarr."
                              "open_noise_array); use overwrite=True to write it again as a group")
-        if target.node_type(DATA_ARRAY) != "array":
-            raise ValueError(f"cannot resume {target.label}: it is a Zarr group without a '{DATA_ARRAY}' array "
-                             "(not written by pyperlin-cl)")
+        if data_array_name(target) is None:
+            raise ValueError(f"cannot resume {target.label}: it is a Zarr group without a field array "
+                             f"({', '.join(FIELD_ARRAYS)}): not written by pyperlin-cl")
         return True
     if not overwrite:
         raise FileExistsError(f"{target.label} exists (use overwrite=True to replace it, or resume=True "
@@ -153,8 +158,8 @@ def check_resumable(path, array: "zarr.Array", expected: dict, chunks, compresso
     stored = dict(array.attrs).get(ATTRIBUTE_KEY)
     if not isinstance(stored, Mapping):
         raise ValueError(f"{path} was not written by pyperlin-cl (no '{ATTRIBUTE_KEY}' attributes): cannot resume")
-    for field in ("shape", "origin", "step"):
-        if stored.get(field) != expected[field]:
+    for field in ("shape", "origin", "step", "domain"):
+        if stored.get(field) != expected.get(field):
             raise ValueError(f"cannot resume {path}: it holds {field} {stored.get(field)}, "
                              f"this write has {expected[field]}")
     stored_noise, noise = stored.get("noise", {}), expected["noise"]
@@ -179,13 +184,14 @@ def check_resumable(path, array: "zarr.Array", expected: dict, chunks, compresso
 
 
 def create_store(target: StoreTarget, grid: GridSpec, chunks: tuple[int, ...], dtype: np.dtype,
-                 compressors: tuple, attributes: dict, overwrite: bool, components: tuple[str, ...] = ()) -> "zarr.Array":
+                 compressors: tuple, attributes: dict, overwrite: bool, components: tuple[str, ...] = (),
+                 name: str = DATA_ARRAY, domain=None, units: str = "per lattice unit") -> "zarr.Array":
     """A new store at ``target`` (:func:`~.zarr_layout.create_layout`); a failure leaves no store behind
     (where there was none)."""
     existed = not target.is_empty()
     try:
         return create_layout(target, grid, chunks, dtype, store_codecs(compressors), attributes, overwrite,
-                             components)
+                             components, name, domain, units)
     except BaseException:
         if not existed and target.folder is not None:
             shutil.rmtree(target.folder, ignore_errors=True)

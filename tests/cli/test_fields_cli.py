@@ -153,7 +153,7 @@ def test_a_field_is_rebuilt_from_its_npy_record_or_zarr_attributes(tmp_path, suf
     if suffix == ".npy":
         recipe, written = json.loads(npy_records.final_record_path(path).read_text()), np.load(path)
     else:
-        array = zarr.open_group(str(path), mode="r")["noise"]
+        array = zarr.open_group(str(path), mode="r")["velocity"]
         recipe, written = dict(array.attrs)["pyperlin_cl"], array[...]
     rebuilt = field_from_recipe(recipe)
     assert rebuilt.shape == (3, 6, 7) and rebuilt.step == (0.125, 0.125, 0.125)

@@ -115,7 +115,7 @@ def test_generate_4d_derivatives_npy_has_the_components_first(tmp_path, order):
 def test_generate_4d_derivatives_zarr_has_component_w_z_y_x(tmp_path):
     zarr = pytest.importorskip("zarr")
     run("generate", *ARGS, "--derivatives", "2", "--chunks", "2", "1", "3", "4", "--output", tmp_path / "d.zarr")
-    array = zarr.open_group(tmp_path / "d.zarr", mode="r")["noise"]
+    array = zarr.open_group(tmp_path / "d.zarr", mode="r")["hessian"]          # value, gradient and Hessian
     assert array.metadata.dimension_names == ("component", "w", "z", "y", "x")
     assert array.attrs["components"] == list(FIELD_NAMES)
     assert array.attrs["pyperlin_cl"]["layout"].startswith("C order [component, w, z, y, x]")

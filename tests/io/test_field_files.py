@@ -5,6 +5,7 @@ VTK), bitwise where the format keeps the dtype, with the components named in the
 from __future__ import annotations
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -181,8 +182,10 @@ def test_zarr_has_a_leading_component_axis_that_xarray_opens(tmp_path, queue, ki
     zarr_io.to_zarr(source, path, shape, ORIGIN[:len(shape)], STEP, chunks=3, derivatives=derivatives,
                     scheduler="sync", progress=False)
     names = _names(kind, len(shape))
+    variable = {"derivatives1": "gradient", "derivatives2": "hessian", "curl": "velocity"}[kind]   # named by its field
     group = zarr.open_group(str(path), mode="r")
-    array = group["noise"]
+    assert "noise" not in group
+    array = group[variable]
     assert array.shape == (len(names), *shape) and array.chunks == (1, *[min(3, n) for n in shape])
     assert array.metadata.dimension_names == ("component", *("z", "y", "x")[-len(shape):])
     assert dict(array.attrs)["components"] == list(names)
@@ -193,10 +196,17 @@ def test_zarr_has_a_leading_component_axis_that_xarray_opens(tmp_path, queue, ki
     assert all(len(t.get("scale", t.get("translation"))) == len(shape) + 1 for t in transforms)
     want = expected(shape, ORIGIN[:len(shape)], STEP)
     np.testing.assert_array_equal(array[...], want, strict=True)
-    dataset = xarray.open_zarr(str(path), consolidated=False)
-    assert dataset["noise"].dims == ("component", *("z", "y", "x")[-len(shape):])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                   # xarray's default open: consolidated metadata, no warning
+        dataset = xarray.open_zarr(str(path))
+    assert list(dataset.data_vars) == [variable]
+    assert dataset[variable].dims == ("component", *("z", "y", "x")[-len(shape):])
+    assert list(dataset["component"].values) == list(names)
     np.testing.assert_array_equal(dataset["x"].values, ORIGIN[0] + np.arange(shape[-1]) * STEP)
-    np.testing.assert_array_equal(dataset["noise"].values, want)
+    np.testing.assert_array_equal(dataset[variable].values, want)
+    for c, name in enumerate(names):                     # each component by its label
+        np.testing.assert_array_equal(dataset[variable].sel(component=name).values, want[c])
+    assert dataset[variable].attrs["pyperlin_cl"]["complete"] is True
 
 
 def test_curl_to_dask_and_a_resumed_curl_store(tmp_path, queue):
@@ -210,7 +220,7 @@ def test_curl_to_dask_and_a_resumed_curl_store(tmp_path, queue):
     np.testing.assert_array_equal(lazy.compute(scheduler="sync"), curl.grid(shape, 0.2, STEP), strict=True)
     path = tmp_path / "v.zarr"
     curl.to_zarr(path, shape, 0.2, STEP, chunks=2, scheduler="sync", progress=False)
-    chunk = sorted(p for p in (path / "noise").rglob("*") if p.is_file() and p.name != "zarr.json")[-1]
+    chunk = sorted(p for p in (path / "velocity").rglob("*") if p.is_file() and p.name != "zarr.json")[-1]
     chunk.write_bytes(chunk.read_bytes()[:-3])                     # one component chunk damaged
     result = zarr_io.to_zarr(curl, path, shape, 0.2, STEP, resume=True, scheduler="sync", progress=False)
     assert result.chunks_repaired == 1

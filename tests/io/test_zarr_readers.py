@@ -151,9 +151,9 @@ def test_iter_slices_reads_the_group(tmp_path):
 def test_a_group_without_the_noise_array_is_not_resumed_or_read(tmp_path):
     path = tmp_path / "other.zarr"
     zarr.create_group(store=str(path)).create_array("data", shape=(2,), dtype="float32")
-    with pytest.raises(ValueError, match="without a 'noise' array"):
+    with pytest.raises(ValueError, match="without a field array"):
         pn.Noise().to_zarr(path, (2,), resume=True, scheduler="sync", progress=False)
-    with pytest.raises(ValueError, match="no 'noise' array"):
+    with pytest.raises(ValueError, match="none of the arrays noise, gradient"):
         zarr_io.open_noise_array(path)
 
 
