@@ -223,14 +223,17 @@ class CurlNoise:
         return curl_to_dask(self, shape, origin, step, chunks=chunks)
 
     def to_zarr(self, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None, scheduler=None,
-                resume: bool = False, overwrite: bool = False, progress: bool = True):
-        """Write :meth:`grid` to a chunked Zarr v3 store (the ``noise`` array with a leading
-        ``component`` axis of one component a chunk, attribute ``components``), resumable, as
-        :meth:`Noise.to_zarr`. Needs the ``scale`` extra; see :func:`pyperlin_cl.io.zarr.to_zarr`."""
+                resume: bool = False, overwrite: bool = False, progress: bool = True, domain=None):
+        """Write :meth:`grid` to a chunked Zarr v3 store (the ``velocity`` array with a leading
+        ``component`` axis of one component a chunk, labelled vx, vy[, vz]), resumable, as
+        :meth:`Noise.to_zarr`; ``domain``: physical coordinates. For the staggered field or the
+        potential, write ``curl.staggered()`` or ``curl.potential()`` with
+        :func:`pyperlin_cl.io.zarr.to_zarr`. Needs the ``scale`` extra."""
         from .io import zarr
 
         return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
-                            scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress)
+                            scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress,
+                            domain=domain)
 
     # --- staggered (MAC) grids and the vector potential: pyperlin_cl.staggered ------------------
 

@@ -302,7 +302,7 @@ class Noise:
         """
         if tileable:
             return self.tiling(shape, step).grid(shape, origin, step, out=out, on_device=on_device,
-                                                 derivatives=derivatives)
+                                                 derivatives=derivatives, domain=domain)
         shape, origin, step = self._grid_arguments(shape, origin, step)
         on_device = checks.grid_output(out, on_device)
         engine = self._engine_for(derivatives, len(shape))
@@ -347,7 +347,7 @@ class Noise:
 
     def to_zarr(self, store, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None, compressor=None,
                 scheduler=None, resume: bool = False, overwrite: bool = False, progress: bool = True,
-                derivatives: int = 0):
+                derivatives: int = 0, domain=None):
         """Write :meth:`grid` to a chunked Zarr v3 store with bounded memory; resumable.
         ``derivatives`` 1 or 2 store every component, as :meth:`to_dask` gives them.
 
@@ -357,7 +357,7 @@ class Noise:
 
         return zarr.to_zarr(self, store, shape, origin, step, chunks=chunks, compressor=compressor,
                             scheduler=scheduler, resume=resume, overwrite=overwrite, progress=progress,
-                            derivatives=derivatives)
+                            derivatives=derivatives, domain=domain)
 
     def _remapped(self, values, dim: int, derivatives: int = 0):
         return values if self.remap is None else remapping.apply(self, values, dim, derivatives)

@@ -156,7 +156,7 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
                  first_frame: int = 1, multipart: bool = False, half: bool = False,
                  compression: str = DEFAULT_COMPRESSION, channel: str = DEFAULT_CHANNEL, resume: bool = False,
                  overwrite: bool = False, progress: bool = True, derivatives: int = 0,
-                 vector_channels: str = "layers") -> Written:
+                 vector_channels: str = "layers", domain=None) -> Written:
     """Write ``noise.grid(shape, origin, step)`` as EXR: slices along ``axis``, or one image.
 
     ``path`` with a frame field (``####`` or ``%04d``): one image per slice along ``axis``
@@ -172,9 +172,10 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
 
     ``derivatives`` 1 or 2, or a :class:`~pyperlin_cl.curl.CurlNoise` for ``noise``: every
     image holds a channel per component (:mod:`.exr_fields`; ``vector_channels="rgb"`` puts the
-    gradient or velocity into R, G, B), and the headers list the components.
+    gradient or velocity into R, G, B), and the headers list the components. ``domain``: physical
+    coordinates, a (lo, hi) pair for every axis or one per axis (:mod:`.domain`), in the headers.
     """
-    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain)
     options = dict(axis=axis, first_frame=first_frame, multipart=multipart, half=half, compression=compression,
                    channel=channel, resume=resume, overwrite=overwrite, derivatives=derivatives,
                    vector_channels=vector_channels, components=field.components is not None)
@@ -182,7 +183,7 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
     if plan.kind == "time":
         return exr_4d.write_volumes(path, field.noise, shape, origin, step, first_frame=first_frame, half=half,
                                     compression=compression, channel=channel, overwrite=overwrite, progress=progress,
-                                    derivatives=field.order, vector_channels=vector_channels)
+                                    derivatives=field.order, vector_channels=vector_channels, domain=domain)
     shape, origin, step = field.noise.check_grid(shape, origin, step)
     target = Path(str(plan.pattern)) if plan.kind == "sequence" else Path(path)   # #### and %04d alike
     with locks.hold(target):
@@ -195,27 +196,29 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
             return write_field(path, plan, field, shape, origin, step, vector_channels, progress, resume)
         if plan.kind == "sequence":
             remove_files(temporaries_matching(plan.pattern.folder, plan.pattern.name_regex()))
-            return write_sequence(plan, noise, shape, origin, step, resume, progress)
+            return write_sequence(plan, noise, shape, origin, step, resume, progress, field.domain)
         remove_partial_files(path)
         if plan.kind == "multipart":
-            return _write_multipart(Path(path), plan, noise, shape, origin, step, overwrite, progress)
-        return _write_single(Path(path), plan, noise, shape, origin, step, overwrite)
+            return _write_multipart(Path(path), plan, noise, shape, origin, step, overwrite, progress, field.domain)
+        return _write_single(Path(path), plan, noise, shape, origin, step, overwrite, field.domain)
 
 
 def _image_dims(pixels: np.ndarray) -> str:
     return f"{pixels.shape[1]}x{pixels.shape[0]}"
 
 
-def _write_single(output: Path, plan: SlicePlan, noise: Noise, shape, origin, step, overwrite: bool) -> Written:
+def _write_single(output: Path, plan: SlicePlan, noise: Noise, shape, origin, step, overwrite: bool,
+                  domain=None) -> Written:
     """One image: a 1D or 2D grid, or the single slice of a 3D grid along the plan's axis."""
     check_writable(output, overwrite)
     fmt, axis = plan.fmt, plan.axis
     if len(shape) == 3:
         values = slice_grid(noise, shape, origin, step, axis, 0)
-        attributes = slice_attributes(noise.parameters(), shape, origin, step, axis, 0, None)
+        attributes = slice_attributes(noise.parameters(), shape, origin, step, axis, 0, None, domain)
     else:
         values = noise.grid(shape, origin=origin, step=step)
-        attributes = slice_attributes(noise.parameters(), shape, origin, step, axis or AXES[len(shape) - 1], 0, None)
+        attributes = slice_attributes(noise.parameters(), shape, origin, step, axis or AXES[len(shape) - 1], 0, None,
+                                      domain)
     pixels = fmt.pixels(values)
     write_image(output, pixels, fmt, with_checksum(attributes, pixels, fmt))
     found = ValueRange()
@@ -225,7 +228,7 @@ def _write_single(output: Path, plan: SlicePlan, noise: Noise, shape, origin, st
 
 
 def _write_multipart(output: Path, plan: SlicePlan, noise: Noise, shape, origin, step, overwrite: bool,
-                     progress: bool) -> Written:
+                     progress: bool, domain=None) -> Written:
     """All slices along the plan's axis in one multi-part EXR file (held in memory until written)."""
     check_writable(output, overwrite)
     fmt, axis = plan.fmt, plan.axis
@@ -237,7 +240,7 @@ def _write_multipart(output: Path, plan: SlicePlan, noise: Noise, shape, origin,
         for index in range(count):
             pixels = fmt.pixels(slice_grid(noise, shape, origin, step, axis, index))
             found.update(pixels)
-            attributes = slice_attributes(parameters, shape, origin, step, axis, index, None)
+            attributes = slice_attributes(parameters, shape, origin, step, axis, index, None, domain)
             parts.append((index, pixels, with_checksum(attributes, pixels, fmt)))
             bar.update(1)
     write_multipart(output, parts, fmt)

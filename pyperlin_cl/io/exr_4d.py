@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+from dataclasses import replace
 from functools import partial
 from pathlib import Path
 
@@ -30,6 +31,7 @@ from .. import checks
 from ..noise import Noise
 from . import locks
 from .atomic import check_folder_writable, remove_files, temporaries_matching
+from .domain import Domain
 from .exr_fields import field_attributes
 from .exr_files import (DEFAULT_CHANNEL, DEFAULT_COMPRESSION, PREFIX, SliceFormat, multipart_channels_file,
                         multipart_file)
@@ -80,17 +82,18 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, first_frame: int
 def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, *, first_frame: int = 1,
                   half: bool = False, compression: str = DEFAULT_COMPRESSION, channel: str = DEFAULT_CHANNEL,
                   overwrite: bool = False, progress: bool = True, derivatives: int = 0,
-                  vector_channels: str = "layers") -> Written:
+                  vector_channels: str = "layers", domain=None) -> Written:
     """Write the 4D ``noise.grid(shape, origin, step)`` as one multi-part EXR file per time step
     (with ``derivatives`` 1 or 2, every component of ``noise.grid(..., derivatives=)`` as channels)."""
     options = dict(first_frame=first_frame, half=half, compression=compression, channel=channel, overwrite=overwrite)
     check(path, shape, noise.dtype, **options)
-    field = field_of(noise, 4, derivatives)
+    field = field_of(noise, 4, derivatives, domain)
     channels = exr_channels(field.names, vector_channels) if field.components else None
     shape, origin, step = noise.check_grid(shape, origin, step)
     nw, nz, ny, nx = shape
     parameters = noise.parameters()
-    whole_recipe = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
+    whole_recipe = json.dumps(recipe(field.parameters(), shape, origin, step, field.domain), sort_keys=True)
+    space = None if field.domain is None else Domain(field.domain.bounds[:3])   # each file's z slices
     found = ValueRange()
     total = [0]
 
@@ -105,10 +108,11 @@ def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, st
         for k in range(nz):
             if channels is None:
                 pixels = fmt.pixels(volume[k])
-                attributes = slice_attributes(parameters, (nz, ny, nx), origin[:3], step[:3], "z", k, frame)
+                attributes = slice_attributes(parameters, (nz, ny, nx), origin[:3], step[:3], "z", k, frame, space)
             else:
                 pixels = np.ascontiguousarray(volume[:, k], dtype=fmt.pixel_dtype)
-                attributes = field_attributes(field, channels, (nz, ny, nx), origin[:3], step[:3], "z", k, frame)
+                attributes = field_attributes(replace(field, domain=space), channels, (nz, ny, nx), origin[:3],
+                                              step[:3], "z", k, frame)
             values.update(pixels)
             attributes.update({PREFIX + "parameters": whole_recipe, PREFIX + "shape": " ".join(map(str, shape)),
                                PREFIX + "timeIndex": int(t), PREFIX + "timeCoordinate": float(origin[3] + t * step[3])})

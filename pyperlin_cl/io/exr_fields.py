@@ -58,8 +58,9 @@ def field_slice(field: Field, shape, origin, step, axis: str, index: int) -> np.
 def field_attributes(field: Field, channels, shape, origin, step, axis: str, index: int,
                      frame: int | None) -> dict:
     """The header attributes of one image of ``field``: the slice's, the components', the recipe."""
-    attributes = slice_attributes(field.noise.parameters(), shape, origin, step, axis, index, frame)
-    attributes[PREFIX + "parameters"] = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
+    attributes = slice_attributes(field.noise.parameters(), shape, origin, step, axis, index, frame, field.domain)
+    attributes[PREFIX + "parameters"] = json.dumps(recipe(field.parameters(), shape, origin, step, field.domain),
+                                                   sort_keys=True)
     attributes[PREFIX + "field"] = field.kind
     attributes[PREFIX + "components"] = " ".join(field.names)
     attributes[PREFIX + "channels"] = " ".join(channels)
@@ -134,7 +135,7 @@ class _Damaged(Exception):
 
 def _kept_frames(plan: SlicePlan, field: Field, channels, shape, origin, step) -> set[int]:
     """The existing frames a resumed sequence keeps; a frame of other parameters is a ValueError."""
-    expected = json.loads(json.dumps(recipe(field.parameters(), shape, origin, step)))
+    expected = json.loads(json.dumps(recipe(field.parameters(), shape, origin, step, field.domain)))
     wanted = {plan.first_frame + index: index for index in range(slice_count(shape, plan.axis))}
     kept = set()
     for frame in sorted(set(plan.pattern.existing_frames()) & set(wanted)):

@@ -7,7 +7,9 @@ origin, step), the slice (axis, index, world coordinate, the world position of p
 (0, 0)), the package version, and ``pyperlin:parameters``, a JSON text holding the exact
 values (EXR float attributes are 32-bit) that :func:`noise_from_header` rebuilds the Noise
 from. ``pyperlin:dtype`` is the stored pixel type (``float16`` for half-float files) and
-``pyperlin:sourceDtype`` the type the noise was computed in. Where the compression gives back the pixels written (:data:`~.exr_files.LOSSY` tells
+``pyperlin:sourceDtype`` the type the noise was computed in. A grid given a domain
+(:mod:`.domain`) adds ``pyperlin:domainOrigin``, ``domainSpacing``, ``domainBounds`` and the
+slice's ``sliceDomainCoordinate``, and the domain to the recipe. Where the compression gives back the pixels written (:data:`~.exr_files.LOSSY` tells
 which do not), ``pyperlin:pixelsCrc32`` holds the CRC-32 of the pixels, so that damage is
 told from a frame that only looks complete.
 """
@@ -16,7 +18,7 @@ from __future__ import annotations
 
 import json
 import zlib
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
@@ -25,7 +27,10 @@ from ..noise import Noise
 from .exr_files import LOSSY, PREFIX, ExrPart, SliceFormat
 from .slices import slice_coordinate, slice_origin
 
-__all__ = ["recipe", "slice_attributes", "read_recipe", "noise_from_header", "pixels_checksum", "with_checksum",
+if TYPE_CHECKING:
+    from .domain import Domain
+
+__all__ = ["recipe", "slice_attributes", "domain_attributes", "read_recipe", "noise_from_header", "pixels_checksum", "with_checksum",
            "with_pixel_attributes"]
 
 
@@ -33,18 +38,41 @@ def _exr_text(value) -> str:
     return "none" if value is None else " ".join(map(str, value)) if isinstance(value, (list, tuple)) else str(value)
 
 
-def recipe(parameters: Mapping, shape: Sequence[int], origin: Sequence[float], step: Sequence[float]) -> dict:
-    """The JSON-ready description of a grid: noise parameters plus shape, origin and step (x, y, z)."""
-    return {"noise": dict(parameters), "shape": list(shape), "origin": list(origin), "step": list(step),
-            "version": __version__}
+def recipe(parameters: Mapping, shape: Sequence[int], origin: Sequence[float], step: Sequence[float],
+           domain: "Domain | None" = None) -> dict:
+    """The JSON-ready description of a grid: noise parameters plus shape, origin and step (x, y, z),
+    and the ``domain`` (:meth:`.domain.Domain.record`) where one is given."""
+    found = {"noise": dict(parameters), "shape": list(shape), "origin": list(origin), "step": list(step),
+             "version": __version__}
+    if domain is not None:
+        found["domain"] = domain.record(shape, step)
+    return found
+
+
+def domain_attributes(domain: "Domain | None", shape: Sequence[int], axis: str, index: int) -> dict:
+    """The header attributes of a domain (none without one): ``domainOrigin`` and ``domainSpacing``
+    (x, y[, z]), ``domainBounds`` (JSON) and the slice's ``sliceDomainCoordinate``."""
+    if domain is None:
+        return {}
+    origin, spacing = domain.spacing(shape)
+    attributes = {"domainOrigin": _vector(origin), "domainSpacing": _vector(spacing),
+                  "domainBounds": json.dumps([list(b) for b in domain.bounds])}
+    xyz = "xyzw".index(axis)
+    if xyz < len(origin):
+        attributes["sliceDomainCoordinate"] = float(origin[xyz] + index * spacing[xyz])
+    return {PREFIX + key: value for key, value in attributes.items()}
+
+
+def _vector(values):
+    values = [float(v) for v in values]
+    return np.array(values, dtype=np.float64) if len(values) in (2, 3) else values[0]
 
 
 def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence[float],
-                     step: Sequence[float], axis: str, index: int, frame: int | None) -> dict:
-    """The ``pyperlin:`` header attributes of slice ``index`` along ``axis``."""
-    def vector(values):
-        values = [float(v) for v in values]
-        return np.array(values, dtype=np.float64) if len(values) in (2, 3) else values[0]
+                     step: Sequence[float], axis: str, index: int, frame: int | None,
+                     domain: "Domain | None" = None) -> dict:
+    """The ``pyperlin:`` header attributes of slice ``index`` along ``axis`` (and of the ``domain``)."""
+    vector = _vector
 
     attributes = {
         "version": __version__,
@@ -57,7 +85,7 @@ def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence
         "sliceAxis": axis, "sliceIndex": int(index),
         "sliceCoordinate": float(slice_coordinate(origin, step, axis, index)),
         "sliceOrigin": vector(slice_origin(origin, step, axis, index)),
-        "parameters": json.dumps(recipe(parameters, shape, origin, step), sort_keys=True),
+        "parameters": json.dumps(recipe(parameters, shape, origin, step, domain), sort_keys=True),
     }
     if "offset" in parameters:      # the ridged multifractal's constants
         attributes["offset"], attributes["ridgeGain"] = float(parameters["offset"]), float(parameters["ridge_gain"])
@@ -66,7 +94,7 @@ def slice_attributes(parameters: Mapping, shape: Sequence[int], origin: Sequence
         attributes["remap"] = _exr_text(parameters["remap"])
     if frame is not None:
         attributes["frame"] = int(frame)
-    return {PREFIX + key: value for key, value in attributes.items()}
+    return {**{PREFIX + key: value for key, value in attributes.items()}, **domain_attributes(domain, shape, axis, index)}
 
 
 def read_recipe(part: ExrPart) -> dict | None:

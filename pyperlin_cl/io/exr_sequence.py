@@ -111,13 +111,15 @@ def _frames_to_keep(pattern: FramePattern, frames: dict, expected: dict, fmt: Sl
     return kept, damaged
 
 
-def write_sequence(plan: SlicePlan, noise: Noise, shape, origin, step, resume: bool, progress: bool) -> Written:
-    """One EXR image per slice along the plan's axis, frames numbered from its first frame."""
+def write_sequence(plan: SlicePlan, noise: Noise, shape, origin, step, resume: bool, progress: bool,
+                   domain=None) -> Written:
+    """One EXR image per slice along the plan's axis, frames numbered from its first frame (``domain``:
+    physical coordinates for the headers)."""
     fmt, axis, pattern, first = plan.fmt, plan.axis, plan.pattern, plan.first_frame
     count = slice_count(shape, axis)
     frames = {first + index: index for index in range(count)}
     parameters = noise.parameters()
-    expected = json.loads(json.dumps(recipe(parameters, shape, origin, step)))
+    expected = json.loads(json.dumps(recipe(parameters, shape, origin, step, domain)))
     kept, damaged = _frames_to_keep(pattern, frames, expected, fmt, axis) if resume else ([], [])
     pending = sorted(set(frames) - set(kept))   # without resume: all (check refused existing frames unless overwrite)
 
@@ -143,7 +145,7 @@ def write_sequence(plan: SlicePlan, noise: Noise, shape, origin, step, resume: b
                     for k, index in enumerate(run):
                         frame, path = first + index, pattern.path(first + index)
                         pixels = fmt.pixels(values[(slice(None),) * numpy_axis + (k,)])
-                        attributes = slice_attributes(parameters, shape, origin, step, axis, index, frame)
+                        attributes = slice_attributes(parameters, shape, origin, step, axis, index, frame, domain)
                         files.submit(frame, path, partial(_write_frame, pixels, fmt, attributes),
                                      partial(placed, path, pixels))
     except BaseException as error:

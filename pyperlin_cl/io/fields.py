@@ -13,7 +13,7 @@ stores physical spacing must divide by it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Union
 
 import numpy as np
@@ -24,6 +24,7 @@ from .formats import VECTOR_CHANNELS  # re-exported here
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
     from ..curl import CurlNoise
     from ..curl_outputs import CurlOutput
+    from .domain import Domain
     from ..noise import Noise
 
 __all__ = ["Field", "field_of", "exr_channels", "vector_component", "VECTOR_CHANNELS", "UNITS", "CURL_KINDS"]
@@ -59,6 +60,7 @@ class Field:
     order: int
     names: tuple[str, ...]
     layout: "dict | None" = None
+    domain: "Domain | None" = None          # physical coordinates the writers record (:mod:`.domain`)
 
     @property
     def curl(self) -> bool:
@@ -121,9 +123,18 @@ class Field:
         return f"{self.noise.variant.name}, {what}: {', '.join(self.names)}"
 
 
-def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0) -> Field:
+def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0, domain=None) -> Field:
     """The Field a writer stores for ``source`` over a ``dim``-dimensional grid: a CurlNoise gives
-    its velocity components; a Noise its value, or with ``derivatives`` 1 or 2 its components."""
+    its velocity components; a Noise its value, or with ``derivatives`` 1 or 2 its components.
+    ``domain``: physical coordinates to record (:func:`.domain.check_domain`)."""
+    from .domain import check_domain
+
+    found = _field_of(source, dim, derivatives)
+    checked = check_domain(domain, dim)
+    return found if checked is None else replace(found, domain=checked)
+
+
+def _field_of(source, dim: int, derivatives: int) -> Field:
     derivatives = checks.derivatives(derivatives)
     if hasattr(source, "potentials"):                  # a CurlNoise, or a CurlOutput of one
         if derivatives:

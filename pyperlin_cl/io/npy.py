@@ -74,7 +74,8 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, derivatives: int
 
 
 def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAULT_STEP, *,
-          derivatives: int = 0, resume: bool = False, overwrite: bool = False, progress: bool = True) -> Written:
+          derivatives: int = 0, resume: bool = False, overwrite: bool = False, progress: bool = True,
+          domain=None) -> Written:
     """Write ``noise.grid(shape, origin, step)`` to the ``.npy`` file ``path``, bitwise equal to it.
 
     ``derivatives`` 1 or 2, or a :class:`~pyperlin_cl.curl.CurlNoise` for ``noise``: every
@@ -89,9 +90,10 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
     interrupted run's temporary file is finished, keeping the slabs that verify.
     ``progress``: a bar of slabs on stderr (on a terminal). Another run writing ``path``
     raises :class:`~.errors.OutputBusy`; a run stopped by an interrupt or a failure raises
-    :class:`IncompleteOutput` saying what is on disk.
+    :class:`IncompleteOutput` saying what is on disk. ``domain``: physical coordinates, a (lo, hi)
+    pair for every axis or one per axis (:mod:`.domain`), recorded in the record.
     """
-    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain)
     check(path, shape, field.dtype, resume=resume, overwrite=overwrite)
     shape, origin, step = field.noise.check_grid(shape, origin, step)
     output = Path(path)
@@ -99,7 +101,8 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
         check(path, shape, field.dtype, resume=resume, overwrite=overwrite)   # again, now that no one else writes
         header = _header(field.file_shape(shape), field.dtype)
         layout = Layout.make(shape, field.dtype, len(header), field.components)
-        record = Record.new(field.parameters(), layout.shape, origin, step, layout)
+        record = Record.new(field.parameters(), layout.shape, origin, step, layout,
+                            None if field.domain is None else field.domain.record(shape, step))
         if resume and output.exists():
             return _keep(output, record, field)
         partial = _resumable(output, record) if resume else None

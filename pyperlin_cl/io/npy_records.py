@@ -119,9 +119,12 @@ class Record:
     data: str | None = None         # the temporary file a partial record describes
 
     @classmethod
-    def new(cls, parameters: Mapping, shape, origin, step, layout: Layout) -> "Record":
-        grid = json.loads(json.dumps({"noise": dict(parameters), "shape": list(shape), "origin": list(origin),
-                                      "step": list(step), "dtype": layout.dtype.name}))
+    def new(cls, parameters: Mapping, shape, origin, step, layout: Layout, domain: Mapping | None = None) -> "Record":
+        grid = {"noise": dict(parameters), "shape": list(shape), "origin": list(origin), "step": list(step),
+                "dtype": layout.dtype.name}
+        if domain is not None:
+            grid["domain"] = dict(domain)
+        grid = json.loads(json.dumps(grid))
         return cls(grid, layout, [None] * layout.count)
 
     @property
@@ -139,7 +142,7 @@ class Record:
 
     def difference(self, other: "Record") -> str | None:
         """How ``other`` (what a file's record holds) differs from this one's parameters, in words."""
-        for key in ("shape", "origin", "step", "dtype"):
+        for key in ("shape", "origin", "step", "dtype", "domain"):
             if other.grid.get(key) != self.grid.get(key):
                 return f"{key} {other.grid.get(key)}, this run has {self.grid.get(key)}"
         mine, theirs = self.grid["noise"], other.grid.get("noise", {})
@@ -158,6 +161,8 @@ def read_record(path: Path) -> Record | None:
         if data.get("format") != FORMAT or data.get("version") != VERSION:
             return None
         grid = {key: data[key] for key in ("noise", "shape", "origin", "step", "dtype")}
+        if "domain" in data:
+            grid["domain"] = data["domain"]
         layout = Layout(tuple(data["shape"]), np.dtype(data["dtype"]), int(data["header_bytes"]),
                         tuple(data["slab"]))
         checksums = [None if c is None else int(c) for c in data["slabs"]]

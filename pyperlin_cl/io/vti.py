@@ -43,12 +43,14 @@ from .exr_headers import recipe
 from .progress import progress_bar
 from .summary import ValueRange, Written, human_bytes
 
-__all__ = ["check", "write", "DEFAULT_ARRAY", "RECIPE_FIELD"]
+__all__ = ["check", "write", "DEFAULT_ARRAY", "RECIPE_FIELD", "DOMAIN_FIELD"]
 
 #: The point data array's name unless one is given.
 DEFAULT_ARRAY = "noise"
 #: The field data string array holding the recipe (JSON).
 RECIPE_FIELD = "pyperlin_parameters"
+#: The field data string array holding the domain (JSON), where one is given.
+DOMAIN_FIELD = "pyperlin_domain"
 #: Samples computed at once while the volume is filled (a slab of z slices).
 _SLAB_SAMPLES = 2**24
 
@@ -106,7 +108,8 @@ def _image(values: np.ndarray, origin, step, name: str | None, text: str) -> "vt
 
 
 def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAULT_STEP, *,
-          channel: str | None = None, overwrite: bool = False, progress: bool = True, derivatives: int = 0) -> Written:
+          channel: str | None = None, overwrite: bool = False, progress: bool = True, derivatives: int = 0,
+          domain=None) -> Written:
     """Write ``noise.grid(shape, origin, step)`` to a ``.vti`` file (VTK ImageData, spacing = step,
     origin = origin), its point data array named ``channel`` (default ``noise``).
 
@@ -114,8 +117,11 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
     stay float64). ``derivatives`` 1 or 2, or a CurlNoise for ``noise``: the components as
     named point data arrays (:mod:`.vti_fields`): the gradient or velocity as one 3-component
     vector array (the active vectors, for ParaView's glyphs and stream tracer).
+    ``domain``: physical coordinates, a (lo, hi) pair for every axis or one per axis (:mod:`.domain`):
+    the image's origin and spacing are the domain's (the recipe keeps the lattice grid, and the field
+    data ``pyperlin_domain`` the domain).
     """
-    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain)
     options = dict(channel=channel, overwrite=overwrite, derivatives=derivatives, components=len(field.names))
     check(path, shape, field.dtype, **options)
     shape, origin, step = field.noise.check_grid(shape, origin, step)
@@ -131,12 +137,18 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
                 target = values[region.slices] if field.components is None else values[(slice(None), *region.slices)]
                 target[...] = field.region(shape, region.slices, origin, step)
                 bar.update(1)
-        text = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
+        text = json.dumps(recipe(field.parameters(), shape, origin, step, field.domain), sort_keys=True)
+        where = (origin, step) if field.domain is None else field.domain.spacing(shape)
         if field.components is None:
-            image = _image(values, origin, step, name, text)
+            image = _image(values, *where, name, text)
         else:
-            image = _image(values[0], origin, step, None, text)
+            image = _image(values[0], *where, None, text)
             name = add_component_arrays(image, field, values)
+        if field.domain is not None:
+            domain_text = vtkStringArray()
+            domain_text.SetName(DOMAIN_FIELD)
+            domain_text.InsertNextValue(json.dumps(field.domain.record(shape, step), sort_keys=True))
+            image.GetFieldData().AddArray(domain_text)
         writer = vtkXMLImageDataWriter()
         writer.SetInputData(image)
         writer.SetDataModeToAppended()

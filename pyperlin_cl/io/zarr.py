@@ -171,11 +171,11 @@ def to_zarr(noise: "Noise | CurlNoise", store, shape, origin=0.0, step=checks.DE
 def _locked_write(noise: "Noise | CurlNoise", store, shape, origin, step, chunks, compressor, scheduler, resume: bool,
                   overwrite: bool, progress: bool, tally: _Tally, derivatives: int = 0, domain=None) -> ZarrWrite:
     target = StoreTarget.of(store)
-    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain)
     options = dict(chunks=chunks, compressor=compressor, scheduler=scheduler, resume=resume, overwrite=overwrite)
-    check(target.store, shape, field.dtype, **options, domain=domain)
+    check(target.store, shape, field.dtype, **options)
     grid = GridSpec.make(field.noise, shape, origin, step)
-    domain = check_domain(domain, len(grid.shape))
+    domain = field.domain
     with _lock(target):
         check(target.store, shape, field.dtype, **options)      # again, now that no one else writes
         return _write_store(field, target, grid, chunks, compressor, scheduler, resume, overwrite, progress, tally,
