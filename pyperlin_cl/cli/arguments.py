@@ -93,6 +93,10 @@ def field_source_from_args(args: argparse.Namespace, grid: tuple, period="option
     noise is built with ``impl="direct"``, which has every order; the record says so.
     """
     derivatives = 0 if args.derivatives is None else checks.derivatives(args.derivatives)
+    staggered, potential = getattr(args, "staggered", False), getattr(args, "potential", False)
+    if (staggered or potential) and not args.curl:
+        raise UsageError(f"{'--staggered' if staggered else '--potential'} applies to --curl (the layout of its "
+                         "velocity, or its vector potential): add --curl")
     if args.curl and args.derivatives is not None:
         raise UsageError("give --curl or --derivatives, not both (--curl writes the velocity, itself made of first "
                          "derivatives of its potentials)")
@@ -112,7 +116,9 @@ def field_source_from_args(args: argparse.Namespace, grid: tuple, period="option
     seed = keywords.pop("seed")
     curl = CurlNoise(variant, seed=seed, device=queue, impl=impl, **keywords)
     _warn_seams(args, grid, curl.potentials[0].period)
-    return curl, 0
+    if potential:
+        return curl.potential("staggered" if staggered else "collocated"), 0
+    return (curl.staggered() if staggered else curl), 0
 
 
 def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, object]:

@@ -40,7 +40,7 @@ PARAMETER_OPTIONS = {
     "compression": "--compression", "channel": "--channel",
     "chunks": "--chunks", "compressor": "--compressor", "scheduler": "--scheduler",
     "derivatives": "--derivatives", "vector_channels": "--vector-channels",
-    "component": "--component",
+    "component": "--component", "domain": "--domain",
 }
 
 _NAMES = "|".join(sorted(PARAMETER_OPTIONS, key=len, reverse=True))

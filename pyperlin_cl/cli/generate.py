@@ -57,9 +57,9 @@ class OutputFormat:
 
 #: Options that only some formats read (their ``dest``); a format lists those it accepts.
 FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "atlas", "half", "compression", "channel", "resume",
-                  "chunks", "compressor", "scheduler", "derivatives", "vector_channels")
+                  "chunks", "compressor", "scheduler", "derivatives", "vector_channels", "domain")
 
-_EVERY_FORMAT = {"force": "overwrite", "resume": "resume"}
+_EVERY_FORMAT = {"force": "overwrite", "resume": "resume", "domain": "domain"}
 #: Formats that store components (``--derivatives``; ``--curl`` hands them a CurlNoise).
 _FIELDS = {"derivatives": "derivatives"}
 
@@ -74,7 +74,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
                  {**_EVERY_FORMAT, **_FIELDS, "chunks": "chunks", "compressor": "compressor",
                   "scheduler": "scheduler"}),
     OutputFormat("vti", lambda path: path.lower().endswith(".vti"), "vti", "write",
-                 {"force": "overwrite", "channel": "channel", **_FIELDS}),
+                 {"force": "overwrite", "channel": "channel", "domain": "domain", **_FIELDS}),
 )
 
 

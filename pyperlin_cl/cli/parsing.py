@@ -20,7 +20,7 @@ from ..lazy import LazyFunction
 from ..parameters import DEFAULT_STEP, DTYPE_NAMES, FRACTALS, MAX_OCTAVES
 from ..variants import FADES, GRADIENTS, PRESETS
 from ..version import __version__
-from .argument_types import fraction, value_range
+from .argument_types import domain_interval, fraction, value_range
 from .errors import EXIT_STATUS_HELP, EXIT_USAGE
 
 
@@ -103,6 +103,18 @@ def _add_field_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--curl", action="store_true",
                        help="write curl noise instead: the divergence-free velocity (vx, vy[, vz]) of --seed's "
                        "potentials, 2D or 3D (EXR channels velocity.X/Y/Z)")
+    group.add_argument("--staggered", action="store_true",
+                       help="with --curl: the velocity on a staggered (MAC) grid, vx, vy, vz on the cell faces as "
+                       "the discrete curl of the potentials on the cell edges, so its discrete divergence is zero "
+                       "to rounding (with --potential: the potential on those edges); the positions are recorded")
+    group.add_argument("--potential", action="store_true",
+                       help="with --curl: write the vector potential (psix, psiy, psiz; 2D: the stream function "
+                       "psiz) whose curl the velocity is, instead of the velocity (EXR channels potential.X/Y/Z)")
+    group.add_argument("--domain", type=domain_interval, nargs="+", metavar="LO..HI",
+                       help="physical coordinates: the grid spans [LO, HI) along each axis (one interval for all "
+                       "or one per axis, x first; pi allowed: 0..2pi), recorded in Zarr coordinates, the .vti "
+                       "origin and spacing, EXR headers and the .npy record (values stay per lattice unit); "
+                       "write --domain=-pi..pi for a negative start")
     group.add_argument("--vector-channels", choices=VECTOR_CHANNELS,
                        help="EXR channels of the gradient or velocity: layers (gradient.X, velocity.X, ...; "
                        "default) or rgb (R, G, B, for tools that read colour only)")
@@ -127,6 +139,8 @@ examples:
   pyperlin-cl generate --shape 24 64 128 128 --step 1/16 --output anim.####.exr   # 4D: a file per time step
   pyperlin-cl generate --shape 64 64 64 --derivatives 1 --output grad.npy  # (4, 64, 64, 64): value, dx, dy, dz
   pyperlin-cl generate --shape 64 128 128 --curl --seed 3 --output v.####.exr   # velocity.X/Y/Z channels
+  pyperlin-cl generate --shape 128 128 128 --step 1/32 --period 4 --curl --staggered --domain 0..2pi \
+      --output v0.zarr        # a solver's initial condition: MAC faces, discrete divergence 0, periodic
 
 --output picks the format: .npy (written slab by slab, any size), an .exr name with #### or %04d
 (one EXR image per slice along --axis, frames from --first-frame), or .exr with --multipart

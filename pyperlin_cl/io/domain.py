@@ -62,6 +62,8 @@ def check_domain(domain, dim: int) -> Domain | None:
     items = list(domain)
     if len(items) == 2 and all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in items):
         items = [tuple(items)] * dim
+    elif len(items) == 1:                      # one pair, as a list of pairs: every axis
+        items = items * dim
     if len(items) != dim:
         raise ValueError(f"domain must give one (lo, hi) pair for every axis or one per axis ({dim} for this "
                          f"grid, x first), got {len(items)}")
@@ -72,6 +74,6 @@ def check_domain(domain, dim: int) -> Domain | None:
         except (TypeError, ValueError):
             raise TypeError(f"domain[{axis}] must be a (lo, hi) pair of numbers, got {pair!r}") from None
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ValueError(f"domain[{axis}] ({AXIS_NAMES[axis]}) must have finite lo < hi, got ({lo:g}, {hi:g})")
+            raise ValueError(f"domain[{axis}] must have finite lo < hi (axis {AXIS_NAMES[axis]}), got ({lo:g}, {hi:g})")
         bounds.append((lo, hi))
     return Domain(tuple(bounds))

@@ -32,6 +32,7 @@ from .exr_headers import (noise_from_header, pixels_checksum, read_recipe, recip
                           with_checksum)
 from .exr_fields import write_field
 from .exr_sequence import SlicePlan, write_sequence
+from .domain import check_domain
 from .fields import exr_channels, field_of
 from .frames import FramePattern, describe_frames
 from .progress import progress_bar
@@ -54,10 +55,11 @@ __all__ = ["write_slices", "write_components", "check", "SlicePlan", "CHANNEL_PR
 def check(path: "str | os.PathLike", shape, dtype="float32", *, axis: str | None = None, first_frame: int = 1,
           multipart: bool = False, half: bool = False, compression: str = DEFAULT_COMPRESSION,
           channel: str = DEFAULT_CHANNEL, resume: bool = False, overwrite: bool = False, derivatives: int = 0,
-          vector_channels: str = "layers", components: bool = False) -> SlicePlan:
+          vector_channels: str = "layers", components: bool = False, domain=None) -> SlicePlan:
     """What :func:`write_slices` with these arguments writes, checked against the file system
     before any noise is computed (the same errors it raises). ``components``: the noise is a
     CurlNoise (its field has components whatever ``derivatives``)."""
+    check_domain(domain, len(checks.shape(shape)))
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file name or a frame pattern, got {type(path).__name__}")
     exr_channels((), vector_channels)

@@ -32,6 +32,7 @@ from ..regions import Region
 from . import atomic, locks, space
 from .atomic import check_folder_writable, check_writable
 from .errors import IncompleteOutput
+from .domain import check_domain
 from .fields import Field, field_of
 from .npy_records import (Layout, Record, crc, final_record_path, partial_record_path, read_record,
                           record_temporaries, verify, write_record)
@@ -54,12 +55,12 @@ def _dims(shape) -> str:
 
 
 def check(path: "str | os.PathLike", shape, dtype="float32", *, derivatives: int = 0, resume: bool = False,
-          overwrite: bool = False) -> None:
+          overwrite: bool = False, domain=None) -> None:
     """The errors :func:`write` raises for its target and options, found before any noise is computed."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file name, got {type(path).__name__}")
     checks.derivatives(derivatives)
-    checks.shape(shape)
+    check_domain(domain, len(checks.shape(shape)))
     checks.dtype(dtype)
     resume, overwrite = checks.boolean("resume", resume), checks.boolean("overwrite", overwrite)
     output = Path(path)

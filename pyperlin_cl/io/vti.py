@@ -30,6 +30,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 
 from .. import checks
 from ..reference import component_names
+from .domain import check_domain
 from .fields import field_of
 from .vti_fields import add_component_arrays
 
@@ -63,13 +64,14 @@ def _array_name(channel) -> str:
 
 
 def check(path: "str | os.PathLike", shape, dtype="float32", *, channel: str | None = None,
-          overwrite: bool = False, derivatives: int = 0, components: int = 1) -> None:
+          overwrite: bool = False, derivatives: int = 0, components: int = 1, domain=None) -> None:
     """The errors :func:`write` raises for these arguments, found before any noise is computed."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file name, got {type(path).__name__}")
     if not str(path).lower().endswith(".vti"):
         raise ValueError(f"path must name a .vti file, got {str(path)!r}")
     shape = checks.shape(shape)
+    check_domain(domain, len(shape))
     if 0 in shape:
         raise ValueError(f"shape must have positive sizes for VTK image data, got {shape}")
     _array_name(channel)
