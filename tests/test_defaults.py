@@ -120,3 +120,54 @@ def test_remap_other_ranges_and_bad_values(queue):
     for bad, error in (((1, 0), ValueError), ((0, math.inf), ValueError), ("0..1", TypeError), ((0,), TypeError)):
         with pytest.raises(error, match="remap"):
             pn.Noise(remap=bad, device=queue)
+
+
+def _step_defaults():
+    """Every public method and writer that takes a grid's ``step``, by name."""
+    from pyperlin_cl.curl_outputs import CurlOutput
+    from pyperlin_cl.io import atlas, dask, exr, exr_4d, npy, vti, zarr
+
+    found = {f"Noise.{name}": getattr(pn.Noise, name) for name in
+             ("grid", "grid_region", "to_dask", "to_zarr", "tiling", "check_grid")}
+    found.update({f"CurlNoise.{name}": getattr(pn.CurlNoise, name) for name in
+                  ("grid", "grid_region", "to_dask", "to_zarr", "staggered_grid", "staggered_grid_region",
+                   "potential_grid", "potential_grid_region")})
+    found.update({f"CurlOutput.{name}": getattr(CurlOutput, name) for name in ("grid", "grid_region", "periodic_axes")})
+    found.update({"npy.write": npy.write, "exr.write_slices": exr.write_slices, "exr_4d.write_volumes":
+                  exr_4d.write_volumes, "atlas.write_atlas": atlas.write_atlas, "vti.write": vti.write,
+                  "zarr.write": zarr.write, "zarr.to_zarr": zarr.to_zarr, "dask.to_dask": dask.to_dask})
+    return found
+
+
+def test_every_grid_method_and_writer_defaults_to_the_default_step():
+    import inspect
+
+    wrong = {name: inspect.signature(f).parameters["step"].default for name, f in _step_defaults().items()
+             if inspect.signature(f).parameters["step"].default != pn.DEFAULT_STEP}
+    assert not wrong, wrong
+
+
+def test_curl_noise_follows_the_noise_conventions(queue, tmp_path):
+    """CurlNoise's step defaults to DEFAULT_STEP and its seed to None (the default potentials, those
+    of seed 0, as Noise's None is its default tables); Noise.to_zarr takes derivatives= as to_dask."""
+    import inspect
+
+    assert inspect.signature(pn.CurlNoise).parameters["seed"].default is None
+    assert inspect.signature(pn.Noise).parameters["seed"].default is None
+    curl = pn.CurlNoise(octaves=2, impl="direct", device=queue)
+    assert curl.seed is None and repr(curl).startswith("CurlNoise('improved', default seed")
+    seeded = pn.CurlNoise(seed=0, octaves=2, impl="direct", device=queue)
+    assert [p.seed for p in curl.potentials] == [p.seed for p in seeded.potentials]
+    shape = (6, 7, 8)
+    field = curl.grid(shape)
+    np.testing.assert_array_equal(field, seeded.grid(shape, step=1 / 32))
+    assert np.abs(curl.grid(shape, step=1.0)).max() > 0          # not all lattice points: the values differ
+    assert not np.array_equal(field, curl.grid(shape, step=1.0))
+    region = (slice(1, 5), slice(0, 7), slice(2, 8))
+    np.testing.assert_array_equal(curl.grid_region(shape, region), field[(slice(None), *region)])
+    np.testing.assert_array_equal(curl.to_dask(shape, chunks=4).compute(scheduler="sync"), field)
+    noise = pn.Noise(octaves=2, impl="direct", device=queue)
+    noise.to_zarr(tmp_path / "d.zarr", (4, 5), derivatives=1, scheduler="sync", progress=False)
+    from pyperlin_cl.io.zarr import open_noise_array
+
+    np.testing.assert_array_equal(open_noise_array(tmp_path / "d.zarr")[...], noise.grid((4, 5), derivatives=1))
