@@ -69,7 +69,23 @@ class CurlOutput:
         """Per space axis (x, y[, z]): whether the samples wrap there (the grid spans whole periods of
         every potential), so that the field is periodic and index n is index 0."""
         shape, _, step = self.curl.potentials[0].check_grid(shape, 0.0, step)
-        return periodic_axes(self.curl._used(len(shape)), shape, step)
+        return periodic_axes(self._used(len(shape)), shape, step)
+
+    def _used(self, dim: int):
+        """The potentials a ``dim``-dimensional field uses (2D: psi3 alone), the dimension checked."""
+        self.curl.components(dim)
+        potentials = self.curl.potentials
+        return potentials if dim >= 3 else potentials[-1:]
+
+    def _out(self, shape: tuple[int, ...], out) -> np.ndarray:
+        if out is None:
+            return np.empty(shape, dtype=self.dtype)
+        if not isinstance(out, np.ndarray):
+            raise TypeError(f"out must be a numpy array, got {type(out).__name__}")
+        if out.shape != shape or out.dtype != self.dtype or not out.flags.writeable:
+            raise ValueError(f"out must be a writeable array of shape {shape} (the components first) and dtype "
+                             f"{self.dtype.name}, got shape {out.shape} and dtype {out.dtype}")
+        return out
 
     def describe_layout(self, dim: int) -> dict:
         """The layout as the writers record it: quantity, layout, positions and the wrap rule."""
@@ -86,7 +102,7 @@ class CurlOutput:
         first = self.curl.potentials[0]
         shape, origin, step = first.check_grid(shape, origin, step)
         count = len(self.components(len(shape)))
-        out = self.curl._host_out((count, *shape), out)
+        out = self._out((count, *shape), out)
         plane = int(np.prod(shape[1:], dtype=np.int64)) * count * _WORK_BYTES
         rows = max(1, first.max_tile_bytes // max(plane, 1))
         for start in range(0, shape[0], rows):
@@ -101,14 +117,14 @@ class CurlOutput:
             return self.curl.grid_region(shape, region, origin, step, out=out)
         first = self.curl.potentials[0]
         shape, origin, step = first.check_grid(shape, origin, step)
-        dim = self.curl._dimension(len(shape), "shape")
+        dim = len(shape)
+        used = self._used(dim)
         box = Region.from_slices(checks.region(region, shape))
-        used = self.curl._used(dim)
         if self.quantity == "velocity":
             values = velocity_block(used, shape, box, origin, step)
         else:
             values = np.stack(potential_block(used, shape, box, origin, step, self.layout))
-        target = self.curl._host_out((values.shape[0], *box.shape), out)
+        target = self._out((values.shape[0], *box.shape), out)
         target[...] = values
         return target
 
