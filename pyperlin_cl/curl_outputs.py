@@ -128,5 +128,11 @@ class CurlOutput:
         target[...] = values
         return target
 
+    def to_dask(self, shape, origin=0.0, step=checks.DEFAULT_STEP, *, chunks=None):
+        """A lazy ``dask.array.Array`` of :meth:`grid`, one component a chunk, as :meth:`CurlNoise.to_dask`."""
+        from .io.field_source import curl_to_dask
+
+        return curl_to_dask(self, shape, origin, step, chunks=chunks)
+
     def __repr__(self) -> str:
         return f"{self.curl!r}.{'staggered()' if self.quantity == 'velocity' else f'potential({self.layout!r})'}"

@@ -132,7 +132,8 @@ def _step_defaults():
     found.update({f"CurlNoise.{name}": getattr(pn.CurlNoise, name) for name in
                   ("grid", "grid_region", "to_dask", "to_zarr", "staggered_grid", "staggered_grid_region",
                    "potential_grid", "potential_grid_region")})
-    found.update({f"CurlOutput.{name}": getattr(CurlOutput, name) for name in ("grid", "grid_region", "periodic_axes")})
+    found.update({f"CurlOutput.{name}": getattr(CurlOutput, name) for name in
+                  ("grid", "grid_region", "periodic_axes", "to_dask")})
     found.update({"npy.write": npy.write, "exr.write_slices": exr.write_slices, "exr_4d.write_volumes":
                   exr_4d.write_volumes, "atlas.write_atlas": atlas.write_atlas, "vti.write": vti.write,
                   "zarr.write": zarr.write, "zarr.to_zarr": zarr.to_zarr, "dask.to_dask": dask.to_dask})

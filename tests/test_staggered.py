@@ -125,6 +125,12 @@ def test_regions_and_slabs_give_the_whole_grids_bits(queue):
     psi = curl.potential_grid(shape, step=step, layout="staggered")
     assert np.array_equal(curl.potential_grid_region(shape, region, step=step, layout="staggered"),
                           psi[(slice(None), *region)])
+    lazy = curl.staggered().to_dask(shape, step=step, chunks=(5, 8, 6))       # chunks across the wrap
+    assert lazy.chunks[0] == (1, 1, 1) and np.array_equal(lazy.compute(scheduler="sync"), whole)
+    stream = curl.potential("staggered").to_dask(shape[1:], step=step, chunks=4)
+    assert stream.shape == (1, 8, 16)
+    assert np.array_equal(stream.compute(scheduler="sync"), curl.potential_grid(shape[1:], step=step,
+                                                                                layout="staggered"))
 
 
 def test_animated_fields_are_staggered_at_every_w(queue):

@@ -142,8 +142,9 @@ def curl_to_dask(curl: "CurlNoise", shape, origin, step, chunks=None) -> "da.Arr
     except (ValueError, TypeError, ZeroDivisionError, OverflowError) as error:
         raise ValueError(f"chunks {chunks!r} do not fit a grid of shape {grid.shape}: {error}") from None
     source = FieldSource(curl)
+    count = len(curl.components(dim))              # a CurlOutput's potential in 2D has one
     name = "pyperlin-curl-" + tokenize(source, grid, blocks)
     meta = np.empty((0,) * (dim + 1), dtype=curl.dtype)
-    fields = da.map_blocks(_curl_block, source, grid, chunks=((dim,), *blocks), dtype=curl.dtype, meta=meta,
+    fields = da.map_blocks(_curl_block, source, grid, chunks=((count,), *blocks), dtype=curl.dtype, meta=meta,
                            name=name)
     return fields.rechunk((1, *blocks))
