@@ -285,7 +285,7 @@ def iter_slices(volume, axis: int = 0, *, max_bytes: int = DEFAULT_SLAB_BYTES,
     """Yield ``(index, plane)`` for every 2D slice of a 3D volume along ``axis``, in order.
 
     ``volume`` is a Dask array (:func:`to_dask`, ``dask.array.from_zarr``), a zarr array, or the
-    zarr group of a store :func:`~.zarr.to_zarr` wrote (its ``noise`` array is read).
+    zarr group of a store :func:`~.zarr.to_zarr` wrote (its field's array is read).
     Slices are computed a slab at a time: the slice-axis extent of one chunk, or fewer slices
     when a slab would exceed ``max_bytes`` (then each chunk is computed once per slab; give
     :func:`to_dask` thin chunks along ``axis`` to avoid that). Memory stays at one slab plus

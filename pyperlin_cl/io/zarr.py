@@ -1,7 +1,7 @@
 """Volumes beyond one machine's memory: noise written chunk by chunk to a Zarr v3 store, through Dask.
 
 * :func:`to_zarr` -- a Zarr v3 store (a group that ``xarray.open_zarr`` and OME-Zarr readers
-  open: the ``noise`` array, coordinate arrays x, y, z and OME-NGFF metadata;
+  open: the field's array (``noise`` for the value), coordinate arrays x, y, z and OME-NGFF metadata;
   :mod:`.zarr_layout`), one task per chunk (compute, then store that chunk),
   handed to the scheduler a bounded number at a time (:mod:`.task_window`), so memory,
   and the time before the first chunk is stored, stay the same whatever the volume size.
@@ -154,7 +154,7 @@ def to_zarr(noise: "Noise | CurlNoise", store, shape, origin=0.0, step=checks.DE
     an interrupted write of the same noise and grid, keeping the stored chunks that read back
     whole and computing the others; ``overwrite``: replace an existing store. ``progress``: a
     tqdm bar of chunks (stderr). The store's ``pyperlin_cl`` attribute records the noise
-    parameters, shape, origin and step (on the ``noise`` array), and ``complete`` (False until every chunk is stored).
+    parameters, shape, origin and step (on the field's array), and ``complete`` (False until every chunk is stored).
     Chunks not written read as NaN. A path must be on a filesystem every worker sees.
     Another run writing the same store raises :class:`~.errors.OutputBusy`.
 
