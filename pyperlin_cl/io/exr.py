@@ -177,7 +177,7 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
     gradient or velocity into R, G, B), and the headers list the components. ``domain``: physical
     coordinates, a (lo, hi) pair for every axis or one per axis (:mod:`.domain`), in the headers.
     """
-    field = field_of(noise, len(checks.shape(shape)), derivatives, domain)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain, grid=(shape, step))
     options = dict(axis=axis, first_frame=first_frame, multipart=multipart, half=half, compression=compression,
                    channel=channel, resume=resume, overwrite=overwrite, derivatives=derivatives,
                    vector_channels=vector_channels, components=field.components is not None)

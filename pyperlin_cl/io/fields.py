@@ -123,13 +123,17 @@ class Field:
         return f"{self.noise.variant.name}, {what}: {', '.join(self.names)}"
 
 
-def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0, domain=None) -> Field:
+def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0, domain=None, grid=None) -> Field:
     """The Field a writer stores for ``source`` over a ``dim``-dimensional grid: a CurlNoise gives
     its velocity components; a Noise its value, or with ``derivatives`` 1 or 2 its components.
-    ``domain``: physical coordinates to record (:func:`.domain.check_domain`)."""
+    ``domain``: physical coordinates to record (:func:`.domain.check_domain`). ``grid``: (shape,
+    step), for a staggered layout's record of the axes along which it wraps."""
     from .domain import check_domain
 
     found = _field_of(source, dim, derivatives)
+    if found.layout is not None and found.layout["layout"] == "staggered" and grid is not None:
+        wraps = source.periodic_axes(*grid)
+        found = replace(found, layout={**found.layout, "periodic": dict(zip("xyz", wraps))})
     checked = check_domain(domain, dim)
     return found if checked is None else replace(found, domain=checked)
 

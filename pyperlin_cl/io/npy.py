@@ -94,7 +94,7 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
     :class:`IncompleteOutput` saying what is on disk. ``domain``: physical coordinates, a (lo, hi)
     pair for every axis or one per axis (:mod:`.domain`), recorded in the record.
     """
-    field = field_of(noise, len(checks.shape(shape)), derivatives, domain)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain, grid=(shape, step))
     check(path, shape, field.dtype, resume=resume, overwrite=overwrite)
     shape, origin, step = field.noise.check_grid(shape, origin, step)
     output = Path(path)

@@ -123,7 +123,7 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
     the image's origin and spacing are the domain's (the recipe keeps the lattice grid, and the field
     data ``pyperlin_domain`` the domain).
     """
-    field = field_of(noise, len(checks.shape(shape)), derivatives, domain)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain, grid=(shape, step))
     options = dict(channel=channel, overwrite=overwrite, derivatives=derivatives, components=len(field.names))
     check(path, shape, field.dtype, **options)
     shape, origin, step = field.noise.check_grid(shape, origin, step)

@@ -171,7 +171,7 @@ def to_zarr(noise: "Noise | CurlNoise", store, shape, origin=0.0, step=checks.DE
 def _locked_write(noise: "Noise | CurlNoise", store, shape, origin, step, chunks, compressor, scheduler, resume: bool,
                   overwrite: bool, progress: bool, tally: _Tally, derivatives: int = 0, domain=None) -> ZarrWrite:
     target = StoreTarget.of(store)
-    field = field_of(noise, len(checks.shape(shape)), derivatives, domain)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain, grid=(shape, step))
     options = dict(chunks=chunks, compressor=compressor, scheduler=scheduler, resume=resume, overwrite=overwrite)
     check(target.store, shape, field.dtype, **options)
     grid = GridSpec.make(field.noise, shape, origin, step)

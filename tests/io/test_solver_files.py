@@ -43,6 +43,8 @@ def test_npy_holds_each_output_and_its_record_rebuilds_it(tmp_path, queue):
         record = json.loads(npy_records.final_record_path(path).read_text())
         layout = record["noise"]["curl"]["output"]
         assert layout["positions"] == positions and record["noise"]["components"] == list(names)
+        if name != "nodes":                             # period 2 over 2 cells in x and y, not over z's 0.5
+            assert layout["periodic"] == {"x": True, "y": True, "z": False}
         assert record["noise"]["units"] == units
         assert record["domain"]["bounds"] == [[0.0, TWO_PI]] * 3
         assert record["domain"]["spacing"] == [TWO_PI / 16, TWO_PI / 16, TWO_PI / 4]
