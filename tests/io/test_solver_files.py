@@ -167,3 +167,33 @@ def test_bad_domains_are_refused_by_name(tmp_path, queue):
         with pytest.raises((ValueError, TypeError), match=message):
             npy.write(tmp_path / "bad.npy", curl.staggered(), SHAPE, 0.0, STEP, progress=False, domain=domain)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_stores_of_the_earlier_layout_are_read_previewed_and_resumed(tmp_path, queue):
+    """A curl store as earlier versions wrote it (the field in an array named noise, no component
+    coordinate, no consolidated metadata), made here from a new one by undoing those three."""
+    import shutil
+
+    from pyperlin_cl.io import zarr as zarr_io
+    from pyperlin_cl.io.volumes import open_volume
+
+    curl = _curl(queue)
+    path = tmp_path / "old.zarr"
+    zarr_io.to_zarr(curl, path, SHAPE, 0.0, STEP, chunks=8, scheduler="sync", progress=False)
+    (path / "velocity").rename(path / "noise")
+    shutil.rmtree(path / "component")
+    root = json.loads((path / "zarr.json").read_text())
+    del root["consolidated_metadata"]
+    root["attributes"]["ome"]["multiscales"][0]["datasets"][0]["path"] = "noise"
+    (path / "zarr.json").write_text(json.dumps(root))
+    for chunk in sorted((path / "noise" / "c" / "2").rglob("*"))[-2:]:    # two chunks of vz lost
+        if chunk.is_file():
+            chunk.unlink()
+    want = curl.grid(SHAPE, 0.0, STEP)
+    assert np.isnan(zarr_io.open_noise_array(path)[...]).any()
+    volume = open_volume(path, component="vy")
+    np.testing.assert_array_equal(volume.slice("z", 1), want[1, 1])
+    result = zarr_io.to_zarr(curl, path, SHAPE, 0.0, STEP, resume=True, scheduler="sync", progress=False)
+    assert 0 < result.chunks_written < result.chunks_total                # the rest kept
+    np.testing.assert_array_equal(zarr_io.open_noise_array(path)[...], want, strict=True)
+    assert (path / "noise").is_dir() and not (path / "velocity").exists()
