@@ -302,7 +302,7 @@ class Noise:
         """
         if tileable:
             return self.tiling(shape, step).grid(shape, origin, step, out=out, on_device=on_device,
-                                                 derivatives=derivatives, domain=domain)
+                                                 derivatives=derivatives)
         shape, origin, step = self._grid_arguments(shape, origin, step)
         on_device = checks.grid_output(out, on_device)
         engine = self._engine_for(derivatives, len(shape))
