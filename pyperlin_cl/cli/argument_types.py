@@ -56,3 +56,9 @@ def domain_interval(text: str) -> tuple[float, float]:
     except (ValueError, ZeroDivisionError, argparse.ArgumentTypeError):
         raise argparse.ArgumentTypeError(f"expected an interval LO..HI such as 0..2pi, -pi..pi or 0..1, got "
                                          f"{text!r}") from None
+
+
+def domain_intervals(text: str) -> tuple[tuple[float, float], ...]:
+    """One or more comma-separated ``LO..HI`` intervals (:func:`domain_interval`), so that intervals
+    starting below zero can follow ``--domain=`` in one argument: ``--domain=-pi..pi,-pi..pi,0..1``."""
+    return tuple(domain_interval(part) for part in text.split(","))

@@ -114,6 +114,8 @@ def command_generate(args: argparse.Namespace) -> int:
         raise UsageError("--vector-channels applies to --derivatives or --curl (the channels of the gradient or "
                          "velocity)")
     shape, origin, step = grid_from_args(args)
+    if getattr(args, "domain", None):           # each value may hold several comma-separated intervals
+        args.domain = [interval for value in args.domain for interval in value]
     options = fmt.keywords(args)
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)

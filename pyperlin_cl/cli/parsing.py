@@ -20,7 +20,7 @@ from ..lazy import LazyFunction
 from ..parameters import DEFAULT_STEP, DTYPE_NAMES, FRACTALS, MAX_OCTAVES
 from ..variants import FADES, GRADIENTS, PRESETS
 from ..version import __version__
-from .argument_types import domain_interval, fraction, value_range
+from .argument_types import domain_intervals, fraction, value_range
 from .errors import EXIT_STATUS_HELP, EXIT_USAGE
 
 
@@ -110,11 +110,12 @@ def _add_field_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--potential", action="store_true",
                        help="with --curl: write the vector potential (psix, psiy, psiz; 2D: the stream function "
                        "psiz) whose curl the velocity is, instead of the velocity (EXR channels potential.X/Y/Z)")
-    group.add_argument("--domain", type=domain_interval, nargs="+", metavar="LO..HI",
+    group.add_argument("--domain", type=domain_intervals, nargs="+", metavar="LO..HI",
                        help="physical coordinates: the grid spans [LO, HI) along each axis (one interval for all "
                        "or one per axis, x first; pi allowed: 0..2pi), recorded in Zarr coordinates, the .vti "
                        "origin and spacing, EXR headers and the .npy record (values stay per lattice unit); "
-                       "write --domain=-pi..pi for a negative start")
+                       "intervals starting below zero follow an equals sign, several separated by commas: "
+                       "--domain=-pi..pi,-pi..pi,-1..1")
     group.add_argument("--vector-channels", choices=VECTOR_CHANNELS,
                        help="EXR channels of the gradient or velocity: layers (gradient.X, velocity.X, ...; "
                        "default) or rgb (R, G, B, for tools that read colour only)")

@@ -68,3 +68,11 @@ def test_the_domain_accepts_multiples_of_pi():
     assert domain_interval("-pi..pi/2") == (-math.pi, math.pi / 2)
     assert domain_interval("1/2..3*pi/4") == (0.5, 3 * math.pi / 4)
     assert domain_interval("0..π") == (0.0, math.pi)
+
+
+def test_intervals_starting_below_zero_follow_an_equals_sign(tmp_path):
+    path = tmp_path / "d.npy"
+    assert main(["generate", *GRID, "--curl", "--staggered", "--domain=-pi..pi,-pi..pi,-1..1", "--output",
+                 str(path)]) == 0
+    record = json.loads(npy_records.final_record_path(path).read_text())
+    assert record["domain"]["bounds"] == [[-math.pi, math.pi], [-math.pi, math.pi], [-1.0, 1.0]]
