@@ -116,6 +116,10 @@ def field_source_from_args(args: argparse.Namespace, grid: tuple, period="option
     """
     derivatives = 0 if args.derivatives is None else checks.derivatives(args.derivatives)
     remap_from_args(args)                  # --remap-by / --remap-k without --remap: refused for every field
+    staggered, potential = getattr(args, "staggered", False), getattr(args, "potential", False)
+    if (staggered or potential) and not args.curl:
+        raise UsageError(f"{'--staggered' if staggered else '--potential'} applies to --curl (the layout of its "
+                         "velocity, or its vector potential): add --curl")
     if args.curl and args.derivatives is not None:
         raise UsageError("give --curl or --derivatives, not both (--curl writes the velocity, itself made of first "
                          "derivatives of its potentials)")
@@ -133,9 +137,11 @@ def field_source_from_args(args: argparse.Namespace, grid: tuple, period="option
         return noise_from_args(args, grid, period, impl=impl, device=queue), derivatives
     variant, keywords = _noise_keywords(args, grid, period)
     seed = keywords.pop("seed")
-    curl = CurlNoise(variant, seed=0 if seed is None else seed, device=queue, impl=impl, **keywords)
+    curl = CurlNoise(variant, seed=seed, device=queue, impl=impl, **keywords)
     _warn_seams(args, grid, curl.potentials[0].period)
-    return curl, 0
+    if potential:
+        return curl.potential("staggered" if staggered else "collocated"), 0
+    return (curl.staggered() if staggered else curl), 0
 
 
 def grid_from_args(args: argparse.Namespace) -> tuple[tuple[int, ...], object, object]:

@@ -59,9 +59,9 @@ class OutputFormat:
 
 #: Options that only some formats read (their ``dest``); a format lists those it accepts.
 FORMAT_OPTIONS = ("axis", "first_frame", "multipart", "atlas", "half", "compression", "channel", "resume",
-                  "chunks", "compressor", "scheduler", "derivatives", "vector_channels")
+                  "chunks", "compressor", "scheduler", "derivatives", "vector_channels", "domain")
 
-_EVERY_FORMAT = {"force": "overwrite", "resume": "resume"}
+_EVERY_FORMAT = {"force": "overwrite", "resume": "resume", "domain": "domain"}
 #: Formats that store components (``--derivatives``; ``--curl`` hands them a CurlNoise).
 _FIELDS = {"derivatives": "derivatives"}
 
@@ -76,7 +76,7 @@ OUTPUT_FORMATS: tuple[OutputFormat, ...] = (
                  {**_EVERY_FORMAT, **_FIELDS, "chunks": "chunks", "compressor": "compressor",
                   "scheduler": "scheduler"}),
     OutputFormat("vti", lambda path: path.lower().endswith(".vti"), "vti", "write",
-                 {"force": "overwrite", "channel": "channel", **_FIELDS}),
+                 {"force": "overwrite", "channel": "channel", "domain": "domain", **_FIELDS}),
     OutputFormat("vdb", lambda path: path.lower().endswith(".vdb"), "vdb", "write",
                  {"force": "overwrite", "channel": "channel"}),
 )
@@ -133,6 +133,8 @@ def command_generate(args: argparse.Namespace) -> int:
         raise UsageError("--vector-channels applies to --derivatives or --curl (the channels of the gradient or "
                          "velocity)")
     shape, origin, step = grid_from_args(args)
+    if getattr(args, "domain", None):           # each value may hold several comma-separated intervals
+        args.domain = [interval for value in args.domain for interval in value]
     options = fmt.keywords(args)
     writer = fmt.load()
     writer.check(args.output, shape, args.dtype, **options)

@@ -34,7 +34,7 @@ from .exr_files import (PREFIX, SliceFormat, channels_file, compression_name, re
                         write_multipart_channels)
 from .exr_headers import pixels_checksum, read_recipe, recipe, slice_attributes, with_checksum
 from .exr_sequence import SlicePlan, frames_in_flight, slice_bytes, slice_runs, slice_size
-from .fields import UNITS, Field, exr_channels
+from .fields import Field, exr_channels
 from .frame_files import FrameFiles
 from .frames import describe_frames
 from .progress import progress_bar
@@ -59,14 +59,18 @@ def field_slice(field: Field, shape, origin, step, axis: str, index: int) -> np.
 def field_attributes(field: Field, channels, shape, origin, step, axis: str, index: int,
                      frame: int | None) -> dict:
     """The header attributes of one image of ``field``: the slice's, the components', the recipe."""
-    attributes = slice_attributes(field.noise.parameters(), shape, origin, step, axis, index, frame)
-    attributes[PREFIX + "parameters"] = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
+    attributes = slice_attributes(field.noise.parameters(), shape, origin, step, axis, index, frame, field.domain)
+    attributes[PREFIX + "parameters"] = json.dumps(recipe(field.parameters(), shape, origin, step, field.domain),
+                                                   sort_keys=True)
     attributes[PREFIX + "field"] = field.kind
     attributes[PREFIX + "components"] = " ".join(field.names)
     attributes[PREFIX + "channels"] = " ".join(channels)
     attributes[PREFIX + "derivatives"] = int(field.order)
-    attributes[PREFIX + "units"] = UNITS
-    if field.kind == "curl":
+    attributes[PREFIX + "units"] = field.parameters()["units"]
+    if field.layout is not None:
+        attributes[PREFIX + "layout"] = field.layout["layout"]
+        attributes[PREFIX + "positions"] = json.dumps(field.layout["positions"], sort_keys=True)
+    if field.curl:
         attributes[PREFIX + "seed"] = "none" if field.source.seed is None else str(field.source.seed)
         attributes[PREFIX + "potentialSeeds"] = " ".join(str(p.parameters()["seed"]) for p in field.source.potentials)
     return attributes
@@ -132,7 +136,7 @@ class _Damaged(Exception):
 
 def _kept_frames(plan: SlicePlan, field: Field, channels, shape, origin, step) -> set[int]:
     """The existing frames a resumed sequence keeps; a frame of other parameters is a ValueError."""
-    expected = json.loads(json.dumps(recipe(field.parameters(), shape, origin, step)))
+    expected = json.loads(json.dumps(recipe(field.parameters(), shape, origin, step, field.domain)))
     wanted = {plan.first_frame + index: index for index in range(slice_count(shape, plan.axis))}
     kept = set()
     for frame in sorted(set(plan.pattern.existing_frames()) & set(wanted)):

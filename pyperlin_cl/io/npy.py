@@ -33,6 +33,7 @@ from ..value_bounds import ValuesOverflow
 from . import atomic, locks, space
 from .atomic import check_folder_writable, check_writable
 from .errors import IncompleteOutput
+from .domain import check_domain
 from .fields import Field, field_of, fitted
 from .npy_records import (Layout, Record, crc, final_record_path, partial_record_path, read_record,
                           record_temporaries, verify, write_record)
@@ -55,12 +56,12 @@ def _dims(shape) -> str:
 
 
 def check(path: "str | os.PathLike", shape, dtype="float32", *, derivatives: int = 0, resume: bool = False,
-          overwrite: bool = False) -> None:
+          overwrite: bool = False, domain=None) -> None:
     """The errors :func:`write` raises for its target and options, found before any noise is computed."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file name, got {type(path).__name__}")
     checks.derivatives(derivatives)
-    checks.shape(shape)
+    check_domain(domain, len(checks.shape(shape)))
     checks.dtype(dtype)
     resume, overwrite = checks.boolean("resume", resume), checks.boolean("overwrite", overwrite)
     output = Path(path)
@@ -75,7 +76,8 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, derivatives: int
 
 
 def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAULT_STEP, *,
-          derivatives: int = 0, resume: bool = False, overwrite: bool = False, progress: bool = True) -> Written:
+          derivatives: int = 0, resume: bool = False, overwrite: bool = False, progress: bool = True,
+          domain=None) -> Written:
     """Write ``noise.grid(shape, origin, step)`` to the ``.npy`` file ``path``, bitwise equal to it.
 
     ``derivatives`` 1 or 2, or a :class:`~pyperlin_cl.curl.CurlNoise` for ``noise``: every
@@ -90,18 +92,20 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
     interrupted run's temporary file is finished, keeping the slabs that verify.
     ``progress``: a bar of slabs on stderr (on a terminal). Another run writing ``path``
     raises :class:`~.errors.OutputBusy`; a run stopped by an interrupt or a failure raises
-    :class:`IncompleteOutput` saying what is on disk.
+    :class:`IncompleteOutput` saying what is on disk. ``domain``: physical coordinates, a (lo, hi)
+    pair for every axis or one per axis (:mod:`.domain`), recorded in the record.
     """
-    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain, grid=(shape, step))
     check(path, shape, field.dtype, resume=resume, overwrite=overwrite)
     shape, origin, step = field.noise.check_grid(shape, origin, step)
-    field = field_of(fitted(noise, shape, origin, step), len(shape), derivatives)
+    field = field_of(fitted(noise, shape, origin, step), len(shape), derivatives, domain, grid=(shape, step))
     output = Path(path)
     with locks.hold(output):
         check(path, shape, field.dtype, resume=resume, overwrite=overwrite)   # again, now that no one else writes
         header = _header(field.file_shape(shape), field.dtype)
         layout = Layout.make(shape, field.dtype, len(header), field.components)
-        record = Record.new(field.parameters(), layout.shape, origin, step, layout)
+        record = Record.new(field.parameters(), layout.shape, origin, step, layout,
+                            None if field.domain is None else field.domain.record(shape, step))
         if resume and output.exists():
             return _keep(output, record, field)
         partial = _resumable(output, record) if resume else None

@@ -33,6 +33,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 
 from .. import checks
 from ..reference import component_names
+from .domain import check_domain
 from .fields import field_of, fitted
 from .vti_fields import add_component_arrays
 
@@ -46,12 +47,14 @@ from .exr_headers import recipe
 from .progress import progress_bar
 from .summary import ValueRange, Written, human_bytes
 
-__all__ = ["check", "write", "positive_spacing", "DEFAULT_ARRAY", "RECIPE_FIELD"]
+__all__ = ["check", "write", "positive_spacing", "DEFAULT_ARRAY", "RECIPE_FIELD", "DOMAIN_FIELD"]
 
 #: The point data array's name unless one is given.
 DEFAULT_ARRAY = "noise"
 #: The field data string array holding the recipe (JSON).
 RECIPE_FIELD = "pyperlin_parameters"
+#: The field data string array holding the domain (JSON), where one is given.
+DOMAIN_FIELD = "pyperlin_domain"
 #: Samples computed at once while the volume is filled (a slab of z slices).
 _SLAB_SAMPLES = 2**24
 
@@ -64,7 +67,7 @@ def _array_name(channel) -> str:
 
 
 def check(path: "str | os.PathLike", shape, dtype="float32", *, channel: str | None = None,
-          overwrite: bool = False, derivatives: int = 0, components: int = 1) -> None:
+          overwrite: bool = False, derivatives: int = 0, components: int = 1, domain=None) -> None:
     """The errors :func:`write` raises for these arguments, found before any noise is computed."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a file name, got {type(path).__name__}")
@@ -75,6 +78,7 @@ def check(path: "str | os.PathLike", shape, dtype="float32", *, channel: str | N
         raise ValueError(f"shape must have 1 to 3 axes for a .vti file (VTK image data is 1D to 3D), got the "
                          f"{len(shape)}D shape {tuple(shape)}: write a 4D grid to .npy, .zarr (dimensions w, z, y, "
                          "x) or an EXR pattern such as name.####.exr (one multi-part file per time step)")
+    check_domain(domain, len(shape))
     if 0 in shape:
         raise ValueError(f"shape must have positive sizes for VTK image data, got {shape}")
     _array_name(channel)
@@ -113,7 +117,8 @@ def _image(values: np.ndarray, origin, step, name: str | None, text: str) -> "vt
 
 
 def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0.0, step=checks.DEFAULT_STEP, *,
-          channel: str | None = None, overwrite: bool = False, progress: bool = True, derivatives: int = 0) -> Written:
+          channel: str | None = None, overwrite: bool = False, progress: bool = True, derivatives: int = 0,
+          domain=None) -> Written:
     """Write ``noise.grid(shape, origin, step)`` to a ``.vti`` file (VTK ImageData, spacing = step,
     origin = origin), its point data array named ``channel`` (default ``noise``).
 
@@ -121,18 +126,24 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
     stay float64). ``derivatives`` 1 or 2, or a CurlNoise for ``noise``: the components as
     named point data arrays (:mod:`.vti_fields`): the gradient or velocity as one 3-component
     vector array (the active vectors, for ParaView's glyphs and stream tracer).
+    ``domain``: physical coordinates, a (lo, hi) pair for every axis or one per axis (:mod:`.domain`):
+    the image's origin and spacing are the domain's (the recipe keeps the lattice grid, and the field
+    data ``pyperlin_domain`` the domain).
     """
-    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain, grid=(shape, step))
     options = dict(channel=channel, overwrite=overwrite, derivatives=derivatives, components=len(field.names))
     check(path, shape, field.dtype, **options)
     shape, origin, step = field.noise.check_grid(shape, origin, step)
-    field = field_of(fitted(noise, shape, origin, step), len(shape), derivatives)
+    field = field_of(fitted(noise, shape, origin, step), len(shape), derivatives, domain, grid=(shape, step))
     output, name = Path(path), _array_name(channel)
     with locks.hold(output):
         check(path, shape, field.dtype, **options)   # again, now that no one else writes
         remove_partial_files(output)
         values = np.empty(field.file_shape(shape), dtype=field.dtype)
-        reversed_axes, image_origin, spacing = positive_spacing(shape, origin, step)
+        # a domain gives the image its own (positive) spacing; else a negative step is stored
+        # with a positive spacing, the axis last sample first
+        reversed_axes, image_origin, spacing = positive_spacing(shape, origin, step) if field.domain is None \
+            else ((), *field.domain.spacing(shape))
         lead = 0 if field.components is None else 1
         filled = np.flip(values, axis=tuple(lead + a for a in reversed_axes)) if reversed_axes else values
         thickness = max(1, _SLAB_SAMPLES // max(1, int(np.prod(shape[1:])) * len(field.names)))
@@ -142,12 +153,17 @@ def write(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, origin=0
                 target = filled[region.slices] if field.components is None else filled[(slice(None), *region.slices)]
                 target[...] = field.region(shape, region.slices, origin, step)
                 bar.update(1)
-        text = json.dumps(recipe(field.parameters(), shape, origin, step), sort_keys=True)
+        text = json.dumps(recipe(field.parameters(), shape, origin, step, field.domain), sort_keys=True)
         if field.components is None:
             image = _image(values, image_origin, spacing, name, text)
         else:
             image = _image(values[0], image_origin, spacing, None, text)
             name = add_component_arrays(image, field, values)
+        if field.domain is not None:
+            domain_text = vtkStringArray()
+            domain_text.SetName(DOMAIN_FIELD)
+            domain_text.InsertNextValue(json.dumps(field.domain.record(shape, step), sort_keys=True))
+            image.GetFieldData().AddArray(domain_text)
         writer = vtkXMLImageDataWriter()
         writer.SetInputData(image)
         writer.SetDataModeToAppended()
