@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .compare import ab_markdown, load_report
+from .compare import ab_markdown, case_changes, load_report, parse_threshold, slower_cases
 from .options import BENCH_EPILOG, HelpFormatter, configure_defaults, configure_parser
 from .options import QUICK_RUNTIME, add_parser  # re-exported here, where they were
 from .plots import octave_plot_path, plot, plot_octaves
@@ -28,6 +28,15 @@ def check_options(args) -> None:
             args.points = QUICK_POINTS
     if args.repeat < 1:
         raise ValueError(f"--repeat must be at least 1, got {args.repeat}")
+    if not 0 < args.precision < 1:
+        raise ValueError(f"--precision must be a fraction between 0 and 1 (0.05: intervals 5% wide), "
+                         f"got {args.precision}")
+    if not args.budget > 0:
+        raise ValueError(f"--budget must be a positive number of seconds, got {args.budget}")
+    if args.fail_slower is not None:
+        if args.compare is None:
+            raise ValueError("--fail-slower needs --compare OLD.json (the run to compare against)")
+        args.fail_slower_fraction = parse_threshold(args.fail_slower)
     if args.points < 1:
         raise ValueError(f"--points must be at least 1, got {args.points}")
     if args.compare is not None:
@@ -42,12 +51,18 @@ def check_options(args) -> None:
 
 
 def command_bench(args) -> int:
-    """Run the benchmark; print the table, write the JSON report and the plot."""
+    """Run the benchmark; print the tables, write the JSON report and the plots. Exit status 1
+    when ``--fail-slower`` finds a case slower than the saved run beyond its interval."""
     check_options(args)
     report = run_benchmark(args)
     print(markdown(report))
+    status = 0
     if args.compare is not None:
-        print(ab_markdown(report, load_report(args.compare), args.compare))
+        old = load_report(args.compare)
+        threshold = getattr(args, "fail_slower_fraction", None)
+        print(ab_markdown(report, old, args.compare, threshold))
+        if threshold is not None and slower_cases(case_changes(report, old)[0], threshold):
+            status = 1
     write_json(report, Path(args.json))
     written = [args.json]
     if args.plot:
@@ -57,7 +72,7 @@ def command_bench(args) -> int:
         if plot_octaves(report, octaves):
             written.append(str(octaves))
     print(f"\nwrote {', '.join(written)}", file=sys.stderr)
-    return 0
+    return status
 
 
 def main(argv: list[str] | None = None) -> int:

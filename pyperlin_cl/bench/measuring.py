@@ -1,4 +1,5 @@
-"""Timing our kernels: repeated and interleaved runs, kernel events, CPU time, limits, first builds.
+"""Timing our kernels: kernel events, CPU time, limits, overheads, first builds (cases measured
+together in rounds: :mod:`.grouped`; their verdicts: :mod:`.verdicts`).
 
 Every measurement goes through one profiling queue, made once (:func:`profiling_queue`) and
 given to each :class:`~pyperlin_cl.Noise` as ``device=``, so kernel events carry their
@@ -25,11 +26,11 @@ import numpy as np
 import pyopencl as cl
 import pyopencl.array as cl_array
 
-from .. import clear_program_cache, describe, resolve_queue
+from .. import clear_program_cache, resolve_queue
 from ..noise import Noise
 from ..engine import GRID_IMPLS
 from ..engine.program import kernel_source_dir, program_source
-from .cases import PERIOD_CELLS, Case, counted_ops, grid_spacing
+from .cases import grid_spacing
 
 
 @dataclass
@@ -127,7 +128,8 @@ def machine_info(queue: cl.CommandQueue) -> dict:
 # --- our kernels ---------------------------------------------------------------------------
 
 
-def kernel_timers(noise: Noise, shape: tuple[int, ...], origin, step, cpu: bool) -> dict[str, Callable[[], float]]:
+def kernel_timers(noise: Noise, shape: tuple[int, ...], origin, step, cpu: bool,
+                  out=None) -> dict[str, Callable[[], float]]:
     """Kernel-only timers of one grid; each call runs it once and returns seconds.
 
     ``"kernel"``: the OpenCL profiling times of the grid's kernel launches, into a device
@@ -136,11 +138,14 @@ def kernel_timers(noise: Noise, shape: tuple[int, ...], origin, step, cpu: bool)
     process CPU time of one whole-grid launch into that device array, with its small
     host-side table preparation; 1D grids only where the kernel splits the coordinates,
     since per-sample host tables are not small. The bench's only use of Noise's profiling
-    interface (``record_events``, ``engine.splits_in_kernel``).
+    interface (``record_events``, ``engine.splits_in_kernel``). ``out``: the array to write
+    (one made here by default), which several noises of one dtype and shape may share.
     """
     nbytes = int(np.prod(shape)) * noise.dtype.itemsize
-    on_device = nbytes <= noise.device.max_mem_alloc_size
-    out = cl_array.empty(noise.queue, shape, noise.dtype) if on_device else np.empty(shape, dtype=noise.dtype)
+    if out is None:
+        on_device = nbytes <= noise.device.max_mem_alloc_size
+        out = cl_array.empty(noise.queue, shape, noise.dtype) if on_device else np.empty(shape, dtype=noise.dtype)
+    on_device = isinstance(out, cl_array.Array)
 
     def launch() -> list[cl.Event]:
         with noise.record_events() as events:
@@ -164,69 +169,12 @@ def kernel_timers(noise: Noise, shape: tuple[int, ...], origin, step, cpu: bool)
     return timers
 
 
-def measure_case(case: Case, queue: cl.CommandQueue, repeats: int) -> None:
-    """Fill ``case.results`` with build times and kernel-only / end-to-end timings."""
-    shape = case.shape
-    samples = int(np.prod(shape))
-    origin, step = grid_spacing(shape)
-    kwargs = dict(octaves=case.octaves, dtype=case.dtype, impl=case.impl, device=queue, fractal=case.fractal,
-                  period=PERIOD_CELLS if case.periodic else None)
-    clear_program_cache()
-    build_cold = wall(lambda: Noise(case.variant, **kwargs))
-    start = time.perf_counter()
-    noise = Noise(case.variant, **kwargs)
-    build_cached = time.perf_counter() - start
-    first_grid = wall(lambda: noise.grid((8,) * case.dim, origin=origin, step=step))
-
-    out = np.empty(shape, dtype=noise.dtype)
-    timers = kernel_timers(noise, shape, origin, step, cpu=is_cpu_device(queue))
-    runs = {"kernel": timers["kernel"],
-            "reused": lambda: wall(lambda: noise.grid(shape, origin=origin, step=step, out=out)),
-            "fresh": lambda: wall(lambda: noise.grid(shape, origin=origin, step=step))}
-    if "cpu" in timers:
-        runs["cpu"] = timers["cpu"]
-    seconds = interleaved(runs, repeats)
-    cpu_seconds = seconds.get("cpu", [])
-    kernel, reused, fresh = (Timing(seconds[name], samples) for name in ("kernel", "reused", "fresh"))
-    case.results = {
-        "build_cold_s": build_cold, "build_cached_s": build_cached, "first_small_grid_s": first_grid,
-        "kernel": kernel.rates(), "e2e_reused": reused.rates(), "e2e_fresh": fresh.rates(),
-        "kernel_cpu_time": cpu_time_rate(samples, cpu_seconds, queue) if cpu_seconds else None,
-        "ops_per_sample": counted_ops(case, step[0]),
-    }
-
-
 def cpu_time_rate(samples: int, cpu_seconds: list[float], queue: cl.CommandQueue) -> dict:
     """Ms/s the kernel would reach with all compute units to itself: samples over its CPU
     time spread on the device's threads. Robust to other jobs sharing the cores, though
     hyper-threads and caches shared with them still cost something."""
     threads = int(queue.device.max_compute_units)
     return {"median": samples * threads / statistics.median(cpu_seconds) / 1e6, "threads": threads}
-
-
-#: The side-by-side comparison: what the targets compare with improved float32.
-SIDE_BY_SIDE = (("improved", "float32"), ("original", "float32"), ("improved", "float64"))
-
-
-def measure_side_by_side(queue: cl.CommandQueue, shape: tuple[int, ...], octave_counts: list[int],
-                         repeats: int) -> dict:
-    """Kernel-only rates of improved float32, original float32 and improved float64 on one
-    grid (default implementation), their calls alternating round by round: ratios that a
-    busy spell of a shared machine, falling on all three alike, does not skew as it can
-    skew cases measured minutes apart."""
-    origin, step = grid_spacing(shape)
-    fp64 = describe(queue.device).fp64
-    result = {}
-    for octaves in octave_counts:
-        noises = {f"{variant} {dtype}": Noise(variant, octaves=octaves, dtype=dtype, device=queue)
-                  for variant, dtype in SIDE_BY_SIDE if dtype == "float32" or fp64}
-        seconds = interleaved({label: kernel_timers(n, shape, origin, step, cpu=False)["kernel"]
-                               for label, n in noises.items()}, max(repeats, 5))
-        rates = {label: Timing(t, int(np.prod(shape))).rates() for label, t in seconds.items()}
-        base = rates["improved float32"]["median_s"]
-        result[str(octaves)] = {label: {**r, "slower_than_improved_float32": r["median_s"] / base}
-                                for label, r in rates.items()}
-    return result
 
 
 # --- limits and overheads ------------------------------------------------------------------
@@ -272,17 +220,18 @@ def measure_limits(queue: cl.CommandQueue, dtype: str, samples: int, repeats: in
     }
 
 
-def measure_overhead(queue: cl.CommandQueue, repeats: int) -> dict:
+def measure_overhead(queue: cl.CommandQueue, repeats: int, variant: str = "improved", dtype: str = "float32",
+                     impls=GRID_IMPLS) -> dict:
     """A new Noise's first 32^3 grid (program build included) and the per-call time of later
-    32^3 grids into a reused array, per implementation (improved, float32, 1 octave)."""
+    32^3 grids into a reused array, per implementation of ``impls`` (1 octave)."""
     shape = (32, 32, 32)
     origin, step = grid_spacing(shape)
     result = {}
-    for impl in GRID_IMPLS:
+    for impl in impls:
         clear_program_cache()
-        out = np.empty(shape, dtype=np.float32)
+        out = np.empty(shape, dtype=dtype)
         start = time.perf_counter()
-        noise = Noise("improved", impl=impl, device=queue)
+        noise = Noise(variant, impl=impl, dtype=dtype, device=queue)
         noise.grid(shape, origin=origin, step=step, out=out)
         first = time.perf_counter() - start
         calls = repeat(lambda: wall(lambda: noise.grid(shape, origin=origin, step=step, out=out)),
@@ -298,7 +247,7 @@ import json, sys, time
 start = time.perf_counter()
 from pyperlin_cl import Noise  # the package's names load on first use: import the class itself
 imported = time.perf_counter()
-noise = Noise("improved", octaves=int(sys.argv[2]), device=sys.argv[1] or None)
+noise = Noise(sys.argv[3], octaves=int(sys.argv[2]), dtype=sys.argv[4], device=sys.argv[1] or None)
 built = time.perf_counter()
 noise.grid((32, 32, 32), step=1 / 8)
 print(json.dumps({"import_s": imported - start, "construct_s": built - imported,
@@ -322,7 +271,8 @@ print(json.dumps({"build_s": built - start, "first_launch_s": time.perf_counter(
 """
 
 
-def measure_first_build(device: str | None, octave_counts: list[int]) -> dict:
+def measure_first_build(device: str | None, octave_counts: list[int], variant: str = "improved",
+                        dtype: str = "float32") -> dict:
     """The first grid of a machine's first run: in a child process whose OpenCL compiler
     caches are empty (a fresh PoCL cache directory, pyopencl's and NVIDIA's caches off), the
     seconds to import, to construct an improved float32 Noise, and for its first 32^3 grid
@@ -338,6 +288,6 @@ def measure_first_build(device: str | None, octave_counts: list[int]) -> dict:
             raise RuntimeError(f"the first-build probe failed: {run.stderr.strip()[-2000:]}")
         return json.loads(run.stdout.strip().splitlines()[-1])
 
-    result = {str(octaves): child(FIRST_BUILD_SCRIPT, str(octaves)) for octaves in octave_counts}
+    result = {str(octaves): child(FIRST_BUILD_SCRIPT, str(octaves), variant, dtype) for octaves in octave_counts}
     result["one_line_kernel"] = child(FLOOR_BUILD_SCRIPT)
     return result

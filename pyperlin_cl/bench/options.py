@@ -11,7 +11,7 @@ import argparse
 
 from ..lazy import LazyFunction
 from ..parameters import GRID_IMPLS
-from .presets import BENCH_FRACTALS, CASE_PRESETS, FULL_POINTS, FULL_SHAPES, OCTAVE_CHOICES
+from .presets import BENCH_FRACTALS, CASE_PRESETS, DEFAULT_PRECISION, FULL_POINTS, FULL_SHAPES, OCTAVE_CHOICES
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
@@ -39,7 +39,7 @@ QUICK_RUNTIME = ("about 30 s on a 2-thread CPU with PoCL (a first run, compiling
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     """The ``bench`` options, on ``parser``."""
     parser.add_argument("--quick", action="store_true",
-                        help="a small subset (3D 128^3, 1 and 4 octaves, improved and original, 3 runs): "
+                        help="a small subset (3D 128^3, 1 and 4 octaves, improved and original, 6 rounds, 5 s a group): "
                              f"{QUICK_RUNTIME}")
     parser.add_argument("--preset", choices=sorted(CASE_PRESETS), default="standard",
                         help="which cases: 'standard' (every 3D variant and dtype; periodic, 2D and 1D for "
@@ -69,7 +69,15 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
                         help="samples per axis of the 2D grid (NY NX)")
     parser.add_argument("--shape-1d", type=int, nargs=1, default=list(FULL_SHAPES[1]), metavar="N",
                         help="samples of the 1D grid")
-    parser.add_argument("--repeat", type=int, default=5, help="timed runs per measurement (after one warm-up)")
+    parser.add_argument("--repeat", type=int, default=6,
+                        help="the least number of interleaved rounds per group of cases (after one warm-up); "
+                             "6 is the least whose interval of a median reaches 95%%")
+    parser.add_argument("--precision", type=float, default=DEFAULT_PRECISION, metavar="FRACTION",
+                        help="repeat rounds until every interval (a case's median time, each ratio) is narrower "
+                             "than this (high / low - 1), within --budget")
+    parser.add_argument("--budget", type=float, default=30.0, metavar="SECONDS",
+                        help="the most seconds of rounds per group of cases (and per peer comparison); the "
+                             "output says which groups it stopped before reaching --precision")
     parser.add_argument("--no-peers", action="store_true", help="skip the peer libraries")
     parser.add_argument("--points", type=int, default=FULL_POINTS, metavar="N",
                         help="random points per point-set case (Noise.at; --quick: 2^20)")
@@ -78,8 +86,13 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
                         help="FastNoise2's libFastNoise.so: time its Perlin grids and point sets too (speed only)")
     parser.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring")
     parser.add_argument("--compare", metavar="OLD.json",
-                        help="a report saved by an earlier run (--json): print an A/B table of this run "
-                             "against it, case by case, with ratios")
+                        help="a report saved by an earlier run (--json): this run against it, case by case, with "
+                             "95%% intervals; only the cases that moved are listed")
+    parser.add_argument("--fail-slower", metavar="PERCENT",
+                        help="with --compare: exit with status 1 when a case is slower than the saved run by more "
+                             "than PERCENT (e.g. 5%%) beyond its 95%% interval")
+    parser.add_argument("--no-first-run", action="store_true",
+                        help="skip the first-run probe (child processes with empty compiler caches)")
     parser.add_argument("--json", default="bench.json", help="where to write the JSON report")
     parser.add_argument("--plot", default="bench.png",
                         help="where to write the PNG plot of every case ('' for none); the throughput against "
@@ -90,11 +103,12 @@ BENCH_EPILOG = """\
 examples:
   pyperlin-cl bench --quick        # QUICK
   pyperlin-cl bench --json before.json                        # the standard set
-  pyperlin-cl bench --compare before.json --json after.json   # after a change: an A/B table
+  pyperlin-cl bench --compare before.json --fail-slower 5%    # after a change: exit 1 on a regression
   pyperlin-cl bench --dims 3 --octaves 4 --variants improved --dtypes float32 --periodic no
 
 The table's columns are explained below it. Rates are Msamples/s (million samples per
-second); ratios are worded as "1.25× slower" or "1.05× faster", never backwards.""".replace("QUICK", QUICK_RUNTIME)
+second); every ratio comes with its 95% interval and is worded from it: "1.21× slower
+(1.17–1.25)", or "no difference (0.97–1.04)" when the interval holds 1.""".replace("QUICK", QUICK_RUNTIME)
 
 
 def configure_defaults() -> dict:

@@ -2,22 +2,22 @@
 and FastNoise2 through its C API, for grids (3D and 4D: ``fnGenUniformGrid3D``/``4D``) and point sets.
 
 Each is optional (the ``bench`` extra installs the first three; FastNoise2 is a library the
-caller points to); a missing one is skipped. Peers run on the leading part of a case's grid,
-at most their sample limit, with the same spacing.
+caller points to); a missing one is skipped, with one line saying how to get it
+(:func:`missing_peers`). Peers are timed in rounds with our kernels (:mod:`.against_peers`);
+the Python ones run on the leading part of a case's grid, at most their sample limit, with
+the same spacing, FastNoise2 on the whole grid.
 """
 
 from __future__ import annotations
 
 import ctypes
 import os
-import sys
 import threading
-import time
 from typing import Callable
 
 import numpy as np
 
-from .cases import Case, grid_spacing
+from .cases import grid_spacing
 from .measuring import Timing, repeat, wall
 
 
@@ -33,15 +33,15 @@ def peer_coordinates(shape: tuple[int, ...], limit: int) -> tuple[list[np.ndarra
     return axes, int(np.prod(sizes_xyz))
 
 
-def peer_noise(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict | None:
-    """``noise`` (Perlin's improved noise in C, called per sample from Python)."""
+def peer_noise(dim: int, octaves: int, shape, limit: int) -> tuple[Callable[[], float], int] | None:
+    """``noise`` (Perlin's improved noise in C, called per sample from Python): a timer and its samples."""
     try:
         import noise
     except ImportError:
         return None
-    axes, samples = peer_coordinates(shape, limit)
     if dim not in (1, 2, 3):
         return None  # noise has 1D to 3D Perlin noise
+    axes, samples = peer_coordinates(shape, limit)
     function = {1: noise.pnoise1, 2: noise.pnoise2, 3: noise.pnoise3}[dim]
     if dim == 1:
         points = [(x,) for x in axes[0].tolist()]
@@ -49,13 +49,8 @@ def peer_noise(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict 
         points = [(x, y) for y in axes[1].tolist() for x in axes[0].tolist()]
     else:
         points = [(x, y, z) for z in axes[2].tolist() for y in axes[1].tolist() for x in axes[0].tolist()]
-
-    def run() -> float:
-        start = time.perf_counter()
-        np.array([function(*p, octaves=octaves) for p in points], dtype=np.float32)
-        return time.perf_counter() - start
-
-    return {"samples": samples, **Timing(repeat(run, repeats), samples).rates()}
+    return (lambda: wall(lambda: np.array([function(*p, octaves=octaves) for p in points], dtype=np.float32)),
+            samples)
 
 
 def fastnoiselite_perlin(octaves: int):
@@ -192,7 +187,7 @@ class FastNoise2:
         return Timing(repeat(lambda: wall(call), repeats), int(np.prod(shape))).rates()
 
 
-def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict | None:
+def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int) -> tuple[Callable[[], float], int] | None:
     """``pyfastnoiselite`` Perlin (one thread), bulk ``gen_from_coords`` over the same spacing."""
     if dim not in (2, 3):
         return None  # FastNoise Lite has 2D and 3D noise only
@@ -202,11 +197,10 @@ def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int, repeats: int
     axes, samples = peer_coordinates(shape, limit)
     mesh = np.meshgrid(*reversed(axes), indexing="ij")  # C order [z][y]x
     coords = np.ascontiguousarray(np.stack([m.ravel() for m in reversed(mesh)]).astype(np.float32))
-    return {"samples": samples, **Timing(repeat(lambda: wall(lambda: generator.gen_from_coords(coords)), repeats),
-                                         samples).rates()}
+    return lambda: wall(lambda: generator.gen_from_coords(coords)), samples
 
 
-def peer_vnoise(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict | None:
+def peer_vnoise(dim: int, octaves: int, shape, limit: int) -> tuple[Callable[[], float], int] | None:
     """``vnoise`` (vectorised numpy improved noise) on a subgrid (``grid_mode``)."""
     if dim not in (1, 2, 3):
         return None  # vnoise has 1D to 3D noise
@@ -222,36 +216,54 @@ def peer_vnoise(dim: int, octaves: int, shape, limit: int, repeats: int) -> dict
         run = lambda: generator.noise2(axes[0], axes[1], octaves=octaves, grid_mode=True)  # noqa: E731
     else:
         run = lambda: generator.noise3(axes[0], axes[1], axes[2], octaves=octaves, grid_mode=True)  # noqa: E731
-    return {"samples": samples, **Timing(repeat(lambda: wall(run), repeats), samples).rates()}
+    return lambda: wall(run), samples
 
 
-#: Each peer's measuring function and its sample limit, in the order of the report's columns.
-PEERS: dict[str, tuple[Callable[..., dict | None], int]] = {
-    "noise": (peer_noise, 20_000), "pyfastnoiselite": (peer_pyfastnoiselite, 1 << 20),
-    "vnoise": (peer_vnoise, 1 << 19),
+#: Each Python peer's timer maker, its sample limit, its module, and the dimensions it has.
+PEERS: dict[str, tuple[Callable[..., tuple[Callable[[], float], int] | None], int, str, tuple[int, ...]]] = {
+    "noise": (peer_noise, 20_000, "noise", (1, 2, 3)),
+    "pyfastnoiselite": (peer_pyfastnoiselite, 1 << 20, "pyfastnoiselite", (2, 3)),
+    "vnoise": (peer_vnoise, 1 << 19, "vnoise", (1, 2, 3)),
 }
+#: FastNoise2's thread counts in the grid table, and the dimensions of its uniform grids.
+FASTNOISE2_THREADS = (1, 2)
+FASTNOISE2_DIMS = (3, 4)
 
 
-#: The report's peer columns: :data:`PEERS`, then FastNoise2 (4D grids, where its library is given).
-PEER_COLUMNS = (*PEERS, "fastnoise2")
+def fastnoise2_name(threads: int) -> str:
+    return f"FastNoise2 {threads} thread{'s' if threads > 1 else ''}"
 
 
-def measure_peers(cases: list[Case], repeats: int, fastnoise2: str | None = None) -> dict[str, dict]:
-    """Every installed peer for each (dimension, octave count) of ``cases``, keyed ``"3D 4oct"``;
-    with ``fastnoise2`` (the path of libFastNoise.so), FastNoise2's Perlin (FBm for several
-    octaves) on the 4D cases' whole grid (its 3D grids are in the point-set table)."""
-    peers: dict[str, dict] = {}
-    for dim, octaves in sorted({(c.dim, c.octaves) for c in cases}):
-        shape = next(c.shape for c in cases if c.dim == dim)
-        key = f"{dim}D {octaves}oct"
-        peers[key] = {}
-        for name, (function, limit) in PEERS.items():
-            result = function(dim, octaves, shape, limit, repeats)
-            if result is not None:
-                peers[key][name] = result
-        if fastnoise2 and dim == 4:
-            peers[key]["fastnoise2"] = {"samples": int(np.prod(shape)),
-                                        **FastNoise2(fastnoise2, octaves).grid(shape, repeats)}
-        print(f"peers {key}: " + ", ".join(f"{n} {r['median']:.1f} Ms/s" for n, r in peers[key].items()),
-              file=sys.stderr, flush=True)
-    return peers
+#: The report's peer columns: :data:`PEERS`, then FastNoise2 at each thread count.
+PEER_COLUMNS = (*PEERS, *(fastnoise2_name(t) for t in FASTNOISE2_THREADS))
+
+
+def missing_peers(fastnoise2: str | None) -> dict[str, str]:
+    """One line per peer that cannot be measured here, saying how to get it."""
+    import importlib.util
+    lines = {}
+    for name, (_, _, module, _) in PEERS.items():
+        if importlib.util.find_spec(module) is None:
+            lines[name] = (f"{name}: not installed (pip install {name}, or all peers: "
+                           "pip install 'pyperlin-cl[bench]')")
+    if fastnoise2 is None:
+        lines["FastNoise2"] = ("FastNoise2: not measured (build libFastNoise.so from FastNoise2 v1.1.1, see "
+                               "docs/benchmarks.md, and give --fastnoise2 PATH/libFastNoise.so)")
+    return lines
+
+
+def peer_timers(dim: int, octaves: int, shape: tuple[int, ...], fastnoise2: str | None,
+                python_peers: bool = True) -> dict[str, tuple[Callable[[], float], int]]:
+    """Each available peer's timer on the grid ``shape`` (Python peers on a part of it, at most
+    their sample limit; FastNoise2 on the whole grid, 3D and 4D) and its samples."""
+    timers = {}
+    if python_peers:
+        for name, (make, limit, _, dims) in PEERS.items():
+            made = make(dim, octaves, shape, limit) if dim in dims else None
+            if made is not None:
+                timers[name] = made
+    if fastnoise2 and dim in FASTNOISE2_DIMS:
+        for threads in FASTNOISE2_THREADS:
+            call = FastNoise2(fastnoise2, octaves, threads=threads).grid_call(shape)
+            timers[fastnoise2_name(threads)] = (lambda c=call: wall(c)), int(np.prod(shape))
+    return timers

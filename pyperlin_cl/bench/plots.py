@@ -3,7 +3,7 @@
 Both are drawn with matplotlib's object API on the Agg canvas, at sizes and fonts meant to be
 read as they are written (no zooming): case labels at 9 pt, 110 dpi. Bars are coloured by
 implementation; a peer library is marked only on the rows of what it implements
-(:func:`~.report.peer_comparable`: the improved variant, not periodic).
+(:func:`~.against_peers.peer_comparable`: the improved variant, not periodic, fBm).
 """
 
 from __future__ import annotations
@@ -14,11 +14,14 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .report import peer_comparable
+from .against_peers import peer_comparable
 
 #: Bar colour of each grid implementation (colour-blind safe pair), and the peers' markers.
 IMPL_COLOURS = {"direct": "#0072B2", "runs": "#E69F00"}
-PEER_STYLES = {"noise": ("v", "#009E73"), "pyfastnoiselite": ("D", "#CC79A7"), "vnoise": ("s", "#56B4E9")}
+PEER_STYLES = {"noise": ("v", "#009E73"), "pyfastnoiselite": ("D", "#CC79A7"), "vnoise": ("s", "#56B4E9"),
+               "FastNoise2 1 thread": ("^", "#F0E442"), "FastNoise2 2 threads": ("P", "#000000")}
+#: Line style of each fractal sum in the octave figure.
+FRACTAL_LINES = {"fbm": "-", "ridged": ":"}
 DPI = 110
 
 
@@ -73,9 +76,10 @@ def plot(report: dict, path: Path) -> None:
 
 
 def octave_series(report: dict) -> tuple[str, dict[str, list[tuple[int, float]]], dict[str, list[tuple[int, float]]]]:
-    """What :func:`plot_octaves` draws: a title, and per implementation and per peer the
-    (octaves, kernel-only Ms/s) points of the improved float32, non-periodic cases of the
-    highest dimension measured."""
+    """What :func:`plot_octaves` draws: a title, and per implementation (and fractal sum: each
+    on its own line, ``"runs"`` for fBm, ``"runs ridged"``) and per peer the (octaves,
+    kernel-only Ms/s) points of the improved float32, non-periodic cases of the highest
+    dimension measured."""
     cases = [c for c in report["cases"] if c["variant"] == "improved" and c["dtype"] == "float32"
              and not c["periodic"]]
     if not cases:
@@ -84,7 +88,9 @@ def octave_series(report: dict) -> tuple[str, dict[str, list[tuple[int, float]]]
     cases = sorted((c for c in cases if c["dim"] == dim), key=lambda c: c["octaves"])
     ours: dict[str, list[tuple[int, float]]] = {}
     for c in cases:
-        ours.setdefault(c["impl"], []).append((c["octaves"], c["results"]["kernel"]["median"]))
+        fractal = c.get("fractal", "fbm")
+        name = c["impl"] if fractal == "fbm" else f"{c['impl']} {fractal}"
+        ours.setdefault(name, []).append((c["octaves"], c["results"]["kernel"]["median"]))
     peers: dict[str, list[tuple[int, float]]] = {}
     for octaves in sorted({c["octaves"] for c in cases}):
         for name, peer in report["peers"].get(f"{dim}D {octaves}oct", {}).items():
@@ -101,15 +107,18 @@ def plot_octaves(report: dict, path: Path) -> bool:
         return False
     figure = Figure(figsize=(7.5, 4), layout="constrained")
     ax = figure.add_subplot()
-    for impl, points in ours.items():
+    for name, points in ours.items():
         xs, ys = zip(*points)
-        ax.plot(xs, ys, marker="o", linewidth=2.2, color=IMPL_COLOURS.get(impl), label=f"pyperlin-cl {impl}")
+        impl, _, fractal = name.partition(" ")
+        ax.plot(xs, ys, marker="o", linewidth=2.2, color=IMPL_COLOURS.get(impl),
+                linestyle=FRACTAL_LINES.get(fractal or "fbm", "-"),
+                label=f"pyperlin-cl {impl}" + (f", {fractal}" if fractal else ", fBm"))
         ax.annotate(f"{ys[-1]:.0f}", (xs[-1], ys[-1]), textcoords="offset points", xytext=(6, 0), fontsize=9,
                     va="center")
     for name, points in peers.items():
         xs, ys = zip(*points)
         marker, colour = PEER_STYLES.get(name, ("o", "grey"))
-        ax.plot(xs, ys, marker=marker, linestyle="--", linewidth=1.4, color=colour, label=name)
+        ax.plot(xs, ys, marker=marker, linestyle="--", linewidth=1.4, color=colour, label=f"{name} (end to end)")
     octaves = sorted({x for points in ours.values() for x, _ in points})
     ax.set_xticks(octaves)
     ax.set_yscale("log")

@@ -16,6 +16,8 @@ if TYPE_CHECKING:
 
 #: Samples per axis of each dimension's grid (the issue's cases: 256^3, 4096^2, 2^24; 4D as many as 3D).
 FULL_SHAPES = {4: (16, 16, 256, 256), 3: (256, 256, 256), 2: (4096, 4096), 1: (2**24,)}
+#: Default relative width of an interval (high / low - 1) below which rounds stop (``--precision``).
+DEFAULT_PRECISION = 0.05
 #: Octave counts of the fBm cases.
 OCTAVE_CHOICES = (1, 4, 8)
 #: Fractal sums the benchmark can time (``--fractals``); ridged cases time Musgrave's ridged multifractal.
@@ -26,7 +28,7 @@ QUICK_POINTS = 2**20
 
 #: The options ``--quick`` sets (where the user left them at their defaults).
 QUICK_OPTIONS = dict(dims=[3], octaves=[1, 4], variants=["improved", "original"], dtypes=["float32", "float64"],
-                     periodic=["no"], impls=list(GRID_IMPLS), shape_3d=[128, 128, 128], repeat=3)
+                     periodic=["no"], impls=list(GRID_IMPLS), shape_3d=[128, 128, 128], repeat=6, budget=5.0)
 
 
 def quick_filter(case: Case) -> bool:

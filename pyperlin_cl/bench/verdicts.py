@@ -29,8 +29,6 @@ import numpy as np
 
 #: Coverage asked of every interval.
 CONFIDENCE = 0.95
-#: Default relative width (high / low - 1) below which rounds stop.
-DEFAULT_PRECISION = 0.05
 
 
 @dataclass(frozen=True)

@@ -8,16 +8,32 @@ import pytest
 
 from pyperlin_cl import bench
 from pyperlin_cl.bench.points import FastNoise2
+from pyperlin_cl.noise import Noise
 from pyperlin_cl.cli import main as cli_main
 
 
-def test_bench_tiny_run(tmp_path, capsys):
+@pytest.fixture
+def noises_built(monkeypatch):
+    """Every (variant, dtype) a Noise is built with in this process while the test runs."""
+    seen = set()
+    original = Noise.__init__
+
+    def spy(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        seen.add((self.variant.name, self.dtype.name))
+    monkeypatch.setattr(Noise, "__init__", spy)
+    return seen
+
+
+def test_bench_tiny_run(tmp_path, capsys, noises_built):
+    """A small run of every pass; ``--variants improved --dtypes float32`` holds in all of them."""
     report_path = tmp_path / "bench.json"
     status = bench.main(["--dims", "3", "2", "--shape-3d", "8", "8", "12", "--shape-2d", "16", "20",
                          "--octaves", "1", "3", "--variants", "improved", "--dtypes", "float32",
-                         "--periodic", "no", "--repeat", "1", "--no-peers", "--points", "4096", "--json", str(report_path),
-                         "--plot", str(tmp_path / "bench.png")])
+                         "--periodic", "no", "--repeat", "6", "--budget", "0.5", "--no-peers", "--points", "4096",
+                         "--json", str(report_path), "--plot", str(tmp_path / "bench.png")])
     assert status == 0
+    assert noises_built == {("improved", "float32")}          # no original, no float64, in any pass
     assert (tmp_path / "bench.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     report = json.loads(report_path.read_text())
     assert {"device", "platform_version", "cpu_model", "cpu_threads"} <= set(report["machine"])
@@ -27,16 +43,27 @@ def test_bench_tiny_run(tmp_path, capsys):
     assert sorted((c["dim"], c["octaves"], c["impl"]) for c in ridged) == [
         (2, 3, "direct"), (2, 3, "runs"), (3, 3, "direct"), (3, 3, "runs")]
     assert all(c["label"].endswith(f"3oct ridged {c['impl']}") for c in ridged)
+    cpu_device = report["machine"]["device_is_cpu"]
     for case in report["cases"]:
         r = case["results"]
         for key in ("kernel", "e2e_reused", "e2e_fresh"):
             assert 0 < r[key]["min"] <= r[key]["median"] <= r[key]["max"]
+        low, high = r["kernel"]["interval"]
+        assert r["kernel"]["min"] <= low <= r["kernel"]["median"] <= high <= r["kernel"]["max"]
+        rounds = len(r["rounds"]["kernel"])                   # per-round seconds, stored for --compare
+        assert rounds >= 6 and all(len(r["rounds"][t]) == rounds for t in r["rounds"])
+        assert ("cpu" in r["rounds"]) == cpu_device
         assert r["build_cold_s"] > 0 and r["build_cached_s"] >= 0
         assert r["binding_limit"] in ("compute", "store") and r["fraction_of_limit"] > 0
-        if report["machine"]["device_is_cpu"]:  # a CPU device's threads run in this process
+        assert r["versus"] == {}                              # one variant and dtype: nothing to compare with
+        if cpu_device:  # a CPU device's threads run in this process
             assert r["kernel_cpu_time"]["median"] > 0
         else:
             assert r["kernel_cpu_time"] is None
+    assert sum(len(g["cases"]) for g in report["groups"]) == 12 and len(report["groups"]) == 12  # one variant, one dtype: a case a group
+    for group in report["groups"]:
+        assert group["rounds"] >= 6 and (group["budget_ran_out"] or group["seconds"] <= 0.5 + 5)
+    assert report["quality"] == {} and report["overhead_case"] == "improved float32"
     for impl, overhead in report["overhead_32cubed"].items():
         assert overhead["first_grid_s"] > 0 and 0 < overhead["per_call_min_s"] <= overhead["per_call_s"]
     first = report["first_build"]
@@ -44,17 +71,9 @@ def test_bench_tiny_run(tmp_path, capsys):
     for octaves in ("1", "3"):
         assert all(first[octaves][key] > 0 for key in ("import_s", "construct_s", "first_grid_s"))
     assert first["one_line_kernel"]["build_s"] > 0 and first["one_line_kernel"]["first_launch_s"] > 0
-    side = report["side_by_side_3d"]
-    assert set(side) == {"1", "3"}
-    for rates in side.values():
-        # float64 where the device has it
-        assert {"improved float32", "original float32"} <= set(rates) <= {"improved float32", "original float32",
-                                                                           "improved float64"}
-        assert rates["improved float32"]["slower_than_improved_float32"] == 1.0
-        for r in rates.values():
-            assert 0 < r["min"] <= r["median"] <= r["max"] and r["slower_than_improved_float32"] > 0
-    limits = report["limits"]["float32"]
-    assert limits["store_kernel_gs"] > 0 and limits["fma_rate_g"] > 0
+    limits = report["limits"]
+    assert set(limits) == {"float32"} and limits["float32"]["store_kernel_gs"] > 0
+    assert limits["float32"]["fma_rate_g"] > 0
     points = report["points"]
     assert [(r["dim"], r["octaves"], r["input"]) for r in points] == [
         (3, 1, "float32"), (3, 1, "float64"), (2, 1, "float32"), (2, 1, "float64")]
@@ -67,7 +86,9 @@ def test_bench_tiny_run(tmp_path, capsys):
     assert "## Point sets" in table and table.count("1oct float32 in") == 2
     assert table.count("| 3D improved float32") == 6 and table.count("| 2D improved float32") == 6
     assert "the compiler's floor, a one-line kernel: build" in table
-    assert "Side by side (3D" in table and "original float32" in table
+    assert "Original against improved" not in table and "original" not in table.split("## Grid cases")[1]
+    assert "Verdicts between our cases read CPU time" in table or not cpu_device
+    assert "not installed" not in table                       # --no-peers: no peer asked for
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -77,6 +98,9 @@ def test_bench_tiny_run(tmp_path, capsys):
     (["--points", "0"], "--points"),
     (["--fastnoise2", "/nonexistent/libFastNoise.so"], "--fastnoise2"),
     (["--compare", "/nonexistent/old.json"], "--compare /nonexistent/old.json: not a readable bench JSON report"),
+    (["--precision", "0"], "--precision"),
+    (["--budget", "-1"], "--budget"),
+    (["--fail-slower", "5%"], "--fail-slower needs --compare"),
 ])
 def test_bench_bad_options(argv, message, capsys):
     assert cli_main(["bench", *argv]) == 2
@@ -112,18 +136,26 @@ def test_fastnoise2_4d_grids_split_over_threads_fill_the_whole_grid(queue):
 
 
 @pytest.mark.skipif(not FASTNOISE2.is_file(), reason="no FastNoise2 build here (an optional peer)")
-def test_bench_4d_cases_beside_fastnoise2_4d(tmp_path, capsys):
-    """``--dims 4 --fastnoise2``: our 4D cases and FastNoise2's 4D grid in the same run and table."""
+def test_bench_fastnoise2_in_the_grid_table(tmp_path, capsys):
+    """``--fastnoise2`` with ``--no-points``: FastNoise2 at 1 and 2 threads on our 3D and 4D
+    grids, rows of the grid table with their verdicts."""
     report_path = tmp_path / "bench.json"
-    status = bench.main(["--dims", "4", "--shape-4d", "3", "4", "8", "16", "--octaves", "1", "--variants", "improved",
-                         "--dtypes", "float32", "--periodic", "no", "--fractals", "fbm", "--repeat", "1",
-                         "--no-points", "--fastnoise2", str(FASTNOISE2), "--json", str(report_path), "--plot", ""])
+    status = bench.main(["--dims", "4", "3", "--shape-4d", "3", "4", "8", "16", "--shape-3d", "8", "8", "12",
+                         "--octaves", "1", "--variants", "improved", "--dtypes", "float32", "--periodic", "no",
+                         "--fractals", "fbm", "--repeat", "6", "--budget", "0.5", "--no-peers", "--no-points",
+                         "--no-first-run", "--fastnoise2", str(FASTNOISE2), "--json", str(report_path),
+                         "--plot", ""])
     assert status == 0
     report = json.loads(report_path.read_text())
-    assert sorted(c["impl"] for c in report["cases"]) == ["direct", "runs"]
-    assert all(c["dim"] == 4 and c["shape"] == [3, 4, 8, 16] for c in report["cases"])
-    peer = report["peers"]["4D 1oct"]["fastnoise2"]
-    assert peer["samples"] == 3 * 4 * 8 * 16 and peer["median"] > 0
-    assert all("fastnoise2" in c["results"]["vs_peers"] for c in report["cases"])
-    table = capsys.readouterr().out
-    assert "× fastnoise2 (kernel/e2e)" in table and "4D 1oct: " in table and table.count("| 4D improved float32") == 2
+    assert sorted((c["dim"], c["impl"]) for c in report["cases"]) == [(3, "direct"), (3, "runs"), (4, "direct"),
+                                                                        (4, "runs")]
+    for key, shape in (("4D 1oct", (3, 4, 8, 16)), ("3D 1oct", (8, 8, 12))):
+        assert sorted(report["peers"][key]) == ["FastNoise2 1 thread", "FastNoise2 2 threads"]  # --no-peers
+        for peer in report["peers"][key].values():
+            assert peer["samples"] == int(np.prod(shape)) and peer["median"] > 0 and peer["rounds"] >= 6
+            assert peer["ours_kernel"]["low"] <= peer["ours_kernel"]["ratio"] <= peer["ours_kernel"]["high"]
+    table = capsys.readouterr().out.split("## Grid cases")[1]
+    for key in ("3D 1oct", "4D 1oct"):
+        for threads in ("1 thread", "2 threads"):
+            row = next(line for line in table.splitlines() if line.startswith(f"| {key} FastNoise2 {threads} (peer)"))
+            assert ": kernel " in row and ("×" in row or "no difference" in row)
