@@ -1,93 +1,151 @@
-"""The benchmark's wording, A/B table, side-by-side line and figures, on a report made here
-(no device needed: the figures in it are invented, the rules about them are not)."""
+"""The benchmark's tables, A/B comparison and figures, on a report made here (no device needed:
+the timings in it are synthetic, drawn with known ratios and noise; the rules about them are not)."""
 
 from __future__ import annotations
 
 import json
+import re
 
+import numpy as np
 import pytest
 
-from pyperlin_cl.bench.compare import ab_markdown, load_report
+from pyperlin_cl.bench.compare import ab_markdown, case_changes, load_report, parse_threshold, slower_cases
+from pyperlin_cl.bench.peers import missing_peers
 from pyperlin_cl.bench.plots import octave_plot_path, octave_series, plot, plot_octaves
 from pyperlin_cl.bench.report import COLUMNS, markdown, peer_comparable
-from pyperlin_cl.bench.wording import rate_comparison, relative_speed
+from pyperlin_cl.bench.verdicts import paired_ratio
+
+SAMPLES = 64**3
 
 
-@pytest.mark.parametrize("ratio, words", [
-    (1.25, "1.25× slower"), (0.95, "1.05× faster"), (0.5, "2.00× faster"), (1.0, "the same speed"),
-    (1.004, "the same speed"), (2.0, "2.00× slower"),
-])
-def test_relative_speed_never_reads_backwards(ratio, words):
-    assert relative_speed(ratio) == words
+def _rates(seconds) -> dict:
+    median = float(np.median(seconds))
+    return {"median": SAMPLES / median / 1e6, "min": SAMPLES / max(seconds) / 1e6,
+            "max": SAMPLES / min(seconds) / 1e6, "median_s": median}
 
 
-def test_rate_comparison():
-    assert rate_comparison(392.0, 250.0) == "1.57× faster"
-    assert rate_comparison(250.0, 392.0) == "1.57× slower"
-    with pytest.raises(ValueError):
-        rate_comparison(0.0, 1.0)
-
-
-def _rates(median: float) -> dict:
-    return {"median": median, "min": 0.9 * median, "max": 1.1 * median, "median_s": 1 / median}
-
-
-def _case(variant, octaves, impl, kernel, periodic=False, dtype="float32", shape=(64, 64, 64)) -> dict:
-    label = f"3D {variant} {dtype} {octaves}oct{' periodic' if periodic else ''} {impl}"
+def _case(rng, variant, octaves, impl, rate, periodic=False, dtype="float32", fractal="fbm", rounds=12,
+          load=None) -> dict:
+    """A case whose kernel runs at ``rate`` Ms/s, its rounds drawn with 2% noise under ``load``
+    (which stretches the wall times; the CPU times, 1% noise, much less)."""
+    label = (f"3D {variant} {dtype} {octaves}oct{'' if fractal == 'fbm' else ' ' + fractal}"
+             f"{' periodic' if periodic else ''} {impl}")
+    load = np.ones(rounds) if load is None else load
+    base = SAMPLES / (rate * 1e6)
+    kernel = base * load * rng.lognormal(0, 0.02, rounds)
+    cpu = 2 * base * load**0.1 * rng.lognormal(0, 0.01, rounds)
+    r = {"kernel": _rates(kernel), "e2e_reused": _rates(1.2 * kernel), "e2e_fresh": _rates(2 * kernel),
+         "kernel_cpu_time": {"median": rate, "threads": 2}, "build_cold_s": 0.1, "build_cached_s": 0.001,
+         "roofline_ms": 2 * rate, "binding_limit": "compute", "fraction_of_limit": 0.5, "vs_peers": {},
+         "rounds": {"kernel": kernel.tolist(), "cpu": cpu.tolist(), "reused": (1.2 * kernel).tolist(),
+                    "fresh": (2 * kernel).tolist()}}
     return {"dim": 3, "octaves": octaves, "variant": variant, "dtype": dtype, "periodic": periodic, "impl": impl,
-            "shape": list(shape), "label": label,
-            "results": {"kernel": _rates(kernel), "e2e_reused": _rates(0.9 * kernel), "e2e_fresh": _rates(0.5 * kernel),
-                        "kernel_cpu_time": {"median": kernel, "threads": 2}, "build_cold_s": 0.1,
-                        "build_cached_s": 0.001, "roofline_ms": 2 * kernel, "binding_limit": "compute",
-                        "fraction_of_limit": 0.5, "vs_peers": {}}}
+            "fractal": fractal, "shape": [64, 64, 64], "label": label, "results": r}
 
 
-def _report(scale: float = 1.0, side_rate: float = 392.0) -> dict:
-    cases = [_case("improved", o, impl, scale * rate / o) for o in (1, 4, 8)
-             for impl, rate in (("direct", 200.0), ("runs", 1000.0))]
-    cases += [_case("improved", 4, "runs", 240.0, periodic=True), _case("original", 4, "runs", 180.0)]
-    side = {"4": {"improved float32": _rates(side_rate) | {"slower_than_improved_float32": 1.0},
-                  "original float32": _rates(0.8 * side_rate) | {"slower_than_improved_float32": 1.25},
-                  "improved float64": _rates(1.05 * side_rate) | {"slower_than_improved_float32": 0.95}}}
+def _versus(cases: list[dict]) -> None:
+    """The verdicts a run adds: each case against improved at its dtype, measured in its rounds."""
+    for case in cases:
+        case["results"]["versus"] = {}
+        for other in cases:
+            same_group = (other["octaves"], other["impl"], other["periodic"], other["fractal"]) == (
+                case["octaves"], case["impl"], case["periodic"], case["fractal"])
+            if same_group and other is not case and other["variant"] == "improved" and other["dtype"] == case["dtype"]:
+                case["results"]["versus"][f"improved {case['dtype']}"] = {
+                    t: paired_ratio(case["results"]["rounds"][t], other["results"]["rounds"][t]).as_dict()
+                    for t in ("kernel", "cpu")} | {"verdict_timer": "cpu"}
+
+
+def _report(seed: int = 0, scale: float = 1.0) -> dict:
+    rng = np.random.default_rng(seed)
+    cases = []
+    for octaves in (1, 4, 8):
+        load = rng.uniform(1.0, 1.8, 12)                        # a busy machine, the same in each round
+        for impl, rate in (("direct", 200.0), ("runs", 1000.0)):
+            cases.append(_case(rng, "improved", octaves, impl, scale * rate / octaves, load=load))
+            cases.append(_case(rng, "original", octaves, impl, scale * rate / octaves / 1.25, load=load))
+    cases.append(_case(rng, "improved", 4, "runs", scale * 240.0, fractal="ridged"))
+    cases.append(_case(rng, "improved", 4, "runs", scale * 240.0, periodic=True))
+    _versus(cases)
+    peer = {"samples": 4096, "median": 50.0, "min": 40.0, "max": 55.0, "rounds": 9, "ours": "3D improved float32 1oct runs",
+            "ours_kernel": {"ratio": 0.05, "low": 0.04, "high": 0.06, "words": "20.00× faster (16.67–25.00)"},
+            "ours_e2e": {"ratio": 0.2, "low": 0.18, "high": 0.22, "words": "5.00× faster (4.55–5.56)"},
+            "budget_ran_out": False}
     return {"machine": {"device": "a CPU", "platform_version": "PoCL", "cpu_model": "Xeon", "cpu_threads": 2,
-                        "compute_units": 2},
-            "repeats": 3, "cells_per_axis": 32, "limits": {"float32": {"store_kernel_gs": 3.0, "numpy_fill_warm_gs": 5,
-                                                                       "numpy_fill_fresh_gs": 4, "fma_rate_g": 30}},
-            "overhead_32cubed": {}, "first_build": {}, "side_by_side_3d": side, "side_by_side_impl": "runs",
-            "peers": {"3D 1oct": {"pyfastnoiselite": _rates(50.0)}, "3D 4oct": {"pyfastnoiselite": _rates(10.0)},
-                      "3D 8oct": {"pyfastnoiselite": _rates(6.0)}},
+                        "compute_units": 2, "device_is_cpu": True},
+            "repeats": 6, "cells_per_axis": 32, "rounds": {"min_rounds": 6, "precision": 0.05, "budget_s": 30},
+            "groups": [{"cases": ["3D improved float32 1oct direct"], "rounds": 40, "seconds": 30.0,
+                        "budget_ran_out": True}],
+            "limits": {"float32": {"store_kernel_gs": 3.0, "numpy_fill_warm_gs": 5, "numpy_fill_fresh_gs": 4,
+                                   "fma_rate_g": 30}},
+            "overhead_32cubed": {}, "first_build": {},
+            "quality": {"improved": {"fade": "quintic", "gradients": "edges", "dtype": "float64",
+                                     "jump_over_inside": 1.4, "neighbours_within_15deg": 0.08, "beyond_3_sd": 2e-4,
+                                     "max_over_sd": 3.6},
+                        "original": {"fade": "cubic", "gradients": "random", "dtype": "float64",
+                                     "jump_over_inside": 58.0, "neighbours_within_15deg": 0.018,
+                                     "beyond_3_sd": 4e-4, "max_over_sd": 3.7}},
+            "peers": {"3D 1oct": {"FastNoise2 2 threads": peer}},
+            "missing_peers": {"vnoise": "vnoise: not installed (pip install vnoise, or all peers: pip install "
+                                        "'pyperlin-cl[bench]')"},
             "points": [], "cases": cases}
 
 
-def test_side_by_side_gives_ratios_and_says_why_its_rate_differs():
-    """The issue's run: the table said 250 Ms/s where the side-by-side line said 392 for the
-    same case. The line now gives ratios, worded the right way round, and the two figures
-    with the reason they differ."""
-    text = markdown(_report(side_rate=392.0))
-    line = next(line for line in text.splitlines() if line.startswith("Side by side"))
-    assert "original float32 1.25× slower" in line and "improved float64 1.05× faster" in line
-    assert "0.95× slower" not in text
-    assert "4 oct 392 here, 250 in the table" in line and "measured minutes apart" in line
-    agreeing = markdown(_report(side_rate=255.0))
-    assert "in the table" not in agreeing                      # within 10%: nothing to explain
-    assert COLUMNS in text and "**by CPU time**" in COLUMNS
+def test_the_seed_comparison_comes_first_with_verdicts_and_quality():
+    text = markdown(_report())
+    seed, grid = text.index("## Original against improved"), text.index("## Grid cases")
+    assert seed < grid
+    section = text[seed:grid]
+    row = next(line for line in section.splitlines() if line.startswith("| float32 4oct runs |"))
+    low, high = (float(x) for x in re.search(r"slower \((\d\.\d+)–(\d\.\d+)\)", row).groups())
+    assert low <= 1.25 <= high                                  # original 1.25x slower, from the rounds
+    assert "| original (1985) | cubic | random | 58 |" in section and "| improved (2002) | quintic | edges |" in section
+    assert COLUMNS in text
+
+
+def test_verdicts_in_the_grid_table_and_the_peer_rows():
+    report = _report()
+    text = markdown(report)
+    grid = text.split("## Grid cases")[1]
+    row = next(line for line in grid.splitlines() if line.startswith("| 3D original float32 8oct direct |"))
+    assert "vs improved float32: 1.2" in row and "× slower (" in row
+    lines = grid.splitlines()
+    peer_row = next(i for i, line in enumerate(lines) if line.startswith("| 3D 1oct FastNoise2 2 threads (peer)"))
+    assert "kernel 20.00× faster (16.67–25.00)" in lines[peer_row]
+    assert lines[peer_row - 1].startswith("| 3D original float32 1oct runs")  # after the last 3D 1oct case
+    assert "vnoise: not installed (pip install vnoise" in text
+    assert "the budget ran out first for 3D improved float32 1oct direct (40 rounds)" in text
+    assert "Verdicts between our cases read CPU time" in text
+
+
+def test_missing_peers_say_how_to_get_them(monkeypatch):
+    import importlib.util
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: None)
+    lines = missing_peers(None)
+    assert lines["noise"] == "noise: not installed (pip install noise, or all peers: pip install 'pyperlin-cl[bench]')"
+    assert "--fastnoise2" in lines["FastNoise2"] and "docs/benchmarks.md" in lines["FastNoise2"]
+    assert "FastNoise2" not in missing_peers("/some/libFastNoise.so")
 
 
 def test_peers_only_on_the_rows_they_implement():
     report = _report()
     periodic = next(c for c in report["cases"] if c["periodic"])
     original = next(c for c in report["cases"] if c["variant"] == "original")
-    assert not peer_comparable(periodic) and not peer_comparable(original)
-    assert all(peer_comparable(c) for c in report["cases"] if c["variant"] == "improved" and not c["periodic"])
+    ridged = next(c for c in report["cases"] if c["fractal"] == "ridged")
+    assert not peer_comparable(periodic) and not peer_comparable(original) and not peer_comparable(ridged)
+    assert all(peer_comparable(c) for c in report["cases"] if c["variant"] == "improved" and not c["periodic"]
+               and c["fractal"] == "fbm")
 
 
-def test_octave_series_and_figures(tmp_path):
+def test_octave_series_draw_each_fractal_on_its_own_line(tmp_path):
+    """The issue's plot: ridged cases drawn on the fBm lines made them drop at 4 octaves."""
     report = _report()
     title, ours, peers = octave_series(report)
     assert title == "3D improved float32, 64×64×64 samples"
-    assert ours["runs"] == [(1, 1000.0), (4, 250.0), (8, 125.0)]
-    assert ours["direct"] == [(1, 200.0), (4, 50.0), (8, 25.0)]
-    assert peers == {"pyfastnoiselite": [(1, 50.0), (4, 10.0), (8, 6.0)]}
+    assert [o for o, _ in ours["runs"]] == [1, 4, 8] and [o for o, _ in ours["direct"]] == [1, 4, 8]
+    assert [o for o, _ in ours["runs ridged"]] == [4]
+    assert all(a > b for (_, a), (_, b) in zip(ours["runs"], ours["runs"][1:]))  # fBm falls with octaves only
+    assert peers == {"FastNoise2 2 threads": [(1, 50.0)]}
     plot(report, tmp_path / "b.png")
     assert octave_plot_path(tmp_path / "b.png") == tmp_path / "b-octaves.png"
     assert plot_octaves(report, tmp_path / "b-octaves.png")
@@ -97,16 +155,55 @@ def test_octave_series_and_figures(tmp_path):
     assert not plot_octaves(one_octave, tmp_path / "none.png") and not (tmp_path / "none.png").exists()
 
 
-def test_compare_table(tmp_path):
-    old = _report(scale=1.0)
-    new = _report(scale=1.1)
-    new["cases"] = new["cases"][:-1] + [_case("cubic+edges", 1, "runs", 900.0)]
+def test_compare_same_code_says_no_difference(tmp_path):
+    """Two runs of the same code (new noise, a different load): no case moves beyond the false rate."""
+    old, new = _report(seed=1), _report(seed=2)
     (tmp_path / "old.json").write_text(json.dumps(old))
-    text = ab_markdown(new, load_report(tmp_path / "old.json"), "old.json")
+    changes, only_new, only_old, no_rounds = case_changes(new, load_report(tmp_path / "old.json"))
+    assert len(changes) == len(new["cases"]) and not (only_new or only_old or no_rounds)
+    assert sum(not c.verdict.holds_one for c in changes) <= 3     # 14 cases at 95%: about 0.7 by chance
+    assert slower_cases(changes, 0.05) == []
+    text = ab_markdown(new, old, "old.json", fail_slower=0.05)
+    assert "cases: no difference" in text and "--fail-slower 5%: no case is slower beyond its interval." in text
+    assert text.count("| 3D ") == sum(not c.verdict.holds_one for c in changes)  # only the cases that moved
+
+
+def test_compare_finds_a_slowdown(tmp_path):
+    old, new = _report(seed=1), _report(seed=2, scale=1 / 1.3)     # every case 1.3x slower
+    new["cases"] = new["cases"][:-1]
+    new["cases"][0]["label"] = "3D cubic+edges float32 1oct direct"
+    changes, only_new, only_old, _ = case_changes(new, old)
+    assert all(c.verdict.low > 1.2 and c.verdict.high < 1.4 and c.timer == "cpu" for c in changes)
+    assert len(slower_cases(changes, 0.05)) == len(changes) and slower_cases(changes, 0.5) == []
+    text = ab_markdown(new, old, "old.json", fail_slower=0.05)
     row = next(line for line in text.splitlines() if line.startswith("| 3D improved float32 1oct runs |"))
-    assert "| 1000 | 1100 | 1.10 | 1.10× faster |" in row
-    assert "Only in this run: 3D cubic+edges float32 1oct runs." in text
-    assert "Only in old.json: 3D original float32 4oct runs." in text
+    assert "| cpu | 1.2" in row or "| cpu | 1.3" in row
+    assert "× slower (" in row
+    assert f"{len(changes)} cases slower beyond 5%" in text
+    assert "Only in this run: 3D cubic+edges float32 1oct direct." in text
+    assert "Only in old.json: 3D improved float32 1oct direct, 3D improved float32 4oct periodic runs." in text
+
+
+def test_compare_of_an_old_report_without_rounds(tmp_path):
+    old = _report(seed=1)
+    for case in old["cases"]:
+        del case["results"]["rounds"]
+    text = ab_markdown(_report(seed=2), old, "old.json")
+    assert "Without per-round timings in old.json" in text
+
+
+@pytest.mark.parametrize("text, value", [("5%", 0.05), ("0.05", 0.05), (" 12.5% ", 0.125)])
+def test_fail_slower_threshold(text, value):
+    assert parse_threshold(text) == pytest.approx(value)
+
+
+@pytest.mark.parametrize("text", ["five", "-5%", "%"])
+def test_fail_slower_threshold_refused(text):
+    with pytest.raises(ValueError, match="--fail-slower"):
+        parse_threshold(text)
+
+
+def test_load_report_refuses_what_is_not_one(tmp_path):
     (tmp_path / "bad.json").write_text("{}")
     with pytest.raises(ValueError, match="--compare .*bad.json: not a bench JSON report"):
         load_report(tmp_path / "bad.json")
