@@ -86,6 +86,18 @@ def case_changes(current: dict, old: dict) -> tuple[list[CaseChange], list[str],
     return changes, only_new, only_old, no_rounds
 
 
+def yardstick_change(current: dict, old: dict) -> Verdict | None:
+    """How the machine's yardstick (a fixed kernel timed in every round, :func:`~.measuring.yardstick_timers`)
+    changed between the runs, by the timer the cases' verdicts read; None where a run lacks it."""
+    for timer in ("cpu", "kernel"):
+        def pooled(report: dict) -> list[float]:
+            return [s for case in report["cases"] for s in case["results"].get("rounds", {}).get(f"yardstick_{timer}", [])]
+        new, saved = pooled(current), pooled(old)
+        if new and saved:
+            return unpaired_ratio(new, saved)
+    return None
+
+
 def slower_cases(changes: list[CaseChange], threshold: float) -> list[CaseChange]:
     """The cases slower than 1 + ``threshold`` beyond their interval."""
     return [c for c in changes if c.verdict.slower_beyond(threshold)]
@@ -113,9 +125,20 @@ def ab_markdown(current: dict, old: dict, old_name: str, fail_slower: float | No
             note = " (shapes differ)" if c.shapes_differ else ""
             lines.append(f"| {c.label}{note} | {c.timer} | {c.verdict.words()} | {c.verdict.rounds} |")
     expected = (1 - CONFIDENCE) * len(changes)
-    lines += ["", f"{len(changes) - len(moved)} of {len(changes)} cases: no difference. "
-              + (f"{len(moved)} moved; with {100 * CONFIDENCE:.0f}% intervals about {expected:.1f} of "
-                 f"{len(changes)} unchanged cases would move by chance alone." if moved else "")]
+    summary = f"{len(changes) - len(moved)} of {len(changes)} cases: no difference."
+    if moved:
+        summary += (f" {len(moved)} moved; with {100 * CONFIDENCE:.0f}% intervals about {expected:.1f} of "
+                    f"{len(changes)} unchanged cases would move by chance alone")
+        summary += ("." if len(moved) <= max(1.0, 2 * expected) else
+                    ", so more moved than chance explains: code, or the machine's state between the runs (its "
+                    "other jobs, its clock), which each run's own rounds cannot see. Changes of a few percent "
+                    "between runs minutes apart on a shared machine are common: --fail-slower fails only beyond "
+                    "its threshold.")
+    lines += ["", summary]
+    yardstick = yardstick_change(current, old)
+    if yardstick is not None:
+        lines.append(f"The machine's yardstick (a fixed FMA kernel no code change touches, timed in every round): "
+                     f"this run {yardstick.words()} against the saved one.")
     if fail_slower is not None:
         slower = slower_cases(changes, fail_slower)
         lines.append(f"--fail-slower {100 * fail_slower:g}%: " + (

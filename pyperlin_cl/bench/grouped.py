@@ -23,7 +23,7 @@ import pyopencl.array as cl_array
 from .. import clear_program_cache
 from ..noise import Noise
 from .cases import PERIOD_CELLS, Case, counted_ops, grid_spacing
-from .measuring import Timing, cpu_time_rate, is_cpu_device, kernel_timers, wall
+from .measuring import Timing, cpu_time_rate, is_cpu_device, kernel_timers, wall, yardstick_timers
 from .verdicts import CONFIDENCE, Rounds, interleaved_until, median_converged, median_interval, paired_ratio
 
 #: Why a verdict reads CPU time on a CPU device (printed with the verdicts and in the docs).
@@ -125,12 +125,16 @@ def measure_group(cases: list[Case], queue: cl.CommandQueue, settings: RoundSett
     built = [_build(case, queue) for case in cases]
     noises = [noise for noise, _ in built]
     runs = group_timers(cases, noises, cpu=is_cpu_device(queue))
+    for timer, run in yardstick_timers(queue).items():
+        runs[f"yardstick|{timer}"] = run
     rounds = interleaved_until(runs, _converged(cases, set(runs), settings.precision), settings.min_rounds,
                                settings.budget_s)
     for case, (_, builds) in zip(cases, built):
         samples = int(np.prod(case.shape))
         seconds = {timer: rounds.seconds[f"{case.label}|{timer}"] for timer in ("kernel", "cpu", "reused", "fresh")
                    if f"{case.label}|{timer}" in rounds.seconds}
+        seconds |= {f"yardstick_{timer}": rounds.seconds[f"yardstick|{timer}"] for timer in ("kernel", "cpu")
+                    if f"yardstick|{timer}" in rounds.seconds}
         kernel = Timing(seconds["kernel"], samples).rates()
         _, low, high, coverage = median_interval(seconds["kernel"])
         kernel |= {"interval": [samples / high / 1e6, samples / low / 1e6], "coverage": coverage}

@@ -291,3 +291,38 @@ def measure_first_build(device: str | None, octave_counts: list[int], variant: s
     result = {str(octaves): child(FIRST_BUILD_SCRIPT, str(octaves), variant, dtype) for octaves in octave_counts}
     result["one_line_kernel"] = child(FLOOR_BUILD_SCRIPT)
     return result
+
+
+#: Work-items of the yardstick kernel (FMA chains of :func:`yardstick_timers`).
+YARDSTICK_ITEMS = 1 << 17
+
+
+def yardstick_timers(queue: cl.CommandQueue) -> dict[str, Callable[[], float]]:
+    """A fixed kernel that no change to the noise code touches (``limits.cl``'s FMA chains,
+    float32), timed like a case: ``"kernel"`` (event time) and, on CPU devices, ``"cpu"``
+    (process CPU time). Timed in every round beside the cases, it measures the machine's
+    speed at that moment, so that a run compared with a saved one minutes or days later can
+    divide out what the machine's state (its other jobs, its clock) changed in between."""
+    source, include = program_source(kernel_source_dir(), "limits.cl")
+    program = cl.Program(queue.context, source).build(options=["-DREAL_DOUBLE=0", "-DFMA_STEPS=128", *include])
+    fma = cl.Kernel(program, "fma_peak")
+    fma.set_scalar_arg_dtypes([None, np.float32, np.float32])
+    out = cl.Buffer(queue.context, cl.mem_flags.WRITE_ONLY, YARDSTICK_ITEMS * 4)
+
+    def launch() -> cl.Event:
+        event = fma(queue, (YARDSTICK_ITEMS,), None, out, np.float32(0.999), np.float32(1e-3))
+        event.wait()
+        return event
+
+    def kernel() -> float:
+        event = launch()
+        return (event.profile.end - event.profile.start) * 1e-9
+
+    timers = {"kernel": kernel}
+    if is_cpu_device(queue):
+        def cpu_seconds() -> float:
+            start = process_cpu_seconds()
+            launch()
+            return process_cpu_seconds() - start
+        timers["cpu"] = cpu_seconds
+    return timers

@@ -159,3 +159,36 @@ def test_bench_fastnoise2_in_the_grid_table(tmp_path, capsys):
         for threads in ("1 thread", "2 threads"):
             row = next(line for line in table.splitlines() if line.startswith(f"| {key} FastNoise2 {threads} (peer)"))
             assert ": kernel " in row and ("×" in row or "no difference" in row)
+
+
+#: A small run for --compare (the builds of the tiny run above: improved float32, runs, 1 and 3 octaves).
+COMPARE_RUN = ["--dims", "3", "--shape-3d", "64", "64", "64", "--octaves", "1", "--variants", "improved",
+               "--dtypes", "float32", "--periodic", "no", "--impls", "runs", "--fractals", "fbm", "--repeat", "6",
+               "--budget", "1", "--no-peers", "--no-points", "--no-first-run", "--plot", ""]
+
+
+def test_compare_fails_on_a_slowdown_and_not_on_the_same_code(tmp_path, capsys, monkeypatch):
+    """Both JSON files built here: the same code against itself exits 0; the same case label
+    measured with three octaves' work (a deliberate slowdown, about 2.5x) exits 1. The
+    threshold is 25%: two runs of a 64^3 grid minutes apart on a shared 2-core machine have
+    differed by up to about 15% by CPU time, beyond each run's own interval."""
+    base = tmp_path / "base.json"
+    assert bench.main([*COMPARE_RUN, "--json", str(base)]) == 0
+    capsys.readouterr()
+    same = bench.main([*COMPARE_RUN, "--json", str(tmp_path / "same.json"), "--compare", str(base),
+                       "--fail-slower", "25%"])
+    out = capsys.readouterr().out
+    assert same == 0 and "--fail-slower 25%: no case is slower beyond its interval." in out
+    assert "1 of 1 cases: no difference" in out or "would move by chance alone" in out
+    assert "The machine's yardstick" in out
+
+    from pyperlin_cl.bench import grouped
+    build = grouped.Noise
+    monkeypatch.setattr(grouped, "Noise", lambda variant, **kwargs: build(variant, **(kwargs | {"octaves": 3})))
+    slow = bench.main([*COMPARE_RUN, "--json", str(tmp_path / "slow.json"), "--compare", str(base),
+                       "--fail-slower", "25%"])
+    out = capsys.readouterr().out
+    assert slow == 1 and "1 case slower beyond 25%: 3D improved float32 1oct runs." in out
+    section = out.split("## This run against")[1]
+    row = next(line for line in section.splitlines() if line.startswith("| 3D improved float32 1oct runs |"))
+    assert "× slower (" in row
