@@ -163,8 +163,8 @@ def cases_markdown(report: dict) -> list[str]:
 
 #: The seed's variants: the two presets and each 2002 change alone.
 SEED_VARIANTS = {"improved": "improved (2002)", "original": "original (1985)",
-                 "cubic+edges": "cubic fade, edge gradients (the gradient change alone)",
-                 "quintic+random": "quintic fade, random gradients (the fade change alone)"}
+                 "cubic+edges": "cubic fade, edge gradients (improved without the new fade)",
+                 "quintic+random": "quintic fade, random gradients (improved without the new gradients)"}
 
 
 def seed_markdown(report: dict) -> list[str]:
