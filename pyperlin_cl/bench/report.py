@@ -178,20 +178,26 @@ def seed_markdown(report: dict) -> list[str]:
     if len(variants) < 2 or "improved" not in variants:
         return []
     others = [v for v in variants if v != "improved"]
+    dtypes = any(m.get("improved", {}).get("results", {}).get("versus", {}).get("improved float32")
+                 for (_, dtype, _), m in groups.items() if dtype == "float64")
     shape = next(iter(next(iter(groups.values())).values()))["shape"]
     lines = ["", f"## Original against improved: what each 2002 change costs and buys "
              f"(3D {'×'.join(map(str, shape))}, kernel only)", "",
-             "| grid | improved Ms/s | " + " | ".join(f"{v} against improved" for v in others) + " |",
-             "|" + "---|" * (2 + len(others))]
+             "| grid | improved Ms/s | " + " | ".join(f"{v} against improved" for v in others)
+             + (" | improved float64 against float32" if dtypes else "") + " |",
+             "|" + "---|" * (2 + len(others) + bool(dtypes))]
+
+    def words(case: dict | None, other: str) -> str:
+        verdicts = case["results"].get("versus", {}).get(other) if case else None
+        return "" if not verdicts else (verdicts.get(verdicts["verdict_timer"]) or verdicts["kernel"])["words"]
+
     for (octaves, dtype, impl), members in sorted(groups.items()):
         improved = members.get("improved")
-        if improved is None:
-            continue
-        cells = []
-        for v in others:
-            case = members.get(v)
-            verdicts = case["results"].get("versus", {}).get(f"improved {dtype}") if case else None
-            cells.append("" if not verdicts else (verdicts.get(verdicts["verdict_timer"]) or verdicts["kernel"])["words"])
+        cells = [words(members.get(v), f"improved {dtype}") for v in others]
+        if dtypes:
+            cells.append(words(improved, "improved float32") if dtype == "float64" else "")
+        if improved is None or not any(cells):
+            continue                                       # nothing to compare on this grid
         lines.append(f"| {dtype} {octaves}oct {impl} | {_rate(improved['results']['kernel'])} | "
                      + " | ".join(cells) + " |")
     quality = report.get("quality") or {}

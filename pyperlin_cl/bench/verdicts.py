@@ -58,16 +58,22 @@ class Verdict:
         return self.high < 1.0 / (1.0 + threshold)
 
     def words(self) -> str:
-        """"1.21× slower (1.17–1.25)", "1.10× faster (1.05–1.16)" or "no difference (0.97–1.04)"."""
+        """"1.21× slower (1.17–1.25)", "1.10× faster (1.05–1.16)" or "no difference (0.97–1.04)"
+        (three significant digits: "248× faster (189–392)")."""
         if self.holds_one:
-            return f"no difference ({self.low:.2f}–{self.high:.2f})"
+            return f"no difference ({_figure(self.low)}–{_figure(self.high)})"
         if self.low > 1.0:
-            return f"{self.ratio:.2f}× slower ({self.low:.2f}–{self.high:.2f})"
-        return f"{1 / self.ratio:.2f}× faster ({1 / self.high:.2f}–{1 / self.low:.2f})"
+            return f"{_figure(self.ratio)}× slower ({_figure(self.low)}–{_figure(self.high)})"
+        return f"{_figure(1 / self.ratio)}× faster ({_figure(1 / self.high)}–{_figure(1 / self.low)})"
 
     def as_dict(self) -> dict:
         return {"ratio": self.ratio, "low": self.low, "high": self.high, "rounds": self.rounds,
                 "coverage": self.coverage, "words": self.words()}
+
+
+def _figure(value: float) -> str:
+    """A ratio to three significant digits, at least two decimals below 10."""
+    return f"{value:.2f}" if value < 10 else f"{value:.1f}" if value < 100 else f"{value:.0f}"
 
 
 def _binomial_cdf(k: int, n: int) -> float:
