@@ -91,7 +91,8 @@ def yardstick_change(current: dict, old: dict) -> Verdict | None:
     changed between the runs, by the timer the cases' verdicts read; None where a run lacks it."""
     for timer in ("cpu", "kernel"):
         def pooled(report: dict) -> list[float]:
-            return [s for case in report["cases"] for s in case["results"].get("rounds", {}).get(f"yardstick_{timer}", [])]
+            return [s for case in report["cases"]
+                    for s in case["results"].get("rounds", {}).get(f"yardstick_{timer}", [])]
         new, saved = pooled(current), pooled(old)
         if new and saved:
             return unpaired_ratio(new, saved)

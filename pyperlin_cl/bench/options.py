@@ -83,7 +83,8 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
                         help="random points per point-set case (Noise.at; --quick: 2^20)")
     parser.add_argument("--no-points", action="store_true", help="skip the point-set cases")
     parser.add_argument("--fastnoise2", metavar="PATH",
-                        help="FastNoise2's libFastNoise.so: time its Perlin grids and point sets too (speed only)")
+                        help="FastNoise2's libFastNoise.so (v1.1.1, see docs/benchmarks.md): its Perlin on the 3D and "
+                             "4D grids at 1 and 2 threads, in the grid table, and on the point sets (speed only)")
     parser.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring")
     parser.add_argument("--compare", metavar="OLD.json",
                         help="a report saved by an earlier run (--json): this run against it, case by case, with "

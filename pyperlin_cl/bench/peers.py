@@ -240,12 +240,18 @@ PEER_COLUMNS = (*PEERS, *(fastnoise2_name(t) for t in FASTNOISE2_THREADS))
 
 def missing_peers(fastnoise2: str | None) -> dict[str, str]:
     """One line per peer that cannot be measured here, saying how to get it."""
+    import importlib
     import importlib.util
     lines = {}
     for name, (_, _, module, _) in PEERS.items():
         if importlib.util.find_spec(module) is None:
             lines[name] = (f"{name}: not installed (pip install {name}, or all peers: "
                            "pip install 'pyperlin-cl[bench]')")
+            continue
+        try:
+            importlib.import_module(module)
+        except ImportError as error:  # installed, but something it imports is not
+            lines[name] = f"{name}: installed but does not import ({error}): install what it names"
     if fastnoise2 is None:
         lines["FastNoise2"] = ("FastNoise2: not measured (build libFastNoise.so from FastNoise2 v1.1.1, see "
                                "docs/benchmarks.md, and give --fastnoise2 PATH/libFastNoise.so)")

@@ -214,7 +214,8 @@ def seed_markdown(report: dict) -> list[str]:
         for name in variants:
             q = quality.get(name)
             if q:
-                lines.append(f"| {SEED_VARIANTS[name]} | {q['fade']} | {q['gradients']} | {q['jump_over_inside']:.3g} | "
+                lines.append(f"| {SEED_VARIANTS[name]} | {q['fade']} | {q['gradients']} | "
+                             f"{q['jump_over_inside']:.3g} | "
                              f"{q['neighbours_within_15deg']:.4f} | {q['beyond_3_sd']:.2e} | {q['max_over_sd']:.3f} |")
     return lines
 

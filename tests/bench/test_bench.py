@@ -60,7 +60,8 @@ def test_bench_tiny_run(tmp_path, capsys, noises_built):
             assert r["kernel_cpu_time"]["median"] > 0
         else:
             assert r["kernel_cpu_time"] is None
-    assert sum(len(g["cases"]) for g in report["groups"]) == 12 and len(report["groups"]) == 12  # one variant, one dtype: a case a group
+    # one variant and one dtype: each group holds one case
+    assert sum(len(g["cases"]) for g in report["groups"]) == 12 and len(report["groups"]) == 12
     for group in report["groups"]:
         assert group["rounds"] >= 6 and (group["budget_ran_out"] or group["seconds"] <= 0.5 + 5)
     assert report["quality"] == {} and report["overhead_case"] == "improved float32"

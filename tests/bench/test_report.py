@@ -67,7 +67,8 @@ def _report(seed: int = 0, scale: float = 1.0) -> dict:
     cases.append(_case(rng, "improved", 4, "runs", scale * 240.0, fractal="ridged"))
     cases.append(_case(rng, "improved", 4, "runs", scale * 240.0, periodic=True))
     _versus(cases)
-    peer = {"samples": 4096, "median": 50.0, "min": 40.0, "max": 55.0, "rounds": 9, "ours": "3D improved float32 1oct runs",
+    peer = {"samples": 4096, "median": 50.0, "min": 40.0, "max": 55.0, "rounds": 9,
+            "ours": "3D improved float32 1oct runs",
             "ours_kernel": {"ratio": 0.05, "low": 0.04, "high": 0.06, "words": "20.00× faster (16.67–25.00)"},
             "ours_e2e": {"ratio": 0.2, "low": 0.18, "high": 0.22, "words": "5.00× faster (4.55–5.56)"},
             "budget_ran_out": False}
@@ -125,6 +126,21 @@ def test_missing_peers_say_how_to_get_them(monkeypatch):
     assert lines["noise"] == "noise: not installed (pip install noise, or all peers: pip install 'pyperlin-cl[bench]')"
     assert "--fastnoise2" in lines["FastNoise2"] and "docs/benchmarks.md" in lines["FastNoise2"]
     assert "FastNoise2" not in missing_peers("/some/libFastNoise.so")
+
+
+def test_a_peer_that_does_not_import_says_why(monkeypatch):
+    """vnoise 0.1 imports pkg_resources, which environments without setuptools lack."""
+    import importlib
+    real = importlib.import_module
+
+    def broken(name, *args):
+        if name == "vnoise":
+            raise ModuleNotFoundError("No module named 'pkg_resources'")
+        return real(name, *args)
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: object())
+    monkeypatch.setattr(importlib, "import_module", broken)
+    line = missing_peers("/some/libFastNoise.so")["vnoise"]
+    assert line == "vnoise: installed but does not import (No module named 'pkg_resources'): install what it names"
 
 
 def test_peers_only_on_the_rows_they_implement():
