@@ -30,16 +30,17 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
-#: The wall time of ``bench --quick``, measured on the machine of docs/benchmarks.md (2 threads of
-#: a Xeon, PoCL, compiler caches warm); the one place the figure is stated for --help.
-QUICK_RUNTIME = ("about 30 s on a 2-thread CPU with PoCL (a first run, compiling every kernel, takes "
-                 "about a tenth longer)")
+#: The wall time of ``bench --quick``, measured on a first run (empty compiler caches) on the machine
+#: of docs/benchmarks.md; the one place the figure is stated for --help.
+QUICK_RUNTIME = ("measured on a first run (empty compiler caches): 2 min 25 s of wall time, 47 s of CPU "
+                 "time, on 2 vCPUs of an AMD EPYC with PoCL shared with other jobs (load average 12)")
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     """The ``bench`` options, on ``parser``."""
     parser.add_argument("--quick", action="store_true",
-                        help="a small subset (3D 128^3, 1 and 4 octaves, improved and original, 6 rounds, 5 s a group): "
+                        help="a small subset (3D 128^3, 1 and 4 octaves, improved and original; 6 rounds, at most 3 s "
+                             "of rounds a group): "
                              f"{QUICK_RUNTIME}")
     parser.add_argument("--preset", choices=sorted(CASE_PRESETS), default="standard",
                         help="which cases: 'standard' (every 3D variant and dtype; periodic, 2D and 1D for "

@@ -28,7 +28,7 @@ QUICK_POINTS = 2**20
 
 #: The options ``--quick`` sets (where the user left them at their defaults).
 QUICK_OPTIONS = dict(dims=[3], octaves=[1, 4], variants=["improved", "original"], dtypes=["float32", "float64"],
-                     periodic=["no"], impls=list(GRID_IMPLS), shape_3d=[128, 128, 128], repeat=6, budget=5.0)
+                     periodic=["no"], impls=list(GRID_IMPLS), shape_3d=[128, 128, 128], repeat=6, budget=3.0)
 
 
 def quick_filter(case: Case) -> bool:
