@@ -118,7 +118,7 @@ def ab_markdown(current: dict, old: dict, old_name: str, fail_slower: float | No
     lines.append(f"Time ratio of each case, this run over {old_name} (above 1: this run is slower), with its "
                  f"{100 * CONFIDENCE:.0f}% interval from both runs' rounds, read by "
                  + (" and ".join({'cpu': 'CPU time', 'kernel': 'kernel event time'}[t] for t in timers) or "-")
-                 + (f" ({CPU_TIME_REASON})" if "cpu" in timers else "") + ".")
+                 + (f": {CPU_TIME_REASON}" if "cpu" in timers else "") + ".")
     moved = [c for c in changes if not c.verdict.holds_one]
     if moved:
         lines += ["", "| case | by | this run against the saved one | rounds |", "|---|---|---|---|"]
