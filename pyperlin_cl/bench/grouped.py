@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from itertools import groupby
 from typing import Callable
 
 import numpy as np
@@ -159,11 +158,11 @@ def measure_cases(cases: list[Case], queue: cl.CommandQueue, settings: RoundSett
                   progress: Callable[[str], None] = lambda line: None) -> list[dict]:
     """Every group of ``cases`` (in the order given), and a summary per group: its cases,
     rounds, seconds and whether its budget ran out before the precision was reached."""
+    groups: dict[tuple, list[Case]] = {}
+    for case in cases:                                   # in the order of each group's first case
+        groups.setdefault(group_key(case), []).append(case)
     summaries = []
-    ordered = sorted(cases, key=lambda c: (cases.index(next(x for x in cases if group_key(x) == group_key(c))),
-                                           cases.index(c)))
-    for key, members in groupby(ordered, key=group_key):
-        members = list(members)
+    for members in groups.values():
         rounds = measure_group(members, queue, settings)
         summaries.append({"cases": [c.label for c in members], "rounds": rounds.count,
                           "seconds": rounds.elapsed_s, "budget_ran_out": rounds.budget_ran_out})
