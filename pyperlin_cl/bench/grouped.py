@@ -23,7 +23,8 @@ from .. import clear_program_cache
 from ..noise import Noise
 from .cases import PERIOD_CELLS, Case, counted_ops, grid_spacing
 from .measuring import Timing, cpu_time_rate, is_cpu_device, kernel_timers, wall, yardstick_timers
-from .verdicts import CONFIDENCE, Rounds, interleaved_until, median_converged, median_interval, paired_ratio
+from .verdicts import (Rounds, interleaved_until, median_converged, median_interval, paired_ratio,
+                       ratios_converged)
 
 #: Why a verdict reads CPU time on a CPU device (printed with the verdicts and in the docs).
 CPU_TIME_REASON = ("on a CPU device shared with other jobs, a kernel's wall time grows with their load, while "
@@ -105,17 +106,8 @@ def _converged(cases: list[Case], names: set[str], precision: float) -> Callable
         return f"{case.label}|cpu" if f"{case.label}|cpu" in names else f"{case.label}|kernel"
 
     medians = median_converged([timer(c) for c in cases], precision)
-    pairs = [(timer(c), timer(o)) for c in cases for o in reference_of(c, cases)]
-
-    def converged(seconds: dict) -> bool:
-        if not medians(seconds):
-            return False
-        for name, other in pairs:
-            verdict = paired_ratio(seconds[name], seconds[other])
-            if verdict.coverage < CONFIDENCE or verdict.width > precision:
-                return False
-        return True
-    return converged
+    ratios = ratios_converged([(timer(c), timer(o)) for c in cases for o in reference_of(c, cases)], precision)
+    return lambda seconds: medians(seconds) and ratios(seconds)
 
 
 def measure_group(cases: list[Case], queue: cl.CommandQueue, settings: RoundSettings) -> Rounds:
