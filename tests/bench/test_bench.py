@@ -30,7 +30,7 @@ def test_bench_tiny_run(tmp_path, capsys, noises_built):
     report_path = tmp_path / "bench.json"
     status = bench.main(["--dims", "3", "2", "--shape-3d", "8", "8", "12", "--shape-2d", "16", "20",
                          "--octaves", "1", "3", "--variants", "improved", "--dtypes", "float32",
-                         "--periodic", "no", "--repeat", "6", "--budget", "0.5", "--no-peers", "--points", "4096",
+                         "--periodic", "no", "--repeat", "6", "--budget", "0.2", "--no-peers", "--points", "4096",
                          "--json", str(report_path), "--plot", str(tmp_path / "bench.png")])
     assert status == 0
     assert noises_built == {("improved", "float32")}          # no original, no float64, in any pass
@@ -63,7 +63,7 @@ def test_bench_tiny_run(tmp_path, capsys, noises_built):
     # one variant and one dtype: each group holds one case
     assert sum(len(g["cases"]) for g in report["groups"]) == 12 and len(report["groups"]) == 12
     for group in report["groups"]:
-        assert group["rounds"] >= 6 and (group["budget_ran_out"] or group["seconds"] <= 0.5 + 5)
+        assert group["rounds"] >= 6 and (group["budget_ran_out"] or group["seconds"] <= 0.2 + 5)
     assert report["quality"] == {} and report["overhead_case"] == "improved float32"
     for impl, overhead in report["overhead_32cubed"].items():
         assert overhead["first_grid_s"] > 0 and 0 < overhead["per_call_min_s"] <= overhead["per_call_s"]
@@ -165,7 +165,7 @@ def test_bench_fastnoise2_in_the_grid_table(tmp_path, capsys):
 #: A small run for --compare (the builds of the tiny run above: improved float32, runs, 1 and 3 octaves).
 COMPARE_RUN = ["--dims", "3", "--shape-3d", "64", "64", "64", "--octaves", "1", "--variants", "improved",
                "--dtypes", "float32", "--periodic", "no", "--impls", "runs", "--fractals", "fbm", "--repeat", "6",
-               "--budget", "1", "--no-peers", "--no-points", "--no-first-run", "--plot", ""]
+               "--budget", "0.5", "--no-peers", "--no-points", "--no-first-run", "--plot", ""]
 
 
 def test_compare_fails_on_a_slowdown_and_not_on_the_same_code(tmp_path, capsys, monkeypatch):
@@ -193,3 +193,29 @@ def test_compare_fails_on_a_slowdown_and_not_on_the_same_code(tmp_path, capsys, 
     section = out.split("## This run against")[1]
     row = next(line for line in section.splitlines() if line.startswith("| 3D improved float32 1oct runs |"))
     assert "× slower (" in row
+
+
+def test_bench_seed_comparison_from_one_group(tmp_path, capsys):
+    """Two variants of one grid: measured in the same rounds, original's verdict against improved
+    in the first table, and the quality measures of both beside it."""
+    report_path = tmp_path / "bench.json"
+    status = bench.main(["--dims", "3", "--shape-3d", "16", "16", "16", "--octaves", "1", "--variants", "improved",
+                         "original", "--dtypes", "float32", "--periodic", "no", "--impls", "runs", "--fractals", "fbm",
+                         "--repeat", "6", "--budget", "0.5", "--no-peers", "--no-points", "--no-first-run",
+                         "--json", str(report_path), "--plot", ""])
+    assert status == 0
+    report = json.loads(report_path.read_text())
+    assert len(report["groups"]) == 1 and report["groups"][0]["cases"] == ["3D improved float32 1oct runs",
+                                                                          "3D original float32 1oct runs"]
+    improved, original = report["cases"]
+    assert len(improved["results"]["rounds"]["kernel"]) == len(original["results"]["rounds"]["kernel"])
+    versus = original["results"]["versus"]["improved float32"]
+    assert versus["kernel"]["low"] <= versus["kernel"]["ratio"] <= versus["kernel"]["high"]
+    assert versus["verdict_timer"] == ("cpu" if report["machine"]["device_is_cpu"] else "kernel")
+    quality = report["quality"]
+    assert quality["original"]["jump_over_inside"] > 10 > quality["improved"]["jump_over_inside"]  # cubic fade
+    out = capsys.readouterr().out
+    seed = out.split("## Original against improved")[1].split("## Grid cases")[0]
+    row = next(line for line in seed.splitlines() if line.startswith("| float32 1oct runs |"))
+    assert row.endswith(f"| {versus[versus['verdict_timer']]['words']} |")
+    assert "| original (1985) | cubic | random |" in seed
