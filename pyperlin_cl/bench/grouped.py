@@ -110,13 +110,15 @@ def _converged(cases: list[Case], names: set[str], precision: float) -> Callable
     return lambda seconds: medians(seconds) and ratios(seconds)
 
 
-def measure_group(cases: list[Case], queue: cl.CommandQueue, settings: RoundSettings) -> Rounds:
+def measure_group(cases: list[Case], queue: cl.CommandQueue, settings: RoundSettings,
+                  yardstick: dict[str, Callable[[], float]] | None = None) -> Rounds:
     """Fill each case's ``results`` (build times, rates, per-round seconds, comparisons in its
-    group) from one set of interleaved rounds."""
+    group) from one set of interleaved rounds, the machine's ``yardstick`` timers among them
+    (:func:`~.measuring.yardstick_timers`, made here when not given)."""
     built = [_build(case, queue) for case in cases]
     noises = [noise for noise, _ in built]
     runs = group_timers(cases, noises, cpu=is_cpu_device(queue))
-    for timer, run in yardstick_timers(queue).items():
+    for timer, run in (yardstick or yardstick_timers(queue)).items():
         runs[f"yardstick|{timer}"] = run
     rounds = interleaved_until(runs, _converged(cases, set(runs), settings.precision), settings.min_rounds,
                                settings.budget_s)
@@ -154,8 +156,9 @@ def measure_cases(cases: list[Case], queue: cl.CommandQueue, settings: RoundSett
     for case in cases:                                   # in the order of each group's first case
         groups.setdefault(group_key(case), []).append(case)
     summaries = []
+    yardstick = yardstick_timers(queue)
     for members in groups.values():
-        rounds = measure_group(members, queue, settings)
+        rounds = measure_group(members, queue, settings, yardstick)
         summaries.append({"cases": [c.label for c in members], "rounds": rounds.count,
                           "seconds": rounds.elapsed_s, "budget_ran_out": rounds.budget_ran_out})
         for case in members:
