@@ -2,7 +2,7 @@
 
 The same as ``pyperlin-cl bench``; see :mod:`pyperlin_cl.bench` for what is measured.
 
-    python benchmarks/bench_kernels.py --quick          # about 30 s (docs/benchmarks.md)
+    python benchmarks/bench_kernels.py --quick          # 1.5-2.5 min on a shared 2-vCPU machine (docs/benchmarks.md)
     python benchmarks/bench_kernels.py --json docs/benchmarks.json --plot docs/benchmarks.png
 """
 
