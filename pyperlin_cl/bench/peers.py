@@ -18,7 +18,7 @@ from typing import Callable
 import numpy as np
 
 from .cases import grid_spacing
-from .measuring import Timing, repeat, wall
+from .measuring import wall
 
 
 def peer_coordinates(shape: tuple[int, ...], limit: int) -> tuple[list[np.ndarray], int]:
@@ -135,28 +135,6 @@ class FastNoise2:
         call.arrays = (columns, out)
         return call
 
-    def points(self, points: np.ndarray, repeats: int) -> dict | None:
-        """Rates of :meth:`points_call` (None in 1D)."""
-        call = self.points_call(points)
-        if call is None:
-            return None
-        return Timing(repeat(lambda: wall(call), repeats), len(points)).rates()
-
-    def grid3(self, samples: int, repeats: int) -> dict:
-        """Rates of a cubic grid of about ``samples`` samples, spacing 32 / (n - 1), its z slabs
-        split over the threads."""
-        n = max(2, round(samples ** (1.0 / 3.0)))
-        out = np.empty((n, n, n), np.float32)
-        step = 32.0 / (n - 1)
-        bounds = np.linspace(0, n, self.threads + 1).astype(int)
-
-        def slab(start: int, stop: int) -> Callable[[], None]:
-            return lambda: self.lib.fnGenUniformGrid3D(self.node, out[start:].ctypes.data, 0, 0, start * step, n, n,
-                                                       stop - start, step, step, step, 1337, None)
-        calls = [slab(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-        return Timing(repeat(lambda: wall(lambda: self.in_threads(calls)), repeats), out.size).rates()
-
-
     def grid_call(self, shape: tuple[int, ...]) -> Callable[[], None]:
         """A call that fills a 3D (nz, ny, nx) or 4D (nw, nz, ny, nx) grid on the benchmark's spacing
         (:func:`~.cases.grid_spacing`, from 0), its slowest axis split over the threads."""
@@ -180,11 +158,6 @@ class FastNoise2:
             self.in_threads(calls)
         call.out = out  # the memory the calls write lives as long as the call
         return call
-
-    def grid(self, shape: tuple[int, ...], repeats: int) -> dict:
-        """Rates of :meth:`grid_call` over ``shape``."""
-        call = self.grid_call(shape)
-        return Timing(repeat(lambda: wall(call), repeats), int(np.prod(shape))).rates()
 
 
 def peer_pyfastnoiselite(dim: int, octaves: int, shape, limit: int) -> tuple[Callable[[], float], int] | None:

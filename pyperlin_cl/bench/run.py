@@ -64,7 +64,7 @@ def run_benchmark(args) -> dict:
     if not args.no_points:
         if "improved" in {c.variant for c in cases} and "float32" in {c.dtype for c in cases}:
             point_octaves = [o for o in octave_counts if o in POINT_OCTAVES] or [min(octave_counts)]
-            points = measure_points(queue, args.dims, point_octaves, args.points, args.repeat, args.fastnoise2,
+            points = measure_points(queue, args.dims, point_octaves, args.points, settings, args.fastnoise2,
                                     peers=not args.no_peers)
         else:
             skipped.append("Point sets: not measured (they time improved float32, which is not selected).")

@@ -83,6 +83,8 @@ def test_bench_tiny_run(tmp_path, capsys, noises_built):
         for key in ("at", "at_kernel", "direct_grid_kernel"):
             assert 0 < r[key]["min"] <= r[key]["median"] <= r[key]["max"]
         assert r["fastnoise2_points"] is None and r["pyfastnoiselite"] is None  # --no-peers, no --fastnoise2
+        assert set(r["versus"]) == {"grid"} and r["rounds"] >= 6          # at() kernel against the grid kernel
+        assert r["versus"]["grid"]["low"] <= r["versus"]["grid"]["ratio"] <= r["versus"]["grid"]["high"]
     table = capsys.readouterr().out
     assert "## Point sets" in table and table.count("1oct float32 in") == 2
     assert table.count("| 3D improved float32") == 6 and table.count("| 2D improved float32") == 6
@@ -116,12 +118,16 @@ FASTNOISE2 = Path("/work/shared/peers/fastnoise2/libFastNoise.so")
 def test_fastnoise2_peer(queue):
     peer = FastNoise2(str(FASTNOISE2))
     points = np.random.default_rng(0).uniform(-100, 100, size=(4096, 3))
-    assert peer.points(points, 1)["median"] > 0
-    assert peer.points(points[:, :2], 1)["median"] > 0
-    assert peer.points(points[:, :1], 1) is None
-    assert peer.grid3(4096, 1)["median"] > 0
+    for columns in (points, points[:, :2]):
+        call = peer.points_call(columns)
+        call()
+        assert np.abs(call.arrays[1]).max() > 0.1
+    assert peer.points_call(points[:, :1]) is None
     fbm = FastNoise2(str(FASTNOISE2), octaves=4, threads=2)
-    assert fbm.node != fbm.perlin and fbm.points(points, 1)["median"] > 0 and fbm.grid3(4096, 1)["median"] > 0
+    assert fbm.node != fbm.perlin
+    call = fbm.grid_call((16, 16, 16))
+    call()
+    assert np.abs(call.out).max() > 0.1
 
 
 @pytest.mark.skipif(not FASTNOISE2.is_file(), reason="no FastNoise2 build here (an optional peer)")
@@ -131,7 +137,6 @@ def test_fastnoise2_4d_grids_split_over_threads_fill_the_whole_grid(queue):
     three = FastNoise2(str(FASTNOISE2), threads=3).grid_call(shape)
     one(), three()
     assert np.array_equal(one.out, three.out) and np.abs(one.out).max() > 0.1
-    assert FastNoise2(str(FASTNOISE2), octaves=3).grid(shape, 1)["median"] > 0
     with pytest.raises(ValueError, match="3D or 4D"):
         FastNoise2(str(FASTNOISE2)).grid_call((8, 8))
 
