@@ -20,7 +20,9 @@ precision, or a time budget runs out first (which it records). :meth:`Verdict.wo
 
 from __future__ import annotations
 
+import functools
 import math
+import statistics
 import time
 from dataclasses import dataclass
 from typing import Callable, Sequence
@@ -76,24 +78,24 @@ def _figure(value: float) -> str:
     return f"{value:.2f}" if value < 10 else f"{value:.1f}" if value < 100 else f"{value:.0f}"
 
 
-def _binomial_cdf(k: int, n: int) -> float:
-    """P(Binomial(n, 1/2) <= k)."""
-    return sum(math.comb(n, i) for i in range(k + 1)) / 2.0**n
-
-
+@functools.lru_cache(maxsize=None)
 def order_statistic_rank(n: int, confidence: float = CONFIDENCE) -> tuple[int, float]:
     """The rank k (1-based) such that [x_(k), x_(n+1-k)] of n sorted values holds their
     distribution's median with probability ``coverage`` >= ``confidence``, k as large as that
-    allows; where no k reaches it (n < 6 at 95%) k = 1, the full range, with its lower coverage."""
+    allows; where no k reaches it (n < 6 at 95%) k = 1, the full range, with its lower coverage.
+    The coverage is 1 - 2 P(Binomial(n, 1/2) <= k - 1), summed exactly in integers."""
     if n < 1:
         raise ValueError(f"need at least one value, got {n}")
-    best = 1
-    for k in range(1, n // 2 + 1):
-        if 1.0 - 2.0 * _binomial_cdf(k - 1, n) >= confidence:
-            best = k
-        else:
+    total, below, term = 2**n, 1, 1          # below = sum of C(n, i) for i <= k - 1, from k = 1
+    best, best_coverage = 1, 1.0 - 2.0 * below / total
+    for k in range(2, n // 2 + 1):
+        term = term * (n - k + 2) // (k - 1)  # C(n, k - 1)
+        coverage = 1.0 - 2.0 * (below + term) / total
+        if coverage < confidence:
             break
-    return best, 1.0 - 2.0 * _binomial_cdf(best - 1, n)
+        below += term
+        best, best_coverage = k, coverage
+    return best, best_coverage
 
 
 def median_interval(values: Sequence[float], confidence: float = CONFIDENCE) -> tuple[float, float, float, float]:
@@ -135,10 +137,26 @@ def _mann_whitney_counts(m: int, n: int) -> np.ndarray:
     return table[n]
 
 
+#: Above this many pairs (m * n) the Mann-Whitney ranks use the normal approximation of U.
+EXACT_PAIRS = 2500
+
+
+@functools.lru_cache(maxsize=None)
 def mann_whitney_rank(m: int, n: int, confidence: float = CONFIDENCE) -> tuple[int, float]:
     """The rank k (1-based) of the m*n sorted pairwise differences whose k-th smallest and k-th
     largest bound the shift with ``coverage`` >= ``confidence`` (k = 1 and its coverage where the
-    samples are too small to reach it)."""
+    samples are too small to reach it). Exact up to EXACT_PAIRS pairs; beyond, from the normal
+    approximation of U (mean mn/2, variance mn(m+n+1)/12, with a continuity correction)."""
+    if m * n > EXACT_PAIRS:
+        z = statistics.NormalDist().inv_cdf(0.5 + confidence / 2)
+        mean, spread = m * n / 2, math.sqrt(m * n * (m + n + 1) / 12)
+        k = max(1, int(math.floor(mean - z * spread + 0.5)))
+
+        def covered(rank: int) -> float:
+            return 1.0 - 2.0 * statistics.NormalDist(mean, spread).cdf(rank - 1 + 0.5)
+        while k > 1 and covered(k) < confidence:
+            k -= 1
+        return k, covered(k)
     counts = _mann_whitney_counts(m, n)
     cdf = np.cumsum(counts) / counts.sum()
     best = 1

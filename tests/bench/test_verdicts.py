@@ -140,3 +140,22 @@ def test_rounds_say_when_the_budget_ran_out_first():
     single = interleaved_until({"a": clock.timer(rng, 0.1, 0.001)}, median_converged(["a"], 0.05),
                                min_rounds=1, budget_s=10, clock=lambda: clock.now)
     assert not single.budget_ran_out and single.count == 6  # the first count whose interval reaches 95%
+
+
+def test_ranks_for_many_rounds_are_quick_and_agree_with_the_exact_ones():
+    import time
+    start = time.perf_counter()
+    k, coverage = order_statistic_rank(1000)
+    assert 0.95 <= coverage < 0.96 and abs(k - (500 - 1.96 * np.sqrt(1000) / 2)) < 2   # normal: n/2 - z sqrt(n)/2
+    big, big_coverage = mann_whitney_rank(300, 300)
+    assert 0.95 <= big_coverage < 0.96 and time.perf_counter() - start < 1.0
+    # just above the exact limit, the normal rank is within one of the exact one
+    exact = mann_whitney_rank.__wrapped__
+    import pyperlin_cl.bench.verdicts as verdicts
+    limit = verdicts.EXACT_PAIRS
+    try:
+        verdicts.EXACT_PAIRS = 10**9
+        exact_k = exact(60, 50)[0]
+    finally:
+        verdicts.EXACT_PAIRS = limit
+    assert abs(mann_whitney_rank(60, 50)[0] - exact_k) <= 1
