@@ -3,12 +3,14 @@
 Cases are matched by their label (dimension, variant, dtype, octaves, period, implementation).
 Each run's per-round seconds are in its report, so every case gets a time ratio (this run
 over the saved one: above 1, this run is slower) with a 95% interval
-(:func:`~.verdicts.unpaired_ratio`: the two runs were not interleaved), read by CPU time
-where both runs have it (CPU devices: the steadier timer on a shared machine), else by
-kernel event time. Only the cases that moved (interval without 1) are listed; with 95%
-intervals about one unchanged case in twenty moves by chance, which the table says.
-``--fail-slower 5%`` makes the command exit non-zero when a case is slower beyond its interval
-by more than 5% (its interval's low end above 1.05), as pytest-benchmark's
+(:func:`~.verdicts.unpaired_ratio`: the two runs were not interleaved), by kernel event time
+and, on CPU devices, by CPU time. Runs apart also differ by the machine's state (other jobs,
+its clock), which neither run's own rounds see: every round also timed a yardstick, a fixed
+kernel no change of the noise code touches, and each case's ratio is divided by the
+yardstick's (:func:`over_machine`). A case moved when every timer's interval leaves 1 on the
+same side; only those are listed, with how many would move by chance. ``--fail-slower 5%``
+makes the command exit non-zero when a case is slower beyond its interval by more than 5% (the
+interval's low end above 1.05) by every timer, as pytest-benchmark's
 ``--benchmark-compare-fail`` and asv's ``--factor`` do.
 """
 
@@ -18,7 +20,6 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from .grouped import CPU_TIME_REASON
 from .verdicts import CONFIDENCE, Verdict, unpaired_ratio
 
 
@@ -47,61 +48,92 @@ def parse_threshold(text: str) -> float:
     return number
 
 
+#: The timers a comparison reads, and their names in the output.
+TIMER_NAMES = {"cpu": "CPU time", "kernel": "kernel event time"}
+
+
 @dataclass(frozen=True)
 class CaseChange:
-    """One matched case: its verdict (this run over the saved one) and the timer it read."""
+    """One matched case: its verdict by each timer both runs have (this run over the saved one)."""
 
     label: str
-    verdict: Verdict
-    timer: str
+    verdicts: dict[str, Verdict]
     shapes_differ: bool
 
+    @property
+    def moved(self) -> bool:
+        """Whether every timer's interval leaves 1 on the same side: a code change moves both the
+        kernel's event time and its CPU time, where the machine's state often moves only one."""
+        values = list(self.verdicts.values())
+        return all(v.low > 1 for v in values) or all(v.high < 1 for v in values)
 
-def _timer(case: dict, before: dict) -> str | None:
-    rounds, saved = case["results"].get("rounds", {}), before["results"].get("rounds", {})
-    for timer in ("cpu", "kernel"):
-        if rounds.get(timer) and saved.get(timer):
-            return timer
-    return None
+    @property
+    def moved_by_one(self) -> bool:
+        return not self.moved and any(not v.holds_one for v in self.verdicts.values())
+
+    def slower_beyond(self, threshold: float) -> bool:
+        """Whether every timer finds the case slower than 1 + ``threshold`` beyond its interval."""
+        return all(v.slower_beyond(threshold) for v in self.verdicts.values())
+
+
+#: Each of the two intervals a machine-adjusted ratio combines is at this level, so that both
+#: hold together with at least CONFIDENCE (Bonferroni: 1 - 2 * 0.025).
+JOINT_CONFIDENCE = 1 - (1 - CONFIDENCE) / 2
+
+
+def over_machine(case: Verdict, yardstick: Verdict) -> Verdict:
+    """A case's ratio between runs divided by the yardstick's: the change of the code, with the
+    change of the machine's speed taken out. Its interval joins the two (each at
+    JOINT_CONFIDENCE): low / the yardstick's high to high / its low."""
+    return Verdict(case.ratio / yardstick.ratio, case.low / yardstick.high, case.high / yardstick.low,
+                   case.rounds, 1 - (1 - case.coverage) - (1 - yardstick.coverage))
 
 
 def case_changes(current: dict, old: dict) -> tuple[list[CaseChange], list[str], list[str], list[str]]:
     """The matched cases' changes, and the labels only in this run, only in the saved one, and
     matched but without per-round timings in the saved report (an older format)."""
     saved = {case["label"]: case for case in old["cases"]}
+    yardstick = yardstick_change(current, old, JOINT_CONFIDENCE)
     changes, no_rounds = [], []
     for case in current["cases"]:
         before = saved.get(case["label"])
         if before is None:
             continue
-        timer = _timer(case, before)
-        if timer is None:
+        rounds, saved_rounds = case["results"].get("rounds", {}), before["results"].get("rounds", {})
+        verdicts = {}
+        for timer in TIMER_NAMES:
+            if rounds.get(timer) and saved_rounds.get(timer):
+                if timer in yardstick:
+                    verdicts[timer] = over_machine(unpaired_ratio(rounds[timer], saved_rounds[timer],
+                                                                  JOINT_CONFIDENCE), yardstick[timer])
+                else:
+                    verdicts[timer] = unpaired_ratio(rounds[timer], saved_rounds[timer])
+        if not verdicts:
             no_rounds.append(case["label"])
             continue
-        verdict = unpaired_ratio(case["results"]["rounds"][timer], before["results"]["rounds"][timer])
-        changes.append(CaseChange(case["label"], verdict, timer, list(case["shape"]) != list(before["shape"])))
+        changes.append(CaseChange(case["label"], verdicts, list(case["shape"]) != list(before["shape"])))
     labels = {case["label"] for case in current["cases"]}
     only_new = [case["label"] for case in current["cases"] if case["label"] not in saved]
     only_old = [label for label in saved if label not in labels]
     return changes, only_new, only_old, no_rounds
 
 
-def yardstick_change(current: dict, old: dict) -> Verdict | None:
-    """How the machine's yardstick (a fixed kernel timed in every round, :func:`~.measuring.yardstick_timers`)
-    changed between the runs, by the timer the cases' verdicts read; None where a run lacks it."""
-    for timer in ("cpu", "kernel"):
-        def pooled(report: dict) -> list[float]:
-            return [s for case in report["cases"]
-                    for s in case["results"].get("rounds", {}).get(f"yardstick_{timer}", [])]
-        new, saved = pooled(current), pooled(old)
+def yardstick_change(current: dict, old: dict, confidence: float = CONFIDENCE) -> dict[str, Verdict]:
+    """How the machine's yardstick (a fixed kernel timed in every round,
+    :func:`~.measuring.yardstick_timers`) changed between the runs, by each timer both have."""
+    def pooled(report: dict, timer: str) -> list[float]:
+        return [s for case in report["cases"] for s in case["results"].get("rounds", {}).get(f"yardstick_{timer}", [])]
+    result = {}
+    for timer in TIMER_NAMES:
+        new, saved = pooled(current, timer), pooled(old, timer)
         if new and saved:
-            return unpaired_ratio(new, saved)
-    return None
+            result[timer] = unpaired_ratio(new, saved, confidence)
+    return result
 
 
 def slower_cases(changes: list[CaseChange], threshold: float) -> list[CaseChange]:
-    """The cases slower than 1 + ``threshold`` beyond their interval."""
-    return [c for c in changes if c.verdict.slower_beyond(threshold)]
+    """The cases slower than 1 + ``threshold`` beyond their interval, by every timer."""
+    return [c for c in changes if c.slower_beyond(threshold)]
 
 
 def ab_markdown(current: dict, old: dict, old_name: str, fail_slower: float | None = None) -> str:
@@ -114,32 +146,41 @@ def ab_markdown(current: dict, old: dict, old_name: str, fail_slower: float | No
         lines += [f"The saved run was on {old_machine.get('device', '?')} (CPU {old_machine.get('cpu_model', '?')}), "
                   f"this one on {machine['device']} (CPU {machine['cpu_model']}): the ratios compare machines "
                   "as well as code.", ""]
-    timers = sorted({c.timer for c in changes})
+    timers = [t for t in TIMER_NAMES if any(t in c.verdicts for c in changes)]
     lines.append(f"Time ratio of each case, this run over {old_name} (above 1: this run is slower), with its "
-                 f"{100 * CONFIDENCE:.0f}% interval from both runs' rounds, read by "
-                 + (" and ".join({'cpu': 'CPU time', 'kernel': 'kernel event time'}[t] for t in timers) or "-")
-                 + (f": {CPU_TIME_REASON}" if "cpu" in timers else "") + ".")
-    moved = [c for c in changes if not c.verdict.holds_one]
+                 f"{100 * CONFIDENCE:.0f}% interval from both runs' rounds, by "
+                 + (" and by ".join(TIMER_NAMES[t] for t in timers) or "-")
+                 + (", each divided by the machine's yardstick change (below): the change of the code with the "
+                    "machine's speed taken out" if yardstick_change(current, old) else "") + ". "
+                 + ("A case moved when both leave 1 on the same side: a change of the code moves both, while "
+                    "the machine's state between runs (other jobs on its cores, its clock) often moves one alone "
+                    "(CPU time grows when other jobs share the cores' caches and pipelines; event time when "
+                    "they take the cores)." if len(timers) > 1 else ""))
+    moved = [c for c in changes if c.moved]
+    one = [c for c in changes if c.moved_by_one]
     if moved:
-        lines += ["", "| case | by | this run against the saved one | rounds |", "|---|---|---|---|"]
+        lines += ["", "| case | " + " | ".join(f"by {TIMER_NAMES[t]}" for t in timers) + " | rounds |",
+                  "|---|" + "---|" * (len(timers) + 1)]
         for c in moved:
             note = " (shapes differ)" if c.shapes_differ else ""
-            lines.append(f"| {c.label}{note} | {c.timer} | {c.verdict.words()} | {c.verdict.rounds} |")
+            cells = [c.verdicts[t].words() if t in c.verdicts else "" for t in timers]
+            lines.append(f"| {c.label}{note} | " + " | ".join(cells) + f" | {min(v.rounds for v in c.verdicts.values())} |")
     expected = (1 - CONFIDENCE) * len(changes)
-    summary = f"{len(changes) - len(moved)} of {len(changes)} cases: no difference."
+    summary = f"{len(changes) - len(moved)} of {len(changes)} cases: no difference"
+    summary += f" ({len(one)} moved by one timer only)." if one else "."
     if moved:
-        summary += (f" {len(moved)} moved; with {100 * CONFIDENCE:.0f}% intervals about {expected:.1f} of "
+        summary += (f" {len(moved)} moved; with {100 * CONFIDENCE:.0f}% intervals at most about {expected:.1f} of "
                     f"{len(changes)} unchanged cases would move by chance alone")
         summary += ("." if len(moved) <= max(1.0, 2 * expected) else
-                    ", so more moved than chance explains: code, or the machine's state between the runs (its "
-                    "other jobs, its clock), which each run's own rounds cannot see. Changes of a few percent "
-                    "between runs minutes apart on a shared machine are common: --fail-slower fails only beyond "
-                    "its threshold.")
+                    ", so more moved than chance explains: the code, or the machine's state between the runs, "
+                    "which each run's own rounds cannot see (see the yardstick below). --fail-slower fails only "
+                    "beyond its threshold.")
     lines += ["", summary]
     yardstick = yardstick_change(current, old)
-    if yardstick is not None:
-        lines.append(f"The machine's yardstick (a fixed FMA kernel no code change touches, timed in every round): "
-                     f"this run {yardstick.words()} against the saved one.")
+    if yardstick:
+        lines.append("The machine's yardstick (a fixed FMA kernel no code change touches, timed in every round), "
+                     "this run against the saved one: " + ", ".join(
+                         f"by {TIMER_NAMES[t]} {v.words()}" for t, v in yardstick.items()) + ".")
     if fail_slower is not None:
         slower = slower_cases(changes, fail_slower)
         lines.append(f"--fail-slower {100 * fail_slower:g}%: " + (

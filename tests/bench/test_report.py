@@ -13,7 +13,7 @@ from pyperlin_cl.bench.compare import ab_markdown, case_changes, load_report, pa
 from pyperlin_cl.bench.peers import missing_peers
 from pyperlin_cl.bench.plots import octave_plot_path, octave_series, plot, plot_octaves
 from pyperlin_cl.bench.report import COLUMNS, markdown, peer_comparable
-from pyperlin_cl.bench.verdicts import paired_ratio
+from pyperlin_cl.bench.verdicts import paired_ratio, unpaired_ratio
 
 SAMPLES = 64**3
 
@@ -34,11 +34,13 @@ def _case(rng, variant, octaves, impl, rate, periodic=False, dtype="float32", fr
     base = SAMPLES / (rate * 1e6)
     kernel = base * load * rng.lognormal(0, 0.02, rounds)
     cpu = 2 * base * load**0.1 * rng.lognormal(0, 0.01, rounds)
+    yardstick = 0.01 * load * rng.lognormal(0, 0.02, rounds)    # the fixed kernel, in the same rounds
     r = {"kernel": _rates(kernel), "e2e_reused": _rates(1.2 * kernel), "e2e_fresh": _rates(2 * kernel),
          "kernel_cpu_time": {"median": rate, "threads": 2}, "build_cold_s": 0.1, "build_cached_s": 0.001,
          "roofline_ms": 2 * rate, "binding_limit": "compute", "fraction_of_limit": 0.5, "vs_peers": {},
          "rounds": {"kernel": kernel.tolist(), "cpu": cpu.tolist(), "reused": (1.2 * kernel).tolist(),
-                    "fresh": (2 * kernel).tolist()}}
+                    "fresh": (2 * kernel).tolist(), "yardstick_kernel": yardstick.tolist(),
+                    "yardstick_cpu": (2 * yardstick / load**0.9).tolist()}}
     return {"dim": 3, "octaves": octaves, "variant": variant, "dtype": dtype, "periodic": periodic, "impl": impl,
             "fractal": fractal, "shape": [64, 64, 64], "label": label, "results": r}
 
@@ -56,16 +58,18 @@ def _versus(cases: list[dict]) -> None:
                     for t in ("kernel", "cpu")} | {"verdict_timer": "cpu"}
 
 
-def _report(seed: int = 0, scale: float = 1.0) -> dict:
+def _report(seed: int = 0, scale: float = 1.0, machine: float = 1.0) -> dict:
+    """A run's report: ``scale`` the speed of the code, ``machine`` the slowness of the machine
+    that day (its other jobs), over which each round's load varies by up to 20%."""
     rng = np.random.default_rng(seed)
     cases = []
     for octaves in (1, 4, 8):
-        load = rng.uniform(1.0, 1.8, 12)                        # a busy machine, the same in each round
+        load = machine * rng.uniform(1.0, 1.2, 12)              # the same for every case of a round
         for impl, rate in (("direct", 200.0), ("runs", 1000.0)):
             cases.append(_case(rng, "improved", octaves, impl, scale * rate / octaves, load=load))
             cases.append(_case(rng, "original", octaves, impl, scale * rate / octaves / 1.25, load=load))
-    cases.append(_case(rng, "improved", 4, "runs", scale * 240.0, fractal="ridged"))
-    cases.append(_case(rng, "improved", 4, "runs", scale * 240.0, periodic=True))
+    cases.append(_case(rng, "improved", 4, "runs", scale * 240.0, fractal="ridged", load=load))
+    cases.append(_case(rng, "improved", 4, "runs", scale * 240.0, periodic=True, load=load))
     _versus(cases)
     peer = {"samples": 4096, "median": 50.0, "min": 40.0, "max": 55.0, "rounds": 9,
             "ours": "3D improved float32 1oct runs",
@@ -172,32 +176,45 @@ def test_octave_series_draw_each_fractal_on_its_own_line(tmp_path):
 
 
 def test_compare_same_code_says_no_difference(tmp_path):
-    """Two runs of the same code (new noise, a different load): no case moves beyond the false rate."""
-    old, new = _report(seed=1), _report(seed=2)
+    """Two runs of the same code, the second on a machine 1.5x slower that day: the yardstick
+    timed in the same rounds takes the machine's change out, and no case moves."""
+    old, new = _report(seed=1), _report(seed=2, machine=1.5)
     (tmp_path / "old.json").write_text(json.dumps(old))
     changes, only_new, only_old, no_rounds = case_changes(new, load_report(tmp_path / "old.json"))
     assert len(changes) == len(new["cases"]) and not (only_new or only_old or no_rounds)
-    assert sum(not c.verdict.holds_one for c in changes) <= 3     # 14 cases at 95%: about 0.7 by chance
+    raw = unpaired_ratio(new["cases"][0]["results"]["rounds"]["kernel"], old["cases"][0]["results"]["rounds"]["kernel"])
+    assert raw.low > 1.3                                          # without the yardstick: "slower"
+    assert sum(c.moved for c in changes) <= 2                     # 14 cases at 95%: about 0.7 by chance
     assert slower_cases(changes, 0.05) == []
     text = ab_markdown(new, old, "old.json", fail_slower=0.05)
     assert "cases: no difference" in text and "--fail-slower 5%: no case is slower beyond its interval." in text
-    assert text.count("| 3D ") == sum(not c.verdict.holds_one for c in changes)  # only the cases that moved
+    assert "yardstick" in text and "by kernel event time 1.5" in text
+    assert text.count("| 3D ") == sum(c.moved for c in changes)  # only the cases that moved
 
 
 def test_compare_finds_a_slowdown(tmp_path):
-    old, new = _report(seed=1), _report(seed=2, scale=1 / 1.3)     # every case 1.3x slower
+    old, new = _report(seed=1), _report(seed=2, scale=1 / 1.3, machine=1.5)  # the code 1.3x slower
     new["cases"] = new["cases"][:-1]
     new["cases"][0]["label"] = "3D cubic+edges float32 1oct direct"
     changes, only_new, only_old, _ = case_changes(new, old)
-    assert all(c.verdict.low > 1.2 and c.verdict.high < 1.4 and c.timer == "cpu" for c in changes)
+    assert all(set(c.verdicts) == {"cpu", "kernel"} and c.moved for c in changes)
+    assert all(1.1 < v.low <= 1.3 <= v.high < 1.6 for c in changes for v in c.verdicts.values())
     assert len(slower_cases(changes, 0.05)) == len(changes) and slower_cases(changes, 0.5) == []
     text = ab_markdown(new, old, "old.json", fail_slower=0.05)
     row = next(line for line in text.splitlines() if line.startswith("| 3D improved float32 1oct runs |"))
-    assert "| cpu | 1.2" in row or "| cpu | 1.3" in row
-    assert "× slower (" in row
+    assert row.count("× slower (") == 2                           # by CPU time and by kernel event time
     assert f"{len(changes)} cases slower beyond 5%" in text
     assert "Only in this run: 3D cubic+edges float32 1oct direct." in text
     assert "Only in old.json: 3D improved float32 1oct direct, 3D improved float32 4oct periodic runs." in text
+
+
+def test_a_slowdown_seen_by_one_timer_only_is_not_a_regression():
+    old, new = _report(seed=1), _report(seed=2)
+    for case in new["cases"]:                                     # CPU time 1.4x, event time unchanged
+        case["results"]["rounds"]["cpu"] = [1.4 * t for t in case["results"]["rounds"]["cpu"]]
+    changes, *_ = case_changes(new, old)
+    assert all(c.moved_by_one and not c.moved for c in changes) and slower_cases(changes, 0.05) == []
+    assert "no difference (14 moved by one timer only)" in ab_markdown(new, old, "old.json", 0.05)
 
 
 def test_compare_of_an_old_report_without_rounds(tmp_path):
