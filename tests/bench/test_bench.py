@@ -176,15 +176,15 @@ COMPARE_RUN = ["--dims", "3", "--shape-3d", "64", "64", "64", "--octaves", "1", 
 def test_compare_fails_on_a_slowdown_and_not_on_the_same_code(tmp_path, capsys, monkeypatch):
     """Both JSON files built here: the same code against itself exits 0; the same case label
     measured with three octaves' work (a deliberate slowdown, about 2.5x) exits 1. The
-    threshold is 25%: two runs of a 64^3 grid minutes apart on a shared 2-core machine have
-    differed by up to about 15% by CPU time, beyond each run's own interval."""
+    threshold is 10%, not 5%: runs minutes apart on a shared 2-core machine have differed by
+    up to 10% beyond their intervals, even with the yardstick taken out (docs/benchmarks.md)."""
     base = tmp_path / "base.json"
     assert bench.main([*COMPARE_RUN, "--json", str(base)]) == 0
     capsys.readouterr()
     same = bench.main([*COMPARE_RUN, "--json", str(tmp_path / "same.json"), "--compare", str(base),
-                       "--fail-slower", "25%"])
+                       "--fail-slower", "10%"])
     out = capsys.readouterr().out
-    assert same == 0 and "--fail-slower 25%: no case is slower beyond its interval." in out
+    assert same == 0 and "--fail-slower 10%: no case is slower beyond its interval." in out
     assert "1 of 1 cases: no difference" in out or "would move by chance alone" in out
     assert "The machine's yardstick" in out
 
@@ -192,9 +192,9 @@ def test_compare_fails_on_a_slowdown_and_not_on_the_same_code(tmp_path, capsys, 
     build = grouped.Noise
     monkeypatch.setattr(grouped, "Noise", lambda variant, **kwargs: build(variant, **(kwargs | {"octaves": 3})))
     slow = bench.main([*COMPARE_RUN, "--json", str(tmp_path / "slow.json"), "--compare", str(base),
-                       "--fail-slower", "25%"])
+                       "--fail-slower", "10%"])
     out = capsys.readouterr().out
-    assert slow == 1 and "1 case slower beyond 25%: 3D improved float32 1oct runs." in out
+    assert slow == 1 and "1 case slower beyond 10%: 3D improved float32 1oct runs." in out
     section = out.split("## This run against")[1]
     row = next(line for line in section.splitlines() if line.startswith("| 3D improved float32 1oct runs |"))
     assert "× slower (" in row
