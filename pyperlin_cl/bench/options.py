@@ -32,8 +32,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 #: The wall time of ``bench --quick``, measured on a first run (empty compiler caches) on the machine
 #: of docs/benchmarks.md; the one place the figure is stated for --help.
-QUICK_RUNTIME = ("measured on a first run (empty compiler caches): 2 min 25 s of wall time, 47 s of CPU "
-                 "time, on 2 vCPUs of an AMD EPYC with PoCL shared with other jobs (load average 12)")
+QUICK_RUNTIME = ("measured on first runs (empty compiler caches): 1.5 to 2.5 min of wall time, 47 s of CPU "
+                 "time, on 2 vCPUs of an AMD EPYC with PoCL shared with other jobs (load average 8 to 12)")
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
