@@ -83,6 +83,8 @@ def check_fits(noise: "Noise", dim: int, *, half: bool = False) -> None:
     """Raise a ValueError naming the parameter at fault where a value of ``noise`` over ``dim``
     dimensions would not fit its dtype, or, ``half``, a 16-bit float (what the value becomes
     when converted: 65504 at most, larger ones rounding to inf from 65520 on)."""
+    if not hasattr(noise, "variant"):
+        return      # a curl field (CurlNoise, or its outputs): no bound known; writers check its blocks
     kind = np.dtype(noise.dtype)
     # a margin of a few roundings of the computation's type: values at the bound itself are
     # rounded as they are made

@@ -182,9 +182,9 @@ def write_slices(path: "str | os.PathLike", noise: "Noise | CurlNoise", shape, o
                    channel=channel, resume=resume, overwrite=overwrite, derivatives=derivatives,
                    vector_channels=vector_channels, components=field.components is not None)
     plan = check(path, shape, field.dtype, **options)
-    value_bounds.check_fits(noise, len(checks.shape(shape)), half=plan.fmt.half)   # before any file
+    value_bounds.check_fits(field.noise, len(checks.shape(shape)), half=plan.fmt.half)   # before any file
     noise = fitted(noise, shape, origin, step)
-    field = field_of(noise, len(checks.shape(shape)), derivatives)
+    field = field_of(noise, len(checks.shape(shape)), derivatives, domain, grid=(shape, step))
     if plan.kind == "time":
         return exr_4d.write_volumes(path, field.noise, shape, origin, step, first_frame=first_frame, half=half,
                                     compression=compression, channel=channel, overwrite=overwrite, progress=progress,

@@ -92,7 +92,7 @@ def write_volumes(path: "str | os.PathLike", noise: Noise, shape, origin=0.0, st
     shape, origin, step = noise.check_grid(shape, origin, step)
     value_bounds.check_fits(noise, 4, half=checks.boolean("half", half))      # before any file is touched
     noise = noise.fitted(shape, origin, step)
-    field = field_of(noise, 4, derivatives)
+    field = field_of(noise, 4, derivatives, domain)
     nw, nz, ny, nx = shape
     parameters = noise.parameters()
     whole_recipe = json.dumps(recipe(field.parameters(), shape, origin, step, field.domain), sort_keys=True)
