@@ -14,21 +14,7 @@
 #ifndef PYPERLIN_DIRECT_CURL_CL
 #define PYPERLIN_DIRECT_CURL_CL
 
-#include "common.cl"
-
-/* Entries of one 3D potential's tables as direct.cl reads them (tables.py: device_arrays;
- * with -D PERM_PAIRS=1 the permutation is followed by its 3D hash table, 256 x 256 bytes:
- * pyperlin_cl/engine/direct_tables.py). */
-#define CURL_PERM_ENTRIES (PERM_PAIRS ? PAIR_TABLE + 256 * 256 : 512)
-#define CURL_GRAD_ENTRIES(dim) (512 * (dim))
-
-/* v from the three potentials' fractal sums (their gradients), sample s of count. */
-INLINE void store_velocity3(__global real *out, const long count, const long s, const jet *psi)
-{
-    out[s] = psi[2].dy - psi[1].dz;
-    out[count + s] = psi[0].dz - psi[2].dx;
-    out[2 * count + s] = psi[1].dx - psi[0].dy;
-}
+#include "curl.cl"
 
 __kernel void grid2(__global real *out, const int nx, const int ny,
                     __global const int *cell_x, __global const real *frac_x,
@@ -41,9 +27,7 @@ __kernel void grid2(__global real *out, const int nx, const int ny,
     for (int o = 0; o < OCTAVES; ++o)
         add_octave_jet(&sum, &signal, noise2_d(cell_x[(long)o * nx + i], cell_y[(long)o * ny + j],
                                       frac_x[(long)o * nx + i], frac_y[(long)o * ny + j], perm, grad), weights, o);
-    const long count = (long)nx * ny, s = (long)j * nx + i;
-    out[s] = sum.dy;
-    out[count + s] = -sum.dx;
+    store_velocity2(out, (long)nx * ny, (long)j * nx + i, &sum);
 }
 
 __kernel void grid3(__global real *out, const int nx, const int ny, const int nz,

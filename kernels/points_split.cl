@@ -28,19 +28,38 @@
 #define PYPERLIN_POINTS_SPLIT_CL
 
 #include "split.cl"
+#include "curl.cl"
 
 #ifndef POINTS_BLOCK
 #error "points_split.cl needs -D POINTS_BLOCK (BuildOptions.points_block)"
 #endif
 
-/* The loops over a block's points, marked for vectorisation (see POINTS_SPLIT_KERNEL). Not with
- * -D DERIVATIVES: the compiler cannot vectorise the jets' loops (it reports a switch and
- * struct-typed values there) and would warn at every build; those loops stay plain. */
-#if DERIVATIVES
-#define BLOCK_LOOP
-#else
+/* The loops over a block's points, marked for vectorisation (see POINTS_SPLIT_KERNEL), with
+ * -D DERIVATIVES too: the sums are kept component-major (BLOCK_GET) and the runs fields' loops
+ * over fields and components unrolled (runs_fields.cl), so the jets' loops vectorise as well. */
 #define BLOCK_LOOP _Pragma("clang loop vectorize(enable) vectorize_width(8)")
+/* The octave loop over a block, by dimension: vectorised too, but for 4D jets, whose blend of
+ * sixteen corners (noise4_derivatives.cl) the vectoriser refuses (it would warn at every build). */
+#define OCTAVE_LOOP_1 BLOCK_LOOP
+#define OCTAVE_LOOP_2 BLOCK_LOOP
+#define OCTAVE_LOOP_3 BLOCK_LOOP
+#if DERIVATIVES
+#define OCTAVE_LOOP_4
+#else
+#define OCTAVE_LOOP_4 BLOCK_LOOP
 #endif
+
+/* A block's fractal sums, component-major: a sum (a real, or a jet of reals) of point i is
+ * block[c][i] for its words c, so that the loops over a block's points read and write every
+ * component at consecutive addresses (an array of jets would be an array of aggregates, which
+ * the vectoriser refuses). */
+#define SUM_WORDS(T) (sizeof(T) / sizeof(real))
+#define BLOCK_GET(T, value, block, i)                                  \
+    _Pragma("unroll") for (int c_ = 0; c_ < SUM_WORDS(T); ++c_)        \
+        ((real *)&(value))[c_] = (block)[c_][i]
+#define BLOCK_SET(T, block, i, value)                                  \
+    _Pragma("unroll") for (int c_ = 0; c_ < SUM_WORDS(T); ++c_)        \
+        (block)[c_][i] = ((const real *)&(value))[c_]
 
 #define SPLIT_BOUND 0x1p51
 
@@ -180,7 +199,7 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
     const long block = get_global_id(0) * POINTS_BLOCK;                                                    \
     if (block >= n)                                                                                        \
         return;                                                                                            \
-    SUM_T sums[POINTS_BLOCK], signals[POINTS_BLOCK];                                                       \
+    real sums[SUM_WORDS(SUM_T)][POINTS_BLOCK], signals[SUM_WORDS(SUM_T)][POINTS_BLOCK];                   \
     COORD_T xs[POINTS_BLOCK], ys[POINTS_BLOCK], zs[POINTS_BLOCK], ws[POINTS_BLOCK];                        \
     const int full = block + POINTS_BLOCK <= n;                                                            \
     if (full && stride_a == 1 && stride_p == DIM) {                                                        \
@@ -217,34 +236,96 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
     for (int o = 0; o < OCTAVES; ++o) {                                                                    \
         const COORD_T f = (COORD_T)frequency[o];                                                           \
         __global const double *m = modulus + o * DIM;                                                      \
-        BLOCK_LOOP                                                                                         \
+        OCTAVE_LOOP_##DIM                                                                                  \
         for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
             const SUM_T value = SPLIT_OCTAVE(DIM, o, f, m, xs[i], ys[i], zs[i], ws[i], perm, grad, cube, &far); \
-            SUM_T acc = o == 0 ? SUM_ZERO : sums[i];                                                       \
-            SUM_T signal = o == 0 ? SUM_ZERO : signals[i];                                                 \
+            SUM_T acc = SUM_ZERO, signal = SUM_ZERO;                                                       \
+            if (o > 0) {                                                                                   \
+                BLOCK_GET(SUM_T, acc, sums, i);                                                            \
+                BLOCK_GET(SUM_T, signal, signals, i);                                                      \
+            }                                                                                              \
             ADD(acc, value, o);                                                                            \
-            sums[i] = acc;                                                                                 \
-            signals[i] = signal;                                                                           \
+            BLOCK_SET(SUM_T, sums, i, acc);                                                                \
+            BLOCK_SET(SUM_T, signals, i, signal);                                                          \
         }                                                                                                  \
     }                                                                                                      \
     if (far)                                                                                               \
         flags[0] = 1;                                                                                      \
     if (full) {                                                                                            \
         BLOCK_LOOP                                                                                         \
-        for (int i = 0; i < POINTS_BLOCK; ++i)                                                             \
-            STORE(out + out_first, n, block + i, DIM, sums[i]);                                            \
-    } else {                                                                                               \
-        BLOCK_LOOP                                                                                         \
+        for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
+            SUM_T acc;                                                                                     \
+            BLOCK_GET(SUM_T, acc, sums, i);                                                                \
+            STORE(out + out_first, n, block + i, DIM, acc);                                                \
+        }                                                                                                  \
+    } else {                  /* the last block: clamped indices, scattered stores, left scalar */         \
         for (int i = 0; i < POINTS_BLOCK; ++i) {                                                           \
             const long p = block + i < n ? block + i : n - 1;                                              \
-            STORE(out + out_first, n, p, DIM, sums[i]);                                                    \
+            SUM_T acc;                                                                                     \
+            BLOCK_GET(SUM_T, acc, sums, i);                                                                \
+            STORE(out + out_first, n, p, DIM, acc);                                                        \
         }                                                                                                  \
     }                                                                                                      \
 }
 
-/* The 1D-3D kernels: their fractal sums and stores (points.cl). */
-#define POINTS_SPLIT_KERNEL_3(DIM, SUFFIX, IN_T, COORD_T, SPLIT_OCTAVE) \
-    POINTS_SPLIT_KERNEL(DIM, SUFFIX, IN_T, COORD_T, SPLIT_OCTAVE, POINT_SUM, POINT_SUM_ZERO, ADD_OCTAVE, STORE_POINT)
+#if CURL
+/* Curl at points (-D CURL=1, curl.cl): the 2D and 3D kernels evaluate every potential's octave
+ * at a point (each with its own tables, with the statements of the gradient's kernels, so the
+ * partials are the gradients' bits), sum each potential apart and store only the velocity.
+ * The 1D kernels stay the gradient's: a field has no 1D curl. */
+typedef struct { jet p[1]; } curl_sum2;
+typedef struct { jet p[3]; } curl_sum3;
+
+#define CURL_SUM_FUNCTIONS(DIM)                                                                            \
+INLINE curl_sum##DIM curl_sum##DIM##_zero(void)                                                            \
+{                                                                                                          \
+    curl_sum##DIM s;                                                                                       \
+    _Pragma("unroll") for (int k = 0; k < CURL_POTENTIALS(DIM); ++k)                                       \
+        s.p[k] = jet_zero();                                                                               \
+    return s;                                                                                              \
+}                                                                                                          \
+INLINE curl_sum##DIM split_octave_curl##DIM(const int dim, const int o, const double f, __global const double *m, \
+    double x, double y, double z, double w, __global const PERM_T *perm, __global const GRAD_T *grad,     \
+    __global const int *cube, int *far)                                                                    \
+{                                                                                                          \
+    curl_sum##DIM s;                                                                                       \
+    _Pragma("unroll") for (int k = 0; k < CURL_POTENTIALS(DIM); ++k)                                       \
+        s.p[k] = split_octave(dim, o, f, m, x, y, z, w, perm + k * CURL_PERM_ENTRIES,                      \
+                              grad + k * CURL_GRAD_ENTRIES(DIM), cube + k * CURL_CUBE_ENTRIES, far);       \
+    return s;                                                                                              \
+}                                                                                                          \
+INLINE curl_sum##DIM split_octave32_curl##DIM(const int dim, const int o, const float f,                   \
+    __global const double *m, float x, float y, float z, float w, __global const PERM_T *perm,             \
+    __global const GRAD_T *grad, __global const int *cube, int *far)                                       \
+{                                                                                                          \
+    curl_sum##DIM s;                                                                                       \
+    _Pragma("unroll") for (int k = 0; k < CURL_POTENTIALS(DIM); ++k)                                       \
+        s.p[k] = split_octave32(dim, o, f, m, x, y, z, w, perm + k * CURL_PERM_ENTRIES,                    \
+                                grad + k * CURL_GRAD_ENTRIES(DIM), cube + k * CURL_CUBE_ENTRIES, far);     \
+    return s;                                                                                              \
+}
+CURL_SUM_FUNCTIONS(2)
+CURL_SUM_FUNCTIONS(3)
+
+/* Each potential's octave added to its own sum (ADD_OCTAVE's statements), and the velocity stored. */
+#define ADD_CURL(sum, value, o)                                                                            \
+    _Pragma("unroll") for (int k_ = 0; k_ < (int)(sizeof((sum).p) / sizeof(jet)); ++k_)                    \
+        add_octave_jet(&(sum).p[k_], &signal.p[k_], (value).p[k_], weights, (o))
+#define STORE_CURL(out, count, s, dim, sum) store_velocity##dim((out), (count), (s), (sum).p)
+
+/* The octave, sum and store of each dimension's kernels (SPLIT is split_octave or split_octave32). */
+#define SPLIT_PIECES_2(SPLIT) SPLIT##_curl2, curl_sum2, curl_sum2_zero(), ADD_CURL, STORE_CURL
+#define SPLIT_PIECES_3(SPLIT) SPLIT##_curl3, curl_sum3, curl_sum3_zero(), ADD_CURL, STORE_CURL
+#else
+#define SPLIT_PIECES_2(SPLIT) SPLIT, POINT_SUM, POINT_SUM_ZERO, ADD_OCTAVE, STORE_POINT
+#define SPLIT_PIECES_3(SPLIT) SPLIT, POINT_SUM, POINT_SUM_ZERO, ADD_OCTAVE, STORE_POINT
+#endif
+#define SPLIT_PIECES_1(SPLIT) SPLIT, POINT_SUM, POINT_SUM_ZERO, ADD_OCTAVE, STORE_POINT
+
+/* The 1D-3D kernels (their pieces expanded into POINTS_SPLIT_KERNEL's arguments first). */
+#define POINTS_SPLIT_KERNEL_OF(...) POINTS_SPLIT_KERNEL(__VA_ARGS__)
+#define POINTS_SPLIT_KERNEL_3(DIM, SUFFIX, IN_T, COORD_T, SPLIT) \
+    POINTS_SPLIT_KERNEL_OF(DIM, SUFFIX, IN_T, COORD_T, SPLIT_PIECES_##DIM(SPLIT))
 
 #if SPLIT_FLOAT32
 POINTS_SPLIT_KERNEL_3(1, f32, float, float, split_octave32)

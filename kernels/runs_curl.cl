@@ -17,16 +17,8 @@
 #ifndef PYPERLIN_RUNS_CURL_CL
 #define PYPERLIN_RUNS_CURL_CL
 
-/* Entries of one potential's tables as the runs kernels read them (runs_tables.py: paired_perm,
- * folded_gradients, cube_codes). */
-#define CURL_PERM_ENTRIES 512
-#if GRADIENTS_EDGES
-#define CURL_GRAD_ENTRIES(dim) 512
-#define CURL_CUBE_ENTRIES (256 * 512)
-#else
-#define CURL_GRAD_ENTRIES(dim) (512 * ((dim) == 3 ? 4 : (dim)))
-#define CURL_CUBE_ENTRIES 1
-#endif
+#include "curl.cl"
+
 /* Partials a 3D chunk holds from one potential to the next. */
 #define CURL_HELD 2
 

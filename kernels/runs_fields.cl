@@ -129,8 +129,10 @@ INLINE fields_t fields1(__global const GRAD_T *grad)
  * pointer, and inlining that leaves noalias scope intrinsics that Oclgrind cannot run). */
 INLINE void field_cells(field_cells_t *c, const int dim, const fields_t s, int cx)
 {
-    for (int f = 0; f < field_count(dim); ++f)
-        c->k[f] = cell_constants(s.f[f], cx);
+#pragma unroll
+    for (int f = 0; f < FIELDS_MAX; ++f)
+        if (f < field_count(dim))
+            c->k[f] = cell_constants(s.f[f], cx);
 }
 
 /* d/dx and d2/dx2 of a field at fraction x (u, du, ddu: the fade and its derivatives there). */
@@ -187,8 +189,10 @@ INLINE real sample_component(const int dim, const int c, real x, const field_cel
 /* Every component of a sample, in output order. */
 INLINE void sample_components(const int dim, real x, const field_cells_t k, real *out)
 {
-    for (int c = 0; c < component_count(dim); ++c)
-        out[c] = sample_component(dim, c, x, k);
+#pragma unroll
+    for (int c = 0; c < COMPONENTS_MAX; ++c)
+        if (c < component_count(dim))
+            out[c] = sample_component(dim, c, x, k);
 }
 
 /* An octave's three weights: weights[o] for the value, weights[o] lacunarity^o for first and

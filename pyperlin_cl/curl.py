@@ -39,6 +39,8 @@ from . import checks
 from .engine import fused_curl_engine
 from .engine.device import DeviceLike, resolve_queue
 from .engine.fused_curl import VELOCITY_COMPONENTS as GRID_VELOCITY
+from .engine.fused_curl import NeedsPotentials
+from .engine.points import check_points
 from .noise import Noise
 from .regions import Region
 from .tables import SplitMix64
@@ -199,6 +201,12 @@ class CurlNoise:
             points = np.asarray(points)
             dim = points.shape[1] if points.ndim == 2 else 0
         self._dimension(dim, "points")
+        fused = self._fused() if dim in GRID_VELOCITY else None
+        if fused is not None and fused.point_sets.available:
+            try:
+                return fused.at(check_points(points), out)
+            except NeedsPotentials:
+                pass  # a point beyond the kernels' split: the potentials' own point sets take it
         fields = [p.at(points, derivatives=1) for p in self._used(dim)]
         n, count = fields[0].shape[1], len(VELOCITY_COMPONENTS[dim])
         if isinstance(fields[0], cl_array.Array) or isinstance(out, cl_array.Array):

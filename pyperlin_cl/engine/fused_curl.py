@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from .orders import fractal_weights
+from .points import PointSets
 from .program import get_program
 
 if TYPE_CHECKING:
@@ -28,6 +29,27 @@ if TYPE_CHECKING:
 VELOCITY_COMPONENTS = {2: ("vx", "vy"), 3: ("vx", "vy", "vz")}
 #: The build option that turns the grid kernels into curl kernels.
 CURL_MACRO = ("CURL", 1)
+
+
+class NeedsPotentials(Exception):
+    """A point set that the curl build's kernels cannot evaluate (see :class:`CurlPointSets`)."""
+
+
+class CurlPointSets(PointSets):
+    """The velocity at 2D and 3D points in one launch per chunk: the curl build's split point
+    kernels (kernels/points_split.cl) evaluate every potential's gradient and store only the
+    velocity. Points that the split kernels flag (a coordinate not finite, or too far out for
+    their split: see :mod:`.points`) would need the host split's ``points`` kernel, which a
+    curl build does not have; those raise :class:`NeedsPotentials`, and the caller evaluates
+    the potentials' gradients instead (the same bits)."""
+
+    def __init__(self, engine) -> None:
+        super().__init__(engine)
+        #: whether this device's program has the split point kernels (float64 devices)
+        self.available = self.in_kernel
+
+    def host_split(self, points: np.ndarray, target, out_first: int = 0) -> None:
+        raise NeedsPotentials
 
 
 def fusable(engines: Sequence["Engine"]) -> bool:
@@ -59,7 +81,7 @@ class FusedCurl:
         options = dataclasses.replace(first.options, derivatives=1, macros=fused.macros_for(1))
         fused.program = get_program(first.context, options, first.kernels("grid1_split" in first.program.kernels))
         fused.weights = fused.upload(fractal_weights(first.spec, 1).astype(first.dtype))
-        fused.point_sets = None  # the field at points: pyperlin_cl.curl, from the potentials
+        fused.point_sets = CurlPointSets(fused)
         return fused
 
     def macros_for(self, derivatives: int) -> tuple[tuple[str, int], ...]:
