@@ -33,6 +33,14 @@
 #define CURL_CUBE_ENTRIES 1
 #endif
 
+/* Entries of one 4D potential's tables (4D programs: runs4_planes.cl, noise4.cl; no hash table). */
+#define CURL4_PERM_ENTRIES 512
+#if GRID_RUNS && GRADIENTS_EDGES
+#define CURL4_GRAD_ENTRIES 512
+#else
+#define CURL4_GRAD_ENTRIES 2048
+#endif
+
 /* The potentials a dim-dimensional field reads. */
 #define CURL_POTENTIALS(dim) ((dim) == 3 ? 3 : 1)
 

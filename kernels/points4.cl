@@ -24,6 +24,9 @@
 #if DERIVATIVES
 #include "noise4_derivatives.cl"
 #endif
+#if HAS_FP64
+#include "points_split.cl"
+#endif
 
 INLINE real point4(int cx, int cy, int cz, int cw, real x, real y, real z, real w,
                    __global const PERM_T *perm, __global const GRAD_T *grad)
@@ -83,8 +86,6 @@ __kernel void points4(__global real *out, const long n, __global const int *cell
 }
 
 #if HAS_FP64
-#include "points_split.cl"
-
 /* Octave o's noise at (x, y, z, w) (frequency f, moduli m of its axes; points_split.cl's
  * split_octave in 4D, dim and cube unread); *far is set where the split would not be exact. */
 INLINE POINT4_SUM split_octave4(const int dim, const int o, const double f, __global const double *m, double x,
@@ -100,10 +101,52 @@ INLINE POINT4_SUM split_octave4(const int dim, const int o, const double f, __gl
     return POINT4(point_x_cell(4, px, perm), py, pz, pw, (real)fx, (real)fy, (real)fz, (real)fw, perm, grad);
 }
 
+#if CURL
+/* Curl at 4D points (-D CURL=1, curl.cl): the three potentials' 4D octaves at a point (each with
+ * its own tables, the gradient kernels' statements), summed apart; the velocity is their curl
+ * over x, y, z (pyperlin_cl/curl.py's CURL_TERMS, the same subtractions: the same bits). */
+typedef struct { jet4 p[3]; } curl_sum4;
+
+INLINE curl_sum4 curl_sum4_zero(void)
+{
+    curl_sum4 s;
+#pragma unroll
+    for (int k = 0; k < 3; ++k)
+        s.p[k] = jet4_zero();
+    return s;
+}
+
+INLINE curl_sum4 split_octave4_curl(const int dim, const int o, const double f, __global const double *m, double x,
+                                    double y, double z, double w, __global const PERM_T *perm,
+                                    __global const GRAD_T *grad, __global const int *cube, int *far)
+{
+    curl_sum4 s;
+#pragma unroll
+    for (int k = 0; k < 3; ++k)
+        s.p[k] = split_octave4(dim, o, f, m, x, y, z, w, perm + k * CURL4_PERM_ENTRIES, grad + k * CURL4_GRAD_ENTRIES,
+                               cube, far);
+    return s;
+}
+
+INLINE void store_velocity4(__global real *out, const long count, const long s, const curl_sum4 psi)
+{
+    out[s] = psi.p[2].d[1] - psi.p[1].d[2];
+    out[count + s] = psi.p[0].d[2] - psi.p[2].d[0];
+    out[2 * count + s] = psi.p[1].d[0] - psi.p[0].d[1];
+}
+
+#define ADD_CURL4(sum, n, o)                                                                               \
+    _Pragma("unroll") for (int k_ = 0; k_ < 3; ++k_)                                                       \
+        add_octave_jet4(&(sum).p[k_], &signal.p[k_], (n).p[k_].v, (n).p[k_], weights, (o))
+#define STORE_CURL4(out, count, s, dim, sum) store_velocity4((out), (count), (s), (sum))
+#define SPLIT4_PIECES split_octave4_curl, curl_sum4, curl_sum4_zero(), ADD_CURL4, STORE_CURL4
+#else
+#define SPLIT4_PIECES split_octave4, POINT4_SUM, POINT4_SUM_ZERO, ADD_OCTAVE4, STORE_POINT4
+#endif
+
 /* points4_split_{f32,f64}: points_split.cl's blocks in 4D (a work-item takes POINTS_BLOCK points,
- * octave by octave, in loops marked for vectorisation on CPUs), with this file's sums and stores. */
-#define POINTS4_SPLIT_KERNEL(SUFFIX, IN_T) \
-    POINTS_SPLIT_KERNEL(4, SUFFIX, IN_T, double, split_octave4, POINT4_SUM, POINT4_SUM_ZERO, ADD_OCTAVE4, STORE_POINT4)
+ * octave by octave), with this file's octaves, sums and stores. */
+#define POINTS4_SPLIT_KERNEL(SUFFIX, IN_T) POINTS_SPLIT_KERNEL_OF(4, SUFFIX, IN_T, double, SPLIT4_PIECES)
 
 POINTS4_SPLIT_KERNEL(f32, float)
 POINTS4_SPLIT_KERNEL(f64, double)

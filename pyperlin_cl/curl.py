@@ -38,15 +38,12 @@ import pyopencl.array as cl_array
 from . import checks
 from .engine import fused_curl_engine
 from .engine.device import DeviceLike, resolve_queue
-from .engine.fused_curl import VELOCITY_COMPONENTS as GRID_VELOCITY
-from .engine.fused_curl import NeedsPotentials
+from .engine.fused_curl import VELOCITY_COMPONENTS, NeedsPotentials
 from .engine.points import check_points
 from .noise import Noise
 from .regions import Region
 from .tables import SplitMix64
 
-#: Components of the field by dimension (4D: the 3D velocity, at every w).
-VELOCITY_COMPONENTS = {**GRID_VELOCITY, 4: GRID_VELOCITY[3]}
 #: (+ potential, its derivative axis, - potential, its derivative axis) per 3D component:
 #: v_i = d psi_a / d x_p - d psi_b / d x_q, potentials and axes counted from 0.
 CURL_TERMS = ((2, 1, 1, 2), (0, 2, 2, 0), (1, 0, 0, 1))
@@ -201,7 +198,7 @@ class CurlNoise:
             points = np.asarray(points)
             dim = points.shape[1] if points.ndim == 2 else 0
         self._dimension(dim, "points")
-        fused = self._fused() if dim in GRID_VELOCITY else None
+        fused = self._fused()
         if fused is not None and fused.point_sets.available:
             try:
                 return fused.at(check_points(points), out)

@@ -1,8 +1,11 @@
 """The fused curl kernels (one launch per tile, -D CURL=1) against the potentials' own
 gradients combined as the field's definition says: bit for bit, on both implementations, in
-2D and 3D, both dtypes, fBm, turbulence and the ridged sum, periodic or not, on every output path."""
+2D and 3D, both dtypes, fBm, turbulence and the ridged sum, periodic or not, on every output path;
+and at 2D and 3D points, where the curl build's split point kernels do the same in one launch per chunk."""
 
 from __future__ import annotations
+
+import contextlib
 
 import numpy as np
 import pyopencl.array as cl_array
@@ -46,6 +49,61 @@ def test_one_launch_gives_the_bits_of_the_potentials_gradients(queue, impl, sett
             got = curl.grid(shape, origin, step)
             assert got.shape == (dim, *shape) and got.dtype == np.dtype(dtype)
             assert np.array_equal(got, expected), (dim, step)
+
+
+def combined_point_gradients(curl: pn.CurlNoise, points) -> np.ndarray:
+    """v at points from the potentials' at(..., derivatives=1), as combined_gradients."""
+    if points.shape[1] == 2:
+        _, dx, dy = curl.potentials[-1].at(points, derivatives=1)
+        return np.stack([dy, -dx])
+    g1, g2, g3 = (p.at(points, derivatives=1) for p in curl.potentials)
+    return np.stack([g3[2] - g2[3], g1[3] - g3[1], g2[1] - g1[2]])
+
+
+@pytest.mark.parametrize("dtype", ["float32", "float64"])
+@pytest.mark.parametrize("setting", list(SETTINGS))
+@pytest.mark.parametrize("impl", IMPLS)
+def test_points_in_one_launch_give_the_bits_of_the_potentials_gradients(queue, impl, setting, dtype):
+    variant, params = SETTINGS[setting]
+    curl = pn.CurlNoise(variant, seed=7, dtype=dtype, impl=impl, device=queue, **params)
+    fused = curl._fused()
+    rng = np.random.default_rng(11)
+    for dim in (2, 3):
+        # float32 and float64 points, C- and Fortran-ordered, a last partial block of the kernels'
+        for points in (rng.uniform(-40, 40, (1000 + 3, dim)), rng.uniform(-40, 40, (dim, 517)).astype(np.float32).T):
+            with contextlib.ExitStack() as stack:
+                recorded = [stack.enter_context(engine.record_events())
+                            for engine in (fused, *(p.engine for p in curl.potentials))]
+                got = curl.at(points)
+            assert len({id(event) for events in recorded for event in events}) == 1, "one launch, the curl kernel's"
+            assert got.shape == (dim, len(points)) and got.dtype == np.dtype(dtype)
+            assert np.array_equal(got, combined_point_gradients(curl, points)), (dim, points.dtype)
+
+
+def test_points_the_split_kernels_cannot_take_go_to_the_potentials(queue):
+    """A coordinate past 2**51 (times the top frequency) flags the kernel's split; the field is then
+    the potentials' (their host split), with the same bits, and non-finite points are refused."""
+    curl = pn.CurlNoise("improved", seed=7, octaves=3, period=8, impl="runs", device=queue)
+    points = np.random.default_rng(5).uniform(-40, 40, (70, 3))
+    points[33, 1] = 2.0**52 + 3.0
+    assert np.array_equal(curl.at(points), combined_point_gradients(curl, points))
+    points[33, 1] = np.nan
+    with pytest.raises(ValueError, match="points"):
+        curl.at(points)
+
+
+@pytest.mark.parametrize("impl", IMPLS)
+def test_points_out_and_device_arrays_keep_the_bits(queue, impl):
+    curl = pn.CurlNoise("improved", seed=2, octaves=3, period=8, impl=impl, device=queue)
+    host = np.random.default_rng(3).uniform(-9, 9, (3, 2000)).astype(np.float32)
+    expected = combined_point_gradients(curl, host.T)
+    out = np.full((3, 2000), np.nan, dtype=np.float32)
+    assert curl.at(host.T, out=out) is out and np.array_equal(out, expected)
+    device = cl_array.to_device(queue, host)
+    on_device = curl.at(device.T)
+    assert isinstance(on_device, cl_array.Array) and np.array_equal(on_device.get(), expected)
+    device_out = cl_array.empty(queue, (3, 2000), np.float32)
+    assert curl.at(device.T, out=device_out) is device_out and np.array_equal(device_out.get(), expected)
 
 
 @pytest.mark.parametrize("impl", IMPLS)

@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from .base import Engine
 
 #: The velocity's components by dimension.
-VELOCITY_COMPONENTS = {2: ("vx", "vy"), 3: ("vx", "vy", "vz")}
+VELOCITY_COMPONENTS = {2: ("vx", "vy"), 3: ("vx", "vy", "vz"), 4: ("vx", "vy", "vz")}
 #: The build option that turns the grid kernels into curl kernels.
 CURL_MACRO = ("CURL", 1)
 
@@ -80,6 +80,8 @@ class FusedCurl:
         fused._tables = {}
         options = dataclasses.replace(first.options, derivatives=1, macros=fused.macros_for(1))
         fused.program = get_program(first.context, options, first.kernels("grid1_split" in first.program.kernels))
+        fused.options = options  # the 4D program (Engine.program4) is built from these too
+        fused._program4 = None
         fused.weights = fused.upload(fractal_weights(first.spec, 1).astype(first.dtype))
         fused.point_sets = CurlPointSets(fused)
         return fused
@@ -94,8 +96,8 @@ class FusedCurl:
         return VELOCITY_COMPONENTS[dim]
 
     def used(self, dim: int) -> tuple["Engine", ...]:
-        """The potentials a ``dim``-dimensional field reads: all three in 3D, the last in 2D."""
-        return self.potential_engines if dim == 3 else self.potential_engines[-1:]
+        """The potentials a ``dim``-dimensional field reads: all three in 3D and 4D, the last in 2D."""
+        return self.potential_engines if dim >= 3 else self.potential_engines[-1:]
 
     def device_tables(self, dim: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Each of perm, grad and cube: the used potentials' arrays one after the other (the
