@@ -21,7 +21,8 @@ rounds of each case's ratio to the direct grid kernel of the same round.
     python benchmarks/bench_points.py                       # 2^24 points, 3D, 1 and 4 octaves
     python benchmarks/bench_points.py --points 4194304 --dims 1 2 3 --rounds 5
     python benchmarks/bench_points.py --fastnoise2 ../shared/peers/fastnoise2/libFastNoise.so
-    python benchmarks/bench_points.py --particles 1000000 10 --dims --rounds 3   # the particle loop only
+    python benchmarks/bench_points.py --particles 1000000 10 --dims --rounds 3   # a particle loop only
+    python benchmarks/bench_points.py --curl-particles 1000000 20 --dims --rounds 3   # the README's curl loop
 """
 
 from __future__ import annotations
@@ -152,6 +153,42 @@ def measure_particles(queue, count: int, steps: int, rounds: int) -> None:
         print(f"{name:10s} {median:7.2f} s  ({3 * count * steps / median / 1e6:.1f} M evaluations/s)")
 
 
+def measure_curl_particles(queue, count: int, steps: int, rounds: int) -> None:
+    """The README's curl-noise loop: particles (x, y, z, t) as rows of a (4, N) float32 device
+    array, the 3D velocity of CurlNoise(octaves=3) at the (N, 4) transposed view, time as w
+    (one launch a step: the curl at 4D points), Euler steps, ``steps`` a round."""
+    import pyopencl.array as cl_array
+
+    from pyperlin_cl import CurlNoise
+
+    curl = CurlNoise("improved", seed=3, octaves=3, device=queue)
+    dt = np.float32(0.02)
+    start = np.random.default_rng(0).uniform(-5, 5, (4, count)).astype(np.float32)
+    start[3] = 0
+
+    def run() -> tuple[float, float]:
+        particles = cl_array.to_device(queue, start)
+        velocity = cl_array.empty(queue, (3, count), np.float32)
+        queue.finish()
+        began, in_curl = time.perf_counter(), 0.0
+        for step in range(steps):
+            t0 = time.perf_counter()
+            curl.at(particles.T, out=velocity)
+            queue.finish()
+            in_curl += time.perf_counter() - t0
+            particles[:3] += dt * velocity
+            particles[3].fill(np.float32((step + 1) * dt))
+        queue.finish()
+        return time.perf_counter() - began, in_curl
+    run()
+    results = [run() for _ in range(rounds)]
+    total = statistics.median(r[0] for r in results)
+    in_curl = statistics.median(r[1] for r in results)
+    print(f"\ncurl particles: {count} x {steps} steps, 4D curl of 3 octaves (fused: {curl.fused}), {rounds} rounds")
+    print(f"  {total:.2f} s, {total / steps * 1e3:.1f} ms a step, of which CurlNoise.at {in_curl / steps * 1e3:.1f} ms "
+          f"({count * steps / in_curl / 1e6:.1f} M velocities/s)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--points", type=int, default=1 << 24)
@@ -160,11 +197,15 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=7)
     parser.add_argument("--fastnoise2", metavar="PATH", help="FastNoise2's libFastNoise.so (speed only)")
     parser.add_argument("--particles", type=int, nargs=2, metavar=("N", "STEPS"),
-                        help="also time the README's particle loop: N particles, STEPS steps a round")
+                        help="also time a particle loop through three Noise fields: N particles, STEPS steps a round")
+    parser.add_argument("--curl-particles", type=int, nargs=2, metavar=("N", "STEPS"),
+                        help="also time the README's curl-noise particle loop: N particles, STEPS steps a round")
     args = parser.parse_args()
     queue = profiling_queue(None)
     if args.particles:
         measure_particles(queue, *args.particles, args.rounds)
+    if args.curl_particles:
+        measure_curl_particles(queue, *args.curl_particles, args.rounds)
     for dim in args.dims:
         for octaves in args.octaves:
             measure(queue, dim, octaves, args.points, args.rounds, args.fastnoise2)

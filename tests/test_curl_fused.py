@@ -56,7 +56,7 @@ def combined_point_gradients(curl: pn.CurlNoise, points) -> np.ndarray:
     if points.shape[1] == 2:
         _, dx, dy = curl.potentials[-1].at(points, derivatives=1)
         return np.stack([dy, -dx])
-    g1, g2, g3 = (p.at(points, derivatives=1) for p in curl.potentials)
+    g1, g2, g3 = (p.at(points, derivatives=1) for p in curl.potentials)   # 4D: (value, dx, dy, dz, dw)
     return np.stack([g3[2] - g2[3], g1[3] - g3[1], g2[1] - g1[2]])
 
 
@@ -78,6 +78,22 @@ def test_points_in_one_launch_give_the_bits_of_the_potentials_gradients(queue, i
             assert len({id(event) for events in recorded for event in events}) == 1, "one launch, the curl kernel's"
             assert got.shape == (dim, len(points)) and got.dtype == np.dtype(dtype)
             assert np.array_equal(got, combined_point_gradients(curl, points)), (dim, points.dtype)
+
+
+@pytest.mark.parametrize("impl", IMPLS)
+def test_4d_points_in_one_launch_give_the_bits_of_the_potentials_gradients(queue, impl):
+    """4D points (time as w): the 3D velocity from the potentials' 4D gradients, one launch (one
+    setting: each 4D curl program is a build of its own)."""
+    curl = pn.CurlNoise("improved", seed=7, octaves=3, period=8, impl=impl, device=queue)
+    rng = np.random.default_rng(12)
+    points = np.column_stack([rng.uniform(-40, 40, (1003, 3)), rng.uniform(0, 8, 1003)])
+    with contextlib.ExitStack() as stack:
+        recorded = [stack.enter_context(engine.record_events())
+                    for engine in (curl._fused(), *(p.engine for p in curl.potentials))]
+        got = curl.at(points)
+    assert len({id(event) for events in recorded for event in events}) == 1, "one launch, the curl kernel's"
+    assert got.shape == (3, 1003)
+    assert np.array_equal(got, combined_point_gradients(curl, points))
 
 
 def test_points_the_split_kernels_cannot_take_go_to_the_potentials(queue):

@@ -204,6 +204,27 @@ def test_particles_advected_on_the_device_match_the_host_loop(queue):
     assert np.array_equal(bits(device), bits(host))
 
 
+def test_the_readme_curl_loop_on_the_device_matches_the_host_loop(queue):
+    """Particles (x, y, z, t) as rows of a (4, N) device array; the 3D velocity of curl noise at
+    the (N, 4) transposed view (time as w), written into a (3, N) device array; Euler steps on the
+    device equal the same steps on numpy arrays bit for bit."""
+    curl = pn.CurlNoise("improved", seed=7, octaves=3, period=8, device=queue)   # test_curl_fused's 4D build
+    start = np.random.default_rng(0).uniform(-5, 5, size=(4, 10_000)).astype(np.float32)
+    start[3] = 0
+    dt = np.float32(0.02)
+    host = start.copy()
+    particles = cl_array.to_device(queue, start)
+    velocity = cl_array.empty(queue, (3, 10_000), np.float32)
+    for step in range(5):
+        host[:3] += dt * curl.at(host.T)
+        host[3] = np.float32((step + 1) * dt)
+        curl.at(particles.T, out=velocity)
+        particles[:3] += dt * velocity
+        particles[3].fill(np.float32((step + 1) * dt))
+    assert np.abs(host[:3] - start[:3]).max() > 0.01, "the particles moved"
+    assert np.array_equal(bits(particles), bits(host))
+
+
 def check_error(call, name: str, kind=(ValueError, TypeError)):
     with pytest.raises(kind) as caught:
         call()
