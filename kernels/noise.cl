@@ -54,6 +54,9 @@
  *                             weights[o] * lacunarity^(2o) at 2 * OCTAVES + o. Turbulence gives
  *                             |n|, sign(n) grad n and sign(n) H(n) (sign(0) = 0). The value
  *                             component has the bits of the DERIVATIVES=0 value.
+ *   -D CURL=0|1             curl builds (with DERIVATIVES=1): the grid and point kernels read
+ *                             the potentials' tables one after the other and store only the
+ *                             velocity (curl.cl; pyperlin_cl/engine/fused_curl.py)
  *   -D WITH_4D=0|1            also build the 4D kernels (grid4 or grid4_runs, points4, and
  *                             points4_split_* with HAS_FP64): a program of its own, built on a
  *                             Noise's first 4D call, so that 1D-3D programs compile as fast as before
@@ -64,12 +67,30 @@
  * weights[o] = gain^o / sum(gain^k), the fractal weights; with RIDGED=1, then the offset and the
  * ridge gain (weights[RIDGE_OFFSET_INDEX], weights[RIDGE_GAIN_INDEX]: after every per-octave entry).
  *
- * Files: common.cl (shared arithmetic and hashing), direct.cl, runs.cl (with runs_rows.cl
- * and runs_planes.cl), points.cl (point sets, both implementations), split.cl and
- * points_split.cl (coordinates split in the kernel, float64 devices). 4D: noise4.cl (one
- * sample's arithmetic), direct4.cl, runs4.cl (with runs4_planes.cl) and points4.cl
- * (grid4, grid4_runs, points4, points4_split_*; pyperlin_cl/reference_4d.py); with
- * -D DERIVATIVES=1|2 also noise4_derivatives.cl (4D jets) and runs4_derivatives.cl.
+ * Files (include guards keep one copy of each):
+ *   real.cl               the real type (float or double) by REAL_DOUBLE
+ *   common.cl             fades, hashing, gradients, the fractal sum, 1D-3D jets (DERIVATIVES)
+ *   direct.cl             grid1/2/3, one work-item per sample (GRID_RUNS=0)
+ *   direct_curl.cl        grid2/3 of the curl builds (CURL=1) on direct
+ *   runs.cl               grid1/2/3_runs, one work-item per run of samples along x (GRID_RUNS=1)
+ *   runs_rows.cl          the runs kernels' rows: chunks, segments, octaves
+ *   runs_planes.cl        the plane constants of a row (cells hashed once per row and octave)
+ *   runs_fields.cl        the planes of the derivative fields (DERIVATIVES)
+ *   runs_derivatives.cl   grid1/2/3_runs with derivatives
+ *   runs_ridged_fields.cl the ridged sum's chain rule in the runs derivative kernels
+ *   runs_curl.cl          grid2/3_runs of the curl builds
+ *   curl.cl               what curl builds share: the potentials' table layout, the velocity store
+ *   points.cl             points: cells and fractions split on the host, both implementations
+ *   split.cl              grid1_split and the split of coordinates in the kernel (HAS_FP64)
+ *   points_split.cl       points{1,2,3}_split_*: points split in the kernel, in blocks (CPUs);
+ *                         with CURL=1 the velocity at 2D/3D points
+ *   noise4.cl             one 4D sample's arithmetic (pyperlin_cl/reference_4d.py)
+ *   noise4_derivatives.cl 4D jets
+ *   direct4.cl            grid4 (WITH_4D=1)
+ *   runs4.cl              grid4_runs (with runs4_planes.cl: 4D plane constants)
+ *   runs4_derivatives.cl  grid4_runs with derivatives
+ *   points4.cl            points4 and points4_split_* (with CURL=1, the velocity at 4D points)
+ *   limits.cl             the bench's store and FMA peak kernels (a program of their own)
  */
 
 #include "common.cl"
