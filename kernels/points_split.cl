@@ -276,6 +276,19 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
 typedef struct { jet p[1]; } curl_sum2;
 typedef struct { jet p[3]; } curl_sum3;
 
+/* The octave of every potential at a point, by SPLIT (split_octave, or split_octave32 for COORD_T float). */
+#define CURL_SPLIT_OCTAVE(DIM, SPLIT, COORD_T)                                                             \
+INLINE curl_sum##DIM SPLIT##_curl##DIM(const int dim, const int o, const COORD_T f, __global const double *m, \
+    COORD_T x, COORD_T y, COORD_T z, COORD_T w, __global const PERM_T *perm, __global const GRAD_T *grad, \
+    __global const int *cube, int *far)                                                                    \
+{                                                                                                          \
+    curl_sum##DIM s;                                                                                       \
+    _Pragma("unroll") for (int k = 0; k < CURL_POTENTIALS(DIM); ++k)                                       \
+        s.p[k] = SPLIT(dim, o, f, m, x, y, z, w, perm + k * CURL_PERM_ENTRIES,                             \
+                       grad + k * CURL_GRAD_ENTRIES(DIM), cube + k * CURL_CUBE_ENTRIES, far);              \
+    return s;                                                                                              \
+}
+
 #define CURL_SUM_FUNCTIONS(DIM)                                                                            \
 INLINE curl_sum##DIM curl_sum##DIM##_zero(void)                                                            \
 {                                                                                                          \
@@ -284,26 +297,8 @@ INLINE curl_sum##DIM curl_sum##DIM##_zero(void)                                 
         s.p[k] = jet_zero();                                                                               \
     return s;                                                                                              \
 }                                                                                                          \
-INLINE curl_sum##DIM split_octave_curl##DIM(const int dim, const int o, const double f, __global const double *m, \
-    double x, double y, double z, double w, __global const PERM_T *perm, __global const GRAD_T *grad,     \
-    __global const int *cube, int *far)                                                                    \
-{                                                                                                          \
-    curl_sum##DIM s;                                                                                       \
-    _Pragma("unroll") for (int k = 0; k < CURL_POTENTIALS(DIM); ++k)                                       \
-        s.p[k] = split_octave(dim, o, f, m, x, y, z, w, perm + k * CURL_PERM_ENTRIES,                      \
-                              grad + k * CURL_GRAD_ENTRIES(DIM), cube + k * CURL_CUBE_ENTRIES, far);       \
-    return s;                                                                                              \
-}                                                                                                          \
-INLINE curl_sum##DIM split_octave32_curl##DIM(const int dim, const int o, const float f,                   \
-    __global const double *m, float x, float y, float z, float w, __global const PERM_T *perm,             \
-    __global const GRAD_T *grad, __global const int *cube, int *far)                                       \
-{                                                                                                          \
-    curl_sum##DIM s;                                                                                       \
-    _Pragma("unroll") for (int k = 0; k < CURL_POTENTIALS(DIM); ++k)                                       \
-        s.p[k] = split_octave32(dim, o, f, m, x, y, z, w, perm + k * CURL_PERM_ENTRIES,                    \
-                                grad + k * CURL_GRAD_ENTRIES(DIM), cube + k * CURL_CUBE_ENTRIES, far);     \
-    return s;                                                                                              \
-}
+CURL_SPLIT_OCTAVE(DIM, split_octave, double)                                                               \
+CURL_SPLIT_OCTAVE(DIM, split_octave32, float)
 CURL_SUM_FUNCTIONS(2)
 CURL_SUM_FUNCTIONS(3)
 
