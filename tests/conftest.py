@@ -1,4 +1,5 @@
-"""Shared fixtures: one command queue for the whole run (``PYOPENCL_CTX`` if set, else the default device)."""
+"""Shared fixtures: one command queue for the whole run (``PYPERLIN_TEST_DEVICE`` or ``PYOPENCL_CTX``
+if set, else the default device)."""
 
 from __future__ import annotations
 
@@ -13,9 +14,24 @@ import pytest
 import pyperlin_cl as pn
 
 
+#: A device for the whole run (``pn.find_device`` text: ``pocl``, ``intel``), made every test's
+#: default device too, so that tests building ``Noise()`` without ``device=`` run there as well
+#: (tests/cpu_runtimes.py runs the device-facing tests once per OpenCL CPU implementation so).
+TEST_DEVICE = os.environ.get("PYPERLIN_TEST_DEVICE", "").strip()
+
+
+def pytest_configure(config):
+    if TEST_DEVICE:
+        from pyperlin_cl.engine import device as device_module
+
+        chosen = device_module.find_device(TEST_DEVICE)
+        device_module.default_device = lambda: (chosen, f"PYPERLIN_TEST_DEVICE={TEST_DEVICE}")
+
+
 @functools.cache
 def _session_queue() -> cl.CommandQueue:
-    """``pn.resolve_queue(None)``, made once: the queue of ``PYOPENCL_CTX``, else of ``pn.default_device()``."""
+    """``pn.resolve_queue(None)``, made once: the queue of ``PYOPENCL_CTX``, else of ``pn.default_device()``
+    (``PYPERLIN_TEST_DEVICE``'s where set)."""
     return pn.resolve_queue(None)
 
 

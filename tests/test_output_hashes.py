@@ -2,7 +2,9 @@
 
 See ``tests/output_matrix.py`` for the cases and how the record was made (PoCL's CPU
 device, the commit before the engine split). Bits are a property of one device's compiler
-and arithmetic, so the comparison runs where the record was made: on PoCL's CPU device.
+and arithmetic, so the comparison runs where the record was made: on PoCL's CPU device, and on
+any CPU device the run is pinned to (``PYPERLIN_TEST_DEVICE``: tests/cpu_runtimes.py), where
+the same operations must give the same bits (Intel's CPU runtime does).
 A default run checks the matrix's cases of a few of its programs: the first five parts of a
 case's name (variant, dtype, fractal set, implementation, period) choose the program its kernels
 come from, and the run takes programs that hold every pair of values of those five
@@ -18,7 +20,7 @@ from pathlib import Path
 import pytest
 
 import pyperlin_cl as pn
-from conftest import full_profile, pairwise_cover
+from conftest import TEST_DEVICE, full_profile, pairwise_cover
 from output_matrix import cases, digest
 
 RECORD = json.loads((Path(__file__).parent / "data" / "output_hashes.json").read_text())
@@ -42,7 +44,7 @@ def program_of(name: str) -> tuple[str, ...]:
 
 def test_every_output_keeps_its_bits(queue):
     info = pn.describe(queue.device)
-    if info.platform != RECORDED_PLATFORM or info.kind != "cpu":
+    if (info.platform != RECORDED_PLATFORM and not TEST_DEVICE) or info.kind != "cpu":
         pytest.skip(f"digests were recorded on {RECORD['device']}; this run uses {info.platform} / {info.name}")
     names = [name for name, _ in cases()]
     programs = sorted({program_of(name) for name in names})

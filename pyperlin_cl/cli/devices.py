@@ -1,4 +1,5 @@
-"""``pyperlin-cl devices``: the OpenCL devices, and which one is the default and why."""
+"""``pyperlin-cl devices``: the OpenCL devices, the runtimes registered from Python packages, and
+which device is the default and why."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import argparse
 
 from ..engine.device import all_devices, default_device, describe
 from ..engine.pocl_cpu import ensure_buildable
+from ..engine.runtimes import Registration, load_error, registrations
 
 
 def command_devices(args: argparse.Namespace) -> int:
@@ -25,5 +27,22 @@ def command_devices(args: argparse.Namespace) -> int:
         if (cpu := ensure_buildable(device)) is not None:
             print(f"    builds for LLVM CPU {cpu!r}: this PoCL's LLVM does not know the CPU and names it "
                   "'generic', which its compiler refuses (pocl/pocl#1049)")
+    platforms = {device.platform.name.strip().lower() for device in devices}
+    for registration in registrations():
+        print(f"runtime: {registration_line(registration, platforms)}")
     print(f"default (*): {reason}")
     return 0
+
+
+def registration_line(registration: Registration, platforms: set[str]) -> str:
+    """What became of one runtime from a Python package (:mod:`pyperlin_cl.engine.runtimes`)."""
+    runtime = registration.runtime
+    if not registration.registered:
+        where = f" at {registration.path}" if registration.path else ""
+        return f"{runtime.title}{where}: skipped, {registration.reason}"
+    if any(runtime.platform in name for name in platforms):
+        return f"{runtime.title}: {registration.path} {registration.reason}, listed above"
+    error = load_error(registration.path)
+    why = f"the dynamic loader cannot open it: {error}" if error else \
+        "the process had listed the OpenCL platforms before pyperlin-cl registered it"
+    return f"{runtime.title}: {registration.path} {registration.reason}, but not listed: {why}"

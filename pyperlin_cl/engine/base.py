@@ -27,7 +27,7 @@ from ..reference import component_names, octave_period
 from ..regions import Region, block_shape
 from ..tables import TABLE_SIZE, Tables
 from ..variants import Variant
-from .device import POCL_PLATFORM, host_memory_bytes, supports_fp64
+from .device import host_memory_bytes, shares_host_memory, supports_fp64
 from .groups import LINE_GROUP, launch_groups
 from .lattice import axis_tables
 from .orders import EventHooks, at_derivative_order, fractal_weights
@@ -99,9 +99,8 @@ class Engine(abc.ABC):
         self.program = get_program(self.context, self.options, self.kernels(fp64))
         self._fp64 = fp64
         self._program4 = None
-        # USE_HOST_PTR is zero-copy on PoCL's CPU device (same memory); elsewhere, copy.
-        self.writes_in_place = bool(self.device.type & cl.device_type.CPU) and \
-            POCL_PLATFORM in self.device.platform.name.lower()
+        # USE_HOST_PTR is zero-copy on CPU devices computing in host memory; elsewhere, copy.
+        self.writes_in_place = shares_host_memory(self.device)
         self.weights = self.upload(fractal_weights(spec, 0).astype(spec.dtype))
         self._tables: dict[int, tuple[cl.Buffer, cl.Buffer, cl.Buffer]] = {}
         self._split_buffers: tuple[cl.Buffer, cl.Buffer] | None = None
@@ -308,9 +307,9 @@ class Engine(abc.ABC):
         """Fill host array ``result``, which holds ``region`` of the grid (components first with
         derivatives), tile by tile.
 
-        On PoCL's CPU device a C-contiguous tile is written in place: a ``USE_HOST_PTR``
-        buffer over the tile, mapped once the kernel is done, is the very same memory on PoCL
-        (no copy). Other tiles (and other devices) go through one device buffer and a copy.
+        On a CPU device computing in host memory (:func:`.device.shares_host_memory`: PoCL's,
+        Intel's) a C-contiguous tile is written in place: a ``USE_HOST_PTR`` buffer over the
+        tile, mapped once the kernel is done, is the very same memory there (no copy). Other tiles (and other devices) go through one device buffer and a copy.
         """
         itemsize = self.dtype.itemsize
         # the components of a sample on a leading axis (one for the value alone)

@@ -3,8 +3,9 @@
 ``resolve_queue(device)`` turns what a user passes as ``device=`` into a command queue:
 
 * ``None`` -- ``PYOPENCL_CTX`` if set (pyopencl's own selection syntax), else the default:
-  a GPU first, then PoCL's CPU device, then any other CPU; never a simulator (Oclgrind
-  registers itself as a platform and may come first in the list).
+  a GPU first, then PoCL's CPU device, then any other CPU (Intel's CPU runtime, say: on the same
+  CPU PoCL computes grids faster, 1.3-2x from 4 octaves on: docs/benchmarks.md); never a simulator
+  (Oclgrind registers itself as a platform and may come first in the list).
 * a string -- ``"gpu"``, ``"cpu"``, ``"pocl"``, ``"oclgrind"``, or any other text matched
   against "platform name / device name" (case-insensitive substring).
 * a ``pyopencl.Device`` -- that device.
@@ -25,7 +26,11 @@ from typing import Union
 
 import pyopencl as cl
 
+from . import runtimes
 from .pocl_cpu import POCL_PLATFORM, ensure_buildable
+
+# before any platform list: the loader reads OCL_ICD_FILENAMES then (see .runtimes)
+runtimes.register()
 
 DeviceLike = Union[None, str, cl.Device, cl.Context, cl.CommandQueue]
 
@@ -71,6 +76,20 @@ def supports_fp64(device: cl.Device) -> bool:
     return "cl_khr_fp64" in device.extensions
 
 
+def shares_host_memory(device: cl.Device) -> bool:
+    """Whether ``device`` computes in the host's own memory: a CPU device (not a simulator) that
+    reports its memory unified with the host's. On such a device a ``USE_HOST_PTR`` buffer over a
+    host array is that array (PoCL's and Intel's CPU runtimes), so kernels write a grid in place,
+    with no device buffer to allocate and fault in and no copy after. A simulator keeps memory of
+    its own to check accesses, so it copies."""
+    if not device.type & cl.device_type.CPU or is_simulator(device):
+        return False
+    try:
+        return bool(device.host_unified_memory)
+    except cl.Error:  # deprecated query (OpenCL 2.0): a runtime may refuse it
+        return False
+
+
 def is_simulator(device: cl.Device) -> bool:
     """True for devices of simulator platforms such as Oclgrind."""
     return any(name in device.platform.name.lower() for name in SIMULATOR_PLATFORMS)
@@ -105,8 +124,8 @@ def _default_rank(device: cl.Device) -> int | None:
     return 3
 
 
-_DEFAULT_REASONS = ("first GPU", "PoCL CPU device (no GPU found)", "first CPU device (no GPU or PoCL)",
-                    "first non-simulator device")
+_DEFAULT_REASONS = ("first GPU", "PoCL CPU device (no GPU found; before other CPU runtimes: faster for grids)",
+                    "first CPU device (no GPU or PoCL)", "first non-simulator device")
 
 
 def default_device() -> tuple[cl.Device, str]:
@@ -166,7 +185,7 @@ def resolve_queue(device: DeviceLike = None) -> cl.CommandQueue:
     if device is None:
         selection = os.environ.get("PYOPENCL_CTX")
         if selection:
-            return _shared(("PYOPENCL_CTX", selection), lambda: make_queue(cl.create_some_context(interactive=False)))
+            return _shared(("PYOPENCL_CTX", selection), lambda: _queue_of(cl.create_some_context(interactive=False)))
         chosen, _ = default_device()
         return shared_queue(chosen)
     if isinstance(device, str):
@@ -175,23 +194,29 @@ def resolve_queue(device: DeviceLike = None) -> cl.CommandQueue:
                     f"Device, Context or CommandQueue; got {type(device).__name__}")
 
 
-_shared_queues: dict[tuple, cl.CommandQueue] = {}
+#: Each shared queue with its context: the context is held too, as Intel's CPU runtime refuses a
+#: context that its queue alone keeps (``clRetainContext`` on it fails with INVALID_CONTEXT).
+_shared_queues: dict[tuple, tuple[cl.CommandQueue, cl.Context]] = {}
 _shared_lock = threading.Lock()
 
 
 def shared_queue(device: cl.Device) -> cl.CommandQueue:
     """This process's queue on ``device`` (an in-order queue of a context of its own), made on first use."""
-    return _shared(("device", device.int_ptr), lambda: make_queue(cl.Context([device]), device))
+    return _shared(("device", device.int_ptr), lambda: _queue_of(cl.Context([device]), device))
+
+
+def _queue_of(context: cl.Context, device: cl.Device | None = None) -> tuple[cl.CommandQueue, cl.Context]:
+    return make_queue(context, device), context
 
 
 def _shared(key: tuple, make) -> cl.CommandQueue:
     # keyed by process too: a forked child cannot use its parent's context
     key = (os.getpid(), *key)
     with _shared_lock:
-        queue = _shared_queues.get(key)
-        if queue is None:
-            queue = _shared_queues[key] = make()
-        return queue
+        held = _shared_queues.get(key)
+        if held is None:
+            held = _shared_queues[key] = make()
+        return held[0]
 
 
 def clear_shared_queues() -> None:

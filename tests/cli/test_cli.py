@@ -32,11 +32,15 @@ def test_help_has_examples(command):
 
 def test_devices_lists_the_default():
     done = run("devices")
-    lines = done.stdout.strip().splitlines()
+    lines = done.stdout.rstrip().splitlines()
     assert lines[-1].startswith("default (*): ")
     assert sum(line.startswith("*") for line in lines) == 1
-    devices = [line for line in lines[:-1] if not line.startswith("    builds for LLVM CPU ")]
-    assert all("fp64" in line and "max allocation" in line for line in devices)
+    devices = [line for line in lines[:-1] if line[:2] in ("* ", "  ") and not line.startswith("    builds for LLVM CPU ")]
+    assert devices and all("fp64" in line and "max allocation" in line for line in devices)
+    # then what became of each runtime from a Python package, and why
+    runtimes = [line for line in lines[:-1] if line.startswith("runtime: ")]
+    assert len(devices) + len(runtimes) + sum(line.startswith("    builds") for line in lines) == len(lines) - 1
+    assert any(line.startswith("runtime: Intel(R) OpenCL CPU runtime") for line in runtimes)
 
 
 @pytest.mark.parametrize("dtype", ("float32", "float64"))

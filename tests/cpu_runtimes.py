@@ -1,0 +1,77 @@
+"""The device-facing tests on every OpenCL CPU implementation present: one pytest run each.
+
+    python tests/cpu_runtimes.py [pytest options]
+
+Each run pins the tests' device, and every ``Noise()`` built without ``device=``, to one
+implementation (``PYPERLIN_TEST_DEVICE``, :mod:`conftest`). The files below compare each device
+with the pure-Python reference and, in ``test_output_hashes.py``, with the digests recorded on
+PoCL: the implementations must give PoCL's bits, which they do where they compile the same
+operations (Intel's CPU runtime does, fused multiply-adds included: OpenCL C lets a compiler
+contract ``a * b + c``, and both contract the kernels' the same way on x86-64 with FMA). A
+runtime that contracted otherwise would differ in the last bits: the reference comparisons
+(within ``pyperlin_cl.accuracy``'s tolerances) would still pass and the digests would not.
+
+It needs a second implementation: with fewer than two OpenCL CPU implementations it fails
+(install one: ``pip install '.[intel-cpu]'``, Intel's CPU runtime from PyPI). Exit status:
+the first failing run's, else 0.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+TESTS = Path(__file__).resolve().parent
+
+#: The tests that exercise the kernels and their launches: the output hash matrix, the
+#: reference agreement of both implementations (tiles, periods, runs paths), grids and their
+#: outputs (tiling, ``out=``, ``on_device``), derivatives, curl, 4D and point sets.
+DEVICE_FACING = (
+    "test_output_hashes.py",
+    "engine/test_impl.py",
+    "test_grid.py",
+    "test_derivatives.py",
+    "test_curl.py",
+    "test_curl_fused.py",
+    "test_grid_4d.py",
+    "test_derivatives_4d.py",
+    "engine/test_points.py",
+)
+
+
+def cpu_implementations() -> list[tuple[str, str]]:
+    """(selector, description) of one CPU device per OpenCL platform, simulators left out."""
+    from pyperlin_cl.engine.device import all_devices, describe, is_simulator
+
+    chosen, seen = [], set()
+    for device in all_devices():
+        info = describe(device)
+        if info.kind != "cpu" or is_simulator(device) or info.platform in seen:
+            continue
+        seen.add(info.platform)
+        chosen.append((info.platform, f"{info.platform} / {info.name}"))
+    return chosen
+
+
+def main(argv: list[str]) -> int:
+    implementations = cpu_implementations()
+    names = ", ".join(text for _, text in implementations) or "none"
+    if len(implementations) < 2:
+        print(f"cpu_runtimes: found {len(implementations)} OpenCL CPU implementation(s) ({names}); this profile "
+              "needs two or more: pip install '.[intel-cpu]' adds Intel's CPU runtime", file=sys.stderr)
+        return 1
+    print(f"cpu_runtimes: the device-facing tests on {names}", flush=True)
+    status = 0
+    for selector, text in implementations:
+        print(f"cpu_runtimes: on {text}", flush=True)
+        environment = dict(os.environ, PYPERLIN_TEST_DEVICE=selector)
+        command = [sys.executable, "-m", "pytest", *(str(TESTS / name) for name in DEVICE_FACING), *argv]
+        done = subprocess.run(command, env=environment, cwd=TESTS.parent)
+        status = status or done.returncode
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
