@@ -27,7 +27,8 @@ TESTS = Path(__file__).resolve().parent
 
 #: The tests that exercise the kernels and their launches: the output hash matrix, the
 #: reference agreement of both implementations (tiles, periods, runs paths), grids and their
-#: outputs (tiling, ``out=``, ``on_device``), derivatives, curl, 4D and point sets.
+#: outputs (tiling, ``out=``, ``on_device``), derivatives, curl, 4D and point sets; and the
+#: registration of the runtimes with the real ICD loader.
 DEVICE_FACING = (
     "test_output_hashes.py",
     "engine/test_impl.py",
@@ -38,6 +39,7 @@ DEVICE_FACING = (
     "test_grid_4d.py",
     "test_derivatives_4d.py",
     "engine/test_points.py",
+    "engine/test_runtimes.py",
 )
 
 
