@@ -6,6 +6,9 @@ device once, so that a busy spell of a shared machine falls on all alike):
 
 - ``grid N oct``: ``Noise("improved", octaves=N).grid(...)`` into a reused host array, 3D float32,
   the default implementation (``impl="auto"``: ``runs`` on CPU devices), 1, 4 and 8 octaves;
+- ``copied N oct``: ``grid N oct`` through a device buffer and a copy, as every device but
+  PoCL's was served before grids were written in place on CPU devices computing in host memory
+  (the engine's ``writes_in_place`` turned off), 1 and 4 octaves;
 - ``direct 1/4 oct``: the same with ``impl="direct"`` (one work-item per sample);
 - ``gradient 1/4 oct``: the value and its gradient (``derivatives=1``, four components);
 - ``points 1/4 oct``: ``at()`` on random points in [-100, 100)^3 (float64 in, float32 out).
@@ -70,6 +73,10 @@ def cases(queue, size: int, points: np.ndarray) -> dict[str, tuple[int, pn.Noise
     for octaves in (1, 4, 8):
         noise = pn.Noise("improved", octaves=octaves, device=queue)
         made[f"grid {octaves} oct"] = (grid_out.size, noise, lambda n=noise: n.grid(shape, out=grid_out))
+    for octaves in (1, 4):
+        noise = pn.Noise("improved", octaves=octaves, device=queue)
+        noise.engine.writes_in_place = False
+        made[f"copied {octaves} oct"] = (grid_out.size, noise, lambda n=noise: n.grid(shape, out=grid_out))
     for octaves in (1, 4):
         noise = pn.Noise("improved", octaves=octaves, impl="direct", device=queue)
         made[f"direct {octaves} oct"] = (grid_out.size, noise, lambda n=noise: n.grid(shape, out=grid_out))

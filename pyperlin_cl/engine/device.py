@@ -6,8 +6,9 @@
   a GPU first, then PoCL's CPU device, then any other CPU (Intel's CPU runtime, say: on the same
   CPU PoCL computes grids faster, 1.3-2x from 4 octaves on: docs/benchmarks.md); never a simulator
   (Oclgrind registers itself as a platform and may come first in the list).
-* a string -- ``"gpu"``, ``"cpu"``, ``"pocl"``, ``"oclgrind"``, or any other text matched
-  against "platform name / device name" (case-insensitive substring).
+* a string -- ``"gpu"``, ``"cpu"``, ``"pocl"``, ``"intel"`` (Intel's OpenCL platforms: its CPU
+  runtime, or its GPU driver), ``"oclgrind"``, or any other text matched against "platform name /
+  device name" (case-insensitive substring).
 * a ``pyopencl.Device`` -- that device.
 * a ``pyopencl.Context`` or ``CommandQueue`` -- used as given.
 
@@ -35,6 +36,8 @@ runtimes.register()
 DeviceLike = Union[None, str, cl.Device, cl.Context, cl.CommandQueue]
 
 SIMULATOR_PLATFORMS = ("oclgrind",)
+#: Short names of platforms for ``device=`` (matched against the platform's name only).
+PLATFORM_ALIASES = {"pocl": POCL_PLATFORM, "intel": "intel(r) opencl"}
 
 
 @dataclass(frozen=True)
@@ -143,14 +146,14 @@ def find_device(text: str) -> cl.Device:
     """The first device matching ``text``: a type (gpu/cpu), a platform alias, or a name substring."""
     wanted = text.strip().lower()
     if not wanted:    # an empty substring would match every device, the simulator first
-        raise ValueError(f"device must be gpu, cpu, pocl or part of a device's name, got {text!r}")
+        raise ValueError(f"device must be gpu, cpu, pocl, intel or part of a device's name, got {text!r}")
     devices = all_devices()
     if wanted in ("gpu", "cpu", "accelerator"):
         kind = {"gpu": cl.device_type.GPU, "cpu": cl.device_type.CPU,
                 "accelerator": cl.device_type.ACCELERATOR}[wanted]
         matches = [d for d in devices if d.type & kind and not is_simulator(d)]
-    elif wanted == "pocl":
-        matches = [d for d in devices if POCL_PLATFORM in d.platform.name.lower()]
+    elif wanted in PLATFORM_ALIASES:  # by platform: on an Intel CPU, PoCL's device name holds "Intel" too
+        matches = [d for d in devices if PLATFORM_ALIASES[wanted] in d.platform.name.lower()]
     else:
         matches = [d for d in devices if wanted in f"{d.platform.name} / {d.name}".lower()]
     if not matches:

@@ -147,3 +147,15 @@ def test_cpu_devices_in_host_memory_write_in_place_and_simulators_do_not(queue):
     cpu = bool(queue.device.type & cl.device_type.CPU) and not is_simulator(queue.device)
     assert shares_host_memory(queue.device) == cpu  # PoCL's and Intel's CPU devices report unified memory
     assert not any(shares_host_memory(d) for d in all_devices() if is_simulator(d))
+
+
+def test_intel_names_intels_platform_never_a_device_named_for_an_intel_cpu():
+    from pyperlin_cl.engine.device import all_devices, find_device
+
+    intel = [d for d in all_devices() if "intel(r) opencl" in d.platform.name.lower()]
+    if not intel:
+        with pytest.raises(ValueError, match="matches no OpenCL device"):
+            find_device("intel")
+        return
+    assert find_device("intel").int_ptr == intel[0].int_ptr
+    assert find_device("pocl").platform.name.startswith("Portable Computing Language")
