@@ -76,7 +76,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-points", action="store_true", help="skip the point-set cases")
     parser.add_argument("--fastnoise2", metavar="PATH",
                         help="FastNoise2's libFastNoise.so: time its Perlin grids and point sets too (speed only)")
-    parser.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring")
+    parser.add_argument("--device", help="gpu, cpu, pocl, intel, or a platform/device name substring")
     parser.add_argument("--compare", metavar="OLD.json",
                         help="a report saved by an earlier run (--json): print an A/B table of this run "
                              "against it, case by case, with ratios")

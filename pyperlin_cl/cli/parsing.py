@@ -64,7 +64,7 @@ def _add_noise_options(parser: argparse.ArgumentParser) -> None:
                        "grid's extent is not a whole number of periods (use --tileable for a grid that tiles)")
     group.add_argument("--dtype", choices=DTYPE_NAMES, default="float32",
                        help="sample type (default: float32)")
-    group.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring "
+    group.add_argument("--device", help="gpu, cpu, pocl, intel, or a platform/device name substring "
                        "(default: a GPU, else PoCL's CPU device)")
     group.add_argument("--remap", type=value_range, metavar="LO..HI",
                        help="map values to LO..HI (e.g. 0..1) by the fixed affine map that sends the variant's "
