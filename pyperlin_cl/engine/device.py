@@ -151,7 +151,8 @@ def find_device(text: str) -> cl.Device:
     if wanted in ("gpu", "cpu", "accelerator"):
         kind = {"gpu": cl.device_type.GPU, "cpu": cl.device_type.CPU,
                 "accelerator": cl.device_type.ACCELERATOR}[wanted]
-        matches = [d for d in devices if d.type & kind and not is_simulator(d)]
+        # in the default's order: "cpu" is PoCL's device where the default would be
+        matches = sorted((d for d in devices if d.type & kind and not is_simulator(d)), key=_default_rank)
     elif wanted in PLATFORM_ALIASES:  # by platform: on an Intel CPU, PoCL's device name holds "Intel" too
         matches = [d for d in devices if PLATFORM_ALIASES[wanted] in d.platform.name.lower()]
     else:

@@ -159,3 +159,25 @@ def test_intel_names_intels_platform_never_a_device_named_for_an_intel_cpu():
         return
     assert find_device("intel").int_ptr == intel[0].int_ptr
     assert find_device("pocl").platform.name.startswith("Portable Computing Language")
+
+
+def test_the_default_and_cpu_prefer_pocl_to_another_cpu_runtime_listed_first(monkeypatch):
+    from pyperlin_cl.engine import device as dev
+
+    class Platform:
+        def __init__(self, name):
+            self.name = name
+
+    class Device:
+        def __init__(self, platform, kind=cl.device_type.CPU):
+            self.platform, self.type, self.name = Platform(platform), kind, platform
+
+    intel, pocl, gpu = Device("Intel(R) OpenCL"), Device("Portable Computing Language"), \
+        Device("NVIDIA CUDA", cl.device_type.GPU)
+    monkeypatch.setattr(dev, "all_devices", lambda: [Device("Oclgrind"), intel, pocl])
+    assert dev.default_device()[0] is pocl and dev.find_device("cpu") is pocl
+    assert dev.find_device("intel") is intel
+    monkeypatch.setattr(dev, "all_devices", lambda: [intel, pocl, gpu])
+    assert dev.default_device()[0] is gpu
+    monkeypatch.setattr(dev, "all_devices", lambda: [Device("Oclgrind"), intel])
+    assert dev.default_device() == (intel, "first CPU device (no GPU or PoCL)") and dev.find_device("cpu") is intel
