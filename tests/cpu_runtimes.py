@@ -5,11 +5,12 @@
 Each run pins the tests' device, and every ``Noise()`` built without ``device=``, to one
 implementation (``PYPERLIN_TEST_DEVICE``, :mod:`conftest`). The files below compare each device
 with the pure-Python reference and, in ``test_output_hashes.py``, with the digests recorded on
-PoCL: the implementations must give PoCL's bits, which they do where they compile the same
-operations (Intel's CPU runtime does, fused multiply-adds included: OpenCL C lets a compiler
-contract ``a * b + c``, and both contract the kernels' the same way on x86-64 with FMA). A
-runtime that contracted otherwise would differ in the last bits: the reference comparisons
-(within ``pyperlin_cl.accuracy``'s tolerances) would still pass and the digests would not.
+PoCL: the implementations must give PoCL's bits. Intel's CPU runtime does (its AVX-512 code
+against PoCL's AVX2 code for ``znver3``): the kernels round the same operations in the same
+order, and both compilers fuse the same multiply-adds. OpenCL C allows a compiler to contract
+``a * b + c`` into one rounding or not; one that contracted differently would differ in the
+last bits, and pass the reference comparisons (``pyperlin_cl.accuracy``'s tolerances, which
+allow for it) but not the digests: the digests would then have to be recorded per compiler.
 
 It needs a second implementation: with fewer than two OpenCL CPU implementations it fails
 (install one: ``pip install '.[intel-cpu]'``, Intel's CPU runtime from PyPI). Exit status:
