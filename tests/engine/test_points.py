@@ -228,7 +228,8 @@ def test_bad_points_and_out(queue):
     check_error(lambda: noise.at(good, out=cl_array.empty(queue, 3, np.float32)), "out")
     check_error(lambda: noise.at(good, out=[0.0] * 4), "out")
     check_error(lambda: noise.at(cl_array.to_device(queue, good.astype(np.int32))), "points")
-    other = cl.CommandQueue(cl.Context([queue.device]))
+    other_context = cl.Context([queue.device])  # held: Intel's CPU runtime refuses a context only a queue holds
+    other = cl.CommandQueue(other_context)
     check_error(lambda: noise.at(cl_array.to_device(other, good)), "points")
     check_error(lambda: noise.at(good, out=cl_array.empty(other, 4, np.float32)), "out")
 
