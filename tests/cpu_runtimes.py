@@ -11,8 +11,10 @@ order, and both compilers fuse the same multiply-adds. OpenCL C allows a compile
 ``a * b + c`` into one rounding or not; one that contracted differently would differ in the
 last bits, and pass the reference comparisons (``pyperlin_cl.accuracy``'s tolerances, which
 allow for it) but not the digests: the digests would then have to be recorded per compiler.
-One kernel is so on Intel's runtime: the 4D point kernel over cells split on the host
-(``points4``), whose values ``test_grid_4d.py`` holds to one machine epsilon of the grid's there.
+On Intel's runtime the grids and the digests' points give PoCL's bits, but variants of the
+point kernels (host or kernel split, C or Fortran order, chunks, partial blocks) differ from
+each other in their last bits: ``test_grid_4d.py`` holds the 4D one to one machine epsilon of
+the grid's there; ten other checks in test_points.py and test_derivatives_4d.py still fail.
 
 It needs a second implementation: with fewer than two OpenCL CPU implementations it fails
 (install one: ``pip install '.[intel-cpu]'``, Intel's CPU runtime from PyPI). Exit status:
