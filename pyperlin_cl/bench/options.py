@@ -86,7 +86,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fastnoise2", metavar="PATH",
                         help="FastNoise2's libFastNoise.so (v1.1.1, see docs/benchmarks.md): its Perlin on the 3D and "
                              "4D grids at 1 and 2 threads, in the grid table, and on the point sets (speed only)")
-    parser.add_argument("--device", help="gpu, cpu, pocl, or a platform/device name substring")
+    parser.add_argument("--device", help="gpu, cpu, pocl, intel, or a platform/device name substring")
     parser.add_argument("--compare", metavar="OLD.json",
                         help="a report saved by an earlier run (--json): this run against it, case by case, with "
                              "95%% intervals; only the cases that moved are listed")
