@@ -1,5 +1,5 @@
 """Interleaved A/B of the field kernels between copies of ``kernels/``: value, value +
-gradient and curl noise, 3D float32, runs engine (the CPU default), in one process.
+gradient, value + Hessian and curl noise, 3D float32, runs engine (the CPU default), in one process.
 
     cp -r kernels /tmp/before        # (or: git archive HEAD~1 kernels | tar -x -C /tmp/old)
     ... edit kernels/ ...
@@ -75,16 +75,18 @@ def main(argv=None) -> int:
             curl = pn.CurlNoise("improved", seed=1, octaves=octaves, impl="runs", device=queue)
             value = cl_array.empty(queue, shape, np.float32)
             gradient = cl_array.empty(queue, (4, *shape), np.float32)
+            hessian = cl_array.empty(queue, (10, *shape), np.float32)
             velocity = cl_array.empty(queue, (3, *shape), np.float32)
             time_noise = timer(queue, args.clock, [noise])
             time_curl = timer(queue, args.clock, curl.potentials)
             calls = {"value": lambda n=noise, o=value: n.grid(shape, ORIGIN, step, out=o),
                      "value+gradient": lambda n=noise, o=gradient: n.grid(shape, ORIGIN, step, out=o, derivatives=1),
+                     "value+hessian": lambda n=noise, o=hessian: n.grid(shape, ORIGIN, step, out=o, derivatives=2),
                      "curl": lambda c=curl, o=velocity: c.grid(shape, ORIGIN, step, out=o)}
             for name, call in calls.items():
                 call()  # builds the programs of this folder now
                 runs[(folder, name)] = lambda call=call, t=(time_curl if name == "curl" else time_noise): t(call)
-            outputs[folder] = (gradient.get(), velocity.get())
+            outputs[folder] = (gradient.get(), hessian.get(), velocity.get())
         base = outputs[args.folders[0]]
         for folder in args.folders[1:]:
             same = all(np.array_equal(a, b) for a, b in zip(base, outputs[folder]))
@@ -95,7 +97,7 @@ def main(argv=None) -> int:
             value = seconds[(folder, "value")]
             print(f"  {str(folder):32s} " + "  ".join(f"{name} {seconds[(folder, name)] * 1e3:7.2f} ms "
                                                     f"({seconds[(folder, name)] / value:.2f}x)"
-                                                    for name in ("value", "value+gradient", "curl")))
+                                                    for name in ("value", "value+gradient", "value+hessian", "curl")))
     return 0
 
 
