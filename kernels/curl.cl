@@ -59,6 +59,33 @@ INLINE void store_velocity2(__global real *out, const long count, const long s, 
     out[s] = psi[0].dy;
     out[count + s] = -psi[0].dx;
 }
+
+/* The fractal sums of a 2D and a 3D field's potentials, a jet each. */
+typedef struct { jet p[1]; } curl_sum2;
+typedef struct { jet p[3]; } curl_sum3;
+
+INLINE curl_sum2 curl_sum2_zero(void)
+{
+    curl_sum2 s;
+    s.p[0] = jet_zero();
+    return s;
+}
+
+INLINE curl_sum3 curl_sum3_zero(void)
+{
+    curl_sum3 s;
+#pragma unroll
+    for (int k = 0; k < 3; ++k)
+        s.p[k] = jet_zero();
+    return s;
+}
+
+/* Each potential's octave added to its own sum (add_octave_jet: the gradient kernels' statements;
+ * `signal`, the ridged sums' previous octaves, is the caller's), and the velocity stored. */
+#define ADD_CURL(sum, value, o)                                                                            \
+    _Pragma("unroll") for (int k_ = 0; k_ < (int)(sizeof((sum).p) / sizeof(jet)); ++k_)                    \
+        add_octave_jet(&(sum).p[k_], &signal.p[k_], (value).p[k_], weights, (o))
+#define STORE_CURL(out, count, s, dim, sum) store_velocity##dim((out), (count), (s), (sum).p)
 #endif
 
 #endif /* PYPERLIN_CURL_CL */

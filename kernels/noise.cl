@@ -70,8 +70,7 @@
  * Files (include guards keep one copy of each):
  *   real.cl               the real type (float or double) by REAL_DOUBLE
  *   common.cl             fades, hashing, gradients, the fractal sum, 1D-3D jets (DERIVATIVES)
- *   direct.cl             grid1/2/3, one work-item per sample (GRID_RUNS=0)
- *   direct_curl.cl        grid2/3 of the curl builds (CURL=1) on direct
+ *   direct.cl             grid1/2/3, one work-item per sample (GRID_RUNS=0; value, jets, curl)
  *   runs.cl               grid1/2/3_runs, one work-item per run of samples along x (GRID_RUNS=1)
  *   runs_rows.cl          the runs kernels' rows: chunks, segments, octaves
  *   runs_planes.cl        the plane constants of a row (cells hashed once per row and octave)

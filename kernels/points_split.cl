@@ -272,11 +272,9 @@ __kernel void points##DIM##_split_##SUFFIX(                                     
 /* Curl at points (-D CURL=1, curl.cl): the 2D and 3D kernels evaluate every potential's octave
  * at a point (each with its own tables, with the statements of the gradient's kernels, so the
  * partials are the gradients' bits), sum each potential apart and store only the velocity.
- * The 1D kernels stay the gradient's: a field has no 1D curl. */
-typedef struct { jet p[1]; } curl_sum2;
-typedef struct { jet p[3]; } curl_sum3;
-
-/* The octave of every potential at a point, by SPLIT (split_octave, or split_octave32 for COORD_T float). */
+ * The 1D kernels stay the gradient's: a field has no 1D curl. The sums and the store are
+ * curl.cl's; here the octave of every potential at a point, by SPLIT (split_octave, or
+ * split_octave32 for COORD_T float). */
 #define CURL_SPLIT_OCTAVE(DIM, SPLIT, COORD_T)                                                             \
 INLINE curl_sum##DIM SPLIT##_curl##DIM(const int dim, const int o, const COORD_T f, __global const double *m, \
     COORD_T x, COORD_T y, COORD_T z, COORD_T w, __global const PERM_T *perm, __global const GRAD_T *grad, \
@@ -289,24 +287,10 @@ INLINE curl_sum##DIM SPLIT##_curl##DIM(const int dim, const int o, const COORD_T
     return s;                                                                                              \
 }
 
-#define CURL_SUM_FUNCTIONS(DIM)                                                                            \
-INLINE curl_sum##DIM curl_sum##DIM##_zero(void)                                                            \
-{                                                                                                          \
-    curl_sum##DIM s;                                                                                       \
-    _Pragma("unroll") for (int k = 0; k < CURL_POTENTIALS(DIM); ++k)                                       \
-        s.p[k] = jet_zero();                                                                               \
-    return s;                                                                                              \
-}                                                                                                          \
-CURL_SPLIT_OCTAVE(DIM, split_octave, double)                                                               \
-CURL_SPLIT_OCTAVE(DIM, split_octave32, float)
-CURL_SUM_FUNCTIONS(2)
-CURL_SUM_FUNCTIONS(3)
-
-/* Each potential's octave added to its own sum (ADD_OCTAVE's statements), and the velocity stored. */
-#define ADD_CURL(sum, value, o)                                                                            \
-    _Pragma("unroll") for (int k_ = 0; k_ < (int)(sizeof((sum).p) / sizeof(jet)); ++k_)                    \
-        add_octave_jet(&(sum).p[k_], &signal.p[k_], (value).p[k_], weights, (o))
-#define STORE_CURL(out, count, s, dim, sum) store_velocity##dim((out), (count), (s), (sum).p)
+CURL_SPLIT_OCTAVE(2, split_octave, double)
+CURL_SPLIT_OCTAVE(2, split_octave32, float)
+CURL_SPLIT_OCTAVE(3, split_octave, double)
+CURL_SPLIT_OCTAVE(3, split_octave32, float)
 
 /* The octave, sum and store of each dimension's kernels (SPLIT is split_octave or split_octave32). */
 #define SPLIT_PIECES_2(SPLIT) SPLIT##_curl2, curl_sum2, curl_sum2_zero(), ADD_CURL, STORE_CURL

@@ -15,7 +15,6 @@ in the order of :meth:`Noise.components` (docs/fields.md).
 from __future__ import annotations
 
 import contextlib
-import functools
 import math
 import warnings
 from typing import Mapping, Sequence
@@ -25,6 +24,7 @@ import pyopencl as cl
 import pyopencl.array as cl_array
 
 from . import checks
+from .device_failures import device_failures as _device_failures
 from .engine import GRID_IMPLS, Engine, NoiseSpec, engine_for
 from .engine.device import DeviceLike, resolve_queue, supports_fp64
 from .engine.points import check_points
@@ -41,29 +41,6 @@ from .variants import Variant
 IMPLS = ("auto",) + GRID_IMPLS
 _REQUIRED_PARAMETERS = ("fade", "gradients_set", "octaves", "lacunarity", "gain", "fractal", "dtype")
 DEFAULT_TILE_BYTES = 256 * 2**20
-
-
-def _device_failures(action: str):
-    """Re-raise OpenCL failures inside the decorated method as errors saying what failed and what to try.
-
-    Out-of-memory reports (``pyopencl.MemoryError``) become :class:`MemoryError`, any other
-    OpenCL error a :class:`RuntimeError`; both keep the OpenCL error as their cause.
-    """
-    def decorate(method):
-        @functools.wraps(method)
-        def wrapper(self, *args, **kwargs):
-            try:
-                return method(self, *args, **kwargs)
-            except cl.Error as error:
-                device = self.device.name.strip() if hasattr(self, "device") else "the OpenCL device"
-                if isinstance(error, cl.MemoryError):
-                    tile = getattr(self, "max_tile_bytes", None)
-                    hint = f"pass a smaller max_tile_bytes (now {tile})" if tile else "pass a smaller max_tile_bytes"
-                    raise MemoryError(f"{action} ran out of memory on {device} ({error.routine}: {error}); "
-                                      f"{hint} or free device memory") from error
-                raise RuntimeError(f"{action} failed on {device} ({error.routine}: {error})") from error
-        return wrapper
-    return decorate
 
 
 class Noise:

@@ -263,10 +263,8 @@ def clamped_count(noise: "Noise", values) -> int:
 
 
 def _unmapped(noise: "Noise") -> "Noise":
-    from .noise import Noise
-
-    params = {key: value for key, value in noise.parameters().items() if key != "remap"}
-    return Noise.from_parameters(params, device=noise.queue, max_tile_bytes=noise.max_tile_bytes)
+    """The signed noise of ``noise`` (the same tables, queue and tile size; no remap)."""
+    return noise.with_remap(None)
 
 
 def statistics(noise: "Noise", dim: int) -> tuple[float, float]:

@@ -68,4 +68,4 @@ class DirectEngine(Engine):
 
 
 class DirectCurlEngine(FusedCurl, DirectEngine):
-    """Curl noise in one launch per tile, one work-item per sample (kernels/direct_curl.cl)."""
+    """Curl noise in one launch per tile, one work-item per sample (kernels/direct.cl with -D CURL=1)."""

@@ -211,14 +211,22 @@ def _seconds_per_unit(clean) -> float:
     return (time.monotonic() - first) / (clean.units - 1)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("number, kind", list(enumerate((ExrSequence, NpyFile, ZarrStore))), ids=("exr", "npy", "zarr"))
-def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, number, kind, expected):
-    (tmp_path / "clean").mkdir()
-    (tmp_path / "killed").mkdir()
-    clean, killed = kind(tmp_path / "clean"), kind(tmp_path / "killed")
-    unit_seconds = _seconds_per_unit(clean)
-    points, delays = np.random.default_rng([SEED, number]).spawn(2)
+class _LateKill(Exception):
+    """A kill point that came after its run had finished: a busy machine's timing, not a fault."""
+
+
+def _end(process) -> None:
+    """End a run left stopped (SIGSTOP) at a kill point that came too late."""
+    if process.poll() is None:
+        process.kill()
+        process.send_signal(signal.SIGCONT)
+    process.communicate()
+
+
+def _kill_chain(killed, expected: np.ndarray, unit_seconds: float, points, delays) -> list:
+    """Start ``killed``'s export and kill it at each of KILLS in turn (resuming between), checking
+    what each kill leaves; the kills that landed. Raises :class:`_LateKill` where a kill point came
+    after its run had written everything (or ended cleanly first)."""
     landed = []
     for kill, how in enumerate(KILLS):
         floor = killed.written()
@@ -230,8 +238,16 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
         # the kill lands a random part of a unit after the target-th one is seen, anywhere in
         # computing or writing the next
         delay = float(delays.uniform(0, unit_seconds))
-        status, stderr = signal_when(process, lambda: killed.reached(target, before), how, delay,
-                                     unfinished=lambda: not killed.complete())
+        try:
+            status, stderr = signal_when(process, lambda: killed.reached(target, before), how, delay,
+                                         unfinished=lambda: not killed.complete())
+        except AssertionError as error:
+            late = "had written all of its output" in str(error) or process.returncode == 0
+            _end(process)
+            if late:
+                raise _LateKill(f"kill {kill} ({how.name}) at unit {target} + {delay:.3f} s came after the run "
+                                f"had finished") from error
+            raise
         landed.append((how.name, target, round(delay, 3), killed.kept()))
         if how == signal.SIGKILL:
             assert status == -signal.SIGKILL
@@ -242,6 +258,29 @@ def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, num
             assert not killed.stale()                          # a signal it can catch: no stale temporary file
         assert not killed.complete(), landed
         killed.check(expected)
+    return landed
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("number, kind", list(enumerate((ExrSequence, NpyFile, ZarrStore))), ids=("exr", "npy", "zarr"))
+def test_killed_export_loses_nothing_and_resume_equals_a_clean_run(tmp_path, number, kind, expected):
+    (tmp_path / "clean").mkdir()
+    clean = kind(tmp_path / "clean")
+    unit_seconds = _seconds_per_unit(clean)
+    points, delays = np.random.default_rng([SEED, number]).spawn(2)
+    # a kill point must fall inside the run it interrupts; on a busy machine one may come after a
+    # run's last unit (the writers compute ahead of the disk): then the chain starts again afresh
+    late = []
+    for attempt in range(3):
+        (tmp_path / f"killed{attempt}").mkdir()
+        killed = kind(tmp_path / f"killed{attempt}")
+        try:
+            landed = _kill_chain(killed, expected, unit_seconds, points, delays)
+            break
+        except _LateKill as error:
+            late.append(str(error))
+    else:
+        pytest.fail(f"every kill chain had a kill point after its run had finished: {late}")
 
     kept = killed.kept()
     done = run("generate", *_generate(killed, "--resume"))
