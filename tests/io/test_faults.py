@@ -248,6 +248,10 @@ def _kill_chain(killed, expected: np.ndarray, unit_seconds: float, points, delay
                 raise _LateKill(f"kill {kill} ({how.name}) at unit {target} + {delay:.3f} s came after the run "
                                 f"had finished") from error
             raise
+        if status == 0 and killed.complete():
+            # the signal came as the last units were being committed (stopped there, the output
+            # was one rename short): the run finished whole, nothing to resume; start afresh
+            raise _LateKill(f"kill {kill} ({how.name}) at unit {target} + {delay:.3f} s met a run finishing")
         landed.append((how.name, target, round(delay, 3), killed.kept()))
         if how == signal.SIGKILL:
             assert status == -signal.SIGKILL
