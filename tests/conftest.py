@@ -120,16 +120,16 @@ def _stable_text(value) -> str:
     return re.sub(r" at 0x[0-9a-f]+", "", repr(value))
 
 
-def pairwise_cover(keys: list[tuple], pairs_of_values: bool = True) -> list[tuple]:
+def pairwise_cover(keys: list[tuple], pairs_of_values: bool = True, rank=None) -> list[tuple]:
     """A few of ``keys`` (tuples of one length) that hold, between them, every value and every pair
     of values that any of ``keys`` holds at one position and at two (only every value, without
-    ``pairs_of_values``): greedily, the key bringing the most not yet held first (ties in the
-    order of a hash of the key, the same every run)."""
+    ``pairs_of_values``): greedily, the key bringing the most not yet held first (ties: the lowest
+    ``rank(key)`` first where given, then in the order of a hash of the key, the same every run)."""
     def pairs(key: tuple) -> set:
         return {(a, key[a], b, key[b]) for a in range(len(key))
                 for b in (range(a, len(key)) if pairs_of_values else (a,))}
     wanted = set().union(*map(pairs, keys)) if keys else set()
-    ordered = sorted(keys, key=lambda key: zlib.crc32(repr(key).encode()))
+    ordered = sorted(keys, key=lambda key: ((rank(key) if rank else 0), zlib.crc32(repr(key).encode())))
     chosen = []
     while wanted:
         best = max(ordered, key=lambda key: len(pairs(key) & wanted))
@@ -138,15 +138,27 @@ def pairwise_cover(keys: list[tuple], pairs_of_values: bool = True) -> list[tupl
     return chosen
 
 
+#: Parameter values (as :func:`_stable_text` writes them) that sampled sweeps take wherever a case
+#: may hold any value: the library's defaults. Cases of many sweeps then build the same programs
+#: (a program is built once per build-option set for the run), rather than each sweep its own.
+SHARED_VALUES = frozenset({"'float32'", "'runs'", "'improved'", "Variant:improved", "'fbm'", "None", "1", "3"})
+
+
+def _unshared(key: tuple) -> int:
+    """How many of a sampled case's parameter values are not in :data:`SHARED_VALUES`."""
+    return sum(text not in SHARED_VALUES for text in key)
+
+
 def sample_sweep(items: list) -> set[str]:
     """The node ids a default run keeps of one sweep's cases: a few that hold, between them, every
     value of every parameter (:func:`pairwise_cover` without pairs: each case is a program or
-    more to compile, and on PoCL compiling is most of a first run's time)."""
+    more to compile, and on PoCL compiling is most of a first run's time), preferring the cases
+    whose other parameters take :data:`SHARED_VALUES`."""
     first_of = {}
     for item in items:
         params = item.callspec.params
         first_of.setdefault(tuple(_stable_text(params[name]) for name in sorted(params)), item.nodeid)
-    return {first_of[key] for key in pairwise_cover(list(first_of), pairs_of_values=False)}
+    return {first_of[key] for key in pairwise_cover(list(first_of), pairs_of_values=False, rank=_unshared)}
 
 
 def pytest_collection_modifyitems(config, items):
