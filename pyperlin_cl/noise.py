@@ -222,17 +222,19 @@ class Noise:
                              f"{broken[0]}; use an integer lacunarity")
         cached = self._tilings.get(period)
         if cached is None:
-            cached = self._tilings[period] = Noise.from_parameters(
-                self.parameters(), device=self.queue, period=period, max_tile_bytes=self.max_tile_bytes)
-            cached._device_spec = self._device_spec
+            cached = self._tilings[period] = self._rebuilt(period=period)
         return cached
 
     def with_remap(self, remap: "tuple[float, float] | remapping.Remap | None") -> "Noise":
         """This noise, on the same queue, with another ``remap``."""
-        other = Noise.from_parameters(self.parameters(), device=self.queue, remap=remapping.Remap.parse(remap),
-                                      max_tile_bytes=self.max_tile_bytes)
-        other._device_spec = self._device_spec
-        return other
+        return self._rebuilt(remap=remapping.Remap.parse(remap))
+
+    def _rebuilt(self, **overrides) -> "Noise":
+        """A Noise of these parameters but ``overrides``, of this tile size, on this queue and
+        with this :attr:`device_spec`: passing the ``device=`` string again gives this very queue
+        (one per device and process: :func:`resolve_queue`), else the queue is passed itself."""
+        device = self.queue if self._device_spec is None else self._device_spec
+        return Noise.from_parameters(self.parameters(), device=device, max_tile_bytes=self.max_tile_bytes, **overrides)
 
     def fitted(self, shape, origin=0.0, step=checks.DEFAULT_STEP) -> "Noise":
         """This noise with its remap's interval known for the grid ``(shape, origin, step)``:

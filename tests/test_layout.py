@@ -116,6 +116,66 @@ def test_no_module_takes_another_modules_private_names():
     assert not taken + reached, "private names used across modules: " + "; ".join(taken + reached)
 
 
+def private_writes(tree: ast.AST) -> list[tuple[int, str]]:
+    """(line, text) of each write of a private attribute of an object other than ``self`` or
+    ``cls``: ``other._x = ...``, ``other._x += ...``, ``del other._x``, ``self.part._x = ...``,
+    ``setattr(other, "_x", ...)``."""
+    def private(attr: str) -> bool:
+        return attr.startswith("_") and not attr.startswith("__")
+
+    def own(value: ast.expr) -> bool:
+        return isinstance(value, ast.Name) and value.id in ("self", "cls")
+
+    def targets(node: ast.AST):
+        if isinstance(node, ast.Assign):
+            yield from node.targets
+        elif isinstance(node, (ast.AugAssign, ast.AnnAssign)):
+            yield node.target
+        elif isinstance(node, ast.Delete):
+            yield from node.targets
+        elif isinstance(node, (ast.For, ast.AsyncFor, ast.comprehension)):
+            yield node.target
+        elif isinstance(node, (ast.With, ast.AsyncWith)):
+            yield from (item.optional_vars for item in node.items if item.optional_vars is not None)
+        elif isinstance(node, ast.NamedExpr):
+            yield node.target
+
+    found = []
+    for node in ast.walk(tree):
+        stack = list(targets(node))
+        while stack:
+            target = stack.pop()
+            if isinstance(target, (ast.Tuple, ast.List)):
+                stack.extend(target.elts)
+            elif isinstance(target, ast.Starred):
+                stack.append(target.value)
+            elif isinstance(target, ast.Attribute) and private(target.attr) and not own(target.value):
+                found.append((target.lineno, ast.unparse(target)))
+        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in ("setattr", "delattr")
+                and len(node.args) >= 2 and isinstance(node.args[1], ast.Constant)
+                and isinstance(node.args[1].value, str) and private(node.args[1].value) and not own(node.args[0])):
+            found.append((node.lineno, ast.unparse(node)))
+    return found
+
+
+def test_private_write_check_finds_what_it_should():
+    flagged = private_writes(ast.parse(
+        "other._a = 1\nother._b += 1\nx, other._c = 1, 2\nself.part._d = 3\ndel other._e\n"
+        "setattr(other, '_f', 1)\nfor other._g in ():\n    pass\n"))
+    assert [text for _, text in sorted(flagged)] == ["other._a", "other._b", "other._c", "self.part._d", "other._e",
+                                                     "setattr(other, '_f', 1)", "other._g"]
+    assert private_writes(ast.parse("self._a = 1\ncls._b = 2\nother.a = 3\nother.__doc__ = ''\n"
+                                    "setattr(self, '_c', 1)\nx = other._d\n")) == []
+
+
+def test_no_module_writes_another_objects_private_attributes():
+    """An object's private state is its own: another object changes it through a method (such
+    as ``Engine.derived``), never by writing ``other._x``."""
+    written = [f"{MODULES[name].relative_to(PACKAGE.parent)}:{line}: {text}"
+               for name in MODULES for line, text in private_writes(ast.parse(MODULES[name].read_text()))]
+    assert not written, "private attributes of other objects written: " + "; ".join(written)
+
+
 @pytest.mark.parametrize("name", sorted(MODULES))
 def test_module_is_short_enough_to_read(name):
     lines = len(MODULES[name].read_text().splitlines())

@@ -27,10 +27,11 @@ from ..reference import component_names, octave_period
 from ..regions import Region, block_shape
 from ..tables import TABLE_SIZE, Tables
 from ..variants import Variant
-from .device import host_memory_bytes, shares_host_memory, supports_fp64
+from .device import shares_host_memory, supports_fp64
 from .groups import LINE_GROUP, launch_groups
 from .lattice import axis_tables
-from .orders import EventHooks, at_derivative_order, fractal_weights
+from .orders import EventHooks, fractal_weights
+from .outputs import EngineOutputs
 from .points import POINT_TABLES, POINTS, POINTS4, SPLIT_POINTS, SPLIT_POINTS4, PointSets
 from .program import BuildOptions, NoiseProgram, get_program, points_block
 from .signature import KernelSignature, buffer, buffers, scalars
@@ -65,7 +66,7 @@ class NoiseSpec:
         return given + [None] * (dim - len(given))
 
 
-class Engine(abc.ABC):
+class Engine(EngineOutputs, abc.ABC):
     """One implementation of the noise kernels, bound to a queue (see the module docstring).
 
     A subclass sets :attr:`name` and :attr:`GRID_KERNELS` and defines :meth:`macros`,
@@ -83,6 +84,8 @@ class Engine(abc.ABC):
     READS_OUTPUT: ClassVar[bool] = False
     #: the derivative orders this engine's kernels compute (``-D DERIVATIVES``; 0: the value)
     DERIVATIVE_ORDERS: ClassVar[tuple[int, ...]] = (0,)
+    #: how this engine evaluates point sets (:mod:`.points`)
+    POINT_SETS: ClassVar[type[PointSets]] = PointSets
 
     def __init__(self, spec: NoiseSpec, queue: cl.CommandQueue, max_tile_bytes: int) -> None:
         self.spec = spec
@@ -109,8 +112,10 @@ class Engine(abc.ABC):
         self.derivatives = 0
         self._orders: dict[int, Engine] = {}
         self._orders_lock = threading.Lock()
+        #: the order-0 engine this one was derived from (:meth:`derived`; a weak proxy), or None
+        self._base: Engine | None = None
         #: point-set evaluation (:mod:`.points`)
-        self.point_sets = PointSets(self)
+        self.point_sets = self.POINT_SETS(self)
 
     # --- what a subclass declares -----------------------------------------------------------
 
@@ -139,12 +144,50 @@ class Engine(abc.ABC):
         """Bytes per sample and octave of a 1D tile's host-built tables (cells, fractions)."""
         return 4 + self.dtype.itemsize
 
-    # --- derivative orders ------------------------------------------------------------------
+    # --- derived engines --------------------------------------------------------------------
+
+    def derived(self, derivatives: int, engine_class: "type[Engine] | None" = None, *, own_tables: bool = False,
+                **attributes) -> "Engine":
+        """A new engine of ``engine_class`` (this engine's class, or a subclass of it) computing
+        ``derivatives`` per sample, the one way to derive an engine (:meth:`at_order`, the curl
+        engines of :mod:`.fused_curl`).
+
+        It shares this engine's spec, queue, tile size, event hooks (so :meth:`record_events`
+        of either sees the other's launches) and the state of its class (such as the runs
+        engine's work-group size), and, unless ``own_tables``, its device tables (uploaded once
+        for both). Its own are the program, built with this engine's build options at that order
+        and :meth:`macros_for` of ``engine_class`` (memoized like every program), the 4D program
+        (built on its first 4D call), the weights of that order and its point sets.
+        ``attributes`` are the new class's own public state, set before its program is built.
+        """
+        engine_class = engine_class or type(self)
+        if not issubclass(engine_class, type(self)):
+            raise TypeError(f"engine_class must be a subclass of {type(self).__name__}, got {engine_class.__name__}")
+        engine = engine_class.__new__(engine_class)
+        engine._copy_of(self, derivatives, own_tables, attributes)
+        return engine
+
+    def _copy_of(self, source: "Engine", derivatives: int, own_tables: bool, attributes: dict) -> None:
+        """Make this new engine :meth:`derived` from ``source`` (see there)."""
+        self.__dict__.update(source.__dict__)  # spec, queue, hooks, the class's state...
+        self.__dict__.update(attributes)
+        self.derivatives = derivatives
+        # (the 4D program's options follow these: program4)
+        self.options = dataclasses.replace(source.options, derivatives=derivatives, macros=self.macros_for(derivatives))
+        self.program = get_program(self.context, self.options, self.kernels(self._fp64))
+        self._program4 = None
+        self.weights = self.upload(fractal_weights(self.spec, derivatives).astype(self.dtype))
+        if own_tables:
+            self._tables = {}
+        self._orders = {}
+        self._orders_lock = threading.Lock()
+        # a weak proxy: no cycle, as the order-0 engine holds its orders
+        self._base = source._base if source._base is not None else weakref.proxy(source)
+        self.point_sets = self.POINT_SETS(self)
 
     def at_order(self, derivatives: int) -> "Engine":
-        """This engine computing ``derivatives`` (0, 1, 2) per sample: itself for 0, else a copy
-        sharing its queue, tables and event hooks, with the program built with
-        ``-D DERIVATIVES`` (on first use, memoized like every program) and the longer weights.
+        """This engine computing ``derivatives`` (0, 1, 2) per sample: itself for 0, else an
+        engine :meth:`derived` from it (sharing its tables), made on first use and kept.
 
         Raises NotImplementedError where this implementation's kernels lack that order.
         """
@@ -158,9 +201,7 @@ class Engine(abc.ABC):
         with self._orders_lock:
             engine = self._orders.get(derivatives)
             if engine is None:
-                engine = self._orders[derivatives] = at_derivative_order(self, derivatives)
-                engine._base = weakref.proxy(self)  # no cycle: this engine holds its orders
-                engine._orders = {}
+                engine = self._orders[derivatives] = self.derived(derivatives)
         return engine
 
     def components(self, dim: int) -> tuple[str, ...]:
@@ -356,44 +397,3 @@ class Engine(abc.ABC):
             raise
         finally:
             host_buf.release()
-
-    # --- outputs ----------------------------------------------------------------------------
-
-    def host_output(self, shape: tuple[int, ...], out) -> np.ndarray:
-        """``out`` checked against ``shape`` and the dtype, or a new array (refused beyond host memory)."""
-        if out is None:
-            nbytes = int(np.prod(shape, dtype=object)) * self.dtype.itemsize
-            memory = host_memory_bytes()
-            if memory is not None and nbytes > memory:
-                raise MemoryError(f"a grid of shape {shape} needs {nbytes / 2**30:.1f} GiB, more than this "
-                                  f"machine's {memory / 2**30:.1f} GiB of memory: pass out=numpy.memmap(...) "
-                                  "or write a chunked store (such as Zarr)")
-            return np.empty(shape, dtype=self.dtype)
-        if not isinstance(out, np.ndarray):
-            raise TypeError(f"out must be a numpy array or a pyopencl.array.Array, got {type(out).__name__}")
-        if out.shape != shape or out.dtype != self.dtype:
-            raise ValueError(f"out must have shape {shape}{self._component_note()} and dtype {self.dtype.name}, "
-                             f"got shape {out.shape} and dtype {out.dtype}")
-        if not out.flags.writeable:
-            raise ValueError("out must be writeable")
-        return out
-
-    def device_output(self, shape: tuple[int, ...], out) -> cl_array.Array:
-        """``out`` checked (C-contiguous, this context), or a new device array; refused beyond
-        the device's largest allocation."""
-        nbytes = int(np.prod(shape)) * self.dtype.itemsize
-        if nbytes > self.device.max_mem_alloc_size:
-            raise ValueError(f"a device-resident grid of shape {shape} needs {nbytes} bytes, more than the "
-                             f"device's largest allocation ({self.device.max_mem_alloc_size}); "
-                             "generate it into host memory (tiled) instead")
-        if out is None:
-            return cl_array.empty(self.queue, shape, self.dtype)
-        if out.shape != shape or out.dtype != self.dtype or not out.flags.c_contiguous:
-            raise ValueError(f"out must be a C-contiguous device array of shape {shape}{self._component_note()} "
-                             f"and dtype {self.dtype.name}, got shape {out.shape} and dtype {out.dtype}")
-        if out.context != self.context:
-            raise ValueError("out lives in another OpenCL context than this Noise")
-        return out
-
-    def _component_note(self) -> str:
-        return f" (the components first: derivatives={self.derivatives})" if self.derivatives else ""

@@ -18,9 +18,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from .orders import fractal_weights
 from .points import PointSets
-from .program import get_program
 
 if TYPE_CHECKING:
     from .base import Engine
@@ -65,26 +63,15 @@ class FusedCurl:
 
     #: the potentials' engines (value order), psi1, psi2, psi3 or psi alone
     potential_engines: tuple["Engine", ...]
+    POINT_SETS = CurlPointSets
 
     @classmethod
     def over(cls, engines: Sequence["Engine"]) -> "Engine":
         """The fused engine of the potentials ``engines`` (:func:`fusable`; their class is the
-        implementation under ``cls``), sharing the first one's event hooks, so that its
-        ``record_events`` sees the curl launches."""
-        first = engines[0]
-        fused = cls.__new__(cls)
-        fused.__dict__.update(first.__dict__)  # queue, spec, options, hooks... of the first potential
-        fused.potential_engines = tuple(engines)
-        fused.derivatives = 1
-        fused._orders = {}
-        fused._tables = {}
-        options = dataclasses.replace(first.options, derivatives=1, macros=fused.macros_for(1))
-        fused.program = get_program(first.context, options, first.kernels("grid1_split" in first.program.kernels))
-        fused.options = options  # the 4D program (Engine.program4) is built from these too
-        fused._program4 = None
-        fused.weights = fused.upload(fractal_weights(first.spec, 1).astype(first.dtype))
-        fused.point_sets = CurlPointSets(fused)
-        return fused
+        implementation under ``cls``): derived from the first one at order 1 with tables of its
+        own (the potentials'), sharing its event hooks, so that its ``record_events`` sees the
+        curl launches."""
+        return engines[0].derived(1, cls, own_tables=True, potential_engines=tuple(engines))
 
     def macros_for(self, derivatives: int) -> tuple[tuple[str, int], ...]:
         return super().macros_for(derivatives) + (CURL_MACRO,)

@@ -1,28 +1,23 @@
-"""An engine at another derivative order: the same tables, queue and event hooks, another program.
+"""What an engine at another derivative order needs: its weights and the event hooks it shares.
 
-``Engine.at_order(k)`` (:mod:`.base`) returns a copy of the engine whose program is built with
-``-D DERIVATIVES=k`` and the engine's macros for that order (:meth:`Engine.macros_for`; lazily, on
-first use of that order; memoized per context and options like every program) and whose
-``weights`` hold the octaves' derivative factors. Subclass state is copied as it is, so an
-implementation's launch code runs unchanged at every order (reading ``derivatives`` where its
-launch depends on it, as the runs engine's work-group size does): only its kernels have to
-write the components.
+``Engine.at_order(k)`` (:mod:`.base`) returns an engine derived from the order-0 one
+(``Engine.derived``) whose program is built with ``-D DERIVATIVES=k`` and the engine's macros
+for that order (:meth:`Engine.macros_for`; lazily, on first use of that order; memoized per
+context and options like every program) and whose ``weights`` hold the octaves' derivative
+factors (:func:`fractal_weights`). The class's state is shared as it is, so an implementation's
+launch code runs unchanged at every order (reading ``derivatives`` where its launch depends on
+it, as the runs engine's work-group size does): only its kernels have to write the components.
 """
 
 from __future__ import annotations
 
-import copy
 import threading
-from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .points import PointSets
-from .program import get_program
-
 if TYPE_CHECKING:
-    from .base import Engine, NoiseSpec
+    from .base import NoiseSpec
 
 #: The derivative orders there are: 0 the value, 1 and the gradient, 2 and the Hessian.
 DERIVATIVE_ORDERS = (0, 1, 2)
@@ -51,17 +46,3 @@ class EventHooks:
         # replaced (never changed) under the lock, so launches read it without locking
         self.recorders: tuple[list, ...] = ()
         self.lock = threading.Lock()
-
-
-def at_derivative_order(engine: "Engine", derivatives: int) -> "Engine":
-    """A copy of ``engine`` (at order 0) computing ``derivatives`` per sample (see the module docstring)."""
-    ordered = copy.copy(engine)
-    ordered.derivatives = derivatives
-    options = replace(engine.options, derivatives=derivatives, macros=engine.macros_for(derivatives))
-    ordered.program = get_program(engine.context, options,
-                                  engine.kernels("grid1_split" in engine.program.kernels))
-    ordered.options = options
-    ordered._program4 = None  # the 4D program of this order, built on its first 4D call
-    ordered.weights = engine.upload(fractal_weights(engine.spec, derivatives).astype(engine.dtype))
-    ordered.point_sets = PointSets(ordered)
-    return ordered

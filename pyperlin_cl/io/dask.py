@@ -143,17 +143,12 @@ class NoiseSource:
         ``derivatives``, every component: shape (components,) + region shape)."""
         return self.noise().grid_region(grid.shape, region.slices, grid.origin, grid.step, derivatives=derivatives)
 
-    def __reduce__(self):
-        return (_source_from_parameters, (self.parameters, self.device, self.kind))
+    def __getstate__(self) -> dict:
+        """Pickled without the local Noise: another process uses its own (:meth:`noise`)."""
+        return {**self.__dict__, "_local": None}
 
     def __dask_tokenize__(self):
         return ("pyperlin_cl.NoiseSource", _canonical(self.parameters), self.device)
-
-
-def _source_from_parameters(parameters: Mapping, device: str | None, kind: "type[Noise]") -> NoiseSource:
-    source = NoiseSource.__new__(NoiseSource)
-    source.parameters, source.device, source.kind, source._local = dict(parameters), device, kind, None
-    return source
 
 
 def default_chunks(shape: tuple[int, ...]) -> tuple[int, ...]:

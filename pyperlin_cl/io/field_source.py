@@ -88,9 +88,9 @@ class FieldSource:
         """The samples of ``region`` of ``grid``: the value, or every component first."""
         return self.field(len(grid.shape)).region(grid.shape, region.slices, grid.origin, grid.step)
 
-    def __reduce__(self):
-        curl = (self.potentials, self.device, self.kinds) if self.curl else None
-        return (_source_from_state, (self.curl, self.derivatives, curl, self.noise_source, self.output))
+    def __getstate__(self) -> dict:
+        """Pickled without the local source: another process rebuilds its own (:meth:`source`)."""
+        return {**self.__dict__, "_local": None}
 
     def __dask_tokenize__(self):
         if self.curl:
@@ -103,16 +103,6 @@ def curl_output(curl: "CurlNoise", quantity: str, layout: str):
     """The CurlOutput ``quantity`` in ``layout`` of ``curl`` (through its methods: io imports no curl module)."""
     return curl.staggered() if (quantity, layout) == ("velocity", "staggered") else (
         curl.potential(layout) if quantity == "potential" else curl)
-
-
-def _source_from_state(curl: bool, derivatives: int, state, noise_source, output=None) -> FieldSource:
-    source = FieldSource.__new__(FieldSource)
-    source.curl, source.derivatives, source._local, source.output = curl, derivatives, None, output
-    if curl:
-        (source.potentials, source.device, source.kinds), source.noise_source = state, None
-    else:
-        source.noise_source = noise_source
-    return source
 
 
 def curl_grid_spec(curl: "CurlNoise", shape, origin, step) -> GridSpec:
