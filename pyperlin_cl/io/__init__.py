@@ -17,10 +17,10 @@ One module per output, each with keyword arguments that name what they check:
 * :mod:`.vti` -- ``vti.write(path, noise, shape, ...)``: VTK image data for ParaView (the ``vtk``
   extra).
 * :mod:`.volumes` -- volumes read back (or generated) slice by slice, for previews.
-* :mod:`.fields` -- what every writer above stores with ``derivatives=1|2`` or a
-  :class:`~pyperlin_cl.curl.CurlNoise` for the noise: every component, the component axis
-  first (.npy, Zarr), a channel per component (EXR, :mod:`.exr_fields`), named arrays (.vti,
-  :mod:`.vti_fields`).
+* Fields: what every writer above stores with ``derivatives=1|2`` or a
+  :class:`~pyperlin_cl.curl.CurlNoise` for the noise (a :class:`~pyperlin_cl.field.Field`):
+  every component, the component axis first (.npy, Zarr), a channel per component (EXR,
+  :mod:`.exr_fields`, named by :mod:`.channels`), named arrays (.vti, :mod:`.vti_fields`).
 
 Writers return a :class:`~.summary.Written` and raise ``ValueError``, ``TypeError``,
 ``FileExistsError``, ... naming the Python parameter at fault,

@@ -1,4 +1,4 @@
-"""Noise as a Dask array, and what chunk tasks carry to the processes that compute them.
+"""Noise as a Dask array, the scheduler a write runs on, and the slices of a chunked volume.
 
 Noise is a pure function of position, so a volume is split into chunks that are computed
 independently, by whatever Dask scheduler the user has (local threads, processes, or a
@@ -13,17 +13,15 @@ independently, by whatever Dask scheduler the user has (local threads, processes
 Tasks carry the noise parameters (:class:`NoiseSource`), never an OpenCL context. A worker
 process turns them into a :class:`~pyperlin_cl.noise.Noise` through :data:`WORKER_NOISE`, a
 per-process :class:`NoiseCache`, so it builds its context and program once and reuses them for
-every later chunk.
+every later chunk. Those live in :mod:`.chunk_source`, which does not import Dask (re-exported
+here).
 """
 
 from __future__ import annotations
 
-import collections
-import json
 import math
-import threading
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Iterator, Mapping
+from typing import TYPE_CHECKING, Any, Iterator
 
 import numpy as np
 
@@ -38,122 +36,23 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 
 from .. import checks
 from ..regions import Region
+# re-exported here: what the tasks of this module's graphs carry (:mod:`.chunk_source`)
+from .chunk_source import (DEFAULT_CHUNKS, WORKER_NOISE, GridSpec, NoiseCache, NoiseSource, check_chunk_sizes,
+                           clear_worker_noise_cache, default_chunks)
 from .zarr_layout import noise_array_of
 
 if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
     from ..noise import Noise
 
-#: Chunk shape used when none is given (clipped to the volume): 8 MiB of float32 in 3D.
-DEFAULT_CHUNKS = {1: (2**21,), 2: (1024, 1024), 3: (128, 128, 128), 4: (8, 64, 64, 64)}
+__all__ = ["to_dask", "iter_slices", "resolve_scheduler", "check_scheduler", "Scheduler", "LOCAL_SCHEDULERS",
+           "DEFAULT_SLAB_BYTES", "DEFAULT_CHUNKS", "WORKER_NOISE", "GridSpec", "NoiseCache", "NoiseSource",
+           "check_chunk_sizes", "clear_worker_noise_cache", "default_chunks"]
+
 #: Local Dask scheduler names; any other string is taken as a distributed scheduler address.
 LOCAL_SCHEDULERS = ("threads", "threading", "sync", "synchronous", "single-threaded", "processes",
                     "multiprocessing")
 #: Largest slab :func:`iter_slices` computes at once (unless told otherwise).
 DEFAULT_SLAB_BYTES = 256 * 2**20
-
-
-# --- per-process Noise objects ------------------------------------------------------------
-
-def _canonical(parameters: Mapping) -> str:
-    """A stable text form of noise parameters (JSON, sorted keys): the cache key."""
-    return json.dumps(parameters, sort_keys=True, default=str)
-
-
-class NoiseCache:
-    """Noise objects of one process, keyed by (parameters, device spec), each built once.
-
-    A Dask worker runs many chunk tasks; each carries only the noise parameters, and building
-    a context and a program per task would cost more than many chunks. The cache changes no
-    value (a Noise is a pure function of its parameters); it only saves the rebuild. It holds
-    at most ``maxsize`` entries (least recently used dropped first), is safe to use from
-    several threads, and :meth:`clear` empties it (the next use rebuilds).
-    """
-
-    def __init__(self, maxsize: int = 8) -> None:
-        self.maxsize = checks.positive_int("maxsize", maxsize)
-        self._items: "collections.OrderedDict[tuple, Noise]" = collections.OrderedDict()
-        self._lock = threading.Lock()
-        self.builds = 0
-
-    def get(self, parameters: Mapping, device: str | None = None, *, kind: "type[Noise]") -> "Noise":
-        """The ``kind`` (the Noise class) for ``parameters`` on ``device`` (None: the default device)."""
-        key = (_canonical(parameters), device, kind)
-        with self._lock:
-            noise = self._items.get(key)
-            if noise is None:
-                noise = kind.from_parameters(parameters, device=device)
-                self.builds += 1
-                self._items[key] = noise
-                while len(self._items) > self.maxsize:
-                    self._items.popitem(last=False)
-            else:
-                self._items.move_to_end(key)
-            return noise
-
-    def clear(self) -> None:
-        """Forget every cached Noise (and with it, its context)."""
-        with self._lock:
-            self._items.clear()
-
-    def __len__(self) -> int:
-        with self._lock:
-            return len(self._items)
-
-
-#: The cache chunk tasks use in this process (one per worker process); see :class:`NoiseCache`.
-WORKER_NOISE = NoiseCache()
-
-
-def clear_worker_noise_cache() -> None:
-    """Empty :data:`WORKER_NOISE` in this process (e.g. ``client.run(clear_worker_noise_cache)``)."""
-    WORKER_NOISE.clear()
-
-
-@dataclass(frozen=True)
-class GridSpec:
-    """A checked grid: shape ([nz,] [ny,] nx), origin and step in x, y, z order."""
-
-    shape: tuple[int, ...]
-    origin: tuple[float, ...]
-    step: tuple[float, ...]
-
-    @classmethod
-    def make(cls, noise: Noise, shape, origin, step) -> "GridSpec":
-        return cls(*noise.check_grid(shape, origin, step))
-
-
-class NoiseSource:
-    """What a chunk task carries: noise parameters and device spec, never a context.
-
-    In the process that made it, :meth:`noise` returns the user's own Noise; once pickled to
-    another process it returns that process's cached Noise of the same parameters.
-    """
-
-    def __init__(self, noise: Noise) -> None:
-        self.parameters = noise.parameters()
-        self.device = noise.device_spec
-        self.kind = type(noise)
-        self._local: Noise | None = noise
-
-    def noise(self) -> Noise:
-        return self._local if self._local is not None else WORKER_NOISE.get(self.parameters, self.device, kind=self.kind)
-
-    def block(self, grid: GridSpec, region: Region, derivatives: int = 0) -> np.ndarray:
-        """The samples of ``region`` of ``grid``, placed by their global index (with
-        ``derivatives``, every component: shape (components,) + region shape)."""
-        return self.noise().grid_region(grid.shape, region.slices, grid.origin, grid.step, derivatives=derivatives)
-
-    def __getstate__(self) -> dict:
-        """Pickled without the local Noise: another process uses its own (:meth:`noise`)."""
-        return {**self.__dict__, "_local": None}
-
-    def __dask_tokenize__(self):
-        return ("pyperlin_cl.NoiseSource", _canonical(self.parameters), self.device)
-
-
-def default_chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
-    """:data:`DEFAULT_CHUNKS` for a grid of ``shape``, clipped to it."""
-    return tuple(max(1, min(c, n)) for c, n in zip(DEFAULT_CHUNKS[len(shape)], shape))
 
 
 # --- a lazy array -----------------------------------------------------------------------------
@@ -162,23 +61,6 @@ def _dask_block(source: NoiseSource, grid: GridSpec, derivatives: int = 0, block
     location = block_info[None]["array-location"][1 if derivatives else 0:]  # past the component axis
     region = Region(tuple(a for a, _ in location), tuple(b - a for a, b in location))
     return source.block(grid, region, derivatives)
-
-
-def check_chunk_sizes(chunks) -> None:
-    """Every size in ``chunks`` (an int, or nested sequences of them) must be positive; -1 and
-    None mean "the whole axis" and strings ("auto", "64 MiB") are Dask's to read."""
-    if isinstance(chunks, (str, bytes)) or chunks is None:
-        return
-    if isinstance(chunks, (list, tuple)):
-        for inner in chunks:
-            check_chunk_sizes(inner)
-        return
-    if isinstance(chunks, Mapping):
-        for inner in chunks.values():
-            check_chunk_sizes(inner)
-        return
-    if checks.is_int(chunks) and chunks != -1 and chunks < 1:
-        raise ValueError(f"chunks must be positive sizes (or -1 for a whole axis), got {chunks}")
 
 
 def to_dask(noise: Noise, shape, origin=0.0, step=checks.DEFAULT_STEP, chunks=None, derivatives: int = 0) -> "da.Array":

@@ -33,7 +33,8 @@ from .exr_headers import (noise_from_header, pixels_checksum, read_recipe, recip
 from .exr_fields import write_field
 from .exr_sequence import SlicePlan, write_sequence
 from .domain import check_domain
-from .fields import exr_channels, field_of, fitted
+from ..field import field_of, fitted
+from .channels import exr_channels
 from .frames import FramePattern, describe_frames
 from .progress import progress_bar
 from .slices import AXES, slice_count, slice_grid

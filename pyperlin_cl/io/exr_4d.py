@@ -37,7 +37,8 @@ from .exr_files import (DEFAULT_CHANNEL, DEFAULT_COMPRESSION, PREFIX, SliceForma
                         multipart_file)
 from .exr_headers import recipe, slice_attributes, with_checksum
 from .exr_sequence import frames_in_flight, slice_runs
-from .fields import exr_channels, field_of
+from ..field import field_of
+from .channels import exr_channels
 from .frame_files import FrameFiles
 from .frames import FramePattern, describe_frames
 from .progress import progress_bar

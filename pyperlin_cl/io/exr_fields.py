@@ -1,10 +1,10 @@
 """Fields of several components as EXR: one channel per component, in every EXR layout.
 
 :func:`write_field` is what :func:`pyperlin_cl.io.exr.write_slices` runs for a
-:class:`~.fields.Field` with components (``derivatives=1|2``, or a CurlNoise): a 2D grid is
+:class:`~pyperlin_cl.field.Field` with components (``derivatives=1|2``, or a CurlNoise): a 2D grid is
 one image, a 3D grid a frame sequence or one multi-part file, as for the value alone, but
 every image has a channel per component, named by OpenEXR's layer convention
-(:func:`~.fields.exr_channels`: ``value``, ``gradient.X``, ``hessian.XY``, ``velocity.Z``;
+(:func:`~.channels.exr_channels`: ``value``, ``gradient.X``, ``hessian.XY``, ``velocity.Z``;
 ``vector_channels="rgb"``: the gradient or velocity in ``R``, ``G``, ``B``).
 
 Headers add to the usual recipe (:mod:`.exr_headers`, from the noise or, for curl noise,
@@ -34,7 +34,8 @@ from .exr_files import (PREFIX, SliceFormat, channels_file, compression_name, re
                         write_multipart_channels)
 from .exr_headers import pixels_checksum, read_recipe, recipe, slice_attributes, with_checksum
 from .exr_sequence import SlicePlan, frames_in_flight, slice_bytes, slice_runs, slice_size
-from .fields import Field, exr_channels
+from ..field import Field
+from .channels import exr_channels
 from .frame_files import FrameFiles
 from .frames import describe_frames
 from .progress import progress_bar

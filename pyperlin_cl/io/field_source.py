@@ -1,6 +1,6 @@
 """What a chunk task carries for a field: a Noise and a derivative order, or a curl field's potentials.
 
-:class:`FieldSource` is the field counterpart of :class:`~.dask.NoiseSource`: it travels to
+:class:`FieldSource` is the field counterpart of :class:`~.chunk_source.NoiseSource`: it travels to
 Dask workers as parameters and a device spec (never a context), and :meth:`FieldSource.block`
 gives a block of the field, ``(components,) + region shape``, bitwise equal to the same
 block of ``Noise.grid(..., derivatives=)`` or ``CurlNoise.grid``. In the process that made
@@ -22,8 +22,8 @@ from dask.base import tokenize
 
 from ..engine.device import resolve_queue
 from ..regions import Region
-from .dask import GridSpec, NoiseSource, check_chunk_sizes, default_chunks
-from .fields import Field, field_of
+from ..field import Field, field_of
+from .chunk_source import GridSpec, NoiseSource, check_chunk_sizes, default_chunks
 
 if TYPE_CHECKING:
     from ..curl import CurlNoise

@@ -2,7 +2,7 @@
 
 Kept in a module that imports nothing, so that the ``pyperlin-cl`` parser lists them
 (``--axis``, ``--vector-channels``, ``--compression``, ``--channel``) without loading numpy or
-OpenEXR. :mod:`.slices`, :mod:`.fields` and :mod:`.exr_files` check against and re-export them.
+OpenEXR. :mod:`.slices`, :mod:`.channels` and :mod:`.exr_files` check against and re-export them.
 """
 
 from __future__ import annotations

@@ -34,7 +34,7 @@ from . import atomic, locks, space
 from .atomic import check_folder_writable, check_writable
 from .errors import IncompleteOutput
 from .domain import check_domain
-from .fields import Field, field_of, fitted
+from ..field import Field, field_of, fitted
 from .npy_records import (Layout, Record, crc, final_record_path, partial_record_path, read_record,
                           record_temporaries, verify, write_record)
 from .pipeline import WriterThread, batch_length, settled, store_threads

@@ -34,7 +34,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 from .. import checks
 from ..reference import component_names
 from .domain import check_domain
-from .fields import field_of, fitted
+from ..field import field_of, fitted
 from .vti_fields import add_component_arrays
 
 if TYPE_CHECKING:

@@ -17,7 +17,8 @@ import numpy as np
 from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonCore import vtkStringArray
 
-from .fields import Field, vector_component
+from ..field import Field
+from .channels import vector_component
 
 __all__ = ["add_component_arrays", "COMPONENTS_FIELD", "UNITS_FIELD", "LAYOUT_FIELD", "VECTOR_ARRAYS"]
 
@@ -26,7 +27,7 @@ COMPONENTS_FIELD = "pyperlin_components"
 UNITS_FIELD = "pyperlin_units"
 #: Field data string array: a curl output's layout (JSON: quantity, layout, positions), when it has one.
 LAYOUT_FIELD = "pyperlin_layout"
-#: The vector arrays' names (dx, vx, psix: :func:`~.fields.vector_component`).
+#: The vector arrays' names (dx, vx, psix: :func:`~.channels.vector_component`).
 VECTOR_ARRAYS = ("gradient", "velocity", "potential")
 
 

@@ -46,16 +46,16 @@ from ..version import __version__
 from ..regions import chunk_counts
 from ..value_bounds import ValuesOverflow
 from . import locks
-from .dask import DEFAULT_CHUNKS, GridSpec, check_scheduler, resolve_scheduler
+from .chunk_source import DEFAULT_CHUNKS, GridSpec
+from .dask import check_scheduler, resolve_scheduler
 from .field_source import FieldSource
-from .fields import Field, field_of, fitted
+from ..field import UNITS, Field, field_of, fitted
 from .errors import IncompleteOutput
 from .progress import progress_bar
 from .summary import Written
 from .task_window import run_windowed
 from .zarr_chunks import ATTRIBUTE_KEY, KEPT, REPAIRED, ChunkJob, store_chunk
 from .domain import Domain, check_domain
-from .fields import UNITS
 from .zarr_layout import DATA_ARRAY, StoreTarget, consolidate, noise_array_of, open_noise_array, write_coordinates
 from .zarr_store import (COMPRESSORS, DEFAULT_COMPRESSOR, check_resumable, chunk_key, chunk_shape,
                          compressor_codecs, create_store, missing_chunks, prepare_store, store_attributes)

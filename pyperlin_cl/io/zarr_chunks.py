@@ -17,7 +17,7 @@ from typing import Any
 import zarr
 
 from ..regions import chunk_region
-from .dask import GridSpec, NoiseSource
+from .chunk_source import GridSpec, NoiseSource
 from .zarr_layout import DATA_ARRAY, StoreTarget
 
 __all__ = ["ChunkJob", "store_chunk", "StoreReplaced", "ATTRIBUTE_KEY", "KEPT", "WRITTEN", "REPAIRED"]

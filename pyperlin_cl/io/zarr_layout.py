@@ -46,7 +46,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
                       "pip install 'pyperlin-cl[scale]'") from error
 
 if TYPE_CHECKING:
-    from .dask import GridSpec
+    from .chunk_source import GridSpec
     from .domain import Domain
 
 __all__ = ["StoreTarget", "open_noise_array", "noise_array_of", "data_array_name", "create_layout",
@@ -55,7 +55,7 @@ __all__ = ["StoreTarget", "open_noise_array", "noise_array_of", "data_array_name
 
 #: The name of the value's array in the store's group (the variable xarray shows).
 DATA_ARRAY = "noise"
-#: Every name a field's array takes (:attr:`.fields.Field.variable`), the value's first.
+#: Every name a field's array takes (:attr:`pyperlin_cl.field.Field.variable`), the value's first.
 FIELD_ARRAYS = ("noise", "gradient", "hessian", "velocity", "potential")
 #: Dimension names of a 3D grid's axes, C order; a 2D grid has the last two, a 1D grid "x".
 AXIS_NAMES = ("w", "z", "y", "x")

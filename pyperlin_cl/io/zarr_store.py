@@ -26,7 +26,7 @@ except ImportError as error:  # pragma: no cover - exercised only without the ex
 from .. import checks
 from ..regions import chunk_counts
 from .atomic import check_folder_writable
-from .dask import GridSpec, default_chunks
+from .chunk_source import GridSpec, default_chunks
 from .zarr_chunks import ATTRIBUTE_KEY
 from .zarr_layout import (AXIS_NAMES, DATA_ARRAY, FIELD_ARRAYS, StoreTarget, create_layout, data_array_name,
                           open_noise_array)

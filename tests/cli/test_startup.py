@@ -77,6 +77,12 @@ def test_import_pyperlin_cl_loads_no_optional_library(code):
     assert loaded_after(code) & OPTIONAL == set()
 
 
+def test_the_field_and_what_chunk_tasks_carry_load_no_optional_library():
+    """Dask and Zarr load with the graphs and stores that use them, not with a field or a grid spec."""
+    code = "import pyperlin_cl.field, pyperlin_cl.io.chunk_source, pyperlin_cl.io.channels"
+    assert loaded_after(code) & OPTIONAL == set()
+
+
 def test_import_pyperlin_cl_alone_loads_no_opencl():
     assert loaded_after("import pyperlin_cl; pyperlin_cl.__version__; pyperlin_cl.DEFAULT_STEP") & COMPUTING == set()
 

@@ -14,7 +14,7 @@ import pyperlin_cl as pn
 from pyperlin_cl.io import exr, npy, npy_records
 from pyperlin_cl.io.atomic import partial_files
 from pyperlin_cl.io.errors import IncompleteOutput
-from pyperlin_cl.io.fields import exr_channels
+from pyperlin_cl.io.channels import exr_channels
 
 from faults import failing_launch
 

@@ -20,7 +20,7 @@ import zarr
 
 import pyperlin_cl as pn
 from pyperlin_cl import cli
-from pyperlin_cl.io.dask import GridSpec, NoiseSource
+from pyperlin_cl.io.chunk_source import GridSpec, NoiseSource
 from pyperlin_cl.io.zarr import chunk_key, open_noise_array
 from pyperlin_cl.io.zarr_chunks import ChunkJob, StoreReplaced, store_chunk
 

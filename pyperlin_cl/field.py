@@ -1,11 +1,12 @@
-"""What a writer stores per sample: the value alone, the value and its derivatives, or a curl field.
+"""What a grid's samples hold: the value alone, the value and its derivatives, or a curl field.
 
 A :class:`Field` wraps a :class:`~pyperlin_cl.noise.Noise` (with a derivative order) or a
-:class:`~pyperlin_cl.curl.CurlNoise` behind one interface, so that every writer computes its
-blocks the same way: :meth:`Field.region` gives ``(components,) + region shape`` (or the
-region alone for the plain value, the layout of files written before components existed),
-:attr:`Field.names` the components in order, and :meth:`Field.parameters` what the headers
-record. Component names map to OpenEXR layer channels by :func:`exr_channels`.
+:class:`~pyperlin_cl.curl.CurlNoise` behind one interface, so that every writer
+(:mod:`pyperlin_cl.io`) computes its blocks the same way: :meth:`Field.region` gives
+``(components,) + region shape`` (or the region alone for the plain value, the layout of
+files written before components existed), :attr:`Field.names` the components in order, and
+:meth:`Field.parameters` what the headers record. How component names become a file's
+channels and arrays is the writers' part (:mod:`pyperlin_cl.io.channels`).
 
 Derivatives and velocities are per lattice unit (the unit of origin and step): a writer that
 stores physical spacing must divide by it.
@@ -18,17 +19,16 @@ from typing import TYPE_CHECKING, Union
 
 import numpy as np
 
-from .. import checks
-from ..value_bounds import check_finite
-from .formats import VECTOR_CHANNELS  # re-exported here
+from . import checks
+from .value_bounds import check_finite
 
-if TYPE_CHECKING:                   # io builds on noise; noise reaches io only through its methods
-    from ..curl import CurlNoise
-    from ..curl_outputs import CurlOutput
-    from .domain import Domain
-    from ..noise import Noise
+if TYPE_CHECKING:                   # a field reads its source through its methods: it imports neither
+    from .curl import CurlNoise
+    from .curl_outputs import CurlOutput
+    from .io.domain import Domain
+    from .noise import Noise
 
-__all__ = ["Field", "field_of", "exr_channels", "vector_component", "VECTOR_CHANNELS", "UNITS", "CURL_KINDS"]
+__all__ = ["Field", "field_of", "fitted", "UNITS", "CURL_KINDS", "VARIABLES"]
 
 #: The units every derivative and velocity component is in (a potential: the noise's own units).
 UNITS = "per lattice unit"
@@ -37,17 +37,6 @@ UNITS = "per lattice unit"
 CURL_KINDS = ("curl", "staggered", "potential")
 #: What a field's variable is called where one array holds it (a Zarr store's array, xarray's variable).
 VARIABLES = {"value": "noise", "curl": "velocity", "staggered": "velocity", "potential": "potential"}
-
-_LAYER_OF = {"d": "gradient", "v": "velocity", "psi": "potential"}
-
-
-def vector_component(name: str) -> tuple[str, str] | None:
-    """The vector and axis of a vector component's name: ``dx`` -> ("gradient", "X"), ``vy`` ->
-    ("velocity", "Y"), ``psiz`` -> ("potential", "Z"); None for anything else (value, dxx)."""
-    prefix, axis = name[:-1], name[-1:]
-    if prefix in _LAYER_OF and axis in "xyzw" and axis:
-        return _LAYER_OF[prefix], axis.upper()
-    return None
 
 
 @dataclass(frozen=True)
@@ -61,7 +50,7 @@ class Field:
     order: int
     names: tuple[str, ...]
     layout: "dict | None" = None
-    domain: "Domain | None" = None          # physical coordinates the writers record (:mod:`.domain`)
+    domain: "Domain | None" = None          # physical coordinates the writers record (:mod:`.io.domain`)
 
     @property
     def curl(self) -> bool:
@@ -141,9 +130,9 @@ class Field:
 def field_of(source: "Union[Noise, CurlNoise]", dim: int, derivatives: int = 0, domain=None, grid=None) -> Field:
     """The Field a writer stores for ``source`` over a ``dim``-dimensional grid: a CurlNoise gives
     its velocity components; a Noise its value, or with ``derivatives`` 1 or 2 its components.
-    ``domain``: physical coordinates to record (:func:`.domain.check_domain`). ``grid``: (shape,
+    ``domain``: physical coordinates to record (:func:`.io.domain.check_domain`). ``grid``: (shape,
     step), for a staggered layout's record of the axes along which it wraps."""
-    from .domain import check_domain
+    from .io.domain import check_domain
 
     found = _field_of(source, dim, derivatives)
     if found.layout is not None and found.layout["layout"] == "staggered" and grid is not None:
@@ -174,29 +163,3 @@ def fitted(source: "Union[Noise, CurlNoise]", shape, origin, step) -> "Union[Noi
     """``source`` with its remap resolved for the grid (:meth:`Noise.fitted`: a ``fit`` map's first
     pass over the grid), so that every part a writer writes uses one map; a CurlNoise as it is."""
     return source.fitted(shape, origin, step) if hasattr(source, "fitted") else source
-
-
-def exr_channels(names, vector_channels: str = "layers") -> tuple[str, ...]:
-    """OpenEXR channel names for components ``names``: ``value``; ``gradient.X/Y/Z`` (4D: and
-    ``gradient.W``); ``hessian.XX/YY/ZZ/XY/XZ/YZ`` (4D: and ``WW``, ``XW``, ``YW``, ``ZW``);
-    ``velocity.X/Y/Z`` (vx, vy, vz); ``potential.X/Y/Z`` (psix, psiy, psiz). ``vector_channels="rgb"``
-    puts a 3-component vector (the gradient, velocity or potential) into ``R``, ``G``, ``B`` instead
-    (a 4D gradient has no fourth colour)."""
-    if vector_channels not in VECTOR_CHANNELS:
-        raise ValueError(f"vector_channels must be one of {', '.join(VECTOR_CHANNELS)}, got {vector_channels!r}")
-    channels = []
-    for name in names:
-        if name == "value":
-            channels.append("value")
-        elif vector_component(name) is not None:                  # dx, vy, psiz: one vector component
-            layer, letter = vector_component(name)
-            axis = "XYZW".index(letter)
-            if vector_channels == "rgb" and axis == 3:
-                raise ValueError("vector_channels='rgb' puts a gradient's x, y, z into R, G, B; a 4D gradient has a "
-                                 "fourth component (dw): use vector_channels='layers' (gradient.X/Y/Z/W)")
-            channels.append("RGB"[axis] if vector_channels == "rgb" else f"{layer}.{letter}")
-        elif len(name) == 3 and name[0] == "d":                   # dxx, dxy: a Hessian entry
-            channels.append(f"hessian.{name[1:].upper()}")
-        else:
-            raise ValueError(f"no EXR channel for the component {name!r}")
-    return tuple(channels)
