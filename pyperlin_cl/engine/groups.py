@@ -7,7 +7,7 @@ global size, so a kernel launched over many grid shapes would be compiled once p
 CPU devices every launch of a kernel therefore takes the same size, and its global size is
 rounded up to a multiple of it: the kernels skip the work-items past their data. Kernels whose
 loop over a group's work-items PoCL vectorises only without such a test (the direct grid
-kernels: a bounds test there costs 3-8x) take up to three launches instead, of three widths
+kernels: docs/benchmarks.md, Engine notes) take up to three launches instead, of three widths
 (:func:`column_launches`): the columns up to a multiple of 64, then of 8, then the rest one wide.
 Elsewhere (GPUs, where a size costs no compile) the runtime chooses, over the exact global size.
 """

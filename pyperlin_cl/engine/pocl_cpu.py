@@ -65,8 +65,8 @@ def known_cpu_name(flags: frozenset[str], vendor: str) -> str:
     """The LLVM 14 CPU name to build for on a CPU it names "generic".
 
     An unknown AMD CPU is a Zen newer than Zen 3, which has every Zen 3 instruction: ``znver3``
-    schedules for it, and its 3D runs kernels ran 1.2-1.8x faster than ``x86-64-v4``'s on a Zen 5
-    (``benchmarks/bench_kernels.py --quick``); with the same bits (``tests/test_output_hashes.py``).
+    schedules for it, with faster kernels than ``x86-64-v4`` (docs/benchmarks.md, Engine notes)
+    and the same bits (``tests/test_output_hashes.py``).
     """
     if "AMD" in vendor.upper() and {"avx2", "fma", "bmi2", "sha_ni", "vaes", "vpclmulqdq"} <= flags:
         return "znver3"

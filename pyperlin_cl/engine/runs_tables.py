@@ -52,8 +52,8 @@ def local_group(local_mem_bytes: int, itemsize: int, arrays: int = 4) -> int:
     """Work-items per group whose chunk arrays fit the device's local memory: the largest
     power of two up to RUN_GROUP, or 0 when not even one fits (the arrays stay private).
 
-    Measured on PoCL's CPU device, local arrays make the runs kernels 9-15% faster than
-    private ones (their gathers take 32-bit offsets from one base)."""
+    Local arrays are the faster on PoCL's CPU device: the kernels' gathers take 32-bit offsets
+    from one base (figures: docs/benchmarks.md, Engine notes)."""
     per_item = arrays * RUN_CHUNK * itemsize
     group = RUN_GROUP
     while group and group * per_item > local_mem_bytes:
@@ -202,9 +202,7 @@ LONG_RUN_SAMPLES_PER_CELL = 16.0
 #: The same for the derivative kernels (their sparser segmented octaves take one flat loop
 #: over the chunk). Lower than for the values since their segment loops run whole vectors with
 #: a masked remainder on CPUs (``-D SEGMENT_LOOP_HINTS``, kernels/runs_derivatives.cl), so a
-#: short segment costs little more than its samples: value and gradient at 96^3, step 0.07
-#: (14 samples a cell), 1.27x / 1.35x the value's CPU time at 1 / 4 octaves
-#: (benchmarks/ab_fields_kernels.py), against 2.25x / 2.26x with 8 and no masks.
+#: short segment costs little more than its samples (figures: docs/benchmarks.md, Engine notes).
 FIELD_LONG_RUN_SAMPLES_PER_CELL = 4.0
 
 
@@ -231,7 +229,7 @@ def field_segment_octaves(step_x: float, lacunarity: float, octaves: int) -> int
     """The octaves the derivative kernels take by segments (bit mask): those with at
     least one sample a cell. A row table costs 256 planes per field per chunk, however short
     the row; segments two per cell spanned, so at most as many from one sample a cell on and
-    fewer on rows shorter than a chunk (3x faster at 96^3, 4 octaves, step 0.07)."""
+    fewer on rows shorter than a chunk (docs/benchmarks.md, Engine notes)."""
     return octave_mask(step_x, lacunarity, octaves, 1.0)
 
 
