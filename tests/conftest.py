@@ -103,6 +103,8 @@ SAMPLED_SWEEPS = {
     "tests/engine/test_ridged.py::test_ridged_loop_frame_n_equals_frame_0",
     "tests/engine/test_kernels.py::test_thousands_of_points",
     "tests/test_grid_4d.py::test_lattice_points_give_zero_4d",
+    "tests/test_bad_input.py::test_far_coordinates_follow_the_reference",
+    "tests/test_grid_4d.py::test_user_4d_gradients",
 }
 
 
@@ -138,27 +140,33 @@ def pairwise_cover(keys: list[tuple], pairs_of_values: bool = True, rank=None) -
     return chosen
 
 
-#: Parameter values (as :func:`_stable_text` writes them) that sampled sweeps take wherever a case
-#: may hold any value: the library's defaults. Cases of many sweeps then build the same programs
-#: (a program is built once per build-option set for the run), rather than each sweep its own.
-SHARED_VALUES = frozenset({"'float32'", "'runs'", "'improved'", "Variant:improved", "'fbm'", "None", "1", "3"})
+#: Parameter values (as :func:`_stable_text` writes them) that sampled sweeps prefer wherever a
+#: case may hold any value, lowest first: the library's defaults, then one fixed order of the
+#: others. Cases of many sweeps then build the same programs (a program is built once per
+#: build-option set for the run) rather than each sweep its own; a value not named here ranks 1.
+PREFERRED_VALUES = {
+    **dict.fromkeys(("'float32'", "'runs'", "'improved'", "Variant:improved", "'fbm'", "None", "1", "3"), 0),
+    **dict.fromkeys(("'float64'", "'direct'", "'original'", "Variant:original"), 1),
+    **dict.fromkeys(("'quintic+random'", "Variant:quintic+random"), 2),
+    **dict.fromkeys(("'cubic+edges'", "Variant:cubic+edges"), 3),
+}
 
 
-def _unshared(key: tuple) -> int:
-    """How many of a sampled case's parameter values are not in :data:`SHARED_VALUES`."""
-    return sum(text not in SHARED_VALUES for text in key)
+def _preference(key: tuple) -> int:
+    """How far a sampled case's parameter values are from :data:`PREFERRED_VALUES`' first choices."""
+    return sum(PREFERRED_VALUES.get(text, 1) for text in key)
 
 
 def sample_sweep(items: list) -> set[str]:
     """The node ids a default run keeps of one sweep's cases: a few that hold, between them, every
     value of every parameter (:func:`pairwise_cover` without pairs: each case is a program or
     more to compile, and on PoCL compiling is most of a first run's time), preferring the cases
-    whose other parameters take :data:`SHARED_VALUES`."""
+    whose other parameters take :data:`PREFERRED_VALUES`."""
     first_of = {}
     for item in items:
         params = item.callspec.params
         first_of.setdefault(tuple(_stable_text(params[name]) for name in sorted(params)), item.nodeid)
-    return {first_of[key] for key in pairwise_cover(list(first_of), pairs_of_values=False, rank=_unshared)}
+    return {first_of[key] for key in pairwise_cover(list(first_of), pairs_of_values=False, rank=_preference)}
 
 
 def pytest_collection_modifyitems(config, items):

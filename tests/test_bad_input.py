@@ -200,7 +200,7 @@ def test_huge_tile_bytes_are_capped_at_the_device_limit(queue):
 def test_far_coordinates_follow_the_reference(queue, variant, dtype):
     # Between the precise range (2**28) and 2**53 the result is the reference at the float64
     # coordinate; from 2**53 on every float64 is a lattice point and the noise is exactly 0.
-    noise = pn.Noise(variant, dtype=dtype, octaves=2, device=queue)
+    noise = pn.Noise(variant, dtype=dtype, octaves=3, device=queue)  # the suite's common build options
     rng = np.random.default_rng(3)
     for dim in (1, 2, 3):
         far = rng.uniform(2.0**28, 2.0**51, size=(20, dim)) * rng.choice([-1, 1], size=(20, dim))

@@ -106,9 +106,10 @@ def assert_same_bits_as_the_grid(grid, values, queue) -> None:
 
 
 @variants
+@dtypes
 @impls
-def test_lattice_points_give_zero_4d(queue, variant, impl):
-    noise = pn.Noise(variant, dtype="float64", impl=impl, seed=9, octaves=3, device=queue)
+def test_lattice_points_give_zero_4d(queue, variant, dtype, impl):
+    noise = pn.Noise(variant, dtype=dtype, impl=impl, seed=9, octaves=3, device=queue)
     grid = noise.grid((3, 4, 5, 40), origin=(-7, 3, -2, 11), step=1.0)  # every octave on the lattice too
     assert np.all(grid == 0.0)
 

@@ -347,7 +347,7 @@ def test_float32_split_gives_the_float64_splits_bits(queue, impl, variant):
     device points alike."""
     rng = np.random.default_rng(21)
     for settings in (dict(octaves=1), dict(octaves=3, lacunarity=2.0, fractal="turbulence"),
-                     dict(octaves=2, lacunarity=4.0, fractal="ridged")):
+                     dict(octaves=3, lacunarity=4.0, fractal="ridged")):
         noise = pn.Noise(variant, impl=impl, device=queue, **settings)
         assert noise.engine.point_sets.splits_float32
         for dim in (1, 2, 3):

@@ -125,9 +125,9 @@ def test_ridged_stays_within_its_bounds(queue, impl, dtype, offset):
 def test_lattice_points_reach_offset_squared(queue, impl, dtype):
     """Where every octave's noise is 0 (lattice points, lacunarity 2) each signal is offset**2 and
     its weight clamp(offset**2 * ridge_gain, 0, 1): with offset 1 and ridge gain 2, the sum is 1."""
-    noise = pn.Noise("improved", octaves=5, fractal="ridged", dtype=dtype, impl=impl, device=queue)
+    noise = pn.Noise("improved", octaves=3, fractal="ridged", dtype=dtype, impl=impl, device=queue)
     values = noise.grid((3, 4, 5), origin=(-2.0, 3.0, 7.0), step=1.0)
-    tol = ridged_tolerance(dtype, R.bound(noise.variant, noise.tables, 3), 1.0, 2.0, 5)
+    tol = ridged_tolerance(dtype, R.bound(noise.variant, noise.tables, 3), 1.0, 2.0, 3)
     np.testing.assert_allclose(values, 1.0, rtol=0, atol=tol)
 
 

@@ -59,9 +59,9 @@ def _openexr_read(path):
 @pytest.mark.parametrize("variant", pn.ALL_VARIANTS, ids=lambda v: v.name)
 def test_sequence_pixels_equal_the_grid(tmp_path, variant, axis, half):
     pattern = str(tmp_path / "noise.####.exr")
-    _generate("--variant", f"{variant.fade}+{variant.gradients}", "--octaves", "2", "--axis", axis,
+    _generate("--variant", f"{variant.fade}+{variant.gradients}", "--octaves", "3", "--axis", axis,
               *(["--half"] if half else []), *_grid_args(), "--output", pattern)
-    expected = _expected_slices(pn.Noise(variant, octaves=2), axis)
+    expected = _expected_slices(pn.Noise(variant, octaves=3), axis)
     frames = FramePattern.parse(pattern)
     assert frames.existing_frames() == list(range(1, len(expected) + 1))
     for index, values in enumerate(expected):
