@@ -13,7 +13,7 @@ from pyperlin_cl.cli import EXIT_USAGE, main
 from pyperlin_cl.io import exr, npy_records
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-GRID = ["--step", "1/8", "--origin", "0.5", "--octaves", "2"]
+GRID = ["--step", "1/8", "--origin", "0.5", "--octaves", "3"]
 
 
 def _error(capsys) -> str:
@@ -28,7 +28,7 @@ def test_generate_derivatives_npy(tmp_path, order, shape):
                  "--output", str(path)]) == 0
     record = json.loads(npy_records.final_record_path(path).read_text())
     # the implementation the command chose (the device's default, which has every order)
-    expected = pn.Noise(octaves=2, impl=record["noise"]["impl"]).grid(shape, 0.5, 1 / 8, derivatives=order)
+    expected = pn.Noise(octaves=3, impl=record["noise"]["impl"]).grid(shape, 0.5, 1 / 8, derivatives=order)
     np.testing.assert_array_equal(np.load(path), expected, strict=True)
     assert record["noise"]["components"] == list(pn.Noise().components(order, len(shape)))
 
@@ -48,7 +48,7 @@ def test_generate_curl_as_an_exr_sequence_with_velocity_layers(tmp_path):
     pattern = tmp_path / "v.####.exr"
     assert main(["generate", "--shape", "2", "6", "7", *GRID, "--curl", "--seed", "3", "--quiet",
                  "--output", str(pattern)]) == 0
-    expected = pn.CurlNoise(seed=3, octaves=2).grid((2, 6, 7), 0.5, 1 / 8)
+    expected = pn.CurlNoise(seed=3, octaves=3).grid((2, 6, 7), 0.5, 1 / 8)
     for index in range(2):
         (part,) = exr.read_parts(tmp_path / f"v.{index + 1:04d}.exr")
         assert sorted(part.channels) == ["velocity.X", "velocity.Y", "velocity.Z"]
@@ -169,7 +169,7 @@ def test_generate_ridged_derivatives_npy(tmp_path, order):
     assert main(["generate", "--shape", "3", "6", "7", *GRID, *RIDGED, "--derivatives", str(order), "--quiet",
                  "--output", str(path)]) == 0
     record = json.loads(npy_records.final_record_path(path).read_text())
-    noise = pn.Noise(octaves=2, fractal="ridged", offset=0.9, ridge_gain=1.5, impl=record["noise"]["impl"])
+    noise = pn.Noise(octaves=3, fractal="ridged", offset=0.9, ridge_gain=1.5, impl=record["noise"]["impl"])
     np.testing.assert_array_equal(np.load(path), noise.grid((3, 6, 7), 0.5, 1 / 8, derivatives=order), strict=True)
     assert record["noise"]["components"] == list(noise.components(order, 3))
 
@@ -180,7 +180,7 @@ def test_generate_ridged_curl_npy(tmp_path):
                  "--output", str(path)]) == 0
     potentials = json.loads(npy_records.final_record_path(path).read_text())["noise"]["curl"]["potentials"]
     assert [(p["fractal"], p["offset"], p["ridge_gain"]) for p in potentials] == [("ridged", 0.9, 1.5)] * 3
-    expected = pn.CurlNoise(seed=5, octaves=2, fractal="ridged", offset=0.9, ridge_gain=1.5, impl=potentials[0]["impl"])
+    expected = pn.CurlNoise(seed=5, octaves=3, fractal="ridged", offset=0.9, ridge_gain=1.5, impl=potentials[0]["impl"])
     np.testing.assert_array_equal(np.load(path), expected.grid((3, 6, 7), 0.5, 1 / 8), strict=True)
 
 
