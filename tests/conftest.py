@@ -105,6 +105,9 @@ SAMPLED_SWEEPS = {
     "tests/test_grid_4d.py::test_lattice_points_give_zero_4d",
     "tests/test_bad_input.py::test_far_coordinates_follow_the_reference",
     "tests/test_grid_4d.py::test_user_4d_gradients",
+    "tests/test_curl_fused.py::test_points_in_one_launch_give_the_bits_of_the_potentials_gradients",
+    "tests/engine/test_runs_derivatives.py::test_periodic_rows",
+    "tests/engine/test_runs_derivatives.py::test_far_grid_origins",
 }
 
 

@@ -17,7 +17,7 @@ from pyperlin_cl.curl import potential_seeds
 IMPLS = ["direct", "runs"]
 SETTINGS = {
     "improved-fbm3-periodic": ("improved", dict(octaves=3, period=8)),
-    "original-turbulence2": ("original", dict(octaves=2, fractal="turbulence", lacunarity=2.2)),
+    "original-turbulence3": ("original", dict(octaves=3, fractal="turbulence", lacunarity=2.2)),
     "improved-ridged3": ("improved", dict(octaves=3, fractal="ridged", offset=0.9, ridge_gain=1.6)),
 }
 

@@ -17,7 +17,7 @@ IMPLS = ["direct", "runs"]
 # settings of test_curl.py (their derivative programs are shared in a session)
 SETTINGS = {
     "improved-fbm3-periodic": ("improved", dict(octaves=3, period=8)),
-    "original-turbulence2": ("original", dict(octaves=2, fractal="turbulence", lacunarity=2.2)),
+    "original-turbulence3": ("original", dict(octaves=3, fractal="turbulence", lacunarity=2.2)),
     "improved-ridged3": ("improved", dict(octaves=3, fractal="ridged", offset=0.9, ridge_gain=1.6)),
 }
 # more than one runs chunk (256 samples) per row; steps that take the segment and row-table paths

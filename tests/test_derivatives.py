@@ -23,7 +23,7 @@ CASES = {
     "improved-fbm3": (pn.PRESETS["improved"], dict(octaves=3, lacunarity=2.0, gain=0.5)),
     "original-turbulence3-periodic": (pn.PRESETS["original"],
                                       dict(octaves=3, lacunarity=1.9, gain=0.6, fractal="turbulence", period=6)),
-    "cubic+edges-fbm2-periodic": (pn.Variant("cubic", "edges"), dict(octaves=2, lacunarity=2.3, period=(5, 7, 3))),
+    "cubic+edges-fbm3-periodic": (pn.Variant("cubic", "edges"), dict(octaves=3, lacunarity=2.3, period=(5, 7, 3))),
     "improved-ridged3": (pn.PRESETS["improved"], dict(octaves=3, fractal="ridged")),
     "original-ridged3-periodic": (pn.PRESETS["original"], dict(octaves=3, lacunarity=1.9, gain=0.6, fractal="ridged",
                                                                offset=0.9, ridge_gain=1.4, period=6)),
@@ -120,7 +120,7 @@ GRIDS = {1: ((37,), (-3.3,), (0.29,)), 2: ((9, 11), (1.7, -2.2), (0.31, 0.43)),
 
 @pytest.mark.parametrize("dtype", DTYPES)
 @pytest.mark.parametrize("case", ["improved-single", "original-single", "original-turbulence3-periodic",
-                                  "cubic+edges-fbm2-periodic", "original-ridged3-periodic"])
+                                  "cubic+edges-fbm3-periodic", "original-ridged3-periodic"])
 @pytest.mark.parametrize("impl", IMPLS)
 def test_grids_match_the_reference_and_keep_the_values_bits(queue, fp64, impl, case, dtype):
     if dtype == "float64" and not fp64:

@@ -28,7 +28,7 @@ CASES = {
     "original-turbulence3-periodic": (pn.PRESETS["original"],
                                       dict(octaves=3, lacunarity=2.0, gain=0.6, fractal="turbulence",
                                            period=(6, 5, 4, 3))),
-    "cubic+edges-fbm2-periodic": (pn.Variant("cubic", "edges"), dict(octaves=2, lacunarity=3.0, period=(5, 7, 3, 4))),
+    "cubic+edges-fbm3-periodic": (pn.Variant("cubic", "edges"), dict(octaves=3, lacunarity=3.0, period=(5, 7, 3, 4))),
     "improved-ridged3": (pn.PRESETS["improved"], dict(octaves=3, fractal="ridged")),
     "original-ridged3-periodic": (pn.PRESETS["original"], dict(octaves=3, gain=0.6, fractal="ridged", offset=0.9,
                                                                ridge_gain=1.7, period=(6, 5, 4, 3))),
