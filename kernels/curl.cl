@@ -60,25 +60,18 @@ INLINE void store_velocity2(__global real *out, const long count, const long s, 
     out[count + s] = -psi[0].dx;
 }
 
-/* The fractal sums of a 2D and a 3D field's potentials, a jet each. */
-typedef struct { jet p[1]; } curl_sum2;
-typedef struct { jet p[3]; } curl_sum3;
-
-INLINE curl_sum2 curl_sum2_zero(void)
-{
-    curl_sum2 s;
-    s.p[0] = jet_zero();
-    return s;
-}
-
-INLINE curl_sum3 curl_sum3_zero(void)
-{
-    curl_sum3 s;
-#pragma unroll
-    for (int k = 0; k < 3; ++k)
-        s.p[k] = jet_zero();
-    return s;
-}
+/* The fractal sums of a field's potentials, a jet (type JET, ZERO() its zero) each: type
+ * NAME, NAME##_zero() all zero. */
+#define CURL_SUM(NAME, JET, ZERO, POTENTIALS)                                                   \
+    typedef struct { JET p[POTENTIALS]; } NAME;                                                \
+    INLINE NAME NAME##_zero(void)                                                              \
+    {                                                                                          \
+        NAME s;                                                                                \
+        _Pragma("unroll") for (int k = 0; k < (POTENTIALS); ++k) s.p[k] = ZERO();               \
+        return s;                                                                              \
+    }
+CURL_SUM(curl_sum2, jet, jet_zero, 1)
+CURL_SUM(curl_sum3, jet, jet_zero, 3)
 
 /* Each potential's octave added to its own sum (add_octave_jet: the gradient kernels' statements;
  * `signal`, the ridged sums' previous octaves, is the caller's), and the velocity stored. */

@@ -13,7 +13,7 @@
  *   -D RIDGED=0|1             Musgrave's ridged multifractal instead (common.cl: octave_value);
  *                             its offset and ridge gain follow the per-octave weights in weights[]
  *                             (with DERIVATIVES, then the octaves' frequencies: ridged_signal_jet,
- *                             and runs_ridged_fields.cl in the runs grid kernels)
+ *                             and runs_derivatives.cl in the runs grid kernels)
  *   -D GRID_RUNS=0|1          grid kernels: one work-item per sample (grid1/2/3, direct.cl) or
  *                             one per run of samples along x (grid1_runs/2_runs/3_runs, runs.cl)
  *   -D RUN_CHUNK=n            samples along x of one work-item of the runs kernels
@@ -59,7 +59,7 @@
  *                             velocity (curl.cl; pyperlin_cl/engine/fused_curl.py)
  *   -D WITH_4D=0|1            also build the 4D kernels (grid4 or grid4_runs, points4, and
  *                             points4_split_* with HAS_FP64): a program of its own, built on a
- *                             Noise's first 4D call, so that 1D-3D programs compile as fast as before
+ *                             Noise's first 4D call, so that 1D-3D programs do not compile 4D kernels
  *
  * Grid coordinates arrive already split on the host (in float64): per axis and octave, a packed
  * lattice cell (common.cl) and the fraction f in [0, 1] inside the cell. The kernels
@@ -67,17 +67,16 @@
  * weights[o] = gain^o / sum(gain^k), the fractal weights; with RIDGED=1, then the offset and the
  * ridge gain (weights[RIDGE_OFFSET_INDEX], weights[RIDGE_GAIN_INDEX]: after every per-octave entry).
  *
- * Files (include guards keep one copy of each):
+ * Files (include guards keep one copy of each; each kernel is defined once):
  *   real.cl               the real type (float or double) by REAL_DOUBLE
  *   common.cl             fades, hashing, gradients, the fractal sum, 1D-3D jets (DERIVATIVES)
  *   direct.cl             grid1/2/3, one work-item per sample (GRID_RUNS=0; value, jets, curl)
- *   runs.cl               grid1/2/3_runs, one work-item per run of samples along x (GRID_RUNS=1)
- *   runs_rows.cl          the runs kernels' rows: chunks, segments, octaves
+ *   runs.cl               grid1/2/3_runs, one work-item per run of samples along x (GRID_RUNS=1;
+ *                         value, derivatives, curl: the pieces by the build)
+ *   runs_rows.cl          the runs kernels' value paths of a row's chunk: chunks, segments, octaves
  *   runs_planes.cl        the plane constants of a row (cells hashed once per row and octave)
  *   runs_fields.cl        the planes of the derivative fields (DERIVATIVES)
- *   runs_derivatives.cl   grid1/2/3_runs with derivatives
- *   runs_ridged_fields.cl the ridged sum's chain rule in the runs derivative kernels
- *   runs_curl.cl          grid2/3_runs of the curl builds
+ *   runs_derivatives.cl   the runs kernels' derivative paths, accumulators and ridged chain rule
  *   curl.cl               what curl builds share: the potentials' table layout, the velocity store
  *   points.cl             points: cells and fractions split on the host, both implementations
  *   split.cl              grid1_split and the split of coordinates in the kernel (HAS_FP64)
@@ -86,8 +85,9 @@
  *   noise4.cl             one 4D sample's arithmetic (pyperlin_cl/reference_4d.py)
  *   noise4_derivatives.cl 4D jets
  *   direct4.cl            grid4 (WITH_4D=1)
- *   runs4.cl              grid4_runs (with runs4_planes.cl: 4D plane constants)
- *   runs4_derivatives.cl  grid4_runs with derivatives
+ *   runs4.cl              grid4_runs (WITH_4D=1, GRID_RUNS=1) and its value paths
+ *   runs4_planes.cl       the plane constants of 4D rows
+ *   runs4_derivatives.cl  grid4_runs's derivative path (DERIVATIVES)
  *   points4.cl            points4 and points4_split_* (with CURL=1, the velocity at 4D points)
  *   limits.cl             the bench's store and FMA peak kernels (a program of their own)
  */

@@ -13,6 +13,9 @@
 #include "common.cl"
 #if GRID_RUNS
 #include "runs_planes.cl"
+#if DERIVATIVES
+#include "runs_fields.cl"
+#endif
 #endif
 
 #if GRID_RUNS
@@ -47,124 +50,64 @@ INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
 }
 
 #if DERIVATIVES
-#include "runs_fields.cl"
-
-/* A point's components in one octave (value, then the derivatives of runs_fields.cl, in the
- * output layout's order), from the fields of its row, unpaired as point3 reads it. */
-INLINE void point1_fields(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad,
-                          __global const int *cube, real *comp)
+/* A point's jet in one octave: its components (the value, then the derivatives of
+ * runs_fields.cl, in the output layout's order, which store_jet stores) from the fields of its
+ * row, unpaired as point3 reads it; so the point kernels sum and store them as the direct ones. */
+INLINE jet point_jet(const int dim, const fields_t fields, const int cx, const real x)
 {
     field_cells_t k;
-    field_cells(&k, 1, fields1(grad), cx);
-    sample_components(1, x, k, comp);
-}
-
-INLINE void point2_fields(int cx, int cy, real x, real y, __global const PERM_T *perm, __global const GRAD_T *grad,
-                          __global const int *cube, real *comp)
-{
-    field_cells_t k;
-    field_cells(&k, 2, fields2(cy, y, POINT_ROWS_PAIRED, grad), cx);
-    sample_components(2, x, k, comp);
-}
-
-INLINE void point3_fields(int cx, int cy, int cz, real x, real y, real z, __global const PERM_T *perm,
-                          __global const GRAD_T *grad, __global const int *cube, real *comp)
-{
-    field_cells_t k;
-    field_cells(&k, 3, fields3(cy, y, cz, z, POINT_ROWS_PAIRED, perm, grad, cube), cx);
-    sample_components(3, x, k, comp);
-}
-
-/* The same points as common.cl's jets (the components in output order, see store_jet), so the
- * point kernels below sum and store them as for the direct grids. */
-INLINE jet point1_d(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
-{
+    field_cells(&k, dim, fields, cx);
     real c[COMPONENTS_MAX];
-    point1_fields(cx, x, perm, grad, cube, c);
+    sample_components(dim, x, k, c);
     jet j = jet_zero();
     j.v = c[0];
     j.dx = c[1];
+    if (dim >= 2)
+        j.dy = c[2];
+    if (dim == 3)
+        j.dz = c[3];
 #if DERIVATIVES > 1
-    j.dxx = c[2];
+    j.dxx = c[dim + 1];
+    if (dim >= 2)
+        j.dyy = c[dim + 2];
+    if (dim == 2)
+        j.dxy = c[5];
+    if (dim == 3) {
+        j.dzz = c[6];
+        j.dxy = c[7];
+        j.dxz = c[8];
+        j.dyz = c[9];
+    }
 #endif
     return j;
+}
+
+INLINE jet point1_d(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
+{
+    return point_jet(1, fields1(grad), cx, x);
 }
 
 INLINE jet point2_d(int cx, int cy, real x, real y,
                     __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
-    real c[COMPONENTS_MAX];
-    point2_fields(cx, cy, x, y, perm, grad, cube, c);
-    jet j = jet_zero();
-    j.v = c[0];
-    j.dx = c[1];
-    j.dy = c[2];
-#if DERIVATIVES > 1
-    j.dxx = c[3];
-    j.dyy = c[4];
-    j.dxy = c[5];
-#endif
-    return j;
+    return point_jet(2, fields2(cy, y, POINT_ROWS_PAIRED, grad), cx, x);
 }
 
 INLINE jet point3_d(int cx, int cy, int cz, real x, real y, real z,
                     __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
 {
-    real c[COMPONENTS_MAX];
-    point3_fields(cx, cy, cz, x, y, z, perm, grad, cube, c);
-    jet j = jet_zero();
-    j.v = c[0];
-    j.dx = c[1];
-    j.dy = c[2];
-    j.dz = c[3];
-#if DERIVATIVES > 1
-    j.dxx = c[4];
-    j.dyy = c[5];
-    j.dzz = c[6];
-    j.dxy = c[7];
-    j.dxz = c[8];
-    j.dyz = c[9];
-#endif
-    return j;
+    return point_jet(3, fields3(cy, y, cz, z, POINT_ROWS_PAIRED, perm, grad, cube), cx, x);
 }
 #endif /* DERIVATIVES */
 #else
-INLINE real point1(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
-{
-    return noise1(cx, x, perm, grad);
-}
-
-INLINE real point2(int cx, int cy, real x, real y,
-                   __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
-{
-    return noise2(cx, cy, x, y, perm, grad);
-}
-
-INLINE real point3(int cx, int cy, int cz, real x, real y, real z,
-                   __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
-{
-    return noise3(cx, cy, cz, x, y, z, perm, grad);
-}
-
-#if DERIVATIVES
-/* The same points with their derivatives (common.cl's jets); the value is point1/2/3's. */
-INLINE jet point1_d(int cx, real x, __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
-{
-    return noise1_d(cx, x, perm, grad);
-}
-
-INLINE jet point2_d(int cx, int cy, real x, real y,
-                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
-{
-    return noise2_d(cx, cy, x, y, perm, grad);
-}
-
-INLINE jet point3_d(int cx, int cy, int cz, real x, real y, real z,
-                    __global const PERM_T *perm, __global const GRAD_T *grad, __global const int *cube)
-{
-    return noise3_d(cx, cy, cz, x, y, z, perm, grad);
-}
-#endif
+/* The direct builds' points: common.cl's noise and jets (cube unread); the jets' value is the
+ * noise's. */
+#define point1(cx, x, perm, grad, cube) noise1(cx, x, perm, grad)
+#define point2(cx, cy, x, y, perm, grad, cube) noise2(cx, cy, x, y, perm, grad)
+#define point3(cx, cy, cz, x, y, z, perm, grad, cube) noise3(cx, cy, cz, x, y, z, perm, grad)
+#define point1_d(cx, x, perm, grad, cube) noise1_d(cx, x, perm, grad)
+#define point2_d(cx, cy, x, y, perm, grad, cube) noise2_d(cx, cy, x, y, perm, grad)
+#define point3_d(cx, cy, cz, x, y, z, perm, grad, cube) noise3_d(cx, cy, cz, x, y, z, perm, grad)
 #endif
 
 /* The fractal sum a point kernel accumulates: a value, or (-D DERIVATIVES=1|2) a jet whose

@@ -105,16 +105,7 @@ INLINE POINT4_SUM split_octave4(const int dim, const int o, const double f, __gl
 /* Curl at 4D points (-D CURL=1, curl.cl): the three potentials' 4D octaves at a point (each with
  * its own tables, the gradient kernels' statements), summed apart; the velocity is their curl
  * over x, y, z (pyperlin_cl/curl.py's CURL_TERMS, the same subtractions: the same bits). */
-typedef struct { jet4 p[3]; } curl_sum4;
-
-INLINE curl_sum4 curl_sum4_zero(void)
-{
-    curl_sum4 s;
-#pragma unroll
-    for (int k = 0; k < 3; ++k)
-        s.p[k] = jet4_zero();
-    return s;
-}
+CURL_SUM(curl_sum4, jet4, jet4_zero, 3)
 
 INLINE curl_sum4 split_octave4_curl(const int dim, const int o, const double f, __global const double *m, double x,
                                     double y, double z, double w, __global const PERM_T *perm,

@@ -179,12 +179,11 @@ INLINE POINT_SUM split_octave32(const int dim, const int o, const float f, __glo
  * arrays, read once for every octave), then octave by octave, each octave a loop over the block,
  * then the sums. A whole block of C-ordered (N, d) or Fortran-ordered points is read, and every
  * whole block stored, with indices the compiler sees are consecutive (vector loads and stores,
- * 1.1-1.6x faster than element by element); other layouts and the last block element by
+ * faster than element by element: docs/benchmarks.md); other layouts and the last block element by
  * element. On CPUs (points_block > 1) these loops are marked for vectorisation, 8 points wide:
  * PoCL's own loop over work-items leaves the body scalar wherever LLVM's cost model deems the
  * table lookups' emulated gathers too dear (LLVM 14 under znver3, a Zen 5's CPU name:
- * engine/pocl_cpu.py), and picks 4 wide for float64 inputs. On GPUs a block is one point, as
- * before. Per point the octaves are summed in order, with the same operations: the same bits
+ * engine/pocl_cpu.py), and picks 4 wide for float64 inputs. On GPUs a block is one point. Per point the octaves are summed in order, with the same operations: the same bits
  * either way. SPLIT_OCTAVE evaluates an octave at a point (split_octave here, split_octave4 in
  * points4.cl), giving a SUM_T; ADD and STORE are the fractal sum's (points.cl's ADD_OCTAVE and
  * STORE_POINT, or points4.cl's). */

@@ -9,19 +9,24 @@
  * without a period): one paired table entry then holds two corners; other rows (a period's
  * wrap rows) look each corner up. Both give the same values. With the ridged sum (-D RIDGED=1)
  * each sample's previous signal stays in a private chunk array, as in 3D (runs_rows.cl).
- * Built with -D DERIVATIVES=1|2, runs4_derivatives.cl has the kernel of the same name. Every path evaluates the same expressions: a sample's value depends only
- * on its cell, its row and its fraction (bitwise the same for any tiling).
+ * Every path evaluates the same expressions: a sample's value depends only on its cell, its
+ * row and its fraction (bitwise the same for any tiling).
+ *
+ * grid4_runs is defined once; with -D DERIVATIVES=1|2 each octave of a chunk takes the
+ * derivative path of runs4_derivatives.cl instead (run_octave4), on every row as if unpaired.
  */
 
 #ifndef PYPERLIN_RUNS4_CL
 #define PYPERLIN_RUNS4_CL
 
-#include "runs_rows.cl"
+#include "runs.cl"
 #include "runs4_planes.cl"
-
 #if DERIVATIVES
 #include "runs4_derivatives.cl"
-#else
+#endif
+
+#if !DERIVATIVES
+#define RUN4_T run_t
 
 INLINE void per_long_segment4(__global real *row, const chunk_octave_t oc, const row4_t r, const int paired,
                               __global const int *perm, __global const GRAD_T *grad, const chunk_t chunk)
@@ -92,6 +97,25 @@ INLINE void per_row_table4(__global real *row, const chunk_octave_t oc, const ro
     samples_from_row_table(row, oc, chunk);
 }
 
+/* One octave of a 4D chunk (row constants r) into its row, its path by the masks. */
+INLINE void run_octave4(const run_t run, const int o, const chunk_octave_t oc, const int paired, const int cy,
+                        const real fy, const int cz, const real fz, const int cw, const real fw, const ulong coherent,
+                        const ulong long_runs, __global const int *perm, __global const GRAD_T *grad)
+{
+    const row4_t r = row4(cy, fy, cz, fz, cw, fw);
+    if ((long_runs >> o) & 1)
+        per_long_segment4(run.row, oc, r, paired, perm, grad, run.chunk);
+    else if ((coherent >> o) & 1)
+        per_segment4(run.row, oc, r, paired, perm, grad, run.chunk);
+    else
+        per_row_table4(run.row, oc, r, paired, perm, grad, run.chunk);
+}
+
+#define RUN4_ARRAYS(run, row_, count) RUN_ARRAYS(run, 4, row_)
+#define SIDE_ARRAYS_4 SIDE_ARRAYS_1
+#define RUN4_ROWS_PAIRED(cy, y_stride, cz, z_stride, cw, w_stride) rows_paired4(cy, y_stride, cz, z_stride, cw, w_stride)
+#endif /* !DERIVATIVES */
+
 /* Whether a 4D row is paired in every octave: its y, z and w cells all have neighbouring corners. */
 INLINE int rows_paired4(__global const int *cy, int y_stride, __global const int *cz, int z_stride,
                         __global const int *cw, int w_stride)
@@ -106,38 +130,23 @@ INLINE int rows_paired4(__global const int *cy, int y_stride, __global const int
 
 /* One chunk's octaves; the kernel calls it with a constant `paired`, so each copy keeps its
  * own plane lookups only. */
-INLINE void octaves4(__global real *row, const int c, const int j, const int k, const int l, const int nx,
-                     const int ny, const int nz, const int nw, const int nchunks, const ulong coherent,
-                     const ulong long_runs, __global const int *chunk_first, __global const int *seg_start,
-                     __global const int *seg_of, __global const int *cell_x, __global const real *frac_x,
-                     __global const int *cell_y, __global const real *frac_y, __global const int *cell_z,
-                     __global const real *frac_z, __global const int *cell_w, __global const real *frac_w,
-                     __global const int *perm, __global const GRAD_T *grad, __global const real *weights,
-                     const chunk_t chunk, const int paired)
+INLINE void octaves4(const RUN4_T run, const int paired, const int c, const runs_x_t xs, const int j, const int ny,
+                     __global const int *cell_y, __global const real *frac_y, const int k, const int nz,
+                     __global const int *cell_z, __global const real *frac_z, const int l, const int nw,
+                     __global const int *cell_w, __global const real *frac_w, __global const int *perm,
+                     __global const GRAD_T *grad)
 {
 #pragma clang loop unroll(disable)
     for (int o = 0; o < OCTAVES; ++o) {
-        const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                               weights);
-        const row4_t r = row4(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], cell_z[(long)o * nz + k],
-                              frac_z[(long)o * nz + k], cell_w[(long)o * nw + l], frac_w[(long)o * nw + l]);
-        if ((long_runs >> o) & 1)
-            per_long_segment4(row, oc, r, paired, perm, grad, chunk);
-        else if ((coherent >> o) & 1)
-            per_segment4(row, oc, r, paired, perm, grad, chunk);
-        else
-            per_row_table4(row, oc, r, paired, perm, grad, chunk);
+        const chunk_octave_t oc = chunk_octave_of(o, c, xs);
+        const int cy = cell_y[(long)o * ny + j], cz = cell_z[(long)o * nz + k], cw = cell_w[(long)o * nw + l];
+        const real fy = frac_y[(long)o * ny + j], fz = frac_z[(long)o * nz + k], fw = frac_w[(long)o * nw + l];
+        run_octave4(run, o, oc, paired, cy, fy, cz, fz, cw, fw, xs.coherent, xs.long_runs, perm, grad);
     }
 }
 
 __kernel void grid4_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nw,
-                         const int nchunks, const ulong coherent, const ulong long_runs,
-                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
-                         __global const int *restrict seg_of,
-                         __global const int *restrict cell_x, __global const real *restrict frac_x,
-                         __global const int *restrict cell_y, __global const real *restrict frac_y,
-                         __global const int *restrict cell_z, __global const real *restrict frac_z,
-                         __global const int *restrict cell_w, __global const real *restrict frac_w,
+                         const int nchunks, RUNS_X_ARGS, AXIS_ARGS(y), AXIS_ARGS(z), AXIS_ARGS(w),
                          __global const int *restrict perm, __global const GRAD_T *restrict grad,
                          __global const real *restrict weights)
 {
@@ -145,26 +154,12 @@ __kernel void grid4_runs(__global real *restrict out, const int nx, const int ny
     if (c >= nchunks || j >= ny || kl >= nz * nw)
         return;
     const int l = kl / nz, k = kl - l * nz;  /* not kl % nz: its div-rem pair leaves a freeze Oclgrind cannot run */
-    __global real *row = out + ((long)kl * ny + j) * nx;
-    const int slice = chunk_slice();
-    CHUNK_ARRAY(cA1, slice);
-    CHUNK_ARRAY(cA0, slice);
-    CHUNK_ARRAY(cD1, slice);
-    CHUNK_ARRAY(cD0, slice);
-#if RIDGED
-    real cS[RUN_CHUNK];
-    const chunk_t chunk = {cA1, cA0, cD1, cD0, cS};
-#else
-    const chunk_t chunk = {cA1, cA0, cD1, cD0};
-#endif
-    if (rows_paired4(cell_y + j, ny, cell_z + k, nz, cell_w + l, nw))
-        octaves4(row, c, j, k, l, nx, ny, nz, nw, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
-                 cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, cell_w, frac_w, perm, grad, weights, chunk, 1);
+    RUN4_ARRAYS(run, out + ((long)kl * ny + j) * nx, (long)nx * ny * nz * nw);
+    const runs_x_t xs = RUNS_X;
+    if (RUN4_ROWS_PAIRED(cell_y + j, ny, cell_z + k, nz, cell_w + l, nw))
+        octaves4(run, 1, c, xs, j, ny, cell_y, frac_y, k, nz, cell_z, frac_z, l, nw, cell_w, frac_w, perm, grad);
     else
-        octaves4(row, c, j, k, l, nx, ny, nz, nw, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
-                 cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, cell_w, frac_w, perm, grad, weights, chunk, 0);
+        octaves4(run, 0, c, xs, j, ny, cell_y, frac_y, k, nz, cell_z, frac_z, l, nw, cell_w, frac_w, perm, grad);
 }
-
-#endif /* DERIVATIVES */
 
 #endif /* PYPERLIN_RUNS4_CL */

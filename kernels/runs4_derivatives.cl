@@ -1,6 +1,6 @@
 /*
- * The 4D runs grid kernel with derivatives (-D DERIVATIVES=1|2; runs4.cl has it for 0): the same
- * name and arguments, one work-item per chunk of a row as there, the output holding every
+ * The derivative path of the 4D runs grid kernel (-D DERIVATIVES=1|2; runs4.cl defines
+ * grid4_runs): one work-item per chunk of a row as for the value, the output holding every
  * component (component c of sample s at out[c * count + s], count = nx ny nz nw).
  *
  * Per octave the chunk walks its segments (the runs of samples in one x cell): per segment the
@@ -8,9 +8,9 @@
  * corner gradients are looked up once; per sample the value comes from the cell constants as
  * the value kernels compute it (their bits), the derivatives from the sample's jet of the
  * corner gradients (noise4_derivatives.cl: sample_jet4). Octaves add into the output (the
- * first stores), with the statements of add_octave_jet4, which sums the point kernels'
- * octaves, so that at() gives the grids' bits. The ridged sum (-D RIDGED=1) chains each sample's
- * signal jet from the octave before (ridged_signal_jet4), kept per sample in a private chunk array.
+ * first stores), with add_octave_jet4, which sums the point kernels' octaves, so that at()
+ * gives the grids' bits. The ridged sum (-D RIDGED=1) chains each sample's signal jet from the
+ * octave before (ridged_signal_jet4), kept per sample in a private chunk array.
  */
 
 #ifndef PYPERLIN_RUNS4_DERIVATIVES_CL
@@ -19,115 +19,77 @@
 #include "runs_rows.cl"
 #include "noise4_derivatives.cl"
 
-/* Adds (store: stores) octave o of one sample to the output components at o[c * count]: the
- * arithmetic of add_octave_jet4, statement by statement (so also their contraction). */
+/* A 4D chunk's state: its output row, the launch's samples, the ridged sum's signal jets. */
+typedef struct {
+    __global real *row;
+    long count;
+    __private jet4 *signals;
+} run4_t;
+
+#define RUN4_T run4_t
+#if RIDGED
+#define RUN4_ARRAYS(run, row_, count) jet4 signals[RUN_CHUNK]; const run4_t run = {row_, count, signals}
+#else
+#define RUN4_ARRAYS(run, row_, count) const run4_t run = {row_, count, 0}
+#endif
+/* Every row as unpaired (cell_constants4 looks each corner up: the same values). */
+#define RUN4_ROWS_PAIRED(cy, y_stride, cz, z_stride, cw, w_stride) 0
+
+/* The previous ridged signal jet of the chunk's sample q (none without the ridged sum). */
+INLINE __private jet4 *sample_signal4(const run4_t run, const int q)
+{
+#if RIDGED
+    return run.signals + q;
+#else
+    return 0;
+#endif
+}
+
+/* Components a 4D sample holds, at o[c * count] (store_jet4's layout). */
+INLINE jet4 load_jet4(__global const real *o, const long count)
+{
+    jet4 j;
+    j.v = o[0];
+#pragma unroll
+    for (int k = 0; k < 4; ++k)
+        j.d[k] = o[(1 + k) * count];
+#if DERIVATIVES > 1
+#pragma unroll
+    for (int p = 0; p < 10; ++p)
+        j.h[p] = o[(5 + p) * count];
+#endif
+    return j;
+}
+
+/* Adds (store: stores) octave oct of one sample to its components at o[c * count]: the sums
+ * as they stand (zero before the first octave) through add_octave_jet4, statement by statement
+ * the point kernels' sum (so also their contraction). */
 INLINE void add_sample_jet4(__global real *o, const long count, const int store, const real value, const jet4 n,
                             __global const real *weights, const int oct, __private jet4 *previous)
 {
-#if RIDGED
-    /* the ridged sum: weights[oct] times the signal's jet, chained from the sample's previous one */
-    const jet4 s = ridged_signal_jet4(value, n, *previous, oct, weights);
-    *previous = s;
-    if (store) {
-        o[0] = (real)0 + weights[oct] * s.v;
-#pragma unroll
-        for (int k = 0; k < 4; ++k)
-            o[(1 + k) * count] = (real)0 + weights[oct] * s.d[k];
-#if DERIVATIVES > 1
-#pragma unroll
-        for (int p = 0; p < 10; ++p)
-            o[(5 + p) * count] = (real)0 + weights[oct] * s.h[p];
-#endif
-    } else {
-        o[0] += weights[oct] * s.v;
-#pragma unroll
-        for (int k = 0; k < 4; ++k)
-            o[(1 + k) * count] += weights[oct] * s.d[k];
-#if DERIVATIVES > 1
-#pragma unroll
-        for (int p = 0; p < 10; ++p)
-            o[(5 + p) * count] += weights[oct] * s.h[p];
-#endif
-    }
-    return;
-#endif
-    const real signal = octave_value(value, (real)0, oct == 0, weights);
-#if TURBULENCE
-    const real sign = value > (real)0 ? (real)1 : (value < (real)0 ? (real)-1 : (real)0);
-#else
-    const real sign = (real)1;
-#endif
-    const real w1 = sign * weights[OCTAVES + oct];
-#if DERIVATIVES > 1
-    const real w2 = sign * weights[2 * OCTAVES + oct];
-#endif
-    if (store) {
-        o[0] = (real)0 + weights[oct] * signal;
-#pragma unroll
-        for (int k = 0; k < 4; ++k)
-            o[(1 + k) * count] = (real)0 + w1 * n.d[k];
-#if DERIVATIVES > 1
-#pragma unroll
-        for (int p = 0; p < 10; ++p)
-            o[(5 + p) * count] = (real)0 + w2 * n.h[p];
-#endif
-    } else {
-        o[0] += weights[oct] * signal;
-#pragma unroll
-        for (int k = 0; k < 4; ++k)
-            o[(1 + k) * count] += w1 * n.d[k];
-#if DERIVATIVES > 1
-#pragma unroll
-        for (int p = 0; p < 10; ++p)
-            o[(5 + p) * count] += w2 * n.h[p];
-#endif
-    }
+    jet4 sum = store ? jet4_zero() : load_jet4(o, count);
+    add_octave_jet4(&sum, previous, value, n, weights, oct);
+    store_jet4(o, count, 0, sum);
 }
 
-__kernel void grid4_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nw,
-                         const int nchunks, const ulong coherent, const ulong long_runs,
-                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
-                         __global const int *restrict seg_of,
-                         __global const int *restrict cell_x, __global const real *restrict frac_x,
-                         __global const int *restrict cell_y, __global const real *restrict frac_y,
-                         __global const int *restrict cell_z, __global const real *restrict frac_z,
-                         __global const int *restrict cell_w, __global const real *restrict frac_w,
-                         __global const int *restrict perm, __global const GRAD_T *restrict grad,
-                         __global const real *restrict weights)
+/* One octave of a 4D chunk (row y, z, w cells and fractions) into the output, segment by
+ * segment. */
+INLINE void run_octave4(const run4_t run, const int o, const chunk_octave_t oc, const int paired, const int cy,
+                        const real fy, const int cz, const real fz, const int cw, const real fw, const ulong coherent,
+                        const ulong long_runs, __global const int *perm, __global const GRAD_T *grad)
 {
-    const int c = get_global_id(0), j = get_global_id(1), kl = get_global_id(2);
-    if (c >= nchunks || j >= ny || kl >= nz * nw)
-        return;
-    const int l = kl / nz, k = kl - l * nz;  /* not kl % nz: its div-rem pair leaves a freeze Oclgrind cannot run */
-    const long count = (long)nx * ny * nz * nw;
-    __global real *row = out + ((long)kl * ny + j) * nx;
-#if RIDGED
-    jet4 signals[RUN_CHUNK];  /* each sample's previous ridged signal jet, at i - the chunk's first sample */
-#endif
-#pragma clang loop unroll(disable)
-    for (int o = 0; o < OCTAVES; ++o) {
-        const chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                               weights);
-        const int cy = cell_y[(long)o * ny + j], cz = cell_z[(long)o * nz + k], cw = cell_w[(long)o * nw + l];
-        const real fy = frac_y[(long)o * ny + j], fz = frac_z[(long)o * nz + k], fw = frac_w[(long)o * nw + l];
-        const row4_t r = row4(cy, fy, cz, fz, cw, fw);
-        for (int s = oc.s_begin; s < oc.s_end; ++s) {
-            const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
-            const int cx = oc.cells[start];
-            const cell_t cell = cell_constants4(r, 0, cx, perm, grad);
-            real g[64];
-            corner_gradients4(cx, cy, cz, cw, perm, grad, g);
-            for (int i = start; i < stop; ++i) {
-                const real x = oc.fracs[i];
-                const jet4 n = sample_jet4(g, x, fy, fz, fw);
-#if RIDGED
-                __private jet4 *previous = signals + (i - oc.sample0);
-#else
-                __private jet4 *previous = 0;
-#endif
-                add_sample_jet4(row + i, count, oc.first, along_x(x, cell.A1, cell.A0, cell.D1, cell.D0), n,
-                                weights, o, previous);
-            }
+    const row4_t r = row4(cy, fy, cz, fz, cw, fw);
+    for (int s = oc.s_begin; s < oc.s_end; ++s) {
+        const int start = oc.seg_start[s], stop = oc.seg_start[s + 1];
+        const int cx = oc.cells[start];
+        const cell_t cell = cell_constants4(r, paired, cx, perm, grad);
+        real g[64];
+        corner_gradients4(cx, cy, cz, cw, perm, grad, g);
+        for (int i = start; i < stop; ++i) {
+            const real x = oc.fracs[i];
+            const jet4 n = sample_jet4(g, x, fy, fz, fw);
+            add_sample_jet4(run.row + i, run.count, oc.first, along_x(x, cell.A1, cell.A0, cell.D1, cell.D0), n,
+                            oc.weights, o, sample_signal4(run, i - oc.sample0));
         }
     }
 }

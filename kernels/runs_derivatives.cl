@@ -1,6 +1,6 @@
 /*
- * The runs grid kernels with derivatives (-D DERIVATIVES=1|2; runs.cl has them for 0): same
- * names and arguments, the output holding every component of runs_fields.cl, component c of
+ * The derivative pieces of the runs grid kernels (-D DERIVATIVES=1|2; runs.cl defines the
+ * kernels): every component of runs_fields.cl into the chunk's accumulators, component c of
  * sample s at out[c * count + s] (count = nx ny nz). weights holds OCTAVES entries per
  * derivative order (runs_fields.cl: octave_weights).
  *
@@ -23,39 +23,51 @@
  * component keeps their bits. Chunk arrays: 2 per field (plane tables; 4 at order 1, the
  * segments' constants) and 1 per component (accumulators); pyperlin_cl/engine/runs_tables.py:
  * chunk_arrays must agree.
+ *
+ * The ridged sum (-D RIDGED=1) takes a per-sample chain where the others accumulate a cell's
+ * samples: each sample's octave jet comes from the cell's fields by sample_components'
+ * statements (as the runs point kernels read it), goes through common.cl's ridged_signal_jet
+ * with the sample's previous signal jet (kept per sample of the chunk in a private array, like
+ * the value kernels' S), and is added with the octave's weight component by component
+ * (accumulate_component): the same operations on the same bits as the point kernels'
+ * add_octave_jet, so at() gives the grids' bits, and the value is octave_value's, as the
+ * ridged value kernels sum it.
  */
 
 #ifndef PYPERLIN_RUNS_DERIVATIVES_CL
 #define PYPERLIN_RUNS_DERIVATIVES_CL
 
 #include "runs_rows.cl"
+#include "runs_fields.cl"
 
-/* restrict on the chunk pointers of the helpers below (measured: 12 % of a 4-octave gradient).
- * -D NO_HELPER_RESTRICT=1 drops it: inlined, restrict helpers leave noalias scope intrinsics
+/* restrict on the chunk pointers of the helpers below (their loops vectorise without overlap
+ * checks; the figures: docs/benchmarks.md, "Kernel source notes"). -D NO_HELPER_RESTRICT=1 drops it: inlined, restrict helpers leave noalias scope intrinsics
  * that Oclgrind cannot run, so the engine sets it on simulator devices. */
 #if NO_HELPER_RESTRICT
 #define HELPER_RESTRICT
 #else
 #define HELPER_RESTRICT restrict
 #endif
-#include "runs_fields.cl"
 
 /* The loops over a segment's samples and over a chunk's segments: vectorised, the last partial
- * vector masked (-D SEGMENT_LOOP_HINTS=1, the runs engine on CPU devices). Segments are short (14
- * samples at 96^3, step 0.07, one octave; fewer an octave further), and unmarked, the compiler
- * runs what is left of each after its 8-wide steps as scalar code: most of the samples (value +
- * gradient, 3D float32: 2.25x the value's CPU time -> 1.27x at 1 octave, 2.26x -> 1.35x at 4; the
- * same bits). Where the compiler cannot vectorise such a loop (some instances of the segments'
+ * vector masked (-D SEGMENT_LOOP_HINTS=1, the runs engine on CPU devices). Segments are short,
+ * and unmarked, the compiler runs what is left of each after its 8-wide steps as scalar code:
+ * most of the samples (the same bits either way; the figures: docs/benchmarks.md). Where the compiler cannot vectorise such a loop (some instances of the segments'
  * loop, whose plane lookups are gathers), the loop stays as it was, and its "loop not
- * vectorized" warning is silenced below (-Wpass-failed). Simulators take no hints: Oclgrind
+ * vectorized" warning is silenced (-Wpass-failed: LOOP_HINTS_QUIET, here and around the
+ * runs kernels, where the compiler reports the loops it inlined). Simulators take no hints: Oclgrind
  * runs no masked vector loads or stores. */
 #ifndef SEGMENT_LOOP_HINTS
 #define SEGMENT_LOOP_HINTS 0
 #endif
 #if SEGMENT_LOOP_HINTS
 #define SEGMENT_LOOP _Pragma("clang loop vectorize(enable) vectorize_predicate(enable)")
+#define LOOP_HINTS_QUIET _Pragma("clang diagnostic push") _Pragma("clang diagnostic ignored \"-Wpass-failed\"")
+#define LOOP_HINTS_LOUD _Pragma("clang diagnostic pop")
 #else
 #define SEGMENT_LOOP
+#define LOOP_HINTS_QUIET
+#define LOOP_HINTS_LOUD
 #endif
 
 /* The plane tables of a kernel: `arrays` chunk arrays in one, array q at name + q * RUN_CHUNK. */
@@ -84,15 +96,89 @@ INLINE void accumulate_component(CHUNK_SPACE real *acc, const int i, const int s
         acc[i] += w * v;
 }
 
-#include "runs_ridged_fields.cl"
-
-/* The per-sample signal jets of the ridged sum (runs_ridged_fields.cl), as an argument. */
 #if RIDGED
-#define RIDGED_SIGNALS_ARG ridged_signals
-#else
-#define RIDGED_SIGNALS_ARG ((__private jet *)0)
-#endif
 
+/* A sample's octave jet at fraction x of a cell (field constants k): each component by the
+ * statement sample_components gives it (runs_fields.cl, component_field and component_form),
+ * written out, so that the loop over a cell's samples holds no loop over components. */
+INLINE jet cell_sample_jet(const int dim, const real x, const field_cells_t k)
+{
+    const real u = fade(x), du = fade_slope(x);
+    jet n = jet_zero();
+    n.v = along_x(x, k.k[0].A1, k.k[0].A0, k.k[0].D1, k.k[0].D0);
+    n.dx = along_x_dx(x, u, du, k.k[0]);
+    if (dim >= 2)
+        n.dy = along_x(x, k.k[1].A1, k.k[1].A0, k.k[1].D1, k.k[1].D0);
+    if (dim == 3)
+        n.dz = along_x(x, k.k[2].A1, k.k[2].A0, k.k[2].D1, k.k[2].D0);
+#if DERIVATIVES == 2
+    n.dxx = along_x_dxx(x, du, fade_curvature(x), k.k[0]);
+    if (dim >= 2) {   /* dyy: field yy (2 in 2D, 3 in 3D); dxy: d/dx of field y */
+        n.dyy = along_x(x, k.k[dim].A1, k.k[dim].A0, k.k[dim].D1, k.k[dim].D0);
+        n.dxy = along_x_dx(x, u, du, k.k[1]);
+    }
+    if (dim == 3) {   /* dzz: field zz; dxz: d/dx of field z; dyz: field yz */
+        n.dzz = along_x(x, k.k[4].A1, k.k[4].A0, k.k[4].D1, k.k[4].D0);
+        n.dxz = along_x_dx(x, u, du, k.k[2]);
+        n.dyz = along_x(x, k.k[5].A1, k.k[5].A0, k.k[5].D1, k.k[5].D0);
+    }
+#endif
+    return n;
+}
+
+/* Adds (store: stores) w times jet s to the chunk's accumulators of sample q, component c at
+ * acc[c * RUN_CHUNK + q] in the output layout's order. */
+INLINE void accumulate_jet(CHUNK_SPACE real *acc, const int q, const int store, const int dim, const real w,
+                           const jet *s)
+{
+    accumulate_component(acc, q, store, w, s->v);
+    accumulate_component(acc, RUN_CHUNK + q, store, w, s->dx);
+    if (dim >= 2)
+        accumulate_component(acc, 2 * RUN_CHUNK + q, store, w, s->dy);
+    if (dim == 3)
+        accumulate_component(acc, 3 * RUN_CHUNK + q, store, w, s->dz);
+#if DERIVATIVES == 2
+    accumulate_component(acc, (dim + 1) * RUN_CHUNK + q, store, w, s->dxx);
+    if (dim == 2) {
+        accumulate_component(acc, 4 * RUN_CHUNK + q, store, w, s->dyy);
+        accumulate_component(acc, 5 * RUN_CHUNK + q, store, w, s->dxy);
+    } else if (dim == 3) {
+        accumulate_component(acc, 5 * RUN_CHUNK + q, store, w, s->dyy);
+        accumulate_component(acc, 6 * RUN_CHUNK + q, store, w, s->dzz);
+        accumulate_component(acc, 7 * RUN_CHUNK + q, store, w, s->dxy);
+        accumulate_component(acc, 8 * RUN_CHUNK + q, store, w, s->dxz);
+        accumulate_component(acc, 9 * RUN_CHUNK + q, store, w, s->dyz);
+    }
+#endif
+}
+
+/* Samples [first, last) of one cell (field constants k) into the chunk's accumulators (its
+ * first sample at base), octave oc.octave of the ridged sum; oc.signals[i - base] holds the
+ * sample's previous signal jet on entry (unread in the first octave) and this one's on return;
+ * `store` (the first octave) stores. */
+INLINE void ridged_samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, const int first, const int last,
+                                            const chunk_octave_t oc, const int dim, const field_cells_t k,
+                                            const int store)
+{
+    for (int i = first; i < last; ++i) {
+        const int q = i - base;
+        const jet n = cell_sample_jet(dim, oc.fracs[i], k);
+        if (store)
+            oc.signals[q] = jet_zero();  /* the first octave reads no previous signal: none is left unset */
+        ridged_signal_jet(&n, oc.signals + q, oc.octave, oc.weights);
+        accumulate_jet(acc, q, store, dim, oc.weight, oc.signals + q);
+    }
+}
+
+/* The per-sample signal jets of a derivative kernel's chunk (private, as the value kernels' S). */
+#define RIDGED_SIGNALS jet ridged_signals[RUN_CHUNK]
+#define RIDGED_SIGNALS_ARG ridged_signals
+#define WITH_RIDGED_SIGNALS(oc, jets) ((oc).signals = (jets))
+#else
+#define RIDGED_SIGNALS
+#define RIDGED_SIGNALS_ARG ((__private jet *)0)
+#define WITH_RIDGED_SIGNALS(oc, jets) ((void)0)
+#endif /* RIDGED */
 /* The value and the gradient of sample i at fraction x, from its cell's field constants k,
  * into the chunk's accumulators (the chunk's first sample at base); `store` (the first octave)
  * stores. The fade and its slope are computed once for all components, each component
@@ -124,8 +210,7 @@ INLINE void sample_fields(CHUNK_SPACE real *acc, const int base, const int i, co
 /* Samples [first, last) of one cell (field constants k) into the chunk's accumulators (its
  * first sample at base); `store` (the first octave) stores. One loop over the samples for
  * the value and the gradient (sample_fields). The Hessian takes two more loops (PoCL's
- * vectoriser gives up on loops with more components; measured there, its 3D diagonal loop
- * stays scalar). Called with a constant store. */
+ * vectoriser gives up on loops with more components). Called with a constant store. */
 INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, const int first, const int last,
                                      const chunk_octave_t oc, const octave_weights_t ow, const int dim,
                                      const field_cells_t k, const int store)
@@ -170,10 +255,7 @@ INLINE void samples_from_cell_fields(CHUNK_SPACE real *acc, const int base, cons
 #endif
 }
 
-#if SEGMENT_LOOP_HINTS  /* SEGMENT_LOOP where the compiler cannot honour it says so at every build */
-#pragma clang diagnostic push
-#pragma clang diagnostic ignored "-Wpass-failed"
-#endif
+LOOP_HINTS_QUIET  /* SEGMENT_LOOP where the compiler cannot honour it says so at every build */
 #if DERIVATIVES == 1
 /* Segmented octaves at order 1 (the Hessian's six fields would not fit the chunk's tables
  * beside its accumulators: it keeps the per-segment constants below). First every segment's
@@ -358,153 +440,12 @@ INLINE void octave_fields(CHUNK_SPACE real *acc, const int base, const int o, co
     else
         per_row_table_fields(acc, base, oc, ow, dim, fields, table);
 }
-#if SEGMENT_LOOP_HINTS
-#pragma clang diagnostic pop
-#endif
+LOOP_HINTS_LOUD
 
 /* The chunk arrays of a dim-dimensional kernel: the tables (two per field for the plane
  * tables; with DERIVATIVES=1 four, for the segments' cell constants, in the same arrays),
  * then the accumulators. */
 #define TABLE_ARRAYS(dim) ((DERIVATIVES == 1 ? 4 : 2) * FIELDS_##dim)
 #define CHUNK_ARRAYS(dim) (TABLE_ARRAYS(dim) + COMPONENTS_##dim)
-
-__kernel void grid1_runs(__global real *restrict out, const int nx, const int nchunks,
-                         const ulong coherent, const ulong long_runs,
-                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
-                         __global const int *restrict seg_of,
-                         __global const int *restrict cell_x, __global const real *restrict frac_x,
-                         __global const int *restrict perm, __global const GRAD_T *restrict grad,
-                         __global const real *restrict weights)
-{
-    const int c = get_global_id(0);
-    if (c >= nchunks)
-        return;
-    FIELD_TABLE(table, CHUNK_ARRAYS(1));
-    RIDGED_SIGNALS;
-    const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
-    CHUNK_SPACE real *sums = table + TABLE_ARRAYS(1) * RUN_CHUNK;
-    const fields_t fields = fields1(grad);
-#pragma clang loop unroll(disable)
-    for (int o = 0; o < OCTAVES; ++o) {
-        chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                         weights);
-        WITH_RIDGED_SIGNALS(oc);
-        octave_fields(sums, first, o, oc, coherent, long_runs, weights, 1, fields, table);
-    }
-    write_components(out, nx, first, last, sums, 1);
-}
-
-/* Every octave of a 2D chunk (chunk c of row j) into its accumulators sums, the planes from
- * tables perm and grad (ridged_signals: the ridged sum's per-sample signals, else unused).
- * Rows paired in every octave and the others walk loops of their own. */
-INLINE void chunk_sums2(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const int c, const int j, const int nx,
-                        const int ny, const int nchunks, const ulong coherent, const ulong long_runs, __global const int *chunk_first,
-                        __global const int *seg_start, __global const int *seg_of, __global const int *cell_x,
-                        __global const real *frac_x, __global const int *cell_y, __global const real *frac_y,
-                        __global const GRAD_T *grad, __global const real *weights, __private jet *ridged_signals)
-{
-    const int first = c * RUN_CHUNK;
-    if (rows_paired2(cell_y + j, ny)) {
-#pragma clang loop unroll(disable)
-        for (int o = 0; o < OCTAVES; ++o) {
-            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                             weights);
-            WITH_RIDGED_SIGNALS(oc);
-            const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 1, grad);
-            octave_fields(sums, first, o, oc, coherent, long_runs, weights, 2, fields, table);
-        }
-    } else {
-#pragma clang loop unroll(disable)
-        for (int o = 0; o < OCTAVES; ++o) {
-            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                             weights);
-            WITH_RIDGED_SIGNALS(oc);
-            const fields_t fields = fields2(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j], 0, grad);
-            octave_fields(sums, first, o, oc, coherent, long_runs, weights, 2, fields, table);
-        }
-    }
-}
-
-/* Every octave of a 3D chunk (chunk c of row j, k) into its accumulators, as chunk_sums2. */
-INLINE void chunk_sums3(CHUNK_SPACE real *sums, CHUNK_SPACE real *table, const int c, const int j, const int k,
-                        const int nx, const int ny, const int nz, const int nchunks, const ulong coherent, const ulong long_runs,
-                        __global const int *chunk_first, __global const int *seg_start, __global const int *seg_of,
-                        __global const int *cell_x, __global const real *frac_x, __global const int *cell_y,
-                        __global const real *frac_y, __global const int *cell_z, __global const real *frac_z,
-                        __global const int *perm, __global const GRAD_T *grad, __global const int *cube,
-                        __global const real *weights, __private jet *ridged_signals)
-{
-    const int first = c * RUN_CHUNK;
-    if (rows_paired3(cell_y + j, ny, cell_z + k, nz)) {
-#pragma clang loop unroll(disable)
-        for (int o = 0; o < OCTAVES; ++o) {
-            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                             weights);
-            WITH_RIDGED_SIGNALS(oc);
-            const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
-                                            cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 1, perm, grad, cube);
-            octave_fields(sums, first, o, oc, coherent, long_runs, weights, 3, fields, table);
-        }
-    } else {
-#pragma clang loop unroll(disable)
-        for (int o = 0; o < OCTAVES; ++o) {
-            chunk_octave_t oc = chunk_octave(o, c, nx, nchunks, chunk_first, seg_start, seg_of, cell_x, frac_x,
-                                             weights);
-            WITH_RIDGED_SIGNALS(oc);
-            const fields_t fields = fields3(cell_y[(long)o * ny + j], frac_y[(long)o * ny + j],
-                                            cell_z[(long)o * nz + k], frac_z[(long)o * nz + k], 0, perm, grad, cube);
-            octave_fields(sums, first, o, oc, coherent, long_runs, weights, 3, fields, table);
-        }
-    }
-}
-
-#if CURL
-#include "runs_curl.cl"
-#else
-
-__kernel void grid2_runs(__global real *restrict out, const int nx, const int ny, const int nchunks,
-                         const ulong coherent, const ulong long_runs,
-                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
-                         __global const int *restrict seg_of,
-                         __global const int *restrict cell_x, __global const real *restrict frac_x,
-                         __global const int *restrict cell_y, __global const real *restrict frac_y,
-                         __global const int *restrict perm, __global const GRAD_T *restrict grad,
-                         __global const real *restrict weights)
-{
-    const int c = get_global_id(0), j = get_global_id(1);
-    if (c >= nchunks || j >= ny)
-        return;
-    FIELD_TABLE(table, CHUNK_ARRAYS(2));
-    RIDGED_SIGNALS;
-    const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
-    CHUNK_SPACE real *sums = table + TABLE_ARRAYS(2) * RUN_CHUNK;
-    chunk_sums2(sums, table, c, j, nx, ny, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
-                cell_x, frac_x, cell_y, frac_y, grad, weights, RIDGED_SIGNALS_ARG);
-    write_components(out + (long)j * nx, (long)nx * ny, first, last, sums, 2);
-}
-
-__kernel void grid3_runs(__global real *restrict out, const int nx, const int ny, const int nz, const int nchunks,
-                         const ulong coherent, const ulong long_runs,
-                         __global const int *restrict chunk_first, __global const int *restrict seg_start,
-                         __global const int *restrict seg_of,
-                         __global const int *restrict cell_x, __global const real *restrict frac_x,
-                         __global const int *restrict cell_y, __global const real *restrict frac_y,
-                         __global const int *restrict cell_z, __global const real *restrict frac_z,
-                         __global const int *restrict perm, __global const GRAD_T *restrict grad,
-                         __global const int *restrict cube, __global const real *restrict weights)
-{
-    const int c = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
-    if (c >= nchunks || j >= ny || k >= nz)
-        return;
-    FIELD_TABLE(table, CHUNK_ARRAYS(3));
-    RIDGED_SIGNALS;
-    const int first = c * RUN_CHUNK, last = min(nx, first + RUN_CHUNK);
-    CHUNK_SPACE real *sums = table + TABLE_ARRAYS(3) * RUN_CHUNK;
-    chunk_sums3(sums, table, c, j, k, nx, ny, nz, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of,
-                cell_x, frac_x, cell_y, frac_y, cell_z, frac_z, perm, grad, cube, weights, RIDGED_SIGNALS_ARG);
-    write_components(out + ((long)k * ny + j) * nx, (long)nx * ny * nz, first, last, sums, 3);
-}
-
-#endif /* CURL */
 
 #endif /* PYPERLIN_RUNS_DERIVATIVES_CL */

@@ -84,7 +84,7 @@ typedef struct {
     __global const int *seg_start;
     int s_begin, s_end;
 #if RIDGED && DERIVATIVES
-    __private jet *signals;     /* the derivative kernels' per-sample signal jets (runs_ridged_fields.cl) */
+    __private jet *signals;     /* the derivative kernels' per-sample signal jets (runs_derivatives.cl) */
 #endif
 } chunk_octave_t;
 
@@ -106,6 +106,28 @@ INLINE chunk_octave_t chunk_octave(int o, int c, int nx, int nchunks, __global c
     oc.s_begin = chunk_first[(long)o * (nchunks + 1) + c];
     oc.s_end = chunk_first[(long)o * (nchunks + 1) + c + 1];
     return oc;
+}
+
+/* What every octave of a chunk reads along x (the runs grid kernels' arguments of these names:
+ * RUNS_X_ARGS, then RUNS_X in the kernel): the grid's nx and chunks, the masks of the octaves'
+ * paths, the segments, the x cells and fractions, the weights. */
+typedef struct {
+    int nx, nchunks;
+    ulong coherent, long_runs;
+    __global const int *chunk_first, *seg_start, *seg_of, *cell_x;
+    __global const real *frac_x, *weights;
+} runs_x_t;
+
+#define RUNS_X_ARGS                                                                             \
+    const ulong coherent, const ulong long_runs, __global const int *restrict chunk_first,      \
+    __global const int *restrict seg_start, __global const int *restrict seg_of, AXIS_ARGS(x)
+#define AXIS_ARGS(a) __global const int *restrict cell_##a, __global const real *restrict frac_##a
+#define RUNS_X {nx, nchunks, coherent, long_runs, chunk_first, seg_start, seg_of, cell_x, frac_x, weights}
+
+INLINE chunk_octave_t chunk_octave_of(int o, int c, const runs_x_t xs)
+{
+    return chunk_octave(o, c, xs.nx, xs.nchunks, xs.chunk_first, xs.seg_start, xs.seg_of, xs.cell_x, xs.frac_x,
+                        xs.weights);
 }
 
 INLINE int next_corner(int c0, int c1) { return c1 == ((c0 + 1) & 255); }
@@ -145,19 +167,24 @@ INLINE real chunk_signal(const int i, const real n, const chunk_octave_t oc, con
 #endif
 }
 
-/* Samples [first, last) of a long segment, from its cell's constants; the first octave
- * stores, the others add. */
+/* Samples [from, to) of the row into it, NOISE(i) being sample i's noise in octave oc: the
+ * first octave stores, the others add (a loop each: `first` a constant in chunk_signal). */
+#define ADD_SAMPLES(row, from, to, oc, chunk, NOISE)                                           \
+    if ((oc).first) {                                                                          \
+        for (int i = (from); i < (to); ++i)                                                    \
+            (row)[i] = (real)0 + (oc).weight * chunk_signal(i, NOISE(i), (oc), (chunk), 1);     \
+    } else {                                                                                   \
+        for (int i = (from); i < (to); ++i)                                                    \
+            (row)[i] += (oc).weight * chunk_signal(i, NOISE(i), (oc), (chunk), 0);              \
+    }
+
+/* Samples [first, last) of a long segment, from its cell's constants. */
 INLINE void samples_from_cell(__global real *row, const int first, const int last, const chunk_octave_t oc,
                               const cell_t k, const chunk_t chunk)
 {
-    if (oc.first) {
-        for (int i = first; i < last; ++i)
-            row[i] = (real)0 + oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc,
-                                                         chunk, 1);
-    } else {
-        for (int i = first; i < last; ++i)
-            row[i] += oc.weight * chunk_signal(i, along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0), oc, chunk, 0);
-    }
+#define CELL_SAMPLE(i) along_x(oc.fracs[i], k.A1, k.A0, k.D1, k.D0)
+    ADD_SAMPLES(row, first, last, oc, chunk, CELL_SAMPLE)
+#undef CELL_SAMPLE
 }
 
 /* Sample i from its segment's constants in the chunk arrays. */
@@ -170,14 +197,10 @@ INLINE real segment_sample(const int i, const chunk_octave_t oc, const chunk_t c
 /* The chunk's samples from their segments' constants. */
 INLINE void samples_from_segments(__global real *row, const chunk_octave_t oc, const chunk_t chunk)
 {
+#define SEGMENT_SAMPLE(i) segment_sample(i, oc, chunk)
     const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
-    if (oc.first) {
-        for (int i = first; i < last; ++i)
-            row[i] = (real)0 + oc.weight * chunk_signal(i, segment_sample(i, oc, chunk), oc, chunk, 1);
-    } else {
-        for (int i = first; i < last; ++i)
-            row[i] += oc.weight * chunk_signal(i, segment_sample(i, oc, chunk), oc, chunk, 0);
-    }
+    ADD_SAMPLES(row, first, last, oc, chunk, SEGMENT_SAMPLE)
+#undef SEGMENT_SAMPLE
 }
 
 /* Sample i from its cell's two planes in the row's plane table (chunk arrays A1, A0). */
@@ -192,14 +215,10 @@ INLINE real row_table_sample(const int i, const chunk_octave_t oc, const chunk_t
 /* The chunk's samples from the row's plane table. */
 INLINE void samples_from_row_table(__global real *row, const chunk_octave_t oc, const chunk_t chunk)
 {
+#define TABLE_SAMPLE(i) row_table_sample(i, oc, chunk)
     const int first = oc.seg_start[oc.s_begin], last = oc.seg_start[oc.s_end];
-    if (oc.first) {
-        for (int i = first; i < last; ++i)
-            row[i] = (real)0 + oc.weight * chunk_signal(i, row_table_sample(i, oc, chunk), oc, chunk, 1);
-    } else {
-        for (int i = first; i < last; ++i)
-            row[i] += oc.weight * chunk_signal(i, row_table_sample(i, oc, chunk), oc, chunk, 0);
-    }
+    ADD_SAMPLES(row, first, last, oc, chunk, TABLE_SAMPLE)
+#undef TABLE_SAMPLE
 }
 
 /* Long segments (many samples a cell), one by one: the cell constants once, then a plain

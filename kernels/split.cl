@@ -27,7 +27,7 @@
 
 /* floor(c) for |c| < 2^51, exactly. On CPUs (POINTS_BLOCK > 1) clang's own floor, which the
  * vectoriser makes one rounding instruction; OpenCL's floor() is a library call there, which
- * keeps the loop over work-items from being vectorised (4-6x slower point kernels). Elsewhere in
+ * keeps the loop over work-items from being vectorised (docs/benchmarks.md). Elsewhere in
  * plain float64 additions: adding and subtracting 1.5 * 2^52 rounds c to an integer (to
  * nearest), then one step down where that rounded up; this gives +0 for -0 (floor: -0), a
  * difference split_scaled's fraction does not see. */

@@ -3,7 +3,7 @@ at a sample and write only the velocity.
 
 :class:`FusedCurl` is a mixin over an implementation's engine class (``DirectCurlEngine``,
 ``RunsCurlEngine``): an engine at derivative order 1 whose program is built with ``-D CURL=1``
-(kernels/direct.cl, kernels/runs_curl.cl: the grid kernels of the same names and
+(kernels/direct.cl, kernels/runs.cl: the grid kernels of the same names and
 arguments) and whose device tables are the potentials' tables one after the other. Every
 launch and output path of :class:`~.base.Engine` (tiles, in-place host tiles, device arrays)
 then serves the field unchanged, its components being the velocity's. The potentials must

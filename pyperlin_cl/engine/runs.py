@@ -132,7 +132,7 @@ class RunsEngine(Engine):
 
 
 class RunsCurlEngine(FusedCurl, RunsEngine):
-    """Curl noise in one launch per tile, one work-item per chunk of a row (kernels/runs_curl.cl)."""
+    """Curl noise in one launch per tile, one work-item per chunk of a row (kernels/runs.cl, -D CURL=1)."""
 
     def local_group_for(self, derivatives: int) -> int:
         """The curl kernels' group: the derivative kernels' chunk arrays and the held partials."""

@@ -43,8 +43,8 @@ def chunk_arrays(gradients: str, derivatives: int = 0) -> int:
     return 4 if gradients == "edges" else 6
 
 
-#: Chunk arrays the 3D curl kernel holds besides the derivative kernel's (kernels/runs_curl.cl:
-#: CURL_HELD, the partials kept from one potential to the next).
+#: Chunk arrays the 3D curl kernel holds besides the derivative kernel's (kernels/runs.cl:
+#: RUN_HELD, the partials kept from one potential to the next).
 CURL_HELD_ARRAYS = 2
 
 
