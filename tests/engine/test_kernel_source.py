@@ -1,8 +1,10 @@
 """The kernel program's source: its entry file's includes are found, from any folder, and an
-edit in an included file reaches the next build (no compiler cache hides it)."""
+edit in an included file reaches the next build (no compiler cache hides it); each kernel is
+defined once, includes stand at the top of their files, and the entry file lists every file."""
 
 from __future__ import annotations
 
+import re
 import shutil
 
 import numpy as np
@@ -28,6 +30,35 @@ def copy_kernels(tmp_path, monkeypatch):
         return folder
     yield copy
     program.clear_program_cache()
+
+
+KERNEL_DEFINITION = re.compile(r"__kernel\s+void\s+(\w+)\s*\(")
+#: A line of code: not blank, not a comment's, not a preprocessor directive.
+CODE_LINE = re.compile(r"^\s*(?!#|/\*|\*|//)\S")
+
+
+def kernel_files() -> list:
+    return sorted(program.kernel_source_dir().glob("*.cl"))
+
+
+def test_each_kernel_is_defined_once():
+    names = [name for path in kernel_files() for name in KERNEL_DEFINITION.findall(path.read_text())]
+    assert "grid3_runs" in names and "grid4_runs" in names and "grid3" in names
+    assert sorted(n for n in set(names) if names.count(n) > 1) == []
+
+
+@pytest.mark.parametrize("path", kernel_files(), ids=lambda path: path.name)
+def test_includes_stand_before_any_code(path):
+    lines = path.read_text().splitlines()
+    includes = [i for i, line in enumerate(lines) if line.lstrip().startswith("#include")]
+    code = [i for i, line in enumerate(lines) if CODE_LINE.match(line)]
+    assert not includes or not code or max(includes) < min(code), path.name
+
+
+def test_entry_file_lists_every_kernel_file():
+    header = (program.kernel_source_dir() / program.KERNEL_FILE).read_text().split("*/")[0]
+    listed = set(re.findall(r"^ \*   (\w+\.cl)\s", header, re.MULTILINE))
+    assert listed == {path.name for path in kernel_files()} - {program.KERNEL_FILE}
 
 
 def test_entry_file_includes_the_others():
