@@ -155,6 +155,7 @@ typedef struct {
 
 /* The chunk's arrays in the kernel's outermost block, and its state `run`. */
 #define RUN_ARRAYS(run, dim, row_)                                                              \
+    __global real *const run_row = (row_);                                                      \
     const int slice = chunk_slice();                                                            \
     CHUNK_ARRAY(cA1, slice);                                                                    \
     CHUNK_ARRAY(cA0, slice);                                                                    \
@@ -162,7 +163,7 @@ typedef struct {
     CHUNK_ARRAY(cD0, slice);                                                                    \
     SIDE_ARRAYS_##dim;                                                                          \
     RIDGED_ARRAY;                                                                               \
-    const run_t run = {row_, CHUNK_INIT, cE1, cE0}
+    const run_t run = {run_row, CHUNK_INIT, cE1, cE0}
 
 /* One octave of the chunk into its row, its path by the masks; unpaired rows take neither the
  * long runs' path nor the side tables (their lookups need pairing). */
