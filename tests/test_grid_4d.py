@@ -83,26 +83,14 @@ def test_at_equals_grid_bitwise_4d(queue, variant, dtype, impl):
     split_in_kernel = noise.engine.point_sets.in_kernel
     noise.engine.point_sets.in_kernel = False  # the host split
     try:
-        assert_same_bits_as_the_grid(grid.ravel(), noise.at(points), queue)
+        # every device: the host split pads its launch to whole work-groups (groups.whole_groups)
+        assert np.array_equal(grid.ravel(), noise.at(points))
     finally:
         noise.engine.point_sets.in_kernel = split_in_kernel
     # float32 points: the grid of the same float32 coordinates
     coarse = noise.grid((2, 2, 3, 8), origin=(0.5, -1.25, 2.0, 0.75), step=0.375)
     points32 = _mesh_points((2, 2, 3, 8), (0.5, -1.25, 2.0, 0.75), (0.375,) * 4).astype(np.float32)
     assert np.array_equal(coarse.ravel(), noise.at(points32))
-
-
-def assert_same_bits_as_the_grid(grid, values, queue) -> None:
-    """The host-split 4D point kernel (``points4``, kernels/points4.cl) gives the grid's bits on
-    PoCL. Intel's CPU runtime contracts its arithmetic into fused multiply-adds otherwise than in
-    the grid kernels (OpenCL C allows either): 2 or 3 values of the 1380 differ there, by a
-    rounding (1.5e-8 in float32, 1.4e-17 in float64: below one machine epsilon, the unit in the
-    last place of values near 1), in float32 and float64 alike; its grids and its kernel-split
-    points give PoCL's bits. Other devices are held to one machine epsilon."""
-    if "portable computing language" in queue.device.platform.name.lower():
-        assert np.array_equal(grid, values)
-    else:
-        np.testing.assert_allclose(values, grid, rtol=0, atol=np.finfo(grid.dtype).eps)
 
 
 @variants

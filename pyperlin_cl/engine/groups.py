@@ -39,6 +39,23 @@ def launch_groups(device: cl.Device, work: tuple[int, ...],
     return rounded_up(work, cpu_local), tuple(cpu_local)
 
 
+def whole_groups(device: cl.Device, count: int, cpu_local: tuple[int, ...]) -> int:
+    """How many work-items a one-dimensional launch over ``count`` items of data should take so
+    that no work-item of a group falls past the data: ``count`` rounded up to ``cpu_local`` on CPU
+    devices (the caller pads its data to it), ``count`` elsewhere.
+
+    Why: CPU compilers vectorise a kernel across a group's work-items, and a vector of work-items
+    of which some leave early (``if (p >= n) return``) may run through the kernel's scalar code
+    instead. Intel's CPU compiler contracts ``a * b + c`` into fused multiply-adds otherwise in
+    its scalar code than in its vector code (OpenCL C allows either): the last partial vector's
+    points differ from the grid's in their last bit (up to a few per hundred points), where its
+    vector code gives PoCL's bits. Over whole groups of data every work-item takes the vector code.
+    """
+    if not fixed_groups(device):
+        return int(count)
+    return rounded_up((count,), cpu_local[:1])[0]
+
+
 #: The CPU work-group widths along x of the launches split by columns, widest first: 64, then 8
 #: (the vector width the compiler takes across work-items), then single columns.
 COLUMN_GROUPS = (64, 8, 1)

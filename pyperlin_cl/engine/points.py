@@ -28,7 +28,7 @@ import pyopencl.array as cl_array
 
 from ..reference import octave_period
 from ..tables import TABLE_SIZE
-from .groups import LINE_GROUP, launch_groups
+from .groups import LINE_GROUP, launch_groups, whole_groups
 from .lattice import point_tables
 from .signature import KernelSignature, buffer, buffers, scalar, scalars
 
@@ -290,17 +290,26 @@ class PointSets:
         self.check_range(points)
         engine = self.engine
         perm, grad, cube = engine.tables_for(dim)
-        size = n * len(engine.components(dim)) * self.dtype.itemsize  # every component
-        result = target if out_first == 0 else cl.Buffer(engine.context, cl.mem_flags.READ_WRITE, size)
+        # On CPU devices the launch covers whole work-groups of points, the last point repeated
+        # to fill them (see groups.whole_groups): every point then takes the vector code.
+        count = whole_groups(engine.device, n, LINE_GROUP)
+        if count > n:
+            points = np.concatenate([points, np.repeat(points[-1:], count - n, axis=0)])
+        components = len(engine.components(dim))
+        itemsize = self.dtype.itemsize
+        result = target if out_first == 0 and count == n else cl.Buffer(
+            engine.context, cl.mem_flags.READ_WRITE, count * components * itemsize)
         cells, fractions = point_tables(points, engine.octaves, engine.spec.lacunarity, engine.spec.axis_periods(dim),
                                         self.dtype)
         kernel = {"name": "points4"} if dim == 4 else {"name": "points", "dim": dim}
-        engine.launch(kernel.pop("name"), *launch_groups(engine.device, (n,), LINE_GROUP), out=result, n=n, **kernel,
-                      cells=engine.upload(engine.point_cells(cells, dim)), fracs=engine.upload(fractions),
+        engine.launch(kernel.pop("name"), *launch_groups(engine.device, (count,), LINE_GROUP), out=result, n=count,
+                      **kernel, cells=engine.upload(engine.point_cells(cells, dim)), fracs=engine.upload(fractions),
                       perm=perm, grad=grad, cube=cube, weights=engine.weights)
-        if out_first:
-            cl.enqueue_copy(engine.queue, target, result, dst_offset=out_first * self.dtype.itemsize,
-                            byte_count=size)
+        if result is not target:  # component c of the launch at c * count, of the caller's at c * n
+            for c in range(components if count > n else 1):
+                cl.enqueue_copy(engine.queue, target, result, src_offset=c * count * itemsize,
+                                dst_offset=(out_first + c * n) * itemsize,
+                                byte_count=(n if count > n else n * components) * itemsize)
         engine.queue.finish()
 
     def check_range(self, points: np.ndarray) -> None:
