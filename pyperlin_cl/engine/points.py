@@ -30,6 +30,7 @@ from ..reference import octave_period
 from ..tables import TABLE_SIZE
 from .groups import LINE_GROUP, launch_groups, whole_groups
 from .lattice import point_tables
+from .runtimes import host_pointer_alignment
 from .signature import KernelSignature, buffer, buffers, scalar, scalars
 
 #: The tables every point-set kernel reads (what they are depends on the engine).
@@ -113,6 +114,8 @@ class PointSets:
         #: whether the float32 inputs' kernels split in float32 (``-D SPLIT_FLOAT32=1``); they
         #: flag what that split cannot do exactly, which the float64 kernel then takes
         self.splits_float32 = ("SPLIT_FLOAT32", 1) in engine.options.macros
+        #: the alignment of host inputs that the device reads in place (1: any)
+        self.host_alignment = host_pointer_alignment(engine.device)
         self._constants: dict[int, tuple[cl.Buffer, cl.Buffer]] = {}
         frequencies = [1.0] + [spec.lacunarity**o for o in range(1, spec.octaves)]
         self.top_frequency = max(frequencies)
@@ -227,13 +230,13 @@ class PointSets:
         """One chunk of host points (rows from ``first`` on) into device buffer ``target`` from
         element ``out_first`` on (waits for the kernel)."""
         if self.in_kernel:
-            source, strides = self.input_buffer(view)
-            if self.split(view.shape, view.dtype, source, 0, strides, target, out_first) == 0:
+            source, first_point, strides = self.input_buffer(view)
+            if self.split(view.shape, view.dtype, source, first_point, strides, target, out_first) == 0:
                 return
             if self.widens(view.dtype):
                 view = view.astype(np.float64)
-                source, strides = self.input_buffer(view)
-                if self.split(view.shape, view.dtype, source, 0, strides, target, out_first) == 0:
+                source, first_point, strides = self.input_buffer(view)
+                if self.split(view.shape, view.dtype, source, first_point, strides, target, out_first) == 0:
                     return
         self.host_split(finite_points(view, first), target, out_first)
 
@@ -242,22 +245,30 @@ class PointSets:
         points split in float32 (exactly only below 2**22), which float64 widens exactly."""
         return self.splits_float32 and np.dtype(dtype) == np.float32
 
-    def input_buffer(self, view: np.ndarray) -> tuple[cl.Buffer, tuple[int, int]]:
-        """A device buffer holding ``view`` and its element strides: the caller's memory itself
-        on PoCL's CPU device (non-negative strides), a copy of the chunk's span or of the chunk
-        elsewhere."""
+    def input_buffer(self, view: np.ndarray) -> tuple[cl.Buffer, int, tuple[int, int]]:
+        """A device buffer holding ``view``, the element of its first point and its element strides:
+        the caller's memory itself on CPU devices computing in host memory (non-negative strides),
+        a copy of the chunk's span or of the chunk elsewhere.
+
+        In place, the buffer starts at the address below the view's first element that is a
+        multiple of :func:`.runtimes.host_pointer_alignment` (within the same page: mapped memory),
+        and the kernel starts that many elements in: Intel's CPU runtime copies host memory that
+        is off its alignment (numpy's arrays are 16-byte aligned), and reads aligned memory in
+        place; the kernels never read before their first element."""
         itemsize = view.dtype.itemsize
         strides = view.strides
         n, dim = view.shape
-        aligned = all(s >= 0 and s % itemsize == 0 for s in strides)
+        address = view.__array_interface__["data"][0]
+        lead = address % self.host_alignment if self.engine.writes_in_place else 0
+        aligned = lead % itemsize == 0 and all(s >= 0 and s % itemsize == 0 for s in strides)
         span = (n - 1) * strides[0] + (dim - 1) * strides[1] + itemsize if aligned else 0
         if aligned and span <= 2 * view.nbytes:
-            memory = np.ctypeslib.as_array((ctypes.c_uint8 * span).from_address(view.__array_interface__["data"][0]))
+            memory = np.ctypeslib.as_array((ctypes.c_uint8 * (lead + span)).from_address(address - lead))
             flags = cl.mem_flags.READ_ONLY | (cl.mem_flags.USE_HOST_PTR if self.engine.writes_in_place
                                               else cl.mem_flags.COPY_HOST_PTR)
-            return (cl.Buffer(self.engine.context, flags, hostbuf=memory),
+            return (cl.Buffer(self.engine.context, flags, hostbuf=memory), lead // itemsize,
                     (strides[0] // itemsize, strides[1] // itemsize))
-        return self.engine.upload(np.ascontiguousarray(view)), (dim, 1)
+        return self.engine.upload(np.ascontiguousarray(view)), 0, (dim, 1)
 
     def split(self, shape, dtype, source: cl.Buffer, first: int, strides, target: cl.Buffer, out_first: int) -> int:
         """Run the split kernel over ``shape`` points of ``source``; returns its flag (0: all exact)."""
