@@ -20,6 +20,7 @@ device's end-to-end ratio to the first device's (PoCL's) in the same round.
 
     python benchmarks/bench_runtimes.py                      # 192^3 grids, 2^20 points, 5 rounds
     python benchmarks/bench_runtimes.py --size 256 --points 4194304 --rounds 7
+    python benchmarks/bench_runtimes.py --size 256 --cases "grid 1" "grid 4" --rounds 3
 
 The machines of this project are 2-vCPU VMs shared with other jobs: figures vary by 25% or more
 from run to run, ratios within one run much less.
@@ -95,6 +96,8 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=192, help="grid edge (samples; default 192)")
     parser.add_argument("--points", type=int, default=1 << 20, help="random points (default 2^20)")
     parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds (default 5)")
+    parser.add_argument("--cases", nargs="+", metavar="PREFIX",
+                        help="only the cases whose names start with one of these (e.g. 'grid 4' points)")
     args = parser.parse_args()
 
     devices = cpu_implementations()
@@ -105,7 +108,9 @@ def main() -> None:
     for device in devices:
         info = describe(device)
         print(f"{short_name(device)}: {info.platform} / {info.name}, {info.compute_units} compute units")
-        per_device[short_name(device)] = cases(resolve_queue(device), args.size, points)
+        made = cases(resolve_queue(device), args.size, points)
+        per_device[short_name(device)] = {name: case for name, case in made.items()
+                                          if not args.cases or name.startswith(tuple(args.cases))}
     names = list(next(iter(per_device.values())))
     rates = {(d, c): ([], []) for d in per_device for c in names}
     ratios = {(d, c): [] for d in per_device for c in names}

@@ -1,6 +1,6 @@
 """The device-facing tests on every OpenCL CPU implementation present: one pytest run each.
 
-    python tests/cpu_runtimes.py [pytest options]
+    python tests/cpu_runtimes.py [--only PLATFORM] [pytest options]
 
 Each run pins the tests' device, and every ``Noise()`` built without ``device=``, to one
 implementation (``PYPERLIN_TEST_DEVICE``, :mod:`conftest`). The files below compare each device
@@ -62,13 +62,38 @@ def cpu_implementations() -> list[tuple[str, str]]:
     return chosen
 
 
+def parse(argv: list[str]) -> tuple[list[str], list[str]]:
+    """(``--only`` texts, the rest for pytest) of the command line; ``--only TEXT`` (repeatable,
+    or ``--only=TEXT``) keeps the implementations whose platform's name contains ``TEXT``."""
+    only, rest, args = [], [], iter(argv)
+    for arg in args:
+        if arg == "--only":
+            value = next(args, None)
+            if value is None:
+                raise SystemExit("cpu_runtimes: --only needs a platform name (e.g. --only intel)")
+            only.append(value)
+        elif arg.startswith("--only="):
+            only.append(arg.split("=", 1)[1])
+        else:
+            rest.append(arg)
+    return only, rest
+
+
 def main(argv: list[str]) -> int:
+    only, argv = parse(argv)
     implementations = cpu_implementations()
     names = ", ".join(text for _, text in implementations) or "none"
     if len(implementations) < 2:
         print(f"cpu_runtimes: found {len(implementations)} OpenCL CPU implementation(s) ({names}); this profile "
               "needs two or more: pip install '.[intel-cpu]' adds Intel's CPU runtime", file=sys.stderr)
         return 1
+    if only:
+        implementations = [(s, t) for s, t in implementations if any(o.lower() in s.lower() for o in only)]
+        if not implementations:
+            print(f"cpu_runtimes: no OpenCL CPU implementation matches --only {' '.join(only)} (found {names})",
+                  file=sys.stderr)
+            return 1
+        names = ", ".join(text for _, text in implementations)
     print(f"cpu_runtimes: the device-facing tests on {names}", flush=True)
     status = 0
     for selector, text in implementations:
