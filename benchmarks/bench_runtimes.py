@@ -6,6 +6,9 @@ device once, so that a busy spell of a shared machine falls on all alike):
 
 - ``grid N oct``: ``Noise("improved", octaves=N).grid(...)`` into a reused host array, 3D float32,
   the default implementation (``impl="auto"``: ``runs`` on CPU devices), 1, 4 and 8 octaves;
+- ``path N/cell``: ``grid 1 oct`` at a step of 1/N, N samples a cell along x, as a later octave
+  of the 4- and 8-octave grids has them: each path of the runs kernels alone (16, like 32 at
+  1 octave: the long-run path; 8 and 4: segments; 2: the row table; kernels/runs_rows.cl);
 - ``copied N oct``: ``grid N oct`` through a device buffer and a copy, as every device but
   PoCL's was served before grids were written in place on CPU devices computing in host memory
   (the engine's ``writes_in_place`` turned off), 1 and 4 octaves;
@@ -74,6 +77,10 @@ def cases(queue, size: int, points: np.ndarray) -> dict[str, tuple[int, pn.Noise
     for octaves in (1, 4, 8):
         noise = pn.Noise("improved", octaves=octaves, device=queue)
         made[f"grid {octaves} oct"] = (grid_out.size, noise, lambda n=noise: n.grid(shape, out=grid_out))
+    for per_cell in (16, 8, 4, 2):  # one octave at the step of a later octave: the runs paths one by one
+        noise = pn.Noise("improved", octaves=1, device=queue)
+        made[f"path {per_cell}/cell"] = (grid_out.size, noise,
+                                         lambda n=noise, s=1.0 / per_cell: n.grid(shape, step=s, out=grid_out))
     for octaves in (1, 4):
         noise = pn.Noise("improved", octaves=octaves, device=queue)
         noise.engine.writes_in_place = False

@@ -5,16 +5,14 @@
 Each run pins the tests' device, and every ``Noise()`` built without ``device=``, to one
 implementation (``PYPERLIN_TEST_DEVICE``, :mod:`conftest`). The files below compare each device
 with the pure-Python reference and, in ``test_output_hashes.py``, with the digests recorded on
-PoCL: the implementations must give PoCL's bits. Intel's CPU runtime does (its AVX-512 code
-against PoCL's AVX2 code for ``znver3``): the kernels round the same operations in the same
-order, and both compilers fuse the same multiply-adds. OpenCL C allows a compiler to contract
-``a * b + c`` into one rounding or not; one that contracted differently would differ in the
-last bits, and pass the reference comparisons (``pyperlin_cl.accuracy``'s tolerances, which
-allow for it) but not the digests: the digests would then have to be recorded per compiler.
-On Intel's runtime the grids and the digests' points give PoCL's bits, but variants of the
-point kernels (host or kernel split, C or Fortran order, chunks, partial blocks) differ from
-each other in their last bits: ``test_grid_4d.py`` holds the 4D one to one machine epsilon of
-the grid's there; ten other checks in test_points.py and test_derivatives_4d.py still fail.
+PoCL: the implementations must give PoCL's bits, and do, with the same checks as on PoCL
+(bitwise where they are bitwise there). Intel's CPU runtime (its AVX-512 code against PoCL's
+AVX2 code for ``znver3``) rounds the same operations in the same order and fuses the same
+multiply-adds in its vector code; its scalar code contracts ``a * b + c`` otherwise (OpenCL C
+allows either), and a CPU runtime runs a work-group's last partial vector of work-items through
+it: the host split's launches therefore cover whole work-groups of points, padded
+(``pyperlin_cl.engine.groups.whole_groups``), so that no point lands in a partial vector. No
+check here needs a tolerance of its own on Intel's runtime.
 
 It needs a second implementation: with fewer than two OpenCL CPU implementations it fails
 (install one: ``pip install '.[intel-cpu]'``, Intel's CPU runtime from PyPI). Exit status:
@@ -30,21 +28,52 @@ from pathlib import Path
 
 TESTS = Path(__file__).resolve().parent
 
-#: The tests that exercise the kernels and their launches: the output hash matrix, the
-#: reference agreement of both implementations (tiles, periods, runs paths), grids and their
-#: outputs (tiling, ``out=``, ``on_device``), derivatives, curl, 4D and point sets; and the
-#: registration of the runtimes with the real ICD loader.
+#: The tests that exercise the kernels and their launches, chosen so that a run on a fresh
+#: machine stays short: on a runtime other than PoCL most of a first run's time is building
+#: programs (Intel's builds a program's every kernel at once, 5-20 s each on 2 cores, 4D
+#: derivative programs the longest), so each check below is one that reuses the build options
+#: of the others where it can. The output bits matrix (grids, points, fields of every variant
+#: against the digests recorded on PoCL); both implementations against the reference, with
+#: tiles, periods and the runs paths; grids' tiling, periods, ``out=`` and device outputs;
+#: derivatives' grids against the reference, their tiles, chunks, regions and device outputs,
+#: the host and kernel split; the curl against the reference potentials, fused in one launch,
+#: its outputs and device arrays; 4D grids and points against the reference and each other,
+#: tiled, with regions and device outputs, 4D derivatives' host and kernel split and tiles;
+#: every point-set test (layouts, chunks, partial blocks, the float32 split, device arrays);
+#: the registration of the runtimes with the real ICD loader and what it lists. Left to the
+#: main suite on PoCL: the larger sweeps of the same checks (more build options, the same code
+#: paths), a grid of 2**31 cells (a minute of one core), and the tests that touch no device (the
+#: registration's logic on fake folders, the default device's ranking of fake devices, which a
+#: pinned run's default device overrides). A file named alone runs whole.
 DEVICE_FACING = (
     "test_output_hashes.py",
     "engine/test_impl.py",
-    "test_grid.py",
-    "test_derivatives.py",
-    "test_curl.py",
-    "test_curl_fused.py",
-    "test_grid_4d.py",
-    "test_derivatives_4d.py",
+    "test_grid.py::test_layout_is_z_y_x_with_x_fastest",
+    "test_grid.py::test_tiling_never_changes_a_value",
+    "test_grid.py::test_period_repeats_exactly_including_negative_coordinates",
+    "test_grid.py::test_out_numpy_and_memmap",
+    "test_grid.py::test_out_with_non_contiguous_tiles",
+    "test_grid.py::test_device_resident_output",
+    "test_grid.py::test_empty_grids_and_point_sets",
+    "test_derivatives.py::test_grids_match_the_reference_and_keep_the_values_bits",
+    "test_derivatives.py::test_tiles_chunks_regions_and_device_outputs_give_the_same_bits",
+    "test_derivatives.py::test_host_split_and_kernel_split_give_the_same_bits",
+    "test_curl.py::test_the_field_is_the_curl_of_the_reference_potentials",
+    "test_curl.py::test_outputs_slabs_and_device_points_give_the_same_bits",
+    "test_curl_fused.py::test_one_launch_gives_the_bits_of_the_potentials_gradients",
+    "test_curl_fused.py::test_points_the_split_kernels_cannot_take_go_to_the_potentials",
+    "test_curl_fused.py::test_points_out_and_device_arrays_keep_the_bits",
+    "test_curl_fused.py::test_tiles_regions_out_and_device_arrays_keep_the_bits",
+    "test_grid_4d.py::test_grid_4d_matches_reference",
+    "test_grid_4d.py::test_at_equals_grid_bitwise_4d",
+    "test_grid_4d.py::test_tiling_never_changes_a_value_4d",
+    "test_grid_4d.py::test_grid_region_and_device_output_4d",
+    "test_derivatives_4d.py::test_4d_host_split_and_kernel_split_give_the_same_bits",
+    "test_derivatives_4d.py::test_4d_tiles_regions_and_device_outputs_give_the_same_bits",
     "engine/test_points.py",
-    "engine/test_runtimes.py",
+    "engine/test_runtimes.py::test_the_real_loader_lists_the_installed_runtime_or_devices_says_it_is_missing",
+    "engine/test_runtimes.py::test_cpu_devices_in_host_memory_write_in_place_and_simulators_do_not",
+    "engine/test_runtimes.py::test_intel_names_intels_platform_never_a_device_named_for_an_intel_cpu",
 )
 
 
