@@ -32,12 +32,12 @@ TESTS = Path(__file__).resolve().parent
 #: machine stays short: on a runtime other than PoCL most of a first run's time is building
 #: programs (Intel's builds a program's every kernel at once, 5-20 s each on 2 cores, 4D
 #: derivative programs the longest), so each check below is one that reuses the build options
-#: of the others where it can. The output bits matrix (grids, points, fields of every variant
-#: against the digests recorded on PoCL); both implementations against the reference, with
-#: tiles, periods and the runs paths; grids' tiling, periods, ``out=`` and device outputs;
-#: derivatives' grids against the reference, their tiles, chunks, regions and device outputs,
-#: the host and kernel split; the curl against the reference potentials, fused in one launch,
-#: its outputs and device arrays; 4D grids and points against the reference and each other,
+#: of the others where it can. The output bits matrices (grids and points of every variant;
+#: gradients, Hessians, 4D and the curl, fused and from potentials: against the digests
+#: recorded on PoCL); both implementations against the reference, with tiles, periods and the
+#: runs paths; grids' tiling, periods, ``out=`` and device outputs; derivatives' tiles, chunks,
+#: regions and device outputs, the host and kernel split; the curl against the reference
+#: potentials, its outputs and device arrays; 4D grids and points against the reference and each other,
 #: tiled, with regions and device outputs, 4D derivatives' host and kernel split and tiles;
 #: every point-set test (layouts, chunks, partial blocks, the float32 split, device arrays);
 #: the registration of the runtimes with the real ICD loader and what it lists. Left to the
@@ -55,12 +55,10 @@ DEVICE_FACING = (
     "test_grid.py::test_out_with_non_contiguous_tiles",
     "test_grid.py::test_device_resident_output",
     "test_grid.py::test_empty_grids_and_point_sets",
-    "test_derivatives.py::test_grids_match_the_reference_and_keep_the_values_bits",
     "test_derivatives.py::test_tiles_chunks_regions_and_device_outputs_give_the_same_bits",
     "test_derivatives.py::test_host_split_and_kernel_split_give_the_same_bits",
     "test_curl.py::test_the_field_is_the_curl_of_the_reference_potentials",
     "test_curl.py::test_outputs_slabs_and_device_points_give_the_same_bits",
-    "test_curl_fused.py::test_one_launch_gives_the_bits_of_the_potentials_gradients",
     "test_curl_fused.py::test_points_the_split_kernels_cannot_take_go_to_the_potentials",
     "test_curl_fused.py::test_points_out_and_device_arrays_keep_the_bits",
     "test_curl_fused.py::test_tiles_regions_out_and_device_arrays_keep_the_bits",

@@ -72,7 +72,7 @@ def test_every_field_keeps_its_bits(queue):
     """Gradients, Hessians, 4D values and curl (fused and from potentials) of the field matrix,
     against the digests recorded before the kernel sources were merged."""
     info = pn.describe(queue.device)
-    if FIELD_RECORD["device"].split(" / ")[0] != info.platform or info.kind != "cpu":
+    if (FIELD_RECORD["device"].split(" / ")[0] != info.platform and not TEST_DEVICE) or info.kind != "cpu":
         pytest.skip(f"digests were recorded on {FIELD_RECORD['device']}; this run uses {info.platform} / {info.name}")
     names = [name for name, _ in field_cases()]
     groups = sorted({program_of(name) for name in names})
