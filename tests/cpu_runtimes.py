@@ -32,7 +32,7 @@ TESTS = Path(__file__).resolve().parent
 #: machine stays short: on a runtime other than PoCL most of a first run's time is building
 #: programs (Intel's builds a program's every kernel at once, 5-20 s each on 2 cores, 4D
 #: derivative programs the longest), so each check below is one that reuses the build options
-#: of the others where it can. The output bits matrices (grids and points of every variant;
+#: of the others where it can (141 tests, 10 min cold on 2 busy cores). The output bits matrices (grids and points of every variant;
 #: gradients, Hessians, 4D and the curl, fused and from potentials: against the digests
 #: recorded on PoCL); both implementations against the reference, with tiles, periods and the
 #: runs paths; grids' tiling, periods, ``out=`` and device outputs; derivatives' tiles, chunks,
