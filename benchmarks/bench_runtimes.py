@@ -6,6 +6,9 @@ device once, so that a busy spell of a shared machine falls on all alike):
 
 - ``grid N oct``: ``Noise("improved", octaves=N).grid(...)`` into a reused host array, 3D float32,
   the default implementation (``impl="auto"``: ``runs`` on CPU devices), 1, 4 and 8 octaves;
+- ``path N/cell``: ``grid 1 oct`` at a step of 1/N, N samples a cell along x, as a later octave
+  of the 4- and 8-octave grids has them: each path of the runs kernels alone (16, like 32 at
+  1 octave: the long-run path; 8 and 4: segments; 2: the row table; kernels/runs_rows.cl);
 - ``copied N oct``: ``grid N oct`` through a device buffer and a copy, as every device but
   PoCL's was served before grids were written in place on CPU devices computing in host memory
   (the engine's ``writes_in_place`` turned off), 1 and 4 octaves;
@@ -20,6 +23,7 @@ device's end-to-end ratio to the first device's (PoCL's) in the same round.
 
     python benchmarks/bench_runtimes.py                      # 192^3 grids, 2^20 points, 5 rounds
     python benchmarks/bench_runtimes.py --size 256 --points 4194304 --rounds 7
+    python benchmarks/bench_runtimes.py --size 256 --cases "grid 1" "grid 4" --rounds 3
 
 The machines of this project are 2-vCPU VMs shared with other jobs: figures vary by 25% or more
 from run to run, ratios within one run much less.
@@ -73,6 +77,10 @@ def cases(queue, size: int, points: np.ndarray) -> dict[str, tuple[int, pn.Noise
     for octaves in (1, 4, 8):
         noise = pn.Noise("improved", octaves=octaves, device=queue)
         made[f"grid {octaves} oct"] = (grid_out.size, noise, lambda n=noise: n.grid(shape, out=grid_out))
+    for per_cell in (16, 8, 4, 2):  # one octave at the step of a later octave: the runs paths one by one
+        noise = pn.Noise("improved", octaves=1, device=queue)
+        made[f"path {per_cell}/cell"] = (grid_out.size, noise,
+                                         lambda n=noise, s=1.0 / per_cell: n.grid(shape, step=s, out=grid_out))
     for octaves in (1, 4):
         noise = pn.Noise("improved", octaves=octaves, device=queue)
         noise.engine.writes_in_place = False
@@ -95,6 +103,8 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=192, help="grid edge (samples; default 192)")
     parser.add_argument("--points", type=int, default=1 << 20, help="random points (default 2^20)")
     parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds (default 5)")
+    parser.add_argument("--cases", nargs="+", metavar="PREFIX",
+                        help="only the cases whose names start with one of these (e.g. 'grid 4' points)")
     args = parser.parse_args()
 
     devices = cpu_implementations()
@@ -105,7 +115,9 @@ def main() -> None:
     for device in devices:
         info = describe(device)
         print(f"{short_name(device)}: {info.platform} / {info.name}, {info.compute_units} compute units")
-        per_device[short_name(device)] = cases(resolve_queue(device), args.size, points)
+        made = cases(resolve_queue(device), args.size, points)
+        per_device[short_name(device)] = {name: case for name, case in made.items()
+                                          if not args.cases or name.startswith(tuple(args.cases))}
     names = list(next(iter(per_device.values())))
     rates = {(d, c): ([], []) for d in per_device for c in names}
     ratios = {(d, c): [] for d in per_device for c in names}
