@@ -200,18 +200,16 @@ def load_error(path: str) -> str | None:
 
 
 def host_pointer_alignment(device) -> int:
-    """Bytes to which host memory must be aligned for a ``USE_HOST_PTR`` buffer over it to be that
-    memory (no copy) on ``device``: its ``CL_DEVICE_MEM_BASE_ADDR_ALIGN`` on Intel's CPU runtime,
-    1 elsewhere.
+    """Bytes to which host memory is aligned for a ``USE_HOST_PTR`` buffer over it to be that
+    memory (no copy) on ``device``: its ``CL_DEVICE_MEM_BASE_ADDR_ALIGN`` (128 bytes on PoCL's and
+    Intel's CPU devices here).
 
-    Intel's CPU runtime copies host memory off that alignment (128 bytes) into memory of its own:
-    a million float64 3D points (numpy's arrays are 16-byte aligned) then took 115 ms through a
-    1-octave ``at()`` against 45-50 ms aligned (the kernel ~45 ms); a ``COPY_HOST_PTR`` buffer took
-    105 ms, a copy to aligned memory on the host 60 ms. The point kernels therefore read the
-    caller's points through a buffer starting at the aligned address below them
-    (:meth:`.points.PointSets.input_buffer`). Its grids are written into the caller's array in
-    place at any alignment (output buffers are not copied). PoCL's CPU device uses host memory
-    as it is (21 ms)."""
-    if INTEL_CPU.platform not in device.platform.name.lower():
-        return 1
+    Intel's CPU runtime copies host memory off that alignment into memory of its own: a million
+    float64 3D points (numpy's arrays are 16-byte aligned) then took 115 ms through a 1-octave
+    ``at()`` against 45-50 ms aligned (the kernel ~45 ms); a ``COPY_HOST_PTR`` buffer took 105 ms,
+    a copy to aligned memory on the host 60 ms. The point kernels therefore read the caller's
+    points through a buffer starting at the aligned address below them
+    (:meth:`.points.PointSets.input_buffer`), on every device that reads host memory in place
+    (PoCL uses it as it is at any alignment, 21 ms; the aligned start costs it nothing). Grids are
+    written into the caller's array in place at any alignment (output buffers are not copied)."""
     return max(1, int(device.mem_base_addr_align) // 8)
